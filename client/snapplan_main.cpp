@@ -1,0 +1,118 @@
+// The `snapplan` command line: plan problem files offline, validate them, sample plans.
+//
+// Exit codes: 0 success; 1 bad command line; 2 invalid input file; 3 the solve failed;
+// 4 a file could not be written.
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/plan_file.h"
+#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/sampling.h"
+
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <iostream>
+
+namespace {
+
+using namespace snapplan::planner;
+
+constexpr int kExitInvalidInput = 2;
+constexpr int kExitSolveFailed = 3;
+constexpr int kExitOutputFailed = 4;
+
+void print_errors(const std::string& file, const std::vector<ValidationError>& errors) {
+  std::cerr << file << ": " << errors.size() << " error(s)\n";
+  for (const ValidationError& error : errors) std::cerr << "  " << to_string(error) << "\n";
+}
+
+bool write_text(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    return true;
+  }
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) std::cerr << "cannot write " << path << "\n";
+  return static_cast<bool>(out);
+}
+
+int run_plan(const std::string& problem_path, const std::string& output, bool monomial, bool quiet) {
+  const ProblemReadResult read = read_problem_file(problem_path);
+  if (!read.problem) {
+    print_errors(problem_path, read.errors);
+    return kExitInvalidInput;
+  }
+  const Plan plan = plan_keyframes(*read.problem);
+  if (!plan.ok()) {
+    std::cerr << problem_path << ": " << plan.report();
+    return plan.status == PlanStatus::kInvalid ? kExitInvalidInput : kExitSolveFailed;
+  }
+  if (!write_text(output, write_plan_text(plan, {.monomial = monomial}))) return kExitOutputFailed;
+  if (!quiet) {
+    std::ostream& log = output == "-" ? std::cerr : std::cout;
+    log << plan.report();
+    if (output != "-") log << "  wrote " << output << "\n";
+  }
+  return 0;
+}
+
+int run_validate(const std::string& problem_path) {
+  const ProblemReadResult read = read_problem_file(problem_path);
+  if (!read.problem) {
+    print_errors(problem_path, read.errors);
+    return kExitInvalidInput;
+  }
+  size_t keyframes = 0;
+  for (const Vehicle& vehicle : read.problem->vehicles) keyframes += vehicle.keyframes.size();
+  std::cout << problem_path << ": valid, " << read.problem->vehicles.size() << " vehicle(s), "
+            << keyframes << " keyframe(s)\n";
+  return 0;
+}
+
+int run_sample(const std::string& plan_path, double rate, const std::string& output) {
+  const PlanReadResult read = read_plan_file(plan_path);
+  if (!read.plan) {
+    print_errors(plan_path, read.errors);
+    return kExitInvalidInput;
+  }
+  if (!read.plan->ok()) {
+    std::cerr << plan_path << ": plan has status \"" << to_string(read.plan->status)
+              << "\"; there is no trajectory to sample\n";
+    return kExitInvalidInput;
+  }
+  std::ostringstream csv;
+  write_samples_csv(*read.plan, rate, csv);
+  return write_text(output, csv.str()) ? 0 : kExitOutputFailed;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"snapplan: minimum-snap trajectory planning for quadrotors (Legendre-basis plans)"};
+  app.require_subcommand(1);
+
+  std::string problem_path, output = "-", plan_path;
+  bool monomial = false, quiet = false;
+  double rate = 100.0;
+
+  CLI::App* plan = app.add_subcommand("plan", "Solve a problem file (snapplan.problem/1) and write the plan");
+  plan->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  plan->add_option("-o,--output", output, "plan file to write (snapplan.plan/1); - for stdout")
+      ->capture_default_str();
+  plan->add_flag("--monomial", monomial, "also write power-basis coefficients per segment");
+  plan->add_flag("-q,--quiet", quiet, "print nothing on success");
+
+  CLI::App* validate = app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
+  validate->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
+
+  CLI::App* sample = app.add_subcommand("sample", "Sample a plan file at a fixed rate into CSV");
+  sample->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  sample->add_option("-r,--rate", rate, "samples per second")->check(CLI::PositiveNumber)->capture_default_str();
+  sample->add_option("-o,--output", output, "CSV file to write; - for stdout")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  if (plan->parsed()) return run_plan(problem_path, output, monomial, quiet);
+  if (validate->parsed()) return run_validate(problem_path);
+  return run_sample(plan_path, rate, output);
+}

@@ -1,0 +1,58 @@
+#pragma once
+// The planner's answer: per vehicle, one piecewise polynomial per axis (x, y, z, yaw) on
+// the keyframe times, in real time (s) and space (m, rad).
+#include "snapplan/planner/piecewise_polynomial.h"
+#include "snapplan/planner/problem.h"
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace snapplan::planner {
+
+// Enum values travel in files: they only grow at the end.
+enum class PlanStatus {
+  kNotRun,        // the planner was not called
+  kOptimal,       // every vehicle has its unique optimum
+  kInvalid,       // the problem failed validation: see errors
+  kSolverFailed,  // the KKT solve did not converge: see message
+};
+std::string_view to_string(PlanStatus status);
+
+struct VehiclePlan {
+  std::string id;
+  std::string model;
+  std::vector<PiecewisePolynomial> axes;  // x, y, z, yaw (index = Axis)
+  double cost = 0.0;      // Σ over x, y, z of ∫(d^{k_r}/dt^{k_r})², SI units
+  double yaw_cost = 0.0;  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
+
+  const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
+  double start_time() const { return axes.front().start_time(); }
+  double end_time() const { return axes.front().end_time(); }
+};
+
+struct SolveStatistics {
+  int variables = 0;          // over all vehicles and axes
+  int constraints = 0;
+  int factorizations = 0;     // KKT factorisations (axes sharing a pattern share one)
+  int refinement_steps = 0;   // the most any right-hand side needed
+  double kkt_residual = 0.0;  // worst ‖residual‖∞ in nondimensional units
+};
+
+struct Plan {
+  PlanStatus status = PlanStatus::kNotRun;
+  std::string message = "the planner was not run";
+  std::vector<ValidationError> errors;  // when kInvalid
+  Basis basis;
+  std::vector<VehiclePlan> vehicles;
+  double cost = 0.0;       // Σ over vehicles
+  double yaw_cost = 0.0;
+  double solve_time_s = 0.0;  // validation, construction, solve and mapping back
+  SolveStatistics statistics;
+
+  bool ok() const { return status == PlanStatus::kOptimal; }
+  std::string brief() const;   // one line
+  std::string report() const;  // a few lines per vehicle, for `snapplan plan`
+};
+
+}  // namespace snapplan::planner

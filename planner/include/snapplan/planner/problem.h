@@ -1,0 +1,68 @@
+#pragma once
+// The keyframe problem of thesis §6.2.1 (6.3), (7.1): per vehicle, keyframes at given
+// times with positions, yaw and optional fixed derivatives; the planner minimises
+// ∫‖dᵏʳr/dtᵏʳ‖² dt for position and ∫(d^{k_ψ}ψ/dt^{k_ψ})² dt for yaw.
+//
+// This is the in-memory model. Files (snapplan.problem/1) are read by problem_file.h,
+// which also applies the file's defaults (ends at rest); a Problem built in code states
+// every fixed value explicitly.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace snapplan::planner {
+
+inline constexpr int kAxisCount = 4;  // x, y, z, yaw
+enum class Axis { kX = 0, kY = 1, kZ = 2, kYaw = 3 };
+const char* axis_name(int axis);  // "x", "y", "z", "yaw"
+
+// Highest derivative order a keyframe can fix (snap). Yaw uses orders 0..2 in files.
+inline constexpr int kMaxFixedOrder = 4;
+// Shortest segment the planner accepts (seconds).
+inline constexpr double kMinSegmentDuration = 1e-6;
+// Largest n_p accepted (the thesis uses 9–15, §7.2.2).
+inline constexpr int kMaxCoefficients = 15;
+
+struct Basis {
+  int coefficients = 10;            // n_p, per segment and axis
+  int minimize_derivative = 4;      // k_r for position (4 = snap)
+  int yaw_minimize_derivative = 2;  // k_r for yaw (2, as in (6.3))
+
+  int minimized_derivative(int axis) const {
+    return axis == static_cast<int>(Axis::kYaw) ? yaw_minimize_derivative : minimize_derivative;
+  }
+};
+
+// A derivative order of one axis at a keyframe: a value to meet, or nullopt (free).
+using FixedValues = std::array<std::optional<double>, kMaxFixedOrder + 1>;
+
+struct Keyframe {
+  double time = 0.0;
+  std::array<FixedValues, kAxisCount> fixed;  // fixed[axis][order]
+};
+
+struct Vehicle {
+  std::string id;
+  std::string model = "hummingbird";
+  std::vector<Keyframe> keyframes;
+};
+
+struct Problem {
+  Basis basis;
+  std::vector<Vehicle> vehicles;
+};
+
+// One reason a problem cannot be planned, with the JSON path of the field at fault
+// ("vehicles[0].keyframes[2].t"), in file vocabulary, so file and code users read the same.
+struct ValidationError {
+  std::string path;
+  std::string reason;
+};
+std::string to_string(const ValidationError& error);
+
+// Every semantic rule a plannable problem obeys (the file reader adds type rules). Empty
+// means the planner will produce a unique optimum.
+std::vector<ValidationError> validate(const Problem& problem);
+
+}  // namespace snapplan::planner

@@ -1,0 +1,46 @@
+#include "snapplan/planner/plan.h"
+
+#include <sstream>
+
+namespace snapplan::planner {
+
+std::string_view to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kNotRun: return "not_run";
+    case PlanStatus::kOptimal: return "optimal";
+    case PlanStatus::kInvalid: return "invalid";
+    case PlanStatus::kSolverFailed: return "solver_failed";
+  }
+  return "unknown";
+}
+
+std::string Plan::brief() const {
+  std::ostringstream out;
+  out << to_string(status);
+  if (ok()) {
+    out << ": " << vehicles.size() << " vehicle(s), cost " << cost << ", yaw cost " << yaw_cost
+        << ", solved in " << solve_time_s * 1e3 << " ms";
+  } else {
+    out << ": " << message;
+  }
+  return out.str();
+}
+
+std::string Plan::report() const {
+  std::ostringstream out;
+  out << brief() << "\n";
+  for (const ValidationError& error : errors) out << "  " << to_string(error) << "\n";
+  for (const VehiclePlan& vehicle : vehicles) {
+    const PiecewisePolynomial& x = vehicle.axis(Axis::kX);
+    out << "  " << vehicle.id << " (" << vehicle.model << "): " << x.segment_count()
+        << " segment(s), t = " << vehicle.start_time() << " .. " << vehicle.end_time()
+        << " s, cost " << vehicle.cost << ", yaw cost " << vehicle.yaw_cost << "\n";
+  }
+  if (ok())
+    out << "  " << statistics.variables << " variables, " << statistics.constraints
+        << " constraints, " << statistics.factorizations << " factorisation(s), KKT residual "
+        << statistics.kkt_residual << "\n";
+  return out.str();
+}
+
+}  // namespace snapplan::planner

@@ -1,0 +1,197 @@
+#include "snapplan/planner/plan_file.h"
+
+#include "json_fields.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace snapplan::planner {
+
+using json_fields::index_path;
+using json_fields::json;
+using json_fields::member_path;
+using json_fields::Reader;
+
+namespace {
+
+json vector_json(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
+
+}  // namespace
+
+std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
+  json root;
+  root["format"] = kPlanFormat;
+  root["status"] = to_string(plan.status);
+  root["message"] = plan.message;
+  if (!plan.errors.empty()) {
+    json errors = json::array();
+    for (const ValidationError& error : plan.errors) errors.push_back({{"path", error.path}, {"reason", error.reason}});
+    root["errors"] = errors;
+  }
+  root["basis"] = {{"coefficients", plan.basis.coefficients},
+                   {"minimize_derivative", plan.basis.minimize_derivative},
+                   {"yaw_minimize_derivative", plan.basis.yaw_minimize_derivative}};
+  root["cost"] = plan.cost;
+  root["yaw_cost"] = plan.yaw_cost;
+  root["solve_time_s"] = plan.solve_time_s;
+  root["statistics"] = {{"variables", plan.statistics.variables},
+                        {"constraints", plan.statistics.constraints},
+                        {"factorizations", plan.statistics.factorizations},
+                        {"refinement_steps", plan.statistics.refinement_steps},
+                        {"kkt_residual", plan.statistics.kkt_residual}};
+  json vehicles = json::array();
+  for (const VehiclePlan& vehicle : plan.vehicles) {
+    json segments = json::array();
+    const PiecewisePolynomial& x = vehicle.axis(Axis::kX);
+    for (int w = 0; w < x.segment_count(); ++w) {
+      json segment = {{"t0", x.knots()[w]}, {"t1", x.knots()[w + 1]}};
+      for (int axis = 0; axis < kAxisCount; ++axis)
+        segment[axis_name(axis)] = vector_json(vehicle.axes[axis].coefficients(w));
+      if (options.monomial) {
+        json monomial;
+        for (int axis = 0; axis < kAxisCount; ++axis)
+          monomial[axis_name(axis)] = vector_json(vehicle.axes[axis].monomial_coefficients(w));
+        segment["monomial"] = monomial;
+      }
+      segments.push_back(segment);
+    }
+    vehicles.push_back({{"id", vehicle.id},
+                        {"model", vehicle.model},
+                        {"cost", vehicle.cost},
+                        {"yaw_cost", vehicle.yaw_cost},
+                        {"segments", segments}});
+  }
+  root["vehicles"] = vehicles;
+  return root.dump(2) + "\n";
+}
+
+PlanReadResult read_plan_text(std::string_view text) {
+  PlanReadResult result;
+  const auto document = json_fields::parse_strict(text, result.errors);
+  if (!document) return result;
+  Reader reader(result.errors);
+  const json& root = *document;
+  if (!reader.object(root, "", {"format", "status", "message", "errors", "basis", "cost", "yaw_cost",
+                                "solve_time_s", "statistics", "vehicles"}))
+    return result;
+  auto required = [&](const json& object, const std::string& path, const char* name) -> const json* {
+    if (object.contains(name)) return &object[name];
+    reader.error(member_path(path, name), "required field is missing");
+    return nullptr;
+  };
+  Plan plan;
+  if (const json* format = required(root, "", "format"))
+    if (auto value = reader.string(*format, "format"); value && *value != kPlanFormat)
+      reader.error("format", "unknown format \"" + *value + "\" (this version reads \"" +
+                                 std::string(kPlanFormat) + "\")");
+  if (const json* status = required(root, "", "status")) {
+    if (auto value = reader.string(*status, "status")) {
+      bool known = false;
+      for (PlanStatus s : {PlanStatus::kNotRun, PlanStatus::kOptimal, PlanStatus::kInvalid,
+                           PlanStatus::kSolverFailed})
+        if (*value == to_string(s)) {
+          plan.status = s;
+          known = true;
+        }
+      if (!known) reader.error("status", "unknown status \"" + *value + "\"");
+    }
+  }
+  if (root.contains("message"))
+    if (auto value = reader.string(root["message"], "message")) plan.message = *value;
+  const std::pair<const char*, double*> numbers[] = {
+      {"cost", &plan.cost}, {"yaw_cost", &plan.yaw_cost}, {"solve_time_s", &plan.solve_time_s}};
+  for (const auto& [name, target] : numbers)
+    if (root.contains(name))
+      if (auto value = reader.number(root[name], name)) *target = *value;
+  if (const json* basis = required(root, "", "basis")) {
+    if (reader.object(*basis, "basis", {"coefficients", "minimize_derivative", "yaw_minimize_derivative"})) {
+      const std::pair<const char*, int*> integers[] = {
+          {"coefficients", &plan.basis.coefficients},
+          {"minimize_derivative", &plan.basis.minimize_derivative},
+          {"yaw_minimize_derivative", &plan.basis.yaw_minimize_derivative}};
+      for (const auto& [name, target] : integers)
+        if (const json* field = required(*basis, "basis", name))
+          if (auto value = reader.integer(*field, member_path("basis", name))) *target = *value;
+      for (int axis = 0; axis < kAxisCount; ++axis) {
+        const int k = plan.basis.minimized_derivative(axis);
+        if (k < 1 || plan.basis.coefficients <= k || plan.basis.coefficients > kMaxCoefficients) {
+          reader.error("basis", "coefficients and minimised derivatives do not describe a valid basis");
+          break;
+        }
+      }
+    }
+  }
+  const json* vehicles = required(root, "", "vehicles");
+  if (reader.error_count() > 0 || !vehicles || !reader.array(*vehicles, "vehicles")) return result;
+  for (size_t v = 0; v < vehicles->size(); ++v) {
+    const std::string path = index_path("vehicles", v);
+    const json& entry = (*vehicles)[v];
+    if (!reader.object(entry, path, {"id", "model", "cost", "yaw_cost", "segments"})) continue;
+    VehiclePlan vehicle;
+    if (const json* id = required(entry, path, "id"))
+      if (auto value = reader.string(*id, member_path(path, "id"))) vehicle.id = *value;
+    if (entry.contains("model"))
+      if (auto value = reader.string(entry["model"], member_path(path, "model"))) vehicle.model = *value;
+    if (entry.contains("cost"))
+      if (auto value = reader.number(entry["cost"], member_path(path, "cost"))) vehicle.cost = *value;
+    if (entry.contains("yaw_cost"))
+      if (auto value = reader.number(entry["yaw_cost"], member_path(path, "yaw_cost"))) vehicle.yaw_cost = *value;
+    const json* segments = required(entry, path, "segments");
+    const std::string segments_path = member_path(path, "segments");
+    if (!segments || !reader.array(*segments, segments_path)) continue;
+    if (segments->empty()) {
+      reader.error(segments_path, "needs at least one segment");
+      continue;
+    }
+    const size_t errors_before = reader.error_count();
+    std::vector<double> knots;
+    std::vector<std::vector<Eigen::VectorXd>> coefficients(kAxisCount);
+    for (size_t w = 0; w < segments->size(); ++w) {
+      const std::string spath = index_path(segments_path, w);
+      const json& segment = (*segments)[w];
+      if (!reader.object(segment, spath, {"t0", "t1", "x", "y", "z", "yaw", "monomial"})) continue;
+      const json* t0 = required(segment, spath, "t0");
+      const json* t1 = required(segment, spath, "t1");
+      const auto start = t0 ? reader.number(*t0, member_path(spath, "t0")) : std::nullopt;
+      const auto end = t1 ? reader.number(*t1, member_path(spath, "t1")) : std::nullopt;
+      if (start && end) {
+        if (w == 0) knots.push_back(*start);
+        else if (!knots.empty() && *start != knots.back())
+          reader.error(member_path(spath, "t0"), "must equal the previous segment's t1");
+        if (!(*end > *start)) reader.error(member_path(spath, "t1"), "must be greater than t0");
+        knots.push_back(*end);
+      }
+      for (int axis = 0; axis < kAxisCount; ++axis) {
+        const json* values = required(segment, spath, axis_name(axis));
+        const std::string apath = member_path(spath, axis_name(axis));
+        if (!values || !reader.array(*values, apath)) continue;
+        if (static_cast<int>(values->size()) != plan.basis.coefficients) {
+          reader.error(apath, "must hold basis.coefficients = " + std::to_string(plan.basis.coefficients) +
+                                  " numbers, got " + std::to_string(values->size()));
+          continue;
+        }
+        Eigen::VectorXd c(plan.basis.coefficients);
+        for (int i = 0; i < c.size(); ++i)
+          if (auto value = reader.number((*values)[i], index_path(apath, i))) c[i] = *value;
+        coefficients[axis].push_back(c);
+      }
+    }
+    if (reader.error_count() != errors_before) continue;
+    for (int axis = 0; axis < kAxisCount; ++axis)
+      vehicle.axes.emplace_back(LegendreBasis::get(plan.basis.coefficients, plan.basis.minimized_derivative(axis)),
+                                knots, std::move(coefficients[axis]));
+    plan.vehicles.push_back(std::move(vehicle));
+  }
+  if (result.errors.empty()) result.plan = std::move(plan);
+  return result;
+}
+
+PlanReadResult read_plan_file(const std::filesystem::path& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return {std::nullopt, {{"", "cannot open plan file " + path.string()}}};
+  std::ostringstream text;
+  text << file.rdbuf();
+  return read_plan_text(text.str());
+}
+
+}  // namespace snapplan::planner

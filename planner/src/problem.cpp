@@ -1,0 +1,170 @@
+#include "snapplan/planner/problem.h"
+
+#include "snapplan/planner/vehicle_model.h"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace snapplan::planner {
+
+const char* axis_name(int axis) {
+  static constexpr const char* kNames[kAxisCount] = {"x", "y", "z", "yaw"};
+  return kNames[axis];
+}
+
+std::string to_string(const ValidationError& error) {
+  return (error.path.empty() ? std::string("(problem)") : error.path) + ": " + error.reason;
+}
+
+namespace {
+
+std::string keyframe_path(size_t vehicle, size_t keyframe) {
+  return "vehicles[" + std::to_string(vehicle) + "].keyframes[" + std::to_string(keyframe) + "]";
+}
+
+// True when a nonzero polynomial q of degree < k meets q⁽ʲ⁾(t_i) = 0 for every fixed
+// (keyframe i, order j) of the axis. Such a q has zero cost and satisfies the homogeneous
+// constraints, and continuity glues the segments into one polynomial, so the minimiser
+// would not be unique (see MinSnapProblem). Time is mapped to u ∈ [−1, 1] for conditioning.
+bool axis_is_underdetermined(const std::vector<Keyframe>& keyframes, int axis, int k) {
+  const double t0 = keyframes.front().time;
+  const double half = 0.5 * (keyframes.back().time - t0);
+  std::vector<Eigen::RowVectorXd> rows;
+  for (const Keyframe& keyframe : keyframes) {
+    const double u = (keyframe.time - t0) / half - 1.0;
+    for (int order = 0; order <= kMaxFixedOrder && order < k; ++order) {
+      if (!keyframe.fixed[axis][order]) continue;
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(k);
+      for (int power = order; power < k; ++power) {
+        double value = std::pow(u, power - order);
+        for (int i = power - order + 1; i <= power; ++i) value *= i;
+        row[power] = value;
+      }
+      rows.push_back(row / row.norm());
+    }
+  }
+  if (static_cast<int>(rows.size()) < k) return true;
+  Eigen::MatrixXd matrix(rows.size(), k);
+  for (size_t r = 0; r < rows.size(); ++r) matrix.row(static_cast<Eigen::Index>(r)) = rows[r];
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(matrix);
+  qr.setThreshold(1e-10);
+  return qr.rank() < k;
+}
+
+int fixed_count(const FixedValues& values) {
+  int count = 0;
+  for (const auto& value : values) count += value.has_value() ? 1 : 0;
+  return count;
+}
+
+}  // namespace
+
+std::vector<ValidationError> validate(const Problem& problem) {
+  std::vector<ValidationError> errors;
+  auto error = [&errors](std::string path, std::string reason) {
+    errors.push_back({std::move(path), std::move(reason)});
+  };
+
+  const Basis& basis = problem.basis;
+  bool basis_ok = true;
+  if (basis.minimize_derivative < 2 || basis.minimize_derivative > kMaxFixedOrder + 1) {
+    error("basis.minimize_derivative",
+          "must be an integer from 2 to 5 (4 = snap; rest at the ends fixes orders 1..k_r-1, at most snap), got " + std::to_string(basis.minimize_derivative));
+    basis_ok = false;
+  }
+  if (basis.yaw_minimize_derivative < 1 || basis.yaw_minimize_derivative > 3) {
+    error("basis.yaw_minimize_derivative",
+          "must be an integer from 1 to 3 (2 = yaw acceleration; files fix yaw up to its second derivative), got " +
+              std::to_string(basis.yaw_minimize_derivative));
+    basis_ok = false;
+  }
+  if (basis_ok) {
+    const int k = std::max(basis.minimize_derivative, basis.yaw_minimize_derivative);
+    if (basis.coefficients < 2 * k || basis.coefficients > kMaxCoefficients) {
+      error("basis.coefficients",
+            "must be from " + std::to_string(2 * k) + " (2·k_r, the fewest that meet rest-to-rest "
+            "conditions on one segment) to " + std::to_string(kMaxCoefficients) + ", got " +
+                std::to_string(basis.coefficients));
+      basis_ok = false;
+    }
+  }
+
+  if (problem.vehicles.empty()) error("vehicles", "must list at least one vehicle");
+  std::set<std::string> ids;
+  for (size_t v = 0; v < problem.vehicles.size(); ++v) {
+    const Vehicle& vehicle = problem.vehicles[v];
+    const std::string path = "vehicles[" + std::to_string(v) + "]";
+    if (vehicle.id.empty()) error(path + ".id", "must be a non-empty string");
+    else if (!ids.insert(vehicle.id).second)
+      error(path + ".id", "duplicate vehicle id \"" + vehicle.id + "\"");
+    if (!is_known_vehicle_model(vehicle.model)) {
+      std::string known;
+      for (auto name : vehicle_model_names()) known += (known.empty() ? "" : ", ") + std::string(name);
+      error(path + ".model", "unknown vehicle model \"" + vehicle.model + "\" (known: " + known + ")");
+    }
+    const auto& keyframes = vehicle.keyframes;
+    if (keyframes.size() < 2) {
+      error(path + ".keyframes", "needs at least two keyframes, got " + std::to_string(keyframes.size()));
+      continue;
+    }
+    bool times_ok = true;
+    for (size_t i = 0; i < keyframes.size(); ++i) {
+      const Keyframe& keyframe = keyframes[i];
+      const std::string kpath = keyframe_path(v, i);
+      if (!std::isfinite(keyframe.time)) {
+        error(kpath + ".t", "must be a finite number");
+        times_ok = false;
+      } else if (i > 0 && std::isfinite(keyframes[i - 1].time)) {
+        const double gap = keyframe.time - keyframes[i - 1].time;
+        if (gap <= 0.0) {
+          std::ostringstream reason;
+          reason << "times must increase strictly: " << keyframe.time << " follows "
+                 << keyframes[i - 1].time;
+          error(kpath + ".t", reason.str());
+          times_ok = false;
+        } else if (gap < kMinSegmentDuration) {
+          std::ostringstream reason;
+          reason << "segment " << i - 1 << " lasts " << gap << " s, less than the minimum "
+                 << kMinSegmentDuration << " s";
+          error(kpath + ".t", reason.str());
+          times_ok = false;
+        }
+      }
+      for (int axis = 0; axis < kAxisCount; ++axis)
+        for (int order = 0; order <= kMaxFixedOrder; ++order) {
+          const auto& value = keyframe.fixed[axis][order];
+          if (value && !std::isfinite(*value))
+            error(kpath, std::string("fixed value of axis ") + axis_name(axis) + ", derivative " +
+                             std::to_string(order) + " is not finite");
+        }
+    }
+    if (!basis_ok || !times_ok) continue;
+    // Fixed values at both ends of a segment constrain its n_p coefficients alone.
+    for (size_t i = 0; i + 1 < keyframes.size(); ++i)
+      for (int axis = 0; axis < kAxisCount; ++axis) {
+        const int count = fixed_count(keyframes[i].fixed[axis]) + fixed_count(keyframes[i + 1].fixed[axis]);
+        if (count > basis.coefficients)
+          error(keyframe_path(v, i + 1),
+                "segment " + std::to_string(i) + " (keyframes " + std::to_string(i) + " to " +
+                    std::to_string(i + 1) + ") has " + std::to_string(count) + " fixed values of axis " +
+                    axis_name(axis) + " at its ends, more than its " +
+                    std::to_string(basis.coefficients) + " coefficients: basis.coefficients must be at least " +
+                    std::to_string(count));
+      }
+    for (int axis = 0; axis < kAxisCount; ++axis) {
+      const int k = basis.minimized_derivative(axis);
+      if (axis_is_underdetermined(keyframes, axis, k))
+        error(path + ".keyframes",
+              std::string("axis ") + axis_name(axis) + " is underdetermined: its fixed values admit a "
+              "nonzero polynomial of degree < " + std::to_string(k) +
+              " with zero cost, so the optimum is not unique; fix the value at more keyframes or "
+              "derivatives at the ends");
+    }
+  }
+  return errors;
+}
+
+}  // namespace snapplan::planner

@@ -1,0 +1,39 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# snapplan_add_test(name source...) — one GoogleTest executable, its cases registered in CTest.
+function(snapplan_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE snapplan_planner GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  snapplan_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+snapplan_add_test(test_legendre_basis test_legendre_basis.cpp)
+snapplan_add_test(test_equality_qp test_equality_qp.cpp)
+snapplan_add_test(test_min_snap test_min_snap.cpp reference_min_snap.cpp)
+snapplan_add_test(test_problem_file test_problem_file.cpp)
+snapplan_add_test(test_plan_file test_plan_file.cpp)
+snapplan_add_test(test_geometry test_geometry.cpp)
+
+# Every example problem plans from the command line (the README's examples included).
+file(GLOB example_problems CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
+foreach(problem ${example_problems})
+  get_filename_component(stem ${problem} NAME_WE)
+  add_test(NAME example.${stem}.validate COMMAND snapplan validate ${problem})
+  add_test(NAME example.${stem}.plan
+           COMMAND snapplan plan ${problem} -o ${CMAKE_CURRENT_BINARY_DIR}/${stem}.plan.json --monomial)
+  add_test(NAME example.${stem}.sample
+           COMMAND snapplan sample ${CMAKE_CURRENT_BINARY_DIR}/${stem}.plan.json --rate 50
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/${stem}.csv)
+  set_tests_properties(example.${stem}.sample PROPERTIES DEPENDS example.${stem}.plan)
+endforeach()
+
+# Bad input on the command line: a clear message naming the field, exit code 2.
+foreach(bad IN ITEMS decreasing_times unknown_model)
+  add_test(NAME cli.rejects.${bad}
+           COMMAND ${CMAKE_COMMAND} -DSNAPPLAN=$<TARGET_FILE:snapplan>
+                   -DPROBLEM=${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/${bad}.json
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_rejection.cmake)
+endforeach()

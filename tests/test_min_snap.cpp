@@ -1,0 +1,247 @@
+// The keyframe planner (thesis §6.2.1) against closed forms, an independent dense
+// formulation, numerical integrals and the exact time-scaling law.
+#include "reference_min_snap.h"
+#include "snapplan/planner/keyframe_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace snapplan::planner {
+namespace {
+
+constexpr int kX = 0, kY = 1, kZ = 2, kYaw = 3;
+
+Keyframe keyframe(double t, std::optional<double> x, std::optional<double> y, std::optional<double> z,
+                  std::optional<double> yaw = std::nullopt) {
+  Keyframe k;
+  k.time = t;
+  k.fixed[kX][0] = x;
+  k.fixed[kY][0] = y;
+  k.fixed[kZ][0] = z;
+  k.fixed[kYaw][0] = yaw;
+  return k;
+}
+
+// Rest at the ends as a file means it: derivatives 1..k−1 of position and 1..k_ψ−1 of yaw.
+void rest(Keyframe& k, const Basis& basis) {
+  for (int axis = 0; axis < 3; ++axis)
+    for (int order = 1; order < basis.minimize_derivative; ++order) k.fixed[axis][order] = 0.0;
+  for (int order = 1; order < basis.yaw_minimize_derivative; ++order) k.fixed[kYaw][order] = 0.0;
+}
+
+Problem single_vehicle(std::vector<Keyframe> keyframes, Basis basis = {}) {
+  rest(keyframes.front(), basis);
+  rest(keyframes.back(), basis);
+  Problem problem;
+  problem.basis = basis;
+  problem.vehicles.push_back({"quad", "hummingbird", std::move(keyframes)});
+  return problem;
+}
+
+// ∫_0^1 (h'''')² du for h = 35u⁴ − 84u⁵ + 70u⁶ − 20u⁷, computed in exact rationals.
+constexpr double kRestToRestSnapIntegral = 100800.0;
+
+// One rest-to-rest segment is the degree-7 polynomial x₀ + Δ h(t/T) whatever n_p, with
+// cost Δ² · 100800 / T⁷ per axis (yaw: the cubic 3u² − 2u³, cost 12 Δ²/T³).
+// Tolerances: values relative 1e-10 of their scale, costs relative 1e-10.
+TEST(MinSnap, SingleSegmentEqualsClosedForm) {
+  for (int n = 8; n <= kMaxCoefficients; ++n) {
+    Basis basis;
+    basis.coefficients = n;
+    const double T = 2.5;
+    const Eigen::Vector3d start(0.5, -1.0, 2.0), delta(3.0, 1.5, -0.7);
+    const double yaw_delta = 1.2;
+    const Problem problem = single_vehicle(
+        {keyframe(0.0, start.x(), start.y(), start.z(), 0.0),
+         keyframe(T, start.x() + delta.x(), start.y() + delta.y(), start.z() + delta.z(), yaw_delta)},
+        basis);
+    const Plan plan = plan_keyframes(problem);
+    ASSERT_TRUE(plan.ok()) << plan.report();
+    const VehiclePlan& vehicle = plan.vehicles[0];
+    for (double u : {0.0, 0.13, 0.5, 0.77, 1.0}) {
+      const double h = 35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
+      const double h1 = 140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
+      const double h4 = 840 - 10080 * u + 25200 * u * u - 16800 * u * u * u;
+      for (int axis = 0; axis < 3; ++axis) {
+        const PiecewisePolynomial& x = vehicle.axes[axis];
+        EXPECT_NEAR(x.evaluate(u * T, 0), start[axis] + delta[axis] * h, 1e-10 * 3) << n;
+        EXPECT_NEAR(x.evaluate(u * T, 1), delta[axis] * h1 / T, 1e-10 * 3) << n;
+        EXPECT_NEAR(x.evaluate(u * T, 4), delta[axis] * h4 / std::pow(T, 4), 1e-9 * 3) << n;
+      }
+      EXPECT_NEAR(vehicle.axis(Axis::kYaw).evaluate(u * T), yaw_delta * (3 * u * u - 2 * u * u * u), 1e-12);
+    }
+    const double expected = delta.squaredNorm() * kRestToRestSnapIntegral / std::pow(T, 7);
+    EXPECT_NEAR(plan.cost, expected, 1e-10 * expected) << n;
+    EXPECT_NEAR(plan.yaw_cost, 12.0 * yaw_delta * yaw_delta / std::pow(T, 3), 1e-12) << n;
+  }
+}
+
+Problem five_keyframes(int n) {
+  Basis basis;
+  basis.coefficients = n;
+  std::vector<Keyframe> keyframes = {keyframe(0.0, 0, 0, 1, 0), keyframe(1.2, 1, 2, 1.5),
+                                     keyframe(2.0, 2, 1, 1, 0.5), keyframe(3.5, 0, -1, 2),
+                                     keyframe(5.0, -1, 0, 1, 0.2)};
+  keyframes[2].fixed[kX][1] = 0.5;  // a fixed velocity component in the middle
+  return single_vehicle(keyframes, basis);
+}
+
+// With n_p ≥ 2k the unconstrained optimum is piecewise degree 2k−1 (Euler–Lagrange), so it
+// cannot depend on n_p: same cost to 1e-9 relative, a direct check of the basis.
+TEST(MinSnap, OptimumDoesNotDependOnCoefficientCount) {
+  const Plan reference = plan_keyframes(five_keyframes(8));
+  ASSERT_TRUE(reference.ok()) << reference.report();
+  for (int n = 9; n <= kMaxCoefficients; ++n) {
+    const Plan plan = plan_keyframes(five_keyframes(n));
+    ASSERT_TRUE(plan.ok()) << plan.report();
+    EXPECT_NEAR(plan.cost, reference.cost, 1e-9 * reference.cost) << n;
+    EXPECT_NEAR(plan.yaw_cost, reference.yaw_cost, 1e-9 * reference.yaw_cost) << n;
+  }
+}
+
+// Invariants of a solved plan: keyframes hit, derivatives 0..k continuous at interior
+// keyframes, fixed derivatives held (absolute 1e-9 on values of order 1–100), and the
+// reported cost equal to composite Simpson integration of the sampled snap (2000
+// intervals per segment: error ~1e-12 relative for these polynomials; tolerance 1e-8).
+TEST(MinSnap, KeyframesContinuityFixedValuesAndCostIntegral) {
+  const Problem problem = five_keyframes(10);
+  const Plan plan = plan_keyframes(problem);
+  ASSERT_TRUE(plan.ok()) << plan.report();
+  const VehiclePlan& vehicle = plan.vehicles[0];
+  const auto& keyframes = problem.vehicles[0].keyframes;
+  for (size_t i = 0; i < keyframes.size(); ++i)
+    for (int axis = 0; axis < kAxisCount; ++axis) {
+      const PiecewisePolynomial& x = vehicle.axes[axis];
+      const int k = problem.basis.minimized_derivative(axis);
+      for (int order = 0; order <= kMaxFixedOrder; ++order) {
+        const double scale = std::pow(10.0, order);
+        const int left = static_cast<int>(i) - 1, right = static_cast<int>(i);
+        const auto& fixed = keyframes[i].fixed[axis][order];
+        if (left >= 0 && fixed) {
+          EXPECT_NEAR(x.evaluate_segment(left, x.duration(left), order), *fixed, 1e-9 * scale);
+        }
+        if (right < x.segment_count() && fixed) {
+          EXPECT_NEAR(x.evaluate_segment(right, 0.0, order), *fixed, 1e-9 * scale);
+        }
+        if (left >= 0 && right < x.segment_count() && order <= k) {
+          EXPECT_NEAR(x.evaluate_segment(left, x.duration(left), order), x.evaluate_segment(right, 0.0, order),
+                      1e-9 * scale)
+              << "axis " << axis << " order " << order << " keyframe " << i;
+        }
+      }
+    }
+  double simpson = 0.0;
+  const int intervals = 2000;
+  for (int axis = 0; axis < 3; ++axis) {
+    const PiecewisePolynomial& x = vehicle.axes[axis];
+    for (int w = 0; w < x.segment_count(); ++w) {
+      const double h = x.duration(w) / intervals;
+      for (int j = 0; j <= intervals; ++j) {
+        const double snap = x.evaluate_segment(w, j * h, 4);
+        const double weight = (j == 0 || j == intervals) ? 1.0 : (j % 2 == 1 ? 4.0 : 2.0);
+        simpson += weight * snap * snap * h / 3.0;
+      }
+    }
+  }
+  EXPECT_NEAR(plan.cost, simpson, 1e-8 * simpson);
+  EXPECT_NEAR(vehicle.axis(Axis::kYaw).cost(), vehicle.axis(Axis::kYaw).integral_of_squared_derivative(2),
+              1e-12 * (1.0 + vehicle.yaw_cost));
+}
+
+// 50 seeded random problems of 1–30 segments against the dense long-double power-basis
+// formulation: cost to 1e-8 relative, and positions mid-segment to 1e-8 relative.
+TEST(MinSnap, MatchesIndependentDenseFormulation) {
+  std::mt19937 rng(2012);
+  std::uniform_int_distribution<int> segments(1, 30), coefficients(8, 12);
+  std::uniform_real_distribution<double> duration(0.3, 3.0), position(-5.0, 5.0), unit(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int m = segments(rng);
+    Basis basis;
+    basis.coefficients = coefficients(rng);
+    std::vector<Keyframe> keyframes;
+    double t = position(rng);
+    for (int i = 0; i <= m; ++i) {
+      keyframes.push_back(keyframe(t, position(rng), position(rng), position(rng),
+                                   unit(rng) < 0.5 ? std::optional<double>(position(rng)) : std::nullopt));
+      if (i > 0 && i < m && unit(rng) < 0.2) keyframes.back().fixed[kY][1] = position(rng);  // velocity
+      if (i > 0 && i < m && unit(rng) < 0.1) keyframes.back().fixed[kZ][3] = position(rng);  // jerk
+      t += duration(rng);
+    }
+    keyframes.front().fixed[kYaw][0] = 0.0;
+    keyframes.back().fixed[kYaw][0] = 1.0;
+    Problem problem = single_vehicle(keyframes, basis);
+    if (unit(rng) < 0.3) problem.vehicles[0].keyframes.back().fixed[kX][2] = std::nullopt;  // free end
+    const Plan plan = plan_keyframes(problem);
+    ASSERT_TRUE(plan.ok()) << "trial " << trial << ": " << plan.report();
+    std::vector<double> times;
+    for (const Keyframe& k : problem.vehicles[0].keyframes) times.push_back(k.time);
+    double reference_cost = 0.0;
+    for (int axis = 0; axis < kAxisCount; ++axis) {
+      std::vector<FixedValues> fixed;
+      for (const Keyframe& k : problem.vehicles[0].keyframes) fixed.push_back(k.fixed[axis]);
+      const auto reference = testing::reference_min_snap(times, fixed, basis.coefficients,
+                                                         basis.minimized_derivative(axis));
+      const double cost = plan.vehicles[0].axes[axis].cost();
+      EXPECT_NEAR(cost, static_cast<double>(reference.cost), 1e-8 * static_cast<double>(reference.cost))
+          << "trial " << trial << " axis " << axis_name(axis) << " m " << m;
+      if (axis < 3) reference_cost += static_cast<double>(reference.cost);
+      for (size_t w = 0; w + 1 < times.size(); ++w) {
+        const double mid = 0.5 * (times[w] + times[w + 1]);
+        const double expected = static_cast<double>(reference.evaluate(mid, 0));
+        EXPECT_NEAR(plan.vehicles[0].axes[axis].evaluate(mid), expected, 1e-8 * (1.0 + std::abs(expected)))
+            << "trial " << trial;
+      }
+    }
+    EXPECT_NEAR(plan.cost, reference_cost, 1e-8 * reference_cost);
+  }
+}
+
+// Times multiplied by α: the path is the same, x_α(α t) = x(t), and the cost scales by
+// exactly α^{1−2k} = α⁻⁷ (6.5), yaw by α⁻³. Tolerance 1e-9 relative.
+TEST(MinSnap, TimeScalingIsExact) {
+  const Problem base = five_keyframes(10);
+  const Plan plan = plan_keyframes(base);
+  ASSERT_TRUE(plan.ok());
+  for (double alpha : {0.1, 0.5, 3.0, 40.0}) {
+    Problem scaled = base;
+    for (Keyframe& k : scaled.vehicles[0].keyframes) {
+      k.time *= alpha;
+      for (int axis = 0; axis < kAxisCount; ++axis)  // fixed derivatives scale as α⁻ʲ
+        for (int order = 1; order <= kMaxFixedOrder; ++order)
+          if (k.fixed[axis][order]) *k.fixed[axis][order] *= std::pow(alpha, -order);
+    }
+    const Plan scaled_plan = plan_keyframes(scaled);
+    ASSERT_TRUE(scaled_plan.ok());
+    EXPECT_NEAR(scaled_plan.cost, plan.cost * std::pow(alpha, -7), 1e-9 * plan.cost * std::pow(alpha, -7));
+    EXPECT_NEAR(scaled_plan.yaw_cost, plan.yaw_cost * std::pow(alpha, -3),
+                1e-9 * plan.yaw_cost * std::pow(alpha, -3));
+    for (double t = 0.0; t <= 5.0; t += 0.37)
+      for (int axis = 0; axis < kAxisCount; ++axis)
+        EXPECT_NEAR(scaled_plan.vehicles[0].axes[axis].evaluate(alpha * t), plan.vehicles[0].axes[axis].evaluate(t),
+                    1e-9 * 3.0);
+  }
+}
+
+// Axes with different fixed patterns are solved as separate groups and still agree with
+// the reference; axes with the same pattern share one factorisation.
+TEST(MinSnap, SharesFactorisationAcrossAxesWithTheSamePattern) {
+  const Problem same = single_vehicle({keyframe(0, 0, 0, 0, 0), keyframe(1, 1, 1, 1), keyframe(2, 2, 0, 1, 0)});
+  const Plan plan = plan_keyframes(same);
+  ASSERT_TRUE(plan.ok());
+  EXPECT_EQ(plan.statistics.factorizations, 2);  // x, y, z together; yaw alone
+  EXPECT_EQ(plan_keyframes(five_keyframes(10)).statistics.factorizations, 3);  // x differs
+}
+
+TEST(MinSnap, InvalidProblemIsReportedNotThrown) {
+  Problem problem = single_vehicle({keyframe(0, 0, 0, 0, 0), keyframe(1, 1, 1, 1, 0)});
+  problem.vehicles[0].keyframes[1].time = 0.0;
+  const Plan plan = plan_keyframes(problem);
+  EXPECT_EQ(plan.status, PlanStatus::kInvalid);
+  ASSERT_FALSE(plan.errors.empty());
+  EXPECT_EQ(plan.errors[0].path, "vehicles[0].keyframes[1].t");
+}
+
+}  // namespace
+}  // namespace snapplan::planner
