@@ -98,7 +98,8 @@ Plan plan_keyframes(const Problem& problem) {
     plan.message = std::to_string(plan.errors.size()) + " validation error(s)";
     return plan;
   }
-  solvers::EqualityQpSolver solver;
+  // Variables are segment-major and constraints join neighbouring segments: a chain.
+  solvers::EqualityQpSolver solver({.ordering = solvers::KktOrdering::kBanded});
   for (const Vehicle& vehicle : problem.vehicles) {
     const auto& keyframes = vehicle.keyframes;
     const int m = static_cast<int>(keyframes.size()) - 1;

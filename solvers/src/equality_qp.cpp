@@ -42,7 +42,7 @@ std::string EqualityQpResult::brief() const {
   std::ostringstream out;
   out << to_string(status) << ": " << message << " (stationarity " << stationarity_residual
       << ", feasibility " << feasibility_residual << ", refinement steps " << refinement_steps
-      << ", nnz(L) " << factor_nonzeros << ")";
+      << ", eliminated " << eliminated_variables << ", nnz(L) " << factor_nonzeros << ")";
   return out.str();
 }
 
@@ -53,54 +53,54 @@ EqualityQpSolver::EqualityQpSolver(EqualityQpOptions options) : options_(options
 
 namespace {
 
-// K_reg with both triangles stored, as AMD and LDL (with a permutation) expect.
-SparseMatrix regularised_kkt(const SparseMatrix& hessian, const SparseMatrix& constraints,
-                             double delta, double epsilon) {
-  const int n = static_cast<int>(hessian.rows());
-  const int m = static_cast<int>(constraints.rows());
-  std::vector<Eigen::Triplet<double, int>> entries;
-  entries.reserve(static_cast<size_t>(hessian.nonZeros() + 2 * constraints.nonZeros() + n + m));
-  for (int col = 0; col < n; ++col) {
-    for (SparseMatrix::InnerIterator it(hessian, col); it; ++it)
-      entries.emplace_back(static_cast<int>(it.row()), col, it.value());
-    entries.emplace_back(col, col, delta);
-  }
-  for (int col = 0; col < n; ++col) {
-    for (SparseMatrix::InnerIterator it(constraints, col); it; ++it) {
-      const int row = n + static_cast<int>(it.row());
-      entries.emplace_back(row, col, it.value());
-      entries.emplace_back(col, row, it.value());
-    }
-  }
-  for (int row = 0; row < m; ++row) entries.emplace_back(n + row, n + row, -epsilon);
-  SparseMatrix kkt(n + m, n + m);
-  kkt.setFromTriplets(entries.begin(), entries.end());
-  kkt.makeCompressed();
-  return kkt;
+double max_abs(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return v.size() == 0 ? 0.0 : v.lpNorm<Eigen::Infinity>();
 }
-
-double max_abs(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.lpNorm<Eigen::Infinity>(); }
 
 double infinity_norm(const SparseMatrix& matrix) {  // max row sum of |a_ij|
   Eigen::VectorXd row_sums = Eigen::VectorXd::Zero(matrix.rows());
   for (int col = 0; col < matrix.outerSize(); ++col)
-    for (SparseMatrix::InnerIterator it(matrix, col); it; ++it)
-      row_sums[it.row()] += std::abs(it.value());
+    for (SparseMatrix::InnerIterator it(matrix, col); it; ++it) row_sums[it.row()] += std::abs(it.value());
   return max_abs(row_sums);
+}
+
+// Banded order of the reduced system: kept variables in their original order, each
+// constraint right after the last original variable it involves.
+std::vector<int> banded_order(const SparseMatrix& constraints, const std::vector<int>& reduced_index, int kept) {
+  const int n = static_cast<int>(constraints.cols());
+  const int m = static_cast<int>(constraints.rows());
+  std::vector<int> anchor(m, -1);
+  for (int col = 0; col < n; ++col)
+    for (SparseMatrix::InnerIterator it(constraints, col); it; ++it) anchor[it.row()] = col;
+  // Bucket the constraints by anchor + 1 (bucket 0: constraints without variables).
+  std::vector<int> bucket_start(n + 2, 0);
+  for (int r = 0; r < m; ++r) ++bucket_start[anchor[r] + 2];
+  for (int i = 1; i < n + 2; ++i) bucket_start[i] += bucket_start[i - 1];
+  std::vector<int> rows_by_anchor(m);
+  std::vector<int> fill(bucket_start.begin(), bucket_start.end() - 1);
+  for (int r = 0; r < m; ++r) rows_by_anchor[fill[anchor[r] + 1]++] = r;
+  std::vector<int> order;
+  order.reserve(kept + m);
+  for (int i = bucket_start[0]; i < bucket_start[1]; ++i) order.push_back(kept + rows_by_anchor[i]);
+  for (int col = 0; col < n; ++col) {
+    if (reduced_index[col] >= 0) order.push_back(reduced_index[col]);
+    for (int i = bucket_start[col + 1]; i < bucket_start[col + 2]; ++i) order.push_back(kept + rows_by_anchor[i]);
+  }
+  return order;
 }
 
 }  // namespace
 
-void EqualityQpSolver::analyse(const SparseMatrix& kkt) {
-  const int size = static_cast<int>(kkt.rows());
+void EqualityQpSolver::analyse(int size, std::vector<int> permutation) {
   Analysis& a = analysis_;
-  a.column_starts.assign(kkt.outerIndexPtr(), kkt.outerIndexPtr() + size + 1);
-  a.row_indices.assign(kkt.innerIndexPtr(), kkt.innerIndexPtr() + kkt.nonZeros());
-  a.permutation.resize(size);
   a.inverse_permutation.resize(size);
-  const int amd_status = amd_order(size, a.column_starts.data(), a.row_indices.data(),
-                                   a.permutation.data(), nullptr, nullptr);
-  if (amd_status != AMD_OK) throw std::runtime_error("AMD ordering failed");
+  if (permutation.empty()) {
+    permutation.resize(size);
+    if (amd_order(size, a.column_starts.data(), a.row_indices.data(), permutation.data(), nullptr,
+                  nullptr) != AMD_OK)
+      throw std::runtime_error("AMD ordering failed");
+  }
+  a.permutation = std::move(permutation);
   a.factor_column_starts.resize(size + 1);
   a.elimination_parent.resize(size);
   a.factor_column_counts.resize(size);
@@ -121,92 +121,193 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
       constraint_values.rows() != m || linear_costs.cols() != constraint_values.cols())
     throw std::invalid_argument("EqualityQpSolver::solve: inconsistent dimensions");
   const int rhs_count = static_cast<int>(linear_costs.cols());
-  const int size = n + m;
 
   EqualityQpResult result;
   result.primal.setZero(n, rhs_count);
   result.multipliers.setZero(m, rhs_count);
 
-  SparseMatrix kkt = regularised_kkt(hessian, constraint_matrix, options_.primal_regularization,
-                                     options_.dual_regularization);
+  // 1. Split the variables: E (diagonal-only positive Hessian column) and R (the rest).
+  std::vector<int> kept, eliminated, reduced_index(n, -1);
+  std::vector<double> eliminated_inverse_diagonal(n, 0.0);  // 1/D_e, by original index
+  for (int col = 0; col < n; ++col) {
+    const int begin = hessian.outerIndexPtr()[col], end = hessian.outerIndexPtr()[col + 1];
+    double diagonal = 0.0;
+    bool diagonal_only = true;
+    for (int i = begin; i < end; ++i) {
+      const double value = hessian.valuePtr()[i];
+      if (value == 0.0) continue;
+      if (hessian.innerIndexPtr()[i] == col) diagonal = value;
+      else diagonal_only = false;
+    }
+    if (diagonal_only && diagonal > 0.0) {
+      eliminated.push_back(col);
+      eliminated_inverse_diagonal[col] = 1.0 / diagonal;
+    } else {
+      reduced_index[col] = static_cast<int>(kept.size());
+      kept.push_back(col);
+    }
+  }
+  const int nr = static_cast<int>(kept.size());
+  const int size = nr + m;
+  result.eliminated_variables = static_cast<int>(eliminated.size());
+
+  // 2. The regularised reduced matrix (R) + diag(δI, −εI), both triangles, assembled
+  //    column by column in compressed form (rows come out sorted, no triplet sort).
+  const SparseMatrix transposed = constraint_matrix.transpose();  // row access to A
+  std::vector<int> starts{0}, rows;
+  std::vector<double> values;
+  rows.reserve(static_cast<size_t>(2 * constraint_matrix.nonZeros() + size));
+  values.reserve(rows.capacity());
+  std::vector<std::pair<int, double>> column;
+  for (int c = 0; c < nr; ++c) {
+    const int j = kept[c];
+    column.clear();
+    bool has_diagonal = false;
+    for (SparseMatrix::InnerIterator it(hessian, j); it; ++it) {
+      const int row = reduced_index[it.row()];
+      if (row < 0) continue;
+      const double value = it.value() + (row == c ? options_.primal_regularization : 0.0);
+      has_diagonal = has_diagonal || row == c;
+      column.emplace_back(row, value);
+    }
+    if (!has_diagonal) column.emplace_back(c, options_.primal_regularization);
+    std::sort(column.begin(), column.end());
+    for (const auto& [row, value] : column) {
+      rows.push_back(row);
+      values.push_back(value);
+    }
+    for (SparseMatrix::InnerIterator it(constraint_matrix, j); it; ++it) {
+      rows.push_back(nr + static_cast<int>(it.row()));
+      values.push_back(it.value());
+    }
+    starts.push_back(static_cast<int>(rows.size()));
+  }
+  std::vector<double> accumulator(m, 0.0);
+  std::vector<char> touched(m, 0);
+  std::vector<int> touched_rows;
+  for (int r = 0; r < m; ++r) {
+    touched_rows.clear();
+    for (SparseMatrix::InnerIterator it(transposed, r); it; ++it) {
+      const int j = static_cast<int>(it.row());
+      if (reduced_index[j] >= 0) {  // A_R row r, as rows of this column
+        rows.push_back(reduced_index[j]);
+        values.push_back(it.value());
+        continue;
+      }
+      // −S column r: −Σ_e A_re A_se / D_e over the eliminated variables e of row r.
+      const double weight = it.value() * eliminated_inverse_diagonal[j];
+      for (SparseMatrix::InnerIterator jt(constraint_matrix, j); jt; ++jt) {
+        const int s = static_cast<int>(jt.row());
+        if (!touched[s]) {
+          touched[s] = 1;
+          touched_rows.push_back(s);
+        }
+        accumulator[s] -= weight * jt.value();
+      }
+    }
+    if (!touched[r]) {
+      touched[r] = 1;
+      touched_rows.push_back(r);
+    }
+    accumulator[r] -= options_.dual_regularization;
+    std::sort(touched_rows.begin(), touched_rows.end());
+    for (int s : touched_rows) {
+      rows.push_back(nr + s);
+      values.push_back(accumulator[s]);
+      accumulator[s] = 0.0;
+      touched[s] = 0;
+    }
+    starts.push_back(static_cast<int>(rows.size()));
+  }
   const bool same_pattern =
       analysed_ && static_cast<int>(analysis_.column_starts.size()) == size + 1 &&
-      std::equal(analysis_.column_starts.begin(), analysis_.column_starts.end(),
-                 kkt.outerIndexPtr()) &&
-      static_cast<long>(analysis_.row_indices.size()) == kkt.nonZeros() &&
-      std::equal(analysis_.row_indices.begin(), analysis_.row_indices.end(),
-                 kkt.innerIndexPtr());
-  if (!same_pattern) analyse(kkt);
+      analysis_.column_starts == starts && analysis_.row_indices == rows;
+  if (!same_pattern) {
+    analysis_.column_starts = std::move(starts);
+    analysis_.row_indices = std::move(rows);
+    analyse(size, options_.ordering == KktOrdering::kBanded ? banded_order(constraint_matrix, reduced_index, nr)
+                                                            : std::vector<int>{});
+  }
   result.reused_analysis = same_pattern;
 
+  // 3. Numeric factorisation.
   Analysis& a = analysis_;
   const int factor_nonzeros = a.factor_column_starts[size];
   result.factor_nonzeros = factor_nonzeros;
   std::vector<int> factor_rows(factor_nonzeros), pattern(size), flag(size);
   std::vector<double> factor_values(factor_nonzeros), diagonal(size), work(size);
   const int pivots = ldl_numeric(
-      size, a.column_starts.data(), a.row_indices.data(), kkt.valuePtr(),
-      a.factor_column_starts.data(), a.elimination_parent.data(), a.factor_column_counts.data(),
-      factor_rows.data(), factor_values.data(), diagonal.data(), work.data(), pattern.data(),
-      flag.data(), a.permutation.data(), a.inverse_permutation.data());
+      size, a.column_starts.data(), a.row_indices.data(), values.data(), a.factor_column_starts.data(),
+      a.elimination_parent.data(), a.factor_column_counts.data(), factor_rows.data(), factor_values.data(),
+      diagonal.data(), work.data(), pattern.data(), flag.data(), a.permutation.data(),
+      a.inverse_permutation.data());
   if (pivots != size) {
     result.status = EqualityQpStatus::kNumericalFailure;
     result.message = "zero pivot in LDL factorisation at column " + std::to_string(pivots);
     return result;
   }
-
   std::vector<double> permuted(size);
   auto solve_regularised = [&](Eigen::VectorXd& v) {
     ldl_perm(size, permuted.data(), v.data(), a.permutation.data());
-    ldl_lsolve(size, permuted.data(), a.factor_column_starts.data(), factor_rows.data(),
-               factor_values.data());
+    ldl_lsolve(size, permuted.data(), a.factor_column_starts.data(), factor_rows.data(), factor_values.data());
     ldl_dsolve(size, permuted.data(), diagonal.data());
-    ldl_ltsolve(size, permuted.data(), a.factor_column_starts.data(), factor_rows.data(),
-                factor_values.data());
+    ldl_ltsolve(size, permuted.data(), a.factor_column_starts.data(), factor_rows.data(), factor_values.data());
     ldl_permt(size, v.data(), permuted.data(), a.permutation.data());
   };
 
+  // 4. Per right-hand side: iterative refinement on the original system (K). Each step
+  //    computes the exact residual (r_x, r_λ) of (K) and the correction that (K) maps to it,
+  //    through (R): [r_R; r_λ − A_E D⁻¹ r_E] → (Δx_R, Δλ), then Δx_E = D⁻¹(r_E − A_Eᵀ Δλ).
+  //    The first step, from zero, is the plain solve.
   const double hessian_norm = infinity_norm(hessian);
   const double constraint_norm = infinity_norm(constraint_matrix);
   bool all_converged = true;
   double worst_scaled_residual = 0.0;
+  Eigen::VectorXd x(n), lambda(m), residual_x(n), residual_lambda(m), correction(size);
   for (int column = 0; column < rhs_count; ++column) {
-    Eigen::VectorXd rhs(size);
-    rhs << -linear_costs.col(column), constraint_values.col(column);
-    Eigen::VectorXd solution = rhs;
-    solve_regularised(solution);
-    Eigen::VectorXd residual(size);
-    double scaled = 0.0;
-    double previous = std::numeric_limits<double>::infinity();
+    const auto g = linear_costs.col(column);
+    const auto b = constraint_values.col(column);
+    x.setZero();
+    lambda.setZero();
+    double scaled = std::numeric_limits<double>::infinity();
+    double previous = scaled;
     int steps = 0;
     for (;; ++steps) {
-      const auto x = solution.head(n);
-      const auto lambda = solution.tail(m);
-      residual.head(n) = rhs.head(n) - hessian * x - constraint_matrix.transpose() * lambda;
-      residual.tail(m) = rhs.tail(m) - constraint_matrix * x;
+      residual_x = -g - hessian * x - constraint_matrix.transpose() * lambda;
+      residual_lambda = b - constraint_matrix * x;
       // Backward errors of each block, relative to the terms that make it up.
       const double x_norm = max_abs(x);
-      const double stationarity_scale =
-          1.0 + max_abs(rhs.head(n)) + hessian_norm * x_norm + constraint_norm * max_abs(lambda);
-      const double feasibility_scale = 1.0 + max_abs(rhs.tail(m)) + constraint_norm * x_norm;
-      scaled = std::max(max_abs(residual.head(n)) / stationarity_scale,
-                        max_abs(residual.tail(m)) / feasibility_scale);
-      if (!std::isfinite(scaled)) break;
-      if (scaled <= options_.tolerance || steps >= options_.max_refinement_steps) break;
-      if (scaled > 0.5 * previous) break;  // stagnation: K is singular or rounding floor
+      const double stationarity_scale = 1.0 + max_abs(g) + hessian_norm * x_norm + constraint_norm * max_abs(lambda);
+      const double feasibility_scale = 1.0 + max_abs(b) + constraint_norm * x_norm;
+      scaled = std::max(max_abs(residual_x) / stationarity_scale, max_abs(residual_lambda) / feasibility_scale);
+      if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps) break;
+      if (scaled > 0.5 * previous) break;  // stagnation: (K) is singular, or the rounding floor
       previous = scaled;
-      Eigen::VectorXd correction = residual;
+      for (int i = 0; i < nr; ++i) correction[i] = residual_x[kept[i]];
+      correction.tail(m) = residual_lambda;
+      for (int e : eliminated) {
+        const double weight = residual_x[e] * eliminated_inverse_diagonal[e];
+        if (weight == 0.0) continue;
+        for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) correction[nr + it.row()] -= weight * it.value();
+      }
       solve_regularised(correction);
-      solution += correction;
+      for (int i = 0; i < nr; ++i) x[kept[i]] += correction[i];
+      lambda += correction.tail(m);
+      for (int e : eliminated) {
+        double dot = 0.0;
+        for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) dot += it.value() * correction[nr + it.row()];
+        x[e] += eliminated_inverse_diagonal[e] * (residual_x[e] - dot);
+      }
     }
-    result.refinement_steps = std::max(result.refinement_steps, steps);
-    result.primal.col(column) = solution.head(n);
-    result.multipliers.col(column) = solution.tail(m);
-    result.stationarity_residual = std::max(result.stationarity_residual, max_abs(residual.head(n)));
-    result.feasibility_residual = std::max(result.feasibility_residual, max_abs(residual.tail(m)));
+    // The first step is the solve itself; the rest are refinement.
+    result.refinement_steps = std::max(result.refinement_steps, std::max(steps - 1, 0));
+    result.primal.col(column) = x;
+    result.multipliers.col(column) = lambda;
+    result.stationarity_residual = std::max(result.stationarity_residual, max_abs(residual_x));
+    result.feasibility_residual = std::max(result.feasibility_residual, max_abs(residual_lambda));
     if (!std::isfinite(scaled)) {
       result.status = EqualityQpStatus::kNumericalFailure;
-      result.message = "non-finite values during refinement";
+      result.message = "non-finite values in the solution";
       return result;
     }
     worst_scaled_residual = std::max(worst_scaled_residual, scaled);

@@ -9,25 +9,33 @@
 // Optimality (KKT):   [ H  Aᵀ ] [ x ]   [ −g ]
 //                     [ A  0  ] [ λ ] = [  b ]          (K)
 //
-// Method. K is indefinite and, when H is only semidefinite, has zero diagonal entries, so
-// an LDLᵀ without pivoting may break down. We factor instead the quasi-definite matrix
+// Method.
+// 1. Diagonal elimination. Variables e whose Hessian column holds only a positive diagonal
+//    entry D_e (the Legendre coefficients of a min-snap problem, §7.2.2) are eliminated
+//    exactly: x_E = −D⁻¹(g_E + A_Eᵀ λ). What remains is the reduced KKT system
 //
-//   K_reg = [ H + δI   Aᵀ  ]
-//           [ A       −εI  ]
+//      [ H_RR   A_Rᵀ ] [ x_R ]   [ −g_R             ]
+//      [ A_R    −S   ] [ λ   ] = [ b + A_E D⁻¹ g_E  ],     S = A_E D⁻¹ A_Eᵀ,        (R)
 //
-// which has an LDLᵀ factorisation for every symmetric ordering (Vanderbei 1995), so the
-// fill-reducing AMD ordering can be used unchanged. The small δ, ε perturb the answer;
-// iterative refinement against the exact K removes the perturbation to machine precision
-// (the approach of OSQP and QDLDL). The factorisation is SuiteSparse's LDL with AMD; its
-// symbolic analysis is kept and reused while the sparsity pattern of K does not change.
-// For banded problems (piecewise polynomials) the cost is linear in the number of pieces.
+//    which for piecewise polynomials is a third of the size of (K).
+// 2. (R) is indefinite and has zero diagonal entries (variables without cost, constraints
+//    that touch no eliminated variable), so we factor the quasi-definite matrix
+//    (R) + diag(δI, −εI), which has an LDLᵀ factorisation for every symmetric ordering
+//    (Vanderbei 1995), with SuiteSparse's LDL; its symbolic analysis is kept and reused
+//    while the pattern does not change.
+// 3. Iterative refinement against the original (K) — residuals from H and A themselves,
+//    corrections through the factor of (R) — removes the effect of δ, ε and of rounding in S
+//    to machine precision (the approach of OSQP and QDLDL, applied to the unreduced system).
+// Orderings: AMD (general), or `kBanded` for chain-structured problems (each constraint is
+// placed after the last variable it involves), which costs nothing to compute and gives a
+// banded factor: the cost is then linear in the length of the chain.
 //
 // Preconditions for a unique answer: A has full row rank and H is positive definite on the
 // null space of A. A rank-deficient but consistent A still gives a correct x. When the
 // constraints are contradictory, refinement cannot reduce the residual and the status is
 // kSingular. When H is singular on null(A), the minimiser is not unique and the solver
 // returns one of them: callers that need uniqueness must check it structurally (the
-// planner does, see planner/validation.h).
+// planner does, in planner::validate).
 #include <Eigen/Dense>
 #include <Eigen/SparseCore>
 
@@ -47,7 +55,13 @@ enum class EqualityQpStatus {
 };
 std::string_view to_string(EqualityQpStatus status);
 
+enum class KktOrdering {
+  kAmd,     // approximate minimum degree: any sparsity pattern
+  kBanded,  // variables in their order, each constraint after its last variable
+};
+
 struct EqualityQpOptions {
+  KktOrdering ordering = KktOrdering::kAmd;
   // δ, ε: small enough that refinement converges in 1–3 steps on well-scaled problems,
   // large enough that LDLᵀ pivots stay far from zero (measured on min-snap KKT systems).
   double primal_regularization = 1e-8;  // δ
@@ -71,6 +85,7 @@ struct EqualityQpResult {
   double stationarity_residual = 0.0;  // max over columns of ‖H x + g + Aᵀ λ‖∞
   double feasibility_residual = 0.0;   // max over columns of ‖A x − b‖∞
   int refinement_steps = 0;            // the most any column needed
+  int eliminated_variables = 0;        // by the diagonal elimination
   long factor_nonzeros = 0;            // nonzeros of L
   bool reused_analysis = false;        // symbolic analysis came from a previous solve
 
@@ -86,19 +101,20 @@ class EqualityQpSolver {
 
   // hessian: n × n, both triangles stored. constraint_matrix: m × n.
   // linear_costs: n × r (g per column); constraint_values: m × r (b per column).
-  // Throws std::invalid_argument on inconsistent dimensions or invalid options.
+  // Throws std::invalid_argument on inconsistent dimensions.
   EqualityQpResult solve(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
                          const Eigen::MatrixXd& linear_costs,
                          const Eigen::MatrixXd& constraint_values);
 
  private:
   struct Analysis {
-    std::vector<int> column_starts;  // pattern of K_reg, to detect a change
+    std::vector<int> column_starts;  // pattern of the regularised reduced matrix
     std::vector<int> row_indices;
     std::vector<int> permutation, inverse_permutation;
     std::vector<int> factor_column_starts, elimination_parent, factor_column_counts;
   };
-  void analyse(const SparseMatrix& kkt);
+  // Orders (AMD when permutation is empty) and runs the symbolic LDL on analysis_'s pattern.
+  void analyse(int size, std::vector<int> permutation);
 
   EqualityQpOptions options_;
   Analysis analysis_;

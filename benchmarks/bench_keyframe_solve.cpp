@@ -1,0 +1,86 @@
+// Solve time of the unconstrained 3-D + yaw keyframe problem against the number of
+// segments (foundation issue): n_p = 10, fixed times, rest at both ends, free interior.
+//
+// Every timed solve is checked: it must be optimal and reproduce the cost of a reference
+// solve whose keyframes were verified, so a broken solver cannot post a fast time.
+#include "snapplan/planner/keyframe_planner.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+using namespace snapplan::planner;
+
+constexpr int kSegmentCounts[] = {2, 5, 10, 20, 50, 100, 200, 500, 1000};
+
+Problem random_problem(int segments) {
+  std::mt19937 rng(static_cast<unsigned>(segments));
+  std::uniform_real_distribution<double> position(-10.0, 10.0), duration(0.5, 2.0), yaw(-3.0, 3.0);
+  Problem problem;
+  Vehicle vehicle{"quad", "hummingbird", {}};
+  double t = 0.0;
+  for (int i = 0; i <= segments; ++i) {
+    Keyframe keyframe;
+    keyframe.time = t;
+    for (int axis = 0; axis < 3; ++axis) keyframe.fixed[axis][0] = position(rng);
+    keyframe.fixed[3][0] = yaw(rng);
+    if (i == 0 || i == segments) {
+      for (int axis = 0; axis < 3; ++axis)
+        for (int order = 1; order < problem.basis.minimize_derivative; ++order) keyframe.fixed[axis][order] = 0.0;
+      keyframe.fixed[3][1] = 0.0;
+    }
+    vehicle.keyframes.push_back(keyframe);
+    t += duration(rng);
+  }
+  problem.vehicles.push_back(vehicle);
+  return problem;
+}
+
+// Keyframe positions hit to 1e-8 m (positions are up to 10 m).
+bool keyframes_hit(const Problem& problem, const Plan& plan) {
+  const auto& keyframes = problem.vehicles[0].keyframes;
+  for (const Keyframe& keyframe : keyframes)
+    for (int axis = 0; axis < kAxisCount; ++axis)
+      if (std::abs(plan.vehicles[0].axes[axis].evaluate(keyframe.time) - *keyframe.fixed[axis][0]) > 1e-8)
+        return false;
+  return true;
+}
+
+void BM_PlanKeyframes(benchmark::State& state) {
+  const Problem problem = random_problem(static_cast<int>(state.range(0)));
+  const Plan reference = plan_keyframes(problem);
+  if (!reference.ok() || !keyframes_hit(problem, reference)) {
+    state.SkipWithError("reference solve failed its check");
+    return;
+  }
+  for (auto _ : state) {
+    const Plan plan = plan_keyframes(problem);
+    if (!plan.ok() || std::abs(plan.cost - reference.cost) > 1e-9 * reference.cost) {
+      state.SkipWithError("a timed solve did not reproduce the verified optimum");
+      break;
+    }
+    benchmark::DoNotOptimize(plan.cost);
+  }
+  state.counters["segments"] = static_cast<double>(state.range(0));
+  state.counters["variables"] = reference.statistics.variables;
+  state.counters["refinement_steps"] = reference.statistics.refinement_steps;
+  state.counters["us_per_segment"] = benchmark::Counter(
+      static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["us_per_segment"] = benchmark::Counter(
+      static_cast<double>(state.range(0)) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void segment_grid(benchmark::internal::Benchmark* benchmark) {
+  for (int segments : kSegmentCounts) benchmark->Arg(segments);
+  benchmark->Unit(benchmark::kMicrosecond);
+}
+
+BENCHMARK(BM_PlanKeyframes)->Apply(segment_grid);
+
+}  // namespace
+
+BENCHMARK_MAIN();
