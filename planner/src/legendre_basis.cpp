@@ -15,7 +15,25 @@ void legendre_values(double tau, int count, double* values) {
     values[p + 1] = ((2.0 * p + 1.0) * tau * values[p] - p * values[p - 1]) / (p + 1.0);
 }
 
+double integer_power(double x, int e) {
+  double result = 1.0;
+  for (int i = 0; i < (e < 0 ? -e : e); ++i) result *= x;
+  return e < 0 ? 1.0 / result : result;
+}
+
 namespace {
+
+// dᵈ/dsᵈ sʲ = j!/(j−d)! s^{j−d} for j = 0..k−1, into values[j].
+void monomial_derivatives(int k, double s, int derivative, double* values) {
+  for (int j = 0; j < k; ++j) {
+    double value = 0.0;
+    if (j >= derivative) {
+      value = integer_power(s, j - derivative);
+      for (int i = j - derivative + 1; i <= j; ++i) value *= i;
+    }
+    values[j] = value;
+  }
+}
 
 // (J f)(τ) = ∫_{−1}^{τ} f for a Legendre series f; the result vanishes at τ = −1.
 Eigen::VectorXd integrate_series(const Eigen::VectorXd& f) {
@@ -52,6 +70,16 @@ LegendreBasis::LegendreBasis(int coefficients, int minimized_derivative)
     series_[p].push_back(f);
     for (int d = 1; d < coefficients_; ++d) series_[p].push_back(differentiate_series(series_[p].back()));
   }
+  for (int side = 0; side < 2; ++side) {
+    boundary_[side].assign(coefficients_, std::vector<double>(legendre_count(), 0.0));
+    for (int d = 0; d < coefficients_; ++d)
+      for (int p = 0; p < legendre_count(); ++p) {
+        const Eigen::VectorXd& f = series_[p][d];
+        double sum = 0.0;  // L_q(1) = 1, L_q(−1) = (−1)^q
+        for (int q = 0; q < f.size(); ++q) sum += (side == 1 || q % 2 == 0) ? f[q] : -f[q];
+        boundary_[side][d][p] = sum;
+      }
+  }
 }
 
 std::shared_ptr<const LegendreBasis> LegendreBasis::get(int coefficients, int minimized_derivative) {
@@ -79,21 +107,27 @@ void LegendreBasis::evaluate(double local_time, double duration, int derivative,
   double legendre[32];  // n ≤ 32, checked by get()
   legendre_values(tau, n, legendre);
   // dᵈ/dsᵈ P_p(s) = (T/2)^{k−d} (dᵈ/dτᵈ Jᵏ L_p)(τ)
-  const double factor = std::pow(0.5 * duration, k - derivative);
+  const double factor = integer_power(0.5 * duration, k - derivative);
   for (int p = 0; p < n - k; ++p) {
     const Eigen::VectorXd& s = series_[p][derivative];
     double sum = 0.0;
     for (int q = 0; q < s.size(); ++q) sum += s[q] * legendre[q];
     values[p] = factor * sum;
   }
-  for (int j = 0; j < k; ++j) {  // dᵈ/dsᵈ sʲ = j!/(j−d)! s^{j−d}
-    double value = 0.0;
-    if (j >= derivative) {
-      value = std::pow(local_time, j - derivative);
-      for (int i = j - derivative + 1; i <= j; ++i) value *= i;
-    }
-    values[n - k + j] = value;
+  monomial_derivatives(k, local_time, derivative, values + (n - k));
+}
+
+void LegendreBasis::evaluate_at_boundary(bool at_end, double duration, int derivative, double* values) const {
+  const int n = coefficients_;
+  const int k = minimized_derivative_;
+  if (derivative >= n) {
+    for (int i = 0; i < n; ++i) values[i] = 0.0;
+    return;
   }
+  const double factor = integer_power(0.5 * duration, k - derivative);
+  const std::vector<double>& sums = boundary_[at_end ? 1 : 0][derivative];
+  for (int p = 0; p < n - k; ++p) values[p] = factor * sums[p];
+  monomial_derivatives(k, at_end ? duration : 0.0, derivative, values + (n - k));
 }
 
 Eigen::RowVectorXd LegendreBasis::row(double local_time, double duration, int derivative) const {

@@ -22,48 +22,52 @@ MinSnapProblem::MinSnapProblem(std::shared_ptr<const LegendreBasis> basis,
   if (m < 1 || static_cast<int>(pattern_.size()) != m + 1)
     throw std::invalid_argument("MinSnapProblem: need m >= 1 segments and m+1 pattern entries");
 
-  std::vector<Eigen::Triplet<double, int>> entries;
-  auto add_row = [&](int segment, double local_time, int order, double sign, int row) {
+  // Rows are generated in order and, within a row, segments (hence columns) increase, so
+  // the matrix is filled row by row in compressed form and converted once.
+  Eigen::SparseMatrix<double, Eigen::RowMajor, int> rows(2 * (k + 2) * (m + 1), variable_count());
+  rows.reserve(2 * (k + 2) * (m + 1) * n);
+  auto add_entries = [&](int segment, bool at_end, int order, double sign, int row) {
     double values[32];
-    basis_->evaluate(local_time, durations_[segment], order, values);
+    basis_->evaluate_at_boundary(at_end, durations_[segment], order, values);
     for (int i = 0; i < n; ++i)
-      if (values[i] != 0.0) entries.emplace_back(row, segment * n + i, sign * values[i]);
+      if (values[i] != 0.0) rows.insertBack(row, segment * n + i) = sign * values[i];
   };
   const int highest_order = std::max(k, kMaxFixedOrder);
   for (int i = 0; i <= m; ++i) {
     for (int order = 0; order <= highest_order; ++order) {
       const bool fixed = order <= kMaxFixedOrder && (pattern_[i] >> order & 1u);
       const bool has_left = i > 0, has_right = i < m;
+      auto start_row = [&](bool is_fixed) {
+        rows.startVec(constraint_count());
+        rows_.push_back({i, order, is_fixed});
+        return constraint_count() - 1;
+      };
       if (fixed) {
-        if (has_left) {
-          add_row(i - 1, durations_[i - 1], order, 1.0, constraint_count());
-          rows_.push_back({i, order, true});
-        }
-        if (has_right) {
-          add_row(i, 0.0, order, 1.0, constraint_count());
-          rows_.push_back({i, order, true});
-        }
+        if (has_left) add_entries(i - 1, true, order, 1.0, start_row(true));
+        if (has_right) add_entries(i, false, order, 1.0, start_row(true));
       } else if (has_left && has_right && order <= k) {
-        const int row = constraint_count();
-        add_row(i - 1, durations_[i - 1], order, 1.0, row);
-        add_row(i, 0.0, order, -1.0, row);
-        rows_.push_back({i, order, false});
+        const int row = start_row(false);
+        add_entries(i - 1, true, order, 1.0, row);
+        add_entries(i, false, order, -1.0, row);
       }
     }
   }
-  constraints_.resize(constraint_count(), variable_count());
-  constraints_.setFromTriplets(entries.begin(), entries.end());
+  rows.finalize();
+  rows.conservativeResize(constraint_count(), variable_count());
+  constraints_ = rows;
   constraints_.makeCompressed();
 
   hessian_.resize(variable_count(), variable_count());
-  std::vector<Eigen::Triplet<double, int>> diagonal;
+  hessian_.reserve(variable_count());
   for (int w = 0; w < m; ++w) {
     const Eigen::VectorXd weights = basis_->cost_weights(durations_[w]);
-    for (int i = 0; i < n; ++i)
-      if (weights[i] != 0.0) diagonal.emplace_back(w * n + i, w * n + i, 2.0 * weights[i]);
+    for (int i = 0; i < n; ++i) {
+      const int index = w * n + i;
+      hessian_.startVec(index);
+      if (weights[i] != 0.0) hessian_.insertBack(index, index) = 2.0 * weights[i];
+    }
   }
-  hessian_.setFromTriplets(diagonal.begin(), diagonal.end());
-  hessian_.makeCompressed();
+  hessian_.finalize();
 }
 
 Eigen::VectorXd MinSnapProblem::constraint_values(const std::vector<FixedValues>& fixed) const {

@@ -30,6 +30,10 @@ std::string keyframe_path(size_t vehicle, size_t keyframe) {
 // constraints, and continuity glues the segments into one polynomial, so the minimiser
 // would not be unique (see MinSnapProblem). Time is mapped to u ∈ [−1, 1] for conditioning.
 bool axis_is_underdetermined(const std::vector<Keyframe>& keyframes, int axis, int k) {
+  // Fast path: values at k distinct times determine a polynomial of degree < k.
+  int fixed_positions = 0;
+  for (const Keyframe& keyframe : keyframes) fixed_positions += keyframe.fixed[axis][0].has_value() ? 1 : 0;
+  if (fixed_positions >= k) return false;
   const double t0 = keyframes.front().time;
   const double half = 0.5 * (keyframes.back().time - t0);
   std::vector<Eigen::RowVectorXd> rows;

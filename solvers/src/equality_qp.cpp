@@ -273,8 +273,18 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
     double previous = scaled;
     int steps = 0;
     for (;; ++steps) {
-      residual_x = -g - hessian * x - constraint_matrix.transpose() * lambda;
-      residual_lambda = b - constraint_matrix * x;
+      // r_x = −g − H x − Aᵀλ and r_λ = b − A x in one pass over the columns.
+      residual_lambda = b;
+      for (int col = 0; col < n; ++col) {
+        double value = -g[col];
+        for (SparseMatrix::InnerIterator it(hessian, col); it; ++it) value -= it.value() * x[it.row()];
+        const double xc = x[col];
+        for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
+          value -= it.value() * lambda[it.row()];
+          residual_lambda[it.row()] -= it.value() * xc;
+        }
+        residual_x[col] = value;
+      }
       // Backward errors of each block, relative to the terms that make it up.
       const double x_norm = max_abs(x);
       const double stationarity_scale = 1.0 + max_abs(g) + hessian_norm * x_norm + constraint_norm * max_abs(lambda);

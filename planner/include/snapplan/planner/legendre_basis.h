@@ -46,6 +46,9 @@ class LegendreBasis {
   // values (size n), in the order of (B). Any derivative ≥ 0; orders ≥ n give zeros.
   void evaluate(double local_time, double duration, int derivative, double* values) const;
   Eigen::RowVectorXd row(double local_time, double duration, int derivative) const;
+  // The same at the segment start (s = 0) or end (s = T), from tables of the series at
+  // τ = ∓1 (no recurrence): what the constraint rows of a problem need.
+  void evaluate_at_boundary(bool at_end, double duration, int derivative, double* values) const;
 
   // The diagonal of the cost Hessian of one segment: ∫(dᵏx/dtᵏ)² = cᵀ diag(w) c, with
   // w_p = T/(2p+1) for the Legendre functions and 0 for the k monomials.
@@ -58,9 +61,14 @@ class LegendreBasis {
   int minimized_derivative_;
   // series_[p][d]: Legendre coefficients (in τ) of dᵈ/dτᵈ (Jᵏ L_p), d = 0..n−1.
   std::vector<std::vector<Eigen::VectorXd>> series_;
+  // boundary_[side][d][p]: the series of series_[p][d] summed at τ = −1 (side 0), +1 (side 1).
+  std::vector<std::vector<double>> boundary_[2];
 };
 
 // Legendre polynomials L_0..L_{count−1} at τ, by the three-term recurrence.
 void legendre_values(double tau, int count, double* values);
+
+// x^e for an integer e (negative allowed), by repeated multiplication.
+double integer_power(double x, int e);
 
 }  // namespace snapplan::planner
