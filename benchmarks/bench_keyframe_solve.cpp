@@ -4,6 +4,7 @@
 // Every timed solve is checked: it must be optimal and reproduce the cost of a reference
 // solve whose keyframes were verified, so a broken solver cannot post a fast time.
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/min_snap_problem.h"
 
 #include <benchmark/benchmark.h>
 
@@ -68,8 +69,6 @@ void BM_PlanKeyframes(benchmark::State& state) {
   state.counters["variables"] = reference.statistics.variables;
   state.counters["refinement_steps"] = reference.statistics.refinement_steps;
   state.counters["us_per_segment"] = benchmark::Counter(
-      static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["us_per_segment"] = benchmark::Counter(
       static_cast<double>(state.range(0)) * static_cast<double>(state.iterations()),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
@@ -80,6 +79,39 @@ void segment_grid(benchmark::internal::Benchmark* benchmark) {
 }
 
 BENCHMARK(BM_PlanKeyframes)->Apply(segment_grid);
+
+// The KKT solve alone for the three position axes of the same problems (nondimensional,
+// one factorisation, three right-hand sides), with the symbolic analysis reused from the
+// previous iteration: what a re-plan of an unchanged structure pays in the solver.
+void BM_PositionKktSolveWarm(benchmark::State& state) {
+  const int segments = static_cast<int>(state.range(0));
+  const Problem problem = random_problem(segments);
+  const auto& keyframes = problem.vehicles[0].keyframes;
+  std::vector<double> durations;
+  for (int w = 0; w < segments; ++w) durations.push_back(2.0 * (keyframes[w + 1].time - keyframes[w].time) /
+                                                         (keyframes.back().time / segments));
+  const MinSnapProblem qp(LegendreBasis::get(10, 4), durations, fixed_pattern(keyframes, 0));
+  Eigen::MatrixXd values(qp.constraint_count(), 3);
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<FixedValues> fixed;
+    for (const Keyframe& keyframe : keyframes) fixed.push_back(keyframe.fixed[axis]);
+    values.col(axis) = qp.constraint_values(fixed);
+  }
+  const Eigen::MatrixXd costs = Eigen::MatrixXd::Zero(qp.variable_count(), 3);
+  snapplan::solvers::EqualityQpSolver solver({.ordering = snapplan::solvers::KktOrdering::kBanded});
+  solver.solve(qp.hessian(), qp.constraint_matrix(), costs, values);
+  for (auto _ : state) {
+    const auto result = solver.solve(qp.hessian(), qp.constraint_matrix(), costs, values);
+    if (!result.optimal() || !result.reused_analysis) {
+      state.SkipWithError("solve failed or did not reuse its analysis");
+      break;
+    }
+    benchmark::DoNotOptimize(result.primal.data());
+  }
+  state.counters["segments"] = segments;
+}
+
+BENCHMARK(BM_PositionKktSolveWarm)->Apply(segment_grid);
 
 }  // namespace
 

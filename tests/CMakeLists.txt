@@ -30,6 +30,20 @@ foreach(problem ${example_problems})
   set_tests_properties(example.${stem}.sample PROPERTIES DEPENDS example.${stem}.plan)
 endforeach()
 
+# The JSON Schemas agree with the examples and with the plans the command line writes.
+set(example_plans)
+foreach(problem ${example_problems})
+  get_filename_component(stem ${problem} NAME_WE)
+  list(APPEND example_plans ${CMAKE_CURRENT_BINARY_DIR}/${stem}.plan.json)
+endforeach()
+add_test(NAME schemas.match_examples_and_plans
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_schemas.py ${PROJECT_SOURCE_DIR}/schema
+                 ${example_problems} --plans ${example_plans})
+foreach(problem ${example_problems})
+  get_filename_component(stem ${problem} NAME_WE)
+  set_property(TEST schemas.match_examples_and_plans APPEND PROPERTY DEPENDS example.${stem}.plan)
+endforeach()
+
 # Bad input on the command line: a clear message naming the field, exit code 2.
 foreach(bad IN ITEMS decreasing_times unknown_model)
   add_test(NAME cli.rejects.${bad}

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs every Debian (bookworm) package that snapplan's build, tests and benchmarks need.
+# Run as root (or through sudo). Safe to run again.
+set -euo pipefail
+packages=(
+  cmake g++ make pkg-config
+  libeigen3-dev libsuitesparse-dev nlohmann-json3-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-jsonschema  # tests: the JSON Schemas are checked against real files
+)
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+missing=()
+for package in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+echo "snapplan: all build dependencies are installed"
