@@ -21,7 +21,7 @@ AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, doubl
     for (int order = 0; order <= kMaxFixedOrder; ++order)
       if (const auto& value = keyframe.fixed[axis][order])
         magnitude = std::max(magnitude, std::abs(*value - (order == 0 ? scaling.shift : 0.0)) *
-                                            std::pow(time_unit, order));
+                                            integer_power(time_unit, order));
   scaling.scale = magnitude > 0.0 ? magnitude : 1.0;
   return scaling;
 }
@@ -56,7 +56,7 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
       for (int order = 0; order <= kMaxFixedOrder; ++order)
         if (const auto& v = keyframes[i].fixed[axes[a]][order])
           fixed[i][order] = (*v - (order == 0 ? scalings[a].shift : 0.0)) *
-                            std::pow(time_unit, order) / scalings[a].scale;
+                            integer_power(time_unit, order) / scalings[a].scale;
     values.col(a) = problem.constraint_values(fixed);
   }
   const Eigen::MatrixXd linear_costs = Eigen::MatrixXd::Zero(problem.variable_count(), count);
@@ -73,12 +73,15 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
     return false;
   }
   for (int a = 0; a < count; ++a) {
+    const double legendre_factor = scalings[a].scale * integer_power(time_unit, -k);  // β₂ α⁻ᵏ
+    std::vector<double> monomial_factors(k);                                            // β₂ α⁻ʲ
+    for (int j = 0; j < k; ++j) monomial_factors[j] = scalings[a].scale * integer_power(time_unit, -j);
     AxisSolution& solution = solutions[axes[a]];
     solution.coefficients.resize(m);
     for (int w = 0; w < m; ++w) {
       Eigen::VectorXd c = result.primal.col(a).segment(w * n, n);
-      for (int p = 0; p < n - k; ++p) c[p] *= scalings[a].scale * std::pow(time_unit, -k);
-      for (int j = 0; j < k; ++j) c[n - k + j] *= scalings[a].scale * std::pow(time_unit, -j);
+      for (int p = 0; p < n - k; ++p) c[p] *= legendre_factor;
+      for (int j = 0; j < k; ++j) c[n - k + j] *= monomial_factors[j];
       c[n - k] += scalings[a].shift;
       solution.coefficients[w] = std::move(c);
     }

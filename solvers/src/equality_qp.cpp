@@ -65,7 +65,9 @@ double infinity_norm(const SparseMatrix& matrix) {  // max row sum of |a_ij|
 }
 
 // Banded order of the reduced system: kept variables in their original order, each
-// constraint right after the last original variable it involves.
+// constraint right before the last original variable it involves. A variable without cost
+// (zero diagonal) then comes after a constraint that pins it, so its pivot is well away
+// from zero and the regularisation barely perturbs the first solve.
 std::vector<int> banded_order(const SparseMatrix& constraints, const std::vector<int>& reduced_index, int kept) {
   const int n = static_cast<int>(constraints.cols());
   const int m = static_cast<int>(constraints.rows());
@@ -83,8 +85,8 @@ std::vector<int> banded_order(const SparseMatrix& constraints, const std::vector
   order.reserve(kept + m);
   for (int i = bucket_start[0]; i < bucket_start[1]; ++i) order.push_back(kept + rows_by_anchor[i]);
   for (int col = 0; col < n; ++col) {
-    if (reduced_index[col] >= 0) order.push_back(reduced_index[col]);
     for (int i = bucket_start[col + 1]; i < bucket_start[col + 2]; ++i) order.push_back(kept + rows_by_anchor[i]);
+    if (reduced_index[col] >= 0) order.push_back(reduced_index[col]);
   }
   return order;
 }
@@ -264,27 +266,32 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
   bool all_converged = true;
   double worst_scaled_residual = 0.0;
   Eigen::VectorXd x(n), lambda(m), residual_x(n), residual_lambda(m), correction(size);
+  // r_x = −g − H x − Aᵀλ and r_λ = b − A x, in one pass over the columns.
+  auto update_residual = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& lambda, const auto& g, const auto& b) {
+    residual_lambda = b;
+    for (int col = 0; col < n; ++col) {
+      double value = -g[col];
+      for (SparseMatrix::InnerIterator it(hessian, col); it; ++it) value -= it.value() * x[it.row()];
+      const double xc = x[col];
+      for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
+        value -= it.value() * lambda[it.row()];
+        residual_lambda[it.row()] -= it.value() * xc;
+      }
+      residual_x[col] = value;
+    }
+  };
   for (int column = 0; column < rhs_count; ++column) {
     const auto g = linear_costs.col(column);
     const auto b = constraint_values.col(column);
     x.setZero();
     lambda.setZero();
+    residual_x = -g;  // the residual at (x, λ) = 0
+    residual_lambda = b;
     double scaled = std::numeric_limits<double>::infinity();
     double previous = scaled;
     int steps = 0;
     for (;; ++steps) {
-      // r_x = −g − H x − Aᵀλ and r_λ = b − A x in one pass over the columns.
-      residual_lambda = b;
-      for (int col = 0; col < n; ++col) {
-        double value = -g[col];
-        for (SparseMatrix::InnerIterator it(hessian, col); it; ++it) value -= it.value() * x[it.row()];
-        const double xc = x[col];
-        for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
-          value -= it.value() * lambda[it.row()];
-          residual_lambda[it.row()] -= it.value() * xc;
-        }
-        residual_x[col] = value;
-      }
+      if (steps > 0) update_residual(x, lambda, g, b);
       // Backward errors of each block, relative to the terms that make it up.
       const double x_norm = max_abs(x);
       const double stationarity_scale = 1.0 + max_abs(g) + hessian_norm * x_norm + constraint_norm * max_abs(lambda);

@@ -27,8 +27,8 @@
 //    corrections through the factor of (R) — removes the effect of δ, ε and of rounding in S
 //    to machine precision (the approach of OSQP and QDLDL, applied to the unreduced system).
 // Orderings: AMD (general), or `kBanded` for chain-structured problems (each constraint is
-// placed after the last variable it involves), which costs nothing to compute and gives a
-// banded factor: the cost is then linear in the length of the chain.
+// placed just before the last variable it involves), which costs nothing to compute and
+// gives a banded factor: the cost is then linear in the length of the chain.
 //
 // Preconditions for a unique answer: A has full row rank and H is positive definite on the
 // null space of A. A rank-deficient but consistent A still gives a correct x. When the
@@ -57,15 +57,16 @@ std::string_view to_string(EqualityQpStatus status);
 
 enum class KktOrdering {
   kAmd,     // approximate minimum degree: any sparsity pattern
-  kBanded,  // variables in their order, each constraint after its last variable
+  kBanded,  // variables in their order, each constraint just before its last variable
 };
 
 struct EqualityQpOptions {
   KktOrdering ordering = KktOrdering::kAmd;
-  // δ, ε: small enough that refinement converges in 1–3 steps on well-scaled problems,
-  // large enough that LDLᵀ pivots stay far from zero (measured on min-snap KKT systems).
-  double primal_regularization = 1e-8;  // δ
-  double dual_regularization = 1e-8;    // ε
+  // δ, ε: small enough that one refinement step reaches machine precision on min-snap
+  // problems with the banded order, large enough that LDLᵀ stays stable (measured: 1e-12
+  // still passes the test suite, 1e-8 needs 2–3 steps).
+  double primal_regularization = 1e-10;  // δ
+  double dual_regularization = 1e-10;    // ε
   int max_refinement_steps = 30;
   // Refinement stops once both blocks' residuals are below tolerance relative to the terms
   // that make them up (stationarity: 1 + ‖g‖ + ‖H‖‖x‖ + ‖A‖‖λ‖; feasibility:
