@@ -11,6 +11,8 @@
 
 #include <fstream>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 
 namespace {
 
@@ -82,7 +84,12 @@ int run_sample(const std::string& plan_path, double rate, const std::string& out
     return kExitInvalidInput;
   }
   std::ostringstream csv;
-  write_samples_csv(*read.plan, rate, csv);
+  try {
+    write_samples_csv(*read.plan, rate, csv);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "--rate " << rate << ": " << e.what() << "\n";
+    return kExitInvalidInput;
+  }
   return write_text(output, csv.str()) ? 0 : kExitOutputFailed;
 }
 

@@ -45,9 +45,19 @@ foreach(problem ${example_problems})
 endforeach()
 
 # Bad input on the command line: a clear message naming the field, exit code 2.
-foreach(bad IN ITEMS decreasing_times unknown_model)
-  add_test(NAME cli.rejects.${bad}
-           COMMAND ${CMAKE_COMMAND} -DSNAPPLAN=$<TARGET_FILE:snapplan>
-                   -DPROBLEM=${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/${bad}.json
+function(snapplan_add_rejection_test name expect)
+  add_test(NAME cli.rejects.${name}
+           COMMAND ${CMAKE_COMMAND} -DSNAPPLAN=$<TARGET_FILE:snapplan> "-DARGS=${ARGN}" "-DEXPECT=${expect}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_rejection.cmake)
-endforeach()
+endfunction()
+snapplan_add_rejection_test(decreasing_times "vehicles[0].keyframes[2].t"
+                            plan ${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/decreasing_times.json -o -)
+snapplan_add_rejection_test(unknown_model "vehicles[0].model"
+                            plan ${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/unknown_model.json -o -)
+snapplan_add_rejection_test(invalid_on_validate "vehicles[0].model"
+                            validate ${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/unknown_model.json)
+snapplan_add_rejection_test(problem_as_plan "unknown field"
+                            sample ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
+snapplan_add_rejection_test(absurd_sample_rate "--rate"
+                            sample ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json --rate 1e12 -o -)
+set_tests_properties(cli.rejects.absurd_sample_rate PROPERTIES DEPENDS example.three_keyframes.plan)

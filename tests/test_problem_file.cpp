@@ -83,6 +83,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"overflowing_number",
                 with_vehicles(R"([{"id": "a", "keyframes": [{"t": 1e400, "position": [0,0,1]}, {"t": 2, "position": [1,0,1]}]}])"),
                 "", "overflow"},
+        BadCase{"huge_time",
+                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1]}, {"t": 1e300, "position": [1,0,1]}]}])"),
+                "vehicles[0].keyframes[1].t", "within"},
+        BadCase{"huge_value",
+                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [1e200,0,1]}, {"t": 1, "position": [1,0,1]}]}])"),
+                "vehicles[0].keyframes[0]", "exceeds"},
         BadCase{"unknown_format", R"({"format": "snapplan.problem/9", "vehicles": []})", "format", "unknown format"},
         BadCase{"missing_format", R"({"vehicles": []})", "format", "missing"},
         BadCase{"empty_vehicles", with_vehicles("[]"), "vehicles", "at least one vehicle"},
@@ -140,7 +146,7 @@ TEST(ProblemValidation, NonFiniteValuesInCode) {
   const auto errors = validate(problem);
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_EQ(errors[0].path, "vehicles[0].keyframes[1]");
-  EXPECT_NE(errors[0].reason.find("not finite"), std::string::npos);
+  EXPECT_NE(errors[0].reason.find("not finite"), std::string::npos) << errors[0].reason;
   EXPECT_EQ(errors[1].path, "vehicles[0].keyframes[2].t");
 }
 

@@ -1,7 +1,9 @@
 #include "json_fields.h"
 
 #include <cmath>
+#include <fstream>
 #include <set>
+#include <sstream>
 
 namespace snapplan::planner::json_fields {
 
@@ -11,6 +13,15 @@ std::string member_path(const std::string& path, std::string_view name) {
 
 std::string index_path(const std::string& path, size_t index) {
   return path + "[" + std::to_string(index) + "]";
+}
+
+std::optional<std::string> read_file_text(const std::filesystem::path& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return std::nullopt;
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (file.bad()) return std::nullopt;
+  return text.str();
 }
 
 namespace {

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -15,6 +16,9 @@
 namespace snapplan::planner::json_fields {
 
 using nlohmann::json;
+
+// The whole content of a file; nullopt when it cannot be read.
+std::optional<std::string> read_file_text(const std::filesystem::path& path);
 
 // Parses text; syntax errors (with line and column) and duplicate keys go to errors.
 std::optional<json> parse_strict(std::string_view text, std::vector<ValidationError>& errors);

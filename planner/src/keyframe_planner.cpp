@@ -83,6 +83,11 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
       for (int p = 0; p < n - k; ++p) c[p] *= legendre_factor;
       for (int j = 0; j < k; ++j) c[n - k + j] *= monomial_factors[j];
       c[n - k] += scalings[a].shift;
+      if (!c.allFinite()) {
+        message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes[a]) +
+                  ": coefficients overflowed when mapped back to real units";
+        return false;
+      }
       solution.coefficients[w] = std::move(c);
     }
   }

@@ -2,8 +2,6 @@
 
 #include "json_fields.h"
 
-#include <fstream>
-#include <sstream>
 
 namespace snapplan::planner {
 
@@ -79,6 +77,11 @@ PlanReadResult read_plan_text(std::string_view text) {
     reader.error(member_path(path, name), "required field is missing");
     return nullptr;
   };
+  auto read_number = [&reader](const json& value, const std::string& path, double& target) {
+    const auto number = reader.number(value, path);
+    if (number) target = *number;
+    return number.has_value();
+  };
   Plan plan;
   if (const json* format = required(root, "", "format"))
     if (auto value = reader.string(*format, "format"); value && *value != kPlanFormat)
@@ -152,14 +155,15 @@ PlanReadResult read_plan_text(std::string_view text) {
       if (!reader.object(segment, spath, {"t0", "t1", "x", "y", "z", "yaw", "monomial"})) continue;
       const json* t0 = required(segment, spath, "t0");
       const json* t1 = required(segment, spath, "t1");
-      const auto start = t0 ? reader.number(*t0, member_path(spath, "t0")) : std::nullopt;
-      const auto end = t1 ? reader.number(*t1, member_path(spath, "t1")) : std::nullopt;
-      if (start && end) {
-        if (w == 0) knots.push_back(*start);
-        else if (!knots.empty() && *start != knots.back())
+      double start = 0.0, end = 0.0;
+      const bool times_ok = t0 && t1 && read_number(*t0, member_path(spath, "t0"), start) &&
+                            read_number(*t1, member_path(spath, "t1"), end);
+      if (times_ok) {
+        if (w == 0) knots.push_back(start);
+        else if (!knots.empty() && start != knots.back())
           reader.error(member_path(spath, "t0"), "must equal the previous segment's t1");
-        if (!(*end > *start)) reader.error(member_path(spath, "t1"), "must be greater than t0");
-        knots.push_back(*end);
+        if (!(end > start)) reader.error(member_path(spath, "t1"), "must be greater than t0");
+        knots.push_back(end);
       }
       for (int axis = 0; axis < kAxisCount; ++axis) {
         const json* values = required(segment, spath, axis_name(axis));
@@ -187,11 +191,9 @@ PlanReadResult read_plan_text(std::string_view text) {
 }
 
 PlanReadResult read_plan_file(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return {std::nullopt, {{"", "cannot open plan file " + path.string()}}};
-  std::ostringstream text;
-  text << file.rdbuf();
-  return read_plan_text(text.str());
+  const auto text = json_fields::read_file_text(path);
+  if (!text) return {std::nullopt, {{"", "cannot read plan file " + path.string()}}};
+  return read_plan_text(*text);
 }
 
 }  // namespace snapplan::planner

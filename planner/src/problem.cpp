@@ -118,8 +118,8 @@ std::vector<ValidationError> validate(const Problem& problem) {
     for (size_t i = 0; i < keyframes.size(); ++i) {
       const Keyframe& keyframe = keyframes[i];
       const std::string kpath = keyframe_path(v, i);
-      if (!std::isfinite(keyframe.time)) {
-        error(kpath + ".t", "must be a finite number");
+      if (!std::isfinite(keyframe.time) || std::abs(keyframe.time) > kMaxMagnitude) {
+        error(kpath + ".t", "must be a finite number within ±1e9 s");
         times_ok = false;
       } else if (i > 0 && std::isfinite(keyframes[i - 1].time)) {
         const double gap = keyframe.time - keyframes[i - 1].time;
@@ -129,7 +129,7 @@ std::vector<ValidationError> validate(const Problem& problem) {
                  << keyframes[i - 1].time;
           error(kpath + ".t", reason.str());
           times_ok = false;
-        } else if (gap < kMinSegmentDuration) {
+        } else if (gap < kMinSegmentDuration || !std::isfinite(gap)) {
           std::ostringstream reason;
           reason << "segment " << i - 1 << " lasts " << gap << " s, less than the minimum "
                  << kMinSegmentDuration << " s";
@@ -140,9 +140,9 @@ std::vector<ValidationError> validate(const Problem& problem) {
       for (int axis = 0; axis < kAxisCount; ++axis)
         for (int order = 0; order <= kMaxFixedOrder; ++order) {
           const auto& value = keyframe.fixed[axis][order];
-          if (value && !std::isfinite(*value))
+          if (value && !(std::abs(*value) <= kMaxMagnitude))
             error(kpath, std::string("fixed value of axis ") + axis_name(axis) + ", derivative " +
-                             std::to_string(order) + " is not finite");
+                             std::to_string(order) + " is not finite or exceeds ±1e9");
         }
     }
     if (!basis_ok || !times_ok) continue;

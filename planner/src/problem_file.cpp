@@ -2,8 +2,6 @@
 
 #include "json_fields.h"
 
-#include <fstream>
-#include <sstream>
 
 namespace snapplan::planner {
 
@@ -128,11 +126,9 @@ ProblemReadResult read_problem_text(std::string_view text) {
 }
 
 ProblemReadResult read_problem_file(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return {std::nullopt, {{"", "cannot open problem file " + path.string()}}};
-  std::ostringstream text;
-  text << file.rdbuf();
-  return read_problem_text(text.str());
+  const auto text = json_fields::read_file_text(path);
+  if (!text) return {std::nullopt, {{"", "cannot read problem file " + path.string()}}};
+  return read_problem_text(*text);
 }
 
 }  // namespace snapplan::planner

@@ -21,6 +21,9 @@ const char* axis_name(int axis);  // "x", "y", "z", "yaw"
 inline constexpr int kMaxFixedOrder = 4;
 // Shortest segment the planner accepts (seconds).
 inline constexpr double kMinSegmentDuration = 1e-6;
+// Largest magnitude of a time (s) or fixed value (SI units) the planner accepts: beyond it
+// the nondimensional scaling factors α^±k would leave the range of double precision.
+inline constexpr double kMaxMagnitude = 1e9;
 // Largest n_p accepted (the thesis uses 9–15, §7.2.2).
 inline constexpr int kMaxCoefficients = 15;
 
