@@ -1,7 +1,7 @@
 // The `snapplan` command line: plan problem files offline, validate them, sample plans.
 //
-// Exit codes: 0 success; 1 bad command line; 2 invalid input file; 3 the solve failed;
-// 4 a file could not be written.
+// Exit codes: 0 success; 2 invalid input file; 3 the solve failed; 4 a file could not be
+// written; a bad command line gets CLI11's message and its code (≥ 100).
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/plan_file.h"
 #include "snapplan/planner/problem_file.h"

@@ -65,6 +65,44 @@ TEST(PlanFile, MonomialExportAgreesWithLegendreEvaluation) {
   }
 }
 
+// A third party evaluates a plan file from the documented convention alone (file JSON, the
+// standard library's std::legendre, and Cauchy's formula for repeated integration,
+// (Jᵏf)(τ) = 1/(k−1)! ∫_{−1}^{τ} (τ−u)^{k−1} f(u) du, by 40-point Gauss–Legendre, exact
+// for these polynomial integrands): it matches our evaluation to 1e-12 of the scale.
+TEST(PlanFile, ThirdPartyEvaluationFromTheDocumentedConvention) {
+  const Plan plan = example_plan();
+  const auto document = nlohmann::json::parse(write_plan_text(plan));
+  const int n = document["basis"]["coefficients"];
+  std::vector<double> nodes, weights;
+  gauss_legendre(40, nodes, weights);
+  auto repeated_integral = [&](int p, int k, double tau) {  // (Jᵏ L_p)(τ)
+    double sum = 0.0;
+    for (size_t q = 0; q < nodes.size(); ++q) {
+      const double u = -1.0 + 0.5 * (tau + 1.0) * (nodes[q] + 1.0);
+      sum += 0.5 * (tau + 1.0) * weights[q] * std::pow(tau - u, k - 1) * std::legendre(p, u);
+    }
+    return sum / std::tgamma(k);
+  };
+  for (const auto& vehicle : document["vehicles"]) {
+    const VehiclePlan& ours = plan.vehicles[&vehicle - &document["vehicles"][0]];
+    for (const auto& segment : vehicle["segments"]) {
+      const double t0 = segment["t0"], t1 = segment["t1"], T = t1 - t0;
+      for (int axis = 0; axis < kAxisCount; ++axis) {
+        const int k = axis == 3 ? document["basis"]["yaw_minimize_derivative"].get<int>()
+                                : document["basis"]["minimize_derivative"].get<int>();
+        const std::vector<double> c = segment[axis_name(axis)];
+        for (double fraction : {0.0, 0.25, 0.6, 1.0}) {
+          const double s = fraction * T, tau = 2.0 * s / T - 1.0;
+          double x = 0.0;
+          for (int p = 0; p < n - k; ++p) x += c[p] * std::pow(T / 2, k) * repeated_integral(p, k, tau);
+          for (int j = 0; j < k; ++j) x += c[n - k + j] * std::pow(s, j);
+          EXPECT_NEAR(x, ours.axes[axis].evaluate(t0 + s), 1e-12 * 3.0) << axis_name(axis) << " t " << t0 + s;
+        }
+      }
+    }
+  }
+}
+
 // Every CSV row equals direct evaluation (printed with 17 digits, so to rounding).
 TEST(Sampling, CsvAgreesWithEvaluation) {
   const Plan plan = example_plan();
