@@ -73,12 +73,34 @@ void BM_PlanKeyframes(benchmark::State& state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// The same with one KeyframePlanner kept across iterations: re-planning an unchanged
+// structure (new keyframe values would cost the same) reuses analyses and buffers.
+void BM_ReplanKeyframes(benchmark::State& state) {
+  const Problem problem = random_problem(static_cast<int>(state.range(0)));
+  const Plan reference = plan_keyframes(problem);
+  if (!reference.ok() || !keyframes_hit(problem, reference)) {
+    state.SkipWithError("reference solve failed its check");
+    return;
+  }
+  KeyframePlanner planner;
+  for (auto _ : state) {
+    const Plan plan = planner.plan(problem);
+    if (!plan.ok() || std::abs(plan.cost - reference.cost) > 1e-9 * reference.cost) {
+      state.SkipWithError("a timed solve did not reproduce the verified optimum");
+      break;
+    }
+    benchmark::DoNotOptimize(plan.cost);
+  }
+  state.counters["segments"] = static_cast<double>(state.range(0));
+}
+
 void segment_grid(benchmark::internal::Benchmark* benchmark) {
   for (int segments : kSegmentCounts) benchmark->Arg(segments);
   benchmark->Unit(benchmark::kMicrosecond);
 }
 
 BENCHMARK(BM_PlanKeyframes)->Apply(segment_grid);
+BENCHMARK(BM_ReplanKeyframes)->Apply(segment_grid);
 
 // The KKT solve alone for the three position axes of the same problems (nondimensional,
 // one factorisation, three right-hand sides), with the symbolic analysis reused from the

@@ -96,7 +96,14 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
 
 }  // namespace
 
-Plan plan_keyframes(const Problem& problem) {
+// Variables are segment-major and constraints join neighbouring segments: a chain.
+KeyframePlanner::KeyframePlanner()
+    : position_solver_({.ordering = solvers::KktOrdering::kBanded}),
+      yaw_solver_({.ordering = solvers::KktOrdering::kBanded}) {}
+
+Plan plan_keyframes(const Problem& problem) { return KeyframePlanner().plan(problem); }
+
+Plan KeyframePlanner::plan(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
   Plan plan;
   plan.basis = problem.basis;
@@ -106,8 +113,6 @@ Plan plan_keyframes(const Problem& problem) {
     plan.message = std::to_string(plan.errors.size()) + " validation error(s)";
     return plan;
   }
-  // Variables are segment-major and constraints join neighbouring segments: a chain.
-  solvers::EqualityQpSolver solver({.ordering = solvers::KktOrdering::kBanded});
   for (const Vehicle& vehicle : problem.vehicles) {
     const auto& keyframes = vehicle.keyframes;
     const int m = static_cast<int>(keyframes.size()) - 1;
@@ -130,6 +135,7 @@ Plan plan_keyframes(const Problem& problem) {
 
     std::vector<AxisSolution> solutions(kAxisCount);
     for (const auto& group : groups) {
+      solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
       if (!solve_axis_group(vehicle, group, problem.basis, time_unit, solver, solutions,
                             plan.statistics, plan.message)) {
         plan.status = PlanStatus::kSolverFailed;

@@ -129,8 +129,15 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
   result.multipliers.setZero(m, rhs_count);
 
   // 1. Split the variables: E (diagonal-only positive Hessian column) and R (the rest).
-  std::vector<int> kept, eliminated, reduced_index(n, -1);
-  std::vector<double> eliminated_inverse_diagonal(n, 0.0);  // 1/D_e, by original index
+  Workspace& w = workspace_;  // buffers kept between solves: no allocation when sizes repeat
+  std::vector<int>& kept = w.kept;
+  std::vector<int>& eliminated = w.eliminated;
+  std::vector<int>& reduced_index = w.reduced_index;
+  std::vector<double>& eliminated_inverse_diagonal = w.inverse_diagonal;  // 1/D_e, by original index
+  kept.clear();
+  eliminated.clear();
+  reduced_index.assign(n, -1);
+  eliminated_inverse_diagonal.assign(n, 0.0);
   for (int col = 0; col < n; ++col) {
     const int begin = hessian.outerIndexPtr()[col], end = hessian.outerIndexPtr()[col + 1];
     double diagonal = 0.0;
@@ -155,12 +162,15 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
 
   // 2. The regularised reduced matrix (R) + diag(δI, −εI), both triangles, assembled
   //    column by column in compressed form (rows come out sorted, no triplet sort).
-  const SparseMatrix transposed = constraint_matrix.transpose();  // row access to A
-  std::vector<int> starts{0}, rows;
-  std::vector<double> values;
-  rows.reserve(static_cast<size_t>(2 * constraint_matrix.nonZeros() + size));
-  values.reserve(rows.capacity());
-  std::vector<std::pair<int, double>> column;
+  w.transposed = constraint_matrix.transpose();  // row access to A
+  const SparseMatrix& transposed = w.transposed;
+  std::vector<int>& starts = w.starts;
+  std::vector<int>& rows = w.rows;
+  std::vector<double>& values = w.values;
+  starts.assign(1, 0);
+  rows.clear();
+  values.clear();
+  std::vector<std::pair<int, double>>& column = w.column;
   for (int c = 0; c < nr; ++c) {
     const int j = kept[c];
     column.clear();
@@ -184,9 +194,11 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
     }
     starts.push_back(static_cast<int>(rows.size()));
   }
-  std::vector<double> accumulator(m, 0.0);
-  std::vector<char> touched(m, 0);
-  std::vector<int> touched_rows;
+  std::vector<double>& accumulator = w.accumulator;
+  std::vector<char>& touched = w.touched;
+  std::vector<int>& touched_rows = w.touched_rows;
+  accumulator.assign(m, 0.0);
+  touched.assign(m, 0);
   for (int r = 0; r < m; ++r) {
     touched_rows.clear();
     for (SparseMatrix::InnerIterator it(transposed, r); it; ++it) {
@@ -225,8 +237,8 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
       analysed_ && static_cast<int>(analysis_.column_starts.size()) == size + 1 &&
       analysis_.column_starts == starts && analysis_.row_indices == rows;
   if (!same_pattern) {
-    analysis_.column_starts = std::move(starts);
-    analysis_.row_indices = std::move(rows);
+    analysis_.column_starts = starts;
+    analysis_.row_indices = rows;
     analyse(size, options_.ordering == KktOrdering::kBanded ? banded_order(constraint_matrix, reduced_index, nr)
                                                             : std::vector<int>{});
   }
@@ -236,8 +248,18 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
   Analysis& a = analysis_;
   const int factor_nonzeros = a.factor_column_starts[size];
   result.factor_nonzeros = factor_nonzeros;
-  std::vector<int> factor_rows(factor_nonzeros), pattern(size), flag(size);
-  std::vector<double> factor_values(factor_nonzeros), diagonal(size), work(size);
+  std::vector<int>& factor_rows = w.factor_rows;
+  std::vector<int>& pattern = w.pattern;
+  std::vector<int>& flag = w.flag;
+  std::vector<double>& factor_values = w.factor_values;
+  std::vector<double>& diagonal = w.diagonal;
+  std::vector<double>& work = w.work;
+  factor_rows.resize(factor_nonzeros);
+  factor_values.resize(factor_nonzeros);
+  pattern.resize(size);
+  flag.resize(size);
+  diagonal.resize(size);
+  work.resize(size);
   const int pivots = ldl_numeric(
       size, a.column_starts.data(), a.row_indices.data(), values.data(), a.factor_column_starts.data(),
       a.elimination_parent.data(), a.factor_column_counts.data(), factor_rows.data(), factor_values.data(),
@@ -248,7 +270,8 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
     result.message = "zero pivot in LDL factorisation at column " + std::to_string(pivots);
     return result;
   }
-  std::vector<double> permuted(size);
+  std::vector<double>& permuted = w.permuted;
+  permuted.resize(size);
   auto solve_regularised = [&](Eigen::VectorXd& v) {
     ldl_perm(size, permuted.data(), v.data(), a.permutation.data());
     ldl_lsolve(size, permuted.data(), a.factor_column_starts.data(), factor_rows.data(), factor_values.data());
@@ -265,7 +288,16 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
   const double constraint_norm = infinity_norm(constraint_matrix);
   bool all_converged = true;
   double worst_scaled_residual = 0.0;
-  Eigen::VectorXd x(n), lambda(m), residual_x(n), residual_lambda(m), correction(size);
+  Eigen::VectorXd& x = w.x;
+  Eigen::VectorXd& lambda = w.lambda;
+  Eigen::VectorXd& residual_x = w.residual_x;
+  Eigen::VectorXd& residual_lambda = w.residual_lambda;
+  Eigen::VectorXd& correction = w.correction;
+  x.resize(n);
+  lambda.resize(m);
+  residual_x.resize(n);
+  residual_lambda.resize(m);
+  correction.resize(size);
   // r_x = −g − H x − Aᵀλ and r_λ = b − A x, in one pass over the columns.
   auto update_residual = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& lambda, const auto& g, const auto& b) {
     residual_lambda = b;

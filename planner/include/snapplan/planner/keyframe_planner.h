@@ -15,6 +15,7 @@
 // and the cost is β₂² α^{1−2k} times the nondimensional cost (α⁻⁷ for snap, (6.5)).
 #include "snapplan/planner/plan.h"
 #include "snapplan/planner/problem.h"
+#include "snapplan/solvers/equality_qp.h"
 
 namespace snapplan::planner {
 
@@ -25,8 +26,22 @@ struct AxisScaling {
 // The spatial map of one axis of a vehicle (see above); time_unit is α.
 AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, double time_unit);
 
-// Plans every vehicle. Never throws on bad input: an invalid problem gives kInvalid with
-// every error, a failed solve kSolverFailed with the reason.
+// Plans problems one after another, keeping the solvers' symbolic analyses and buffers:
+// re-planning a problem of the same structure (same segment count and fixed pattern) pays
+// only the numeric work. Not thread-safe: use one planner per thread.
+class KeyframePlanner {
+ public:
+  KeyframePlanner();
+  // Plans every vehicle. Never throws on bad input: an invalid problem gives kInvalid with
+  // every error, a failed solve kSolverFailed with the reason.
+  Plan plan(const Problem& problem);
+
+ private:
+  solvers::EqualityQpSolver position_solver_;
+  solvers::EqualityQpSolver yaw_solver_;
+};
+
+// KeyframePlanner().plan(problem): a one-off plan.
 Plan plan_keyframes(const Problem& problem);
 
 }  // namespace snapplan::planner

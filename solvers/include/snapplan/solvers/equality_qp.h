@@ -117,8 +117,25 @@ class EqualityQpSolver {
   // Orders (AMD when permutation is empty) and runs the symbolic LDL on analysis_'s pattern.
   void analyse(int size, std::vector<int> permutation);
 
+  // Buffers of one solve, kept so that repeated solves of similar size do not allocate.
+  struct Workspace {
+    std::vector<int> kept, eliminated, reduced_index;
+    std::vector<double> inverse_diagonal;
+    SparseMatrix transposed;
+    std::vector<int> starts, rows;  // the regularised reduced matrix, compressed columns
+    std::vector<double> values;
+    std::vector<std::pair<int, double>> column;
+    std::vector<double> accumulator;
+    std::vector<char> touched;
+    std::vector<int> touched_rows;
+    std::vector<int> factor_rows, pattern, flag;
+    std::vector<double> factor_values, diagonal, work, permuted;
+    Eigen::VectorXd x, lambda, residual_x, residual_lambda, correction;
+  };
+
   EqualityQpOptions options_;
   Analysis analysis_;
+  Workspace workspace_;
   bool analysed_ = false;
 };
 
