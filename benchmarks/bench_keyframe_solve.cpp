@@ -50,7 +50,10 @@ bool keyframes_hit(const Problem& problem, const Plan& plan) {
   return true;
 }
 
-void BM_PlanKeyframes(benchmark::State& state) {
+// Times `plan_once(problem)` on the problem with state.range(0) segments; every timed plan
+// must reproduce the cost of a reference plan whose keyframes were verified.
+template <typename PlanOnce>
+void time_plans(benchmark::State& state, PlanOnce plan_once) {
   const Problem problem = random_problem(static_cast<int>(state.range(0)));
   const Plan reference = plan_keyframes(problem);
   if (!reference.ok() || !keyframes_hit(problem, reference)) {
@@ -58,7 +61,7 @@ void BM_PlanKeyframes(benchmark::State& state) {
     return;
   }
   for (auto _ : state) {
-    const Plan plan = plan_keyframes(problem);
+    const Plan plan = plan_once(problem);
     if (!plan.ok() || std::abs(plan.cost - reference.cost) > 1e-9 * reference.cost) {
       state.SkipWithError("a timed solve did not reproduce the verified optimum");
       break;
@@ -73,25 +76,14 @@ void BM_PlanKeyframes(benchmark::State& state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-// The same with one KeyframePlanner kept across iterations: re-planning an unchanged
-// structure (new keyframe values would cost the same) reuses analyses and buffers.
+// A one-off plan: fresh solvers, symbolic analysis and buffers every time.
+void BM_PlanKeyframes(benchmark::State& state) { time_plans(state, plan_keyframes); }
+
+// One KeyframePlanner kept across iterations: re-planning an unchanged structure (new
+// keyframe values would cost the same) reuses analyses and buffers.
 void BM_ReplanKeyframes(benchmark::State& state) {
-  const Problem problem = random_problem(static_cast<int>(state.range(0)));
-  const Plan reference = plan_keyframes(problem);
-  if (!reference.ok() || !keyframes_hit(problem, reference)) {
-    state.SkipWithError("reference solve failed its check");
-    return;
-  }
   KeyframePlanner planner;
-  for (auto _ : state) {
-    const Plan plan = planner.plan(problem);
-    if (!plan.ok() || std::abs(plan.cost - reference.cost) > 1e-9 * reference.cost) {
-      state.SkipWithError("a timed solve did not reproduce the verified optimum");
-      break;
-    }
-    benchmark::DoNotOptimize(plan.cost);
-  }
-  state.counters["segments"] = static_cast<double>(state.range(0));
+  time_plans(state, [&planner](const Problem& problem) { return planner.plan(problem); });
 }
 
 void segment_grid(benchmark::internal::Benchmark* benchmark) {
