@@ -12,6 +12,7 @@ endfunction()
 
 snapplan_add_test(test_legendre_basis test_legendre_basis.cpp)
 snapplan_add_test(test_equality_qp test_equality_qp.cpp)
+snapplan_add_test(test_dual_active_set_qp test_dual_active_set_qp.cpp)
 snapplan_add_test(test_min_snap test_min_snap.cpp reference_min_snap.cpp)
 snapplan_add_test(test_problem_file test_problem_file.cpp)
 snapplan_add_test(test_plan_file test_plan_file.cpp)
