@@ -1,5 +1,6 @@
 // The dual active-set QP against brute-force enumeration of active sets, planted optima,
 // and the direct KKT solver; warm starts, added constraints and infeasibility.
+#include "qp_examples.h"
 #include "snapplan/planner/min_snap_problem.h"
 #include "snapplan/solvers/dual_active_set_qp.h"
 #include "snapplan/solvers/equality_qp.h"
@@ -12,12 +13,7 @@
 namespace snapplan::solvers {
 namespace {
 
-Eigen::MatrixXd random_matrix(int rows, int cols, std::mt19937& rng) {
-  std::normal_distribution<double> normal;
-  Eigen::MatrixXd m(rows, cols);
-  for (int i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
-  return m;
-}
+using testing::random_matrix;
 
 // Random strictly convex QP; when `zero_block`, the last variables have no cost and the
 // equalities pin them (the structure of the Legendre basis).
@@ -164,7 +160,7 @@ TEST(DualActiveSetQp, RecoversPlantedOptimumAndActiveSet) {
 TEST(DualActiveSetQp, AddedConstraintsResumeToTheFreshOptimum) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 20; ++trial) {
-    DenseQp qp = random_qp(8, 2, 5, 0, rng);
+    DenseQp qp = testing::random_feasible_qp(8, 2, 5, 0, rng);
     DualActiveSetQp solver;
     const QpResult first = solver.solve(qp);
     if (!first.optimal()) continue;
@@ -190,15 +186,7 @@ TEST(DualActiveSetQp, AddedConstraintsResumeToTheFreshOptimum) {
 }
 
 TEST(DualActiveSetQp, InfeasibleProblemsNameTheConstraint) {
-  DenseQp qp;
-  qp.hessian = Eigen::MatrixXd::Identity(2, 2);
-  qp.linear_cost = Eigen::VectorXd::Zero(2);
-  qp.equality_matrix.resize(0, 2);
-  qp.equality_values.resize(0);
-  qp.inequality_matrix.resize(2, 2);
-  qp.inequality_matrix << 1, 0, -1, 0;  // x₀ ≤ −1 and x₀ ≥ 1
-  qp.inequality_values.resize(2);
-  qp.inequality_values << -1, -1;
+  const DenseQp qp = testing::contradictory_bounds_qp();
   DualActiveSetQp solver;
   const QpResult result = solver.solve(qp);
   EXPECT_EQ(result.status, QpStatus::kInfeasible) << result.brief();
