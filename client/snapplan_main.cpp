@@ -6,6 +6,7 @@
 #include "snapplan/planner/plan_file.h"
 #include "snapplan/planner/problem_file.h"
 #include "snapplan/planner/sampling.h"
+#include "snapplan/planner/scaling.h"
 
 #include <CLI/CLI.hpp>
 
@@ -93,6 +94,26 @@ int run_sample(const std::string& plan_path, double rate, const std::string& out
   return write_text(output, csv.str()) ? 0 : kExitOutputFailed;
 }
 
+int run_scale(const std::string& plan_path, double alpha, const std::string& output) {
+  const PlanReadResult read = read_plan_file(plan_path);
+  if (!read.plan) {
+    print_errors(plan_path, read.errors);
+    return kExitInvalidInput;
+  }
+  if (!read.plan->ok()) {
+    std::cerr << plan_path << ": plan has status \"" << to_string(read.plan->status) << "\"; nothing to scale\n";
+    return kExitInvalidInput;
+  }
+  if (!(alpha > 0.0) || !std::isfinite(alpha)) {
+    std::cerr << "--time " << alpha << ": the time scale must be positive and finite\n";
+    return kExitInvalidInput;
+  }
+  const Plan scaled = time_scaled(*read.plan, alpha);
+  if (!write_text(output, write_plan_text(scaled))) return kExitOutputFailed;
+  std::cerr << scaled.message << ": cost " << read.plan->cost << " -> " << scaled.cost << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -118,7 +139,14 @@ int main(int argc, char** argv) {
   sample->add_option("-r,--rate", rate, "samples per second")->check(CLI::PositiveNumber)->capture_default_str();
   sample->add_option("-o,--output", output, "CSV file to write; - for stdout")->capture_default_str();
 
+  double alpha = 1.0;
+  CLI::App* scale = app.add_subcommand("scale", "Time-scale a plan exactly (t -> alpha t, no re-solve; cost x alpha^(1-2k))");
+  scale->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  scale->add_option("-t,--time", alpha, "time scale alpha > 0 (2 = twice as slow)")->required();
+  scale->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  if (scale->parsed()) return run_scale(plan_path, alpha, output);
   if (plan->parsed()) return run_plan(problem_path, output, monomial, quiet);
   if (validate->parsed()) return run_validate(problem_path);
   return run_sample(plan_path, rate, output);

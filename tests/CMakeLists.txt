@@ -63,3 +63,11 @@ snapplan_add_rejection_test(problem_as_plan "unknown field"
 snapplan_add_rejection_test(absurd_sample_rate "--rate"
                             sample ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json --rate 1e12 -o -)
 set_tests_properties(cli.rejects.absurd_sample_rate PROPERTIES DEPENDS example.three_keyframes.plan)
+snapplan_add_rejection_test(zero_time_scale "--time"
+                            scale ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json --time 0 -o -)
+set_tests_properties(cli.rejects.zero_time_scale PROPERTIES DEPENDS example.three_keyframes.plan)
+add_test(NAME cli.scale.example
+         COMMAND snapplan scale ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json --time 2
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.scaled.plan.json)
+set_tests_properties(cli.scale.example PROPERTIES DEPENDS example.three_keyframes.plan
+                     PASS_REGULAR_EXPRESSION "time-scaled by 2")

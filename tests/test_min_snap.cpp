@@ -2,6 +2,7 @@
 // formulation, numerical integrals and the exact time-scaling law.
 #include "reference_min_snap.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/scaling.h"
 
 #include <gtest/gtest.h>
 
@@ -222,6 +223,45 @@ TEST(MinSnap, TimeScalingIsExact) {
         EXPECT_NEAR(scaled_plan.vehicles[0].axes[axis].evaluate(alpha * t), plan.vehicles[0].axes[axis].evaluate(t),
                     1e-9 * 3.0);
   }
+}
+
+// The exact map of a plan (scaling.h) equals re-solving the scaled problem: time by α
+// (coefficients to 1e-9 relative of their size) and space by a shift and scale per axis.
+TEST(MinSnap, ScalingAPlanEqualsResolving) {
+  const Problem base = five_keyframes(10);
+  const Plan plan = plan_keyframes(base);
+  ASSERT_TRUE(plan.ok());
+  for (double alpha : {0.25, 2.0, 7.0}) {
+    Problem scaled = base;
+    for (Keyframe& k : scaled.vehicles[0].keyframes) {
+      k.time = base.vehicles[0].keyframes[0].time + alpha * (k.time - base.vehicles[0].keyframes[0].time);
+      for (int axis = 0; axis < kAxisCount; ++axis)
+        for (int order = 1; order <= kMaxFixedOrder; ++order)
+          if (k.fixed[axis][order]) *k.fixed[axis][order] *= std::pow(alpha, -order);
+    }
+    const Plan resolved = plan_keyframes(scaled);
+    const Plan mapped = time_scaled(plan, alpha);
+    ASSERT_TRUE(resolved.ok());
+    EXPECT_NEAR(mapped.cost, resolved.cost, 1e-9 * resolved.cost);
+    for (int axis = 0; axis < kAxisCount; ++axis)
+      for (int w = 0; w < 4; ++w) {
+        const Eigen::VectorXd& a = mapped.vehicles[0].axes[axis].coefficients(w);
+        const Eigen::VectorXd& b = resolved.vehicles[0].axes[axis].coefficients(w);
+        EXPECT_LT((a - b).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + b.lpNorm<Eigen::Infinity>())) << alpha;
+      }
+  }
+  // Space: x → 3 − 2x maps fixed values the same way (derivatives by −2).
+  Problem mirrored = base;
+  for (Keyframe& k : mirrored.vehicles[0].keyframes)
+    for (int order = 0; order <= kMaxFixedOrder; ++order)
+      if (k.fixed[kX][order]) *k.fixed[kX][order] = (order == 0 ? 3.0 : 0.0) - 2.0 * *k.fixed[kX][order];
+  const Plan resolved = plan_keyframes(mirrored);
+  const PiecewisePolynomial mapped = space_mapped(plan.vehicles[0].axis(Axis::kX), -2.0, 3.0);
+  for (int w = 0; w < 4; ++w)
+    EXPECT_LT((mapped.coefficients(w) - resolved.vehicles[0].axis(Axis::kX).coefficients(w)).lpNorm<Eigen::Infinity>(),
+              1e-9 * (1.0 + mapped.coefficients(w).lpNorm<Eigen::Infinity>()));
+  EXPECT_NEAR(mapped.cost(), 4.0 * plan.vehicles[0].axis(Axis::kX).cost(), 1e-12 * mapped.cost());
+  EXPECT_THROW(time_scaled(plan, 0.0), std::invalid_argument);
 }
 
 // Axes with different fixed patterns are solved as separate groups and still agree with

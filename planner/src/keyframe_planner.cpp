@@ -1,6 +1,7 @@
 #include "snapplan/planner/keyframe_planner.h"
 
 #include "snapplan/planner/min_snap_problem.h"
+#include "snapplan/planner/scaling.h"
 #include "snapplan/solvers/equality_qp.h"
 
 #include <chrono>
@@ -73,16 +74,12 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
     return false;
   }
   for (int a = 0; a < count; ++a) {
-    const double legendre_factor = scalings[a].scale * integer_power(time_unit, -k);  // β₂ α⁻ᵏ
-    std::vector<double> monomial_factors(k);                                            // β₂ α⁻ʲ
-    for (int j = 0; j < k; ++j) monomial_factors[j] = scalings[a].scale * integer_power(time_unit, -j);
     AxisSolution& solution = solutions[axes[a]];
     solution.coefficients.resize(m);
     for (int w = 0; w < m; ++w) {
-      Eigen::VectorXd c = result.primal.col(a).segment(w * n, n);
-      for (int p = 0; p < n - k; ++p) c[p] *= legendre_factor;
-      for (int j = 0; j < k; ++j) c[n - k + j] *= monomial_factors[j];
-      c[n - k] += scalings[a].shift;
+      // The exact map back (6.5): w(t) = β₁ + β₂ w̃((t − t₀)/α).
+      Eigen::VectorXd c = scaled_coefficients(problem.basis(), result.primal.col(a).segment(w * n, n), time_unit,
+                                              scalings[a].scale, scalings[a].shift);
       if (!c.allFinite()) {
         message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes[a]) +
                   ": coefficients overflowed when mapped back to real units";
