@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include <fstream>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -73,20 +74,27 @@ int run_validate(const std::string& problem_path) {
   return 0;
 }
 
-int run_sample(const std::string& plan_path, double rate, const std::string& output) {
-  const PlanReadResult read = read_plan_file(plan_path);
+// A plan file with status optimal, or nullopt after printing why not.
+std::optional<Plan> read_optimal_plan(const std::string& plan_path) {
+  PlanReadResult read = read_plan_file(plan_path);
   if (!read.plan) {
     print_errors(plan_path, read.errors);
-    return kExitInvalidInput;
+    return std::nullopt;
   }
   if (!read.plan->ok()) {
     std::cerr << plan_path << ": plan has status \"" << to_string(read.plan->status)
-              << "\"; there is no trajectory to sample\n";
-    return kExitInvalidInput;
+              << "\"; there is no trajectory in it\n";
+    return std::nullopt;
   }
+  return std::move(read.plan);
+}
+
+int run_sample(const std::string& plan_path, double rate, const std::string& output) {
+  const auto plan = read_optimal_plan(plan_path);
+  if (!plan) return kExitInvalidInput;
   std::ostringstream csv;
   try {
-    write_samples_csv(*read.plan, rate, csv);
+    write_samples_csv(*plan, rate, csv);
   } catch (const std::invalid_argument& e) {
     std::cerr << "--rate " << rate << ": " << e.what() << "\n";
     return kExitInvalidInput;
@@ -95,22 +103,15 @@ int run_sample(const std::string& plan_path, double rate, const std::string& out
 }
 
 int run_scale(const std::string& plan_path, double alpha, const std::string& output) {
-  const PlanReadResult read = read_plan_file(plan_path);
-  if (!read.plan) {
-    print_errors(plan_path, read.errors);
-    return kExitInvalidInput;
-  }
-  if (!read.plan->ok()) {
-    std::cerr << plan_path << ": plan has status \"" << to_string(read.plan->status) << "\"; nothing to scale\n";
-    return kExitInvalidInput;
-  }
+  const auto plan = read_optimal_plan(plan_path);
+  if (!plan) return kExitInvalidInput;
   if (!(alpha > 0.0) || !std::isfinite(alpha)) {
     std::cerr << "--time " << alpha << ": the time scale must be positive and finite\n";
     return kExitInvalidInput;
   }
-  const Plan scaled = time_scaled(*read.plan, alpha);
+  const Plan scaled = time_scaled(*plan, alpha);
   if (!write_text(output, write_plan_text(scaled))) return kExitOutputFailed;
-  std::cerr << scaled.message << ": cost " << read.plan->cost << " -> " << scaled.cost << "\n";
+  std::cerr << scaled.message << ": cost " << plan->cost << " -> " << scaled.cost << "\n";
   return 0;
 }
 
