@@ -21,7 +21,8 @@ Problem random_problem(int segments) {
   std::mt19937 rng(static_cast<unsigned>(segments));
   std::uniform_real_distribution<double> position(-10.0, 10.0), duration(0.5, 2.0), yaw(-3.0, 3.0);
   Problem problem;
-  Vehicle vehicle{"quad", "hummingbird", {}};
+  Vehicle vehicle;
+  vehicle.id = "quad";
   double t = 0.0;
   for (int i = 0; i <= segments; ++i) {
     Keyframe keyframe;
@@ -77,7 +78,9 @@ void time_plans(benchmark::State& state, PlanOnce plan_once) {
 }
 
 // A one-off plan: fresh solvers, symbolic analysis and buffers every time.
-void BM_PlanKeyframes(benchmark::State& state) { time_plans(state, plan_keyframes); }
+void BM_PlanKeyframes(benchmark::State& state) {
+  time_plans(state, [](const Problem& problem) { return plan_keyframes(problem); });
+}
 
 // One KeyframePlanner kept across iterations: re-planning an unchanged structure (new
 // keyframe values would cost the same) reuses analyses and buffers.

@@ -12,5 +12,6 @@ snapplan_add_library(snapplan_planner
     src/plan_file.cpp
     src/sampling.cpp
     src/scaling.cpp
+    src/inequality_constraints.cpp
   PUBLIC_DEPENDS snapplan_solvers snapplan_geometry Eigen3::Eigen
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json)

@@ -37,7 +37,10 @@ Problem single_vehicle(std::vector<Keyframe> keyframes, Basis basis = {}) {
   rest(keyframes.back(), basis);
   Problem problem;
   problem.basis = basis;
-  problem.vehicles.push_back({"quad", "hummingbird", std::move(keyframes)});
+  Vehicle vehicle;
+  vehicle.id = "quad";
+  vehicle.keyframes = std::move(keyframes);
+  problem.vehicles.push_back(std::move(vehicle));
   return problem;
 }
 

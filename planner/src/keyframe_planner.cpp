@@ -1,9 +1,13 @@
 #include "snapplan/planner/keyframe_planner.h"
 
+#include "snapplan/planner/inequality_constraints.h"
 #include "snapplan/planner/min_snap_problem.h"
 #include "snapplan/planner/scaling.h"
+#include "snapplan/solvers/dual_active_set_qp.h"
 #include "snapplan/solvers/equality_qp.h"
+#include "snapplan/solvers/ipopt_qp.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -29,37 +33,58 @@ AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, doubl
 
 namespace {
 
-struct AxisSolution {
-  std::vector<Eigen::VectorXd> coefficients;  // real units, per segment
-};
+using AxisCoefficients = std::vector<Eigen::VectorXd>;  // real units, per segment
 
-// Solves the axes in `axes` (which share a pattern and k) of one vehicle.
-bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, const Basis& basis,
-                      double time_unit, solvers::EqualityQpSolver& solver,
-                      std::vector<AxisSolution>& solutions, SolveStatistics& statistics,
-                      std::string& message) {
-  const auto& keyframes = vehicle.keyframes;
-  const int m = static_cast<int>(keyframes.size()) - 1;
-  const int k = basis.minimized_derivative(axes.front());
-  const int n = basis.coefficients;
-  std::vector<double> durations(m);
-  for (int w = 0; w < m; ++w) durations[w] = (keyframes[w + 1].time - keyframes[w].time) / time_unit;
-  const MinSnapProblem problem(LegendreBasis::get(n, k), durations,
-                               fixed_pattern(keyframes, axes.front()));
+// One vehicle in nondimensional time (§6.2.1): t = t₀ + α τ, and each axis's spatial map.
+struct NondimensionalFrame {
+  double time_unit = 1.0;          // α
+  std::vector<double> durations;   // T̃_w
+  std::array<AxisScaling, kAxisCount> axes;
 
-  const int count = static_cast<int>(axes.size());
-  std::vector<AxisScaling> scalings(count);
-  Eigen::MatrixXd values(problem.constraint_count(), count);
-  for (int a = 0; a < count; ++a) {
-    scalings[a] = axis_scaling(keyframes, axes[a], time_unit);
+  explicit NondimensionalFrame(const std::vector<Keyframe>& keyframes) {
+    const int m = static_cast<int>(keyframes.size()) - 1;
+    time_unit = 0.5 * (keyframes.back().time - keyframes.front().time) / m;
+    for (int w = 0; w < m; ++w) durations.push_back((keyframes[w + 1].time - keyframes[w].time) / time_unit);
+    for (int axis = 0; axis < kAxisCount; ++axis) axes[axis] = axis_scaling(keyframes, axis, time_unit);
+  }
+  // w̃⁽ʲ⁾ = (w⁽ʲ⁾ − β₁[j = 0]) αʲ / β₂
+  std::vector<FixedValues> fixed_values(const std::vector<Keyframe>& keyframes, int axis) const {
     std::vector<FixedValues> fixed(keyframes.size());
     for (size_t i = 0; i < keyframes.size(); ++i)
       for (int order = 0; order <= kMaxFixedOrder; ++order)
-        if (const auto& v = keyframes[i].fixed[axes[a]][order])
-          fixed[i][order] = (*v - (order == 0 ? scalings[a].shift : 0.0)) *
-                            integer_power(time_unit, order) / scalings[a].scale;
-    values.col(a) = problem.constraint_values(fixed);
+        if (const auto& v = keyframes[i].fixed[axis][order])
+          fixed[i][order] = (*v - (order == 0 ? axes[axis].shift : 0.0)) * integer_power(time_unit, order) /
+                            axes[axis].scale;
+    return fixed;
   }
+  // The exact map back (6.5) of one axis's nondimensional solution (segment-major).
+  bool map_back(const LegendreBasis& basis, const Eigen::Ref<const Eigen::VectorXd>& solution, int axis,
+                AxisCoefficients& coefficients) const {
+    const int n = basis.coefficients();
+    coefficients.clear();
+    for (size_t w = 0; w < durations.size(); ++w) {
+      coefficients.push_back(scaled_coefficients(basis, solution.segment(static_cast<Eigen::Index>(w) * n, n),
+                                                 time_unit, axes[axis].scale, axes[axis].shift));
+      if (!coefficients.back().allFinite()) return false;
+    }
+    return true;
+  }
+};
+
+std::string overflow_message(const Vehicle& vehicle, int axis) {
+  return "vehicle \"" + vehicle.id + "\", axis " + axis_name(axis) + ": coefficients overflowed when mapped back to real units";
+}
+
+// Solves the axes in `axes` (which share a pattern and k) of one vehicle directly.
+bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, const Basis& basis,
+                      const NondimensionalFrame& frame, solvers::EqualityQpSolver& solver,
+                      std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics, std::string& message) {
+  const auto& keyframes = vehicle.keyframes;
+  const MinSnapProblem problem(LegendreBasis::get(basis.coefficients, basis.minimized_derivative(axes.front())),
+                               frame.durations, fixed_pattern(keyframes, axes.front()));
+  const int count = static_cast<int>(axes.size());
+  Eigen::MatrixXd values(problem.constraint_count(), count);
+  for (int a = 0; a < count; ++a) values.col(a) = problem.constraint_values(frame.fixed_values(keyframes, axes[a]));
   const Eigen::MatrixXd linear_costs = Eigen::MatrixXd::Zero(problem.variable_count(), count);
   const solvers::EqualityQpResult result =
       solver.solve(problem.hessian(), problem.constraint_matrix(), linear_costs, values);
@@ -67,38 +92,117 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
   statistics.constraints += problem.constraint_count() * count;
   statistics.factorizations += 1;
   statistics.refinement_steps = std::max(statistics.refinement_steps, result.refinement_steps);
-  statistics.kkt_residual = std::max(
-      {statistics.kkt_residual, result.stationarity_residual, result.feasibility_residual});
+  statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.feasibility_residual});
   if (!result.optimal()) {
     message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes.front()) + ": " + result.brief();
     return false;
   }
-  for (int a = 0; a < count; ++a) {
-    AxisSolution& solution = solutions[axes[a]];
-    solution.coefficients.resize(m);
-    for (int w = 0; w < m; ++w) {
-      // The exact map back (6.5): w(t) = β₁ + β₂ w̃((t − t₀)/α).
-      Eigen::VectorXd c = scaled_coefficients(problem.basis(), result.primal.col(a).segment(w * n, n), time_unit,
-                                              scalings[a].scale, scalings[a].shift);
-      if (!c.allFinite()) {
-        message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes[a]) +
-                  ": coefficients overflowed when mapped back to real units";
-        return false;
+  for (int a = 0; a < count; ++a)
+    if (!frame.map_back(problem.basis(), result.primal.col(a), axes[a], solutions[axes[a]])) {
+      message = overflow_message(vehicle, axes[a]);
+      return false;
+    }
+  return true;
+}
+
+// x, y and z of a vehicle with inequalities, as one dense QP: corridors and polytopes couple
+// the axes. Variables [x̃; ỹ; z̃], each block as in MinSnapProblem; each sampled family (P)
+// of inequality_constraints.h gives one row, mapped to nondimensional units: a real
+// derivative r_a⁽ᵈ⁾ is β₂ α⁻ᵈ r̃_a⁽ᵈ⁾ (+ β₁ for d = 0).
+PlanStatus solve_position_jointly(const Vehicle& vehicle, size_t index, const Basis& basis,
+                                  const NondimensionalFrame& frame, const PlanOptions& options,
+                                  std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics,
+                                  std::string& message) {
+  const auto& keyframes = vehicle.keyframes;
+  const auto legendre = LegendreBasis::get(basis.coefficients, basis.minimize_derivative);
+  const int n = basis.coefficients;
+  const int m = static_cast<int>(frame.durations.size());
+  const int block = m * n;
+  solvers::DenseQp qp;
+  qp.hessian = Eigen::MatrixXd::Zero(3 * block, 3 * block);
+  qp.linear_cost = Eigen::VectorXd::Zero(3 * block);
+  std::vector<MinSnapProblem> axes;
+  int equalities = 0;
+  for (int a = 0; a < 3; ++a) {
+    axes.emplace_back(legendre, frame.durations, fixed_pattern(keyframes, a));
+    equalities += axes.back().constraint_count();
+  }
+  qp.equality_matrix = Eigen::MatrixXd::Zero(equalities, 3 * block);
+  qp.equality_values.resize(equalities);
+  for (int a = 0, row = 0; a < 3; ++a) {
+    qp.hessian.block(a * block, a * block, block, block) = Eigen::MatrixXd(axes[a].hessian());
+    qp.equality_matrix.block(row, a * block, axes[a].constraint_count(), block) = Eigen::MatrixXd(axes[a].constraint_matrix());
+    qp.equality_values.segment(row, axes[a].constraint_count()) = axes[a].constraint_values(frame.fixed_values(keyframes, a));
+    row += axes[a].constraint_count();
+  }
+  const std::vector<PointConstraint> families = point_constraints(vehicle, index);
+  std::vector<std::string> descriptions;
+  std::vector<Eigen::RowVectorXd> rows;
+  std::vector<double> values;
+  for (const PointConstraint& family : families) {
+    const int w = family.segment;
+    for (double t : constraint_sample_times(keyframes[w].time, keyframes[w + 1].time, family.samples)) {
+      const double local = (t - keyframes[w].time) / frame.time_unit;
+      const Eigen::RowVectorXd basis_row = legendre->row(local, frame.durations[w], family.derivative);
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(3 * block);
+      double bound = family.bound;
+      for (int a = 0; a < 3; ++a) {
+        if (family.weights[a] == 0.0) continue;
+        const AxisScaling& scaling = frame.axes[a];
+        row.segment(a * block + w * n, n) =
+            family.weights[a] * scaling.scale * integer_power(frame.time_unit, -family.derivative) * basis_row;
+        if (family.derivative == 0) bound -= family.weights[a] * scaling.shift;
       }
-      solution.coefficients[w] = std::move(c);
+      std::ostringstream description;
+      description << family.source << " (" << family.side << ") at t = " << t << " s";
+      descriptions.push_back(description.str());
+      rows.push_back(row);
+      values.push_back(bound);
     }
   }
-  return true;
+  qp.inequality_matrix.resize(static_cast<Eigen::Index>(rows.size()), 3 * block);
+  qp.inequality_values.resize(static_cast<Eigen::Index>(rows.size()));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    qp.inequality_matrix.row(static_cast<Eigen::Index>(r)) = rows[r];
+    qp.inequality_values[static_cast<Eigen::Index>(r)] = values[r];
+  }
+  const solvers::QpResult result = options.backend == QpBackend::kIpopt ? solvers::solve_with_ipopt(qp)
+                                                                         : solvers::DualActiveSetQp().solve(qp);
+  statistics.variables += 3 * block;
+  statistics.constraints += equalities;
+  statistics.inequalities += static_cast<int>(rows.size());
+  statistics.active_constraints += static_cast<int>(result.active_set.size());
+  statistics.qp_iterations += result.iterations;
+  statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
+  if (result.status == solvers::QpStatus::kInfeasible) {
+    message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
+    message += result.infeasible_constraint >= 0
+                   ? "the conflict was proved at " + descriptions[result.infeasible_constraint]
+                   : std::string("the keyframe conditions themselves conflict");
+    if (options.backend == QpBackend::kIpopt) message += " (Ipopt: local infeasibility, no single culprit)";
+    return PlanStatus::kInfeasible;
+  }
+  if (!result.optimal()) {
+    message = "vehicle \"" + vehicle.id + "\": " + result.brief();
+    return PlanStatus::kSolverFailed;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (!frame.map_back(*legendre, result.primal.segment(a * block, block), a, solutions[a])) {
+      message = overflow_message(vehicle, a);
+      return PlanStatus::kSolverFailed;
+    }
+  return PlanStatus::kOptimal;
 }
 
 }  // namespace
 
 // Variables are segment-major and constraints join neighbouring segments: a chain.
-KeyframePlanner::KeyframePlanner()
-    : position_solver_({.ordering = solvers::KktOrdering::kBanded}),
+KeyframePlanner::KeyframePlanner(PlanOptions options)
+    : options_(options),
+      position_solver_({.ordering = solvers::KktOrdering::kBanded}),
       yaw_solver_({.ordering = solvers::KktOrdering::kBanded}) {}
 
-Plan plan_keyframes(const Problem& problem) { return KeyframePlanner().plan(problem); }
+Plan plan_keyframes(const Problem& problem, const PlanOptions& options) { return KeyframePlanner(options).plan(problem); }
 
 Plan KeyframePlanner::plan(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
@@ -110,31 +214,41 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     plan.message = std::to_string(plan.errors.size()) + " validation error(s)";
     return plan;
   }
-  for (const Vehicle& vehicle : problem.vehicles) {
+  for (size_t index = 0; index < problem.vehicles.size(); ++index) {
+    const Vehicle& vehicle = problem.vehicles[index];
     const auto& keyframes = vehicle.keyframes;
-    const int m = static_cast<int>(keyframes.size()) - 1;
-    const double time_unit = 0.5 * (keyframes.back().time - keyframes.front().time) / m;  // α
+    const NondimensionalFrame frame(keyframes);
+    std::vector<AxisCoefficients> solutions(kAxisCount);
 
-    // Group the position axes by pattern; yaw (its own k) is always a group of its own.
+    // Position: one joint QP when inequalities couple the axes; otherwise the direct solve,
+    // with axes grouped by fixed pattern (axes sharing one share a factorisation).
     std::vector<std::vector<int>> groups;
-    std::vector<FixedPattern> group_patterns;
-    for (int axis = 0; axis < 3; ++axis) {
-      const FixedPattern pattern = fixed_pattern(keyframes, axis);
-      size_t g = 0;
-      while (g < groups.size() && group_patterns[g] != pattern) ++g;
-      if (g == groups.size()) {
-        groups.emplace_back();
-        group_patterns.push_back(pattern);
+    if (vehicle.has_inequalities()) {
+      const PlanStatus status =
+          solve_position_jointly(vehicle, index, problem.basis, frame, options_, solutions, plan.statistics, plan.message);
+      if (status != PlanStatus::kOptimal) {
+        plan.status = status;
+        plan.vehicles.clear();
+        return plan;
       }
-      groups[g].push_back(axis);
+    } else {
+      std::vector<FixedPattern> group_patterns;
+      for (int axis = 0; axis < 3; ++axis) {
+        const FixedPattern pattern = fixed_pattern(keyframes, axis);
+        size_t g = 0;
+        while (g < groups.size() && group_patterns[g] != pattern) ++g;
+        if (g == groups.size()) {
+          groups.emplace_back();
+          group_patterns.push_back(pattern);
+        }
+        groups[g].push_back(axis);
+      }
     }
-    groups.push_back({static_cast<int>(Axis::kYaw)});
+    groups.push_back({static_cast<int>(Axis::kYaw)});  // yaw: its own k, always direct
 
-    std::vector<AxisSolution> solutions(kAxisCount);
     for (const auto& group : groups) {
       solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
-      if (!solve_axis_group(vehicle, group, problem.basis, time_unit, solver, solutions,
-                            plan.statistics, plan.message)) {
+      if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, solutions, plan.statistics, plan.message)) {
         plan.status = PlanStatus::kSolverFailed;
         plan.vehicles.clear();
         return plan;
@@ -142,19 +256,23 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     }
     std::vector<double> knots;
     for (const Keyframe& keyframe : keyframes) knots.push_back(keyframe.time);
-    VehiclePlan vehicle_plan{vehicle.id, vehicle.model, {}, 0.0, 0.0};
+    VehiclePlan vehicle_plan{vehicle.id, vehicle.model, {}, 0.0, 0.0, {}};
     for (int axis = 0; axis < kAxisCount; ++axis)
       vehicle_plan.axes.emplace_back(
           LegendreBasis::get(problem.basis.coefficients, problem.basis.minimized_derivative(axis)),
-          knots, std::move(solutions[axis].coefficients));
+          knots, std::move(solutions[axis]));
     for (int axis = 0; axis < 3; ++axis) vehicle_plan.cost += vehicle_plan.axes[axis].cost();
     vehicle_plan.yaw_cost = vehicle_plan.axis(Axis::kYaw).cost();
+    if (vehicle.has_inequalities())
+      vehicle_plan.constraint_violation =
+          dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
     plan.cost += vehicle_plan.cost;
     plan.yaw_cost += vehicle_plan.yaw_cost;
     plan.vehicles.push_back(std::move(vehicle_plan));
   }
   plan.status = PlanStatus::kOptimal;
-  plan.message = "unique optimum of the equality-constrained problem";
+  plan.message = plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
+                                                  : "unique optimum of the equality-constrained problem";
   plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
 }

@@ -10,6 +10,7 @@ std::string_view to_string(PlanStatus status) {
     case PlanStatus::kOptimal: return "optimal";
     case PlanStatus::kInvalid: return "invalid";
     case PlanStatus::kSolverFailed: return "solver_failed";
+    case PlanStatus::kInfeasible: return "infeasible";
   }
   return "unknown";
 }
@@ -35,11 +36,20 @@ std::string Plan::report() const {
     out << "  " << vehicle.id << " (" << vehicle.model << "): " << x.segment_count()
         << " segment(s), t = " << vehicle.start_time() << " .. " << vehicle.end_time()
         << " s, cost " << vehicle.cost << ", yaw cost " << vehicle.yaw_cost << "\n";
+    const ConstraintViolations& v = vehicle.constraint_violation;
+    const std::pair<const char*, const std::optional<double>*> kinds[] = {
+        {"corridor", &v.corridor}, {"polytope", &v.polytope}, {"derivative bound", &v.derivative_bound}};
+    for (const auto& [name, worst] : kinds)
+      if (*worst) out << "    worst " << name << " violation (dense check): " << **worst << "\n";
   }
-  if (ok())
+  if (ok()) {
     out << "  " << statistics.variables << " variables, " << statistics.constraints
-        << " constraints, " << statistics.factorizations << " factorisation(s), KKT residual "
+        << " equality constraints, " << statistics.factorizations << " factorisation(s), KKT residual "
         << statistics.kkt_residual << "\n";
+    if (statistics.inequalities > 0)
+      out << "  " << statistics.inequalities << " sampled inequalities, " << statistics.active_constraints
+          << " active, " << statistics.qp_iterations << " QP iterations\n";
+  }
   return out.str();
 }
 

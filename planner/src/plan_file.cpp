@@ -36,7 +36,10 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
                         {"constraints", plan.statistics.constraints},
                         {"factorizations", plan.statistics.factorizations},
                         {"refinement_steps", plan.statistics.refinement_steps},
-                        {"kkt_residual", plan.statistics.kkt_residual}};
+                        {"kkt_residual", plan.statistics.kkt_residual},
+                        {"inequalities", plan.statistics.inequalities},
+                        {"active_constraints", plan.statistics.active_constraints},
+                        {"qp_iterations", plan.statistics.qp_iterations}};
   json vehicles = json::array();
   for (const VehiclePlan& vehicle : plan.vehicles) {
     json segments = json::array();
@@ -58,6 +61,14 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
                         {"cost", vehicle.cost},
                         {"yaw_cost", vehicle.yaw_cost},
                         {"segments", segments}});
+    const ConstraintViolations& v = vehicle.constraint_violation;
+    if (v.corridor || v.polytope || v.derivative_bound) {
+      json violations = json::object();
+      if (v.corridor) violations["corridor"] = *v.corridor;
+      if (v.polytope) violations["polytope"] = *v.polytope;
+      if (v.derivative_bound) violations["derivative_bound"] = *v.derivative_bound;
+      vehicles.back()["constraint_violation"] = violations;
+    }
   }
   root["vehicles"] = vehicles;
   return root.dump(2) + "\n";
@@ -91,7 +102,7 @@ PlanReadResult read_plan_text(std::string_view text) {
     if (auto value = reader.string(*status, "status")) {
       bool known = false;
       for (PlanStatus s : {PlanStatus::kNotRun, PlanStatus::kOptimal, PlanStatus::kInvalid,
-                           PlanStatus::kSolverFailed})
+                           PlanStatus::kSolverFailed, PlanStatus::kInfeasible})
         if (*value == to_string(s)) {
           plan.status = s;
           known = true;
@@ -129,7 +140,7 @@ PlanReadResult read_plan_text(std::string_view text) {
   for (size_t v = 0; v < vehicles->size(); ++v) {
     const std::string path = index_path("vehicles", v);
     const json& entry = (*vehicles)[v];
-    if (!reader.object(entry, path, {"id", "model", "cost", "yaw_cost", "segments"})) continue;
+    if (!reader.object(entry, path, {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation"})) continue;
     VehiclePlan vehicle;
     if (const json* id = required(entry, path, "id"))
       if (auto value = reader.string(*id, member_path(path, "id"))) vehicle.id = *value;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -62,6 +63,80 @@ int fixed_count(const FixedValues& values) {
   int count = 0;
   for (const auto& value : values) count += value.has_value() ? 1 : 0;
   return count;
+}
+
+void validate_inequalities(const Vehicle& vehicle, const std::string& path, std::vector<ValidationError>& errors) {
+  auto error = [&errors](std::string where, std::string reason) { errors.push_back({std::move(where), std::move(reason)}); };
+  const int segments = static_cast<int>(vehicle.keyframes.size()) - 1;
+  auto check_segment = [&](const std::string& where, int segment) {
+    if (segment < 0 || segment >= segments) {
+      error(where, "unknown segment " + std::to_string(segment) + " (this vehicle has segments 0.." +
+                       std::to_string(segments - 1) + ")");
+      return false;
+    }
+    return true;
+  };
+  auto check_samples = [&](const std::string& where, int samples) {
+    if (samples < 1 || samples > kMaxSamples)
+      error(where, "must be from 1 to " + std::to_string(kMaxSamples) + ", got " + std::to_string(samples));
+  };
+  for (size_t c = 0; c < vehicle.corridors.size(); ++c) {
+    const Corridor& corridor = vehicle.corridors[c];
+    const std::string where = path + ".corridors[" + std::to_string(c) + "]";
+    check_samples(where + ".samples", corridor.samples);
+    if (!(corridor.half_width > 0.0) || corridor.half_width > kMaxMagnitude)
+      error(where + ".half_width", "must be positive (and at most 1e9 m)");
+    if (!check_segment(where + ".segment", corridor.segment)) continue;
+    double distance = 0.0;
+    bool fixed = true;
+    for (int a = 0; a < 3; ++a) {
+      const auto& start = vehicle.keyframes[corridor.segment].fixed[a][0];
+      const auto& end = vehicle.keyframes[corridor.segment + 1].fixed[a][0];
+      fixed = fixed && start && end;
+      if (start && end) distance = std::max(distance, std::abs(*end - *start));
+    }
+    if (!fixed) error(where, "a corridor needs the positions of both its keyframes fixed in x, y and z");
+    else if (distance < 1e-9) error(where, "a corridor needs distinct keyframe positions (it follows the line between them)");
+  }
+  for (size_t q = 0; q < vehicle.polytopes.size(); ++q) {
+    const PolytopeCorridor& polytope = vehicle.polytopes[q];
+    const std::string where = path + ".polytopes[" + std::to_string(q) + "]";
+    check_samples(where + ".samples", polytope.samples);
+    check_segment(where + ".segment", polytope.segment);
+    if (polytope.normals.empty()) error(where + ".A", "needs at least one face");
+    if (polytope.normals.size() != polytope.offsets.size())
+      error(where + ".b", "needs one entry per row of A (" + std::to_string(polytope.normals.size()) + ")");
+    for (size_t r = 0; r < polytope.normals.size(); ++r) {
+      double norm = 0.0;
+      bool finite = true;
+      for (double value : polytope.normals[r]) {
+        norm += value * value;
+        finite = finite && std::abs(value) <= kMaxMagnitude;
+      }
+      if (!finite || !(norm > 0.0)) error(where + ".A[" + std::to_string(r) + "]", "must be a finite, nonzero normal");
+      if (r < polytope.offsets.size() && !(std::abs(polytope.offsets[r]) <= kMaxMagnitude))
+        error(where + ".b[" + std::to_string(r) + "]", "must be finite (within ±1e9)");
+    }
+  }
+  for (size_t i = 0; i < vehicle.bounds.size(); ++i) {
+    const DerivativeBound& bound = vehicle.bounds[i];
+    const std::string where = path + ".bounds[" + std::to_string(i) + "]";
+    check_samples(where + ".samples", bound.samples);
+    if (bound.derivative < 1 || bound.derivative > 3)
+      error(where + ".derivative", "must be velocity, acceleration or jerk");
+    bool any = false;
+    for (int a = 0; a < 3; ++a) {
+      for (const auto* limit : {&bound.min[a], &bound.max[a]})
+        if (*limit && !(std::abs(**limit) <= kMaxMagnitude))
+          error(where, std::string("limit of axis ") + axis_name(a) + " is not finite or exceeds ±1e9");
+      any = any || bound.min[a] || bound.max[a];
+      if (bound.min[a] && bound.max[a] && *bound.min[a] > *bound.max[a])
+        error(where + ".min[" + std::to_string(a) + "]", "exceeds max[" + std::to_string(a) + "]");
+    }
+    if (!any) error(where, "gives no limit: set min or max for at least one axis");
+    for (size_t j = 0; j < bound.segments.size(); ++j)
+      check_segment(where + ".segments[" + std::to_string(j) + "]", bound.segments[j]);
+  }
 }
 
 }  // namespace
@@ -158,6 +233,7 @@ std::vector<ValidationError> validate(const Problem& problem) {
                     std::to_string(basis.coefficients) + " coefficients: basis.coefficients must be at least " +
                     std::to_string(count));
       }
+    validate_inequalities(vehicle, path, errors);
     for (int axis = 0; axis < kAxisCount; ++axis) {
       const int k = basis.minimized_derivative(axis);
       if (axis_is_underdetermined(keyframes, axis, k))

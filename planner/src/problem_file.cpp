@@ -2,6 +2,8 @@
 
 #include "json_fields.h"
 
+#include <array>
+
 
 namespace snapplan::planner {
 
@@ -71,6 +73,100 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
   return keyframe;
 }
 
+std::optional<int> optional_integer(Reader& reader, const json& object, const std::string& path, const char* name,
+                                    std::optional<int> fallback) {
+  if (!object.contains(name)) {
+    if (!fallback) reader.error(member_path(path, name), "required field is missing");
+    return fallback;
+  }
+  return reader.integer(object[name], member_path(path, name));
+}
+
+// A 3-vector of numbers or nulls.
+bool read_limits(Reader& reader, const json& value, const std::string& path, std::array<std::optional<double>, 3>& out) {
+  if (!value.is_array() || value.size() != 3) {
+    reader.error(path, "must be an array of 3 entries (x, y, z), each a number or null");
+    return false;
+  }
+  bool ok = true;
+  for (int a = 0; a < 3; ++a) out[a] = reader.number_or_null(value[a], index_path(path, a), ok);
+  return ok;
+}
+
+void read_inequalities(Reader& reader, const json& entry, const std::string& path, Vehicle& vehicle) {
+  if (entry.contains("corridors") && reader.array(entry["corridors"], member_path(path, "corridors"))) {
+    const json& list = entry["corridors"];
+    for (size_t c = 0; c < list.size(); ++c) {
+      const std::string where = index_path(member_path(path, "corridors"), c);
+      if (!reader.object(list[c], where, {"segment", "half_width", "samples"})) continue;
+      Corridor corridor;
+      if (auto segment = optional_integer(reader, list[c], where, "segment", std::nullopt)) corridor.segment = *segment;
+      if (auto samples = optional_integer(reader, list[c], where, "samples", kDefaultSamples)) corridor.samples = *samples;
+      if (!list[c].contains("half_width")) reader.error(member_path(where, "half_width"), "required field is missing");
+      else if (auto width = reader.number(list[c]["half_width"], member_path(where, "half_width"))) corridor.half_width = *width;
+      vehicle.corridors.push_back(corridor);
+    }
+  }
+  if (entry.contains("polytopes") && reader.array(entry["polytopes"], member_path(path, "polytopes"))) {
+    const json& list = entry["polytopes"];
+    for (size_t q = 0; q < list.size(); ++q) {
+      const std::string where = index_path(member_path(path, "polytopes"), q);
+      if (!reader.object(list[q], where, {"segment", "A", "b", "samples"})) continue;
+      PolytopeCorridor polytope;
+      if (auto segment = optional_integer(reader, list[q], where, "segment", std::nullopt)) polytope.segment = *segment;
+      if (auto samples = optional_integer(reader, list[q], where, "samples", kDefaultSamples)) polytope.samples = *samples;
+      if (!list[q].contains("A") || !list[q].contains("b")) {
+        reader.error(where, "needs both A (rows of 3 numbers) and b");
+      } else if (reader.array(list[q]["A"], member_path(where, "A")) && reader.array(list[q]["b"], member_path(where, "b"))) {
+        const json& rows = list[q]["A"];
+        for (size_t r = 0; r < rows.size(); ++r) {
+          const std::string row_path = index_path(member_path(where, "A"), r);
+          std::array<double, 3> normal{};
+          if (!rows[r].is_array() || rows[r].size() != 3) {
+            reader.error(row_path, "must be an array of 3 numbers");
+            continue;
+          }
+          for (int a = 0; a < 3; ++a)
+            if (auto value = reader.number(rows[r][a], index_path(row_path, a))) normal[a] = *value;
+          polytope.normals.push_back(normal);
+        }
+        const json& offsets = list[q]["b"];
+        for (size_t r = 0; r < offsets.size(); ++r)
+          if (auto value = reader.number(offsets[r], index_path(member_path(where, "b"), r))) polytope.offsets.push_back(*value);
+      }
+      vehicle.polytopes.push_back(std::move(polytope));
+    }
+  }
+  if (entry.contains("bounds") && reader.array(entry["bounds"], member_path(path, "bounds"))) {
+    const json& list = entry["bounds"];
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string where = index_path(member_path(path, "bounds"), i);
+      if (!reader.object(list[i], where, {"derivative", "min", "max", "segments", "samples"})) continue;
+      DerivativeBound bound;
+      if (!list[i].contains("derivative")) {
+        reader.error(member_path(where, "derivative"), "required field is missing");
+      } else if (auto name = reader.string(list[i]["derivative"], member_path(where, "derivative"))) {
+        const std::string_view names[] = {"velocity", "acceleration", "jerk"};
+        bound.derivative = 0;
+        for (int d = 0; d < 3; ++d)
+          if (*name == names[d]) bound.derivative = d + 1;
+        if (bound.derivative == 0)
+          reader.error(member_path(where, "derivative"), "must be velocity, acceleration or jerk, got \"" + *name + "\"");
+      }
+      if (list[i].contains("min")) read_limits(reader, list[i]["min"], member_path(where, "min"), bound.min);
+      if (list[i].contains("max")) read_limits(reader, list[i]["max"], member_path(where, "max"), bound.max);
+      if (auto samples = optional_integer(reader, list[i], where, "samples", kDefaultSamples)) bound.samples = *samples;
+      if (list[i].contains("segments") && reader.array(list[i]["segments"], member_path(where, "segments"))) {
+        const json& segments = list[i]["segments"];
+        for (size_t j = 0; j < segments.size(); ++j)
+          if (auto segment = reader.integer(segments[j], index_path(member_path(where, "segments"), j)))
+            bound.segments.push_back(*segment);
+      }
+      vehicle.bounds.push_back(std::move(bound));
+    }
+  }
+}
+
 }  // namespace
 
 ProblemReadResult read_problem_text(std::string_view text) {
@@ -99,7 +195,8 @@ ProblemReadResult read_problem_text(std::string_view text) {
       const std::string path = index_path("vehicles", v);
       const json& entry = vehicles[v];
       Vehicle vehicle;
-      if (reader.object(entry, path, {"id", "model", "keyframes"})) {
+      if (reader.object(entry, path, {"id", "model", "keyframes", "corridors", "polytopes", "bounds"})) {
+        read_inequalities(reader, entry, path, vehicle);
         if (!entry.contains("id")) reader.error(member_path(path, "id"), "required field is missing");
         else if (auto id = reader.string(entry["id"], member_path(path, "id"))) vehicle.id = *id;
         if (entry.contains("model"))

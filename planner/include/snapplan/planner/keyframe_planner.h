@@ -1,6 +1,7 @@
 #pragma once
 // Optimal keyframe navigation (thesis §6.2.1): validate, nondimensionalise, build one
-// MinSnapProblem per axis, solve directly, map back exactly.
+// MinSnapProblem per axis, solve (directly, or as one QP with the vehicle's corridors,
+// polytopes and derivative bounds), map back exactly, and check the inequalities densely.
 //
 // Nondimensionalisation (§6.2.1, (6.4)–(6.5)). Time: t = t₀ + α τ with α half the mean
 // segment duration, so nondimensional segments last ~2, the length of the Legendre
@@ -26,22 +27,33 @@ struct AxisScaling {
 // The spatial map of one axis of a vehicle (see above); time_unit is α.
 AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, double time_unit);
 
+// Which solver takes the problems with inequalities (equality-only ones are always solved
+// directly through their sparse KKT system).
+enum class QpBackend { kActiveSet, kIpopt };
+
+struct PlanOptions {
+  QpBackend backend = QpBackend::kActiveSet;
+  // Times per segment at which the inequalities are re-checked after the solve.
+  int check_points_per_segment = 400;
+};
+
 // Plans problems one after another, keeping the solvers' symbolic analyses and buffers:
 // re-planning a problem of the same structure (same segment count and fixed pattern) pays
 // only the numeric work. Not thread-safe: use one planner per thread.
 class KeyframePlanner {
  public:
-  KeyframePlanner();
+  explicit KeyframePlanner(PlanOptions options = {});
   // Plans every vehicle. Never throws on bad input: an invalid problem gives kInvalid with
   // every error, a failed solve kSolverFailed with the reason.
   Plan plan(const Problem& problem);
 
  private:
+  PlanOptions options_;
   solvers::EqualityQpSolver position_solver_;
   solvers::EqualityQpSolver yaw_solver_;
 };
 
-// KeyframePlanner().plan(problem): a one-off plan.
-Plan plan_keyframes(const Problem& problem);
+// KeyframePlanner(options).plan(problem): a one-off plan.
+Plan plan_keyframes(const Problem& problem, const PlanOptions& options = {});
 
 }  // namespace snapplan::planner

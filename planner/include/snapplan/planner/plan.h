@@ -4,6 +4,7 @@
 #include "snapplan/planner/piecewise_polynomial.h"
 #include "snapplan/planner/problem.h"
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,8 +17,18 @@ enum class PlanStatus {
   kOptimal,       // every vehicle has its unique optimum
   kInvalid,       // the problem failed validation: see errors
   kSolverFailed,  // the KKT solve did not converge: see message
+  kInfeasible,    // no trajectory meets the constraints: message names the conflicting one
 };
 std::string_view to_string(PlanStatus status);
+
+// Worst violation max(0, g) of each kind of inequality, checked densely along the whole
+// trajectory (not only at the samples the QP enforced), in the constraint's SI units;
+// nullopt where the vehicle has no constraint of that kind.
+struct ConstraintViolations {
+  std::optional<double> corridor;
+  std::optional<double> polytope;
+  std::optional<double> derivative_bound;
+};
 
 struct VehiclePlan {
   std::string id;
@@ -25,6 +36,7 @@ struct VehiclePlan {
   std::vector<PiecewisePolynomial> axes;  // x, y, z, yaw (index = Axis)
   double cost = 0.0;      // Σ over x, y, z of ∫(d^{k_r}/dt^{k_r})², SI units
   double yaw_cost = 0.0;  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
+  ConstraintViolations constraint_violation;
 
   const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
   double start_time() const { return axes.front().start_time(); }
@@ -37,6 +49,9 @@ struct SolveStatistics {
   int factorizations = 0;     // KKT factorisations (axes sharing a pattern share one)
   int refinement_steps = 0;   // the most any right-hand side needed
   double kkt_residual = 0.0;  // worst ‖residual‖∞ in nondimensional units
+  int inequalities = 0;       // sampled inequality rows given to the QP solver
+  int active_constraints = 0; // of them, active at the optimum
+  int qp_iterations = 0;      // active-set changes (or interior-point iterations)
 };
 
 struct Plan {

@@ -45,10 +45,46 @@ struct Keyframe {
   std::array<FixedValues, kAxisCount> fixed;  // fixed[axis][order]
 };
 
+// Inequality constraints, each enforced at `samples` points strictly inside its segment,
+// t = t_w + j/(samples+1)·T_w, j = 1..samples (§6.2.1), and checked densely after solving.
+inline constexpr int kDefaultSamples = 8;
+inline constexpr int kMaxSamples = 1000;
+
+// Mellinger corridor (§6.2.1): ‖δ(t)‖∞ ≤ half_width, δ the perpendicular distance from the
+// straight line between the segment's keyframes (whose positions must be fixed and distinct).
+struct Corridor {
+  int segment = 0;
+  double half_width = 0.0;
+  int samples = kDefaultSamples;
+};
+
+// Convex polytope {p : A p ≤ b} that the position stays in on one segment (as safe-flight-
+// corridor generators produce).
+struct PolytopeCorridor {
+  int segment = 0;
+  std::vector<std::array<double, 3>> normals;  // rows of A
+  std::vector<double> offsets;                 // b
+  int samples = kDefaultSamples;
+};
+
+// Box limits min ≤ dᵈr_a/dtᵈ ≤ max per axis on the listed segments (all when empty), for
+// d = 1 (velocity), 2 (acceleration) or 3 (jerk).
+struct DerivativeBound {
+  int derivative = 1;
+  std::array<std::optional<double>, 3> min, max;
+  std::vector<int> segments;
+  int samples = kDefaultSamples;
+};
+
 struct Vehicle {
   std::string id;
   std::string model = "hummingbird";
   std::vector<Keyframe> keyframes;
+  std::vector<Corridor> corridors;
+  std::vector<PolytopeCorridor> polytopes;
+  std::vector<DerivativeBound> bounds;
+
+  bool has_inequalities() const { return !corridors.empty() || !polytopes.empty() || !bounds.empty(); }
 };
 
 struct Problem {
