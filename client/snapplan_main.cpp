@@ -1,7 +1,8 @@
 // The `snapplan` command line: plan problem files offline, validate them, sample plans.
 //
-// Exit codes: 0 success; 2 invalid input file; 3 the solve failed; 4 a file could not be
-// written; a bad command line gets CLI11's message and its code (≥ 100).
+// Exit codes: 0 success; 2 invalid input file; 3 no plan (infeasible constraints or a failed
+// solve); 4 a file could not be written; a bad command line gets CLI11's message and its
+// code (≥ 100).
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/plan_file.h"
 #include "snapplan/planner/problem_file.h"
@@ -41,16 +42,17 @@ bool write_text(const std::string& path, const std::string& text) {
   return static_cast<bool>(out);
 }
 
-int run_plan(const std::string& problem_path, const std::string& output, bool monomial, bool quiet) {
+int run_plan(const std::string& problem_path, const std::string& output, bool monomial, bool quiet,
+             const PlanOptions& options) {
   const ProblemReadResult read = read_problem_file(problem_path);
   if (!read.problem) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
   }
-  const Plan plan = plan_keyframes(*read.problem);
+  const Plan plan = plan_keyframes(*read.problem, options);
   if (!plan.ok()) {
     std::cerr << problem_path << ": " << plan.report();
-    return plan.status == PlanStatus::kInvalid ? kExitInvalidInput : kExitSolveFailed;
+    return plan.status == PlanStatus::kInvalid ? kExitInvalidInput : kExitSolveFailed;  // incl. infeasible
   }
   if (!write_text(output, write_plan_text(plan, {.monomial = monomial}))) return kExitOutputFailed;
   if (!quiet) {
@@ -131,6 +133,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   plan->add_flag("--monomial", monomial, "also write power-basis coefficients per segment");
   plan->add_flag("-q,--quiet", quiet, "print nothing on success");
+  std::string solver = "active-set";
+  plan->add_option("--solver", solver, "QP solver for problems with inequalities")
+      ->check(CLI::IsMember({"active-set", "ipopt"}))
+      ->capture_default_str();
 
   CLI::App* validate = app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
   validate->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
@@ -148,7 +154,9 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   if (scale->parsed()) return run_scale(plan_path, alpha, output);
-  if (plan->parsed()) return run_plan(problem_path, output, monomial, quiet);
+  if (plan->parsed())
+    return run_plan(problem_path, output, monomial, quiet,
+                    {.backend = solver == "ipopt" ? QpBackend::kIpopt : QpBackend::kActiveSet});
   if (validate->parsed()) return run_validate(problem_path);
   return run_sample(plan_path, rate, output);
 }

@@ -1,0 +1,252 @@
+// Inequality-constrained keyframe problems (thesis §6.2.1 corridors; polytopes; derivative
+// bounds): our dual active-set QP against Ipopt, constraints held at samples, the dense
+// post-check against brute force, infeasibility named, and the file format's errors.
+#include "snapplan/planner/inequality_constraints.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/problem_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace snapplan::planner {
+namespace {
+
+Keyframe point(double t, double x, double y, double z, bool rest = false) {
+  Keyframe k;
+  k.time = t;
+  k.fixed[0][0] = x;
+  k.fixed[1][0] = y;
+  k.fixed[2][0] = z;
+  k.fixed[3][0] = 0.0;
+  if (rest) {
+    for (int a = 0; a < 3; ++a)
+      for (int order = 1; order <= 3; ++order) k.fixed[a][order] = 0.0;
+    k.fixed[3][1] = 0.0;
+  }
+  return k;
+}
+
+Problem vehicle_problem(std::vector<Keyframe> keyframes) {
+  keyframes.front() = point(keyframes.front().time, *keyframes.front().fixed[0][0], *keyframes.front().fixed[1][0],
+                            *keyframes.front().fixed[2][0], true);
+  keyframes.back() = point(keyframes.back().time, *keyframes.back().fixed[0][0], *keyframes.back().fixed[1][0],
+                           *keyframes.back().fixed[2][0], true);
+  Problem problem;
+  Vehicle vehicle;
+  vehicle.id = "quad";
+  vehicle.keyframes = std::move(keyframes);
+  problem.vehicles.push_back(std::move(vehicle));
+  return problem;
+}
+
+// Worst corridor distance ‖δ(t)‖∞ − d on a segment by brute force (2001 points, ends included).
+double brute_force_corridor_excess(const VehiclePlan& plan, const Problem& problem, const Corridor& corridor) {
+  const auto& keyframes = problem.vehicles[0].keyframes;
+  Eigen::Vector3d start, end;
+  for (int a = 0; a < 3; ++a) {
+    start[a] = *keyframes[corridor.segment].fixed[a][0];
+    end[a] = *keyframes[corridor.segment + 1].fixed[a][0];
+  }
+  const Eigen::Vector3d tangent = (end - start).normalized();
+  double worst = -INFINITY;
+  const double t0 = keyframes[corridor.segment].time, t1 = keyframes[corridor.segment + 1].time;
+  for (int j = 0; j <= 2000; ++j) {
+    const double t = t0 + (t1 - t0) * j / 2000.0;
+    Eigen::Vector3d r;
+    for (int a = 0; a < 3; ++a) r[a] = plan.axes[a].evaluate_segment(corridor.segment, t - t0, 0);
+    const Eigen::Vector3d delta = (r - start) - (r - start).dot(tangent) * tangent;
+    worst = std::max(worst, delta.lpNorm<Eigen::Infinity>() - corridor.half_width);
+  }
+  return worst;
+}
+
+// The thesis's Fig. 6.1: four keyframes, a corridor d = 0.05 with n_c = 8 on the 2nd segment.
+Problem figure_6_1() {
+  Problem problem = vehicle_problem({point(0, 0, 0, 1), point(1.5, 1, 1.2, 1), point(3, 2.5, 1, 1), point(4.5, 3, 0, 1)});
+  problem.vehicles[0].corridors.push_back({1, 0.05, 8});
+  return problem;
+}
+
+TEST(Corridors, Figure61HoldsAtSamplesAndAgreesWithIpopt) {
+  Problem free_problem = figure_6_1();
+  free_problem.vehicles[0].corridors.clear();
+  const Plan free_plan = plan_keyframes(free_problem);
+  ASSERT_TRUE(free_plan.ok());
+  const Corridor corridor = figure_6_1().vehicles[0].corridors[0];
+  // The unconstrained trajectory leaves the corridor, so the constraint matters.
+  EXPECT_GT(brute_force_corridor_excess(free_plan.vehicles[0], free_problem, corridor), 0.02);
+
+  const Plan plan = plan_keyframes(figure_6_1());
+  ASSERT_TRUE(plan.ok()) << plan.report();
+  EXPECT_GT(plan.cost, free_plan.cost);
+  EXPECT_GT(plan.statistics.active_constraints, 0);
+  // Held at every sample (1e-9 m)…
+  const auto& keyframes = figure_6_1().vehicles[0].keyframes;
+  for (const PointConstraint& p : point_constraints(figure_6_1().vehicles[0], 0))
+    for (double t : constraint_sample_times(keyframes[1].time, keyframes[2].time, p.samples)) {
+      double g = -p.bound;
+      for (int a = 0; a < 3; ++a) g += p.weights[a] * plan.vehicles[0].axes[a].evaluate(t);
+      EXPECT_LE(g, 1e-9) << p.side << " t " << t;
+    }
+  // …and the dense check reports what brute force finds between them (to 1e-4 m: 400 vs
+  // 2001 points on a 1.5 s segment).
+  const double brute = std::max(0.0, brute_force_corridor_excess(plan.vehicles[0], figure_6_1(), corridor));
+  ASSERT_TRUE(plan.vehicles[0].constraint_violation.corridor);
+  EXPECT_NEAR(*plan.vehicles[0].constraint_violation.corridor, brute, 1e-4);
+
+  const Plan ipopt = plan_keyframes(figure_6_1(), {.backend = QpBackend::kIpopt});
+  ASSERT_TRUE(ipopt.ok()) << ipopt.report();
+  EXPECT_NEAR(ipopt.cost, plan.cost, 1e-6 * plan.cost);
+}
+
+// Three hoops in the spirit of §6.3.1: keyframes 0.25 m either side of three gaps, 1 cm
+// corridors through the gaps, 1 m elsewhere.
+TEST(Corridors, ThreeHoopsAgreesWithIpopt) {
+  const double gaps[3][3] = {{1.0, 0.0, 1.0}, {2.0, 1.0, 1.5}, {3.0, 0.0, 1.0}};
+  std::vector<Keyframe> keyframes;
+  double t = 0.0;
+  keyframes.push_back(point(t, 0, 0, 1));
+  for (const auto& gap : gaps) {
+    keyframes.push_back(point(t += 1.0, gap[0] - 0.25, gap[1], gap[2]));
+    keyframes.push_back(point(t += 0.5, gap[0] + 0.25, gap[1], gap[2]));
+  }
+  keyframes.push_back(point(t += 1.0, 4, 0, 1));
+  Problem problem = vehicle_problem(keyframes);
+  for (int w = 0; w < 7; ++w) problem.vehicles[0].corridors.push_back({w, w % 2 == 1 ? 0.01 : 1.0, 8});
+  const Plan ours = plan_keyframes(problem);
+  const Plan ipopt = plan_keyframes(problem, {.backend = QpBackend::kIpopt});
+  ASSERT_TRUE(ours.ok()) << ours.report();
+  ASSERT_TRUE(ipopt.ok()) << ipopt.report();
+  EXPECT_NEAR(ours.cost, ipopt.cost, 1e-6 * ours.cost);
+  EXPECT_LT(ours.statistics.kkt_residual, 1e-9);
+}
+
+// 40 seeded random problems with corridors, polytopes (boxes around segments) and velocity
+// bounds: the two QP solvers agree on cost (1e-6 relative) and trajectory (1e-5 of scale).
+TEST(Corridors, RandomProblemsAgreeWithIpopt) {
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> position(-2.0, 2.0), width(0.05, 0.4), unit(0.0, 1.0);
+  int optimal = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int segments = 2 + trial % 3;
+    std::vector<Keyframe> keyframes;
+    for (int i = 0; i <= segments; ++i) keyframes.push_back(point(1.2 * i, position(rng), position(rng), 1 + 0.3 * position(rng)));
+    Problem problem = vehicle_problem(keyframes);
+    Vehicle& vehicle = problem.vehicles[0];
+    vehicle.corridors.push_back({trial % segments, width(rng), 6});
+    if (trial % 2 == 0) {  // a box around the last segment, 0.3 m beyond its keyframes
+      PolytopeCorridor box;
+      box.segment = segments - 1;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = std::min(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) - 0.3;
+        const double hi = std::max(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) + 0.3;
+        std::array<double, 3> normal{};
+        normal[a] = 1.0;
+        box.normals.push_back(normal);
+        box.offsets.push_back(hi);
+        normal[a] = -1.0;
+        box.normals.push_back(normal);
+        box.offsets.push_back(-lo);
+      }
+      vehicle.polytopes.push_back(box);
+    }
+    const Plan free_plan = plan_keyframes(problem);
+    ASSERT_TRUE(free_plan.ok());
+    double peak = 0.0;
+    for (double t = 0.0; t <= keyframes.back().time; t += 0.01) peak = std::max(peak, std::abs(free_plan.vehicles[0].axes[0].evaluate(t, 1)));
+    DerivativeBound bound;
+    bound.max[0] = 0.8 * peak;
+    bound.min[0] = -0.8 * peak;
+    vehicle.bounds.push_back(bound);
+    const Plan ours = plan_keyframes(problem);
+    const Plan ipopt = plan_keyframes(problem, {.backend = QpBackend::kIpopt});
+    ASSERT_EQ(ours.status, ipopt.status) << "trial " << trial << "\n" << ours.report() << ipopt.report();
+    if (!ours.ok()) continue;
+    ++optimal;
+    EXPECT_NEAR(ours.cost, ipopt.cost, 1e-6 * ours.cost) << trial;
+    for (int a = 0; a < 3; ++a)
+      for (double t = 0.0; t <= keyframes.back().time; t += 0.1)
+        EXPECT_NEAR(ours.vehicles[0].axes[a].evaluate(t), ipopt.vehicles[0].axes[a].evaluate(t), 1e-5 * 3.0) << trial;
+    EXPECT_LT(ours.statistics.kkt_residual, 1e-9) << trial;
+  }
+  EXPECT_GE(optimal, 30);
+}
+
+// Constraints that never bind change nothing: same plan as the direct solve (1e-9).
+TEST(Corridors, InactiveConstraintsGiveTheDirectSolution) {
+  Problem problem = figure_6_1();
+  problem.vehicles[0].corridors[0].half_width = 10.0;
+  Problem free_problem = problem;
+  free_problem.vehicles[0].corridors.clear();
+  const Plan plan = plan_keyframes(problem), free_plan = plan_keyframes(free_problem);
+  ASSERT_TRUE(plan.ok());
+  EXPECT_EQ(plan.statistics.active_constraints, 0);
+  EXPECT_NEAR(plan.cost, free_plan.cost, 1e-9 * free_plan.cost);
+  ASSERT_TRUE(plan.vehicles[0].constraint_violation.corridor);
+  EXPECT_EQ(*plan.vehicles[0].constraint_violation.corridor, 0.0);
+}
+
+// A velocity bound below a velocity a keyframe fixes cannot hold: status infeasible, and the
+// message names the bound — never a plan that violates it.
+TEST(Corridors, InfeasibleProblemNamesTheConstraint) {
+  Problem problem = figure_6_1();
+  problem.vehicles[0].corridors.clear();
+  problem.vehicles[0].keyframes[1].fixed[0][1] = 1.0;
+  DerivativeBound bound;
+  bound.max[0] = 0.5;
+  problem.vehicles[0].bounds.push_back(bound);
+  const Plan plan = plan_keyframes(problem);
+  EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << plan.report();
+  EXPECT_TRUE(plan.vehicles.empty());
+  EXPECT_NE(plan.message.find("vehicles[0].bounds[0]"), std::string::npos) << plan.message;
+}
+
+struct BadCase {
+  const char* name;
+  std::string vehicle_fields;
+  std::string path;
+};
+
+class BadInequality : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInequality, IsRejectedWithItsPath) {
+  const std::string text = R"({"format": "snapplan.problem/1", "vehicles": [{"id": "a", "keyframes": [
+      {"t": 0, "position": [0,0,1]}, {"t": 1, "position": [1,0,1]}, {"t": 2, "position": [2,1,1]}], )" +
+                           GetParam().vehicle_fields + "}]}";
+  const ProblemReadResult read = read_problem_text(text);
+  EXPECT_FALSE(read.problem);
+  bool found = false;
+  std::string all;
+  for (const auto& error : read.errors) {
+    found = found || error.path == GetParam().path;
+    all += to_string(error) + "\n";
+  }
+  EXPECT_TRUE(found) << "wanted " << GetParam().path << ", got:\n" << all;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Classes, BadInequality,
+    ::testing::Values(
+        BadCase{"zero_width", R"("corridors": [{"segment": 0, "half_width": 0}])", "vehicles[0].corridors[0].half_width"},
+        BadCase{"negative_width", R"("corridors": [{"segment": 0, "half_width": -1}])", "vehicles[0].corridors[0].half_width"},
+        BadCase{"unknown_segment", R"("corridors": [{"segment": 2, "half_width": 0.1}])", "vehicles[0].corridors[0].segment"},
+        BadCase{"no_samples", R"("corridors": [{"segment": 0, "half_width": 0.1, "samples": 0}])",
+                "vehicles[0].corridors[0].samples"},
+        BadCase{"min_above_max", R"("bounds": [{"derivative": "velocity", "min": [2, null, null], "max": [1, null, null]}])",
+                "vehicles[0].bounds[0].min[0]"},
+        BadCase{"unknown_derivative", R"("bounds": [{"derivative": "snap", "max": [1, 1, 1]}])",
+                "vehicles[0].bounds[0].derivative"},
+        BadCase{"no_limit", R"("bounds": [{"derivative": "velocity"}])", "vehicles[0].bounds[0]"},
+        BadCase{"bound_segment", R"("bounds": [{"derivative": "jerk", "max": [1, 1, 1], "segments": [5]}])",
+                "vehicles[0].bounds[0].segments[0]"},
+        BadCase{"empty_polytope", R"("polytopes": [{"segment": 0, "A": [], "b": []}])", "vehicles[0].polytopes[0].A"},
+        BadCase{"zero_normal", R"("polytopes": [{"segment": 0, "A": [[0, 0, 0]], "b": [1]}])",
+                "vehicles[0].polytopes[0].A[0]"},
+        BadCase{"mismatched_b", R"("polytopes": [{"segment": 0, "A": [[1, 0, 0]], "b": [1, 2]}])",
+                "vehicles[0].polytopes[0].b"}),
+    [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace snapplan::planner
