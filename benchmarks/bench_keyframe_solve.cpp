@@ -83,9 +83,10 @@ void BM_PlanKeyframes(benchmark::State& state) {
 }
 
 // One KeyframePlanner kept across iterations: re-planning an unchanged structure (new
-// keyframe values would cost the same) reuses analyses and buffers.
+// keyframe values would cost the same) reuses analyses and buffers; solutions are not
+// reused, so every iteration solves.
 void BM_ReplanKeyframes(benchmark::State& state) {
-  KeyframePlanner planner;
+  KeyframePlanner planner({.reuse_solutions = false});  // re-solve every time (no fast path)
   time_plans(state, [&planner](const Problem& problem) { return planner.plan(problem); });
 }
 

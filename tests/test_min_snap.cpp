@@ -267,6 +267,51 @@ TEST(MinSnap, ScalingAPlanEqualsResolving) {
   EXPECT_THROW(time_scaled(plan, 0.0), std::invalid_argument);
 }
 
+// Fixed terminal time (§6.2.2, the thrown-hoop manoeuvre of §6.3.2: 1.6 m forward and 0.6 m
+// down in 0.9 s from rest, final derivatives free). Later goals, starts and durations reduce
+// to the same nondimensional problem and are mapped, not solved (spatial scaling); the
+// result equals a fresh solve to 1e-9. A start that is not at rest does not reduce to it.
+TEST(MinSnap, FixedTerminalTimeSpatialScalingFastPath) {
+  auto manoeuvre = [](Eigen::Vector3d start, Eigen::Vector3d goal, double duration, double start_vx) {
+    std::vector<Keyframe> keyframes = {keyframe(0.0, start.x(), start.y(), start.z(), 0.0),
+                                       keyframe(duration, goal.x(), goal.y(), goal.z(), 0.0)};
+    Basis basis;
+    rest(keyframes.front(), basis);
+    keyframes.front().fixed[kX][1] = start_vx;
+    keyframes.back().fixed[kYaw][1] = 0.0;  // final velocity, acceleration, jerk free
+    Problem problem;
+    Vehicle vehicle;
+    vehicle.id = "quad";
+    vehicle.keyframes = keyframes;
+    problem.vehicles.push_back(vehicle);
+    return problem;
+  };
+  KeyframePlanner planner;
+  const Plan first = planner.plan(manoeuvre({0, 0, 1.0}, {1.6, 0, 0.4}, 0.9, 0.0));
+  ASSERT_TRUE(first.ok()) << first.report();
+  EXPECT_EQ(first.statistics.reused_solutions, 0);
+  struct Case {
+    Eigen::Vector3d start, goal;
+    double duration, start_vx;
+    int reused;
+  };
+  for (const Case& c : {Case{{3, 2, 1}, {1, 4, 2.5}, 0.9, 0.0, 4}, Case{{-1, 0, 2}, {0.5, -3, 2}, 1.8, 0.0, 4},
+                        // x starts moving: x, y, z share one factorisation, so the group is solved; yaw is mapped
+                        Case{{0, 0, 1}, {1.6, 0, 0.4}, 0.9, 0.7, 1}}) {
+    const Problem problem = manoeuvre(c.start, c.goal, c.duration, c.start_vx);
+    const Plan mapped = planner.plan(problem);
+    const Plan fresh = plan_keyframes(problem, {.reuse_solutions = false});
+    ASSERT_TRUE(mapped.ok() && fresh.ok());
+    EXPECT_EQ(mapped.statistics.reused_solutions, c.reused);
+    EXPECT_NEAR(mapped.cost, fresh.cost, 1e-9 * fresh.cost);
+    for (int axis = 0; axis < kAxisCount; ++axis) {
+      const Eigen::VectorXd& a = mapped.vehicles[0].axes[axis].coefficients(0);
+      const Eigen::VectorXd& b = fresh.vehicles[0].axes[axis].coefficients(0);
+      EXPECT_LT((a - b).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + b.lpNorm<Eigen::Infinity>()));
+    }
+  }
+}
+
 // Axes with different fixed patterns are solved as separate groups and still agree with
 // the reference; axes with the same pattern share one factorisation.
 TEST(MinSnap, SharesFactorisationAcrossAxesWithTheSamePattern) {

@@ -7,6 +7,7 @@
 #include "snapplan/solvers/equality_qp.h"
 #include "snapplan/solvers/ipopt_qp.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -21,13 +22,16 @@ AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, doubl
       scaling.shift = *keyframe.fixed[axis][0];
       break;
     }
-  double magnitude = 0.0;
+  // β₂ is the largest deviation with its sign, so that the largest nondimensional value is
+  // +1: rest-to-rest moves in any direction then share one nondimensional problem, 0 → 1.
+  double largest = 0.0;
   for (const Keyframe& keyframe : keyframes)
     for (int order = 0; order <= kMaxFixedOrder; ++order)
-      if (const auto& value = keyframe.fixed[axis][order])
-        magnitude = std::max(magnitude, std::abs(*value - (order == 0 ? scaling.shift : 0.0)) *
-                                            integer_power(time_unit, order));
-  scaling.scale = magnitude > 0.0 ? magnitude : 1.0;
+      if (const auto& value = keyframe.fixed[axis][order]) {
+        const double deviation = (*value - (order == 0 ? scaling.shift : 0.0)) * integer_power(time_unit, order);
+        if (std::abs(deviation) > std::abs(largest)) largest = deviation;
+      }
+  scaling.scale = largest != 0.0 ? largest : 1.0;
   return scaling;
 }
 
@@ -75,16 +79,41 @@ std::string overflow_message(const Vehicle& vehicle, int axis) {
   return "vehicle \"" + vehicle.id + "\", axis " + axis_name(axis) + ": coefficients overflowed when mapped back to real units";
 }
 
-// Solves the axes in `axes` (which share a pattern and k) of one vehicle directly.
+constexpr size_t kCachedSolutions = 64;
+
+
+// Solves the axes in `axes` (which share a pattern and k) of one vehicle directly — or, when
+// every one of them maps to a nondimensional problem solved before, maps the stored
+// solutions: the spatial (and temporal) scaling fast path of §6.2.2.
 bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, const Basis& basis,
                       const NondimensionalFrame& frame, solvers::EqualityQpSolver& solver,
-                      std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics, std::string& message) {
+                      std::vector<KeyframePlanner::CachedSolution>* cache, std::vector<AxisCoefficients>& solutions,
+                      SolveStatistics& statistics, std::string& message) {
   const auto& keyframes = vehicle.keyframes;
-  const MinSnapProblem problem(LegendreBasis::get(basis.coefficients, basis.minimized_derivative(axes.front())),
-                               frame.durations, fixed_pattern(keyframes, axes.front()));
+  const int k = basis.minimized_derivative(axes.front());
+  const auto legendre = LegendreBasis::get(basis.coefficients, k);
   const int count = static_cast<int>(axes.size());
+  std::vector<KeyframePlanner::CachedSolution> keys(count);
+  std::vector<const Eigen::VectorXd*> cached(count, nullptr);
+  for (int a = 0; a < count; ++a) {
+    keys[a] = {basis.coefficients, k, frame.durations, fixed_pattern(keyframes, axes[a]),
+               frame.fixed_values(keyframes, axes[a]), {}};
+    if (!cache) continue;
+    for (const auto& entry : *cache)
+      if (entry.matches(keys[a])) cached[a] = &entry.solution;
+  }
+  if (cache && std::all_of(cached.begin(), cached.end(), [](const auto* c) { return c != nullptr; })) {
+    for (int a = 0; a < count; ++a)
+      if (!frame.map_back(*legendre, *cached[a], axes[a], solutions[axes[a]])) {
+        message = overflow_message(vehicle, axes[a]);
+        return false;
+      }
+    statistics.reused_solutions += count;
+    return true;
+  }
+  const MinSnapProblem problem(legendre, frame.durations, keys.front().pattern);
   Eigen::MatrixXd values(problem.constraint_count(), count);
-  for (int a = 0; a < count; ++a) values.col(a) = problem.constraint_values(frame.fixed_values(keyframes, axes[a]));
+  for (int a = 0; a < count; ++a) values.col(a) = problem.constraint_values(keys[a].values);
   const Eigen::MatrixXd linear_costs = Eigen::MatrixXd::Zero(problem.variable_count(), count);
   const solvers::EqualityQpResult result =
       solver.solve(problem.hessian(), problem.constraint_matrix(), linear_costs, values);
@@ -97,11 +126,17 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
     message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes.front()) + ": " + result.brief();
     return false;
   }
-  for (int a = 0; a < count; ++a)
+  for (int a = 0; a < count; ++a) {
     if (!frame.map_back(problem.basis(), result.primal.col(a), axes[a], solutions[axes[a]])) {
       message = overflow_message(vehicle, axes[a]);
       return false;
     }
+    if (cache) {
+      if (cache->size() >= kCachedSolutions) cache->erase(cache->begin());
+      keys[a].solution = result.primal.col(a);
+      cache->push_back(std::move(keys[a]));
+    }
+  }
   return true;
 }
 
@@ -248,7 +283,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
 
     for (const auto& group : groups) {
       solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
-      if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, solutions, plan.statistics, plan.message)) {
+      if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, options_.reuse_solutions ? &cache_ : nullptr,
+                            solutions, plan.statistics, plan.message)) {
         plan.status = PlanStatus::kSolverFailed;
         plan.vehicles.clear();
         return plan;
@@ -273,6 +309,9 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   plan.status = PlanStatus::kOptimal;
   plan.message = plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
                                                   : "unique optimum of the equality-constrained problem";
+  if (plan.statistics.reused_solutions > 0)
+    plan.message += "; " + std::to_string(plan.statistics.reused_solutions) +
+                    " axis solution(s) mapped from an earlier nondimensional solve (spatial scaling, §6.2.2)";
   plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
 }

@@ -39,7 +39,8 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
                         {"kkt_residual", plan.statistics.kkt_residual},
                         {"inequalities", plan.statistics.inequalities},
                         {"active_constraints", plan.statistics.active_constraints},
-                        {"qp_iterations", plan.statistics.qp_iterations}};
+                        {"qp_iterations", plan.statistics.qp_iterations},
+                        {"reused_solutions", plan.statistics.reused_solutions}};
   json vehicles = json::array();
   for (const VehiclePlan& vehicle : plan.vehicles) {
     json segments = json::array();

@@ -10,13 +10,18 @@
 // like m⁻ᵏ. Both maps are exact; ours keeps the matrix well conditioned: measured smallest
 // singular value 2e-3 with segments of 2 against 3e-5 with segments of 1.) Space, per axis:
 // w = β₁ + β₂ w̃ with β₁ the first fixed position and β₂ the largest nondimensional
-// magnitude of the fixed values, so that |w̃⁽ʲ⁾| ≤ 1 at every fixed value.
+// deviation of the fixed values, with its sign, so that |w̃⁽ʲ⁾| ≤ 1 at every fixed value and
+// the largest is +1.
 // The map back is exact (legendre_basis.h): for w(t) = β₁ + β₂ w̃((t − t₀)/α),
 //   c_p = β₂ α⁻ᵏ c̃_p (Legendre part),  c_{n−k+j} = β₂ α⁻ʲ c̃_{n−k+j} (+ β₁ for j = 0),
 // and the cost is β₂² α^{1−2k} times the nondimensional cost (α⁻⁷ for snap, (6.5)).
 #include "snapplan/planner/plan.h"
 #include "snapplan/planner/problem.h"
 #include "snapplan/solvers/equality_qp.h"
+
+#include <Eigen/Dense>
+
+#include <vector>
 
 namespace snapplan::planner {
 
@@ -35,6 +40,11 @@ struct PlanOptions {
   QpBackend backend = QpBackend::kActiveSet;
   // Times per segment at which the inequalities are re-checked after the solve.
   int check_points_per_segment = 400;
+  // Keep nondimensional solutions (equality-only axes) and map them to later problems that
+  // reduce to the same nondimensional problem instead of solving again — the thesis's
+  // spatial scaling (§6.2.2): e.g. every rest-to-rest move of one duration pattern, any
+  // start, goal and time scale. A KeyframePlanner keeps the last 64.
+  bool reuse_solutions = true;
 };
 
 // Plans problems one after another, keeping the solvers' symbolic analyses and buffers:
@@ -47,8 +57,24 @@ class KeyframePlanner {
   // every error, a failed solve kSolverFailed with the reason.
   Plan plan(const Problem& problem);
 
+  // A nondimensional problem of one axis is fixed by the basis, the durations T̃, the fixed
+  // pattern and the fixed values; its solution serves every problem that maps to it.
+  struct CachedSolution {
+    int coefficients = 0, minimized_derivative = 0;
+    std::vector<double> durations;
+    std::vector<unsigned> pattern;
+    std::vector<FixedValues> values;
+    Eigen::VectorXd solution;
+
+    bool matches(const CachedSolution& other) const {
+      return coefficients == other.coefficients && minimized_derivative == other.minimized_derivative &&
+             durations == other.durations && pattern == other.pattern && values == other.values;
+    }
+  };
+
  private:
   PlanOptions options_;
+  std::vector<CachedSolution> cache_;
   solvers::EqualityQpSolver position_solver_;
   solvers::EqualityQpSolver yaw_solver_;
 };

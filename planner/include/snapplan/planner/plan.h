@@ -52,6 +52,7 @@ struct SolveStatistics {
   int inequalities = 0;       // sampled inequality rows given to the QP solver
   int active_constraints = 0; // of them, active at the optimum
   int qp_iterations = 0;      // active-set changes (or interior-point iterations)
+  int reused_solutions = 0;   // axes mapped from a cached nondimensional solution (§6.2.2)
 };
 
 struct Plan {
