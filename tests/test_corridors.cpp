@@ -1,6 +1,7 @@
 // Inequality-constrained keyframe problems (thesis §6.2.1 corridors; polytopes; derivative
 // bounds): our dual active-set QP against Ipopt, constraints held at samples, the dense
 // post-check against brute force, infeasibility named, and the file format's errors.
+#include "scenarios.h"
 #include "snapplan/planner/inequality_constraints.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/problem_file.h"
@@ -13,33 +14,11 @@
 namespace snapplan::planner {
 namespace {
 
-Keyframe point(double t, double x, double y, double z, bool rest = false) {
-  Keyframe k;
-  k.time = t;
-  k.fixed[0][0] = x;
-  k.fixed[1][0] = y;
-  k.fixed[2][0] = z;
-  k.fixed[3][0] = 0.0;
-  if (rest) {
-    for (int a = 0; a < 3; ++a)
-      for (int order = 1; order <= 3; ++order) k.fixed[a][order] = 0.0;
-    k.fixed[3][1] = 0.0;
-  }
-  return k;
-}
+using scenarios::figure_6_1;
+using scenarios::point;
+using scenarios::three_hoops;
 
-Problem vehicle_problem(std::vector<Keyframe> keyframes) {
-  keyframes.front() = point(keyframes.front().time, *keyframes.front().fixed[0][0], *keyframes.front().fixed[1][0],
-                            *keyframes.front().fixed[2][0], true);
-  keyframes.back() = point(keyframes.back().time, *keyframes.back().fixed[0][0], *keyframes.back().fixed[1][0],
-                           *keyframes.back().fixed[2][0], true);
-  Problem problem;
-  Vehicle vehicle;
-  vehicle.id = "quad";
-  vehicle.keyframes = std::move(keyframes);
-  problem.vehicles.push_back(std::move(vehicle));
-  return problem;
-}
+Problem vehicle_problem(std::vector<Keyframe> keyframes) { return scenarios::with_rest_ends(std::move(keyframes)); }
 
 // Worst corridor distance ‖δ(t)‖∞ − d on a segment by brute force (2001 points, ends included).
 double brute_force_corridor_excess(const VehiclePlan& plan, const Problem& problem, const Corridor& corridor) {
@@ -60,13 +39,6 @@ double brute_force_corridor_excess(const VehiclePlan& plan, const Problem& probl
     worst = std::max(worst, delta.lpNorm<Eigen::Infinity>() - corridor.half_width);
   }
   return worst;
-}
-
-// The thesis's Fig. 6.1: four keyframes, a corridor d = 0.05 with n_c = 8 on the 2nd segment.
-Problem figure_6_1() {
-  Problem problem = vehicle_problem({point(0, 0, 0, 1), point(1.5, 1, 1.2, 1), point(3, 2.5, 1, 1), point(4.5, 3, 0, 1)});
-  problem.vehicles[0].corridors.push_back({1, 0.05, 8});
-  return problem;
 }
 
 TEST(Corridors, Figure61HoldsAtSamplesAndAgreesWithIpopt) {
@@ -104,17 +76,7 @@ TEST(Corridors, Figure61HoldsAtSamplesAndAgreesWithIpopt) {
 // Three hoops in the spirit of §6.3.1: keyframes 0.25 m either side of three gaps, 1 cm
 // corridors through the gaps, 1 m elsewhere.
 TEST(Corridors, ThreeHoopsAgreesWithIpopt) {
-  const double gaps[3][3] = {{1.0, 0.0, 1.0}, {2.0, 1.0, 1.5}, {3.0, 0.0, 1.0}};
-  std::vector<Keyframe> keyframes;
-  double t = 0.0;
-  keyframes.push_back(point(t, 0, 0, 1));
-  for (const auto& gap : gaps) {
-    keyframes.push_back(point(t += 1.0, gap[0] - 0.25, gap[1], gap[2]));
-    keyframes.push_back(point(t += 0.5, gap[0] + 0.25, gap[1], gap[2]));
-  }
-  keyframes.push_back(point(t += 1.0, 4, 0, 1));
-  Problem problem = vehicle_problem(keyframes);
-  for (int w = 0; w < 7; ++w) problem.vehicles[0].corridors.push_back({w, w % 2 == 1 ? 0.01 : 1.0, 8});
+  const Problem problem = three_hoops();
   const Plan ours = plan_keyframes(problem);
   const Plan ipopt = plan_keyframes(problem, {.backend = QpBackend::kIpopt});
   ASSERT_TRUE(ours.ok()) << ours.report();

@@ -1,0 +1,63 @@
+#pragma once
+// Scenarios shared by the benchmarks and the tests (the smallest of each benchmark also runs
+// as a test): each says where it comes from in the thesis.
+#include "snapplan/planner/problem.h"
+
+#include <vector>
+
+namespace snapplan::scenarios {
+
+using planner::Keyframe;
+using planner::Problem;
+
+// A keyframe fixing the position (and yaw 0).
+inline Keyframe point(double t, double x, double y, double z) {
+  Keyframe k;
+  k.time = t;
+  k.fixed[0][0] = x;
+  k.fixed[1][0] = y;
+  k.fixed[2][0] = z;
+  k.fixed[3][0] = 0.0;
+  return k;
+}
+
+// One vehicle "quad" through the keyframes, at rest at both ends (velocity, acceleration,
+// jerk and yaw rate zero), as a problem file would default them for snap.
+inline Problem with_rest_ends(std::vector<Keyframe> keyframes) {
+  for (Keyframe* k : {&keyframes.front(), &keyframes.back()}) {
+    for (int a = 0; a < 3; ++a)
+      for (int order = 1; order <= 3; ++order) k->fixed[a][order] = 0.0;
+    k->fixed[3][1] = 0.0;
+  }
+  Problem problem;
+  planner::Vehicle vehicle;
+  vehicle.id = "quad";
+  vehicle.keyframes = std::move(keyframes);
+  problem.vehicles.push_back(std::move(vehicle));
+  return problem;
+}
+
+// Thesis Fig. 6.1: four keyframes, a corridor d = 0.05 with n_c = 8 on the 2nd segment.
+inline Problem figure_6_1() {
+  Problem problem = with_rest_ends({point(0, 0, 0, 1), point(1.5, 1, 1.2, 1), point(3, 2.5, 1, 1), point(4.5, 3, 0, 1)});
+  problem.vehicles[0].corridors.push_back({1, 0.05, 8});
+  return problem;
+}
+
+// In the spirit of §6.3.1: keyframes 0.25 m either side of three gaps, 1 cm corridors
+// through the gaps, 1 m elsewhere.
+inline Problem three_hoops() {
+  const double gaps[3][3] = {{1.0, 0.0, 1.0}, {2.0, 1.0, 1.5}, {3.0, 0.0, 1.0}};
+  std::vector<Keyframe> keyframes = {point(0, 0, 0, 1)};
+  double t = 0.0;
+  for (const auto& gap : gaps) {
+    keyframes.push_back(point(t += 1.0, gap[0] - 0.25, gap[1], gap[2]));
+    keyframes.push_back(point(t += 0.5, gap[0] + 0.25, gap[1], gap[2]));
+  }
+  keyframes.push_back(point(t += 1.0, 4, 0, 1));
+  Problem problem = with_rest_ends(keyframes);
+  for (int w = 0; w < 7; ++w) problem.vehicles[0].corridors.push_back({w, w % 2 == 1 ? 0.01 : 1.0, 8});
+  return problem;
+}
+
+}  // namespace snapplan::scenarios
