@@ -133,9 +133,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   plan->add_flag("--monomial", monomial, "also write power-basis coefficients per segment");
   plan->add_flag("-q,--quiet", quiet, "print nothing on success");
-  std::string solver = "active-set";
-  plan->add_option("--solver", solver, "QP solver for problems with inequalities")
-      ->check(CLI::IsMember({"active-set", "ipopt"}))
+  std::string solver = "auto";
+  plan->add_option("--solver", solver,
+                   "QP solver for problems with inequalities: auto (active-set up to 1200 variables, then ipopt), "
+                   "active-set, ipopt")
+      ->check(CLI::IsMember({"auto", "active-set", "ipopt"}))
       ->capture_default_str();
 
   CLI::App* validate = app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
@@ -156,7 +158,9 @@ int main(int argc, char** argv) {
   if (scale->parsed()) return run_scale(plan_path, alpha, output);
   if (plan->parsed())
     return run_plan(problem_path, output, monomial, quiet,
-                    {.backend = solver == "ipopt" ? QpBackend::kIpopt : QpBackend::kActiveSet});
+                    {.backend = solver == "ipopt"        ? QpBackend::kIpopt
+                                : solver == "active-set" ? QpBackend::kActiveSet
+                                                         : QpBackend::kAuto});
   if (validate->parsed()) return run_validate(problem_path);
   return run_sample(plan_path, rate, output);
 }

@@ -153,59 +153,67 @@ PlanStatus solve_position_jointly(const Vehicle& vehicle, size_t index, const Ba
   const int n = basis.coefficients;
   const int m = static_cast<int>(frame.durations.size());
   const int block = m * n;
-  solvers::DenseQp qp;
-  qp.hessian = Eigen::MatrixXd::Zero(3 * block, 3 * block);
-  qp.linear_cost = Eigen::VectorXd::Zero(3 * block);
+  // Built sparse: the dense form of a long problem would not fit.
+  std::vector<Eigen::Triplet<double, int>> hessian_entries, equality_entries, inequality_entries;
   std::vector<MinSnapProblem> axes;
+  Eigen::VectorXd equality_values(0);
   int equalities = 0;
   for (int a = 0; a < 3; ++a) {
     axes.emplace_back(legendre, frame.durations, fixed_pattern(keyframes, a));
-    equalities += axes.back().constraint_count();
-  }
-  qp.equality_matrix = Eigen::MatrixXd::Zero(equalities, 3 * block);
-  qp.equality_values.resize(equalities);
-  for (int a = 0, row = 0; a < 3; ++a) {
-    qp.hessian.block(a * block, a * block, block, block) = Eigen::MatrixXd(axes[a].hessian());
-    qp.equality_matrix.block(row, a * block, axes[a].constraint_count(), block) = Eigen::MatrixXd(axes[a].constraint_matrix());
-    qp.equality_values.segment(row, axes[a].constraint_count()) = axes[a].constraint_values(frame.fixed_values(keyframes, a));
-    row += axes[a].constraint_count();
+    const MinSnapProblem& axis = axes.back();
+    for (int col = 0; col < axis.hessian().outerSize(); ++col)
+      for (solvers::SparseMatrix::InnerIterator it(axis.hessian(), col); it; ++it)
+        hessian_entries.emplace_back(a * block + static_cast<int>(it.row()), a * block + col, it.value());
+    for (int col = 0; col < axis.constraint_matrix().outerSize(); ++col)
+      for (solvers::SparseMatrix::InnerIterator it(axis.constraint_matrix(), col); it; ++it)
+        equality_entries.emplace_back(equalities + static_cast<int>(it.row()), a * block + col, it.value());
+    equality_values.conservativeResize(equalities + axis.constraint_count());
+    equality_values.tail(axis.constraint_count()) = axis.constraint_values(frame.fixed_values(keyframes, a));
+    equalities += axis.constraint_count();
   }
   const std::vector<PointConstraint> families = point_constraints(vehicle, index);
   std::vector<std::string> descriptions;
-  std::vector<Eigen::RowVectorXd> rows;
   std::vector<double> values;
   for (const PointConstraint& family : families) {
     const int w = family.segment;
     for (double t : constraint_sample_times(keyframes[w].time, keyframes[w + 1].time, family.samples)) {
       const double local = (t - keyframes[w].time) / frame.time_unit;
       const Eigen::RowVectorXd basis_row = legendre->row(local, frame.durations[w], family.derivative);
-      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(3 * block);
+      const int row = static_cast<int>(values.size());
       double bound = family.bound;
       for (int a = 0; a < 3; ++a) {
         if (family.weights[a] == 0.0) continue;
         const AxisScaling& scaling = frame.axes[a];
-        row.segment(a * block + w * n, n) =
-            family.weights[a] * scaling.scale * integer_power(frame.time_unit, -family.derivative) * basis_row;
+        const double factor = family.weights[a] * scaling.scale * integer_power(frame.time_unit, -family.derivative);
+        for (int i = 0; i < n; ++i)
+          if (basis_row[i] != 0.0) inequality_entries.emplace_back(row, a * block + w * n + i, factor * basis_row[i]);
         if (family.derivative == 0) bound -= family.weights[a] * scaling.shift;
       }
       std::ostringstream description;
       description << family.source << " (" << family.side << ") at t = " << t << " s";
       descriptions.push_back(description.str());
-      rows.push_back(row);
       values.push_back(bound);
     }
   }
-  qp.inequality_matrix.resize(static_cast<Eigen::Index>(rows.size()), 3 * block);
-  qp.inequality_values.resize(static_cast<Eigen::Index>(rows.size()));
-  for (size_t r = 0; r < rows.size(); ++r) {
-    qp.inequality_matrix.row(static_cast<Eigen::Index>(r)) = rows[r];
-    qp.inequality_values[static_cast<Eigen::Index>(r)] = values[r];
-  }
-  const solvers::QpResult result = options.backend == QpBackend::kIpopt ? solvers::solve_with_ipopt(qp)
-                                                                         : solvers::DualActiveSetQp().solve(qp);
+  solvers::SparseQp qp;
+  qp.hessian.resize(3 * block, 3 * block);
+  qp.hessian.setFromTriplets(hessian_entries.begin(), hessian_entries.end());
+  qp.linear_cost = Eigen::VectorXd::Zero(3 * block);
+  qp.equality_matrix.resize(equalities, 3 * block);
+  qp.equality_matrix.setFromTriplets(equality_entries.begin(), equality_entries.end());
+  qp.equality_values = equality_values;
+  qp.inequality_matrix.resize(static_cast<int>(values.size()), 3 * block);
+  qp.inequality_matrix.setFromTriplets(inequality_entries.begin(), inequality_entries.end());
+  qp.inequality_values = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  // Our dense dual active-set method up to kDenseVariableLimit variables (its O(n³) set-up
+  // costs ~0.7 s at 1200); beyond, unless forced, the sparse interior point of Ipopt.
+  const bool use_ipopt = options.backend == QpBackend::kIpopt ||
+                         (options.backend == QpBackend::kAuto && 3 * block > kDenseVariableLimit);
+  const solvers::QpResult result = use_ipopt ? solvers::solve_with_ipopt(qp) : solvers::DualActiveSetQp().solve(qp.dense());
+  statistics.qp_solver = use_ipopt ? "ipopt" : "active_set";
   statistics.variables += 3 * block;
   statistics.constraints += equalities;
-  statistics.inequalities += static_cast<int>(rows.size());
+  statistics.inequalities += static_cast<int>(values.size());
   statistics.active_constraints += static_cast<int>(result.active_set.size());
   statistics.qp_iterations += result.iterations;
   statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
@@ -214,7 +222,7 @@ PlanStatus solve_position_jointly(const Vehicle& vehicle, size_t index, const Ba
     message += result.infeasible_constraint >= 0
                    ? "the conflict was proved at " + descriptions[result.infeasible_constraint]
                    : std::string("the keyframe conditions themselves conflict");
-    if (options.backend == QpBackend::kIpopt) message += " (Ipopt: local infeasibility, no single culprit)";
+    if (use_ipopt) message += " (Ipopt: local infeasibility, no single culprit)";
     return PlanStatus::kInfeasible;
   }
   if (!result.optimal()) {

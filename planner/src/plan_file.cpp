@@ -41,6 +41,7 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
                         {"active_constraints", plan.statistics.active_constraints},
                         {"qp_iterations", plan.statistics.qp_iterations},
                         {"reused_solutions", plan.statistics.reused_solutions}};
+  if (!plan.statistics.qp_solver.empty()) root["statistics"]["qp_solver"] = plan.statistics.qp_solver;
   json vehicles = json::array();
   for (const VehiclePlan& vehicle : plan.vehicles) {
     json segments = json::array();

@@ -23,20 +23,31 @@ namespace {
 using Ipopt::Index;
 using Ipopt::Number;
 
-// g(x) = [A_eq x; A_in x] with bounds [b_eq, b_eq] and (−∞, b_in]; dense Jacobian, the
-// lower triangle of H as the Hessian of the Lagrangian (the constraints are linear).
+// g(x) = [A_eq x; A_in x] with bounds [b_eq, b_eq] and (−∞, b_in]; the Jacobian's and the
+// lower triangle of H's nonzeros as the Hessian of the Lagrangian (the constraints are linear).
 class QpNlp : public Ipopt::TNLP {
  public:
-  QpNlp(const DenseQp& qp, QpResult& result) : qp_(qp), result_(result) {
-    constraints_.resize(qp.equality_matrix.rows() + qp.inequality_matrix.rows(), qp.variables());
-    constraints_ << qp.equality_matrix, qp.inequality_matrix;
+  QpNlp(const SparseQp& qp, QpResult& result) : qp_(qp), result_(result) {
+    const int n = qp.variables();
+    std::vector<Eigen::Triplet<double, int>> entries;
+    for (const SparseMatrix* block : {&qp.equality_matrix, &qp.inequality_matrix}) {
+      const int offset = block == &qp.equality_matrix ? 0 : static_cast<int>(qp.equality_matrix.rows());
+      for (int col = 0; col < block->outerSize(); ++col)
+        for (SparseMatrix::InnerIterator it(*block, col); it; ++it)
+          entries.emplace_back(offset + static_cast<int>(it.row()), col, it.value());
+    }
+    constraints_.resize(qp.equality_matrix.rows() + qp.inequality_matrix.rows(), n);
+    constraints_.setFromTriplets(entries.begin(), entries.end());
+    constraints_.makeCompressed();
+    lower_hessian_ = qp.hessian.triangularView<Eigen::Lower>();
+    lower_hessian_.makeCompressed();
   }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = qp_.variables();
     m = static_cast<Index>(constraints_.rows());
-    nnz_jac_g = n * m;
-    nnz_h_lag = n * (n + 1) / 2;
+    nnz_jac_g = static_cast<Index>(constraints_.nonZeros());
+    nnz_h_lag = static_cast<Index>(lower_hessian_.nonZeros());
     index_style = C_STYLE;
     return true;
   }
@@ -74,29 +85,13 @@ class QpNlp : public Ipopt::TNLP {
     Eigen::Map<Eigen::VectorXd>(g, m) = constraints_ * Eigen::Map<const Eigen::VectorXd>(x, n);
     return true;
   }
-  bool eval_jac_g(Index n, const Number*, bool, Index m, Index, Index* rows, Index* cols, Number* values) override {
-    Index k = 0;
-    for (Index r = 0; r < m; ++r)
-      for (Index c = 0; c < n; ++c, ++k) {
-        if (values) values[k] = constraints_(r, c);
-        else {
-          rows[k] = r;
-          cols[k] = c;
-        }
-      }
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
+    copy_entries(constraints_, 1.0, rows, cols, values);
     return true;
   }
-  bool eval_h(Index n, const Number*, bool, Number obj_factor, Index, const Number*, bool, Index, Index* rows,
+  bool eval_h(Index, const Number*, bool, Number obj_factor, Index, const Number*, bool, Index, Index* rows,
               Index* cols, Number* values) override {
-    Index k = 0;
-    for (Index r = 0; r < n; ++r)
-      for (Index c = 0; c <= r; ++c, ++k) {
-        if (values) values[k] = obj_factor * qp_.hessian(r, c);
-        else {
-          rows[k] = r;
-          cols[k] = c;
-        }
-      }
+    copy_entries(lower_hessian_, obj_factor, rows, cols, values);
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*, Index m,
@@ -109,9 +104,24 @@ class QpNlp : public Ipopt::TNLP {
   }
 
  private:
-  const DenseQp& qp_;
+  // The structure on the first call (values == nullptr), the values after.
+  static void copy_entries(const SparseMatrix& matrix, double factor, Index* rows, Index* cols, Number* values) {
+    Index k = 0;
+    for (int col = 0; col < matrix.outerSize(); ++col)
+      for (SparseMatrix::InnerIterator it(matrix, col); it; ++it, ++k) {
+        if (values) {
+          values[k] = factor * it.value();
+        } else {
+          rows[k] = static_cast<Index>(it.row());
+          cols[k] = col;
+        }
+      }
+  }
+
+  const SparseQp& qp_;
   QpResult& result_;
-  Eigen::MatrixXd constraints_;
+  SparseMatrix constraints_;
+  SparseMatrix lower_hessian_;
 };
 
 std::mutex& ipopt_mutex() {
@@ -121,7 +131,42 @@ std::mutex& ipopt_mutex() {
 
 }  // namespace
 
+std::string SparseQp::invalid_reason() const {
+  const auto n = hessian.rows();
+  if (hessian.cols() != n || linear_cost.size() != n) return "hessian or linear_cost has the wrong size";
+  if (equality_matrix.cols() != n || equality_values.size() != equality_matrix.rows())
+    return "equality_matrix or equality_values has the wrong size";
+  if (inequality_matrix.cols() != n || inequality_values.size() != inequality_matrix.rows())
+    return "inequality_matrix or inequality_values has the wrong size";
+  for (const SparseMatrix* m : {&hessian, &equality_matrix, &inequality_matrix})
+    for (int i = 0; i < m->nonZeros(); ++i)
+      if (!std::isfinite(m->valuePtr()[i])) return "non-finite numbers in the problem";
+  if (!linear_cost.allFinite() || !equality_values.allFinite() || !inequality_values.allFinite())
+    return "non-finite numbers in the problem";
+  return "";
+}
+
+DenseQp SparseQp::dense() const {
+  return {Eigen::MatrixXd(hessian), linear_cost, Eigen::MatrixXd(equality_matrix), equality_values,
+          Eigen::MatrixXd(inequality_matrix), inequality_values};
+}
+
 QpResult solve_with_ipopt(const DenseQp& problem, const IpoptQpOptions& options) {
+  const std::string reason = problem.invalid_reason();
+  if (!reason.empty()) throw std::invalid_argument("solve_with_ipopt: " + reason);
+  const int n = problem.variables();
+  auto sparse = [n](const Eigen::MatrixXd& m) {
+    SparseMatrix s = m.rows() > 0 ? SparseMatrix(m.sparseView()) : SparseMatrix(0, n);
+    s.makeCompressed();
+    return s;
+  };
+  return solve_with_ipopt(SparseQp{sparse(problem.hessian), problem.linear_cost, sparse(problem.equality_matrix),
+                                   problem.equality_values, sparse(problem.inequality_matrix),
+                                   problem.inequality_values},
+                          options);
+}
+
+QpResult solve_with_ipopt(const SparseQp& problem, const IpoptQpOptions& options) {
   const std::string reason = problem.invalid_reason();
   if (!reason.empty()) throw std::invalid_argument("solve_with_ipopt: " + reason);
   std::string why;

@@ -33,11 +33,14 @@ struct AxisScaling {
 AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, double time_unit);
 
 // Which solver takes the problems with inequalities (equality-only ones are always solved
-// directly through their sparse KKT system).
-enum class QpBackend { kActiveSet, kIpopt };
+// directly through their sparse KKT system). kAuto: our dense dual active-set QP up to
+// kDenseVariableLimit variables (x, y, z together: 40 segments of 10 coefficients), Ipopt's
+// sparse interior point beyond.
+enum class QpBackend { kAuto, kActiveSet, kIpopt };
+inline constexpr int kDenseVariableLimit = 1200;
 
 struct PlanOptions {
-  QpBackend backend = QpBackend::kActiveSet;
+  QpBackend backend = QpBackend::kAuto;
   // Times per segment at which the inequalities are re-checked after the solve.
   int check_points_per_segment = 400;
   // Keep nondimensional solutions (equality-only axes) and map them to later problems that

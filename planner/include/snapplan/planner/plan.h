@@ -53,6 +53,7 @@ struct SolveStatistics {
   int active_constraints = 0; // of them, active at the optimum
   int qp_iterations = 0;      // active-set changes (or interior-point iterations)
   int reused_solutions = 0;   // axes mapped from a cached nondimensional solution (§6.2.2)
+  std::string qp_solver;      // "active_set" or "ipopt" when inequalities were solved
 };
 
 struct Plan {
