@@ -33,6 +33,13 @@ foreach(problem ${example_problems})
   set_tests_properties(example.${stem}.sample PROPERTIES DEPENDS example.${stem}.plan)
 endforeach()
 
+# The library example of the README, built and run.
+add_executable(plan_from_code ${PROJECT_SOURCE_DIR}/examples/plan_from_code.cpp)
+target_link_libraries(plan_from_code PRIVATE snapplan_planner)
+snapplan_set_warnings(plan_from_code)
+add_test(NAME example.plan_from_code COMMAND plan_from_code ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
+set_tests_properties(example.plan_from_code PROPERTIES PASS_REGULAR_EXPRESSION "quad at t = 1.5 s: z = 1 m")
+
 # The JSON Schemas agree with the examples and with the plans the command line writes.
 set(example_plans)
 foreach(problem ${example_problems})
