@@ -1,8 +1,8 @@
 // The `snapplan` command line: plan problem files offline, validate them, sample plans.
 //
 // Exit codes: 0 success; 2 invalid input file; 3 no plan (infeasible constraints or a failed
-// solve); 4 a file could not be written; a bad command line gets CLI11's message and its
-// code (≥ 100).
+// solve); 4 a file could not be written; 5 an internal error; a bad command line gets
+// CLI11's message and its code (≥ 100).
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/plan_file.h"
 #include "snapplan/planner/problem_file.h"
@@ -24,6 +24,7 @@ using namespace snapplan::planner;
 constexpr int kExitInvalidInput = 2;
 constexpr int kExitSolveFailed = 3;
 constexpr int kExitOutputFailed = 4;
+constexpr int kExitInternalError = 5;
 
 void print_errors(const std::string& file, const std::vector<ValidationError>& errors) {
   std::cerr << file << ": " << errors.size() << " error(s)\n";
@@ -155,12 +156,19 @@ int main(int argc, char** argv) {
   scale->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
 
   CLI11_PARSE(app, argc, argv);
-  if (scale->parsed()) return run_scale(plan_path, alpha, output);
-  if (plan->parsed())
-    return run_plan(problem_path, output, monomial, quiet,
-                    {.backend = solver == "ipopt"        ? QpBackend::kIpopt
-                                : solver == "active-set" ? QpBackend::kActiveSet
-                                                         : QpBackend::kAuto});
-  if (validate->parsed()) return run_validate(problem_path);
-  return run_sample(plan_path, rate, output);
+  // Bad input never reaches here as an exception (it is validated); anything that does is a
+  // defect, reported as such rather than as a crash.
+  try {
+    if (scale->parsed()) return run_scale(plan_path, alpha, output);
+    if (plan->parsed())
+      return run_plan(problem_path, output, monomial, quiet,
+                      {.backend = solver == "ipopt"        ? QpBackend::kIpopt
+                                  : solver == "active-set" ? QpBackend::kActiveSet
+                                                           : QpBackend::kAuto});
+    if (validate->parsed()) return run_validate(problem_path);
+    return run_sample(plan_path, rate, output);
+  } catch (const std::exception& e) {
+    std::cerr << "snapplan: internal error (please report): " << e.what() << "\n";
+    return kExitInternalError;
+  }
 }
