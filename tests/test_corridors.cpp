@@ -55,8 +55,9 @@ TEST(Corridors, Figure61HoldsAtSamplesAndAgreesWithIpopt) {
   EXPECT_GT(plan.cost, free_plan.cost);
   EXPECT_GT(plan.statistics.active_constraints, 0);
   // Held at every sample (1e-9 m)…
-  const auto& keyframes = figure_6_1().vehicles[0].keyframes;
-  for (const PointConstraint& p : point_constraints(figure_6_1().vehicles[0], 0))
+  const Problem problem = figure_6_1();
+  const auto& keyframes = problem.vehicles[0].keyframes;
+  for (const PointConstraint& p : point_constraints(problem.vehicles[0], 0))
     for (double t : constraint_sample_times(keyframes[1].time, keyframes[2].time, p.samples)) {
       double g = -p.bound;
       for (int a = 0; a < 3; ++a) g += p.weights[a] * plan.vehicles[0].axes[a].evaluate(t);
