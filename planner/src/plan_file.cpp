@@ -152,6 +152,18 @@ PlanReadResult read_plan_text(std::string_view text) {
       if (auto value = reader.number(entry["cost"], member_path(path, "cost"))) vehicle.cost = *value;
     if (entry.contains("yaw_cost"))
       if (auto value = reader.number(entry["yaw_cost"], member_path(path, "yaw_cost"))) vehicle.yaw_cost = *value;
+    if (entry.contains("constraint_violation")) {
+      const json& violations = entry["constraint_violation"];
+      const std::string vpath = member_path(path, "constraint_violation");
+      if (reader.object(violations, vpath, {"corridor", "polytope", "derivative_bound"})) {
+        ConstraintViolations& v = vehicle.constraint_violation;
+        const std::pair<const char*, std::optional<double>*> kinds[] = {
+            {"corridor", &v.corridor}, {"polytope", &v.polytope}, {"derivative_bound", &v.derivative_bound}};
+        for (const auto& [name, target] : kinds)
+          if (violations.contains(name))
+            if (auto value = reader.number(violations[name], member_path(vpath, name))) *target = *value;
+      }
+    }
     const json* segments = required(entry, path, "segments");
     const std::string segments_path = member_path(path, "segments");
     if (!segments || !reader.array(*segments, segments_path)) continue;

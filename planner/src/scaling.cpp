@@ -45,10 +45,14 @@ Plan time_scaled(const Plan& plan, double alpha) {
   Plan scaled = plan;
   scaled.cost = 0.0;
   scaled.yaw_cost = 0.0;
-  std::ostringstream message;
-  message << "time-scaled by " << alpha << " from an optimal plan (exact map, no re-solve)";
-  scaled.message = message.str();
+  bool dropped_bound_check = false;
   for (VehiclePlan& vehicle : scaled.vehicles) {
+    // Corridors and polytopes constrain the path, which time scaling keeps: their dense check
+    // still holds. Derivative bounds scale by α⁻ᵈ and are not in a plan: that check is dropped.
+    if (vehicle.constraint_violation.derivative_bound) {
+      vehicle.constraint_violation.derivative_bound.reset();
+      dropped_bound_check = true;
+    }
     const double origin = vehicle.start_time();
     for (PiecewisePolynomial& axis : vehicle.axes) axis = time_scaled(axis, alpha, origin);
     vehicle.cost = 0.0;
@@ -57,6 +61,10 @@ Plan time_scaled(const Plan& plan, double alpha) {
     scaled.cost += vehicle.cost;
     scaled.yaw_cost += vehicle.yaw_cost;
   }
+  std::ostringstream message;
+  message << "time-scaled by " << alpha << " from an optimal plan (exact map, no re-solve)";
+  if (dropped_bound_check) message << "; derivative bounds were not re-checked (they scale by alpha^-d)";
+  scaled.message = message.str();
   return scaled;
 }
 

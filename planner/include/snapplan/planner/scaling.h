@@ -24,8 +24,10 @@ PiecewisePolynomial time_scaled(const PiecewisePolynomial& polynomial, double al
 PiecewisePolynomial space_mapped(const PiecewisePolynomial& polynomial, double scale, double shift);
 
 // Every vehicle of an optimal plan time-scaled by α about its own start time; costs follow
-// exactly (recomputed from the coefficients). Throws std::invalid_argument on a bad α or a
-// plan that is not optimal.
+// exactly (recomputed from the coefficients). The corridor and polytope checks carry over
+// (time scaling keeps the path); the derivative-bound check is dropped, and the message says
+// so, since bounds scale by α⁻ᵈ and are not part of a plan. Throws std::invalid_argument on
+// a bad α or a plan that is not optimal.
 Plan time_scaled(const Plan& plan, double alpha);
 
 }  // namespace snapplan::planner
