@@ -4,6 +4,8 @@
 #include "scenarios.h"
 #include "snapplan/planner/inequality_constraints.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/plan_file.h"
+#include "snapplan/planner/scaling.h"
 #include "snapplan/planner/problem_file.h"
 
 #include <gtest/gtest.h>
@@ -74,8 +76,29 @@ TEST(Corridors, Figure61HoldsAtSamplesAndAgreesWithIpopt) {
   EXPECT_NEAR(ipopt.cost, plan.cost, 1e-6 * plan.cost);
 }
 
-// Three hoops in the spirit of §6.3.1: keyframes 0.25 m either side of three gaps, 1 cm
-// corridors through the gaps, 1 m elsewhere.
+// The dense check travels with the plan: written, read back, and through time scaling, which
+// keeps the path (corridor check unchanged) but not derivative bounds (check dropped, said).
+TEST(Corridors, ViolationReportSurvivesFilesAndScaling) {
+  Problem problem = figure_6_1();
+  DerivativeBound bound;
+  bound.max[0] = 5.0;
+  problem.vehicles[0].bounds.push_back(bound);
+  const Plan plan = plan_keyframes(problem);
+  ASSERT_TRUE(plan.ok()) << plan.report();
+  const PlanReadResult read = read_plan_text(write_plan_text(plan));
+  ASSERT_TRUE(read.plan) << to_string(read.errors.at(0));
+  const ConstraintViolations& original = plan.vehicles[0].constraint_violation;
+  const ConstraintViolations& reread = read.plan->vehicles[0].constraint_violation;
+  EXPECT_EQ(reread.corridor, original.corridor);
+  EXPECT_EQ(reread.derivative_bound, original.derivative_bound);
+  EXPECT_FALSE(reread.polytope);
+  const Plan slower = time_scaled(*read.plan, 2.0);
+  EXPECT_EQ(slower.vehicles[0].constraint_violation.corridor, original.corridor);
+  EXPECT_FALSE(slower.vehicles[0].constraint_violation.derivative_bound);
+  EXPECT_NE(slower.message.find("derivative bounds were not re-checked"), std::string::npos);
+}
+
+// Three hoops (benchmarks/scenarios.h).
 TEST(Corridors, ThreeHoopsAgreesWithIpopt) {
   const Problem problem = three_hoops();
   const Plan ours = plan_keyframes(problem);
