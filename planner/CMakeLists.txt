@@ -6,6 +6,7 @@ snapplan_add_library(snapplan_planner
     src/vehicle_model.cpp
     src/min_snap_problem.cpp
     src/keyframe_planner.cpp
+    src/nondimensional.cpp
     src/plan.cpp
     src/json_fields.cpp
     src/problem_file.cpp

@@ -2,6 +2,7 @@
 
 #include "snapplan/planner/inequality_constraints.h"
 #include "snapplan/planner/min_snap_problem.h"
+#include "snapplan/planner/nondimensional.h"
 #include "snapplan/planner/scaling.h"
 #include "snapplan/solvers/dual_active_set_qp.h"
 #include "snapplan/solvers/equality_qp.h"
@@ -15,65 +16,8 @@
 
 namespace snapplan::planner {
 
-AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, double time_unit) {
-  AxisScaling scaling;
-  for (const Keyframe& keyframe : keyframes)
-    if (keyframe.fixed[axis][0]) {
-      scaling.shift = *keyframe.fixed[axis][0];
-      break;
-    }
-  // β₂ is the largest deviation with its sign, so that the largest nondimensional value is
-  // +1: rest-to-rest moves in any direction then share one nondimensional problem, 0 → 1.
-  double largest = 0.0;
-  for (const Keyframe& keyframe : keyframes)
-    for (int order = 0; order <= kMaxFixedOrder; ++order)
-      if (const auto& value = keyframe.fixed[axis][order]) {
-        const double deviation = (*value - (order == 0 ? scaling.shift : 0.0)) * integer_power(time_unit, order);
-        if (std::abs(deviation) > std::abs(largest)) largest = deviation;
-      }
-  scaling.scale = largest != 0.0 ? largest : 1.0;
-  return scaling;
-}
-
 namespace {
 
-using AxisCoefficients = std::vector<Eigen::VectorXd>;  // real units, per segment
-
-// One vehicle in nondimensional time (§6.2.1): t = t₀ + α τ, and each axis's spatial map.
-struct NondimensionalFrame {
-  double time_unit = 1.0;          // α
-  std::vector<double> durations;   // T̃_w
-  std::array<AxisScaling, kAxisCount> axes;
-
-  explicit NondimensionalFrame(const std::vector<Keyframe>& keyframes) {
-    const int m = static_cast<int>(keyframes.size()) - 1;
-    time_unit = 0.5 * (keyframes.back().time - keyframes.front().time) / m;
-    for (int w = 0; w < m; ++w) durations.push_back((keyframes[w + 1].time - keyframes[w].time) / time_unit);
-    for (int axis = 0; axis < kAxisCount; ++axis) axes[axis] = axis_scaling(keyframes, axis, time_unit);
-  }
-  // w̃⁽ʲ⁾ = (w⁽ʲ⁾ − β₁[j = 0]) αʲ / β₂
-  std::vector<FixedValues> fixed_values(const std::vector<Keyframe>& keyframes, int axis) const {
-    std::vector<FixedValues> fixed(keyframes.size());
-    for (size_t i = 0; i < keyframes.size(); ++i)
-      for (int order = 0; order <= kMaxFixedOrder; ++order)
-        if (const auto& v = keyframes[i].fixed[axis][order])
-          fixed[i][order] = (*v - (order == 0 ? axes[axis].shift : 0.0)) * integer_power(time_unit, order) /
-                            axes[axis].scale;
-    return fixed;
-  }
-  // The exact map back (6.5) of one axis's nondimensional solution (segment-major).
-  bool map_back(const LegendreBasis& basis, const Eigen::Ref<const Eigen::VectorXd>& solution, int axis,
-                AxisCoefficients& coefficients) const {
-    const int n = basis.coefficients();
-    coefficients.clear();
-    for (size_t w = 0; w < durations.size(); ++w) {
-      coefficients.push_back(scaled_coefficients(basis, solution.segment(static_cast<Eigen::Index>(w) * n, n),
-                                                 time_unit, axes[axis].scale, axes[axis].shift));
-      if (!coefficients.back().allFinite()) return false;
-    }
-    return true;
-  }
-};
 
 std::string overflow_message(const Vehicle& vehicle, int axis) {
   return "vehicle \"" + vehicle.id + "\", axis " + axis_name(axis) + ": coefficients overflowed when mapped back to real units";
