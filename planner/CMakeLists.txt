@@ -7,6 +7,7 @@ snapplan_add_library(snapplan_planner
     src/min_snap_problem.cpp
     src/keyframe_planner.cpp
     src/nondimensional.cpp
+    src/segment_times.cpp
     src/plan.cpp
     src/json_fields.cpp
     src/problem_file.cpp

@@ -130,6 +130,28 @@ void LegendreBasis::evaluate_at_boundary(bool at_end, double duration, int deriv
   monomial_derivatives(k, at_end ? duration : 0.0, derivative, values + (n - k));
 }
 
+void LegendreBasis::boundary_duration_derivative(bool at_end, double duration, int derivative, double* values) const {
+  const int n = coefficients_;
+  const int k = minimized_derivative_;
+  if (derivative >= n) {
+    for (int i = 0; i < n; ++i) values[i] = 0.0;
+    return;
+  }
+  // d/dT (T/2)^{k−d} = (k−d)/2 · (T/2)^{k−d−1}; the sums at τ = ∓1 do not depend on T.
+  const double factor = 0.5 * (k - derivative) * integer_power(0.5 * duration, k - derivative - 1);
+  const std::vector<double>& sums = boundary_[at_end ? 1 : 0][derivative];
+  for (int p = 0; p < n - k; ++p) values[p] = factor * sums[p];
+  // d/dT of j!/(j−d)! T^{j−d} at the end; the start values of the monomials are constants.
+  for (int j = 0; j < k; ++j) {
+    double value = 0.0;
+    if (at_end && j > derivative) {
+      value = (j - derivative) * integer_power(duration, j - derivative - 1);
+      for (int i = j - derivative + 1; i <= j; ++i) value *= i;
+    }
+    values[n - k + j] = value;
+  }
+}
+
 Eigen::RowVectorXd LegendreBasis::row(double local_time, double duration, int derivative) const {
   Eigen::RowVectorXd values(coefficients_);
   evaluate(local_time, duration, derivative, values.data());

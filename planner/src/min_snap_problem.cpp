@@ -37,16 +37,16 @@ MinSnapProblem::MinSnapProblem(std::shared_ptr<const LegendreBasis> basis,
     for (int order = 0; order <= highest_order; ++order) {
       const bool fixed = order <= kMaxFixedOrder && (pattern_[i] >> order & 1u);
       const bool has_left = i > 0, has_right = i < m;
-      auto start_row = [&](bool is_fixed) {
+      auto start_row = [&](bool is_fixed, int left, int right, double right_sign) {
         rows.startVec(constraint_count());
-        rows_.push_back({i, order, is_fixed});
+        rows_.push_back({i, order, is_fixed, left, right, right_sign});
         return constraint_count() - 1;
       };
       if (fixed) {
-        if (has_left) add_entries(i - 1, true, order, 1.0, start_row(true));
-        if (has_right) add_entries(i, false, order, 1.0, start_row(true));
+        if (has_left) add_entries(i - 1, true, order, 1.0, start_row(true, i - 1, -1, 1.0));
+        if (has_right) add_entries(i, false, order, 1.0, start_row(true, -1, i, 1.0));
       } else if (has_left && has_right && order <= k) {
-        const int row = start_row(false);
+        const int row = start_row(false, i - 1, i, -1.0);
         add_entries(i - 1, true, order, 1.0, row);
         add_entries(i, false, order, -1.0, row);
       }
@@ -82,6 +82,32 @@ Eigen::VectorXd MinSnapProblem::constraint_values(const std::vector<FixedValues>
     b[r] = *value;
   }
   return b;
+}
+
+Eigen::VectorXd MinSnapProblem::duration_gradient(const Eigen::VectorXd& solution,
+                                                  const Eigen::VectorXd& multipliers) const {
+  const int n = basis_->coefficients();
+  const int k = basis_->minimized_derivative();
+  if (solution.size() != variable_count() || multipliers.size() != constraint_count())
+    throw std::invalid_argument("MinSnapProblem::duration_gradient: wrong sizes");
+  Eigen::VectorXd gradient = Eigen::VectorXd::Zero(segment_count());
+  // ½ xᵀ (∂H/∂T_w) x: the cost weights T/(2p+1) give Σ_p c_p²/(2p+1).
+  for (int w = 0; w < segment_count(); ++w)
+    for (int p = 0; p < n - k; ++p) gradient[w] += solution[w * n + p] * solution[w * n + p] / (2.0 * p + 1.0);
+  // λᵀ (∂A/∂T_w) x, row by row.
+  double values[32];
+  auto add = [&](int segment, bool at_end, int order, double weight) {
+    basis_->boundary_duration_derivative(at_end, durations_[segment], order, values);
+    double dot = 0.0;
+    for (int i = 0; i < n; ++i) dot += values[i] * solution[segment * n + i];
+    gradient[segment] += weight * dot;
+  };
+  for (int r = 0; r < constraint_count(); ++r) {
+    const Row& row = rows_[r];
+    if (row.left_segment >= 0) add(row.left_segment, true, row.order, multipliers[r]);
+    if (row.right_segment >= 0) add(row.right_segment, false, row.order, row.right_sign * multipliers[r]);
+  }
+  return gradient;
 }
 
 }  // namespace snapplan::planner

@@ -49,6 +49,9 @@ class LegendreBasis {
   // The same at the segment start (s = 0) or end (s = T), from tables of the series at
   // τ = ∓1 (no recurrence): what the constraint rows of a problem need.
   void evaluate_at_boundary(bool at_end, double duration, int derivative, double* values) const;
+  // ∂/∂T of evaluate_at_boundary: how a boundary value of each basis function moves with
+  // the segment's duration (for the gradient of the optimal cost in segment times).
+  void boundary_duration_derivative(bool at_end, double duration, int derivative, double* values) const;
 
   // The diagonal of the cost Hessian of one segment: ∫(dᵏx/dtᵏ)² = cᵀ diag(w) c, with
   // w_p = T/(2p+1) for the Legendre functions and 0 for the k monomials.

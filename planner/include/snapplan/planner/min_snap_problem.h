@@ -42,11 +42,19 @@ class MinSnapProblem {
   // b for one axis, from its fixed values per keyframe (fixed[i][j], set where the pattern is).
   Eigen::VectorXd constraint_values(const std::vector<FixedValues>& fixed) const;
 
+  // ∂/∂T̃_w of the Lagrangian ½xᵀHx + λᵀ(Ax − b) at a primal-dual optimum (x, λ) with
+  // H x + Aᵀλ = 0: by the envelope theorem, the derivative of the optimal cost with respect
+  // to each segment's (nondimensional) duration. b does not depend on the durations.
+  Eigen::VectorXd duration_gradient(const Eigen::VectorXd& solution, const Eigen::VectorXd& multipliers) const;
+
  private:
   struct Row {
     int keyframe;
     int order;
-    bool fixed;  // b = fixed value; otherwise continuity, b = 0
+    bool fixed;              // b = fixed value; otherwise continuity, b = 0
+    int left_segment = -1;   // the row holds + (segment's end value), when ≥ 0
+    int right_segment = -1;  // and ± (segment's start value), when ≥ 0
+    double right_sign = 1.0;
   };
   std::shared_ptr<const LegendreBasis> basis_;
   std::vector<double> durations_;
