@@ -202,6 +202,35 @@ TEST(MinSnap, MatchesIndependentDenseFormulation) {
   }
 }
 
+// Segments whose durations differ by 20× and 150× (the segment-time optimiser visits such
+// splits): the solve converges and matches the long-double reference (cost 1e-8). At 10³×
+// and 10⁴× the KKT condition (∝ ratio⁷) is beyond double precision: then the plan must be
+// either right (1e-6) or an honest solver_failed — never a plan that misses its keyframes.
+TEST(MinSnap, VeryUnequalSegmentDurations) {
+  for (double ratio : {20.0, 150.0, 1e3, 1e4}) {
+    const double shortest = 4.0 / ratio;
+    std::vector<Keyframe> keyframes = {keyframe(0.0, 0, 0, 1, 0), keyframe(shortest, 1, 0.2, 1),
+                                       keyframe(2 * shortest, 1.5, 1.5, 1.2), keyframe(2 * shortest + 4.0, 3, 1, 1, 0)};
+    const Problem problem = single_vehicle(keyframes);
+    const Plan plan = plan_keyframes(problem);
+    if (ratio > 200.0 && !plan.ok()) {
+      EXPECT_EQ(plan.status, PlanStatus::kSolverFailed) << plan.report();
+      EXPECT_TRUE(plan.vehicles.empty());
+      continue;
+    }
+    ASSERT_TRUE(plan.ok()) << "ratio " << ratio << ": " << plan.report();
+    std::vector<double> times;
+    for (const Keyframe& k : problem.vehicles[0].keyframes) times.push_back(k.time);
+    double reference = 0.0;
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<FixedValues> fixed;
+      for (const Keyframe& k : problem.vehicles[0].keyframes) fixed.push_back(k.fixed[axis]);
+      reference += static_cast<double>(testing::reference_min_snap(times, fixed, 10, 4).cost);
+    }
+    EXPECT_NEAR(plan.cost, reference, (ratio > 200.0 ? 1e-6 : 1e-8) * reference) << "ratio " << ratio;
+  }
+}
+
 // Times multiplied by α: the path is the same, x_α(α t) = x(t), and the cost scales by
 // exactly α^{1−2k} = α⁻⁷ (6.5), yaw by α⁻³. Tolerance 1e-9 relative.
 TEST(MinSnap, TimeScalingIsExact) {

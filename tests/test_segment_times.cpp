@@ -59,6 +59,58 @@ TEST(SegmentTimes, ExactGradientMatchesCentralDifferences) {
   }
 }
 
+// Fig. 6.2 in spirit: three segments, a poor initial split of the total time.
+Problem three_segments() {
+  return scenarios::with_rest_ends({scenarios::point(0.0, 0, 0, 1), scenarios::point(0.6, 1, 0.2, 1),
+                                    scenarios::point(3.4, 1.5, 1.5, 1.2), scenarios::point(4.0, 3, 1, 1)});
+}
+
+// The descent's optimum equals a grid search over the 2-D simplex T₁ + T₂ + T₃ = 4 s (step
+// 0.02 s, then a 0.0005 s grid around the best point): cost to 1e-6 relative, times to
+// within the fine grid's resolution. Every accepted iterate decreases the cost; Σ T stays
+// 4 s to 1e-12; T stays above its minimum.
+TEST(SegmentTimes, DescentMatchesGridSearchOverTheSimplex) {
+  const Problem problem = three_segments();
+  const double total = 4.0, minimum = 0.02 * total / 3;
+  auto cost = [&](double t1, double t2) {
+    return position_cost_gradient(with_durations(problem.vehicles[0], {t1, t2, total - t1 - t2}), problem.basis).cost;
+  };
+  double best = INFINITY, best_t1 = 0, best_t2 = 0;
+  for (double t1 = minimum; t1 < total; t1 += 0.02)
+    for (double t2 = minimum; t1 + t2 < total - minimum; t2 += 0.02)
+      if (const double c = cost(t1, t2); c < best) best = c, best_t1 = t1, best_t2 = t2;
+  const double coarse_t1 = best_t1, coarse_t2 = best_t2;
+  for (double t1 = coarse_t1 - 0.02; t1 <= coarse_t1 + 0.02; t1 += 0.0005)
+    for (double t2 = coarse_t2 - 0.02; t2 <= coarse_t2 + 0.02; t2 += 0.0005)
+      if (const double c = cost(t1, t2); c < best) best = c, best_t1 = t1, best_t2 = t2;
+
+  const SegmentTimeResult result = optimize_segment_times(problem.vehicles[0], problem.basis);
+  ASSERT_TRUE(result.converged);
+  EXPECT_LE(result.cost_history.back(), best * (1 + 1e-6));
+  EXPECT_NEAR(result.cost_history.back(), best, 1e-6 * best);
+  EXPECT_NEAR(result.durations[0], best_t1, 0.001);
+  EXPECT_NEAR(result.durations[1], best_t2, 0.001);
+  for (size_t i = 1; i < result.cost_history.size(); ++i) EXPECT_LE(result.cost_history[i], result.cost_history[i - 1]);
+  double sum = 0.0;
+  for (double T : result.durations) {
+    sum += T;
+    EXPECT_GE(T, minimum);
+  }
+  EXPECT_NEAR(sum, total, 1e-12);
+  EXPECT_LT(result.cost_history.back(), 0.5 * result.cost_history.front());  // the poor split costs much more
+}
+
+// The thesis's finite-difference descent reaches the same optimum (1e-6) with more solves.
+TEST(SegmentTimes, ExactGradientNeedsFewerSolvesThanFiniteDifferences) {
+  const Problem problem = three_segments();
+  const SegmentTimeResult exact = optimize_segment_times(problem.vehicles[0], problem.basis);
+  const SegmentTimeResult differences = optimize_segment_times(
+      problem.vehicles[0], problem.basis, {.gradient = SegmentTimeGradient::kFiniteDifference});
+  ASSERT_TRUE(exact.converged && differences.converged);
+  EXPECT_NEAR(exact.cost_history.back(), differences.cost_history.back(), 1e-6 * exact.cost_history.back());
+  EXPECT_LT(exact.solves, differences.solves);
+}
+
 TEST(SegmentTimes, RejectsVehiclesWithInequalities) {
   const Problem problem = scenarios::figure_6_1();
   EXPECT_THROW(position_cost_gradient(problem.vehicles[0], problem.basis), std::invalid_argument);

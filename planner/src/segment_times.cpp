@@ -4,6 +4,10 @@
 #include "snapplan/planner/nondimensional.h"
 #include "snapplan/solvers/equality_qp.h"
 
+#include <algorithm>
+#include <limits>
+#include <cmath>
+#include <numeric>
 #include <stdexcept>
 
 namespace snapplan::planner {
@@ -32,6 +36,119 @@ DurationGradient position_cost_gradient(const Vehicle& vehicle, const Basis& bas
     result.cost += factor * 0.5 * x.dot(problem.hessian() * x);
     result.gradient += (factor / frame.time_unit) * problem.duration_gradient(x, solved.multipliers.col(0));
   }
+  return result;
+}
+
+bool SegmentTimeOptions::valid(std::string* why) const {
+  auto fail = [why](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (!(minimum_duration_fraction > 0.0 && minimum_duration_fraction < 1.0))
+    return fail("minimum_duration_fraction must be in (0, 1)");
+  if (max_iterations < 0) return fail("max_iterations must be non-negative");
+  if (!(relative_tolerance > 0.0)) return fail("relative_tolerance must be positive");
+  if (!(finite_difference_step > 0.0 && finite_difference_step < 0.1))
+    return fail("finite_difference_step must be in (0, 0.1)");
+  return true;
+}
+
+Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations) {
+  Vehicle moved = vehicle;
+  double t = vehicle.keyframes.front().time;
+  for (size_t w = 0; w < durations.size(); ++w) moved.keyframes[w + 1].time = (t += durations[w]);
+  moved.keyframes.back().time = vehicle.keyframes.back().time;  // the total stays exact
+  return moved;
+}
+
+SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& basis,
+                                         const SegmentTimeOptions& options) {
+  std::string why;
+  if (!options.valid(&why)) throw std::invalid_argument("SegmentTimeOptions: " + why);
+  const auto& keyframes = vehicle.keyframes;
+  const int m = static_cast<int>(keyframes.size()) - 1;
+  const double total = keyframes.back().time - keyframes.front().time;
+  const double minimum = options.minimum_duration_fraction * total / m;
+  SegmentTimeResult result;
+  for (int w = 0; w < m; ++w) result.initial_durations.push_back(keyframes[w + 1].time - keyframes[w].time);
+  std::vector<double> durations = result.initial_durations;
+  for (double& T : durations) T = std::max(T, minimum);  // a start outside the bounds is moved in
+  const double sum = std::accumulate(durations.begin(), durations.end(), 0.0);
+  for (double& T : durations) T *= total / sum;
+
+  auto evaluate = [&](const std::vector<double>& T) {
+    DurationGradient g = position_cost_gradient(with_durations(vehicle, T), basis);
+    result.solves += g.solves;
+    return g;
+  };
+  // −P∇f: exact, or from the thesis's forward differences along g_i.
+  auto descent_direction = [&](const std::vector<double>& T, const DurationGradient& at) {
+    Eigen::VectorXd derivative(m);
+    if (options.gradient == SegmentTimeGradient::kExact) {
+      derivative = at.gradient;
+    } else {
+      const double h = options.finite_difference_step * total / m;
+      for (int i = 0; i < m; ++i) {
+        std::vector<double> moved = T;
+        for (int j = 0; j < m; ++j) moved[j] += h * (j == i ? 1.0 : -1.0 / (m - 1));
+        derivative[i] = (evaluate(moved).cost - at.cost) / h;  // ∇_{g_i} f = g_iᵀ∇f
+      }
+    }
+    Eigen::VectorXd direction = -(derivative.array() - derivative.mean()).matrix();
+    return direction;  // Σ = 0; for differences, ∝ −P∇f with the factor m/(m−1)
+  };
+
+  DurationGradient current = evaluate(durations);
+  result.cost_history.push_back(current.cost);
+  double step = 1.0;  // grows and shrinks with the line search
+  for (; result.iterations < options.max_iterations; ++result.iterations) {
+    if (m < 2) {
+      result.converged = true;
+      break;
+    }
+    const Eigen::VectorXd direction = descent_direction(durations, current);
+    // The predicted slope ∇f·d: exact, or, from differences (d = −m/(m−1) P∇f), −(m−1)/m ‖d‖².
+    const double slope = options.gradient == SegmentTimeGradient::kExact
+                             ? current.gradient.dot(direction)
+                             : -(m - 1.0) / m * direction.squaredNorm();
+    if (!(slope < 0.0)) {
+      result.converged = true;  // stationary on the simplex
+      break;
+    }
+    // The largest step that keeps every T_w ≥ minimum.
+    double largest = std::numeric_limits<double>::infinity();
+    for (int w = 0; w < m; ++w)
+      if (direction[w] < 0.0) largest = std::min(largest, (durations[w] - minimum) / -direction[w]);
+    double trial_step = std::min(2.0 * step, largest);
+    bool accepted = false;
+    std::vector<double> trial(m);
+    DurationGradient at_trial;
+    for (int halving = 0; halving < 60 && trial_step > 0.0; ++halving, trial_step *= 0.5) {
+      for (int w = 0; w < m; ++w) trial[w] = std::max(minimum, durations[w] + trial_step * direction[w]);
+      const double trial_sum = std::accumulate(trial.begin(), trial.end(), 0.0);
+      for (double& T : trial) T *= total / trial_sum;
+      at_trial = evaluate(trial);
+      if (at_trial.cost <= current.cost + 1e-4 * trial_step * slope) {  // Armijo
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      result.converged = true;  // no decrease left at machine precision
+      break;
+    }
+    step = trial_step;
+    const double decrease = (current.cost - at_trial.cost) / current.cost;
+    durations = trial;
+    current = at_trial;
+    result.cost_history.push_back(current.cost);
+    if (decrease < options.relative_tolerance) {
+      result.converged = true;
+      ++result.iterations;
+      break;
+    }
+  }
+  result.durations = durations;
   return result;
 }
 

@@ -113,8 +113,44 @@ void EqualityQpSolver::analyse(int size, std::vector<int> permutation) {
   analysed_ = true;
 }
 
-EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
-                                         const SparseMatrix& constraint_matrix,
+namespace {
+
+// Ruiz equilibration of K = [H Aᵀ; A 0]: diagonal scalings s (variables) and r (constraints)
+// such that every row of diag(s, r) K diag(s, r) has ∞-norm close to 1. Without it, very
+// unequal segment durations (ratios of 100 and more) spread the entries of K over many
+// decades, and a fixed regularisation dominates the small ones.
+void equilibrate(const SparseMatrix& hessian, const SparseMatrix& constraints, Eigen::VectorXd& s, Eigen::VectorXd& r) {
+  const int n = static_cast<int>(hessian.rows());
+  const int m = static_cast<int>(constraints.rows());
+  s.setOnes(n);
+  r.setOnes(m);
+  Eigen::VectorXd column_norm(n), row_norm(m);
+  for (int iteration = 0; iteration < 3; ++iteration) {  // 3 passes: ∞-norms within 2× of 1
+    column_norm.setZero();
+    row_norm.setZero();
+    for (int col = 0; col < n; ++col) {
+      for (SparseMatrix::InnerIterator it(hessian, col); it; ++it)
+        column_norm[col] = std::max(column_norm[col], std::abs(it.value()) * s[it.row()] * s[col]);
+      for (SparseMatrix::InnerIterator it(constraints, col); it; ++it) {
+        const double value = std::abs(it.value()) * r[it.row()] * s[col];
+        column_norm[col] = std::max(column_norm[col], value);
+        row_norm[it.row()] = std::max(row_norm[it.row()], value);
+      }
+    }
+    for (int j = 0; j < n; ++j)
+      if (column_norm[j] > 0.0) s[j] /= std::sqrt(column_norm[j]);
+    for (int i = 0; i < m; ++i)
+      if (row_norm[i] > 0.0) r[i] /= std::sqrt(row_norm[i]);
+  }
+  // Powers of two: the scaled matrices are then exact, so refining against them is refining
+  // against the problem given.
+  for (int j = 0; j < n; ++j) s[j] = std::exp2(std::round(std::log2(s[j])));
+  for (int i = 0; i < m; ++i) r[i] = std::exp2(std::round(std::log2(r[i])));
+}
+
+}  // namespace
+
+EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
                                          const Eigen::MatrixXd& linear_costs,
                                          const Eigen::MatrixXd& constraint_values) {
   const int n = static_cast<int>(hessian.rows());
@@ -122,6 +158,47 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
   if (hessian.cols() != n || constraint_matrix.cols() != n || linear_costs.rows() != n ||
       constraint_values.rows() != m || linear_costs.cols() != constraint_values.cols())
     throw std::invalid_argument("EqualityQpSolver::solve: inconsistent dimensions");
+  // Solve the equilibrated problem (x = S x', λ = R λ') and report residuals of the original.
+  Eigen::VectorXd& s = workspace_.variable_scale;
+  Eigen::VectorXd& r = workspace_.constraint_scale;
+  equilibrate(hessian, constraint_matrix, s, r);
+  const SparseMatrix scaled_hessian = s.asDiagonal() * hessian * s.asDiagonal();
+  const SparseMatrix scaled_constraints = r.asDiagonal() * constraint_matrix * s.asDiagonal();
+  // Refinement converges when δ‖K⁻¹‖ < 1. On ill-conditioned problems (segments whose
+  // durations differ by 100× and more) it may not at the default δ, ε: then factor again
+  // with them 100 and 10⁴ times smaller (same analysis, numeric work only).
+  const Eigen::MatrixXd scaled_costs = s.asDiagonal() * linear_costs;
+  const Eigen::MatrixXd scaled_values = r.asDiagonal() * constraint_values;
+  EqualityQpResult result;
+  int attempts = 0;
+  for (double shrink : {1.0, 1e-2, 1e-4}) {
+    ++attempts;
+    result = solve_equilibrated(scaled_hessian, scaled_constraints, scaled_costs, scaled_values,
+                                shrink * options_.primal_regularization, shrink * options_.dual_regularization);
+    if (result.status != EqualityQpStatus::kSingular) break;
+  }
+  result.factorizations = attempts;
+  result.primal = s.asDiagonal() * result.primal;
+  result.multipliers = r.asDiagonal() * result.multipliers;
+  result.stationarity_residual = 0.0;
+  result.feasibility_residual = 0.0;
+  for (int column = 0; column < result.primal.cols(); ++column) {
+    const Eigen::VectorXd stationarity = hessian * result.primal.col(column) + linear_costs.col(column) +
+                                         constraint_matrix.transpose() * result.multipliers.col(column);
+    const Eigen::VectorXd feasibility = constraint_matrix * result.primal.col(column) - constraint_values.col(column);
+    result.stationarity_residual = std::max(result.stationarity_residual, max_abs(stationarity));
+    result.feasibility_residual = std::max(result.feasibility_residual, max_abs(feasibility));
+  }
+  return result;
+}
+
+EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessian,
+                                                      const SparseMatrix& constraint_matrix,
+                                                      const Eigen::MatrixXd& linear_costs,
+                                                      const Eigen::MatrixXd& constraint_values, double delta,
+                                                      double epsilon) {
+  const int n = static_cast<int>(hessian.rows());
+  const int m = static_cast<int>(constraint_matrix.rows());
   const int rhs_count = static_cast<int>(linear_costs.cols());
 
   EqualityQpResult result;
@@ -178,11 +255,11 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
     for (SparseMatrix::InnerIterator it(hessian, j); it; ++it) {
       const int row = reduced_index[it.row()];
       if (row < 0) continue;
-      const double value = it.value() + (row == c ? options_.primal_regularization : 0.0);
+      const double value = it.value() + (row == c ? delta : 0.0);
       has_diagonal = has_diagonal || row == c;
       column.emplace_back(row, value);
     }
-    if (!has_diagonal) column.emplace_back(c, options_.primal_regularization);
+    if (!has_diagonal) column.emplace_back(c, delta);
     std::sort(column.begin(), column.end());
     for (const auto& [row, value] : column) {
       rows.push_back(row);
@@ -223,7 +300,7 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
       touched[r] = 1;
       touched_rows.push_back(r);
     }
-    accumulator[r] -= options_.dual_regularization;
+    accumulator[r] -= epsilon;
     std::sort(touched_rows.begin(), touched_rows.end());
     for (int s : touched_rows) {
       rows.push_back(nr + s);
@@ -299,20 +376,43 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
   residual_lambda.resize(m);
   correction.resize(size);
   // r_x = −g − H x − Aᵀλ and r_λ = b − A x, in one pass over the columns.
+  // Accumulated in extended precision (long double): refinement with residuals more exact
+  // than the working precision converges to a solution accurate to working precision as long
+  // as cond(K)·ε_double < 1 (Wilkinson), instead of to a backward-stable one whose forward
+  // error grows with cond(K) — which matters for segments of very unequal durations.
+  std::vector<long double>& extended = w.extended_residual;
+  bool use_extended = false;  // switched on when refinement in double stagnates
   auto update_residual = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& lambda, const auto& g, const auto& b) {
-    residual_lambda = b;
-    for (int col = 0; col < n; ++col) {
-      double value = -g[col];
-      for (SparseMatrix::InnerIterator it(hessian, col); it; ++it) value -= it.value() * x[it.row()];
-      const double xc = x[col];
-      for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
-        value -= it.value() * lambda[it.row()];
-        residual_lambda[it.row()] -= it.value() * xc;
+    if (!use_extended) {
+      residual_lambda = b;
+      for (int col = 0; col < n; ++col) {
+        double value = -g[col];
+        for (SparseMatrix::InnerIterator it(hessian, col); it; ++it) value -= it.value() * x[it.row()];
+        const double xc = x[col];
+        for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
+          value -= it.value() * lambda[it.row()];
+          residual_lambda[it.row()] -= it.value() * xc;
+        }
+        residual_x[col] = value;
       }
-      residual_x[col] = value;
+      return;
     }
+    extended.assign(b.data(), b.data() + m);
+    for (int col = 0; col < n; ++col) {
+      long double value = -static_cast<long double>(g[col]);
+      for (SparseMatrix::InnerIterator it(hessian, col); it; ++it)
+        value -= static_cast<long double>(it.value()) * x[it.row()];
+      const long double xc = x[col];
+      for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
+        value -= static_cast<long double>(it.value()) * lambda[it.row()];
+        extended[it.row()] -= static_cast<long double>(it.value()) * xc;
+      }
+      residual_x[col] = static_cast<double>(value);
+    }
+    for (int i = 0; i < m; ++i) residual_lambda[i] = static_cast<double>(extended[i]);
   };
   for (int column = 0; column < rhs_count; ++column) {
+    use_extended = false;
     const auto g = linear_costs.col(column);
     const auto b = constraint_values.col(column);
     x.setZero();
@@ -327,10 +427,17 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian,
       // Backward errors of each block, relative to the terms that make it up.
       const double x_norm = max_abs(x);
       const double stationarity_scale = 1.0 + max_abs(g) + hessian_norm * x_norm + constraint_norm * max_abs(lambda);
-      const double feasibility_scale = 1.0 + max_abs(b) + constraint_norm * x_norm;
+      // Feasibility against the data alone: ‖A‖‖x‖ can be huge through cancellation when
+      // segments differ much in duration, and would excuse missed keyframes.
+      const double feasibility_scale = 1.0 + max_abs(b);
       scaled = std::max(max_abs(residual_x) / stationarity_scale, max_abs(residual_lambda) / feasibility_scale);
       if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps) break;
-      if (scaled > 0.5 * previous) break;  // stagnation: (K) is singular, or the rounding floor
+      if (scaled > 0.5 * previous) {  // stagnation: the rounding floor of double residuals,
+        if (use_extended) break;      // or (K) is singular
+        use_extended = true;          // the next residual, at the same point, in long double
+        previous = std::numeric_limits<double>::infinity();
+        continue;
+      }
       previous = scaled;
       for (int i = 0; i < nr; ++i) correction[i] = residual_x[kept[i]];
       correction.tail(m) = residual_lambda;

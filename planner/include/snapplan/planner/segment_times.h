@@ -12,6 +12,9 @@
 
 #include <Eigen/Dense>
 
+#include <string>
+#include <vector>
+
 namespace snapplan::planner {
 
 struct DurationGradient {
@@ -23,5 +26,38 @@ struct DurationGradient {
 // For a vehicle of a valid problem without inequalities. Throws std::invalid_argument
 // otherwise (the inequality case needs the active multipliers of the QP issue's solver).
 DurationGradient position_cost_gradient(const Vehicle& vehicle, const Basis& basis);
+
+// Constrained gradient descent on the simplex Σ T_w = t_m (6.6), with backtracking (Armijo)
+// line search. Directions: the thesis's g_i (1 in place i, −1/(m−1) elsewhere, so that
+// Σ g_i = 0 for m segments; the thesis's −1/(m−2) would not sum to zero unless m counted
+// keyframes), whose directional derivatives are either forward finite differences (the
+// thesis) or exact (the gradient above). Both give the descent direction −P∇f, P the
+// projection onto Σ dT = 0.
+enum class SegmentTimeGradient { kFiniteDifference, kExact };
+
+struct SegmentTimeOptions {
+  SegmentTimeGradient gradient = SegmentTimeGradient::kExact;
+  double minimum_duration_fraction = 0.02;  // T_w ≥ this × t_m / m, so no segment collapses
+  int max_iterations = 200;
+  double relative_tolerance = 1e-10;        // stop when the cost decreases by less, relatively
+  double finite_difference_step = 1e-6;     // × t_m / m, for kFiniteDifference
+  bool valid(std::string* why) const;
+};
+
+struct SegmentTimeResult {
+  std::vector<double> initial_durations, durations;  // s
+  std::vector<double> cost_history;                  // the cost at every accepted iterate
+  int iterations = 0;
+  int solves = 0;                                    // KKT factorisations in all
+  bool converged = false;                            // the tolerance, not the iteration limit
+};
+
+// Optimises the segment durations of a vehicle keeping its total time (and its first
+// keyframe's time). Throws std::invalid_argument like position_cost_gradient, or on bad options.
+SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& basis,
+                                         const SegmentTimeOptions& options = {});
+
+// The vehicle with keyframe times t_0 + Σ_{v<w} T_v.
+Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations);
 
 }  // namespace snapplan::planner

@@ -10,6 +10,11 @@
 //                     [ A  0  ] [ λ ] = [  b ]          (K)
 //
 // Method.
+// 0. Equilibration. K is scaled symmetrically (Ruiz: rows and columns to unit ∞-norm, by
+//    powers of two so that the scaled problem is exact), so that the fixed regularisation
+//    below is small against every entry even when the data span many decades (segments of
+//    very different durations). x and λ are scaled back and the residuals reported are
+//    those of the original system.
 // 1. Diagonal elimination. Variables e whose Hessian column holds only a positive diagonal
 //    entry D_e (the Legendre coefficients of a min-snap problem, §7.2.2) are eliminated
 //    exactly: x_E = −D⁻¹(g_E + A_Eᵀ λ). What remains is the reduced KKT system
@@ -23,9 +28,12 @@
 //    (R) + diag(δI, −εI), which has an LDLᵀ factorisation for every symmetric ordering
 //    (Vanderbei 1995), with SuiteSparse's LDL; its symbolic analysis is kept and reused
 //    while the pattern does not change.
-// 3. Iterative refinement against the original (K) — residuals from H and A themselves,
-//    corrections through the factor of (R) — removes the effect of δ, ε and of rounding in S
-//    to machine precision (the approach of OSQP and QDLDL, applied to the unreduced system).
+// 3. Iterative refinement against the original (K) — residuals from H and A themselves, in
+//    extended precision, corrections through the factor of (R) — removes the effect of δ, ε
+//    and of rounding in S (the approach of OSQP and QDLDL, applied to the unreduced system,
+//    with Wilkinson's extended residuals for forward accuracy on ill-conditioned systems).
+//    It converges when δ‖K⁻¹‖ < 1; if it stagnates, the factorisation is repeated with δ, ε
+//    100 and 10⁴ times smaller before kSingular is reported.
 // Orderings: AMD (general), or `kBanded` for chain-structured problems (each constraint is
 // placed just before the last variable it involves), which costs nothing to compute and
 // gives a banded factor: the cost is then linear in the length of the chain.
@@ -88,6 +96,7 @@ struct EqualityQpResult {
   int refinement_steps = 0;            // the most any column needed
   int eliminated_variables = 0;        // by the diagonal elimination
   long factor_nonzeros = 0;            // nonzeros of L
+  int factorizations = 0;              // 1, or up to 3 when refinement needed smaller δ, ε
   bool reused_analysis = false;        // symbolic analysis came from a previous solve
 
   bool optimal() const { return status == EqualityQpStatus::kOptimal; }
@@ -114,6 +123,10 @@ class EqualityQpSolver {
     std::vector<int> permutation, inverse_permutation;
     std::vector<int> factor_column_starts, elimination_parent, factor_column_counts;
   };
+  // The method on an equilibrated problem (see the header's step 0).
+  EqualityQpResult solve_equilibrated(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
+                                      const Eigen::MatrixXd& linear_costs, const Eigen::MatrixXd& constraint_values,
+                                      double delta, double epsilon);
   // Orders (AMD when permutation is empty) and runs the symbolic LDL on analysis_'s pattern.
   void analyse(int size, std::vector<int> permutation);
 
@@ -131,6 +144,8 @@ class EqualityQpSolver {
     std::vector<int> factor_rows, pattern, flag;
     std::vector<double> factor_values, diagonal, work, permuted;
     Eigen::VectorXd x, lambda, residual_x, residual_lambda, correction;
+    Eigen::VectorXd variable_scale, constraint_scale;
+    std::vector<long double> extended_residual;
   };
 
   EqualityQpOptions options_;
