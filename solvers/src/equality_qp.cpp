@@ -433,7 +433,9 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
       scaled = std::max(max_abs(residual_x) / stationarity_scale, max_abs(residual_lambda) / feasibility_scale);
       if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps) break;
       if (scaled > 0.5 * previous) {  // stagnation: the rounding floor of double residuals,
-        if (use_extended) break;      // or (K) is singular
+        // or (K) is singular. Near the floor (1e-12) that is the answer; above it, residuals in
+        // long double can take refinement further on an ill-conditioned (K).
+        if (use_extended || scaled <= 1e-12) break;
         use_extended = true;          // the next residual, at the same point, in long double
         previous = std::numeric_limits<double>::infinity();
         continue;
