@@ -76,9 +76,10 @@ struct EqualityQpOptions {
   double primal_regularization = 1e-10;  // δ
   double dual_regularization = 1e-10;    // ε
   int max_refinement_steps = 30;
-  // Refinement stops once both blocks' residuals are below tolerance relative to the terms
-  // that make them up (stationarity: 1 + ‖g‖ + ‖H‖‖x‖ + ‖A‖‖λ‖; feasibility:
-  // 1 + ‖b‖ + ‖A‖‖x‖, all ∞-norms): a backward-error test, independent of units.
+  // Refinement (on the equilibrated system) stops once the stationarity residual is below
+  // tolerance relative to 1 + ‖g‖ + ‖H‖‖x‖ + ‖A‖‖λ‖ and the feasibility residual below
+  // tolerance relative to 1 + ‖b‖ (∞-norms). Feasibility is held to the data alone: ‖A‖‖x‖
+  // can be large through cancellation and must not excuse a missed keyframe.
   double tolerance = 1e-14;
   // A solution whose scaled residual stagnates above this is reported as kSingular.
   double acceptable_tolerance = 1e-9;
