@@ -180,15 +180,6 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian, const Spar
   result.factorizations = attempts;
   result.primal = s.asDiagonal() * result.primal;
   result.multipliers = r.asDiagonal() * result.multipliers;
-  result.stationarity_residual = 0.0;
-  result.feasibility_residual = 0.0;
-  for (int column = 0; column < result.primal.cols(); ++column) {
-    const Eigen::VectorXd stationarity = hessian * result.primal.col(column) + linear_costs.col(column) +
-                                         constraint_matrix.transpose() * result.multipliers.col(column);
-    const Eigen::VectorXd feasibility = constraint_matrix * result.primal.col(column) - constraint_values.col(column);
-    result.stationarity_residual = std::max(result.stationarity_residual, max_abs(stationarity));
-    result.feasibility_residual = std::max(result.feasibility_residual, max_abs(feasibility));
-  }
   return result;
 }
 
@@ -461,8 +452,14 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
     result.refinement_steps = std::max(result.refinement_steps, std::max(steps - 1, 0));
     result.primal.col(column) = x;
     result.multipliers.col(column) = lambda;
-    result.stationarity_residual = std::max(result.stationarity_residual, max_abs(residual_x));
-    result.feasibility_residual = std::max(result.feasibility_residual, max_abs(residual_lambda));
+    // Residuals of the original system: the equilibrated ones divided by the (power-of-two,
+    // hence exact) scalings, H x + g + Aᵀλ = S⁻¹ r_x and A x − b = R⁻¹ r_λ.
+    const Eigen::VectorXd& s_scale = w.variable_scale;
+    const Eigen::VectorXd& r_scale = w.constraint_scale;
+    for (int i = 0; i < n; ++i)
+      result.stationarity_residual = std::max(result.stationarity_residual, std::abs(residual_x[i] / s_scale[i]));
+    for (int i = 0; i < m; ++i)
+      result.feasibility_residual = std::max(result.feasibility_residual, std::abs(residual_lambda[i] / r_scale[i]));
     if (!std::isfinite(scaled)) {
       result.status = EqualityQpStatus::kNumericalFailure;
       result.message = "non-finite values in the solution";
