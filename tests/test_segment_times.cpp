@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 
 namespace snapplan::planner {
@@ -109,6 +110,27 @@ TEST(SegmentTimes, ExactGradientNeedsFewerSolvesThanFiniteDifferences) {
   ASSERT_TRUE(exact.converged && differences.converged);
   EXPECT_NEAR(exact.cost_history.back(), differences.cost_history.back(), 1e-6 * exact.cost_history.back());
   EXPECT_LT(exact.solves, differences.solves);
+}
+
+// L-BFGS on the softmax reparametrisation reaches the same optimum (1e-6) and keeps the
+// bounds and the total by construction; the solve counts of the three methods are printed.
+TEST(SegmentTimes, LbfgsReachesTheSameOptimum) {
+  const Problem problem = three_segments();
+  const SegmentTimeResult descent = optimize_segment_times(problem.vehicles[0], problem.basis);
+  const SegmentTimeResult lbfgs = optimize_segment_times_lbfgs(problem.vehicles[0], problem.basis);
+  ASSERT_TRUE(descent.converged && lbfgs.converged);
+  EXPECT_NEAR(lbfgs.cost_history.back(), descent.cost_history.back(), 1e-6 * descent.cost_history.back());
+  double sum = 0.0;
+  for (double T : lbfgs.durations) {
+    sum += T;
+    EXPECT_GE(T, 0.02 * 4.0 / 3);
+  }
+  EXPECT_NEAR(sum, 4.0, 1e-12);
+  for (size_t i = 1; i < lbfgs.cost_history.size(); ++i) EXPECT_LE(lbfgs.cost_history[i], lbfgs.cost_history[i - 1]);
+  std::printf("solves: finite differences %d, exact-gradient descent %d, L-BFGS %d\n",
+              optimize_segment_times(problem.vehicles[0], problem.basis,
+                                     {.gradient = SegmentTimeGradient::kFiniteDifference}).solves,
+              descent.solves, lbfgs.solves);
 }
 
 TEST(SegmentTimes, RejectsVehiclesWithInequalities) {

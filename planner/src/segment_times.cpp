@@ -61,16 +61,35 @@ Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durati
   return moved;
 }
 
+namespace {
+
+// What both optimisers start from: m segments sharing the total time, each at least minimum.
+struct SimplexProblem {
+  int segments;
+  double total, minimum;
+  std::vector<double> initial_durations;
+
+  SimplexProblem(const Vehicle& vehicle, const SegmentTimeOptions& options) {
+    std::string why;
+    if (!options.valid(&why)) throw std::invalid_argument("SegmentTimeOptions: " + why);
+    const auto& keyframes = vehicle.keyframes;
+    segments = static_cast<int>(keyframes.size()) - 1;
+    total = keyframes.back().time - keyframes.front().time;
+    minimum = options.minimum_duration_fraction * total / segments;
+    for (int w = 0; w < segments; ++w) initial_durations.push_back(keyframes[w + 1].time - keyframes[w].time);
+  }
+};
+
+}  // namespace
+
 SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& basis,
                                          const SegmentTimeOptions& options) {
-  std::string why;
-  if (!options.valid(&why)) throw std::invalid_argument("SegmentTimeOptions: " + why);
-  const auto& keyframes = vehicle.keyframes;
-  const int m = static_cast<int>(keyframes.size()) - 1;
-  const double total = keyframes.back().time - keyframes.front().time;
-  const double minimum = options.minimum_duration_fraction * total / m;
+  const SimplexProblem simplex(vehicle, options);
+  const int m = simplex.segments;
+  const double total = simplex.total;
+  const double minimum = simplex.minimum;
   SegmentTimeResult result;
-  for (int w = 0; w < m; ++w) result.initial_durations.push_back(keyframes[w + 1].time - keyframes[w].time);
+  result.initial_durations = simplex.initial_durations;
   std::vector<double> durations = result.initial_durations;
   for (double& T : durations) T = std::max(T, minimum);  // a start outside the bounds is moved in
   const double sum = std::accumulate(durations.begin(), durations.end(), 0.0);
@@ -149,6 +168,104 @@ SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& ba
     }
   }
   result.durations = durations;
+  return result;
+}
+
+SegmentTimeResult optimize_segment_times_lbfgs(const Vehicle& vehicle, const Basis& basis,
+                                               const SegmentTimeOptions& options) {
+  const SimplexProblem simplex(vehicle, options);
+  const int m = simplex.segments;
+  const double total = simplex.total;
+  const double minimum = simplex.minimum;
+  const double free_time = total - m * minimum;  // shared out by the softmax
+  SegmentTimeResult result;
+  result.initial_durations = simplex.initial_durations;
+
+  // z from the initial durations (clamped to the bounds): u_w ∝ T_w − T_min.
+  Eigen::VectorXd z(m);
+  for (int w = 0; w < m; ++w) z[w] = std::log(std::max(result.initial_durations[w] - minimum, 1e-6 * free_time));
+  auto durations_of = [&](const Eigen::VectorXd& zz, Eigen::VectorXd& u) {
+    u = (zz.array() - zz.maxCoeff()).exp();
+    u /= u.sum();
+    std::vector<double> T(m);
+    for (int w = 0; w < m; ++w) T[w] = minimum + free_time * u[w];
+    return T;
+  };
+  struct Point {
+    double cost;
+    Eigen::VectorXd gradient;  // ∂f/∂z
+    std::vector<double> durations;
+  };
+  auto evaluate = [&](const Eigen::VectorXd& zz) {
+    Eigen::VectorXd u;
+    std::vector<double> T = durations_of(zz, u);
+    const DurationGradient g = position_cost_gradient(with_durations(vehicle, T), basis);
+    result.solves += g.solves;
+    const double mean = u.dot(g.gradient);
+    return Point{g.cost, (free_time * u.array() * (g.gradient.array() - mean)).matrix(), std::move(T)};
+  };
+
+  Point current = evaluate(z);
+  result.cost_history.push_back(current.cost);
+  result.converged = m < 2;  // one segment: nothing to optimise
+  std::vector<Eigen::VectorXd> steps, changes;  // s_k = Δz, y_k = Δ∇f
+  for (; result.iterations < options.max_iterations && m >= 2; ++result.iterations) {
+    // Two-loop recursion for −H∇f.
+    Eigen::VectorXd q = current.gradient;
+    std::vector<double> alphas(steps.size());
+    for (size_t i = steps.size(); i-- > 0;) {
+      alphas[i] = steps[i].dot(q) / changes[i].dot(steps[i]);
+      q -= alphas[i] * changes[i];
+    }
+    if (!steps.empty()) q *= steps.back().dot(changes.back()) / changes.back().squaredNorm();
+    else q *= 0.5 / std::max(q.lpNorm<Eigen::Infinity>(), 1e-300);  // first step: |Δz| ≤ 0.5
+    for (size_t i = 0; i < steps.size(); ++i) q += steps[i] * (alphas[i] - changes[i].dot(q) / changes[i].dot(steps[i]));
+    Eigen::VectorXd direction = -q;
+    double slope = current.gradient.dot(direction);
+    if (!(slope < 0.0)) {  // not a descent direction: restart from the gradient
+      steps.clear();
+      changes.clear();
+      direction = -current.gradient / std::max(1.0, current.gradient.norm());
+      slope = current.gradient.dot(direction);
+      if (!(slope < 0.0)) {
+        result.converged = true;
+        break;
+      }
+    }
+    double step = 1.0;
+    bool accepted = false;
+    Point trial;
+    for (int halving = 0; halving < 60; ++halving, step *= 0.5) {
+      trial = evaluate(z + step * direction);
+      if (trial.cost <= current.cost + 1e-4 * step * slope) {
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      result.converged = true;
+      break;
+    }
+    const Eigen::VectorXd s_k = step * direction, y_k = trial.gradient - current.gradient;
+    if (s_k.dot(y_k) > 1e-12 * s_k.norm() * y_k.norm()) {  // keep the update positive definite
+      steps.push_back(s_k);
+      changes.push_back(y_k);
+      if (steps.size() > 8) {
+        steps.erase(steps.begin());
+        changes.erase(changes.begin());
+      }
+    }
+    z += s_k;
+    const double decrease = (current.cost - trial.cost) / current.cost;
+    current = std::move(trial);
+    result.cost_history.push_back(current.cost);
+    if (decrease < options.relative_tolerance) {
+      result.converged = true;
+      ++result.iterations;
+      break;
+    }
+  }
+  result.durations = m >= 2 ? current.durations : result.initial_durations;
   return result;
 }
 

@@ -57,6 +57,13 @@ struct SegmentTimeResult {
 SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& basis,
                                          const SegmentTimeOptions& options = {});
 
+// The quasi-Newton variant: L-BFGS (memory 8, Armijo backtracking) on the reparametrisation
+// T = T_min + (t_m − m T_min) softmax(z), which keeps Σ T = t_m and T ≥ T_min by
+// construction; ∂f/∂z_j = u_j (g_j − Σ_i u_i g_i) (t_m − m T_min), u = softmax(z), g the
+// exact gradient. Same options (the gradient field is ignored) and result.
+SegmentTimeResult optimize_segment_times_lbfgs(const Vehicle& vehicle, const Basis& basis,
+                                               const SegmentTimeOptions& options = {});
+
 // The vehicle with keyframe times t_0 + Σ_{v<w} T_v.
 Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations);
 
