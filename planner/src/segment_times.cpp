@@ -78,6 +78,12 @@ struct SimplexProblem {
     minimum = options.minimum_duration_fraction * total / segments;
     for (int w = 0; w < segments; ++w) initial_durations.push_back(keyframes[w + 1].time - keyframes[w].time);
   }
+  // An empty result that records where the optimisation starts.
+  SegmentTimeResult start() const {
+    SegmentTimeResult result;
+    result.initial_durations = initial_durations;
+    return result;
+  }
 };
 
 }  // namespace
@@ -88,8 +94,7 @@ SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& ba
   const int m = simplex.segments;
   const double total = simplex.total;
   const double minimum = simplex.minimum;
-  SegmentTimeResult result;
-  result.initial_durations = simplex.initial_durations;
+  SegmentTimeResult result = simplex.start();
   std::vector<double> durations = result.initial_durations;
   for (double& T : durations) T = std::max(T, minimum);  // a start outside the bounds is moved in
   const double sum = std::accumulate(durations.begin(), durations.end(), 0.0);
@@ -178,8 +183,7 @@ SegmentTimeResult optimize_segment_times_lbfgs(const Vehicle& vehicle, const Bas
   const double total = simplex.total;
   const double minimum = simplex.minimum;
   const double free_time = total - m * minimum;  // shared out by the softmax
-  SegmentTimeResult result;
-  result.initial_durations = simplex.initial_durations;
+  SegmentTimeResult result = simplex.start();
 
   // z from the initial durations (clamped to the bounds): u_w ∝ T_w − T_min.
   Eigen::VectorXd z(m);
