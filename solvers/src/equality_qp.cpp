@@ -419,7 +419,7 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
       const double x_norm = max_abs(x);
       const double stationarity_scale = 1.0 + max_abs(g) + hessian_norm * x_norm + constraint_norm * max_abs(lambda);
       // Feasibility against the data alone: ‖A‖‖x‖ can be huge through cancellation when
-      // segments differ much in duration, and would excuse missed keyframes.
+      // the data span many decades, and would excuse unmet equalities.
       const double feasibility_scale = 1.0 + max_abs(b);
       scaled = std::max(max_abs(residual_x) / stationarity_scale, max_abs(residual_lambda) / feasibility_scale);
       if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps) break;

@@ -79,7 +79,7 @@ struct EqualityQpOptions {
   // Refinement (on the equilibrated system) stops once the stationarity residual is below
   // tolerance relative to 1 + ‖g‖ + ‖H‖‖x‖ + ‖A‖‖λ‖ and the feasibility residual below
   // tolerance relative to 1 + ‖b‖ (∞-norms). Feasibility is held to the data alone: ‖A‖‖x‖
-  // can be large through cancellation and must not excuse a missed keyframe.
+  // can be large through cancellation and must not excuse an unmet equality.
   double tolerance = 1e-14;
   // A solution whose scaled residual stagnates above this is reported as kSingular.
   double acceptable_tolerance = 1e-9;
