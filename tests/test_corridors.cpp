@@ -160,6 +160,46 @@ TEST(Corridors, RandomProblemsAgreeWithIpopt) {
   EXPECT_GE(optimal, 30);
 }
 
+// The min-snap cost Σ_a ∫‖r_a⁽⁴⁾‖² is invariant under rotations of space, and a polytope
+// {A p ≤ b} rotates to {A Rᵀ p ≤ b}: the optimal cost of a problem whose axes are coupled
+// by a tilted polytope face, with spans of very different size per axis (x 20 m, y 0.5 m),
+// must not change when the whole problem is rotated (1e-8 relative). An independent check
+// that the joint QP weighs the axes as the real cost does.
+TEST(Corridors, OptimalCostIsInvariantUnderRotation) {
+  auto rotated_problem = [](double angle) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    auto rotate = [&](double x, double y) { return std::array<double, 2>{c * x - s * y, s * x + c * y}; };
+    std::vector<Keyframe> keyframes;
+    const double xs[] = {0.0, 10.0, 20.0}, ys[] = {0.0, 0.5, 0.0};
+    for (int i = 0; i < 3; ++i) {
+      const auto p = rotate(xs[i], ys[i]);
+      keyframes.push_back(point(2.0 * i, p[0], p[1], 1.0));
+    }
+    Problem problem = vehicle_problem(keyframes);
+    for (int w = 0; w < 2; ++w) {
+      PolytopeCorridor slab;  // below the chords y = 0.05 x and y = 1 − 0.05 x, above y = −0.05
+      slab.segment = w;
+      slab.samples = 8;
+      const auto n = rotate(w == 0 ? -0.05 : 0.05, 1.0);
+      slab.normals.push_back({n[0], n[1], 0.0});
+      slab.offsets.push_back(w == 0 ? 0.0 : 1.0);
+      const auto lower = rotate(0.0, -1.0);
+      slab.normals.push_back({lower[0], lower[1], 0.0});
+      slab.offsets.push_back(0.05);
+      problem.vehicles[0].polytopes.push_back(slab);
+    }
+    return problem;
+  };
+  const Plan reference = plan_keyframes(rotated_problem(0.0));
+  ASSERT_TRUE(reference.ok()) << reference.report();
+  ASSERT_GT(reference.statistics.active_constraints, 0);
+  for (double angle : {0.3, 1.0, 2.2}) {
+    const Plan plan = plan_keyframes(rotated_problem(angle));
+    ASSERT_TRUE(plan.ok()) << plan.report();
+    EXPECT_NEAR(plan.cost, reference.cost, 1e-8 * reference.cost) << "angle " << angle;
+  }
+}
+
 // Past kDenseVariableLimit variables the automatic choice is Ipopt's sparse interior point;
 // it agrees with our dense solver forced onto the same 45-segment problem (1350 variables).
 TEST(Corridors, LongProblemsGoToTheSparseInteriorPoint) {

@@ -204,7 +204,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
     const Vehicle& vehicle = problem.vehicles[index];
     const auto& keyframes = vehicle.keyframes;
-    const NondimensionalFrame frame(keyframes);
+    NondimensionalFrame frame(keyframes);
+    if (vehicle.has_inequalities()) frame.share_position_scale();
     std::vector<AxisCoefficients> solutions(kAxisCount);
 
     // Position: one joint QP when inequalities couple the axes; otherwise the direct solve,

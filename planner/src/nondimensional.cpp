@@ -2,6 +2,7 @@
 
 #include "snapplan/planner/scaling.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace snapplan::planner {
@@ -57,6 +58,12 @@ bool NondimensionalFrame::map_back(const LegendreBasis& basis, const Eigen::Ref<
 
 double NondimensionalFrame::cost_factor(int axis, int minimized_derivative) const {
   return axes[axis].scale * axes[axis].scale * integer_power(time_unit, 1 - 2 * minimized_derivative);
+}
+
+void NondimensionalFrame::share_position_scale() {
+  double largest = 0.0;
+  for (int axis = 0; axis < 3; ++axis) largest = std::max(largest, std::abs(axes[axis].scale));
+  for (int axis = 0; axis < 3; ++axis) axes[axis].scale = std::copysign(largest, axes[axis].scale);
 }
 
 }  // namespace snapplan::planner

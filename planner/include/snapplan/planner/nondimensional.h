@@ -45,6 +45,11 @@ struct NondimensionalFrame {
                 AxisCoefficients& coefficients) const;
   // β₂² α^{1−2k}: real cost of the axis = this × nondimensional cost.
   double cost_factor(int axis, int minimized_derivative) const;
+  // Gives x, y and z one |β₂| (the largest; each keeps its sign). Needed wherever the axes
+  // are solved together (corridors, polytopes): the nondimensional costs then add up to the
+  // real one times a common factor, so the joint optimum is the real optimum. With one β₂
+  // per axis the joint QP would weigh each axis by 1/β₂,a² and miss it.
+  void share_position_scale();
 };
 
 }  // namespace snapplan::planner
