@@ -6,6 +6,7 @@ snapplan_add_library(snapplan_planner
     src/vehicle_model.cpp
     src/min_snap_problem.cpp
     src/keyframe_planner.cpp
+    src/joint_position_qp.cpp
     src/nondimensional.cpp
     src/segment_times.cpp
     src/plan.cpp

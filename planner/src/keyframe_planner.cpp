@@ -1,5 +1,7 @@
 #include "snapplan/planner/keyframe_planner.h"
 
+#include "joint_position_qp.h"
+
 #include "snapplan/planner/inequality_constraints.h"
 #include "snapplan/planner/min_snap_problem.h"
 #include "snapplan/planner/nondimensional.h"
@@ -84,87 +86,25 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
   return true;
 }
 
-// x, y and z of a vehicle with inequalities, as one dense QP: corridors and polytopes couple
-// the axes. Variables [x̃; ỹ; z̃], each block as in MinSnapProblem; each sampled family (P)
-// of inequality_constraints.h gives one row, mapped to nondimensional units: a real
-// derivative r_a⁽ᵈ⁾ is β₂ α⁻ᵈ r̃_a⁽ᵈ⁾ (+ β₁ for d = 0).
+// x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h).
 PlanStatus solve_position_jointly(const Vehicle& vehicle, size_t index, const Basis& basis,
                                   const NondimensionalFrame& frame, const PlanOptions& options,
                                   std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics,
                                   std::string& message) {
-  const auto& keyframes = vehicle.keyframes;
-  const auto legendre = LegendreBasis::get(basis.coefficients, basis.minimize_derivative);
-  const int n = basis.coefficients;
-  const int m = static_cast<int>(frame.durations.size());
-  const int block = m * n;
-  // Built sparse: the dense form of a long problem would not fit.
-  std::vector<Eigen::Triplet<double, int>> hessian_entries, equality_entries, inequality_entries;
-  std::vector<MinSnapProblem> axes;
-  Eigen::VectorXd equality_values(0);
-  int equalities = 0;
-  for (int a = 0; a < 3; ++a) {
-    axes.emplace_back(legendre, frame.durations, fixed_pattern(keyframes, a));
-    const MinSnapProblem& axis = axes.back();
-    for (int col = 0; col < axis.hessian().outerSize(); ++col)
-      for (solvers::SparseMatrix::InnerIterator it(axis.hessian(), col); it; ++it)
-        hessian_entries.emplace_back(a * block + static_cast<int>(it.row()), a * block + col, it.value());
-    for (int col = 0; col < axis.constraint_matrix().outerSize(); ++col)
-      for (solvers::SparseMatrix::InnerIterator it(axis.constraint_matrix(), col); it; ++it)
-        equality_entries.emplace_back(equalities + static_cast<int>(it.row()), a * block + col, it.value());
-    equality_values.conservativeResize(equalities + axis.constraint_count());
-    equality_values.tail(axis.constraint_count()) = axis.constraint_values(frame.fixed_values(keyframes, a));
-    equalities += axis.constraint_count();
-  }
-  const std::vector<PointConstraint> families = point_constraints(vehicle, index);
-  std::vector<std::string> descriptions;
-  std::vector<double> values;
-  for (const PointConstraint& family : families) {
-    const int w = family.segment;
-    for (double t : constraint_sample_times(keyframes[w].time, keyframes[w + 1].time, family.samples)) {
-      const double local = (t - keyframes[w].time) / frame.time_unit;
-      const Eigen::RowVectorXd basis_row = legendre->row(local, frame.durations[w], family.derivative);
-      const int row = static_cast<int>(values.size());
-      double bound = family.bound;
-      for (int a = 0; a < 3; ++a) {
-        if (family.weights[a] == 0.0) continue;
-        const AxisScaling& scaling = frame.axes[a];
-        const double factor = family.weights[a] * scaling.scale * integer_power(frame.time_unit, -family.derivative);
-        for (int i = 0; i < n; ++i)
-          if (basis_row[i] != 0.0) inequality_entries.emplace_back(row, a * block + w * n + i, factor * basis_row[i]);
-        if (family.derivative == 0) bound -= family.weights[a] * scaling.shift;
-      }
-      std::ostringstream description;
-      description << family.source << " (" << family.side << ") at t = " << t << " s";
-      descriptions.push_back(description.str());
-      values.push_back(bound);
-    }
-  }
-  solvers::SparseQp qp;
-  qp.hessian.resize(3 * block, 3 * block);
-  qp.hessian.setFromTriplets(hessian_entries.begin(), hessian_entries.end());
-  qp.linear_cost = Eigen::VectorXd::Zero(3 * block);
-  qp.equality_matrix.resize(equalities, 3 * block);
-  qp.equality_matrix.setFromTriplets(equality_entries.begin(), equality_entries.end());
-  qp.equality_values = equality_values;
-  qp.inequality_matrix.resize(static_cast<int>(values.size()), 3 * block);
-  qp.inequality_matrix.setFromTriplets(inequality_entries.begin(), inequality_entries.end());
-  qp.inequality_values = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
-  // Our dense dual active-set method up to kDenseVariableLimit variables (its O(n³) set-up
-  // costs ~0.7 s at 1200); beyond, unless forced, the sparse interior point of Ipopt.
-  const bool use_ipopt = options.backend == QpBackend::kIpopt ||
-                         (options.backend == QpBackend::kAuto && 3 * block > kDenseVariableLimit);
-  const solvers::QpResult result = use_ipopt ? solvers::solve_with_ipopt(qp) : solvers::DualActiveSetQp().solve(qp.dense());
+  const JointPositionQp joint(vehicle, index, basis, frame);
+  const bool use_ipopt = joint.uses_ipopt(options.backend);
+  const solvers::QpResult result = joint.solve(options.backend);
   statistics.qp_solver = use_ipopt ? "ipopt" : "active_set";
-  statistics.variables += 3 * block;
-  statistics.constraints += equalities;
-  statistics.inequalities += static_cast<int>(values.size());
+  statistics.variables += 3 * joint.block();
+  statistics.constraints += static_cast<int>(joint.qp().equality_values.size());
+  statistics.inequalities += static_cast<int>(joint.qp().inequality_values.size());
   statistics.active_constraints += static_cast<int>(result.active_set.size());
   statistics.qp_iterations += result.iterations;
   statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
   if (result.status == solvers::QpStatus::kInfeasible) {
     message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
     message += result.infeasible_constraint >= 0
-                   ? "the conflict was proved at " + descriptions[result.infeasible_constraint]
+                   ? "the conflict was proved at " + joint.description(result.infeasible_constraint)
                    : std::string("the keyframe conditions themselves conflict");
     if (use_ipopt) message += " (Ipopt: local infeasibility, no single culprit)";
     return PlanStatus::kInfeasible;
@@ -174,7 +114,8 @@ PlanStatus solve_position_jointly(const Vehicle& vehicle, size_t index, const Ba
     return PlanStatus::kSolverFailed;
   }
   for (int a = 0; a < 3; ++a)
-    if (!frame.map_back(*legendre, result.primal.segment(a * block, block), a, solutions[a])) {
+    if (!frame.map_back(*LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
+                        result.primal.segment(a * joint.block(), joint.block()), a, solutions[a])) {
       message = overflow_message(vehicle, a);
       return PlanStatus::kSolverFailed;
     }

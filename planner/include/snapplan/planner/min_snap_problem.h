@@ -34,6 +34,7 @@ class MinSnapProblem {
 
   const LegendreBasis& basis() const { return *basis_; }
   int segment_count() const { return static_cast<int>(durations_.size()); }
+  const std::vector<double>& durations() const { return durations_; }
   int variable_count() const { return segment_count() * basis_->coefficients(); }
   int constraint_count() const { return static_cast<int>(rows_.size()); }
 
