@@ -18,6 +18,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SuiteSparseLdl REQUIRED)
+find_package(NLopt 2.7 REQUIRED CONFIG)
 
 add_subdirectory(solvers)
 add_subdirectory(geometry)

@@ -143,4 +143,10 @@ std::optional<std::string> Reader::string(const json& value, const std::string& 
   return std::nullopt;
 }
 
+std::optional<bool> Reader::boolean(const json& value, const std::string& path) {
+  if (value.is_boolean()) return value.get<bool>();
+  error(path, std::string("must be true or false, got ") + value.type_name());
+  return std::nullopt;
+}
+
 }  // namespace snapplan::planner::json_fields

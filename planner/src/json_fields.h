@@ -42,6 +42,7 @@ class Reader {
   std::optional<double> number_or_null(const json& value, const std::string& path, bool& ok);
   std::optional<int> integer(const json& value, const std::string& path);
   std::optional<std::string> string(const json& value, const std::string& path);
+  std::optional<bool> boolean(const json& value, const std::string& path);
 
  private:
   std::vector<ValidationError>& errors_;

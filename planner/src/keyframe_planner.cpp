@@ -6,6 +6,7 @@
 #include "snapplan/planner/min_snap_problem.h"
 #include "snapplan/planner/nondimensional.h"
 #include "snapplan/planner/scaling.h"
+#include "snapplan/planner/segment_times.h"
 #include "snapplan/solvers/dual_active_set_qp.h"
 #include "snapplan/solvers/equality_qp.h"
 #include "snapplan/solvers/ipopt_qp.h"
@@ -143,7 +144,24 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     return plan;
   }
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
-    const Vehicle& vehicle = problem.vehicles[index];
+    // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
+    std::optional<SegmentTimeResult> segment_times;
+    Vehicle timed;
+    if (problem.time.optimize) {
+      timed = initial_timing(problem.vehicles[index], problem.time);
+      SegmentTimeOptions time_options = segment_time_options(problem.time);
+      time_options.backend = options_.backend;
+      SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
+      if (!outcome.ok()) {
+        plan.status = outcome.status;
+        plan.message = outcome.message;
+        plan.vehicles.clear();
+        return plan;
+      }
+      timed = with_durations(timed, outcome.result.durations, problem.time.time_penalty == 0.0);
+      segment_times = std::move(outcome.result);
+    }
+    const Vehicle& vehicle = problem.time.optimize ? timed : problem.vehicles[index];
     const auto& keyframes = vehicle.keyframes;
     NondimensionalFrame frame(keyframes);
     if (vehicle.has_inequalities()) frame.share_position_scale();
@@ -161,17 +179,7 @@ Plan KeyframePlanner::plan(const Problem& problem) {
         return plan;
       }
     } else {
-      std::vector<FixedPattern> group_patterns;
-      for (int axis = 0; axis < 3; ++axis) {
-        const FixedPattern pattern = fixed_pattern(keyframes, axis);
-        size_t g = 0;
-        while (g < groups.size() && group_patterns[g] != pattern) ++g;
-        if (g == groups.size()) {
-          groups.emplace_back();
-          group_patterns.push_back(pattern);
-        }
-        groups[g].push_back(axis);
-      }
+      groups = position_axes_by_pattern(keyframes);
     }
     groups.push_back({static_cast<int>(Axis::kYaw)});  // yaw: its own k, always direct
 
@@ -186,7 +194,7 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     }
     std::vector<double> knots;
     for (const Keyframe& keyframe : keyframes) knots.push_back(keyframe.time);
-    VehiclePlan vehicle_plan{vehicle.id, vehicle.model, {}, 0.0, 0.0, {}};
+    VehiclePlan vehicle_plan{vehicle.id, vehicle.model, {}, 0.0, 0.0, {}, std::move(segment_times)};
     for (int axis = 0; axis < kAxisCount; ++axis)
       vehicle_plan.axes.emplace_back(
           LegendreBasis::get(problem.basis.coefficients, problem.basis.minimized_derivative(axis)),

@@ -13,6 +13,22 @@ FixedPattern fixed_pattern(const std::vector<Keyframe>& keyframes, int axis) {
   return pattern;
 }
 
+std::vector<std::vector<int>> position_axes_by_pattern(const std::vector<Keyframe>& keyframes) {
+  std::vector<std::vector<int>> groups;
+  std::vector<FixedPattern> patterns;
+  for (int axis = 0; axis < 3; ++axis) {
+    const FixedPattern pattern = fixed_pattern(keyframes, axis);
+    size_t g = 0;
+    while (g < groups.size() && patterns[g] != pattern) ++g;
+    if (g == groups.size()) {
+      groups.emplace_back();
+      patterns.push_back(pattern);
+    }
+    groups[g].push_back(axis);
+  }
+  return groups;
+}
+
 MinSnapProblem::MinSnapProblem(std::shared_ptr<const LegendreBasis> basis,
                                std::vector<double> durations, FixedPattern pattern)
     : basis_(std::move(basis)), durations_(std::move(durations)), pattern_(std::move(pattern)) {

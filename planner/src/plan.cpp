@@ -41,6 +41,19 @@ std::string Plan::report() const {
         {"corridor", &v.corridor}, {"polytope", &v.polytope}, {"derivative bound", &v.derivative_bound}};
     for (const auto& [name, worst] : kinds)
       if (*worst) out << "    worst " << name << " violation (dense check): " << **worst << "\n";
+    if (const auto& times = vehicle.segment_times) {
+      out << "    segment times (" << to_string(times->method) << "): cost " << times->initial_cost << " -> "
+          << times->cost;
+      if (times->time_penalty > 0.0)
+        out << ", objective with time penalty " << times->time_penalty << ": " << times->initial_objective << " -> "
+            << times->objective;
+      out << " in " << times->iterations << " iteration(s), " << times->solves << " QP solves"
+          << (times->converged ? "" : " (iteration limit: not converged)") << "\n      T =";
+      for (double T : times->durations) out << " " << T;
+      out << " s (from";
+      for (double T : times->initial_durations) out << " " << T;
+      out << ")\n";
+    }
   }
   if (ok()) {
     out << "  " << statistics.variables << " variables, " << statistics.constraints

@@ -14,6 +14,69 @@ namespace {
 
 json vector_json(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
 
+json segment_times_json(const SegmentTimeResult& r) {
+  return {{"method", to_string(r.method)},
+          {"time_penalty", r.time_penalty},
+          {"initial_durations", r.initial_durations},
+          {"durations", r.durations},
+          {"minimum_durations", r.minimum_durations},
+          {"initial_cost", r.initial_cost},
+          {"cost", r.cost},
+          {"initial_objective", r.initial_objective},
+          {"objective", r.objective},
+          {"objective_history", r.objective_history},
+          {"iterations", r.iterations},
+          {"solves", r.solves},
+          {"converged", r.converged}};
+}
+
+SegmentTimeResult read_segment_times(Reader& reader, const json& value, const std::string& path) {
+  SegmentTimeResult r;
+  if (!reader.object(value, path,
+                     {"method", "time_penalty", "initial_durations", "durations", "minimum_durations", "initial_cost",
+                      "cost", "initial_objective", "objective", "objective_history", "iterations", "solves",
+                      "converged"}))
+    return r;
+  auto field = [&](const char* name) -> const json* {
+    if (value.contains(name)) return &value[name];
+    reader.error(member_path(path, name), "required field is missing");
+    return nullptr;
+  };
+  if (const json* method = field("method"))
+    if (auto name = reader.string(*method, member_path(path, "method"))) {
+      bool known = false;
+      for (SegmentTimeMethod m : {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
+                                  SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt})
+        if (*name == to_string(m)) r.method = m, known = true;
+      if (!known) reader.error(member_path(path, "method"), "unknown method \"" + *name + "\"");
+    }
+  const std::pair<const char*, double*> numbers[] = {{"time_penalty", &r.time_penalty},
+                                                     {"initial_cost", &r.initial_cost},
+                                                     {"cost", &r.cost},
+                                                     {"initial_objective", &r.initial_objective},
+                                                     {"objective", &r.objective}};
+  for (const auto& [name, target] : numbers)
+    if (const json* number = field(name))
+      if (auto v = reader.number(*number, member_path(path, name))) *target = *v;
+  const std::pair<const char*, std::vector<double>*> lists[] = {{"initial_durations", &r.initial_durations},
+                                                                {"durations", &r.durations},
+                                                                {"minimum_durations", &r.minimum_durations},
+                                                                {"objective_history", &r.objective_history}};
+  for (const auto& [name, target] : lists) {
+    const json* list = field(name);
+    if (!list || !reader.array(*list, member_path(path, name))) continue;
+    for (size_t i = 0; i < list->size(); ++i)
+      if (auto v = reader.number((*list)[i], index_path(member_path(path, name), i))) target->push_back(*v);
+  }
+  const std::pair<const char*, int*> integers[] = {{"iterations", &r.iterations}, {"solves", &r.solves}};
+  for (const auto& [name, target] : integers)
+    if (const json* number = field(name))
+      if (auto v = reader.integer(*number, member_path(path, name))) *target = *v;
+  if (const json* converged = field("converged"))
+    if (auto v = reader.boolean(*converged, member_path(path, "converged"))) r.converged = *v;
+  return r;
+}
+
 }  // namespace
 
 std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
@@ -71,6 +134,7 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
       if (v.derivative_bound) violations["derivative_bound"] = *v.derivative_bound;
       vehicles.back()["constraint_violation"] = violations;
     }
+    if (vehicle.segment_times) vehicles.back()["segment_times"] = segment_times_json(*vehicle.segment_times);
   }
   root["vehicles"] = vehicles;
   return root.dump(2) + "\n";
@@ -142,7 +206,8 @@ PlanReadResult read_plan_text(std::string_view text) {
   for (size_t v = 0; v < vehicles->size(); ++v) {
     const std::string path = index_path("vehicles", v);
     const json& entry = (*vehicles)[v];
-    if (!reader.object(entry, path, {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation"})) continue;
+    if (!reader.object(entry, path, {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation", "segment_times"}))
+      continue;
     VehiclePlan vehicle;
     if (const json* id = required(entry, path, "id"))
       if (auto value = reader.string(*id, member_path(path, "id"))) vehicle.id = *value;
@@ -164,6 +229,8 @@ PlanReadResult read_plan_text(std::string_view text) {
             if (auto value = reader.number(violations[name], member_path(vpath, name))) *target = *value;
       }
     }
+    if (entry.contains("segment_times"))
+      vehicle.segment_times = read_segment_times(reader, entry["segment_times"], member_path(path, "segment_times"));
     const json* segments = required(entry, path, "segments");
     const std::string segments_path = member_path(path, "segments");
     if (!segments || !reader.array(*segments, segments_path)) continue;

@@ -16,6 +16,16 @@ const char* axis_name(int axis) {
   return kNames[axis];
 }
 
+const char* to_string(SegmentTimeMethod method) {
+  switch (method) {
+    case SegmentTimeMethod::kFiniteDifference: return "finite_difference";
+    case SegmentTimeMethod::kGradient: return "gradient";
+    case SegmentTimeMethod::kLbfgs: return "lbfgs";
+    case SegmentTimeMethod::kNlopt: return "nlopt";
+  }
+  return "unknown";
+}
+
 std::string to_string(const ValidationError& error) {
   return (error.path.empty() ? std::string("(problem)") : error.path) + ": " + error.reason;
 }
@@ -171,6 +181,14 @@ std::vector<ValidationError> validate(const Problem& problem) {
     }
   }
 
+  const TimeOptimization& time = problem.time;
+  if (time.total && !(*time.total > 0.0 && *time.total <= kMaxMagnitude))
+    error("time.total", "must be a positive number of seconds up to 1e9");
+  if (!(time.time_penalty >= 0.0 && time.time_penalty <= kMaxMagnitude))
+    error("time.time_penalty", "must be a non-negative number up to 1e9");
+  if (!time.optimize && time.total) error("time.total", "has effect only with \"optimize\": true");
+  if (!time.optimize && time.time_penalty > 0.0) error("time.time_penalty", "has effect only with \"optimize\": true");
+
   if (problem.vehicles.empty()) error("vehicles", "must list at least one vehicle");
   std::set<std::string> ids;
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
@@ -219,6 +237,21 @@ std::vector<ValidationError> validate(const Problem& problem) {
             error(kpath, std::string("fixed value of axis ") + axis_name(axis) + ", derivative " +
                              std::to_string(order) + " is not finite or exceeds ±1e9");
         }
+    }
+    if (times_ok && time.optimize && time.total) {
+      // Pinned keyframes keep their times: they must fall inside the new span.
+      const double end = keyframes.front().time + *time.total;
+      for (size_t i = 1; i < keyframes.size(); ++i) {
+        if (!keyframes[i].time_fixed) continue;
+        const bool last = i + 1 == keyframes.size();
+        if (last ? std::abs(keyframes[i].time - end) > 1e-12 * std::max(1.0, std::abs(end)) : keyframes[i].time >= end) {
+          std::ostringstream reason;
+          reason << "the pinned time " << keyframes[i].time << " s " << (last ? "differs from" : "is not before")
+                 << " the end t_0 + time.total = " << end << " s";
+          error(keyframe_path(v, i) + ".t_fixed", reason.str());
+          times_ok = false;
+        }
+      }
     }
     if (!basis_ok || !times_ok) continue;
     // Fixed values at both ends of a segment constrain its n_p coefficients alone.

@@ -33,11 +33,13 @@ void read_basis(Reader& reader, const json& value, Basis& basis) {
 Keyframe read_keyframe(Reader& reader, const json& value, const std::string& path, bool at_end,
                        const Basis& basis) {
   Keyframe keyframe;
-  if (!reader.object(value, path, {"t", "position", "velocity", "acceleration", "jerk", "snap", "yaw",
+  if (!reader.object(value, path, {"t", "t_fixed", "position", "velocity", "acceleration", "jerk", "snap", "yaw",
                                    "yaw_rate", "yaw_acceleration"}))
     return keyframe;
   if (!value.contains("t")) reader.error(member_path(path, "t"), "required field is missing");
   else if (auto t = reader.number(value["t"], member_path(path, "t"))) keyframe.time = *t;
+  if (value.contains("t_fixed"))
+    if (auto pinned = reader.boolean(value["t_fixed"], member_path(path, "t_fixed"))) keyframe.time_fixed = *pinned;
   if (!value.contains("position")) reader.error(member_path(path, "position"), "required field is missing");
 
   for (int order = 0; order <= kMaxFixedOrder; ++order) {
@@ -167,6 +169,31 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
   }
 }
 
+void read_time(Reader& reader, const json& value, TimeOptimization& time) {
+  if (!reader.object(value, "time", {"optimize", "total", "time_penalty", "method"})) return;
+  if (value.contains("optimize"))
+    if (auto optimize = reader.boolean(value["optimize"], "time.optimize")) time.optimize = *optimize;
+  if (value.contains("total"))
+    if (auto total = reader.number(value["total"], "time.total")) time.total = *total;
+  if (value.contains("time_penalty"))
+    if (auto penalty = reader.number(value["time_penalty"], "time.time_penalty")) time.time_penalty = *penalty;
+  if (value.contains("method")) {
+    const auto name = reader.string(value["method"], "time.method");
+    if (!name) return;
+    constexpr SegmentTimeMethod kMethods[] = {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
+                                              SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt};
+    std::string known;
+    for (SegmentTimeMethod method : kMethods) {
+      if (*name == to_string(method)) {
+        time.method = method;
+        return;
+      }
+      known += (known.empty() ? "" : ", ") + std::string(to_string(method));
+    }
+    reader.error("time.method", "unknown method \"" + *name + "\" (known: " + known + ")");
+  }
+}
+
 }  // namespace
 
 ProblemReadResult read_problem_text(std::string_view text) {
@@ -174,7 +201,7 @@ ProblemReadResult read_problem_text(std::string_view text) {
   const auto document = json_fields::parse_strict(text, result.errors);
   if (!document) return result;
   Reader reader(result.errors);
-  if (!reader.object(*document, "", {"format", "description", "basis", "vehicles"})) return result;
+  if (!reader.object(*document, "", {"format", "description", "basis", "time", "vehicles"})) return result;
   const json& root = *document;
 
   if (!root.contains("format")) {
@@ -187,6 +214,7 @@ ProblemReadResult read_problem_text(std::string_view text) {
 
   Problem problem;
   if (root.contains("basis")) read_basis(reader, root["basis"], problem.basis);
+  if (root.contains("time")) read_time(reader, root["time"], problem.time);
   if (!root.contains("vehicles")) {
     reader.error("vehicles", "required field is missing");
   } else if (reader.array(root["vehicles"], "vehicles")) {

@@ -1,41 +1,72 @@
 #include "snapplan/planner/segment_times.h"
 
+#include "joint_position_qp.h"
 #include "snapplan/planner/min_snap_problem.h"
 #include "snapplan/planner/nondimensional.h"
-#include "snapplan/solvers/equality_qp.h"
+
+#include <nlopt.hpp>
 
 #include <algorithm>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
 namespace snapplan::planner {
 
-DurationGradient position_cost_gradient(const Vehicle& vehicle, const Basis& basis) {
-  if (vehicle.has_inequalities())
-    throw std::invalid_argument("position_cost_gradient: vehicles with inequalities are not supported yet");
-  if (vehicle.keyframes.size() < 2) throw std::invalid_argument("position_cost_gradient: needs two keyframes");
-  const NondimensionalFrame frame(vehicle.keyframes);
-  const int k = basis.minimize_derivative;
-  const auto legendre = LegendreBasis::get(basis.coefficients, k);
+SegmentCostFunction::SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis, QpBackend backend)
+    : vehicle_(vehicle), index_(index), basis_(basis), backend_(backend),
+      solver_({.ordering = solvers::KktOrdering::kBanded}) {}
+
+DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durations) {
+  ++solves_;
+  // Exactly the times t_0 + Σ T: f must be a function of T alone (no snapping here).
+  Vehicle moved = vehicle_;
+  double t = moved.keyframes.front().time;
+  for (size_t w = 0; w < durations.size(); ++w) moved.keyframes[w + 1].time = (t += durations[w]);
+  const auto& keyframes = moved.keyframes;
+  NondimensionalFrame frame(keyframes);
+  const int k = basis_.minimize_derivative;
   DurationGradient result;
-  result.gradient = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(frame.durations.size()));
-  solvers::EqualityQpSolver solver({.ordering = solvers::KktOrdering::kBanded});
-  for (int axis = 0; axis < 3; ++axis) {
-    const MinSnapProblem problem(legendre, frame.durations, fixed_pattern(vehicle.keyframes, axis));
-    const Eigen::MatrixXd values = problem.constraint_values(frame.fixed_values(vehicle.keyframes, axis));
-    const solvers::EqualityQpResult solved = solver.solve(
-        problem.hessian(), problem.constraint_matrix(), Eigen::MatrixXd::Zero(problem.variable_count(), 1), values);
-    ++result.solves;
-    if (!solved.optimal())
-      throw std::invalid_argument(std::string("position_cost_gradient: axis ") + axis_name(axis) + ": " +
-                                  solved.brief());
-    const Eigen::VectorXd x = solved.primal.col(0);
-    const double factor = frame.cost_factor(axis, k);  // β₂² α^{1−2k}
-    result.cost += factor * 0.5 * x.dot(problem.hessian() * x);
-    result.gradient += (factor / frame.time_unit) * problem.duration_gradient(x, solved.multipliers.col(0));
+  result.gradient = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(durations.size()));
+  auto fail = [&](PlanStatus status, std::string message) {
+    result.status = status;
+    result.message = "vehicle \"" + vehicle_.id + "\": " + std::move(message);
+    return result;
+  };
+  if (vehicle_.has_inequalities()) {
+    frame.share_position_scale();
+    const JointPositionQp joint(moved, index_, basis_, frame);
+    const solvers::QpResult solved = joint.solve(backend_, active_set_);
+    if (solved.status == solvers::QpStatus::kInfeasible)
+      return fail(PlanStatus::kInfeasible, "the constraints cannot all hold at these segment times");
+    if (!solved.optimal()) return fail(PlanStatus::kSolverFailed, solved.brief());
+    active_set_ = solved.active_set;
+    const double factor = frame.cost_factor(0, k);  // one position scale: one factor
+    result.cost = factor * joint.nondimensional_cost(solved.primal);
+    result.gradient = (factor / frame.time_unit) * joint.duration_gradient(solved);
+  } else {
+    const auto legendre = LegendreBasis::get(basis_.coefficients, k);
+    for (const std::vector<int>& axes : position_axes_by_pattern(keyframes)) {
+      const MinSnapProblem problem(legendre, frame.durations, fixed_pattern(keyframes, axes.front()));
+      Eigen::MatrixXd values(problem.constraint_count(), static_cast<Eigen::Index>(axes.size()));
+      for (size_t a = 0; a < axes.size(); ++a)
+        values.col(static_cast<Eigen::Index>(a)) = problem.constraint_values(frame.fixed_values(keyframes, axes[a]));
+      const solvers::EqualityQpResult solved = solver_.solve(
+          problem.hessian(), problem.constraint_matrix(), Eigen::MatrixXd::Zero(problem.variable_count(), values.cols()),
+          values);
+      if (!solved.optimal())
+        return fail(PlanStatus::kSolverFailed, std::string("axis ") + axis_name(axes.front()) + ": " + solved.brief());
+      for (size_t a = 0; a < axes.size(); ++a) {
+        const Eigen::VectorXd x = solved.primal.col(static_cast<Eigen::Index>(a));
+        const double factor = frame.cost_factor(axes[a], k);  // β₂² α^{1−2k}
+        result.cost += factor * 0.5 * x.dot(problem.hessian() * x);
+        result.gradient += (factor / frame.time_unit) *
+                           problem.duration_gradient(x, solved.multipliers.col(static_cast<Eigen::Index>(a)));
+      }
+    }
   }
+  result.status = PlanStatus::kOptimal;
   return result;
 }
 
@@ -44,6 +75,7 @@ bool SegmentTimeOptions::valid(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
+  if (!(time_penalty >= 0.0 && std::isfinite(time_penalty))) return fail("time_penalty must be finite and non-negative");
   if (!(minimum_duration_fraction > 0.0 && minimum_duration_fraction < 1.0))
     return fail("minimum_duration_fraction must be in (0, 1)");
   if (max_iterations < 0) return fail("max_iterations must be non-negative");
@@ -53,224 +85,441 @@ bool SegmentTimeOptions::valid(std::string* why) const {
   return true;
 }
 
-Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations) {
+SegmentTimeOptions segment_time_options(const TimeOptimization& time) {
+  SegmentTimeOptions options;
+  options.method = time.method;
+  options.time_penalty = time.time_penalty;
+  return options;
+}
+
+Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations, bool keep_end) {
   Vehicle moved = vehicle;
-  double t = vehicle.keyframes.front().time;
-  for (size_t w = 0; w < durations.size(); ++w) moved.keyframes[w + 1].time = (t += durations[w]);
-  moved.keyframes.back().time = vehicle.keyframes.back().time;  // the total stays exact
+  auto& keyframes = moved.keyframes;
+  double t = keyframes.front().time;
+  for (size_t w = 0; w < durations.size(); ++w) {
+    t += durations[w];
+    const bool pinned = keyframes[w + 1].time_fixed || (keep_end && w + 2 == keyframes.size());
+    if (!pinned) keyframes[w + 1].time = t;
+  }
   return moved;
 }
 
 namespace {
 
-// What both optimisers start from: m segments sharing the total time, each at least minimum.
-struct SimplexProblem {
-  int segments;
-  double total, minimum;
-  std::vector<double> initial_durations;
+// The feasible durations (see the header): groups of segments between pinned keyframes and
+// the minimum of each segment.
+struct TimeGroups {
+  struct Group {
+    int begin, end;   // segments [begin, end)
+    bool fixed_sum;
+    double sum;       // s: the span kept (fixed_sum), or the initial one
+  };
+  std::vector<Group> groups;
+  std::vector<double> minimum;
 
-  SimplexProblem(const Vehicle& vehicle, const SegmentTimeOptions& options) {
-    std::string why;
-    if (!options.valid(&why)) throw std::invalid_argument("SegmentTimeOptions: " + why);
-    const auto& keyframes = vehicle.keyframes;
-    segments = static_cast<int>(keyframes.size()) - 1;
-    total = keyframes.back().time - keyframes.front().time;
-    minimum = options.minimum_duration_fraction * total / segments;
-    for (int w = 0; w < segments; ++w) initial_durations.push_back(keyframes[w + 1].time - keyframes[w].time);
+  TimeGroups(const std::vector<Keyframe>& keyframes, bool free_end, double fraction) {
+    const int m = static_cast<int>(keyframes.size()) - 1;
+    std::vector<int> pinned{0};
+    for (int i = 1; i <= m; ++i)
+      if (keyframes[i].time_fixed || (i == m && !free_end)) pinned.push_back(i);
+    for (size_t b = 0; b + 1 < pinned.size(); ++b)
+      groups.push_back({pinned[b], pinned[b + 1], true, keyframes[pinned[b + 1]].time - keyframes[pinned[b]].time});
+    if (pinned.back() < m) groups.push_back({pinned.back(), m, false, keyframes[m].time - keyframes[pinned.back()].time});
+    minimum.resize(m);
+    for (const Group& g : groups)
+      for (int w = g.begin; w < g.end; ++w) minimum[w] = fraction * g.sum / (g.end - g.begin);
   }
-  // An empty result that records where the optimisation starts.
-  SegmentTimeResult start() const {
-    SegmentTimeResult result;
-    result.initial_durations = initial_durations;
-    return result;
+
+  // T moved onto the feasible set after rounding: at least the minimum, and each fixed sum
+  // exact, its rounding error given to the group's longest segment.
+  void restore(std::vector<double>& T) const {
+    for (size_t w = 0; w < T.size(); ++w) T[w] = std::max(T[w], minimum[w]);
+    for (const Group& g : groups) {
+      if (!g.fixed_sum) continue;
+      const auto first = T.begin() + g.begin, last = T.begin() + g.end;
+      const double sum = std::accumulate(first, last, 0.0);
+      if (sum > g.sum) {  // shrink the segments above their minima in proportion
+        double spare = 0.0;
+        for (auto it = first; it != last; ++it) spare += *it - minimum[it - T.begin()];
+        for (auto it = first; it != last; ++it) *it -= (sum - g.sum) * (*it - minimum[it - T.begin()]) / spare;
+      }
+      *std::max_element(first, last) += g.sum - std::accumulate(first, last, 0.0);
+    }
   }
+
+  // −P ĝ: minus the mean over each fixed-sum group, with the segments at their minimum that
+  // would shrink further held out (repeatedly, as holding one out changes the mean).
+  Eigen::VectorXd descent_direction(const Eigen::VectorXd& g, const std::vector<double>& T) const {
+    const int m = static_cast<int>(T.size());
+    std::vector<bool> held(m, false);
+    Eigen::VectorXd d(m);
+    for (bool changed = true; changed;) {
+      for (const Group& group : groups) {
+        double mean = 0.0;
+        int count = 0;
+        for (int w = group.begin; w < group.end; ++w)
+          if (!held[w]) mean += g[w], ++count;
+        mean = group.fixed_sum && count > 0 ? mean / count : 0.0;
+        for (int w = group.begin; w < group.end; ++w) d[w] = held[w] ? 0.0 : -(g[w] - mean);
+      }
+      changed = false;
+      for (int w = 0; w < m; ++w)
+        if (!held[w] && d[w] < 0.0 && T[w] <= minimum[w] * (1.0 + 1e-12)) held[w] = changed = true;
+    }
+    return d;
+  }
+
+  double total(const std::vector<double>& T) const { return std::accumulate(T.begin(), T.end(), 0.0); }
+};
+
+// One evaluation of the objective f(T) + k_T Σ T.
+struct Point {
+  std::vector<double> durations;
+  DurationGradient value;
+  double objective = 0.0;
+  Eigen::VectorXd gradient;  // of the objective in T
+};
+
+class Optimizer {
+ public:
+  Optimizer(SegmentCostFunction& f, const TimeGroups& groups, const SegmentTimeOptions& options)
+      : f_(f), groups_(groups), options_(options) {}
+
+  Point evaluate(std::vector<double> T) const {
+    Point p;
+    p.value = f_.evaluate(T);
+    p.durations = std::move(T);
+    if (!p.value.ok()) {
+      p.objective = std::numeric_limits<double>::infinity();
+      return p;
+    }
+    p.objective = p.value.cost + options_.time_penalty * groups_.total(p.durations);
+    p.gradient = p.value.gradient.array() + options_.time_penalty;
+    return p;
+  }
+
+  // kFiniteDifference and kGradient: projected descent with Armijo backtracking.
+  Point descend(Point current, SegmentTimeResult& result) const {
+    const int m = static_cast<int>(current.durations.size());
+    double step = -1.0;  // set from the first direction
+    for (; result.iterations < options_.max_iterations; ++result.iterations) {
+      const Eigen::VectorXd estimate =
+          options_.method == SegmentTimeMethod::kGradient ? current.gradient : differences(current);
+      const Eigen::VectorXd d = groups_.descent_direction(estimate, current.durations);
+      const double slope = estimate.dot(d);  // = −‖d‖²
+      if (!(slope < 0.0)) return converged(current, result);
+      double largest = std::numeric_limits<double>::infinity();
+      for (int w = 0; w < m; ++w)
+        if (d[w] < 0.0) largest = std::min(largest, (current.durations[w] - groups_.minimum[w]) / -d[w]);
+      const double mean = groups_.total(current.durations) / m;
+      if (step < 0.0) step = 0.25 * mean / d.lpNorm<Eigen::Infinity>();  // first move: a quarter segment
+      double trial_step = std::min(2.0 * step, largest);
+      bool accepted = false;
+      Point trial;
+      for (int halving = 0; halving < 60 && trial_step > 0.0; ++halving, trial_step *= 0.5) {
+        std::vector<double> T = current.durations;
+        for (int w = 0; w < m; ++w) T[w] += trial_step * d[w];
+        groups_.restore(T);
+        trial = evaluate(std::move(T));
+        if (trial.objective <= current.objective + 1e-4 * trial_step * slope) {
+          accepted = true;
+          break;
+        }
+      }
+      if (!accepted) return converged(current, result);  // no decrease left at machine precision
+      step = trial_step;
+      if (accept(current, std::move(trial), result)) return converged(current, result, true);
+    }
+    return current;
+  }
+
+  // kLbfgs on the softmax/exp reparametrisation (see the header).
+  Point lbfgs(Point current, SegmentTimeResult& result) const {
+    const int m = static_cast<int>(current.durations.size());
+    // z index of each segment (−1: a group of one with a fixed sum, which cannot move).
+    std::vector<int> variable(m, -1);
+    int count = 0;
+    for (const auto& g : groups_.groups)
+      if (!g.fixed_sum || g.end - g.begin > 1)
+        for (int w = g.begin; w < g.end; ++w) variable[w] = count++;
+    if (count == 0) return converged(current, result);
+    auto spare = [&](const TimeGroups::Group& g) {
+      double s = g.sum;
+      for (int w = g.begin; w < g.end; ++w) s -= groups_.minimum[w];
+      return s;
+    };
+    Eigen::VectorXd z(count);
+    for (const auto& g : groups_.groups)
+      for (int w = g.begin; w < g.end; ++w)
+        if (variable[w] >= 0)
+          z[variable[w]] = std::log(std::max(current.durations[w] - groups_.minimum[w], 1e-6 * spare(g)));
+    // T(z), and ∂objective/∂z from ∂objective/∂T.
+    auto durations_of = [&](const Eigen::VectorXd& zz) {
+      std::vector<double> T = current.durations;
+      for (const auto& g : groups_.groups) {
+        if (g.fixed_sum && g.end - g.begin == 1) continue;
+        if (!g.fixed_sum) {
+          for (int w = g.begin; w < g.end; ++w) T[w] = groups_.minimum[w] + std::exp(zz[variable[w]]);
+          continue;
+        }
+        double top = -std::numeric_limits<double>::infinity(), sum = 0.0;
+        for (int w = g.begin; w < g.end; ++w) top = std::max(top, zz[variable[w]]);
+        for (int w = g.begin; w < g.end; ++w) sum += std::exp(zz[variable[w]] - top);
+        for (int w = g.begin; w < g.end; ++w)
+          T[w] = groups_.minimum[w] + spare(g) * std::exp(zz[variable[w]] - top) / sum;
+      }
+      groups_.restore(T);
+      return T;
+    };
+    auto z_gradient = [&](const Point& p) {
+      Eigen::VectorXd gz(count);
+      for (const auto& g : groups_.groups) {
+        if (g.fixed_sum && g.end - g.begin == 1) continue;
+        if (!g.fixed_sum) {
+          for (int w = g.begin; w < g.end; ++w) gz[variable[w]] = (p.durations[w] - groups_.minimum[w]) * p.gradient[w];
+          continue;
+        }
+        const double free_time = spare(g);
+        double mean = 0.0;  // Σ u_i ĝ_i, u_i = (T_i − T_min,i)/F_g
+        for (int w = g.begin; w < g.end; ++w) mean += (p.durations[w] - groups_.minimum[w]) / free_time * p.gradient[w];
+        for (int w = g.begin; w < g.end; ++w)
+          gz[variable[w]] = (p.durations[w] - groups_.minimum[w]) * (p.gradient[w] - mean);
+      }
+      return gz;
+    };
+    Eigen::VectorXd gradient = z_gradient(current);
+    std::vector<Eigen::VectorXd> steps, changes;  // s_k = Δz, y_k = Δ∇
+    for (; result.iterations < options_.max_iterations; ++result.iterations) {
+      // Two-loop recursion for −H∇.
+      Eigen::VectorXd q = gradient;
+      std::vector<double> alphas(steps.size());
+      for (size_t i = steps.size(); i-- > 0;) {
+        alphas[i] = steps[i].dot(q) / changes[i].dot(steps[i]);
+        q -= alphas[i] * changes[i];
+      }
+      if (!steps.empty()) q *= steps.back().dot(changes.back()) / changes.back().squaredNorm();
+      else q *= 0.5 / std::max(q.lpNorm<Eigen::Infinity>(), 1e-300);  // first step: |Δz| ≤ 0.5
+      for (size_t i = 0; i < steps.size(); ++i)
+        q += steps[i] * (alphas[i] - changes[i].dot(q) / changes[i].dot(steps[i]));
+      Eigen::VectorXd direction = -q;
+      double slope = gradient.dot(direction);
+      if (!(slope < 0.0)) {  // not a descent direction: restart from the gradient
+        steps.clear();
+        changes.clear();
+        direction = -gradient / std::max(1.0, gradient.norm());
+        slope = gradient.dot(direction);
+        if (!(slope < 0.0)) return converged(current, result);
+      }
+      double step = 1.0;
+      bool accepted = false;
+      Point trial;
+      for (int halving = 0; halving < 60; ++halving, step *= 0.5) {
+        trial = evaluate(durations_of(z + step * direction));
+        if (trial.objective <= current.objective + 1e-4 * step * slope) {
+          accepted = true;
+          break;
+        }
+      }
+      if (!accepted) return converged(current, result);
+      const Eigen::VectorXd trial_gradient = z_gradient(trial);
+      const Eigen::VectorXd s_k = step * direction, y_k = trial_gradient - gradient;
+      if (s_k.dot(y_k) > 1e-12 * s_k.norm() * y_k.norm()) {  // keep the update positive definite
+        steps.push_back(s_k);
+        changes.push_back(y_k);
+        if (steps.size() > 8) {
+          steps.erase(steps.begin());
+          changes.erase(changes.begin());
+        }
+      }
+      z += s_k;
+      gradient = trial_gradient;
+      if (accept(current, std::move(trial), result)) return converged(current, result, true);
+    }
+    return current;
+  }
+
+  // kNlopt: SLSQP with the group sums as equalities; the best point evaluated wins. SLSQP
+  // starts from an identity Hessian, so it sees the problem scaled to order one: durations
+  // in units of the mean duration, the objective in units of its starting value.
+  Point nlopt_slsqp(Point current, SegmentTimeResult& result) const {
+    const int m = static_cast<int>(current.durations.size());
+    const double time_unit = groups_.total(current.durations) / m;
+    const double objective_unit = std::abs(current.objective) > 0.0 ? std::abs(current.objective) : 1.0;
+    nlopt::opt solver(nlopt::LD_SLSQP, static_cast<unsigned>(m));
+    std::vector<double> lower(m), upper(m, std::numeric_limits<double>::infinity());
+    for (int w = 0; w < m; ++w) lower[w] = groups_.minimum[w] / time_unit;
+    struct Sum {
+      int begin, end;
+      double value;  // in time units
+    };
+    std::vector<Sum> sums;
+    for (const auto& g : groups_.groups) {
+      if (!g.fixed_sum) continue;
+      if (g.end - g.begin == 1) lower[g.begin] = upper[g.begin] = current.durations[g.begin] / time_unit;
+      else sums.push_back({g.begin, g.end, g.sum / time_unit});
+    }
+    solver.set_lower_bounds(lower);
+    solver.set_upper_bounds(upper);
+    auto sum_constraint = [](const std::vector<double>& y, std::vector<double>& grad, void* data) {
+      const Sum& s = *static_cast<const Sum*>(data);
+      if (!grad.empty()) {
+        std::fill(grad.begin(), grad.end(), 0.0);
+        std::fill(grad.begin() + s.begin, grad.begin() + s.end, 1.0);
+      }
+      return std::accumulate(y.begin() + s.begin, y.begin() + s.end, 0.0) - s.value;
+    };
+    for (Sum& s : sums) solver.add_equality_constraint(sum_constraint, &s, 1e-12 * s.value);
+    struct Context {
+      const Optimizer* self;
+      Point* best;
+      SegmentTimeResult* result;
+      double time_unit, objective_unit;
+    } context{this, &current, &result, time_unit, objective_unit};
+    auto objective = [](const std::vector<double>& y, std::vector<double>& grad, void* data) {
+      auto& c = *static_cast<Context*>(data);
+      std::vector<double> T(y.size());
+      for (size_t w = 0; w < y.size(); ++w) T[w] = y[w] * c.time_unit;
+      c.self->groups_.restore(T);  // SLSQP keeps linear equalities only up to rounding
+      Point p = c.self->evaluate(std::move(T));
+      if (!grad.empty())
+        for (size_t w = 0; w < y.size(); ++w)
+          grad[w] = p.value.ok() ? p.gradient[static_cast<Eigen::Index>(w)] * c.time_unit / c.objective_unit : 0.0;
+      const double value = p.objective / c.objective_unit;
+      if (p.objective < c.best->objective) {
+        ++c.result->iterations;
+        c.result->objective_history.push_back(p.objective);
+        *c.best = std::move(p);
+      }
+      return std::isfinite(value) ? value : std::numeric_limits<double>::max();  // a failed QP: never better
+    };
+    solver.set_min_objective(objective, &context);
+    solver.set_ftol_rel(options_.relative_tolerance);
+    solver.set_xtol_rel(1e-12);
+    solver.set_maxeval(5 * std::max(1, options_.max_iterations));
+    std::vector<double> y(m);
+    for (int w = 0; w < m; ++w) y[w] = current.durations[w] / time_unit;
+    double value = 0.0;
+    try {
+      const nlopt::result status = solver.optimize(y, value);
+      result.converged = status != nlopt::MAXEVAL_REACHED && status != nlopt::MAXTIME_REACHED;
+    } catch (const nlopt::roundoff_limited&) {
+      result.converged = true;  // no progress left at machine precision
+    } catch (const std::exception&) {
+      result.converged = false;
+    }
+    return current;
+  }
+
+ private:
+  // The thesis's forward differences: along g_i on fixed-sum groups (turned into the
+  // projected gradient, P∇f = (m_g − 1)/m_g · (g_iᵀ∇f)_i), along e_i on free segments.
+  Eigen::VectorXd differences(const Point& at) const {
+    const int m = static_cast<int>(at.durations.size());
+    Eigen::VectorXd estimate = Eigen::VectorXd::Zero(m);
+    for (const auto& g : groups_.groups) {
+      const int size = g.end - g.begin;
+      if (g.fixed_sum && size == 1) continue;
+      const double h = options_.finite_difference_step * g.sum / size;
+      for (int i = g.begin; i < g.end; ++i) {
+        std::vector<double> moved = at.durations;
+        if (g.fixed_sum)
+          for (int j = g.begin; j < g.end; ++j) moved[j] += h * (j == i ? 1.0 : -1.0 / (size - 1));
+        else moved[i] += h;
+        const double derivative = (evaluate(std::move(moved)).objective - at.objective) / h;
+        estimate[i] = g.fixed_sum ? (size - 1.0) / size * derivative : derivative;
+      }
+    }
+    return estimate;
+  }
+
+  // Takes an accepted iterate; true when the relative decrease fell below the tolerance.
+  bool accept(Point& current, Point&& next, SegmentTimeResult& result) const {
+    const double decrease = (current.objective - next.objective) / std::abs(current.objective);
+    current = std::move(next);
+    result.objective_history.push_back(current.objective);
+    return decrease < options_.relative_tolerance;
+  }
+  static Point converged(Point& current, SegmentTimeResult& result, bool counted = false) {
+    result.converged = true;
+    if (counted) ++result.iterations;
+    return std::move(current);
+  }
+
+  SegmentCostFunction& f_;
+  const TimeGroups& groups_;
+  const SegmentTimeOptions& options_;
 };
 
 }  // namespace
 
-SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& basis,
-                                         const SegmentTimeOptions& options) {
-  const SimplexProblem simplex(vehicle, options);
-  const int m = simplex.segments;
-  const double total = simplex.total;
-  const double minimum = simplex.minimum;
-  SegmentTimeResult result = simplex.start();
-  std::vector<double> durations = result.initial_durations;
-  for (double& T : durations) T = std::max(T, minimum);  // a start outside the bounds is moved in
-  const double sum = std::accumulate(durations.begin(), durations.end(), 0.0);
-  for (double& T : durations) T *= total / sum;
-
-  auto evaluate = [&](const std::vector<double>& T) {
-    DurationGradient g = position_cost_gradient(with_durations(vehicle, T), basis);
-    result.solves += g.solves;
-    return g;
-  };
-  // −P∇f: exact, or from the thesis's forward differences along g_i.
-  auto descent_direction = [&](const std::vector<double>& T, const DurationGradient& at) {
-    Eigen::VectorXd derivative(m);
-    if (options.gradient == SegmentTimeGradient::kExact) {
-      derivative = at.gradient;
-    } else {
-      const double h = options.finite_difference_step * total / m;
-      for (int i = 0; i < m; ++i) {
-        std::vector<double> moved = T;
-        for (int j = 0; j < m; ++j) moved[j] += h * (j == i ? 1.0 : -1.0 / (m - 1));
-        derivative[i] = (evaluate(moved).cost - at.cost) / h;  // ∇_{g_i} f = g_iᵀ∇f
-      }
-    }
-    Eigen::VectorXd direction = -(derivative.array() - derivative.mean()).matrix();
-    return direction;  // Σ = 0; for differences, ∝ −P∇f with the factor m/(m−1)
-  };
-
-  DurationGradient current = evaluate(durations);
-  result.cost_history.push_back(current.cost);
-  double step = 1.0;  // grows and shrinks with the line search
-  for (; result.iterations < options.max_iterations; ++result.iterations) {
-    if (m < 2) {
-      result.converged = true;
-      break;
-    }
-    const Eigen::VectorXd direction = descent_direction(durations, current);
-    // The predicted slope ∇f·d: exact, or, from differences (d = −m/(m−1) P∇f), −(m−1)/m ‖d‖².
-    const double slope = options.gradient == SegmentTimeGradient::kExact
-                             ? current.gradient.dot(direction)
-                             : -(m - 1.0) / m * direction.squaredNorm();
-    if (!(slope < 0.0)) {
-      result.converged = true;  // stationary on the simplex
-      break;
-    }
-    // The largest step that keeps every T_w ≥ minimum.
-    double largest = std::numeric_limits<double>::infinity();
-    for (int w = 0; w < m; ++w)
-      if (direction[w] < 0.0) largest = std::min(largest, (durations[w] - minimum) / -direction[w]);
-    double trial_step = std::min(2.0 * step, largest);
-    bool accepted = false;
-    std::vector<double> trial(m);
-    DurationGradient at_trial;
-    for (int halving = 0; halving < 60 && trial_step > 0.0; ++halving, trial_step *= 0.5) {
-      for (int w = 0; w < m; ++w) trial[w] = std::max(minimum, durations[w] + trial_step * direction[w]);
-      const double trial_sum = std::accumulate(trial.begin(), trial.end(), 0.0);
-      for (double& T : trial) T *= total / trial_sum;
-      at_trial = evaluate(trial);
-      if (at_trial.cost <= current.cost + 1e-4 * trial_step * slope) {  // Armijo
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
-      result.converged = true;  // no decrease left at machine precision
-      break;
-    }
-    step = trial_step;
-    const double decrease = (current.cost - at_trial.cost) / current.cost;
-    durations = trial;
-    current = at_trial;
-    result.cost_history.push_back(current.cost);
-    if (decrease < options.relative_tolerance) {
-      result.converged = true;
-      ++result.iterations;
-      break;
-    }
+Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time) {
+  if (!time.total) return vehicle;
+  Vehicle scaled = vehicle;
+  auto& keyframes = scaled.keyframes;
+  const int m = static_cast<int>(keyframes.size()) - 1;
+  const double t0 = keyframes.front().time;
+  const double end = t0 + *time.total;
+  // Between consecutive anchors (t_0, pinned keyframes, the new end), the keyframes keep
+  // their relative positions.
+  std::vector<int> anchors{0};
+  for (int i = 1; i < m; ++i)
+    if (keyframes[i].time_fixed) anchors.push_back(i);
+  anchors.push_back(m);
+  std::vector<double> original;
+  for (const Keyframe& keyframe : vehicle.keyframes) original.push_back(keyframe.time);
+  keyframes[m].time = end;
+  for (size_t a = 0; a + 1 < anchors.size(); ++a) {
+    const int i0 = anchors[a], i1 = anchors[a + 1];
+    const double scale = (keyframes[i1].time - keyframes[i0].time) / (original[i1] - original[i0]);
+    for (int i = i0 + 1; i < i1; ++i) keyframes[i].time = keyframes[i0].time + scale * (original[i] - original[i0]);
   }
-  result.durations = durations;
-  return result;
+  return scaled;
 }
 
-SegmentTimeResult optimize_segment_times_lbfgs(const Vehicle& vehicle, const Basis& basis,
-                                               const SegmentTimeOptions& options) {
-  const SimplexProblem simplex(vehicle, options);
-  const int m = simplex.segments;
-  const double total = simplex.total;
-  const double minimum = simplex.minimum;
-  const double free_time = total - m * minimum;  // shared out by the softmax
-  SegmentTimeResult result = simplex.start();
+SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, const Basis& basis,
+                                          const SegmentTimeOptions& options) {
+  std::string why;
+  if (!options.valid(&why)) throw std::invalid_argument("SegmentTimeOptions: " + why);
+  const auto& keyframes = vehicle.keyframes;
+  const bool free_end = options.time_penalty > 0.0 && !keyframes.back().time_fixed;
+  const TimeGroups groups(keyframes, free_end, options.minimum_duration_fraction);
+  SegmentCostFunction f(vehicle, index, basis, options.backend);
+  const Optimizer optimizer(f, groups, options);
 
-  // z from the initial durations (clamped to the bounds): u_w ∝ T_w − T_min.
-  Eigen::VectorXd z(m);
-  for (int w = 0; w < m; ++w) z[w] = std::log(std::max(result.initial_durations[w] - minimum, 1e-6 * free_time));
-  auto durations_of = [&](const Eigen::VectorXd& zz, Eigen::VectorXd& u) {
-    u = (zz.array() - zz.maxCoeff()).exp();
-    u /= u.sum();
-    std::vector<double> T(m);
-    for (int w = 0; w < m; ++w) T[w] = minimum + free_time * u[w];
-    return T;
-  };
-  struct Point {
-    double cost;
-    Eigen::VectorXd gradient;  // ∂f/∂z
-    std::vector<double> durations;
-  };
-  auto evaluate = [&](const Eigen::VectorXd& zz) {
-    Eigen::VectorXd u;
-    std::vector<double> T = durations_of(zz, u);
-    const DurationGradient g = position_cost_gradient(with_durations(vehicle, T), basis);
-    result.solves += g.solves;
-    const double mean = u.dot(g.gradient);
-    return Point{g.cost, (free_time * u.array() * (g.gradient.array() - mean)).matrix(), std::move(T)};
-  };
-
-  Point current = evaluate(z);
-  result.cost_history.push_back(current.cost);
-  result.converged = m < 2;  // one segment: nothing to optimise
-  std::vector<Eigen::VectorXd> steps, changes;  // s_k = Δz, y_k = Δ∇f
-  for (; result.iterations < options.max_iterations && m >= 2; ++result.iterations) {
-    // Two-loop recursion for −H∇f.
-    Eigen::VectorXd q = current.gradient;
-    std::vector<double> alphas(steps.size());
-    for (size_t i = steps.size(); i-- > 0;) {
-      alphas[i] = steps[i].dot(q) / changes[i].dot(steps[i]);
-      q -= alphas[i] * changes[i];
-    }
-    if (!steps.empty()) q *= steps.back().dot(changes.back()) / changes.back().squaredNorm();
-    else q *= 0.5 / std::max(q.lpNorm<Eigen::Infinity>(), 1e-300);  // first step: |Δz| ≤ 0.5
-    for (size_t i = 0; i < steps.size(); ++i) q += steps[i] * (alphas[i] - changes[i].dot(q) / changes[i].dot(steps[i]));
-    Eigen::VectorXd direction = -q;
-    double slope = current.gradient.dot(direction);
-    if (!(slope < 0.0)) {  // not a descent direction: restart from the gradient
-      steps.clear();
-      changes.clear();
-      direction = -current.gradient / std::max(1.0, current.gradient.norm());
-      slope = current.gradient.dot(direction);
-      if (!(slope < 0.0)) {
-        result.converged = true;
-        break;
-      }
-    }
-    double step = 1.0;
-    bool accepted = false;
-    Point trial;
-    for (int halving = 0; halving < 60; ++halving, step *= 0.5) {
-      trial = evaluate(z + step * direction);
-      if (trial.cost <= current.cost + 1e-4 * step * slope) {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
-      result.converged = true;
-      break;
-    }
-    const Eigen::VectorXd s_k = step * direction, y_k = trial.gradient - current.gradient;
-    if (s_k.dot(y_k) > 1e-12 * s_k.norm() * y_k.norm()) {  // keep the update positive definite
-      steps.push_back(s_k);
-      changes.push_back(y_k);
-      if (steps.size() > 8) {
-        steps.erase(steps.begin());
-        changes.erase(changes.begin());
-      }
-    }
-    z += s_k;
-    const double decrease = (current.cost - trial.cost) / current.cost;
-    current = std::move(trial);
-    result.cost_history.push_back(current.cost);
-    if (decrease < options.relative_tolerance) {
-      result.converged = true;
-      ++result.iterations;
-      break;
-    }
+  SegmentTimeOutcome outcome;
+  SegmentTimeResult& result = outcome.result;
+  result.method = options.method;
+  result.time_penalty = options.time_penalty;
+  result.minimum_durations = groups.minimum;
+  for (size_t w = 0; w + 1 < keyframes.size(); ++w)
+    result.initial_durations.push_back(keyframes[w + 1].time - keyframes[w].time);
+  std::vector<double> start = result.initial_durations;
+  groups.restore(start);  // a start below a minimum is moved in
+  Point current = optimizer.evaluate(start);
+  if (!current.value.ok()) {
+    outcome.status = current.value.status;
+    outcome.message = current.value.message + " (the initial segment times)";
+    result.durations = result.initial_durations;
+    result.solves = f.solves();
+    return outcome;
   }
-  result.durations = m >= 2 ? current.durations : result.initial_durations;
-  return result;
+  result.initial_cost = current.value.cost;
+  result.initial_objective = current.objective;
+  result.objective_history.push_back(current.objective);
+  switch (options.method) {
+    case SegmentTimeMethod::kFiniteDifference:
+    case SegmentTimeMethod::kGradient: current = optimizer.descend(std::move(current), result); break;
+    case SegmentTimeMethod::kLbfgs: current = optimizer.lbfgs(std::move(current), result); break;
+    case SegmentTimeMethod::kNlopt: current = optimizer.nlopt_slsqp(std::move(current), result); break;
+  }
+  result.durations = current.durations;
+  result.cost = current.value.cost;
+  result.objective = current.objective;
+  result.solves = f.solves();
+  outcome.status = PlanStatus::kOptimal;
+  outcome.message = std::string("segment times optimised (") + to_string(options.method) + ", " +
+                    std::to_string(result.solves) + " solves)";
+  return outcome;
 }
 
 }  // namespace snapplan::planner

@@ -25,6 +25,9 @@ namespace snapplan::planner {
 // Bit j of pattern[i] is set when order j is fixed at keyframe i.
 using FixedPattern = std::vector<unsigned>;
 FixedPattern fixed_pattern(const std::vector<Keyframe>& keyframes, int axis);
+// x, y and z grouped by fixed pattern, in axis order: the axes of one group share one KKT
+// matrix, so one factorisation serves them all (several right-hand sides).
+std::vector<std::vector<int>> position_axes_by_pattern(const std::vector<Keyframe>& keyframes);
 
 class MinSnapProblem {
  public:

@@ -30,6 +30,20 @@ struct ConstraintViolations {
   std::optional<double> derivative_bound;
 };
 
+// What segment-time optimisation (segment_times.h) did for one vehicle. The objective is
+// the position cost plus time_penalty × Σ T (the cost alone when the penalty is zero).
+struct SegmentTimeResult {
+  SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
+  double time_penalty = 0.0;
+  std::vector<double> initial_durations, durations, minimum_durations;  // s, per segment
+  double initial_cost = 0.0, cost = 0.0;            // position cost before and after
+  double initial_objective = 0.0, objective = 0.0;
+  std::vector<double> objective_history;            // at every accepted iterate, never increasing
+  int iterations = 0;
+  int solves = 0;                                   // QP solves (one per durations tried)
+  bool converged = false;                           // the tolerance was met, not an iteration limit
+};
+
 struct VehiclePlan {
   std::string id;
   std::string model;
@@ -37,6 +51,7 @@ struct VehiclePlan {
   double cost = 0.0;      // Σ over x, y, z of ∫(d^{k_r}/dt^{k_r})², SI units
   double yaw_cost = 0.0;  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
   ConstraintViolations constraint_violation;
+  std::optional<SegmentTimeResult> segment_times;  // when the problem asked for it
 
   const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
   double start_time() const { return axes.front().start_time(); }

@@ -43,6 +43,8 @@ using FixedValues = std::array<std::optional<double>, kMaxFixedOrder + 1>;
 struct Keyframe {
   double time = 0.0;
   std::array<FixedValues, kAxisCount> fixed;  // fixed[axis][order]
+  // With segment-time optimisation: this time is kept (pinned); the others are a guess.
+  bool time_fixed = false;
 };
 
 // Inequality constraints, each enforced at `samples` points strictly inside its segment,
@@ -87,9 +89,27 @@ struct Vehicle {
   bool has_inequalities() const { return !corridors.empty() || !polytopes.empty() || !bounds.empty(); }
 };
 
+// Segment-time optimisation (§6.2.1, (6.6)) of every vehicle, each on its own: the keyframe
+// times (except the first, pinned ones and, with a fixed total, the last) become a guess.
+// Methods in segment_times.h. Enum values travel in files: they only grow at the end.
+enum class SegmentTimeMethod { kFiniteDifference = 0, kGradient = 1, kLbfgs = 2, kNlopt = 3 };
+const char* to_string(SegmentTimeMethod method);  // "finite_difference", "gradient", "lbfgs", "nlopt"
+
+struct TimeOptimization {
+  bool optimize = false;
+  // The total time t_m: the keyframe times, scaled between the pinned ones to fit it, give
+  // the initial guess. Absent: the span of the keyframe times.
+  std::optional<double> total;
+  // k_T ≥ 0. Positive: minimise cost + k_T Σ T_w with the total free (the last keyframe's
+  // time moves unless pinned); `total` is then only the initial guess.
+  double time_penalty = 0.0;
+  SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
+};
+
 struct Problem {
   Basis basis;
   std::vector<Vehicle> vehicles;
+  TimeOptimization time;
 };
 
 // One reason a problem cannot be planned, with the JSON path of the field at fault

@@ -1,14 +1,41 @@
 #pragma once
 // Segment times (thesis §6.2.1 "Optimal segment times", (6.6)): the optimal position cost
-// f(T) of a vehicle as a function of its segment durations T, and its exact gradient.
+// f(T) of a vehicle as a function of its segment durations T, its exact gradient, and four
+// ways to minimise f(T) + k_T Σ T_w over the feasible durations.
 //
-// Gradient. At the primal-dual optimum (x, λ) of the nondimensional QP of each axis, the
-// envelope theorem gives ∂f̃/∂T̃_w = ∂/∂T̃_w [½ xᵀH x + λᵀ(A x − b)] (MinSnapProblem::
-// duration_gradient), at the price of the solve alone. The real cost is Σ_a β₂,a² α^{1−2k}
-// f̃_a(T/α); holding α (half the mean duration) fixed, ∂f/∂T_w = Σ_a β₂,a² α^{−2k} ∂f̃_a/∂T̃_w.
-// That partial derivative is the exact derivative along every direction that keeps Σ T_w
-// (hence α) fixed — the simplex Σ T = t_m of (6.6) — which is the only one (6.6) needs.
+// Gradient. At the primal-dual optimum (x, λ, μ) of the nondimensional QP, the envelope
+// theorem gives ∂f̃/∂T̃_w = ∂/∂T̃_w [½ xᵀH x + λᵀ(A x − b) + μᵀ(G x − h)] at the price of the
+// solve alone (MinSnapProblem::duration_gradient; JointPositionQp adds the active sample
+// rows of corridors, polytopes and bounds). The real cost is f = Σ_a β₂,a² α^{1−2k}
+// f̃_a(T/α; b̃_a(α)) for *every* α > 0 — the change of variables is exact whatever α is — so
+// holding α constant, ∂f/∂T_w = Σ_a β₂,a² α^{−2k} ∂f̃_a/∂T̃_w is the full partial derivative,
+// along any direction (not only those keeping Σ T fixed). With inequalities f is
+// continuous and piecewise smooth; where the active set changes the formula gives a
+// one-sided derivative.
+//
+// Feasible durations. Keyframes whose time is pinned (Keyframe::time_fixed, always the
+// first, and the last unless the total is free) split the segments into groups; a group
+// between two pinned keyframes keeps its sum, a group after the last pinned one (free total,
+// k_T > 0) does not. Every T_w ≥ T_min,w = minimum_duration_fraction × (its group's initial
+// mean duration), so no segment collapses.
+//
+// Methods (SegmentTimeMethod):
+//  - kFiniteDifference — the thesis: directional derivatives along g_i by forward
+//    differences, g_i = 1 in place i and −1/(m_g−1) elsewhere in its group of m_g segments,
+//    so Σ g_i = 0 (the thesis's −1/(m−2) sums to zero only if m counts keyframes); e_i on
+//    free segments. Then the descent below.
+//  - kGradient — the same descent with the exact gradient. Both take d = −P ĝ (P: minus the
+//    group mean on each fixed-sum group, holding segments at their minimum out), a
+//    backtracking (Armijo) line search capped at the largest step that keeps T ≥ T_min.
+//  - kLbfgs — L-BFGS (memory 8, Armijo) on T = T_min + F_g softmax(z_g) per fixed-sum group
+//    (F_g its time above the minima) and T = T_min + exp(z) on free segments, which keeps
+//    the bounds and sums by construction; ∂f/∂z by the chain rule from the exact gradient.
+//  - kNlopt — NLopt's SLSQP on T itself, with the group sums as equality constraints and
+//    T ≥ T_min as bounds, exact gradient; the best point it evaluated is the result.
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/plan.h"
 #include "snapplan/planner/problem.h"
+#include "snapplan/solvers/equality_qp.h"
 
 #include <Eigen/Dense>
 
@@ -18,53 +45,64 @@
 namespace snapplan::planner {
 
 struct DurationGradient {
-  double cost = 0.0;        // Σ over x, y, z of ∫‖dᵏr/dtᵏ‖² dt at the vehicle's keyframe times (SI)
-  Eigen::VectorXd gradient; // ∂cost/∂T_w, w = 0..m−1, with Σ T held fixed (see above)
-  int solves = 0;           // KKT factorisations used (axes sharing a pattern share one)
+  PlanStatus status = PlanStatus::kNotRun;  // kOptimal, or why the QP at these durations failed
+  std::string message;
+  double cost = 0.0;         // Σ over x, y, z of ∫‖dᵏr/dtᵏ‖² dt (SI)
+  Eigen::VectorXd gradient;  // ∂cost/∂T_w, w = 0..m−1 (see above)
+  bool ok() const { return status == PlanStatus::kOptimal; }
 };
 
-// For a vehicle of a valid problem without inequalities. Throws std::invalid_argument
-// otherwise (the inequality case needs the active multipliers of the QP issue's solver).
-DurationGradient position_cost_gradient(const Vehicle& vehicle, const Basis& basis);
+// f(T) of one vehicle of a valid problem: solves its position QP at given durations
+// (directly, or with its inequalities as one QP warm-started from the last active set) and
+// returns cost and gradient. Keeps the solvers' analyses between calls.
+class SegmentCostFunction {
+ public:
+  SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis, QpBackend backend = QpBackend::kAuto);
+  DurationGradient evaluate(const std::vector<double>& durations);
+  int solves() const { return solves_; }
 
-// Constrained gradient descent on the simplex Σ T_w = t_m (6.6), with backtracking (Armijo)
-// line search. Directions: the thesis's g_i (1 in place i, −1/(m−1) elsewhere, so that
-// Σ g_i = 0 for m segments; the thesis's −1/(m−2) would not sum to zero unless m counted
-// keyframes), whose directional derivatives are either forward finite differences (the
-// thesis) or exact (the gradient above). Both give the descent direction −P∇f, P the
-// projection onto Σ dT = 0.
-enum class SegmentTimeGradient { kFiniteDifference, kExact };
+ private:
+  const Vehicle& vehicle_;
+  size_t index_;
+  Basis basis_;
+  QpBackend backend_;
+  solvers::EqualityQpSolver solver_;
+  std::vector<int> active_set_;
+  int solves_ = 0;
+};
 
 struct SegmentTimeOptions {
-  SegmentTimeGradient gradient = SegmentTimeGradient::kExact;
-  double minimum_duration_fraction = 0.02;  // T_w ≥ this × t_m / m, so no segment collapses
-  int max_iterations = 200;
-  double relative_tolerance = 1e-10;        // stop when the cost decreases by less, relatively
-  double finite_difference_step = 1e-6;     // × t_m / m, for kFiniteDifference
+  SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
+  double time_penalty = 0.0;                // k_T; > 0 frees the total (see above)
+  double minimum_duration_fraction = 0.02;  // T_min,w as a fraction of its group's mean duration
+  int max_iterations = 200;                 // descent/L-BFGS iterations, or NLopt evaluations / 5
+  double relative_tolerance = 1e-10;        // stop when the objective decreases by less, relatively
+  double finite_difference_step = 1e-6;     // × the group's mean duration, for kFiniteDifference
+  QpBackend backend = QpBackend::kAuto;
   bool valid(std::string* why) const;
 };
 
-struct SegmentTimeResult {
-  std::vector<double> initial_durations, durations;  // s
-  std::vector<double> cost_history;                  // the cost at every accepted iterate
-  int iterations = 0;
-  int solves = 0;                                    // KKT factorisations in all
-  bool converged = false;                            // the tolerance, not the iteration limit
+// The options a problem's `time` asks for.
+SegmentTimeOptions segment_time_options(const TimeOptimization& time);
+
+// Optimises the segment durations of vehicle `index` of a valid problem, starting from its
+// keyframe times. Throws std::invalid_argument on bad options; a QP that fails at the
+// starting durations gives a result with `status` set (and the starting durations).
+struct SegmentTimeOutcome {
+  PlanStatus status = PlanStatus::kNotRun;
+  std::string message;
+  SegmentTimeResult result;
+  bool ok() const { return status == PlanStatus::kOptimal; }
 };
+SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, const Basis& basis,
+                                          const SegmentTimeOptions& options = {});
 
-// Optimises the segment durations of a vehicle keeping its total time (and its first
-// keyframe's time). Throws std::invalid_argument like position_cost_gradient, or on bad options.
-SegmentTimeResult optimize_segment_times(const Vehicle& vehicle, const Basis& basis,
-                                         const SegmentTimeOptions& options = {});
+// The vehicle with keyframe times t_0 + Σ_{v<w} T_v, except that pinned keyframes (and the
+// last one when `keep_end` holds) keep their times exactly.
+Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations, bool keep_end = true);
 
-// The quasi-Newton variant: L-BFGS (memory 8, Armijo backtracking) on the reparametrisation
-// T = T_min + (t_m − m T_min) softmax(z), which keeps Σ T = t_m and T ≥ T_min by
-// construction; ∂f/∂z_j = u_j (g_j − Σ_i u_i g_i) (t_m − m T_min), u = softmax(z), g the
-// exact gradient. Same options (the gradient field is ignored) and result.
-SegmentTimeResult optimize_segment_times_lbfgs(const Vehicle& vehicle, const Basis& basis,
-                                               const SegmentTimeOptions& options = {});
-
-// The vehicle with keyframe times t_0 + Σ_{v<w} T_v.
-Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations);
+// The starting point that `time` asks for: with `total`, the keyframe times scaled, between
+// pinned keyframes, to end at t_0 + total; otherwise the vehicle as it is.
+Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time);
 
 }  // namespace snapplan::planner
