@@ -67,7 +67,7 @@ void time_plans(benchmark::State& state, PlanOnce plan_once) {
       state.SkipWithError("a timed solve did not reproduce the verified optimum");
       break;
     }
-    benchmark::DoNotOptimize(plan.cost);
+    benchmark::DoNotOptimize(&plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
   }
   state.counters["segments"] = static_cast<double>(state.range(0));
   state.counters["variables"] = reference.statistics.variables;

@@ -46,7 +46,7 @@ void time_backend(benchmark::State& state, const Problem& problem, QpBackend bac
       state.SkipWithError("a timed plan did not reproduce the reference optimum");
       break;
     }
-    benchmark::DoNotOptimize(plan.cost);
+    benchmark::DoNotOptimize(&plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
   }
   state.counters["inequalities"] = reference.statistics.inequalities;
   state.counters["active"] = reference.statistics.active_constraints;
