@@ -17,4 +17,4 @@ snapplan_add_library(snapplan_planner
     src/scaling.cpp
     src/inequality_constraints.cpp
   PUBLIC_DEPENDS snapplan_solvers snapplan_geometry Eigen3::Eigen
-  PRIVATE_DEPENDS nlohmann_json::nlohmann_json NLopt::nlopt)
+  PRIVATE_DEPENDS nlohmann_json::nlohmann_json)

@@ -4,7 +4,7 @@
 #include "snapplan/planner/min_snap_problem.h"
 #include "snapplan/planner/nondimensional.h"
 
-#include <nlopt.hpp>
+#include "snapplan/solvers/slsqp.h"
 
 #include <algorithm>
 #include <cmath>
@@ -338,75 +338,43 @@ class Optimizer {
     return current;
   }
 
-  // kNlopt: SLSQP with the group sums as equalities; the best point evaluated wins. SLSQP
-  // starts from an identity Hessian, so it sees the problem scaled to order one: durations
-  // in units of the mean duration, the objective in units of its starting value.
+  // kNlopt: SLSQP (solvers/slsqp.h) with the group sums as equalities; the best point
+  // evaluated wins. SLSQP starts from an identity Hessian, so it sees the problem scaled to
+  // order one: durations in units of the mean duration, the objective in units of its
+  // starting value.
   Point nlopt_slsqp(Point current, SegmentTimeResult& result) const {
     const int m = static_cast<int>(current.durations.size());
     const double time_unit = groups_.total(current.durations) / m;
     const double objective_unit = std::abs(current.objective) > 0.0 ? std::abs(current.objective) : 1.0;
-    nlopt::opt solver(nlopt::LD_SLSQP, static_cast<unsigned>(m));
-    std::vector<double> lower(m), upper(m, std::numeric_limits<double>::infinity());
-    for (int w = 0; w < m; ++w) lower[w] = groups_.minimum[w] / time_unit;
-    struct Sum {
-      int begin, end;
-      double value;  // in time units
-    };
-    std::vector<Sum> sums;
+    solvers::SlsqpProblem problem;
+    problem.upper.assign(m, std::numeric_limits<double>::infinity());
+    for (int w = 0; w < m; ++w) problem.lower.push_back(groups_.minimum[w] / time_unit);
     for (const auto& g : groups_.groups) {
       if (!g.fixed_sum) continue;
-      if (g.end - g.begin == 1) lower[g.begin] = upper[g.begin] = current.durations[g.begin] / time_unit;
-      else sums.push_back({g.begin, g.end, g.sum / time_unit});
+      if (g.end - g.begin == 1) problem.lower[g.begin] = problem.upper[g.begin] = current.durations[g.begin] / time_unit;
+      else problem.sums.push_back({g.begin, g.end, g.sum / time_unit});
     }
-    solver.set_lower_bounds(lower);
-    solver.set_upper_bounds(upper);
-    auto sum_constraint = [](const std::vector<double>& y, std::vector<double>& grad, void* data) {
-      const Sum& s = *static_cast<const Sum*>(data);
-      if (!grad.empty()) {
-        std::fill(grad.begin(), grad.end(), 0.0);
-        std::fill(grad.begin() + s.begin, grad.begin() + s.end, 1.0);
-      }
-      return std::accumulate(y.begin() + s.begin, y.begin() + s.end, 0.0) - s.value;
-    };
-    for (Sum& s : sums) solver.add_equality_constraint(sum_constraint, &s, 1e-12 * s.value);
-    struct Context {
-      const Optimizer* self;
-      Point* best;
-      SegmentTimeResult* result;
-      double time_unit, objective_unit;
-    } context{this, &current, &result, time_unit, objective_unit};
-    auto objective = [](const std::vector<double>& y, std::vector<double>& grad, void* data) {
-      auto& c = *static_cast<Context*>(data);
+    problem.objective = [&](const std::vector<double>& y, std::vector<double>& gradient) {
       std::vector<double> T(y.size());
-      for (size_t w = 0; w < y.size(); ++w) T[w] = y[w] * c.time_unit;
-      c.self->groups_.restore(T);  // SLSQP keeps linear equalities only up to rounding
-      Point p = c.self->evaluate(std::move(T));
-      if (!grad.empty())
-        for (size_t w = 0; w < y.size(); ++w)
-          grad[w] = p.value.ok() ? p.gradient[static_cast<Eigen::Index>(w)] * c.time_unit / c.objective_unit : 0.0;
-      const double value = p.objective / c.objective_unit;
-      if (p.objective < c.best->objective) {
-        ++c.result->iterations;
-        c.result->objective_history.push_back(p.objective);
-        *c.best = std::move(p);
+      for (size_t w = 0; w < y.size(); ++w) T[w] = y[w] * time_unit;
+      groups_.restore(T);  // SLSQP keeps linear equalities only up to rounding
+      Point p = evaluate(std::move(T));
+      for (size_t w = 0; w < gradient.size(); ++w)
+        gradient[w] = p.value.ok() ? p.gradient[static_cast<Eigen::Index>(w)] * time_unit / objective_unit : 0.0;
+      const double value = p.objective / objective_unit;
+      if (p.objective < current.objective) {
+        ++result.iterations;
+        result.objective_history.push_back(p.objective);
+        current = std::move(p);
       }
       return std::isfinite(value) ? value : std::numeric_limits<double>::max();  // a failed QP: never better
     };
-    solver.set_min_objective(objective, &context);
-    solver.set_ftol_rel(options_.relative_tolerance);
-    solver.set_xtol_rel(1e-12);
-    solver.set_maxeval(5 * std::max(1, options_.max_iterations));
     std::vector<double> y(m);
     for (int w = 0; w < m; ++w) y[w] = current.durations[w] / time_unit;
-    double value = 0.0;
-    try {
-      const nlopt::result status = solver.optimize(y, value);
-      result.converged = status != nlopt::MAXEVAL_REACHED && status != nlopt::MAXTIME_REACHED;
-    } catch (const nlopt::roundoff_limited&) {
-      result.converged = true;  // no progress left at machine precision
-    } catch (const std::exception&) {
-      result.converged = false;
-    }
+    result.converged = solvers::minimize_with_slsqp(problem, std::move(y),
+                                                    {.relative_tolerance = options_.relative_tolerance,
+                                                     .max_evaluations = 5 * std::max(1, options_.max_iterations)})
+                           .converged;
     return current;
   }
 
