@@ -4,6 +4,7 @@ snapplan_add_library(snapplan_planner
     src/piecewise_polynomial.cpp
     src/problem.cpp
     src/vehicle_model.cpp
+    src/flatness.cpp
     src/min_snap_problem.cpp
     src/keyframe_planner.cpp
     src/joint_position_qp.cpp
