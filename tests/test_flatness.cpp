@@ -6,6 +6,7 @@
 #include "scenarios.h"
 #include "snapplan/planner/flatness.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/problem_file.h"
 
 #include <gtest/gtest.h>
 
@@ -180,6 +181,37 @@ TEST(VehicleModels, PresetsAreValidAndBadValuesAreNamed) {
   heavy.mass = 10.0;
   ASSERT_EQ(heavy.validate("m").size(), 1u);
   EXPECT_EQ(heavy.validate("m").front().path, "m.max_rotor_speed");
+}
+
+// Inline parameters replace the preset's (and stop being estimates); non-physical ones are
+// rejected at the file boundary with their paths.
+TEST(VehicleModels, InlineParametersFromTheProblemFile) {
+  auto read = [](const std::string& parameters) {
+    return read_problem_text(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "a", "model": "kquad65",
+      "parameters": )" + parameters + R"(, "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, "position": [1, 0, 1]}]}]})");
+  };
+  const ProblemReadResult good = read(R"({"mass": 0.07, "inertia": [1e-5, 1.2e-5, 2e-5], "collision_box": [0.2, 0.2, 0.05]})");
+  ASSERT_TRUE(good.problem) << to_string(good.errors.front());
+  const VehicleModel model = vehicle_model(good.problem->vehicles[0]);
+  EXPECT_EQ(model.mass, 0.07);
+  EXPECT_EQ(model.inertia(1, 1), 1.2e-5);
+  EXPECT_EQ(model.inertia(0, 1), 0.0);
+  EXPECT_EQ(model.collision_box[2], 0.05);
+  EXPECT_EQ(std::count(model.estimated.begin(), model.estimated.end(), "inertia"), 0);
+  EXPECT_EQ(std::count(model.estimated.begin(), model.estimated.end(), "arm_length"), 1);
+
+  const std::pair<const char*, const char*> bad[] = {
+      {R"({"mass": -1})", "vehicles[0].parameters.mass"},
+      {R"({"inertia": [[1, 0, 0], [0, -1, 0], [0, 0, 1]]})", "vehicles[0].parameters.inertia"},
+      {R"({"inertia": [1, 2]})", "vehicles[0].parameters.inertia"},
+      {R"({"min_rotor_speed": 9000})", "vehicles[0].parameters.min_rotor_speed"},
+      {R"({"mass": 50})", "vehicles[0].parameters.max_rotor_speed"},
+      {R"({"weight": 1})", "vehicles[0].parameters.weight"}};
+  for (const auto& [parameters, path] : bad) {
+    const ProblemReadResult result = read(parameters);
+    ASSERT_FALSE(result.problem) << parameters;
+    EXPECT_EQ(result.errors.front().path, path) << parameters << ": " << to_string(result.errors.front());
+  }
 }
 
 }  // namespace

@@ -201,6 +201,8 @@ std::vector<ValidationError> validate(const Problem& problem) {
       std::string known;
       for (auto name : vehicle_model_names()) known += (known.empty() ? "" : ", ") + std::string(name);
       error(path + ".model", "unknown vehicle model \"" + vehicle.model + "\" (known: " + known + ")");
+    } else {
+      for (auto& e : vehicle_model(vehicle).validate(path + ".parameters")) errors.push_back(std::move(e));
     }
     const auto& keyframes = vehicle.keyframes;
     if (keyframes.size() < 2) {

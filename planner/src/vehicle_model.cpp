@@ -104,4 +104,30 @@ VehicleModel vehicle_model(std::string_view name) {
   throw std::invalid_argument("unknown vehicle model \"" + std::string(name) + "\"");
 }
 
+VehicleModel vehicle_model(const Vehicle& vehicle) {
+  VehicleModel model = vehicle_model(vehicle.model);
+  const VehicleParameters& given = vehicle.parameters;
+  auto take = [&](const char* name, const auto& value, auto& target) {
+    if (!value) return;
+    target = *value;
+    std::erase_if(model.estimated, [&](const std::string& e) { return e.rfind(name, 0) == 0; });
+  };
+  take("mass", given.mass, model.mass);
+  take("arm_length", given.arm_length, model.arm_length);
+  take("thrust_coefficient", given.thrust_coefficient, model.thrust_coefficient);
+  take("moment_coefficient", given.moment_coefficient, model.moment_coefficient);
+  take("motor_gain", given.motor_gain, model.motor_gain);
+  take("min_rotor_speed", given.min_rotor_speed, model.min_rotor_speed);
+  take("max_rotor_speed", given.max_rotor_speed, model.max_rotor_speed);
+  take("max_tilt", given.max_tilt, model.max_tilt);
+  take("max_body_rate_xy", given.max_body_rate_xy, model.max_body_rate_xy);
+  take("max_yaw_rate", given.max_yaw_rate, model.max_yaw_rate);
+  take("collision_box", given.collision_box, model.collision_box);
+  if (given.inertia) {
+    model.inertia = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(given.inertia->data());
+    std::erase(model.estimated, std::string("inertia"));
+  }
+  return model;
+}
+
 }  // namespace snapplan::planner

@@ -78,9 +78,19 @@ struct DerivativeBound {
   int samples = kDefaultSamples;
 };
 
+// Vehicle parameters given inline (problem file "parameters"): each replaces the value of
+// the model preset (vehicle_model.h, same names and units).
+struct VehicleParameters {
+  std::optional<double> mass, arm_length, thrust_coefficient, moment_coefficient, motor_gain, min_rotor_speed,
+      max_rotor_speed, max_tilt, max_body_rate_xy, max_yaw_rate;
+  std::optional<std::array<double, 9>> inertia;  // row-major 3 × 3, kg m²
+  std::optional<std::array<double, 3>> collision_box;
+};
+
 struct Vehicle {
   std::string id;
   std::string model = "hummingbird";
+  VehicleParameters parameters;
   std::vector<Keyframe> keyframes;
   std::vector<Corridor> corridors;
   std::vector<PolytopeCorridor> polytopes;

@@ -60,5 +60,8 @@ std::span<const std::string_view> vehicle_model_names();
 bool is_known_vehicle_model(std::string_view name);
 // The preset of that name; throws std::invalid_argument for an unknown one.
 VehicleModel vehicle_model(std::string_view name);
+// The vehicle's preset with its inline parameters applied (an inline value is no longer an
+// estimate). Throws std::invalid_argument for an unknown model.
+VehicleModel vehicle_model(const Vehicle& vehicle);
 
 }  // namespace snapplan::planner
