@@ -7,6 +7,7 @@
 #include "snapplan/planner/flatness.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/scaling.h"
 
 #include <gtest/gtest.h>
 
@@ -128,6 +129,35 @@ TEST(Flatness, OpenLoopReplayReproducesThePlan) {
     }
     EXPECT_LT(worst, 1e-6) << "seed " << seed;
   }
+}
+
+// Temporal scaling (§6.2.1, §7.2.5): slowing a plan by α divides accelerations by α² and
+// jerks by α³, so the peak thrust decreases monotonically towards m g and the peak body
+// rates towards 0 as α grows. Peaks over 4001 samples per plan (the same relative times for
+// every α, so the comparison is exact sample by sample).
+TEST(Flatness, SlowerPlansNeedLessThrustAndRotation) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const FlatnessMap map(model);
+  const Plan plan = random_plan(4);
+  double previous_thrust = INFINITY, previous_rate = INFINITY;
+  for (double alpha : {1.0, 1.5, 2.0, 4.0, 8.0, 32.0}) {
+    const VehiclePlan scaled = time_scaled(plan, alpha).vehicles[0];
+    double thrust = 0.0, rate = 0.0;
+    FlatState last;
+    for (int k = 0; k <= 4000; ++k) {
+      const double t = scaled.start_time() + (scaled.end_time() - scaled.start_time()) * k / 4000.0;
+      const FlatState state = map(flat_outputs(scaled, t), k > 0 ? &last : nullptr);
+      thrust = std::max(thrust, state.thrust);
+      rate = std::max(rate, state.body_rate.head<2>().norm());
+      last = state;
+    }
+    EXPECT_LT(thrust, previous_thrust) << alpha;
+    EXPECT_LT(rate, previous_rate) << alpha;
+    previous_thrust = thrust;
+    previous_rate = rate;
+  }
+  EXPECT_NEAR(previous_thrust, model.mass * kGravity, 1e-3 * model.mass * kGravity);  // α = 32
+  EXPECT_LT(previous_rate, 1e-3);
 }
 
 // Free fall (r̈ = −g z_W): reported, thrust zero, nothing infinite or NaN.
