@@ -12,6 +12,7 @@ snapplan_add_benchmark(bench_keyframe_solve bench_keyframe_solve.cpp)
 snapplan_add_benchmark(bench_fixed_terminal_time bench_fixed_terminal_time.cpp)
 snapplan_add_benchmark(bench_qp bench_qp.cpp)
 snapplan_add_benchmark(bench_segment_times bench_segment_times.cpp)
+snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
 
 # The smallest case of every benchmark also runs as a test, so benchmarks never rot.
 add_test(NAME benchmark.keyframe_solve.smallest
@@ -22,3 +23,4 @@ add_test(NAME benchmark.qp.smallest
          COMMAND bench_qp --benchmark_filter=ActiveSet/5$|Ipopt/5$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.segment_times.smallest
          COMMAND bench_segment_times --benchmark_filter=/5$|/10$ --benchmark_min_time=0.001)
+add_test(NAME benchmark.flatness.smallest COMMAND bench_flatness --benchmark_min_time=0.001)
