@@ -236,7 +236,8 @@ TEST(VehicleModels, InlineParametersFromTheProblemFile) {
       {R"({"inertia": [1, 2]})", "vehicles[0].parameters.inertia"},
       {R"({"min_rotor_speed": 9000})", "vehicles[0].parameters.min_rotor_speed"},
       {R"({"mass": 50})", "vehicles[0].parameters.max_rotor_speed"},
-      {R"({"weight": 1})", "vehicles[0].parameters.weight"}};
+      {R"({"weight": 1})", "vehicles[0].parameters.weight"},
+      {R"({"collision_box": [0.2, 0, 0.05]})", "vehicles[0].parameters.collision_box[1]"}};
   for (const auto& [parameters, path] : bad) {
     const ProblemReadResult result = read(parameters);
     ASSERT_FALSE(result.problem) << parameters;

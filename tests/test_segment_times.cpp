@@ -217,6 +217,26 @@ TEST(SegmentTimes, TimePenaltyOptimumIsStationary) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(planned_cost_difference(at_optimum, i) + 20.0, 0.0, 1e-4 * 20.0) << i;
 }
 
+// Free total with a pinned keyframe: the segments before the pin keep their sum exactly, the
+// ones after it are free, and at the optimum the objective is stationary along each free
+// segment (central differences of planned costs, as above, to 1e-4 k_T).
+TEST(SegmentTimes, TimePenaltyWithAPinnedKeyframe) {
+  Problem problem = three_segments();
+  problem.vehicles[0].keyframes[1].time_fixed = true;  // t = 0.6 s
+  problem.time.optimize = true;
+  problem.time.time_penalty = 20.0;
+  const Plan plan = plan_keyframes(problem);
+  ASSERT_TRUE(plan.ok()) << plan.report();
+  const SegmentTimeResult& result = *plan.vehicles[0].segment_times;
+  EXPECT_TRUE(result.converged);
+  EXPECT_EQ(plan.vehicles[0].axes[0].knots()[1], 0.6);
+  EXPECT_NE(plan.vehicles[0].end_time(), 4.0);
+  Problem at_optimum = problem;
+  at_optimum.time = {};
+  at_optimum.vehicles[0] = with_durations(problem.vehicles[0], result.durations, false);
+  for (int i = 1; i < 3; ++i) EXPECT_NEAR(planned_cost_difference(at_optimum, i) + 20.0, 0.0, 1e-4 * 20.0) << i;
+}
+
 // A pinned keyframe keeps its time exactly, each side keeps its own sum, and the optimum is
 // the best over the two independent simplices (checked against optimising each half alone).
 TEST(SegmentTimes, PinnedKeyframesKeepTheirTimes) {
@@ -334,6 +354,7 @@ INSTANTIATE_TEST_SUITE_P(
                     BadTimeCase{"unknown_field", R"({"optimize": true, "totl": 3})", "", "time.totl"},
                     BadTimeCase{"t_fixed_not_boolean", R"({"optimize": true})", R"("t_fixed": "yes", )",
                                 "vehicles[0].keyframes[1].t_fixed"},
+                    BadTimeCase{"total_too_short", R"({"optimize": true, "total": 1e-7})", "", "time.total"},
                     BadTimeCase{"pinned_after_end", R"({"optimize": true, "total": 0.5})", R"("t_fixed": true, )",
                                 "vehicles[0].keyframes[1].t_fixed"}),
     [](const testing::TestParamInfo<BadTimeCase>& info) { return info.param.name; });

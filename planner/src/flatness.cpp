@@ -29,8 +29,7 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
   if (norm < 1e-9 * kGravity) {
     state.free_fall = true;
     if (previous) state.rotation = previous->rotation;
-    state.rotor_speed_squared = inverse_mixer_ * Eigen::Vector4d::Zero();
-    return state;
+    return state;  // zero thrust, moments and rotor speeds
   }
   const Eigen::Vector3d z = t / norm;
   const Eigen::Vector3d xc(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0);

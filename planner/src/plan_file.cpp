@@ -44,11 +44,8 @@ SegmentTimeResult read_segment_times(Reader& reader, const json& value, const st
   };
   if (const json* method = field("method"))
     if (auto name = reader.string(*method, member_path(path, "method"))) {
-      bool known = false;
-      for (SegmentTimeMethod m : {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
-                                  SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt})
-        if (*name == to_string(m)) r.method = m, known = true;
-      if (!known) reader.error(member_path(path, "method"), "unknown method \"" + *name + "\"");
+      if (const auto known = segment_time_method(*name)) r.method = *known;
+      else reader.error(member_path(path, "method"), "unknown method \"" + *name + "\"");
     }
   const std::pair<const char*, double*> numbers[] = {{"time_penalty", &r.time_penalty},
                                                      {"initial_cost", &r.initial_cost},

@@ -26,6 +26,41 @@ const char* to_string(SegmentTimeMethod method) {
   return "unknown";
 }
 
+std::optional<SegmentTimeMethod> segment_time_method(std::string_view name, std::string* known) {
+  constexpr SegmentTimeMethod kMethods[] = {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
+                                            SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt};
+  if (known) known->clear();
+  for (SegmentTimeMethod method : kMethods) {
+    if (name == to_string(method)) return method;
+    if (known) *known += (known->empty() ? "" : ", ") + std::string(to_string(method));
+  }
+  return std::nullopt;
+}
+
+Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time) {
+  if (!time.total) return vehicle;
+  Vehicle scaled = vehicle;
+  auto& keyframes = scaled.keyframes;
+  const int m = static_cast<int>(keyframes.size()) - 1;
+  const double t0 = keyframes.front().time;
+  const double end = t0 + *time.total;
+  // Between consecutive anchors (t_0, pinned keyframes, the new end), the keyframes keep
+  // their relative positions.
+  std::vector<int> anchors{0};
+  for (int i = 1; i < m; ++i)
+    if (keyframes[i].time_fixed) anchors.push_back(i);
+  anchors.push_back(m);
+  std::vector<double> original;
+  for (const Keyframe& keyframe : vehicle.keyframes) original.push_back(keyframe.time);
+  keyframes[m].time = end;
+  for (size_t a = 0; a + 1 < anchors.size(); ++a) {
+    const int i0 = anchors[a], i1 = anchors[a + 1];
+    const double scale = (keyframes[i1].time - keyframes[i0].time) / (original[i1] - original[i0]);
+    for (int i = i0 + 1; i < i1; ++i) keyframes[i].time = keyframes[i0].time + scale * (original[i] - original[i0]);
+  }
+  return scaled;
+}
+
 std::string to_string(const ValidationError& error) {
   return (error.path.empty() ? std::string("(problem)") : error.path) + ": " + error.reason;
 }
@@ -254,6 +289,18 @@ std::vector<ValidationError> validate(const Problem& problem) {
           times_ok = false;
         }
       }
+    }
+    if (times_ok && time.optimize && time.total) {
+      const Vehicle scaled = initial_timing(vehicle, time);
+      for (size_t i = 1; i < keyframes.size(); ++i)
+        if (const double gap = scaled.keyframes[i].time - scaled.keyframes[i - 1].time; !(gap >= kMinSegmentDuration)) {
+          std::ostringstream reason;
+          reason << "scaled to time.total, segment " << i - 1 << " would last " << gap << " s, less than the minimum "
+                 << kMinSegmentDuration << " s";
+          error("time.total", reason.str());
+          times_ok = false;
+          break;
+        }
     }
     if (!basis_ok || !times_ok) continue;
     // Fixed values at both ends of a segment constrain its n_p coefficients alone.

@@ -238,15 +238,10 @@ void read_time(Reader& reader, const json& value, TimeOptimization& time) {
   if (value.contains("method")) {
     const auto name = reader.string(value["method"], "time.method");
     if (!name) return;
-    constexpr SegmentTimeMethod kMethods[] = {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
-                                              SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt};
     std::string known;
-    for (SegmentTimeMethod method : kMethods) {
-      if (*name == to_string(method)) {
-        time.method = method;
-        return;
-      }
-      known += (known.empty() ? "" : ", ") + std::string(to_string(method));
+    if (const auto method = segment_time_method(*name, &known)) {
+      time.method = *method;
+      return;
     }
     reader.error("time.method", "unknown method \"" + *name + "\" (known: " + known + ")");
   }

@@ -127,7 +127,8 @@ struct TimeGroups {
     if (pinned.back() < m) groups.push_back({pinned.back(), m, false, keyframes[m].time - keyframes[pinned.back()].time});
     minimum.resize(m);
     for (const Group& g : groups)
-      for (int w = g.begin; w < g.end; ++w) minimum[w] = fraction * g.sum / (g.end - g.begin);
+      for (int w = g.begin; w < g.end; ++w)
+        minimum[w] = std::max(fraction * g.sum / (g.end - g.begin), kMinSegmentDuration);
   }
 
   // T moved onto the feasible set after rounding: at least the minimum, and each fixed sum
@@ -419,30 +420,6 @@ class Optimizer {
 };
 
 }  // namespace
-
-Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time) {
-  if (!time.total) return vehicle;
-  Vehicle scaled = vehicle;
-  auto& keyframes = scaled.keyframes;
-  const int m = static_cast<int>(keyframes.size()) - 1;
-  const double t0 = keyframes.front().time;
-  const double end = t0 + *time.total;
-  // Between consecutive anchors (t_0, pinned keyframes, the new end), the keyframes keep
-  // their relative positions.
-  std::vector<int> anchors{0};
-  for (int i = 1; i < m; ++i)
-    if (keyframes[i].time_fixed) anchors.push_back(i);
-  anchors.push_back(m);
-  std::vector<double> original;
-  for (const Keyframe& keyframe : vehicle.keyframes) original.push_back(keyframe.time);
-  keyframes[m].time = end;
-  for (size_t a = 0; a + 1 < anchors.size(); ++a) {
-    const int i0 = anchors[a], i1 = anchors[a + 1];
-    const double scale = (keyframes[i1].time - keyframes[i0].time) / (original[i1] - original[i0]);
-    for (int i = i0 + 1; i < i1; ++i) keyframes[i].time = keyframes[i0].time + scale * (original[i] - original[i0]);
-  }
-  return scaled;
-}
 
 SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, const Basis& basis,
                                           const SegmentTimeOptions& options) {

@@ -80,7 +80,7 @@ std::vector<ValidationError> VehicleModel::validate(const std::string& path) con
   positive("max_tilt", max_tilt);
   positive("max_body_rate_xy", max_body_rate_xy);
   positive("max_yaw_rate", max_yaw_rate);
-  for (int a = 0; a < 3; ++a) positive(a == 0 ? "collision_box.x" : a == 1 ? "collision_box.y" : "collision_box.z", collision_box[a]);
+  for (int a = 0; a < 3; ++a) positive(("collision_box[" + std::to_string(a) + "]").c_str(), collision_box[a]);
   if (!inertia.allFinite() || (inertia - inertia.transpose()).norm() > 1e-12 * inertia.norm() ||
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() <= 0.0)
     errors.push_back({path + ".inertia", "must be symmetric positive definite"});

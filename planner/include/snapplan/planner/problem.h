@@ -9,6 +9,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace snapplan::planner {
@@ -104,6 +105,8 @@ struct Vehicle {
 // Methods in segment_times.h. Enum values travel in files: they only grow at the end.
 enum class SegmentTimeMethod { kFiniteDifference = 0, kGradient = 1, kLbfgs = 2, kNlopt = 3 };
 const char* to_string(SegmentTimeMethod method);  // "finite_difference", "gradient", "lbfgs", "nlopt"
+// The method of that name (as to_string gives), or nullopt; `known` lists the names.
+std::optional<SegmentTimeMethod> segment_time_method(std::string_view name, std::string* known = nullptr);
 
 struct TimeOptimization {
   bool optimize = false;
@@ -129,6 +132,10 @@ struct ValidationError {
   std::string reason;
 };
 std::string to_string(const ValidationError& error);
+
+// The starting keyframe times that `time` asks for: with `total`, the keyframe times scaled,
+// between pinned keyframes, to end at t_0 + total; otherwise the vehicle as it is.
+Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time);
 
 // Every semantic rule a plannable problem obeys (the file reader adds type rules). Empty
 // means the planner will produce a unique optimum.

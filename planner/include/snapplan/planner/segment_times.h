@@ -30,7 +30,7 @@
 //  - kLbfgs — L-BFGS (memory 8, Armijo) on T = T_min + F_g softmax(z_g) per fixed-sum group
 //    (F_g its time above the minima) and T = T_min + exp(z) on free segments, which keeps
 //    the bounds and sums by construction; ∂f/∂z by the chain rule from the exact gradient.
-//  - kNlopt — NLopt's SLSQP on T itself, with the group sums as equality constraints and
+//  - kNlopt — NLopt's SLSQP (solvers/slsqp.h) on T scaled to order one, with the group sums as equality constraints and
 //    T ≥ T_min as bounds, exact gradient; the best point it evaluated is the result.
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/plan.h"
@@ -100,9 +100,5 @@ SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, 
 // The vehicle with keyframe times t_0 + Σ_{v<w} T_v, except that pinned keyframes (and the
 // last one when `keep_end` holds) keep their times exactly.
 Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations, bool keep_end = true);
-
-// The starting point that `time` asks for: with `total`, the keyframe times scaled, between
-// pinned keyframes, to end at t_0 + total; otherwise the vehicle as it is.
-Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time);
 
 }  // namespace snapplan::planner
