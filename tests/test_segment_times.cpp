@@ -198,43 +198,43 @@ TEST(SegmentTimes, TimePenaltyMatchesTheClosedForm) {
   }
 }
 
-// Free total time, several segments: at the optimum every partial derivative of the
-// objective vanishes — checked by central differences of planned costs (independent of our
-// gradient), relative to k_T.
-TEST(SegmentTimes, TimePenaltyOptimumIsStationary) {
-  Problem problem = three_segments();
+// Plans `problem` with the total free (time penalty k_T) and checks that the optimum is
+// stationary along every free segment from `first_free` on: central differences of planned
+// costs (independent of our gradient) give ∂f/∂T_w + k_T = 0 to 1e-4 k_T.
+Plan expect_stationary_with_penalty(Problem problem, double k_T, int first_free) {
   problem.time.optimize = true;
-  problem.time.time_penalty = 20.0;
+  problem.time.time_penalty = k_T;
   const Plan plan = plan_keyframes(problem);
-  ASSERT_TRUE(plan.ok()) << plan.report();
+  EXPECT_TRUE(plan.ok()) << plan.report();
+  if (!plan.ok()) return plan;
   const SegmentTimeResult& result = *plan.vehicles[0].segment_times;
   EXPECT_TRUE(result.converged);
-  EXPECT_NE(plan.vehicles[0].end_time(), 4.0);  // the total moved
-  EXPECT_NEAR(result.objective, result.cost + 20.0 * (plan.vehicles[0].end_time() - 0.0), 1e-9 * result.objective);
+  EXPECT_NE(plan.vehicles[0].end_time(), problem.vehicles[0].keyframes.back().time);  // the total moved
   Problem at_optimum = problem;
   at_optimum.time = {};
   at_optimum.vehicles[0] = with_durations(problem.vehicles[0], result.durations, false);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(planned_cost_difference(at_optimum, i) + 20.0, 0.0, 1e-4 * 20.0) << i;
+  for (int i = first_free; i < static_cast<int>(result.durations.size()); ++i)
+    EXPECT_NEAR(planned_cost_difference(at_optimum, i) + k_T, 0.0, 1e-4 * k_T) << i;
+  return plan;
 }
 
-// Free total with a pinned keyframe: the segments before the pin keep their sum exactly, the
-// ones after it are free, and at the optimum the objective is stationary along each free
-// segment (central differences of planned costs, as above, to 1e-4 k_T).
+// Free total time, several segments: stationary along every segment, and the objective is
+// the cost plus k_T times the total.
+TEST(SegmentTimes, TimePenaltyOptimumIsStationary) {
+  const Plan plan = expect_stationary_with_penalty(three_segments(), 20.0, 0);
+  ASSERT_TRUE(plan.ok());
+  const SegmentTimeResult& result = *plan.vehicles[0].segment_times;
+  EXPECT_NEAR(result.objective, result.cost + 20.0 * (plan.vehicles[0].end_time() - 0.0), 1e-9 * result.objective);
+}
+
+// Free total with a pinned keyframe: the segment before the pin keeps its time exactly, the
+// ones after it are free and stationary.
 TEST(SegmentTimes, TimePenaltyWithAPinnedKeyframe) {
   Problem problem = three_segments();
   problem.vehicles[0].keyframes[1].time_fixed = true;  // t = 0.6 s
-  problem.time.optimize = true;
-  problem.time.time_penalty = 20.0;
-  const Plan plan = plan_keyframes(problem);
-  ASSERT_TRUE(plan.ok()) << plan.report();
-  const SegmentTimeResult& result = *plan.vehicles[0].segment_times;
-  EXPECT_TRUE(result.converged);
+  const Plan plan = expect_stationary_with_penalty(problem, 20.0, 1);
+  ASSERT_TRUE(plan.ok());
   EXPECT_EQ(plan.vehicles[0].axes[0].knots()[1], 0.6);
-  EXPECT_NE(plan.vehicles[0].end_time(), 4.0);
-  Problem at_optimum = problem;
-  at_optimum.time = {};
-  at_optimum.vehicles[0] = with_durations(problem.vehicles[0], result.durations, false);
-  for (int i = 1; i < 3; ++i) EXPECT_NEAR(planned_cost_difference(at_optimum, i) + 20.0, 0.0, 1e-4 * 20.0) << i;
 }
 
 // A pinned keyframe keeps its time exactly, each side keeps its own sum, and the optimum is
