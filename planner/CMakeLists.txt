@@ -5,6 +5,8 @@ snapplan_add_library(snapplan_planner
     src/problem.cpp
     src/vehicle_model.cpp
     src/flatness.cpp
+    src/bernstein.cpp
+    src/feasibility.cpp
     src/min_snap_problem.cpp
     src/keyframe_planner.cpp
     src/joint_position_qp.cpp

@@ -2,6 +2,7 @@
 
 #include "joint_position_qp.h"
 
+#include "snapplan/planner/feasibility.h"
 #include "snapplan/planner/inequality_constraints.h"
 #include "snapplan/planner/min_snap_problem.h"
 #include "snapplan/planner/nondimensional.h"
@@ -133,6 +134,67 @@ KeyframePlanner::KeyframePlanner(PlanOptions options)
 
 Plan plan_keyframes(const Problem& problem, const PlanOptions& options) { return KeyframePlanner(options).plan(problem); }
 
+PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, const Vehicle& given,
+                                         VehiclePlan& vehicle_plan, Plan& plan) {
+  // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
+  std::optional<SegmentTimeResult> segment_times;
+  Vehicle timed;
+  if (problem.time.optimize) {
+    timed = initial_timing(given, problem.time);
+    SegmentTimeOptions time_options = segment_time_options(problem.time);
+    time_options.backend = options_.backend;
+    SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
+    if (!outcome.ok()) {
+      plan.message = outcome.message;
+      return outcome.status;
+    }
+    timed = with_durations(timed, outcome.result.durations, problem.time.time_penalty == 0.0);
+    segment_times = std::move(outcome.result);
+  }
+  const Vehicle& vehicle = problem.time.optimize ? timed : given;
+  const auto& keyframes = vehicle.keyframes;
+  NondimensionalFrame frame(keyframes);
+  if (vehicle.has_inequalities()) frame.share_position_scale();
+  std::vector<AxisCoefficients> solutions(kAxisCount);
+
+  // Position: one joint QP when inequalities couple the axes; otherwise the direct solve,
+  // with axes grouped by fixed pattern (axes sharing one share a factorisation).
+  std::vector<std::vector<int>> groups;
+  if (vehicle.has_inequalities()) {
+    const PlanStatus status =
+        solve_position_jointly(vehicle, index, problem.basis, frame, options_, solutions, plan.statistics, plan.message);
+    if (status != PlanStatus::kOptimal) return status;
+  } else {
+    groups = position_axes_by_pattern(keyframes);
+  }
+  groups.push_back({static_cast<int>(Axis::kYaw)});  // yaw: its own k, always direct
+
+  for (const auto& group : groups) {
+    solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
+    if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, options_.reuse_solutions ? &cache_ : nullptr,
+                          solutions, plan.statistics, plan.message))
+      return PlanStatus::kSolverFailed;
+  }
+  std::vector<double> knots;
+  for (const Keyframe& keyframe : keyframes) knots.push_back(keyframe.time);
+  vehicle_plan = VehiclePlan{};
+  vehicle_plan.id = vehicle.id;
+  vehicle_plan.model = vehicle.model;
+  vehicle_plan.parameters = vehicle.parameters;
+  vehicle_plan.segment_times = std::move(segment_times);
+  for (int axis = 0; axis < kAxisCount; ++axis)
+    vehicle_plan.axes.emplace_back(
+        LegendreBasis::get(problem.basis.coefficients, problem.basis.minimized_derivative(axis)),
+        knots, std::move(solutions[axis]));
+  for (int axis = 0; axis < 3; ++axis) vehicle_plan.cost += vehicle_plan.axes[axis].cost();
+  vehicle_plan.yaw_cost = vehicle_plan.axis(Axis::kYaw).cost();
+  if (vehicle.has_inequalities())
+    vehicle_plan.constraint_violation =
+        dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
+  if (options_.feasibility) vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
+  return PlanStatus::kOptimal;
+}
+
 Plan KeyframePlanner::plan(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
   Plan plan;
@@ -143,70 +205,43 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     plan.message = std::to_string(plan.errors.size()) + " validation error(s)";
     return plan;
   }
+  bool unsafe = false;
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
-    // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
-    std::optional<SegmentTimeResult> segment_times;
-    Vehicle timed;
-    if (problem.time.optimize) {
-      timed = initial_timing(problem.vehicles[index], problem.time);
-      SegmentTimeOptions time_options = segment_time_options(problem.time);
-      time_options.backend = options_.backend;
-      SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
-      if (!outcome.ok()) {
-        plan.status = outcome.status;
-        plan.message = outcome.message;
-        plan.vehicles.clear();
-        return plan;
-      }
-      timed = with_durations(timed, outcome.result.durations, problem.time.time_penalty == 0.0);
-      segment_times = std::move(outcome.result);
+    const Vehicle& vehicle = problem.vehicles[index];
+    VehiclePlan vehicle_plan;
+    if (const PlanStatus status = plan_vehicle(problem, index, vehicle, vehicle_plan, plan); status != PlanStatus::kOptimal) {
+      plan.status = status;
+      plan.vehicles.clear();
+      return plan;
     }
-    const Vehicle& vehicle = problem.time.optimize ? timed : problem.vehicles[index];
-    const auto& keyframes = vehicle.keyframes;
-    NondimensionalFrame frame(keyframes);
-    if (vehicle.has_inequalities()) frame.share_position_scale();
-    std::vector<AxisCoefficients> solutions(kAxisCount);
-
-    // Position: one joint QP when inequalities couple the axes; otherwise the direct solve,
-    // with axes grouped by fixed pattern (axes sharing one share a factorisation).
-    std::vector<std::vector<int>> groups;
-    if (vehicle.has_inequalities()) {
-      const PlanStatus status =
-          solve_position_jointly(vehicle, index, problem.basis, frame, options_, solutions, plan.statistics, plan.message);
-      if (status != PlanStatus::kOptimal) {
-        plan.status = status;
-        plan.vehicles.clear();
-        return plan;
+    if (vehicle.safety.any()) {
+      // §6.3.3: an unsafe plan is tried again with the final velocity free (a lower cost,
+      // possibly safe); if that is unsafe too the vehicle keeps its current plan.
+      SafetyReport safety{check_safety(vehicle_plan, vehicle.safety), std::nullopt, false};
+      const Vehicle relaxed = with_final_velocity_free(vehicle);
+      if (!safety.planned.safe() && relaxed.keyframes.back().fixed != vehicle.keyframes.back().fixed) {
+        VehiclePlan fallback;
+        if (plan_vehicle(problem, index, relaxed, fallback, plan) == PlanStatus::kOptimal) {
+          safety.fallback = check_safety(fallback, vehicle.safety);
+          if (safety.fallback->safe()) {
+            vehicle_plan = std::move(fallback);
+            safety.fallback_used = true;
+          }
+        }
       }
-    } else {
-      groups = position_axes_by_pattern(keyframes);
+      unsafe |= !(safety.fallback_used || safety.planned.safe());
+      vehicle_plan.safety = std::move(safety);
     }
-    groups.push_back({static_cast<int>(Axis::kYaw)});  // yaw: its own k, always direct
-
-    for (const auto& group : groups) {
-      solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
-      if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, options_.reuse_solutions ? &cache_ : nullptr,
-                            solutions, plan.statistics, plan.message)) {
-        plan.status = PlanStatus::kSolverFailed;
-        plan.vehicles.clear();
-        return plan;
-      }
-    }
-    std::vector<double> knots;
-    for (const Keyframe& keyframe : keyframes) knots.push_back(keyframe.time);
-    VehiclePlan vehicle_plan{vehicle.id, vehicle.model, {}, 0.0, 0.0, {}, std::move(segment_times)};
-    for (int axis = 0; axis < kAxisCount; ++axis)
-      vehicle_plan.axes.emplace_back(
-          LegendreBasis::get(problem.basis.coefficients, problem.basis.minimized_derivative(axis)),
-          knots, std::move(solutions[axis]));
-    for (int axis = 0; axis < 3; ++axis) vehicle_plan.cost += vehicle_plan.axes[axis].cost();
-    vehicle_plan.yaw_cost = vehicle_plan.axis(Axis::kYaw).cost();
-    if (vehicle.has_inequalities())
-      vehicle_plan.constraint_violation =
-          dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
     plan.cost += vehicle_plan.cost;
     plan.yaw_cost += vehicle_plan.yaw_cost;
     plan.vehicles.push_back(std::move(vehicle_plan));
+  }
+  plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (unsafe) {
+    plan.status = PlanStatus::kUnsafe;
+    plan.message = "the plan exceeds the safety thresholds, and so does its fallback with the final velocity free "
+                   "(thesis 6.3.3): keep the current plan";
+    return plan;
   }
   plan.status = PlanStatus::kOptimal;
   plan.message = plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
@@ -214,7 +249,6 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   if (plan.statistics.reused_solutions > 0)
     plan.message += "; " + std::to_string(plan.statistics.reused_solutions) +
                     " axis solution(s) mapped from an earlier nondimensional solve (spatial scaling, §6.2.2)";
-  plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
 }
 

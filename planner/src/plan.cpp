@@ -11,8 +11,24 @@ std::string_view to_string(PlanStatus status) {
     case PlanStatus::kInvalid: return "invalid";
     case PlanStatus::kSolverFailed: return "solver_failed";
     case PlanStatus::kInfeasible: return "infeasible";
+    case PlanStatus::kUnsafe: return "unsafe";
   }
   return "unknown";
+}
+
+std::string_view to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kFeasible: return "feasible";
+    case Verdict::kInfeasible: return "infeasible";
+    case Verdict::kUndetermined: return "undetermined";
+  }
+  return "unknown";
+}
+
+std::optional<Verdict> verdict_from_string(std::string_view name) {
+  for (Verdict v : {Verdict::kFeasible, Verdict::kInfeasible, Verdict::kUndetermined})
+    if (to_string(v) == name) return v;
+  return std::nullopt;
 }
 
 std::string Plan::brief() const {

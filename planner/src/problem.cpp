@@ -8,6 +8,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace snapplan::planner {
 
@@ -186,6 +187,16 @@ void validate_inequalities(const Vehicle& vehicle, const std::string& path, std:
 
 }  // namespace
 
+const std::optional<double>& SafetyThresholds::of_order(int derivative) const {
+  switch (derivative) {
+    case 1: return velocity;
+    case 2: return acceleration;
+    case 3: return jerk;
+    case 4: return snap;
+  }
+  throw std::invalid_argument("safety thresholds exist for derivative orders 1 to 4");
+}
+
 std::vector<ValidationError> validate(const Problem& problem) {
   std::vector<ValidationError> errors;
   auto error = [&errors](std::string path, std::string reason) {
@@ -239,6 +250,10 @@ std::vector<ValidationError> validate(const Problem& problem) {
     } else {
       for (auto& e : vehicle_model(vehicle).validate(path + ".parameters")) errors.push_back(std::move(e));
     }
+    const char* threshold_names[] = {"velocity", "acceleration", "jerk", "snap"};
+    for (int d = 1; d <= 4; ++d)
+      if (const auto& threshold = vehicle.safety.of_order(d); threshold && !(*threshold > 0.0))
+        error(path + ".safety." + threshold_names[d - 1], "a safety threshold must be positive");
     const auto& keyframes = vehicle.keyframes;
     if (keyframes.size() < 2) {
       error(path + ".keyframes", "needs at least two keyframes, got " + std::to_string(keyframes.size()));

@@ -1,5 +1,7 @@
 #include "snapplan/planner/scaling.h"
 
+#include "snapplan/planner/feasibility.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -38,6 +40,23 @@ PiecewisePolynomial space_mapped(const PiecewisePolynomial& polynomial, double s
   return PiecewisePolynomial(polynomial.shared_basis(), polynomial.knots(), std::move(coefficients));
 }
 
+VehiclePlan time_scaled(const VehiclePlan& plan, double alpha) {
+  if (!(alpha > 0.0) || !std::isfinite(alpha))
+    throw std::invalid_argument("time_scaled: the time scale must be positive and finite");
+  VehiclePlan scaled = plan;
+  const double origin = plan.start_time();
+  for (PiecewisePolynomial& axis : scaled.axes) axis = time_scaled(axis, alpha, origin);
+  scaled.cost = 0.0;
+  for (int axis = 0; axis < 3; ++axis) scaled.cost += scaled.axes[axis].cost();
+  scaled.yaw_cost = scaled.axis(Axis::kYaw).cost();
+  // Corridors and polytopes constrain the path, which time scaling keeps: their dense check
+  // still holds. Derivative bounds scale by α⁻ᵈ: that check no longer applies.
+  scaled.constraint_violation.derivative_bound.reset();
+  scaled.feasibility.reset();
+  scaled.safety.reset();
+  return scaled;
+}
+
 Plan time_scaled(const Plan& plan, double alpha) {
   if (!plan.ok()) throw std::invalid_argument("time_scaled: only an optimal plan can be scaled");
   if (!(alpha > 0.0) || !std::isfinite(alpha))
@@ -47,17 +66,11 @@ Plan time_scaled(const Plan& plan, double alpha) {
   scaled.yaw_cost = 0.0;
   bool dropped_bound_check = false;
   for (VehiclePlan& vehicle : scaled.vehicles) {
-    // Corridors and polytopes constrain the path, which time scaling keeps: their dense check
-    // still holds. Derivative bounds scale by α⁻ᵈ and are not in a plan: that check is dropped.
-    if (vehicle.constraint_violation.derivative_bound) {
-      vehicle.constraint_violation.derivative_bound.reset();
-      dropped_bound_check = true;
-    }
-    const double origin = vehicle.start_time();
-    for (PiecewisePolynomial& axis : vehicle.axes) axis = time_scaled(axis, alpha, origin);
-    vehicle.cost = 0.0;
-    for (int axis = 0; axis < 3; ++axis) vehicle.cost += vehicle.axes[axis].cost();
-    vehicle.yaw_cost = vehicle.axis(Axis::kYaw).cost();
+    dropped_bound_check |= vehicle.constraint_violation.derivative_bound.has_value();
+    const bool had_feasibility = vehicle.feasibility.has_value();
+    vehicle = time_scaled(vehicle, alpha);
+    if (had_feasibility)
+      vehicle.feasibility = analyze_feasibility(vehicle, vehicle_model(vehicle.model, vehicle.parameters));
     scaled.cost += vehicle.cost;
     scaled.yaw_cost += vehicle.yaw_cost;
   }

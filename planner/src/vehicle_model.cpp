@@ -104,9 +104,10 @@ VehicleModel vehicle_model(std::string_view name) {
   throw std::invalid_argument("unknown vehicle model \"" + std::string(name) + "\"");
 }
 
-VehicleModel vehicle_model(const Vehicle& vehicle) {
-  VehicleModel model = vehicle_model(vehicle.model);
-  const VehicleParameters& given = vehicle.parameters;
+VehicleModel vehicle_model(const Vehicle& vehicle) { return vehicle_model(vehicle.model, vehicle.parameters); }
+
+VehicleModel vehicle_model(std::string_view name, const VehicleParameters& given) {
+  VehicleModel model = vehicle_model(name);
   auto take = [&](const char* name, const auto& value, auto& target) {
     if (!value) return;
     target = *value;

@@ -13,8 +13,6 @@
 
 namespace snapplan::planner {
 
-
-
 // Which solver takes the problems with inequalities (equality-only ones are always solved
 // directly through their sparse KKT system). kAuto: our dense dual active-set QP up to
 // kDenseVariableLimit variables (x, y, z together: 40 segments of 10 coefficients), Ipopt's
@@ -31,6 +29,8 @@ struct PlanOptions {
   // spatial scaling (§6.2.2): e.g. every rest-to-rest move of one duration pattern, any
   // start, goal and time scale. A KeyframePlanner keeps the last 64.
   bool reuse_solutions = true;
+  // Attach a feasibility report (feasibility.h) to every vehicle's plan.
+  bool feasibility = true;
 };
 
 // Plans problems one after another, keeping the solvers' symbolic analyses and buffers:
@@ -59,6 +59,11 @@ class KeyframePlanner {
   };
 
  private:
+  // One vehicle at its keyframes (after segment-time optimisation when asked); its
+  // statistics and any failure message go to `plan`.
+  PlanStatus plan_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle, VehiclePlan& vehicle_plan,
+                          Plan& plan);
+
   PlanOptions options_;
   std::vector<CachedSolution> cache_;
   solvers::EqualityQpSolver position_solver_;

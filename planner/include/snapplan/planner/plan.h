@@ -3,7 +3,9 @@
 // the keyframe times, in real time (s) and space (m, rad).
 #include "snapplan/planner/piecewise_polynomial.h"
 #include "snapplan/planner/problem.h"
+#include "snapplan/planner/vehicle_model.h"
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -18,6 +20,7 @@ enum class PlanStatus {
   kInvalid,       // the problem failed validation: see errors
   kSolverFailed,  // the KKT solve did not converge: see message
   kInfeasible,    // no trajectory meets the constraints: message names the conflicting one
+  kUnsafe,        // the plan and its fallback exceed the safety thresholds (§6.3.3): keep the current plan
 };
 std::string_view to_string(PlanStatus status);
 
@@ -44,6 +47,58 @@ struct SegmentTimeResult {
   bool converged = false;                           // the tolerance was met, not an iteration limit
 };
 
+// Feasibility of a plan for its vehicle (feasibility.h says how peaks and bounds are found).
+// Enum values travel in files: they only grow at the end.
+enum class Verdict { kFeasible, kInfeasible, kUndetermined };
+std::string_view to_string(Verdict verdict);  // "feasible", "infeasible", "undetermined"
+std::optional<Verdict> verdict_from_string(std::string_view name);
+
+// The extreme value of one quantity over the plan.
+struct Peak {
+  std::string quantity;  // "speed", "thrust_min", "rotor_2_speed_max", … (file names)
+  std::string unit;      // SI, and rpm for rotor speeds
+  bool minimum = false;  // the lowest value (the limit, if any, is a lower bound)
+  double value = 0.0;    // attained at `time`
+  double time = 0.0;
+  int segment = 0;
+  double bound = 0.0;    // the true extremum is within [value, bound] (max) or [bound, value] (min)
+  bool certified = false;
+  std::optional<double> limit;
+  std::optional<Verdict> verdict;  // with a limit
+
+  // How far the attained value is past the limit (positive: infeasible); 0 without one.
+  double excess() const;
+};
+
+struct FeasibilityReport {
+  Verdict verdict = Verdict::kFeasible;
+  std::vector<Peak> peaks;
+  int samples = 0;                // flatness-map evaluations (grid and refinement)
+  int free_fall_samples = 0;      // thrust ≈ 0: attitude undetermined there
+  int yaw_singular_samples = 0;   // z_B ∥ x_C
+  // The smallest time scale α that makes every verdict feasible (time_scaled(plan, α)),
+  // when it was asked for; see minimum_time_scale().
+  std::optional<double> minimum_time_scale;
+
+  const Peak* find(std::string_view quantity) const;
+  // The limit-bearing peak that is closest to (or furthest past) its limit, relative to it.
+  const Peak* worst() const;
+};
+
+// The §6.3.3 safety check of one trajectory: per-axis peaks max|dᵈx_a/dtᵈ| (certified, as
+// in feasibility.h) for d = 1..4 against the vehicle's thresholds.
+struct SafetyCheck {
+  std::array<std::array<double, 3>, 4> peaks{};  // [d − 1][axis], SI units
+  std::array<std::array<double, 3>, 4> times{};  // where each peak occurs, s
+  std::vector<std::string> exceeded;             // "jerk z 41.2 > 40 at t = 0.31 s"
+  bool safe() const { return exceeded.empty(); }
+};
+struct SafetyReport {
+  SafetyCheck planned;                  // the trajectory as the keyframes ask
+  std::optional<SafetyCheck> fallback;  // re-planned with the final velocity free, when tried
+  bool fallback_used = false;           // the returned trajectory is the fallback
+};
+
 struct VehiclePlan {
   std::string id;
   std::string model;
@@ -52,6 +107,9 @@ struct VehiclePlan {
   double yaw_cost = 0.0;  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
   ConstraintViolations constraint_violation;
   std::optional<SegmentTimeResult> segment_times;  // when the problem asked for it
+  VehicleParameters parameters;                    // the problem's inline vehicle parameters
+  std::optional<FeasibilityReport> feasibility;    // PlanOptions::feasibility
+  std::optional<SafetyReport> safety;              // when the vehicle has safety thresholds
 
   const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
   double start_time() const { return axes.front().start_time(); }

@@ -88,10 +88,20 @@ struct VehicleParameters {
   std::optional<std::array<double, 3>> collision_box;
 };
 
+// §6.3.3 safety thresholds on per-axis peaks |dᵈx_a/dtᵈ| (d = 1..4); a plan exceeding one is
+// re-planned with the final velocity free, and reported unsafe if that exceeds one too.
+struct SafetyThresholds {
+  std::optional<double> velocity, acceleration, jerk, snap;  // m/s, m/s², m/s³, m/s⁴
+  bool any() const { return velocity || acceleration || jerk || snap; }
+  // By derivative order 1..4.
+  const std::optional<double>& of_order(int derivative) const;
+};
+
 struct Vehicle {
   std::string id;
   std::string model = "hummingbird";
   VehicleParameters parameters;
+  SafetyThresholds safety;
   std::vector<Keyframe> keyframes;
   std::vector<Corridor> corridors;
   std::vector<PolytopeCorridor> polytopes;

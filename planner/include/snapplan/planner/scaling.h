@@ -23,10 +23,16 @@ PiecewisePolynomial time_scaled(const PiecewisePolynomial& polynomial, double al
 // x → shift + scale · x (scale may be negative: a mirror). Throws unless both are finite.
 PiecewisePolynomial space_mapped(const PiecewisePolynomial& polynomial, double scale, double shift);
 
+// One vehicle's plan time-scaled by α about its start time; costs recomputed. Its
+// feasibility and safety reports are dropped (they do not scale) and so is the
+// derivative-bound check (bounds scale by α⁻ᵈ); corridor and polytope checks carry over.
+VehiclePlan time_scaled(const VehiclePlan& plan, double alpha);
+
 // Every vehicle of an optimal plan time-scaled by α about its own start time; costs follow
 // exactly (recomputed from the coefficients). The corridor and polytope checks carry over
 // (time scaling keeps the path); the derivative-bound check is dropped, and the message says
-// so, since bounds scale by α⁻ᵈ and are not part of a plan. Throws std::invalid_argument on
+// so, since bounds scale by α⁻ᵈ and are not part of a plan. Feasibility reports are
+// recomputed for the scaled plan. Throws std::invalid_argument on
 // a bad α or a plan that is not optimal.
 Plan time_scaled(const Plan& plan, double alpha);
 

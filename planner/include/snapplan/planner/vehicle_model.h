@@ -63,5 +63,6 @@ VehicleModel vehicle_model(std::string_view name);
 // The vehicle's preset with its inline parameters applied (an inline value is no longer an
 // estimate). Throws std::invalid_argument for an unknown model.
 VehicleModel vehicle_model(const Vehicle& vehicle);
+VehicleModel vehicle_model(std::string_view name, const VehicleParameters& parameters);
 
 }  // namespace snapplan::planner

@@ -1,0 +1,254 @@
+// The feasibility report (feasibility.h) against independent references: Bernstein forms
+// against direct evaluation, certified maxima against closed forms and brute-force dense
+// sampling, the sampled flatness-map peaks against dense sampling, a thrust violation
+// against where a dense scan finds it, the minimal time scale against its defining
+// property, and the §6.3.3 safety fallback.
+#include "scenarios.h"
+#include "snapplan/planner/bernstein.h"
+#include "snapplan/planner/feasibility.h"
+#include "snapplan/planner/flatness.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/scaling.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace snapplan::planner {
+namespace {
+
+using scenarios::point;
+
+Plan plan_of(const Problem& problem) {
+  Plan plan = plan_keyframes(problem);
+  EXPECT_TRUE(plan.ok()) << plan.report();
+  return plan;
+}
+
+// Random keyframes 1 s apart within ±2 m, yaw ±2 rad, at rest at both ends.
+Problem random_problem(unsigned seed, int segments) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> position(-2.0, 2.0), yaw(-2.0, 2.0);
+  std::vector<Keyframe> keyframes;
+  for (int i = 0; i <= segments; ++i) {
+    keyframes.push_back(point(1.0 * i, position(rng), position(rng), 1 + 0.5 * position(rng)));
+    keyframes.back().fixed[3][0] = yaw(rng);
+  }
+  return scenarios::with_rest_ends(keyframes);
+}
+
+// A Bernstein form of a segment derivative equals the plan's own evaluation (1e-11 relative
+// to the largest value: the conversion is a projection and a convex elevation, no
+// cancellation); products and sums equal the pointwise products and sums.
+TEST(Bernstein, SegmentFormsAndArithmeticMatchEvaluation) {
+  const Plan plan = plan_of(random_problem(3, 3));
+  const PiecewisePolynomial& x = plan.vehicles[0].axis(Axis::kX);
+  const PiecewisePolynomial& y = plan.vehicles[0].axis(Axis::kY);
+  for (int w = 0; w < 3; ++w)
+    for (int d = 0; d <= 5; ++d) {
+      const BernsteinPolynomial bx = BernsteinPolynomial::from_segment(x, w, d);
+      const BernsteinPolynomial by = BernsteinPolynomial::from_segment(y, w, d);
+      const BernsteinPolynomial sum = bx * bx + by * 2.0;
+      double scale = 1.0;
+      for (double u = 0.0; u <= 1.0; u += 0.01) scale = std::max(scale, std::abs(x.evaluate_segment(w, u * x.duration(w), d)));
+      for (double u = 0.0; u <= 1.0; u += 0.037) {
+        const double fx = x.evaluate_segment(w, u * x.duration(w), d), fy = y.evaluate_segment(w, u * y.duration(w), d);
+        EXPECT_NEAR(bx(u), fx, 1e-11 * scale) << w << " " << d << " " << u;
+        EXPECT_NEAR(sum(u), fx * fx + 2 * fy, 1e-10 * scale * scale);
+      }
+    }
+}
+
+// Certified maxima of random polynomials (degree 4..26, coefficients ±1): the value is
+// attained, no point of a 10⁵-point scan exceeds the bound, and bound − value ≤ tolerance.
+TEST(Bernstein, CertifiedMaximumBracketsTheDenseMaximum) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coefficient(-1.0, 1.0);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int degree = 4 + trial % 23;
+    Eigen::VectorXd b(degree + 1);
+    for (int k = 0; k <= degree; ++k) b[k] = coefficient(rng);
+    const BernsteinPolynomial f(b);
+    const double tolerance = 1e-10;
+    const CertifiedExtremum high = certified_maximum(f, tolerance), low = certified_minimum(f, tolerance);
+    double dense_max = -INFINITY, dense_min = INFINITY;
+    for (int i = 0; i <= 100000; ++i) {
+      const double v = f(i / 100000.0);
+      dense_max = std::max(dense_max, v);
+      dense_min = std::min(dense_min, v);
+    }
+    EXPECT_NEAR(f(high.u), high.value, 1e-14);
+    EXPECT_LE(high.bound - high.value, tolerance);
+    EXPECT_GE(high.bound, dense_max - 1e-15);
+    EXPECT_GE(high.value, dense_max - tolerance);
+    EXPECT_LE(low.bound, dense_min + 1e-15);
+    EXPECT_LE(low.value, dense_min + tolerance);
+  }
+}
+
+// Hover: thrust m g exactly, every rotor at the hover speed, no rotation; feasible.
+TEST(Feasibility, HoverIsFeasibleAtTheHoverSpeed) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const Plan plan = plan_of(scenarios::with_rest_ends({point(0, 1, 2, 1), point(2, 1, 2, 1)}));
+  const FeasibilityReport& report = *plan.vehicles[0].feasibility;
+  EXPECT_EQ(report.verdict, Verdict::kFeasible);
+  EXPECT_NEAR(report.find("thrust_max")->value, model.mass * kGravity, 1e-12);
+  EXPECT_NEAR(report.find("thrust_min")->value, model.mass * kGravity, 1e-12);
+  EXPECT_LT(report.find("speed")->value, 1e-12);
+  EXPECT_LT(report.find("body_rate_xy")->value, 1e-12);
+  for (const char* rotor : {"rotor_1_speed_max", "rotor_2_speed_min", "rotor_4_speed_max"})
+    EXPECT_NEAR(report.find(rotor)->value, model.hover_rotor_speed(), 1e-9 * model.hover_rotor_speed());
+}
+
+// Rest to rest in one segment: x = x₀ + Δ(35u⁴ − 84u⁵ + 70u⁶ − 20u⁷), so the peak speed is
+// (35·4/16 − 84·5/32 + 70·6/64 − 20·7/128) Δ/T = 2.1875 Δ/T at t = T/2, and the peak
+// acceleration is at u = ½ ± √(…): compared with a 10⁶-point scan of ‖r̈‖.
+TEST(Feasibility, CertifiedPeaksMatchClosedFormAndDenseScan) {
+  const double T = 1.3, delta = 2.0;
+  const Plan plan = plan_of(scenarios::with_rest_ends({point(0, 0, 0, 1), point(T, delta, 0, 1)}));
+  const VehiclePlan& vehicle = plan.vehicles[0];
+  const FeasibilityReport& report = *vehicle.feasibility;
+  const Peak& speed = *report.find("speed");
+  EXPECT_NEAR(speed.value, 2.1875 * delta / T, 1e-9 * speed.value);
+  EXPECT_NEAR(speed.time, T / 2, 1e-4);  // a flat maximum: time to √tolerance
+  EXPECT_TRUE(speed.certified);
+  EXPECT_LE(speed.bound - speed.value, 1e-9 * speed.value);
+  double dense = 0.0;
+  for (int i = 0; i <= 1000000; ++i) dense = std::max(dense, std::abs(vehicle.axis(Axis::kX).evaluate(T * i / 1e6, 2)));
+  const Peak& acceleration = *report.find("acceleration");
+  EXPECT_GE(acceleration.bound, dense);
+  EXPECT_NEAR(acceleration.value, dense, 1e-9 * dense);
+}
+
+// The sampled flatness-map peaks against a 2·10⁵-point scan of random plans: the value is
+// attained within 1e-7 of the scan's maximum (the refinement tolerance), and the bound is above it.
+TEST(Feasibility, SampledPeaksMatchADenseScan) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const FlatnessMap map(model);
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const Plan plan = plan_of(random_problem(seed, 3));
+    const VehiclePlan& vehicle = plan.vehicles[0];
+    const FeasibilityReport& report = *vehicle.feasibility;
+    double tilt = 0, rate = 0, yaw_rate = 0, rotor_max = -INFINITY, rotor_min = INFINITY;
+    FlatState previous;
+    const int n = 200000;
+    for (int i = 0; i <= n; ++i) {
+      const double t = vehicle.end_time() * i / n;
+      const FlatState s = map(flat_outputs(vehicle, t), i ? &previous : nullptr);
+      tilt = std::max(tilt, s.tilt());
+      rate = std::max(rate, s.body_rate.head<2>().norm());
+      yaw_rate = std::max(yaw_rate, std::abs(s.body_rate.z()));
+      rotor_max = std::max(rotor_max, std::sqrt(s.rotor_speed_squared[2]));
+      rotor_min = std::min(rotor_min, std::sqrt(s.rotor_speed_squared[2]));
+      previous = s;
+    }
+    const std::pair<const char*, double> maxima[] = {
+        {"tilt", tilt}, {"body_rate_xy", rate}, {"yaw_rate", yaw_rate}, {"rotor_3_speed_max", rotor_max}};
+    for (const auto& [name, dense] : maxima) {
+      const Peak& peak = *report.find(name);
+      EXPECT_GE(peak.value, dense * (1 - 1e-7)) << name << " seed " << seed;
+      EXPECT_GE(peak.bound, dense) << name;
+      EXPECT_FALSE(peak.certified);
+    }
+    const Peak& low = *report.find("rotor_3_speed_min");
+    EXPECT_LE(low.value, rotor_min * (1 + 1e-7));
+    EXPECT_LE(low.bound, rotor_min);
+  }
+}
+
+// 1 m up in 0.35 s from rest to rest needs more than the rotors' 4 k_F ω_max² (6.1 N·…):
+// the report says thrust_max is infeasible, by how much, and at the time where a dense scan
+// finds the largest ‖r̈ + g‖ (to 1e-4 s: the maximum is flat to second order).
+TEST(Feasibility, TooMuchThrustIsNamedWithItsTime) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const Plan plan = plan_of(scenarios::with_rest_ends({point(0, 0, 0, 1), point(0.35, 0, 0, 2)}));
+  const VehiclePlan& vehicle = plan.vehicles[0];
+  const FeasibilityReport& report = *vehicle.feasibility;
+  EXPECT_EQ(report.verdict, Verdict::kInfeasible);
+  const Peak& thrust = *report.find("thrust_max");
+  EXPECT_EQ(thrust.verdict, Verdict::kInfeasible);
+  EXPECT_DOUBLE_EQ(*thrust.limit, 4 * model.max_rotor_thrust());
+  EXPECT_GT(thrust.excess(), 0.0);
+  double dense = 0, at = 0;
+  for (int i = 0; i <= 100000; ++i) {
+    const double t = 0.35 * i / 1e5, a = vehicle.axis(Axis::kZ).evaluate(t, 2) + kGravity;
+    if (std::abs(a) > dense) dense = std::abs(a), at = t;
+  }
+  EXPECT_NEAR(thrust.value, model.mass * dense, 1e-8 * thrust.value);
+  EXPECT_NEAR(thrust.time, at, 1e-4);
+  EXPECT_EQ(thrust.segment, 0);
+  // Straight up: the rotors share the thrust, each past its maximum speed.
+  EXPECT_EQ(report.find("rotor_1_speed_max")->verdict, Verdict::kInfeasible);
+  // And braking harder than g turns it upside down (tilt π), which the report names too.
+  EXPECT_NEAR(report.find("tilt")->value, M_PI, 1e-9);
+}
+
+// Slowing a plan by α (§7.2.5) lowers the thrust and body-rate peaks monotonically, towards
+// m g and 0.
+TEST(Feasibility, SlowerPlansHaveLowerPeaks) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const Plan plan = plan_of(random_problem(5, 4));
+  double thrust = INFINITY, rate = INFINITY;
+  for (double alpha : {0.5, 1.0, 1.5, 3.0, 10.0, 40.0}) {
+    const FeasibilityReport report = analyze_feasibility(time_scaled(plan.vehicles[0], alpha), model);
+    EXPECT_LT(report.find("thrust_max")->value, thrust) << alpha;
+    EXPECT_LT(report.find("body_rate_xy")->value, rate) << alpha;
+    thrust = report.find("thrust_max")->value;
+    rate = report.find("body_rate_xy")->value;
+  }
+  EXPECT_NEAR(thrust, model.mass * kGravity, 1e-3 * model.mass * kGravity);
+  EXPECT_LT(rate, 1e-3);
+}
+
+// The minimal time scale makes the worst limit exactly active: at α* that limit's peak is
+// within 1e-4 (relative) of it and the report is feasible; just below α* it is not.
+TEST(Feasibility, MinimalTimeScaleMakesTheWorstLimitActive) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  for (const Problem& problem : {scenarios::with_rest_ends({point(0, 0, 0, 1), point(0.35, 0, 0, 2)}),
+                                 random_problem(2, 3), scenarios::with_rest_ends({point(0, 0, 0, 1), point(3, 0.5, 0, 1)})}) {
+    const Plan plan = plan_of(problem);
+    const auto alpha = minimum_time_scale(plan.vehicles[0], model);
+    ASSERT_TRUE(alpha.has_value());
+    const FeasibilityReport at = analyze_feasibility(time_scaled(plan.vehicles[0], *alpha), model);
+    EXPECT_EQ(at.verdict, Verdict::kFeasible);
+    const Peak& worst = *at.worst();
+    EXPECT_LT(std::abs(worst.excess()) / *worst.limit, 1e-4) << worst.quantity << " at alpha " << *alpha;
+    EXPECT_NE(analyze_feasibility(time_scaled(plan.vehicles[0], *alpha * (1 - 1e-5)), model).verdict,
+              Verdict::kFeasible);
+  }
+}
+
+// §6.3.3: a stop that must end at 2 m/s exceeds a 3 m/s² threshold; freed, the final
+// velocity lowers the peaks under it and the fallback is used. With a threshold nothing
+// meets, the plan is unsafe and carries both checks.
+TEST(Feasibility, SafetyFallbackFreesTheFinalVelocity) {
+  Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(2, 2, 0, 1)});
+  problem.vehicles[0].keyframes.back().fixed[0][1] = 4.0;
+  problem.vehicles[0].safety.acceleration = 3.0;
+  const Plan safe = plan_keyframes(problem);
+  ASSERT_TRUE(safe.ok()) << safe.report();
+  const SafetyReport& report = *safe.vehicles[0].safety;
+  EXPECT_FALSE(report.planned.safe());
+  ASSERT_TRUE(report.fallback.has_value());
+  EXPECT_TRUE(report.fallback->safe());
+  EXPECT_TRUE(report.fallback_used);
+  EXPECT_LT(safe.vehicles[0].axis(Axis::kX).evaluate(2.0, 1), 4.0);
+  EXPECT_LE(certified_axis_peak(safe.vehicles[0], Axis::kX, 2), 3.0);
+
+  problem.vehicles[0].safety.acceleration = 0.1;
+  const Plan unsafe = plan_keyframes(problem);
+  EXPECT_EQ(unsafe.status, PlanStatus::kUnsafe);
+  ASSERT_EQ(unsafe.vehicles.size(), 1u);
+  EXPECT_FALSE(unsafe.vehicles[0].safety->planned.safe());
+  EXPECT_FALSE(unsafe.vehicles[0].safety->fallback->safe());
+  EXPECT_FALSE(unsafe.vehicles[0].safety->fallback_used);
+
+  problem.vehicles[0].safety.jerk = -1.0;
+  const Plan invalid = plan_keyframes(problem);
+  ASSERT_EQ(invalid.status, PlanStatus::kInvalid);
+  EXPECT_EQ(invalid.errors[0].path, "vehicles[0].safety.jerk");
+}
+
+}  // namespace
+}  // namespace snapplan::planner
