@@ -51,6 +51,11 @@ int run_plan(const std::string& problem_path, const std::string& output, bool mo
     return kExitInvalidInput;
   }
   const Plan plan = plan_keyframes(*read.problem, options);
+  if (plan.status == PlanStatus::kUnsafe) {
+    // §6.3.3: the caller keeps its current plan; the file holds both safety checks.
+    std::cerr << problem_path << ": " << plan.report();
+    return write_text(output, write_plan_text(plan, {.monomial = monomial})) ? kExitSolveFailed : kExitOutputFailed;
+  }
   if (!plan.ok()) {
     std::cerr << problem_path << ": " << plan.report();
     return plan.status == PlanStatus::kInvalid ? kExitInvalidInput : kExitSolveFailed;  // incl. infeasible
@@ -140,6 +145,10 @@ int main(int argc, char** argv) {
                    "active-set, ipopt")
       ->check(CLI::IsMember({"auto", "active-set", "ipopt"}))
       ->capture_default_str();
+  bool fit_limits = false;
+  plan->add_flag("--fit-limits", fit_limits,
+                 "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
+                 "scaling; a feasible plan is not sped up)");
 
   CLI::App* validate = app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
   validate->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
@@ -164,7 +173,8 @@ int main(int argc, char** argv) {
       return run_plan(problem_path, output, monomial, quiet,
                       {.backend = solver == "ipopt"        ? QpBackend::kIpopt
                                   : solver == "active-set" ? QpBackend::kActiveSet
-                                                           : QpBackend::kAuto});
+                                                           : QpBackend::kAuto,
+                       .fit_limits = fit_limits});
     if (validate->parsed()) return run_validate(problem_path);
     return run_sample(plan_path, rate, output);
   } catch (const std::exception& e) {

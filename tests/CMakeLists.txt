@@ -83,3 +83,13 @@ add_test(NAME cli.scale.example
                  -o ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.scaled.plan.json)
 set_tests_properties(cli.scale.example PROPERTIES DEPENDS example.three_keyframes.plan
                      PASS_REGULAR_EXPRESSION "time-scaled by 2")
+
+# --fit-limits slows an infeasible plan to its minimal feasible time scale, and says so;
+# the report in the file is then feasible (checked by the schema test's plan and the text).
+add_test(NAME cli.plan.fit_limits
+         COMMAND snapplan plan ${PROJECT_SOURCE_DIR}/examples/too_fast.json --fit-limits
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/too_fast.fitted.plan.json)
+set_tests_properties(cli.plan.fit_limits PROPERTIES
+                     PASS_REGULAR_EXPRESSION "feasibility: feasible[^\n]*\n *slowed by alpha = 2\\.0")
+# The §6.3.3 fallback example plans with the final velocity free and reports it.
+set_tests_properties(example.safety_fallback.plan PROPERTIES PASS_REGULAR_EXPRESSION "with the final velocity free")

@@ -26,8 +26,11 @@ def main(argv):
         jsonschema.Draft202012Validator.check_schema(schema)
     for path in problems:
         jsonschema.Draft202012Validator(problem_schema).validate(load(path))
+    # The plan schema refers to the problem schema's definitions (vehicle parameters).
+    resolver = jsonschema.RefResolver.from_schema(
+        plan_schema, store={problem_schema["$id"]: problem_schema, plan_schema["$id"]: plan_schema})
     for path in plans:
-        jsonschema.Draft202012Validator(plan_schema).validate(load(path))
+        jsonschema.Draft202012Validator(plan_schema, resolver=resolver).validate(load(path))
     broken = load(problems[0])
     broken["vehicles"][0]["keyframes"][0]["velocty"] = [0, 0, 0]
     if jsonschema.Draft202012Validator(problem_schema).is_valid(broken):

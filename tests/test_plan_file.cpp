@@ -45,6 +45,29 @@ TEST(PlanFile, RoundTripIsBitExact) {
   }
 }
 
+// Everything a plan file holds about a vehicle beyond its polynomials — inline parameters,
+// the feasibility report, the §6.3.3 safety checks with a fallback — reads back to a plan
+// that writes the same text (which compares every field, numbers to the last bit); an
+// unsafe plan too.
+TEST(PlanFile, ReportsAndParametersRoundTrip) {
+  for (const double threshold : {3.0, 0.1}) {
+    const auto problem = read_problem_text(R"({"format": "snapplan.problem/1",
+      "vehicles": [{"id": "quad", "parameters": {"mass": 0.5, "inertia": [0.004, 0.004, 0.006],
+                    "collision_box": [0.5, 0.5, 0.1]}, "safety": {"acceleration": )" + std::to_string(threshold) + R"(},
+                    "keyframes": [{"t": 0.0, "position": [0,0,1]},
+                                  {"t": 2.0, "position": [2,0,1], "velocity": [4, 0, 0]}]}]})");
+    ASSERT_TRUE(problem.problem) << to_string(problem.errors.at(0));
+    const Plan plan = plan_keyframes(*problem.problem, {.fit_limits = true});
+    ASSERT_EQ(plan.status, threshold > 1 ? PlanStatus::kOptimal : PlanStatus::kUnsafe) << plan.report();
+    ASSERT_TRUE(plan.vehicles[0].safety && plan.vehicles[0].safety->fallback && plan.vehicles[0].feasibility);
+    const std::string text = write_plan_text(plan);
+    const PlanReadResult read = read_plan_text(text);
+    ASSERT_TRUE(read.plan) << to_string(read.errors.at(0));
+    EXPECT_EQ(write_plan_text(*read.plan), text);
+    EXPECT_EQ(read.plan->vehicles[0].parameters.mass, 0.5);
+  }
+}
+
 // The monomial export, evaluated by Horner in local time as a consumer would, agrees with
 // the Legendre evaluation (relative 1e-12 of the position scale).
 TEST(PlanFile, MonomialExportAgreesWithLegendreEvaluation) {

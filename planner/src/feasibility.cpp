@@ -252,6 +252,20 @@ double certified_axis_peak(const VehiclePlan& plan, Axis axis, int derivative, d
   return peak;
 }
 
+void fit_to_limits(VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options) {
+  const std::optional<double> alpha = minimum_time_scale(plan, model, options);
+  if (alpha && *alpha > 1.0) {
+    std::optional<SafetyReport> safety = std::move(plan.safety);
+    plan = time_scaled(plan, *alpha);
+    plan.safety = std::move(safety);
+    plan.feasibility = analyze_feasibility(plan, model, options);
+    plan.feasibility->applied_time_scale = *alpha;
+  } else if (!plan.feasibility) {
+    plan.feasibility = analyze_feasibility(plan, model, options);
+  }
+  plan.feasibility->minimum_time_scale = alpha;
+}
+
 SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresholds) {
   static const char* const names[] = {"velocity", "acceleration", "jerk", "snap"};
   static const char* const axes[] = {"x", "y", "z"};

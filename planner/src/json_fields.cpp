@@ -1,5 +1,6 @@
 #include "json_fields.h"
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -147,6 +148,85 @@ std::optional<bool> Reader::boolean(const json& value, const std::string& path) 
   if (value.is_boolean()) return value.get<bool>();
   error(path, std::string("must be true or false, got ") + value.type_name());
   return std::nullopt;
+}
+
+namespace {
+
+// The scalar fields of "parameters", by file name (for VehicleParameters or a const one).
+template <class Parameters>
+auto numeric_parameters(Parameters& p) {
+  using Field = decltype(&p.mass);
+  return std::array<std::pair<const char*, Field>, 10>{{{"mass", &p.mass},
+                                                        {"arm_length", &p.arm_length},
+                                                        {"thrust_coefficient", &p.thrust_coefficient},
+                                                        {"moment_coefficient", &p.moment_coefficient},
+                                                        {"motor_gain", &p.motor_gain},
+                                                        {"min_rotor_speed", &p.min_rotor_speed},
+                                                        {"max_rotor_speed", &p.max_rotor_speed},
+                                                        {"max_tilt", &p.max_tilt},
+                                                        {"max_body_rate_xy", &p.max_body_rate_xy},
+                                                        {"max_yaw_rate", &p.max_yaw_rate}}};
+}
+
+}  // namespace
+
+void read_vehicle_parameters(Reader& reader, const json& value, const std::string& path, VehicleParameters& parameters) {
+  const auto numbers = numeric_parameters(parameters);
+  if (!reader.object(value, path,
+                     {"mass", "arm_length", "thrust_coefficient", "moment_coefficient", "motor_gain",
+                      "min_rotor_speed", "max_rotor_speed", "max_tilt", "max_body_rate_xy", "max_yaw_rate",
+                      "inertia", "collision_box"}))
+    return;
+  for (const auto& [name, target] : numbers)
+    if (value.contains(name))
+      if (auto number = reader.number(value[name], member_path(path, name))) *target = *number;
+  if (value.contains("collision_box")) {
+    const json& box = value["collision_box"];
+    const std::string where = member_path(path, "collision_box");
+    if (!box.is_array() || box.size() != 3) {
+      reader.error(where, "must be an array of 3 numbers (l_x, l_y, l_z in m)");
+    } else {
+      std::array<double, 3> lengths{};
+      bool ok = true;
+      for (int a = 0; a < 3; ++a)
+        if (auto number = reader.number(box[a], index_path(where, a))) lengths[a] = *number;
+        else ok = false;
+      if (ok) parameters.collision_box = lengths;
+    }
+  }
+  if (value.contains("inertia")) {
+    // [I_xx, I_yy, I_zz] (principal axes) or a 3 × 3 matrix, kg m².
+    const json& inertia = value["inertia"];
+    const std::string where = member_path(path, "inertia");
+    std::array<double, 9> matrix{};
+    bool ok = inertia.is_array() && (inertia.size() == 3);
+    if (ok && inertia[0].is_array()) {
+      for (int row = 0; row < 3 && ok; ++row) {
+        ok = inertia[row].is_array() && inertia[row].size() == 3;
+        for (int col = 0; col < 3 && ok; ++col)
+          if (auto number = reader.number(inertia[row][col], index_path(index_path(where, row), col)))
+            matrix[3 * row + col] = *number;
+          else ok = false;
+      }
+    } else if (ok) {
+      for (int a = 0; a < 3 && ok; ++a)
+        if (auto number = reader.number(inertia[a], index_path(where, a))) matrix[4 * a] = *number;
+        else ok = false;
+    }
+    if (ok) parameters.inertia = matrix;
+    else reader.error(where, "must be [I_xx, I_yy, I_zz] or a 3 x 3 matrix of numbers (kg m^2)");
+  }
+}
+
+json vehicle_parameters_json(const VehicleParameters& parameters) {
+  json out = json::object();
+  const auto numbers = numeric_parameters(parameters);
+  for (const auto& [name, value] : numbers)
+    if (*value) out[name] = **value;
+  if (parameters.collision_box) out["collision_box"] = *parameters.collision_box;
+  if (const auto& m = parameters.inertia)
+    out["inertia"] = {{(*m)[0], (*m)[1], (*m)[2]}, {(*m)[3], (*m)[4], (*m)[5]}, {(*m)[6], (*m)[7], (*m)[8]}};
+  return out;
 }
 
 }  // namespace snapplan::planner::json_fields

@@ -48,4 +48,8 @@ class Reader {
   std::vector<ValidationError>& errors_;
 };
 
+// The "parameters" object of a vehicle (problem and plan files): any VehicleModel value.
+void read_vehicle_parameters(Reader& reader, const json& value, const std::string& path, VehicleParameters& parameters);
+json vehicle_parameters_json(const VehicleParameters& parameters);
+
 }  // namespace snapplan::planner::json_fields

@@ -232,6 +232,7 @@ Plan KeyframePlanner::plan(const Problem& problem) {
       unsafe |= !(safety.fallback_used || safety.planned.safe());
       vehicle_plan.safety = std::move(safety);
     }
+    if (options_.fit_limits) fit_to_limits(vehicle_plan, vehicle_model(vehicle));
     plan.cost += vehicle_plan.cost;
     plan.yaw_cost += vehicle_plan.yaw_cost;
     plan.vehicles.push_back(std::move(vehicle_plan));

@@ -31,6 +31,32 @@ std::optional<Verdict> verdict_from_string(std::string_view name) {
   return std::nullopt;
 }
 
+namespace {
+
+void write_feasibility(std::ostream& out, const FeasibilityReport& report) {
+  out << "    feasibility: " << to_string(report.verdict) << " (" << report.samples << " flatness-map samples";
+  if (report.free_fall_samples) out << ", " << report.free_fall_samples << " in free fall";
+  if (report.yaw_singular_samples) out << ", " << report.yaw_singular_samples << " at the yaw singularity";
+  out << ")";
+  if (const Peak* worst = report.worst()) out << ", nearest limit: " << worst->quantity;
+  out << "\n";
+  if (report.applied_time_scale != 1.0) out << "      slowed by alpha = " << report.applied_time_scale << " to fit the limits\n";
+  if (report.minimum_time_scale)
+    out << "      minimal feasible time scale alpha* = " << *report.minimum_time_scale
+        << (*report.minimum_time_scale < 1.0 ? " (it could fly faster)" : "") << "\n";
+  for (const Peak& peak : report.peaks) {
+    out << "      " << peak.quantity << " " << peak.value << " " << peak.unit << " at t = " << peak.time << " s";
+    if (peak.limit) {
+      out << ", limit " << (peak.minimum ? ">= " : "<= ") << *peak.limit << ": " << to_string(*peak.verdict);
+      if (peak.verdict == Verdict::kInfeasible) out << " by " << peak.excess() << " " << peak.unit;
+      if (peak.verdict == Verdict::kUndetermined) out << " (bound " << peak.bound << ")";
+    }
+    out << "\n";
+  }
+}
+
+}  // namespace
+
 std::string Plan::brief() const {
   std::ostringstream out;
   out << to_string(status);
@@ -70,6 +96,16 @@ std::string Plan::report() const {
       for (double T : times->initial_durations) out << " " << T;
       out << ")\n";
     }
+    if (const auto& safety = vehicle.safety) {
+      const SafetyCheck& chosen = safety->fallback_used ? *safety->fallback : safety->planned;
+      out << "    safety (6.3.3): " << (chosen.safe() ? "within the thresholds" : "UNSAFE")
+          << (safety->fallback_used ? " with the final velocity free (the keyframes' plan exceeded them)" : "") << "\n";
+      for (const SafetyCheck* check : {&safety->planned, safety->fallback ? &*safety->fallback : nullptr})
+        if (check)
+          for (const std::string& reason : check->exceeded)
+            out << "      " << (check == &safety->planned ? "planned: " : "fallback: ") << reason << "\n";
+    }
+    if (const auto& report = vehicle.feasibility) write_feasibility(out, *report);
   }
   if (ok()) {
     out << "  " << statistics.variables << " variables, " << statistics.constraints

@@ -14,6 +14,46 @@ namespace {
 
 json vector_json(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
 
+// Required members of an object, read with an error for each that is missing or mistyped.
+class Fields {
+ public:
+  Fields(Reader& reader, const json& object, std::string path) : reader_(reader), object_(object), path_(std::move(path)) {}
+  const json* get(const char* name) {
+    if (object_.contains(name)) return &object_[name];
+    reader_.error(member_path(path_, name), "required field is missing");
+    return nullptr;
+  }
+  std::string at(const char* name) const { return member_path(path_, name); }
+  void number(const char* name, double& target) {
+    if (const json* v = get(name))
+      if (auto n = reader_.number(*v, at(name))) target = *n;
+  }
+  void integer(const char* name, int& target) {
+    if (const json* v = get(name))
+      if (auto n = reader_.integer(*v, at(name))) target = *n;
+  }
+  void boolean(const char* name, bool& target) {
+    if (const json* v = get(name))
+      if (auto b = reader_.boolean(*v, at(name))) target = *b;
+  }
+  void string(const char* name, std::string& target) {
+    if (const json* v = get(name))
+      if (auto s = reader_.string(*v, at(name))) target = *s;
+  }
+  void verdict(const char* name, Verdict& target) {
+    std::string text;
+    if (!object_.contains(name)) return (void)get(name);
+    string(name, text);
+    if (auto v = verdict_from_string(text)) target = *v;
+    else if (!text.empty()) reader_.error(at(name), "unknown verdict \"" + text + "\"");
+  }
+
+ private:
+  Reader& reader_;
+  const json& object_;
+  std::string path_;
+};
+
 json segment_times_json(const SegmentTimeResult& r) {
   return {{"method", to_string(r.method)},
           {"time_penalty", r.time_penalty},
@@ -37,41 +77,147 @@ SegmentTimeResult read_segment_times(Reader& reader, const json& value, const st
                       "cost", "initial_objective", "objective", "objective_history", "iterations", "solves",
                       "converged"}))
     return r;
-  auto field = [&](const char* name) -> const json* {
-    if (value.contains(name)) return &value[name];
-    reader.error(member_path(path, name), "required field is missing");
-    return nullptr;
-  };
-  if (const json* method = field("method"))
-    if (auto name = reader.string(*method, member_path(path, "method"))) {
-      if (const auto known = segment_time_method(*name)) r.method = *known;
-      else reader.error(member_path(path, "method"), "unknown method \"" + *name + "\"");
-    }
+  Fields fields(reader, value, path);
+  std::string method;
+  fields.string("method", method);
+  if (const auto known = segment_time_method(method)) r.method = *known;
+  else if (!method.empty()) reader.error(fields.at("method"), "unknown method \"" + method + "\"");
   const std::pair<const char*, double*> numbers[] = {{"time_penalty", &r.time_penalty},
                                                      {"initial_cost", &r.initial_cost},
                                                      {"cost", &r.cost},
                                                      {"initial_objective", &r.initial_objective},
                                                      {"objective", &r.objective}};
-  for (const auto& [name, target] : numbers)
-    if (const json* number = field(name))
-      if (auto v = reader.number(*number, member_path(path, name))) *target = *v;
+  for (const auto& [name, target] : numbers) fields.number(name, *target);
   const std::pair<const char*, std::vector<double>*> lists[] = {{"initial_durations", &r.initial_durations},
                                                                 {"durations", &r.durations},
                                                                 {"minimum_durations", &r.minimum_durations},
                                                                 {"objective_history", &r.objective_history}};
   for (const auto& [name, target] : lists) {
-    const json* list = field(name);
-    if (!list || !reader.array(*list, member_path(path, name))) continue;
+    const json* list = fields.get(name);
+    if (!list || !reader.array(*list, fields.at(name))) continue;
     for (size_t i = 0; i < list->size(); ++i)
-      if (auto v = reader.number((*list)[i], index_path(member_path(path, name), i))) target->push_back(*v);
+      if (auto v = reader.number((*list)[i], index_path(fields.at(name), i))) target->push_back(*v);
   }
-  const std::pair<const char*, int*> integers[] = {{"iterations", &r.iterations}, {"solves", &r.solves}};
-  for (const auto& [name, target] : integers)
-    if (const json* number = field(name))
-      if (auto v = reader.integer(*number, member_path(path, name))) *target = *v;
-  if (const json* converged = field("converged"))
-    if (auto v = reader.boolean(*converged, member_path(path, "converged"))) r.converged = *v;
+  fields.integer("iterations", r.iterations);
+  fields.integer("solves", r.solves);
+  fields.boolean("converged", r.converged);
   return r;
+}
+
+
+json feasibility_json(const FeasibilityReport& report) {
+  json peaks = json::array();
+  for (const Peak& peak : report.peaks) {
+    json entry = {{"quantity", peak.quantity}, {"unit", peak.unit},     {"kind", peak.minimum ? "min" : "max"},
+                  {"value", peak.value},       {"t", peak.time},        {"segment", peak.segment},
+                  {"bound", peak.bound},       {"certified", peak.certified}};
+    if (peak.limit) entry["limit"] = *peak.limit;
+    if (peak.verdict) entry["verdict"] = to_string(*peak.verdict);
+    peaks.push_back(entry);
+  }
+  json out = {{"verdict", to_string(report.verdict)},
+              {"samples", report.samples},
+              {"free_fall_samples", report.free_fall_samples},
+              {"yaw_singular_samples", report.yaw_singular_samples},
+              {"applied_time_scale", report.applied_time_scale},
+              {"peaks", peaks}};
+  if (report.minimum_time_scale) out["minimum_time_scale"] = *report.minimum_time_scale;
+  return out;
+}
+
+constexpr const char* kSafetyOrders[] = {"velocity", "acceleration", "jerk", "snap"};
+
+json safety_check_json(const SafetyCheck& check) {
+  json peaks, times;
+  for (int d = 0; d < 4; ++d) {
+    peaks[kSafetyOrders[d]] = check.peaks[d];
+    times[kSafetyOrders[d]] = check.times[d];
+  }
+  return {{"peaks", peaks}, {"times", times}, {"exceeded", check.exceeded}};
+}
+
+json safety_json(const SafetyReport& report) {
+  json out = {{"planned", safety_check_json(report.planned)}, {"fallback_used", report.fallback_used}};
+  if (report.fallback) out["fallback"] = safety_check_json(*report.fallback);
+  return out;
+}
+
+FeasibilityReport read_feasibility(Reader& reader, const json& value, const std::string& path) {
+  FeasibilityReport report;
+  if (!reader.object(value, path,
+                     {"verdict", "samples", "free_fall_samples", "yaw_singular_samples", "applied_time_scale",
+                      "minimum_time_scale", "peaks"}))
+    return report;
+  Fields fields(reader, value, path);
+  fields.verdict("verdict", report.verdict);
+  fields.integer("samples", report.samples);
+  fields.integer("free_fall_samples", report.free_fall_samples);
+  fields.integer("yaw_singular_samples", report.yaw_singular_samples);
+  fields.number("applied_time_scale", report.applied_time_scale);
+  if (value.contains("minimum_time_scale")) fields.number("minimum_time_scale", report.minimum_time_scale.emplace());
+  const json* peaks = fields.get("peaks");
+  if (!peaks || !reader.array(*peaks, fields.at("peaks"))) return report;
+  for (size_t i = 0; i < peaks->size(); ++i) {
+    const std::string where = index_path(fields.at("peaks"), i);
+    const json& entry = (*peaks)[i];
+    if (!reader.object(entry, where,
+                       {"quantity", "unit", "kind", "value", "t", "segment", "bound", "certified", "limit", "verdict"}))
+      continue;
+    Fields peak_fields(reader, entry, where);
+    Peak peak;
+    peak_fields.string("quantity", peak.quantity);
+    peak_fields.string("unit", peak.unit);
+    std::string kind;
+    peak_fields.string("kind", kind);
+    if (kind != "max" && kind != "min" && !kind.empty()) reader.error(peak_fields.at("kind"), "must be \"max\" or \"min\"");
+    peak.minimum = kind == "min";
+    peak_fields.number("value", peak.value);
+    peak_fields.number("t", peak.time);
+    peak_fields.integer("segment", peak.segment);
+    peak_fields.number("bound", peak.bound);
+    peak_fields.boolean("certified", peak.certified);
+    if (entry.contains("limit")) peak_fields.number("limit", peak.limit.emplace());
+    if (entry.contains("verdict")) peak_fields.verdict("verdict", peak.verdict.emplace());
+    report.peaks.push_back(std::move(peak));
+  }
+  return report;
+}
+
+SafetyCheck read_safety_check(Reader& reader, const json& value, const std::string& path) {
+  SafetyCheck check;
+  if (!reader.object(value, path, {"peaks", "times", "exceeded"})) return check;
+  Fields fields(reader, value, path);
+  const std::pair<const char*, std::array<std::array<double, 3>, 4>*> tables[] = {{"peaks", &check.peaks},
+                                                                                 {"times", &check.times}};
+  for (const auto& [name, table] : tables) {
+    const json* object = fields.get(name);
+    if (!object || !reader.object(*object, fields.at(name), {"velocity", "acceleration", "jerk", "snap"})) continue;
+    Fields orders(reader, *object, fields.at(name));
+    for (int d = 0; d < 4; ++d) {
+      const json* row = orders.get(kSafetyOrders[d]);
+      if (!row) continue;
+      if (!row->is_array() || row->size() != 3) {
+        reader.error(orders.at(kSafetyOrders[d]), "must be an array of 3 numbers (x, y, z)");
+        continue;
+      }
+      for (int a = 0; a < 3; ++a)
+        if (auto n = reader.number((*row)[a], index_path(orders.at(kSafetyOrders[d]), a))) (*table)[d][a] = *n;
+    }
+  }
+  if (const json* exceeded = fields.get("exceeded"); exceeded && reader.array(*exceeded, fields.at("exceeded")))
+    for (size_t i = 0; i < exceeded->size(); ++i)
+      if (auto s = reader.string((*exceeded)[i], index_path(fields.at("exceeded"), i))) check.exceeded.push_back(*s);
+  return check;
+}
+
+SafetyReport read_safety(Reader& reader, const json& value, const std::string& path) {
+  SafetyReport report;
+  if (!reader.object(value, path, {"planned", "fallback", "fallback_used"})) return report;
+  Fields fields(reader, value, path);
+  if (const json* planned = fields.get("planned")) report.planned = read_safety_check(reader, *planned, fields.at("planned"));
+  if (value.contains("fallback")) report.fallback = read_safety_check(reader, value["fallback"], fields.at("fallback"));
+  fields.boolean("fallback_used", report.fallback_used);
+  return report;
 }
 
 }  // namespace
@@ -132,6 +278,10 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
       vehicles.back()["constraint_violation"] = violations;
     }
     if (vehicle.segment_times) vehicles.back()["segment_times"] = segment_times_json(*vehicle.segment_times);
+    if (json parameters = json_fields::vehicle_parameters_json(vehicle.parameters); !parameters.empty())
+      vehicles.back()["parameters"] = parameters;
+    if (vehicle.feasibility) vehicles.back()["feasibility"] = feasibility_json(*vehicle.feasibility);
+    if (vehicle.safety) vehicles.back()["safety"] = safety_json(*vehicle.safety);
   }
   root["vehicles"] = vehicles;
   return root.dump(2) + "\n";
@@ -165,7 +315,7 @@ PlanReadResult read_plan_text(std::string_view text) {
     if (auto value = reader.string(*status, "status")) {
       bool known = false;
       for (PlanStatus s : {PlanStatus::kNotRun, PlanStatus::kOptimal, PlanStatus::kInvalid,
-                           PlanStatus::kSolverFailed, PlanStatus::kInfeasible})
+                           PlanStatus::kSolverFailed, PlanStatus::kInfeasible, PlanStatus::kUnsafe})
         if (*value == to_string(s)) {
           plan.status = s;
           known = true;
@@ -198,12 +348,32 @@ PlanReadResult read_plan_text(std::string_view text) {
       }
     }
   }
+  if (root.contains("statistics") &&
+      reader.object(root["statistics"], "statistics",
+                    {"variables", "constraints", "factorizations", "refinement_steps", "kkt_residual", "inequalities",
+                     "active_constraints", "qp_iterations", "reused_solutions", "qp_solver"})) {
+    SolveStatistics& s = plan.statistics;
+    Fields fields(reader, root["statistics"], "statistics");
+    const std::pair<const char*, int*> counts[] = {{"variables", &s.variables},
+                                                   {"constraints", &s.constraints},
+                                                   {"factorizations", &s.factorizations},
+                                                   {"refinement_steps", &s.refinement_steps},
+                                                   {"inequalities", &s.inequalities},
+                                                   {"active_constraints", &s.active_constraints},
+                                                   {"qp_iterations", &s.qp_iterations},
+                                                   {"reused_solutions", &s.reused_solutions}};
+    for (const auto& [name, target] : counts) fields.integer(name, *target);
+    fields.number("kkt_residual", s.kkt_residual);
+    if (root["statistics"].contains("qp_solver")) fields.string("qp_solver", s.qp_solver);
+  }
   const json* vehicles = required(root, "", "vehicles");
   if (reader.error_count() > 0 || !vehicles || !reader.array(*vehicles, "vehicles")) return result;
   for (size_t v = 0; v < vehicles->size(); ++v) {
     const std::string path = index_path("vehicles", v);
     const json& entry = (*vehicles)[v];
-    if (!reader.object(entry, path, {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation", "segment_times"}))
+    if (!reader.object(entry, path,
+                       {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation", "segment_times",
+                        "parameters", "feasibility", "safety"}))
       continue;
     VehiclePlan vehicle;
     if (const json* id = required(entry, path, "id"))
@@ -228,6 +398,11 @@ PlanReadResult read_plan_text(std::string_view text) {
     }
     if (entry.contains("segment_times"))
       vehicle.segment_times = read_segment_times(reader, entry["segment_times"], member_path(path, "segment_times"));
+    if (entry.contains("parameters"))
+      json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"), vehicle.parameters);
+    if (entry.contains("feasibility"))
+      vehicle.feasibility = read_feasibility(reader, entry["feasibility"], member_path(path, "feasibility"));
+    if (entry.contains("safety")) vehicle.safety = read_safety(reader, entry["safety"], member_path(path, "safety"));
     const json* segments = required(entry, path, "segments");
     const std::string segments_path = member_path(path, "segments");
     if (!segments || !reader.array(*segments, segments_path)) continue;

@@ -169,62 +169,14 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
   }
 }
 
-void read_parameters(Reader& reader, const json& value, const std::string& path, VehicleParameters& parameters) {
-  const std::pair<const char*, std::optional<double>*> numbers[] = {
-      {"mass", &parameters.mass},
-      {"arm_length", &parameters.arm_length},
-      {"thrust_coefficient", &parameters.thrust_coefficient},
-      {"moment_coefficient", &parameters.moment_coefficient},
-      {"motor_gain", &parameters.motor_gain},
-      {"min_rotor_speed", &parameters.min_rotor_speed},
-      {"max_rotor_speed", &parameters.max_rotor_speed},
-      {"max_tilt", &parameters.max_tilt},
-      {"max_body_rate_xy", &parameters.max_body_rate_xy},
-      {"max_yaw_rate", &parameters.max_yaw_rate}};
-  if (!reader.object(value, path,
-                     {"mass", "arm_length", "thrust_coefficient", "moment_coefficient", "motor_gain",
-                      "min_rotor_speed", "max_rotor_speed", "max_tilt", "max_body_rate_xy", "max_yaw_rate",
-                      "inertia", "collision_box"}))
-    return;
-  for (const auto& [name, target] : numbers)
+// §6.3.3 thresholds: {"velocity": …, "acceleration": …, "jerk": …, "snap": …}, each optional.
+void read_safety(Reader& reader, const json& value, const std::string& path, SafetyThresholds& safety) {
+  if (!reader.object(value, path, {"velocity", "acceleration", "jerk", "snap"})) return;
+  const std::pair<const char*, std::optional<double>*> thresholds[] = {
+      {"velocity", &safety.velocity}, {"acceleration", &safety.acceleration}, {"jerk", &safety.jerk}, {"snap", &safety.snap}};
+  for (const auto& [name, target] : thresholds)
     if (value.contains(name))
       if (auto number = reader.number(value[name], member_path(path, name))) *target = *number;
-  if (value.contains("collision_box")) {
-    const json& box = value["collision_box"];
-    const std::string where = member_path(path, "collision_box");
-    if (!box.is_array() || box.size() != 3) {
-      reader.error(where, "must be an array of 3 numbers (l_x, l_y, l_z in m)");
-    } else {
-      std::array<double, 3> lengths{};
-      bool ok = true;
-      for (int a = 0; a < 3; ++a)
-        if (auto number = reader.number(box[a], index_path(where, a))) lengths[a] = *number;
-        else ok = false;
-      if (ok) parameters.collision_box = lengths;
-    }
-  }
-  if (value.contains("inertia")) {
-    // [I_xx, I_yy, I_zz] (principal axes) or a 3 × 3 matrix, kg m².
-    const json& inertia = value["inertia"];
-    const std::string where = member_path(path, "inertia");
-    std::array<double, 9> matrix{};
-    bool ok = inertia.is_array() && (inertia.size() == 3);
-    if (ok && inertia[0].is_array()) {
-      for (int row = 0; row < 3 && ok; ++row) {
-        ok = inertia[row].is_array() && inertia[row].size() == 3;
-        for (int col = 0; col < 3 && ok; ++col)
-          if (auto number = reader.number(inertia[row][col], index_path(index_path(where, row), col)))
-            matrix[3 * row + col] = *number;
-          else ok = false;
-      }
-    } else if (ok) {
-      for (int a = 0; a < 3 && ok; ++a)
-        if (auto number = reader.number(inertia[a], index_path(where, a))) matrix[4 * a] = *number;
-        else ok = false;
-    }
-    if (ok) parameters.inertia = matrix;
-    else reader.error(where, "must be [I_xx, I_yy, I_zz] or a 3 x 3 matrix of numbers (kg m^2)");
-  }
 }
 
 void read_time(Reader& reader, const json& value, TimeOptimization& time) {
@@ -276,9 +228,11 @@ ProblemReadResult read_problem_text(std::string_view text) {
       const std::string path = index_path("vehicles", v);
       const json& entry = vehicles[v];
       Vehicle vehicle;
-      if (reader.object(entry, path, {"id", "model", "parameters", "keyframes", "corridors", "polytopes", "bounds"})) {
+      if (reader.object(entry, path,
+                        {"id", "model", "parameters", "safety", "keyframes", "corridors", "polytopes", "bounds"})) {
         if (entry.contains("parameters"))
-          read_parameters(reader, entry["parameters"], member_path(path, "parameters"), vehicle.parameters);
+          json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"), vehicle.parameters);
+        if (entry.contains("safety")) read_safety(reader, entry["safety"], member_path(path, "safety"), vehicle.safety);
         read_inequalities(reader, entry, path, vehicle);
         if (!entry.contains("id")) reader.error(member_path(path, "id"), "required field is missing");
         else if (auto id = reader.string(entry["id"], member_path(path, "id"))) vehicle.id = *id;

@@ -50,6 +50,12 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
 std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleModel& model,
                                          const FeasibilityOptions& options = {});
 
+// `snapplan plan --fit-limits`: records α* = minimum_time_scale() in the plan's report and,
+// when α* > 1, slows the plan by it (the report is then recomputed: applied_time_scale = α*).
+// A plan that is already feasible is never sped up (α* < 1 is only reported): its times
+// are the user's. The safety report is kept: slowing lowers every per-axis peak.
+void fit_to_limits(VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options = {});
+
 // The §6.3.3 check of a plan against per-axis thresholds (SafetyCheck in plan.h).
 SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresholds);
 

@@ -31,6 +31,9 @@ struct PlanOptions {
   bool reuse_solutions = true;
   // Attach a feasibility report (feasibility.h) to every vehicle's plan.
   bool feasibility = true;
+  // Slow each vehicle's plan to its minimal feasible time scale when it is above 1
+  // (fit_to_limits in feasibility.h); implies `feasibility`.
+  bool fit_limits = false;
 };
 
 // Plans problems one after another, keeping the solvers' symbolic analyses and buffers:

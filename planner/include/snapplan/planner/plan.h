@@ -79,6 +79,7 @@ struct FeasibilityReport {
   // The smallest time scale α that makes every verdict feasible (time_scaled(plan, α)),
   // when it was asked for; see minimum_time_scale().
   std::optional<double> minimum_time_scale;
+  double applied_time_scale = 1.0;  // the plan was slowed by this factor to fit (--fit-limits)
 
   const Peak* find(std::string_view quantity) const;
   // The limit-bearing peak that is closest to (or furthest past) its limit, relative to it.
