@@ -1,7 +1,8 @@
 // The fixed-terminal-time manoeuvre (thesis §6.2.2, §6.3.2: 1.6 m forward, 0.6 m down in
-// 0.9 s from rest, final derivatives free) re-planned towards a new goal every iteration:
+// 0.9 s from rest, final y velocity zero, the rest free) re-planned towards a new goal every iteration:
 // the spatial-scaling fast path (a mapped nondimensional solution) against solving again.
 // Each iteration's plan is checked to end at its goal.
+#include "scenarios.h"
 #include "snapplan/planner/keyframe_planner.h"
 
 #include <benchmark/benchmark.h>
@@ -12,33 +13,13 @@ namespace {
 
 using namespace snapplan::planner;
 
-Problem manoeuvre(double goal_x, double goal_z) {
-  Problem problem;
-  Vehicle vehicle;
-  vehicle.id = "quad";
-  Keyframe start, end;
-  start.time = 0.0;
-  end.time = 0.9;
-  const double from[3] = {0.0, 0.0, 1.0}, to[3] = {goal_x, 0.0, goal_z};
-  for (int a = 0; a < 3; ++a) {
-    start.fixed[a][0] = from[a];
-    end.fixed[a][0] = to[a];
-    for (int order = 1; order <= 3; ++order) start.fixed[a][order] = 0.0;
-  }
-  start.fixed[3][0] = end.fixed[3][0] = 0.0;
-  start.fixed[3][1] = end.fixed[3][1] = 0.0;
-  vehicle.keyframes = {start, end};
-  problem.vehicles.push_back(vehicle);
-  return problem;
-}
-
 void replan_towards_moving_goal(benchmark::State& state, bool reuse) {
-  KeyframePlanner planner({.reuse_solutions = reuse});
+  KeyframePlanner planner({.reuse_solutions = reuse, .feasibility = false});  // the solve alone
   int i = 0;
   for (auto _ : state) {
     const double goal_x = 1.6 + 0.001 * (i % 1000), goal_z = 0.4 - 0.0005 * (i % 700);
     ++i;
-    const Plan plan = planner.plan(manoeuvre(goal_x, goal_z));
+    const Plan plan = planner.plan(snapplan::scenarios::thrown_hoop(goal_x, 0.0, goal_z));
     if (!plan.ok() || std::abs(plan.vehicles[0].axes[0].evaluate(0.9) - goal_x) > 1e-9 ||
         std::abs(plan.vehicles[0].axes[2].evaluate(0.9) - goal_z) > 1e-9) {
       state.SkipWithError("a plan missed its goal");

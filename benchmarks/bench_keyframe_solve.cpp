@@ -79,14 +79,14 @@ void time_plans(benchmark::State& state, PlanOnce plan_once) {
 
 // A one-off plan: fresh solvers, symbolic analysis and buffers every time.
 void BM_PlanKeyframes(benchmark::State& state) {
-  time_plans(state, [](const Problem& problem) { return plan_keyframes(problem); });
+  time_plans(state, [](const Problem& problem) { return plan_keyframes(problem, {.feasibility = false}); });
 }
 
 // One KeyframePlanner kept across iterations: re-planning an unchanged structure (new
 // keyframe values would cost the same) reuses analyses and buffers; solutions are not
 // reused, so every iteration solves.
 void BM_ReplanKeyframes(benchmark::State& state) {
-  KeyframePlanner planner({.reuse_solutions = false});  // re-solve every time (no fast path)
+  KeyframePlanner planner({.reuse_solutions = false, .feasibility = false});  // re-solve every time (no fast path)
   time_plans(state, [&planner](const Problem& problem) { return planner.plan(problem); });
 }
 

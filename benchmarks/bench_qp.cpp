@@ -41,7 +41,7 @@ void time_backend(benchmark::State& state, const Problem& problem, QpBackend bac
     return;
   }
   for (auto _ : state) {
-    const Plan plan = plan_keyframes(problem, {.backend = backend});
+    const Plan plan = plan_keyframes(problem, {.backend = backend, .feasibility = false});
     if (!plan.ok() || std::abs(plan.cost - reference.cost) > 1e-6 * reference.cost) {
       state.SkipWithError("a timed plan did not reproduce the reference optimum");
       break;

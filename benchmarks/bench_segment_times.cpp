@@ -62,7 +62,7 @@ void BM_CostAndGradient(benchmark::State& state) {
 // … against one plan of the same problem (re-planning: analysis kept, no solution cache).
 void BM_PlanOnce(benchmark::State& state) {
   const Problem problem = uneven_waypoints(static_cast<int>(state.range(0)));
-  KeyframePlanner planner({.reuse_solutions = false});
+  KeyframePlanner planner({.reuse_solutions = false, .feasibility = false});
   for (auto _ : state) benchmark::DoNotOptimize(planner.plan(problem).cost);
 }
 

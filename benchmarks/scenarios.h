@@ -37,6 +37,31 @@ inline Problem with_rest_ends(std::vector<Keyframe> keyframes) {
   return problem;
 }
 
+// Thesis §6.3.2, flying through a thrown hoop: from rest at (0, 0, 1), reach
+// (1.6, dy, 1 − 0.6) = (goal_x, dy, goal_z) in 0.9 s with the final y velocity zero and every
+// other final derivative free (the thesis frees the x and z velocities). dy = 0.4 m is the
+// thesis's worst case (Fig. 6.5).
+inline Problem thrown_hoop(double goal_x = 1.6, double dy = 0.0, double goal_z = 0.4) {
+  Keyframe start, end;
+  start.time = 0.0;
+  end.time = 0.9;
+  const double from[3] = {0.0, 0.0, 1.0}, to[3] = {goal_x, dy, goal_z};
+  for (int a = 0; a < 3; ++a) {
+    start.fixed[a][0] = from[a];
+    end.fixed[a][0] = to[a];
+    for (int order = 1; order <= 3; ++order) start.fixed[a][order] = 0.0;
+  }
+  end.fixed[1][1] = 0.0;
+  start.fixed[3][0] = end.fixed[3][0] = 0.0;
+  start.fixed[3][1] = end.fixed[3][1] = 0.0;
+  Problem problem;
+  planner::Vehicle vehicle;
+  vehicle.id = "quad";
+  vehicle.keyframes = {start, end};
+  problem.vehicles.push_back(std::move(vehicle));
+  return problem;
+}
+
 // Thesis Fig. 6.1: four keyframes, a corridor d = 0.05 with n_c = 8 on the 2nd segment.
 inline Problem figure_6_1() {
   Problem problem = with_rest_ends({point(0, 0, 0, 1), point(1.5, 1, 1.2, 1), point(3, 2.5, 1, 1), point(4.5, 3, 0, 1)});

@@ -1,8 +1,10 @@
-// The `snapplan` command line: plan problem files offline, validate them, sample plans.
+// The `snapplan` command line: plan problem files offline, validate them, sample, scale and
+// fly plans.
 //
 // Exit codes: 0 success; 2 invalid input file; 3 no plan (infeasible constraints or a failed
 // solve); 4 a file could not be written; 5 an internal error; a bad command line gets
 // CLI11's message and its code (≥ 100).
+#include "snapplan/planner/flight_simulator.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/plan_file.h"
 #include "snapplan/planner/problem_file.h"
@@ -123,6 +125,37 @@ int run_scale(const std::string& plan_path, double alpha, const std::string& out
   return 0;
 }
 
+int run_fly(const std::string& plan_path, double rate, const std::string& csv_path) {
+  const auto plan = read_optimal_plan(plan_path);
+  if (!plan) return kExitInvalidInput;
+  std::vector<std::string> ids;
+  std::vector<FlightResult> flights;
+  for (size_t v = 0; v < plan->vehicles.size(); ++v) {
+    const VehiclePlan& vehicle = plan->vehicles[v];
+    const std::string path = "vehicles[" + std::to_string(v) + "]";
+    VehicleModel model;
+    try {
+      model = vehicle_model(vehicle.model, vehicle.parameters);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << plan_path << ": " << path << ".model: " << e.what() << "\n";
+      return kExitInvalidInput;
+    }
+    if (const auto errors = model.validate(path + ".parameters"); !errors.empty()) {
+      print_errors(plan_path, errors);
+      return kExitInvalidInput;
+    }
+    flights.push_back(simulate_flight(vehicle, model, {.rate_hz = rate, .record = !csv_path.empty()}));
+    ids.push_back(vehicle.id);
+    std::cout << vehicle.id << " (" << model.name << ", closed loop at " << rate << " Hz, thesis 2.3.3 controller):\n";
+    std::istringstream lines(flights.back().report());
+    for (std::string line; std::getline(lines, line);) std::cout << "  " << line << "\n";
+  }
+  if (csv_path.empty()) return 0;
+  std::ostringstream csv;
+  write_flight_csv(ids, flights, csv);
+  return write_text(csv_path, csv.str()) ? 0 : kExitOutputFailed;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -164,6 +197,16 @@ int main(int argc, char** argv) {
   scale->add_option("-t,--time", alpha, "time scale alpha > 0 (2 = twice as slow)")->required();
   scale->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
 
+  std::string csv_path;
+  double fly_rate = 1000.0;
+  CLI::App* fly = app.add_subcommand(
+      "fly", "Fly a plan file in closed loop (thesis model 2.1-2.2 with motor lag and rotor limits, controller 2.3.3)");
+  fly->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  fly->add_option("-r,--rate", fly_rate, "control and integration rate, Hz")
+      ->check(CLI::Range(500.0, 1e6))
+      ->capture_default_str();
+  fly->add_option("--csv", csv_path, "write the flown trajectory as CSV to this file (- for stdout)");
+
   CLI11_PARSE(app, argc, argv);
   // Bad input never reaches here as an exception (it is validated); anything that does is a
   // defect, reported as such rather than as a crash.
@@ -176,6 +219,7 @@ int main(int argc, char** argv) {
                                                            : QpBackend::kAuto,
                        .fit_limits = fit_limits});
     if (validate->parsed()) return run_validate(problem_path);
+    if (fly->parsed()) return run_fly(plan_path, fly_rate, csv_path);
     return run_sample(plan_path, rate, output);
   } catch (const std::exception& e) {
     std::cerr << "snapplan: internal error (please report): " << e.what() << "\n";

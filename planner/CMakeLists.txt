@@ -7,6 +7,7 @@ snapplan_add_library(snapplan_planner
     src/flatness.cpp
     src/bernstein.cpp
     src/feasibility.cpp
+    src/flight_simulator.cpp
     src/min_snap_problem.cpp
     src/keyframe_planner.cpp
     src/joint_position_qp.cpp

@@ -17,6 +17,7 @@ snapplan_add_test(test_ipopt_qp test_ipopt_qp.cpp)
 snapplan_add_test(test_slsqp test_slsqp.cpp)
 snapplan_add_test(test_flatness test_flatness.cpp)
 snapplan_add_test(test_feasibility test_feasibility.cpp)
+snapplan_add_test(test_flight_simulator test_flight_simulator.cpp)
 snapplan_add_test(test_min_snap test_min_snap.cpp reference_min_snap.cpp)
 snapplan_add_test(test_corridors test_corridors.cpp)
 snapplan_add_test(test_segment_times test_segment_times.cpp)
@@ -93,3 +94,12 @@ set_tests_properties(cli.plan.fit_limits PROPERTIES
                      PASS_REGULAR_EXPRESSION "feasibility: feasible[^\n]*\n *slowed by alpha = 2\\.0")
 # The §6.3.3 fallback example plans with the final velocity free and reports it.
 set_tests_properties(example.safety_fallback.plan PROPERTIES PASS_REGULAR_EXPRESSION "with the final velocity free")
+
+# snapplan fly: the closed-loop check of a plan file, with the flown trajectory as CSV.
+add_test(NAME cli.fly.example
+         COMMAND snapplan fly ${CMAKE_CURRENT_BINARY_DIR}/three_hoops.plan.json
+                 --csv ${CMAKE_CURRENT_BINARY_DIR}/three_hoops.flight.csv)
+set_tests_properties(cli.fly.example PROPERTIES DEPENDS example.three_hoops.plan
+                     PASS_REGULAR_EXPRESSION "position error: RMSE [0-9.e-]+ cm")
+snapplan_add_rejection_test(fly_negative_mass "parameters.mass"
+                            fly ${CMAKE_CURRENT_SOURCE_DIR}/bad_plans/negative_mass.plan.json)

@@ -17,13 +17,6 @@
 namespace snapplan::planner {
 namespace {
 
-Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d m;
-  m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return m;
-}
-Eigen::Vector3d vee(const Eigen::Matrix3d& m) { return {m(2, 1), m(0, 2), m(1, 0)}; }
-
 // Hover and straight flight at constant velocity: u = (mg, 0, 0, 0), every rotor at
 // √(mg/(4 k_F)) (≈ 4283 rpm for the Hummingbird), ω = 0, for every yaw.
 TEST(Flatness, HoverAndConstantVelocity) {

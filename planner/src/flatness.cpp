@@ -17,6 +17,14 @@ FlatOutputs flat_outputs(const VehiclePlan& plan, double t) {
   return sigma;
 }
 
+Eigen::Matrix3d hat(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d m;
+  m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return m;
+}
+
+Eigen::Vector3d vee(const Eigen::Matrix3d& m) { return {m(2, 1), m(0, 2), m(1, 0)}; }
+
 double FlatState::tilt() const { return std::acos(std::clamp(rotation(2, 2), -1.0, 1.0)); }
 
 FlatnessMap::FlatnessMap(VehicleModel model) : model_(std::move(model)), inverse_mixer_(model_.mixer().inverse()) {}

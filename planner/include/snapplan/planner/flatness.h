@@ -29,6 +29,10 @@
 
 namespace snapplan::planner {
 
+// The hat map ℝ³ → so(3) (ω̂ v = ω × v) and its inverse, the vee map (§2.3.3).
+Eigen::Matrix3d hat(const Eigen::Vector3d& w);
+Eigen::Vector3d vee(const Eigen::Matrix3d& m);
+
 struct FlatOutputs {
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero(),
                   acceleration = Eigen::Vector3d::Zero(), jerk = Eigen::Vector3d::Zero(),
