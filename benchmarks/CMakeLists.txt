@@ -23,4 +23,4 @@ add_test(NAME benchmark.qp.smallest
          COMMAND bench_qp --benchmark_filter=ActiveSet/5$|Ipopt/5$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.segment_times.smallest
          COMMAND bench_segment_times --benchmark_filter=/5$|/10$ --benchmark_min_time=0.001)
-add_test(NAME benchmark.flatness.smallest COMMAND bench_flatness --benchmark_min_time=0.001)
+add_test(NAME benchmark.flatness.smallest COMMAND bench_flatness --benchmark_filter=Only|AndFlatness|/2$ --benchmark_min_time=0.001)

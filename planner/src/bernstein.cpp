@@ -39,6 +39,29 @@ void split(const Eigen::VectorXd& b, Eigen::VectorXd& left, Eigen::VectorXd& rig
   }
 }
 
+// Column p: the degree-(n−1) Bernstein coefficients of L_p(2u − 1), which in degree p are
+// (−1)^{p+j} C(p, j), raised by degree elevation. One table per n, built once.
+const Eigen::MatrixXd& legendre_to_bernstein(int n) {
+  constexpr int kLargest = 32;  // LegendreBasis allows n ≤ 32
+  static const std::vector<Eigen::MatrixXd> tables = [] {
+    std::vector<Eigen::MatrixXd> all(kLargest + 1);
+    for (int size = 1; size <= kLargest; ++size) {
+      const int degree = size - 1;
+      Eigen::MatrixXd& m = all[size];
+      m.setZero(size, size);
+      for (int p = 0; p < size; ++p)
+        for (int k = 0; k <= degree; ++k) {
+          for (int j = std::max(0, k - (degree - p)); j <= std::min(p, k); ++j)
+            m(k, p) += ((p + j) % 2 ? -1.0 : 1.0) * binomial(p, j) * binomial(p, j) * binomial(degree - p, k - j);
+          m(k, p) /= binomial(degree, k);
+        }
+    }
+    return all;
+  }();
+  if (n < 1 || n > kLargest) throw std::invalid_argument("Legendre series longer than 32 coefficients");
+  return tables[n];
+}
+
 }  // namespace
 
 BernsteinPolynomial::BernsteinPolynomial(Eigen::VectorXd coefficients) : coefficients_(std::move(coefficients)) {
@@ -47,32 +70,8 @@ BernsteinPolynomial::BernsteinPolynomial(Eigen::VectorXd coefficients) : coeffic
 
 BernsteinPolynomial BernsteinPolynomial::from_segment(const PiecewisePolynomial& polynomial, int segment,
                                                       int derivative) {
-  const int n = polynomial.basis().coefficients();
-  const double duration = polynomial.duration(segment);
-  std::vector<double> nodes, weights;
-  gauss_legendre(n, nodes, weights);
-  // Legendre coefficients in τ = 2u − 1 of the derivative (degree ≤ n − 1 < 2n: exact).
-  Eigen::VectorXd legendre = Eigen::VectorXd::Zero(n);
-  std::vector<double> values(n);
-  for (int i = 0; i < n; ++i) {
-    const double f = polynomial.evaluate_segment(segment, 0.5 * (nodes[i] + 1.0) * duration, derivative);
-    legendre_values(nodes[i], n, values.data());
-    for (int p = 0; p < n; ++p) legendre[p] += weights[i] * f * values[p];
-  }
-  Eigen::VectorXd bernstein = Eigen::VectorXd::Zero(n);
-  const int degree = n - 1;
-  for (int p = 0; p < n; ++p) {
-    const double c = legendre[p] * (2 * p + 1) / 2.0;
-    if (c == 0.0) continue;
-    // L_p(2u−1) in degree p has coefficients (−1)^{p+j} C(p, j); elevate to `degree`.
-    for (int k = 0; k <= degree; ++k) {
-      double sum = 0.0;
-      for (int j = std::max(0, k - (degree - p)); j <= std::min(p, k); ++j)
-        sum += ((p + j) % 2 ? -1.0 : 1.0) * binomial(p, j) * binomial(p, j) * binomial(degree - p, k - j);
-      bernstein[k] += c * sum / binomial(degree, k);
-    }
-  }
-  return BernsteinPolynomial(std::move(bernstein));
+  const Eigen::VectorXd legendre = polynomial.legendre_series(segment, derivative);
+  return BernsteinPolynomial(legendre_to_bernstein(static_cast<int>(legendre.size())) * legendre);
 }
 
 double BernsteinPolynomial::operator()(double u) const {
@@ -84,6 +83,7 @@ double BernsteinPolynomial::operator()(double u) const {
 
 BernsteinPolynomial BernsteinPolynomial::elevated(int target) const {
   const int m = degree();
+  if (target == m) return *this;
   if (target < m) throw std::invalid_argument("degree elevation cannot lower the degree");
   Eigen::VectorXd b = Eigen::VectorXd::Zero(target + 1);
   for (int k = 0; k <= target; ++k) {

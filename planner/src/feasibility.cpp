@@ -19,18 +19,37 @@ namespace {
 constexpr double kSampledRelativeTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
 
-// σ and its derivatives on one segment at local time s (no knot ambiguity).
-FlatOutputs segment_outputs(const VehiclePlan& plan, int segment, double s) {
-  FlatOutputs sigma;
-  Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk, &sigma.snap};
-  for (int order = 0; order <= 4; ++order)
-    for (int a = 0; a < 3; ++a) (*derivatives[order])[a] = plan.axes[a].evaluate_segment(segment, s, order);
-  const PiecewisePolynomial& yaw = plan.axis(Axis::kYaw);
-  sigma.yaw = yaw.evaluate_segment(segment, s, 0);
-  sigma.yaw_rate = yaw.evaluate_segment(segment, s, 1);
-  sigma.yaw_acceleration = yaw.evaluate_segment(segment, s, 2);
-  return sigma;
-}
+// σ and its derivatives on one segment at local time s (no knot ambiguity), from the
+// Legendre series of every derivative: one recurrence per time serves all 18 values.
+class SegmentOutputs {
+ public:
+  SegmentOutputs(const VehiclePlan& plan, int segment)
+      : duration_(plan.axis(Axis::kX).duration(segment)), n_(plan.axis(Axis::kX).basis().coefficients()) {
+    series_.resize(n_, 18);
+    for (int a = 0; a < 3; ++a)
+      for (int d = 0; d <= 4; ++d) series_.col(5 * a + d) = plan.axes[a].legendre_series(segment, d);
+    for (int d = 0; d <= 2; ++d) series_.col(15 + d) = plan.axis(Axis::kYaw).legendre_series(segment, d);
+  }
+
+  FlatOutputs operator()(double s) const {
+    double legendre[32];
+    legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
+    const Eigen::Matrix<double, 1, 18> v = Eigen::Map<const Eigen::RowVectorXd>(legendre, n_) * series_;
+    FlatOutputs sigma;
+    Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk, &sigma.snap};
+    for (int a = 0; a < 3; ++a)
+      for (int d = 0; d <= 4; ++d) (*derivatives[d])[a] = v[5 * a + d];
+    sigma.yaw = v[15];
+    sigma.yaw_rate = v[16];
+    sigma.yaw_acceleration = v[17];
+    return sigma;
+  }
+
+ private:
+  double duration_;
+  int n_;
+  Eigen::Matrix<double, Eigen::Dynamic, 18> series_;
+};
 
 // max (or min) over the plan of ‖(dᵈr/dtᵈ) + offset‖, certified (bernstein.h).
 Peak certified_norm(const VehiclePlan& plan, int derivative, double offset_z, bool minimum, double tolerance,
@@ -131,20 +150,24 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
     std::vector<FlatState> states;
   };
   std::vector<Grid> grids(x.segment_count());
+  std::vector<SegmentOutputs> outputs;
   FlatState previous;
   for (int w = 0; w < x.segment_count(); ++w) {
+    outputs.emplace_back(plan, w);
     const double T = x.duration(w);
     const int intervals = std::max(options.min_samples_per_segment, static_cast<int>(std::ceil(T * options.sample_rate_hz)));
     grids[w].h = T / intervals;
+    grids[w].states.reserve(intervals + 1);
     for (int i = 0; i <= intervals; ++i) {
       const double s = i == intervals ? T : i * grids[w].h;
-      previous = map(segment_outputs(plan, w, s), w > 0 || i > 0 ? &previous : nullptr);
+      previous = map(outputs[w](s), w > 0 || i > 0 ? &previous : nullptr);
       report.free_fall_samples += previous.free_fall;
       report.yaw_singular_samples += previous.yaw_singular;
       grids[w].states.push_back(previous);
     }
     report.samples += intervals + 1;
   }
+  std::vector<std::vector<double>> values(x.segment_count());
   for (const SampledQuantity& quantity : quantities) {
     const double sign = quantity.minimum ? -1.0 : 1.0;  // refine minima as maxima of −g
     auto g = [&](const FlatState& state) { return sign * quantity.value(state); };
@@ -156,33 +179,36 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
     };
     double best = -std::numeric_limits<double>::infinity(), best_s = 0.0;
     int best_segment = 0;
-    std::vector<Interval> candidates;
     for (int w = 0; w < x.segment_count(); ++w) {
       const Grid& grid = grids[w];
-      const int n = static_cast<int>(grid.states.size()) - 1;
-      std::vector<double> values(n + 1);
-      for (int i = 0; i <= n; ++i) values[i] = g(grid.states[i]);
-      double second = 0.0;  // largest |second difference|
-      for (int i = 1; i < n; ++i) second = std::max(second, std::abs(values[i + 1] - 2.0 * values[i] + values[i - 1]));
-      const double curvature = 2.0 * second / (grid.h * grid.h);  // M̂₂, with a factor 2 of margin
-      for (int i = 0; i < n; ++i) {
-        const double a = i * grid.h, b = i + 1 == n ? x.duration(w) : (i + 1) * grid.h;
-        candidates.push_back({std::max(values[i], values[i + 1]) + curvature * (b - a) * (b - a) / 8.0, w, i, a, b,
-                              values[i], values[i + 1], curvature});
+      values[w].resize(grid.states.size());
+      for (size_t i = 0; i < grid.states.size(); ++i) {
+        values[w][i] = g(grid.states[i]);
+        if (values[w][i] > best) best = values[w][i], best_s = std::min(i * grid.h, x.duration(w)), best_segment = w;
       }
-      for (int i = 0; i <= n; ++i)
-        if (values[i] > best) best = values[i], best_s = i == n ? x.duration(w) : i * grid.h, best_segment = w;
     }
+    // Only the intervals whose bound beats the best sample need refining.
     const double tolerance = kSampledRelativeTolerance * std::max(std::abs(best), 1e-12);
     std::priority_queue<Interval> open;
-    for (const Interval& interval : candidates)
-      if (interval.upper > best + tolerance) open.push(interval);
+    for (int w = 0; w < x.segment_count(); ++w) {
+      const std::vector<double>& v = values[w];
+      const int n = static_cast<int>(v.size()) - 1;
+      const double h = grids[w].h;
+      double second = 0.0;  // largest |second difference|
+      for (int i = 1; i < n; ++i) second = std::max(second, std::abs(v[i + 1] - 2.0 * v[i] + v[i - 1]));
+      const double curvature = 2.0 * second / (h * h);  // M̂₂, with a factor 2 of margin
+      for (int i = 0; i < n; ++i) {
+        const double a = i * h, b = i + 1 == n ? x.duration(w) : (i + 1) * h;
+        const double upper = std::max(v[i], v[i + 1]) + curvature * (b - a) * (b - a) / 8.0;
+        if (upper > best + tolerance) open.push({upper, w, i, a, b, v[i], v[i + 1], curvature});
+      }
+    }
     for (int evaluations = 0; !open.empty() && open.top().upper > best + tolerance && evaluations < kMaxRefinements;
          ++evaluations) {
       const Interval interval = open.top();
       open.pop();
       const double middle = 0.5 * (interval.a + interval.b);
-      const double gm = g(map(segment_outputs(plan, interval.segment, middle), &grids[interval.segment].states[interval.left]));
+      const double gm = g(map(outputs[interval.segment](middle), &grids[interval.segment].states[interval.left]));
       ++report.samples;
       if (gm > best) best = gm, best_s = middle, best_segment = interval.segment;
       const double half = 0.5 * (interval.b - interval.a), slack = interval.curvature * half * half / 8.0;
@@ -215,22 +241,33 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
 
 std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleModel& model,
                                          const FeasibilityOptions& options) {
-  auto feasible = [&](double alpha) {
-    return analyze_feasibility(time_scaled(plan, alpha), model, options).verdict == Verdict::kFeasible;
+  // The scan samples each scaled plan at the same relative times as the plan itself (its
+  // grid rate scales with 1/α), so slow scalings cost no more than fast ones; the bracket's
+  // ends and the bisection use the caller's options, so α* is exactly as feasible as
+  // analyze_feasibility(time_scaled(plan, α*), model, options) says.
+  auto feasible = [&](double alpha, bool coarse) {
+    FeasibilityOptions scaled = options;
+    if (coarse) scaled.sample_rate_hz = options.sample_rate_hz / alpha;
+    return analyze_feasibility(time_scaled(plan, alpha), model, scaled).verdict == Verdict::kFeasible;
   };
   constexpr double kLargest = 64.0, kSmallest = 1.0 / 64.0;
   const double ratio = std::pow(2.0, 0.25);
   double upper = kLargest;
-  if (!feasible(upper)) return std::nullopt;
+  if (!feasible(upper, true)) return std::nullopt;
   double lower = upper / ratio;
-  while (feasible(lower)) {
+  while (feasible(lower, true)) {
     upper = lower;
-    if (upper <= kSmallest * (1.0 + 1e-12)) return upper;
+    if (upper <= kSmallest * (1.0 + 1e-12)) break;
     lower = upper / ratio;
   }
-  while (upper - lower > 1e-9 * upper) {
+  while (!feasible(upper, false)) {  // the coarse grid was too kind near a limit
+    lower = upper;
+    upper *= ratio;
+  }
+  if (upper <= kSmallest * (1.0 + 1e-12)) return upper;
+  while (upper - lower > 1e-8 * upper) {
     const double middle = 0.5 * (lower + upper);
-    (feasible(middle) ? upper : lower) = middle;
+    (feasible(middle, false) ? upper : lower) = middle;
   }
   return upper;
 }

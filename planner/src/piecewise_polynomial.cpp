@@ -53,6 +53,20 @@ double PiecewisePolynomial::evaluate(double time, int derivative) const {
   return evaluate_segment(segment, time - knots_[segment], derivative);
 }
 
+Eigen::VectorXd PiecewisePolynomial::legendre_series(int segment, int derivative) const {
+  const int n = basis_->coefficients();
+  std::vector<double> nodes, weights, values(n);
+  gauss_legendre(n, nodes, weights);
+  Eigen::VectorXd series = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    const double f = evaluate_segment(segment, 0.5 * (nodes[i] + 1.0) * duration(segment), derivative);
+    legendre_values(nodes[i], n, values.data());
+    for (int q = 0; q < n; ++q) series[q] += weights[i] * f * values[q];
+  }
+  for (int q = 0; q < n; ++q) series[q] *= (2 * q + 1) / 2.0;  // ∫ L_q² dτ = 2 / (2q + 1)
+  return series;
+}
+
 Eigen::VectorXd PiecewisePolynomial::monomial_coefficients(int segment) const {
   // Taylor expansion at the segment start: a_j = x⁽ʲ⁾(t_w) / j!, exact for degree n−1.
   const int n = basis_->coefficients();
@@ -65,7 +79,9 @@ Eigen::VectorXd PiecewisePolynomial::monomial_coefficients(int segment) const {
   return a;
 }
 
-void gauss_legendre(int count, std::vector<double>& nodes, std::vector<double>& weights) {
+namespace {
+
+void compute_gauss_legendre(int count, std::vector<double>& nodes, std::vector<double>& weights) {
   nodes.resize(count);
   weights.resize(count);
   std::vector<double> values(count + 1);
@@ -84,6 +100,25 @@ void gauss_legendre(int count, std::vector<double>& nodes, std::vector<double>& 
     derivative = count * (x * values[count] - values[count - 1]) / (x * x - 1.0);
     nodes[i] = x;
     weights[i] = 2.0 / ((1.0 - x * x) * derivative * derivative);
+  }
+}
+
+}  // namespace
+
+// Rules up to 64 points are computed once (thread-safe static initialisation) and copied:
+// every segment projection and quadrature asks for one.
+void gauss_legendre(int count, std::vector<double>& nodes, std::vector<double>& weights) {
+  constexpr int kCached = 64;
+  static const std::vector<std::pair<std::vector<double>, std::vector<double>>> rules = [] {
+    std::vector<std::pair<std::vector<double>, std::vector<double>>> r(kCached + 1);
+    for (int n = 1; n <= kCached; ++n) compute_gauss_legendre(n, r[n].first, r[n].second);
+    return r;
+  }();
+  if (count >= 1 && count <= kCached) {
+    nodes = rules[count].first;
+    weights = rules[count].second;
+  } else {
+    compute_gauss_legendre(count, nodes, weights);
   }
 }
 

@@ -44,8 +44,8 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
 // feasible report and so does every slower scaling tried above it — feasibility is not
 // monotone in α (the thrust minimum and rotor minimum speeds can be violated by slowing
 // down a plan that falls, and met again by slowing it further), so α is found by scanning
-// a geometric grid down from 64 (ratio 2^(1/8)) to the first α that fails, then bisecting
-// that bracket to a relative width of 1e-9. α < 1 means the plan could fly faster.
+// a geometric grid down from 64 (ratio 2^(1/4)) to the first α that fails, then bisecting
+// that bracket to a relative width of 1e-8. α < 1 means the plan could fly faster.
 // nullopt when even α = 64 is not feasible (e.g. the vehicle cannot hover within its limits).
 std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleModel& model,
                                          const FeasibilityOptions& options = {});

@@ -36,6 +36,11 @@ class PiecewisePolynomial {
   // The same on a given segment at local time s ∈ [0, T] (used at knots from both sides).
   double evaluate_segment(int segment, double local_time, int derivative) const;
 
+  // dᵈx/dtᵈ on one segment as a Legendre series in τ = 2 s / T − 1: Σ_q a_q L_q(τ), q < n.
+  // Exact up to rounding (a projection by n-point Gauss–Legendre quadrature, exact for the
+  // degree), and evaluating it needs one Legendre recurrence for every derivative at once.
+  Eigen::VectorXd legendre_series(int segment, int derivative) const;
+
   // Power-basis coefficients of one segment in local time: x = Σ_j a_j (t − t_w)^j, j = 0..n−1.
   Eigen::VectorXd monomial_coefficients(int segment) const;
   // The inverse: Legendre coefficients (B) of the polynomial Σ a_j s^j on a segment of the
