@@ -2,8 +2,8 @@
 // fly plans.
 //
 // Exit codes: 0 success; 2 invalid input file; 3 no plan (infeasible constraints, a failed
-// solve, or an unsafe plan, §6.3.3, written for diagnosis); 4 a file could not be written; 5 an internal error; a bad command line gets
-// CLI11's message and its code (≥ 100).
+// solve, or an unsafe plan, §6.3.3, written for diagnosis); 4 a file could not be written;
+// 5 an internal error; a bad command line gets CLI11's message and its code (≥ 100).
 #include "snapplan/planner/flight_simulator.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/plan_file.h"
