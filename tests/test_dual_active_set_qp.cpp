@@ -185,6 +185,38 @@ TEST(DualActiveSetQp, AddedConstraintsResumeToTheFreshOptimum) {
   }
 }
 
+// solve_with: the root problem plus node rows, from the parent's active set, equals a fresh
+// solve of the combined problem (1e-8); a second node replaces the first node's rows. An
+// objective limit below the optimum stops early with kObjectiveLimit, one above it does not.
+TEST(DualActiveSetQp, NodeSolvesMatchFreshSolvesAndStopAtTheObjectiveLimit) {
+  std::mt19937 rng(12);
+  for (int trial = 0; trial < 20; ++trial) {
+    const DenseQp qp = testing::random_feasible_qp(8, 2, 5, 0, rng);
+    DualActiveSetQp solver;
+    const QpResult root = solver.solve(qp);
+    if (!root.optimal()) continue;
+    for (int node = 0; node < 2; ++node) {
+      const Eigen::MatrixXd rows = random_matrix(2, 8, rng);
+      const Eigen::VectorXd values = rows * root.primal - Eigen::VectorXd::Constant(2, 0.2 + 0.1 * node);
+      const QpResult warm = solver.solve_with(rows, values, root.active_set);
+      DenseQp augmented = qp;
+      augmented.inequality_matrix.conservativeResize(7, 8);
+      augmented.inequality_matrix.bottomRows(2) = rows;
+      augmented.inequality_values.conservativeResize(7);
+      augmented.inequality_values.tail(2) = values;
+      const QpResult fresh = DualActiveSetQp().solve(augmented);
+      ASSERT_EQ(warm.status, fresh.status) << trial;
+      if (!fresh.optimal()) continue;
+      EXPECT_LT((warm.primal - fresh.primal).lpNorm<Eigen::Infinity>(), 1e-8);
+      expect_kkt(augmented, warm);
+      DualActiveSetQp limited({.objective_limit = fresh.objective - 1e-3 * (1 + std::abs(fresh.objective))});
+      EXPECT_EQ(limited.solve(augmented).status, QpStatus::kObjectiveLimit) << trial;
+      DualActiveSetQp generous({.objective_limit = fresh.objective + 1e-6 * (1 + std::abs(fresh.objective))});
+      EXPECT_EQ(generous.solve(augmented).status, QpStatus::kOptimal) << trial;
+    }
+  }
+}
+
 TEST(DualActiveSetQp, InfeasibleProblemsNameTheConstraint) {
   const DenseQp qp = testing::contradictory_bounds_qp();
   DualActiveSetQp solver;

@@ -19,6 +19,7 @@ std::string_view to_string(QpStatus status) {
     case QpStatus::kInfeasible: return "infeasible";
     case QpStatus::kIterationLimit: return "iteration_limit";
     case QpStatus::kNumericalFailure: return "numerical_failure";
+    case QpStatus::kObjectiveLimit: return "objective_limit";
   }
   return "unknown";
 }
@@ -120,16 +121,16 @@ void DualActiveSetQp::set_up(const DenseQp& problem) {
     cholesky_ = llt.matrixL();
   }
   reduced_linear_ = null_basis_.transpose() * (problem.hessian * particular_ + problem.linear_cost);
-  j_ = cholesky_.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(ny, ny));
-  r_ = Eigen::MatrixXd::Zero(ny, ny);
-  active_.clear();
-  multipliers_.resize(0);
-  y_ = -(j_ * (j_.transpose() * reduced_linear_));
+  objective_constant_ = 0.5 * particular_.dot(problem.hessian * particular_) + problem.linear_cost.dot(particular_);
+  initial_j_ = cholesky_.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(ny, ny));
+  initial_y_ = -(initial_j_ * (initial_j_.transpose() * reduced_linear_));
+  base_inequalities_ = static_cast<int>(problem.inequality_matrix.rows());
 
   normals_.resize(0, ny);
   offsets_.resize(0);
   row_scales_.resize(0);
   append_reduced_inequalities(problem.inequality_matrix, problem.inequality_values);
+  start_from({});
   ready_ = true;
 }
 
@@ -224,6 +225,32 @@ QpResult DualActiveSetQp::solve(const DenseQp& problem, const std::vector<int>& 
   set_up(problem);
   iterations_ = 0;
   if (setup_status_ != QpStatus::kOptimal) return finish(setup_status_, setup_message_);
+  start_from(active_set_guess);
+  return iterate();
+}
+
+QpResult DualActiveSetQp::solve_with(const Eigen::MatrixXd& rows, const Eigen::VectorXd& values,
+                                     const std::vector<int>& active_set_guess) {
+  if (!ready_) throw std::logic_error("DualActiveSetQp::solve_with before solve");
+  const int base = base_inequalities_;
+  problem_.inequality_matrix.conservativeResize(base, Eigen::NoChange);
+  problem_.inequality_values.conservativeResize(base);
+  normals_.conservativeResize(base, Eigen::NoChange);
+  offsets_.conservativeResize(base);
+  row_scales_.conservativeResize(base);
+  add_inequalities(rows, values);
+  iterations_ = 0;
+  if (setup_status_ != QpStatus::kOptimal) return finish(setup_status_, setup_message_);
+  start_from(active_set_guess);
+  return iterate();
+}
+
+void DualActiveSetQp::start_from(const std::vector<int>& active_set_guess) {
+  j_ = initial_j_;
+  r_ = Eigen::MatrixXd::Zero(j_.rows(), j_.rows());
+  active_.clear();
+  multipliers_.resize(0);
+  y_ = initial_y_;
   if (!active_set_guess.empty()) {
     const int count = static_cast<int>(normals_.rows());
     for (int constraint : active_set_guess) {
@@ -239,7 +266,6 @@ QpResult DualActiveSetQp::solve(const DenseQp& problem, const std::vector<int>& 
       drop_from_active_set(static_cast<int>(worst));
     }
   }
-  return iterate();
 }
 
 void DualActiveSetQp::add_inequalities(const Eigen::MatrixXd& rows, const Eigen::VectorXd& values) {
@@ -332,6 +358,13 @@ QpResult DualActiveSetQp::iterate() {
         if (!add_to_active_set(p))
           return finish(QpStatus::kNumericalFailure, "inequality " + std::to_string(p) + " became dependent");
         multipliers_ = u;
+        if (options_.objective_limit < kInfinity) {
+          const double bound = objective_constant_ +
+                               0.5 * (cholesky_.transpose().triangularView<Eigen::Upper>() * y_).squaredNorm() +
+                               reduced_linear_.dot(y_);
+          if (bound > options_.objective_limit)
+            return finish(QpStatus::kObjectiveLimit, "a lower bound on the optimum passed the objective limit");
+        }
         break;
       }
       u = (Eigen::VectorXd(q) << u.head(blocking), u.segment(blocking + 1, q - blocking)).finished();

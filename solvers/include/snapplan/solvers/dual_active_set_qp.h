@@ -29,6 +29,7 @@
 // Multipliers: H x + g + A_eqᵀ λ + A_inᵀ μ = 0, μ ≥ 0, μᵢ (A_in x − b_in)ᵢ = 0.
 #include <Eigen/Dense>
 
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -55,6 +56,7 @@ enum class QpStatus {
   kInfeasible,        // no x satisfies the constraints: see infeasible_constraint
   kIterationLimit,    // stopped after max_iterations active-set changes
   kNumericalFailure,  // reduced Hessian not positive definite, or a breakdown
+  kObjectiveLimit,    // a lower bound on the optimum passed DualActiveSetOptions::objective_limit
 };
 std::string_view to_string(QpStatus status);
 
@@ -63,6 +65,11 @@ struct DualActiveSetOptions {
   // A constraint counts as violated when (A_in x − b_in)ᵢ > tolerance · (1 + |b_in,i|), rows
   // being scaled to unit norm first.
   double feasibility_tolerance = 1e-10;
+  // Stop with kObjectiveLimit once a lower bound on the optimum exceeds this. After every
+  // full step the iterate minimises the objective subject to a subset of the constraints,
+  // so its objective bounds the optimum from below and never decreases: branch and bound
+  // prunes a node by its incumbent before the node's QP is finished.
+  double objective_limit = std::numeric_limits<double>::infinity();
   bool valid(std::string* why) const;
 };
 
@@ -100,10 +107,22 @@ class DualActiveSetQp {
   void add_inequalities(const Eigen::MatrixXd& rows, const Eigen::VectorXd& values);
   QpResult resume();
 
+  // The problem last given to solve() (without rows added since) with `rows`, `values`
+  // appended, started from a guess of the active set (indices into the combined
+  // inequalities). The equality elimination and the reduced Hessian's factorisation are
+  // reused, so a branch-and-bound node pays for its new rows and active-set changes only.
+  QpResult solve_with(const Eigen::MatrixXd& rows, const Eigen::VectorXd& values,
+                      const std::vector<int>& active_set_guess);
+
+  void set_objective_limit(double limit) { options_.objective_limit = limit; }
+
   const DenseQp& problem() const { return problem_; }
 
  private:
   void set_up(const DenseQp& problem);
+  // Back to the unconstrained minimum, then onto the guessed active set (releasing guesses
+  // with negative multipliers).
+  void start_from(const std::vector<int>& active_set_guess);
   void append_reduced_inequalities(const Eigen::MatrixXd& rows, const Eigen::VectorXd& values);
   // y and u: the minimum on the active set taken as equalities, and its multipliers.
   void solve_on_active_set();
@@ -131,6 +150,10 @@ class DualActiveSetQp {
   std::vector<int> active_;             // active constraints, in order
   Eigen::VectorXd multipliers_;         // u, one per active constraint
   Eigen::VectorXd y_;
+  Eigen::MatrixXd initial_j_;          // L⁻ᵀ, to restart without a triangular solve
+  Eigen::VectorXd initial_y_;          // the unconstrained minimum
+  double objective_constant_ = 0.0;    // ½ x₀ᵀ H x₀ + gᵀ x₀: objective = this + ½‖Lᵀy‖² + dᵀy
+  int base_inequalities_ = 0;          // rows given to solve()
   int iterations_ = 0;
   bool ready_ = false;                  // a problem has been set up
   QpStatus setup_status_ = QpStatus::kOptimal;  // kInfeasible / kNumericalFailure from set-up
