@@ -7,9 +7,11 @@
 namespace snapplan::planner {
 
 JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Basis& basis,
-                                 const NondimensionalFrame& frame) {
+                                 const NondimensionalFrame& frame)
+    : legendre_(LegendreBasis::get(basis.coefficients, basis.minimize_derivative)), frame_(frame) {
   const auto& keyframes = vehicle.keyframes;
-  const auto legendre = LegendreBasis::get(basis.coefficients, basis.minimize_derivative);
+  for (const Keyframe& keyframe : keyframes) knots_.push_back(keyframe.time);
+  const auto& legendre = legendre_;
   const int n = basis.coefficients;
   const int m = static_cast<int>(frame.durations.size());
   block_ = m * n;
@@ -34,18 +36,10 @@ JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Bas
   for (const PointConstraint& family : point_constraints(vehicle, index)) {
     const int w = family.segment;
     for (double t : constraint_sample_times(keyframes[w].time, keyframes[w + 1].time, family.samples)) {
-      const double local = (t - keyframes[w].time) / frame.time_unit;
-      const Eigen::RowVectorXd basis_row = legendre->row(local, frame.durations[w], family.derivative);
       const int row = static_cast<int>(values.size());
-      double bound = family.bound;
-      for (int a = 0; a < 3; ++a) {
-        if (family.weights[a] == 0.0) continue;
-        const AxisScaling& scaling = frame.axes[a];
-        const double factor = family.weights[a] * scaling.scale * integer_power(frame.time_unit, -family.derivative);
-        for (int i = 0; i < n; ++i)
-          if (basis_row[i] != 0.0) inequality_entries.emplace_back(row, a * block_ + w * n + i, factor * basis_row[i]);
-        if (family.derivative == 0) bound -= family.weights[a] * scaling.shift;
-      }
+      const Row sample = point_row(w, t, family.derivative, family.weights, family.bound);
+      for (const auto& [column, value] : sample.entries) inequality_entries.emplace_back(row, column, value);
+      const double bound = sample.bound;
       std::ostringstream description;
       description << family.source << " (" << family.side << ") at t = " << t << " s";
       descriptions_.push_back(description.str());
@@ -62,6 +56,30 @@ JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Bas
   qp_.inequality_matrix.resize(static_cast<int>(values.size()), 3 * block_);
   qp_.inequality_matrix.setFromTriplets(inequality_entries.begin(), inequality_entries.end());
   qp_.inequality_values = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+JointPositionQp::Row JointPositionQp::point_row(int segment, double time, int derivative,
+                                                const std::array<double, 3>& weights, double bound) const {
+  const int n = legendre_->coefficients();
+  const double local = (time - knots_[segment]) / frame_.time_unit;
+  const Eigen::RowVectorXd basis_row = legendre_->row(local, frame_.durations[segment], derivative);
+  Row row;
+  row.bound = bound;
+  for (int a = 0; a < 3; ++a) {
+    if (weights[a] == 0.0) continue;
+    const AxisScaling& scaling = frame_.axes[a];
+    const double factor = weights[a] * scaling.scale * integer_power(frame_.time_unit, -derivative);
+    for (int i = 0; i < n; ++i)
+      if (basis_row[i] != 0.0) row.entries.emplace_back(a * block_ + segment * n + i, factor * basis_row[i]);
+    if (derivative == 0) row.bound -= weights[a] * scaling.shift;
+  }
+  return row;
+}
+
+Eigen::RowVectorXd JointPositionQp::Row::dense(int variables) const {
+  Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
+  for (const auto& [column, value] : entries) row[column] += value;
+  return row;
 }
 
 bool JointPositionQp::uses_ipopt(QpBackend backend) const {

@@ -14,7 +14,10 @@
 
 #include <Eigen/Dense>
 
+#include <array>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace snapplan::planner {
@@ -30,6 +33,14 @@ class JointPositionQp {
   bool uses_ipopt(QpBackend backend) const;
 
   const solvers::SparseQp& qp() const { return qp_; }
+  // The row of Σ_a w_a r_a⁽ᵈ⁾(t) ≤ bound at real time t on segment w, in the QP's variables:
+  // its non-zero entries (column, value) and its right-hand side.
+  struct Row {
+    std::vector<std::pair<int, double>> entries;
+    double bound = 0.0;
+    Eigen::RowVectorXd dense(int variables) const;
+  };
+  Row point_row(int segment, double time, int derivative, const std::array<double, 3>& weights, double bound) const;
   int block() const { return block_; }  // variables per axis
   const std::string& description(int inequality) const { return descriptions_[inequality]; }
   // Σ_a ½ x̃_aᵀ H x̃_a.
@@ -45,6 +56,9 @@ class JointPositionQp {
   struct SampleRow {
     int segment, derivative;
   };
+  std::shared_ptr<const LegendreBasis> legendre_;
+  NondimensionalFrame frame_;
+  std::vector<double> knots_;  // keyframe times, s
   std::vector<MinSnapProblem> axes_;
   std::vector<SampleRow> rows_;
   std::vector<std::string> descriptions_;
