@@ -11,6 +11,7 @@ snapplan_add_library(snapplan_planner
     src/min_snap_problem.cpp
     src/keyframe_planner.cpp
     src/joint_position_qp.cpp
+    src/obstacle_avoidance.cpp
     src/nondimensional.cpp
     src/segment_times.cpp
     src/plan.cpp

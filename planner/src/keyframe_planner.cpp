@@ -1,6 +1,7 @@
 #include "snapplan/planner/keyframe_planner.h"
 
 #include "joint_position_qp.h"
+#include "obstacle_avoidance.h"
 
 #include "snapplan/planner/feasibility.h"
 #include "snapplan/planner/inequality_constraints.h"
@@ -88,40 +89,67 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
   return true;
 }
 
-// x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h).
-PlanStatus solve_position_jointly(const Vehicle& vehicle, size_t index, const Basis& basis,
+// x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h), or with
+// obstacles as our branch and bound over it (obstacle_avoidance.h).
+PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle, size_t index,
                                   const NondimensionalFrame& frame, const PlanOptions& options,
                                   std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics,
-                                  std::string& message) {
+                                  std::string& message, std::optional<ObstacleSearch>& search) {
+  const Basis& basis = problem.basis;
   const JointPositionQp joint(vehicle, index, basis, frame);
-  const bool use_ipopt = joint.uses_ipopt(options.backend);
-  const solvers::QpResult result = joint.solve(options.backend);
-  statistics.qp_solver = use_ipopt ? "ipopt" : "active_set";
-  statistics.variables += 3 * joint.block();
-  statistics.constraints += static_cast<int>(joint.qp().equality_values.size());
-  statistics.inequalities += static_cast<int>(joint.qp().inequality_values.size());
-  statistics.active_constraints += static_cast<int>(result.active_set.size());
-  statistics.qp_iterations += result.iterations;
-  statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
-  if (result.status == solvers::QpStatus::kInfeasible) {
-    message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
-    message += result.infeasible_constraint >= 0
-                   ? "the conflict was proved at " + joint.description(result.infeasible_constraint)
-                   : std::string("the keyframe conditions themselves conflict");
-    if (use_ipopt) message += " (Ipopt: local infeasibility, no single culprit)";
-    return PlanStatus::kInfeasible;
-  }
-  if (!result.optimal()) {
-    message = "vehicle \"" + vehicle.id + "\": " + result.brief();
-    return PlanStatus::kSolverFailed;
+  Eigen::VectorXd primal;
+  PlanStatus status = PlanStatus::kOptimal;
+  if (!problem.obstacles.empty()) {
+    status = solve_around_obstacles(problem, vehicle, joint, primal, statistics, message, search.emplace());
+    if (primal.size() == 0) return status;
+  } else {
+    const bool use_ipopt = joint.uses_ipopt(options.backend);
+    const solvers::QpResult result = joint.solve(options.backend);
+    statistics.qp_solver = use_ipopt ? "ipopt" : "active_set";
+    statistics.variables += 3 * joint.block();
+    statistics.constraints += static_cast<int>(joint.qp().equality_values.size());
+    statistics.inequalities += static_cast<int>(joint.qp().inequality_values.size());
+    statistics.active_constraints += static_cast<int>(result.active_set.size());
+    statistics.qp_iterations += result.iterations;
+    statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
+    if (result.status == solvers::QpStatus::kInfeasible) {
+      message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
+      message += result.infeasible_constraint >= 0
+                     ? "the conflict was proved at " + joint.description(result.infeasible_constraint)
+                     : std::string("the keyframe conditions themselves conflict");
+      if (use_ipopt) message += " (Ipopt: local infeasibility, no single culprit)";
+      return PlanStatus::kInfeasible;
+    }
+    if (!result.optimal()) {
+      message = "vehicle \"" + vehicle.id + "\": " + result.brief();
+      return PlanStatus::kSolverFailed;
+    }
+    primal = result.primal;
   }
   for (int a = 0; a < 3; ++a)
     if (!frame.map_back(*LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
-                        result.primal.segment(a * joint.block(), joint.block()), a, solutions[a])) {
+                        primal.segment(a * joint.block(), joint.block()), a, solutions[a])) {
       message = overflow_message(vehicle, a);
       return PlanStatus::kSolverFailed;
     }
-  return PlanStatus::kOptimal;
+  if (search) {  // nondimensional cost and bound to the plan's units: the same positive factor
+    const double nondimensional = joint.nondimensional_cost(primal);
+    double real = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const PiecewisePolynomial axis(LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
+                                     [&] {
+                                       std::vector<double> knots;
+                                       for (const Keyframe& k : vehicle.keyframes) knots.push_back(k.time);
+                                       return knots;
+                                     }(),
+                                     solutions[a]);
+      real += axis.cost();
+    }
+    const double factor = nondimensional > 0.0 ? real / nondimensional : 1.0;
+    search->cost = real;
+    search->bound *= factor;
+  }
+  return status;
 }
 
 }  // namespace
@@ -154,16 +182,20 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   const Vehicle& vehicle = problem.time.optimize ? timed : given;
   const auto& keyframes = vehicle.keyframes;
   NondimensionalFrame frame(keyframes);
-  if (vehicle.has_inequalities()) frame.share_position_scale();
+  const bool joint = vehicle.has_inequalities() || !problem.obstacles.empty();
+  if (joint) frame.share_position_scale();
   std::vector<AxisCoefficients> solutions(kAxisCount);
 
-  // Position: one joint QP when inequalities couple the axes; otherwise the direct solve,
-  // with axes grouped by fixed pattern (axes sharing one share a factorisation).
+  // Position: one joint QP when inequalities or obstacles couple the axes; otherwise the
+  // direct solve, with axes grouped by fixed pattern (axes sharing one share a factorisation).
   std::vector<std::vector<int>> groups;
-  if (vehicle.has_inequalities()) {
-    const PlanStatus status =
-        solve_position_jointly(vehicle, index, problem.basis, frame, options_, solutions, plan.statistics, plan.message);
-    if (status != PlanStatus::kOptimal) return status;
+  std::optional<ObstacleSearch> search;
+  PlanStatus status = PlanStatus::kOptimal;
+  if (joint) {
+    status = solve_position_jointly(problem, vehicle, index, frame, options_, solutions, plan.statistics, plan.message,
+                                    search);
+    if (status != PlanStatus::kOptimal && status != PlanStatus::kFeasible && status != PlanStatus::kTimeout)
+      return status;
   } else {
     groups = position_axes_by_pattern(keyframes);
   }
@@ -191,8 +223,9 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   if (vehicle.has_inequalities())
     vehicle_plan.constraint_violation =
         dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
+  vehicle_plan.obstacle_search = std::move(search);
   if (options_.feasibility) vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
-  return PlanStatus::kOptimal;
+  return status;
 }
 
 Plan KeyframePlanner::plan(const Problem& problem) {
@@ -206,10 +239,14 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     return plan;
   }
   bool unsafe = false;
+  PlanStatus searched = PlanStatus::kOptimal;  // kFeasible or kTimeout when a search limit stopped a proof
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
     const Vehicle& vehicle = problem.vehicles[index];
     VehiclePlan vehicle_plan;
-    if (const PlanStatus status = plan_vehicle(problem, index, vehicle, vehicle_plan, plan); status != PlanStatus::kOptimal) {
+    const PlanStatus status = plan_vehicle(problem, index, vehicle, vehicle_plan, plan);
+    if (status == PlanStatus::kFeasible || status == PlanStatus::kTimeout) {
+      if (searched != PlanStatus::kTimeout) searched = status;
+    } else if (status != PlanStatus::kOptimal) {
       plan.status = status;
       plan.vehicles.clear();
       return plan;
@@ -221,7 +258,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
       const Vehicle relaxed = with_final_velocity_free(vehicle);
       if (!safety.planned.safe() && relaxed.keyframes.back().fixed != vehicle.keyframes.back().fixed) {
         VehiclePlan fallback;
-        if (plan_vehicle(problem, index, relaxed, fallback, plan) == PlanStatus::kOptimal) {
+        if (const PlanStatus again = plan_vehicle(problem, index, relaxed, fallback, plan);
+            again == PlanStatus::kOptimal || again == PlanStatus::kFeasible || again == PlanStatus::kTimeout) {
           safety.fallback = check_safety(fallback, vehicle.safety);
           if (safety.fallback->safe()) {
             vehicle_plan = std::move(fallback);
@@ -244,9 +282,16 @@ Plan KeyframePlanner::plan(const Problem& problem) {
                    "(thesis 6.3.3): keep the current plan";
     return plan;
   }
-  plan.status = PlanStatus::kOptimal;
-  plan.message = plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
-                                                  : "unique optimum of the equality-constrained problem";
+  plan.status = searched;
+  if (searched != PlanStatus::kOptimal) {
+    plan.message = searched == PlanStatus::kTimeout
+                       ? "the obstacle search ran out of time: the best plan found, with its gap"
+                       : "the obstacle search stopped at its node limit: the best plan found, with its gap";
+    return plan;
+  }
+  plan.message = !problem.obstacles.empty()          ? "optimum around the obstacles (branch and bound, within its gap)"
+                 : plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
+                                                    : "unique optimum of the equality-constrained problem";
   if (plan.statistics.reused_solutions > 0)
     plan.message += "; " + std::to_string(plan.statistics.reused_solutions) +
                     " axis solution(s) mapped from an earlier nondimensional solve (spatial scaling, §6.2.2)";

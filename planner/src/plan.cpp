@@ -12,6 +12,8 @@ std::string_view to_string(PlanStatus status) {
     case PlanStatus::kSolverFailed: return "solver_failed";
     case PlanStatus::kInfeasible: return "infeasible";
     case PlanStatus::kUnsafe: return "unsafe";
+    case PlanStatus::kFeasible: return "feasible";
+    case PlanStatus::kTimeout: return "timeout";
   }
   return "unknown";
 }
@@ -104,6 +106,14 @@ std::string Plan::report() const {
         if (check)
           for (const std::string& reason : check->exceeded)
             out << "      " << (check == &safety->planned ? "planned: " : "fallback: ") << reason << "\n";
+    }
+    if (const auto& s = vehicle.obstacle_search) {
+      out << "    obstacles: " << s->status << ", cost " << s->cost << ", bound " << s->bound << ", gap " << 100 * s->gap
+          << " %; " << s->nodes << " nodes, " << s->qp_iterations << " QP iterations, " << s->rounds << " round(s), "
+          << s->disjunctions_used << " of " << s->disjunctions << " (obstacle, step) disjunctions used\n"
+          << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3 << " ms, total "
+          << s->time_s * 1e3 << " ms; n_c = " << s->n_c << " (7.9), n_b = " << s->n_b << " (7.10), "
+          << s->face_binaries << " big-M binaries (7.5)\n";
     }
     if (const auto& report = vehicle.feasibility) write_feasibility(out, *report);
   }

@@ -54,6 +54,54 @@ class Fields {
   std::string path_;
 };
 
+json obstacle_search_json(const ObstacleSearch& s) {
+  return {{"status", s.status},
+          {"n_c", s.n_c},
+          {"n_b", s.n_b},
+          {"face_binaries", s.face_binaries},
+          {"disjunctions", s.disjunctions},
+          {"disjunctions_used", s.disjunctions_used},
+          {"rounds", s.rounds},
+          {"nodes", s.nodes},
+          {"qp_iterations", s.qp_iterations},
+          {"incumbents", s.incumbents},
+          {"time_to_first_s", s.time_to_first_s},
+          {"time_to_optimal_s", s.time_to_optimal_s},
+          {"time_s", s.time_s},
+          {"cost", s.cost},
+          {"bound", s.bound},
+          {"gap", s.gap}};
+}
+
+ObstacleSearch read_obstacle_search(Reader& reader, const json& value, const std::string& path) {
+  ObstacleSearch s;
+  if (!reader.object(value, path,
+                     {"status", "n_c", "n_b", "face_binaries", "disjunctions", "disjunctions_used", "rounds", "nodes",
+                      "qp_iterations", "incumbents", "time_to_first_s", "time_to_optimal_s", "time_s", "cost", "bound",
+                      "gap"}))
+    return s;
+  Fields fields(reader, value, path);
+  fields.string("status", s.status);
+  const std::pair<const char*, int*> counts[] = {{"n_c", &s.n_c},
+                                                 {"disjunctions", &s.disjunctions},
+                                                 {"disjunctions_used", &s.disjunctions_used},
+                                                 {"rounds", &s.rounds},
+                                                 {"incumbents", &s.incumbents}};
+  for (const auto& [name, target] : counts) fields.integer(name, *target);
+  double nodes = 0, iterations = 0, binaries = 0;
+  const std::pair<const char*, double*> numbers[] = {
+      {"n_b", &s.n_b},          {"nodes", &nodes},
+      {"qp_iterations", &iterations}, {"face_binaries", &binaries},
+      {"time_to_first_s", &s.time_to_first_s}, {"time_to_optimal_s", &s.time_to_optimal_s},
+      {"time_s", &s.time_s},    {"cost", &s.cost},
+      {"bound", &s.bound},      {"gap", &s.gap}};
+  for (const auto& [name, target] : numbers) fields.number(name, *target);
+  s.nodes = static_cast<long>(nodes);
+  s.qp_iterations = static_cast<long>(iterations);
+  s.face_binaries = static_cast<long>(binaries);
+  return s;
+}
+
 json segment_times_json(const SegmentTimeResult& r) {
   return {{"method", to_string(r.method)},
           {"time_penalty", r.time_penalty},
@@ -280,6 +328,7 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
     if (vehicle.segment_times) vehicles.back()["segment_times"] = segment_times_json(*vehicle.segment_times);
     if (json parameters = json_fields::vehicle_parameters_json(vehicle.parameters); !parameters.empty())
       vehicles.back()["parameters"] = parameters;
+    if (vehicle.obstacle_search) vehicles.back()["obstacle_search"] = obstacle_search_json(*vehicle.obstacle_search);
     if (vehicle.feasibility) vehicles.back()["feasibility"] = feasibility_json(*vehicle.feasibility);
     if (vehicle.safety) vehicles.back()["safety"] = safety_json(*vehicle.safety);
   }
@@ -315,7 +364,8 @@ PlanReadResult read_plan_text(std::string_view text) {
     if (auto value = reader.string(*status, "status")) {
       bool known = false;
       for (PlanStatus s : {PlanStatus::kNotRun, PlanStatus::kOptimal, PlanStatus::kInvalid,
-                           PlanStatus::kSolverFailed, PlanStatus::kInfeasible, PlanStatus::kUnsafe})
+                           PlanStatus::kSolverFailed, PlanStatus::kInfeasible, PlanStatus::kUnsafe,
+                           PlanStatus::kFeasible, PlanStatus::kTimeout})
         if (*value == to_string(s)) {
           plan.status = s;
           known = true;
@@ -373,7 +423,7 @@ PlanReadResult read_plan_text(std::string_view text) {
     const json& entry = (*vehicles)[v];
     if (!reader.object(entry, path,
                        {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation", "segment_times",
-                        "parameters", "feasibility", "safety"}))
+                        "parameters", "feasibility", "safety", "obstacle_search"}))
       continue;
     VehiclePlan vehicle;
     if (const json* id = required(entry, path, "id"))
@@ -403,6 +453,9 @@ PlanReadResult read_plan_text(std::string_view text) {
     if (entry.contains("feasibility"))
       vehicle.feasibility = read_feasibility(reader, entry["feasibility"], member_path(path, "feasibility"));
     if (entry.contains("safety")) vehicle.safety = read_safety(reader, entry["safety"], member_path(path, "safety"));
+    if (entry.contains("obstacle_search"))
+      vehicle.obstacle_search =
+          read_obstacle_search(reader, entry["obstacle_search"], member_path(path, "obstacle_search"));
     const json* segments = required(entry, path, "segments");
     const std::string segments_path = member_path(path, "segments");
     if (!segments || !reader.array(*segments, segments_path)) continue;

@@ -197,6 +197,80 @@ const std::optional<double>& SafetyThresholds::of_order(int derivative) const {
   throw std::invalid_argument("safety thresholds exist for derivative orders 1 to 4");
 }
 
+std::array<double, 3> Obstacle::offset(double time) const {
+  std::array<double, 3> at{};
+  if (path.empty()) {
+    for (int a = 0; a < 3; ++a) at[a] = velocity[a] * time;
+    return at;
+  }
+  if (time <= path.front().first) return path.front().second;
+  if (time >= path.back().first) return path.back().second;
+  size_t i = 1;
+  while (path[i].first < time) ++i;
+  const double u = (time - path[i - 1].first) / (path[i].first - path[i - 1].first);
+  for (int a = 0; a < 3; ++a) at[a] = (1 - u) * path[i - 1].second[a] + u * path[i].second[a];
+  return at;
+}
+
+namespace {
+
+void validate_obstacles(const Problem& problem, std::vector<ValidationError>& errors) {
+  std::set<std::string> ids;
+  for (size_t o = 0; o < problem.obstacles.size(); ++o) {
+    const Obstacle& obstacle = problem.obstacles[o];
+    const std::string path = "obstacles[" + std::to_string(o) + "]";
+    if (obstacle.id.empty()) errors.push_back({path + ".id", "must be a non-empty string"});
+    else if (!ids.insert(obstacle.id).second) errors.push_back({path + ".id", "\"" + obstacle.id + "\" is used twice"});
+    if (obstacle.shape.faces() == 0 || !obstacle.shape.normals.allFinite() || !obstacle.shape.offsets.allFinite())
+      errors.push_back({path, "needs a shape with finite faces (box, polytope or vertices)"});
+    for (double v : obstacle.velocity)
+      if (!std::isfinite(v) || std::abs(v) > kMaxMagnitude) errors.push_back({path + ".velocity", "must be finite"});
+    if (!obstacle.path.empty() && obstacle.velocity != std::array<double, 3>{})
+      errors.push_back({path + ".path", "give a velocity or a path, not both"});
+    for (size_t i = 0; i < obstacle.path.size(); ++i) {
+      const auto& [time, offset] = obstacle.path[i];
+      const std::string where = path + ".path[" + std::to_string(i) + "]";
+      if (!std::isfinite(time) || (i > 0 && !(time > obstacle.path[i - 1].first)))
+        errors.push_back({where + ".t", "times must be finite and strictly increasing"});
+      for (double value : offset)
+        if (!std::isfinite(value)) errors.push_back({where + ".offset", "must be finite"});
+    }
+  }
+  const CollisionOptions& c = problem.collision;
+  if (c.steps_per_segment < 1 || c.steps_per_segment > 200)
+    errors.push_back({"collision.steps_per_segment", "must be an integer from 1 to 200"});
+  if (!(c.margin >= 0.0) || !std::isfinite(c.margin)) errors.push_back({"collision.margin", "must be a finite number >= 0"});
+  if (!(c.time_limit_s > 0.0)) errors.push_back({"collision.time_limit_s", "must be positive"});
+  if (c.node_limit < 1) errors.push_back({"collision.node_limit", "must be at least 1"});
+  if (!(c.relative_gap >= 0.0) || !std::isfinite(c.relative_gap))
+    errors.push_back({"collision.relative_gap", "must be a finite number >= 0"});
+  if (!problem.obstacles.empty() && problem.time.optimize)
+    errors.push_back({"time.optimize", "segment-time optimisation with obstacles is not supported yet"});
+}
+
+// A keyframe whose whole position is fixed inside an inflated obstacle can never be met.
+void validate_against_obstacles(const Problem& problem, size_t v, const std::string& path,
+                                std::vector<ValidationError>& errors) {
+  const Vehicle& vehicle = problem.vehicles[v];
+  if (!is_known_vehicle_model(vehicle.model)) return;
+  const VehicleModel model = vehicle_model(vehicle);
+  const Eigen::Vector3d size(model.collision_box.data());
+  for (size_t k = 0; k < vehicle.keyframes.size(); ++k) {
+    const Keyframe& keyframe = vehicle.keyframes[k];
+    if (!keyframe.fixed[0][0] || !keyframe.fixed[1][0] || !keyframe.fixed[2][0]) continue;
+    const Eigen::Vector3d p(*keyframe.fixed[0][0], *keyframe.fixed[1][0], *keyframe.fixed[2][0]);
+    for (const Obstacle& obstacle : problem.obstacles)
+      if (obstacle.at(keyframe.time).inflated(size, problem.collision.margin).contains(p, -1e-9)) {
+        std::ostringstream reason;
+        reason << "at t = " << keyframe.time << " s the position is inside obstacle \"" << obstacle.id
+               << "\" inflated by the vehicle's collision box and collision.margin: no plan can meet it";
+        errors.push_back({path + ".keyframes[" + std::to_string(k) + "].position", reason.str()});
+      }
+  }
+}
+
+}  // namespace
+
 std::vector<ValidationError> validate(const Problem& problem) {
   std::vector<ValidationError> errors;
   auto error = [&errors](std::string path, std::string reason) {
@@ -331,6 +405,7 @@ std::vector<ValidationError> validate(const Problem& problem) {
                     std::to_string(count));
       }
     validate_inequalities(vehicle, path, errors);
+    if (!problem.obstacles.empty()) validate_against_obstacles(problem, v, path, errors);
     for (int axis = 0; axis < kAxisCount; ++axis) {
       const int k = basis.minimized_derivative(axis);
       if (axis_is_underdetermined(keyframes, axis, k))
@@ -341,6 +416,7 @@ std::vector<ValidationError> validate(const Problem& problem) {
               "derivatives at the ends");
     }
   }
+  validate_obstacles(problem, errors);
   return errors;
 }
 

@@ -169,6 +169,125 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
   }
 }
 
+// [x, y, z], each a finite number.
+std::optional<std::array<double, 3>> read_vector3(Reader& reader, const json& value, const std::string& path) {
+  if (!value.is_array() || value.size() != 3) {
+    reader.error(path, "must be an array of 3 numbers (x, y, z)");
+    return std::nullopt;
+  }
+  std::array<double, 3> out{};
+  for (int a = 0; a < 3; ++a)
+    if (auto number = reader.number(value[a], index_path(path, a))) out[a] = *number;
+    else return std::nullopt;
+  return out;
+}
+
+// {"id", one of "box" {min, max} / "polytope" {A, b} / "vertices" [[x,y,z]…], optional
+// "velocity" [vx, vy, vz] or "path" [{"t", "offset"}…]}.
+void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obstacles) {
+  if (!reader.array(list, "obstacles")) return;
+  for (size_t o = 0; o < list.size(); ++o) {
+    const std::string path = index_path("obstacles", o);
+    const json& entry = list[o];
+    if (!reader.object(entry, path, {"id", "box", "polytope", "vertices", "velocity", "path"})) continue;
+    Obstacle obstacle;
+    if (!entry.contains("id")) reader.error(member_path(path, "id"), "required field is missing");
+    else if (auto id = reader.string(entry["id"], member_path(path, "id"))) obstacle.id = *id;
+    const int shapes = entry.contains("box") + entry.contains("polytope") + entry.contains("vertices");
+    if (shapes != 1) {
+      reader.error(path, "needs exactly one shape: box, polytope or vertices");
+      continue;
+    }
+    try {
+      if (entry.contains("box")) {
+        const std::string where = member_path(path, "box");
+        if (reader.object(entry["box"], where, {"min", "max"})) {
+          if (!entry["box"].contains("min") || !entry["box"].contains("max")) {
+            reader.error(where, "needs min and max");
+          } else {
+            const auto low = read_vector3(reader, entry["box"]["min"], member_path(where, "min"));
+            const auto high = read_vector3(reader, entry["box"]["max"], member_path(where, "max"));
+            if (low && high) {
+              const geometry::AxisAlignedBox box{Eigen::Vector3d(low->data()), Eigen::Vector3d(high->data())};
+              if (!((box.min.array() < box.max.array()).all())) reader.error(where, "min must be below max on every axis");
+              else obstacle.shape = geometry::ConvexPolytope::from_box(box);
+            }
+          }
+        }
+      } else if (entry.contains("polytope")) {
+        const std::string where = member_path(path, "polytope");
+        const json& polytope = entry["polytope"];
+        if (reader.object(polytope, where, {"A", "b"})) {
+          if (!polytope.contains("A") || !polytope.contains("b")) {
+            reader.error(where, "needs A (rows of 3 numbers) and b");
+          } else if (reader.array(polytope["A"], member_path(where, "A")) && reader.array(polytope["b"], member_path(where, "b"))) {
+            if (polytope["A"].size() != polytope["b"].size() || polytope["A"].empty()) {
+              reader.error(where, "A and b need the same, non-zero number of rows");
+            } else {
+              Eigen::Matrix<double, Eigen::Dynamic, 3> a(polytope["A"].size(), 3);
+              Eigen::VectorXd b(polytope["b"].size());
+              bool ok = true;
+              for (size_t r = 0; r < polytope["A"].size(); ++r) {
+                const auto row = read_vector3(reader, polytope["A"][r], index_path(member_path(where, "A"), r));
+                const auto value = reader.number(polytope["b"][r], index_path(member_path(where, "b"), r));
+                if (row && value) a.row(r) = Eigen::RowVector3d(row->data()), b[r] = *value;
+                else ok = false;
+              }
+              if (ok) obstacle.shape = geometry::ConvexPolytope::from_half_spaces(a, b);
+            }
+          }
+        }
+      } else {
+        const std::string where = member_path(path, "vertices");
+        if (reader.array(entry["vertices"], where)) {
+          std::vector<Eigen::Vector3d> vertices;
+          bool ok = true;
+          for (size_t i = 0; i < entry["vertices"].size(); ++i)
+            if (auto v = read_vector3(reader, entry["vertices"][i], index_path(where, i))) vertices.emplace_back(v->data());
+            else ok = false;
+          if (ok) obstacle.shape = geometry::ConvexPolytope::from_vertices(vertices);
+        }
+      }
+    } catch (const std::invalid_argument& e) {
+      reader.error(path, e.what());
+    }
+    if (entry.contains("velocity"))
+      if (auto v = read_vector3(reader, entry["velocity"], member_path(path, "velocity"))) obstacle.velocity = *v;
+    if (entry.contains("path") && reader.array(entry["path"], member_path(path, "path"))) {
+      for (size_t i = 0; i < entry["path"].size(); ++i) {
+        const std::string where = index_path(member_path(path, "path"), i);
+        const json& pose = entry["path"][i];
+        if (!reader.object(pose, where, {"t", "offset"})) continue;
+        if (!pose.contains("t") || !pose.contains("offset")) {
+          reader.error(where, "needs t and offset");
+          continue;
+        }
+        const auto time = reader.number(pose["t"], member_path(where, "t"));
+        const auto offset = read_vector3(reader, pose["offset"], member_path(where, "offset"));
+        if (time && offset) obstacle.path.emplace_back(*time, *offset);
+      }
+    }
+    obstacles.push_back(std::move(obstacle));
+  }
+}
+
+void read_collision(Reader& reader, const json& value, CollisionOptions& collision) {
+  if (!reader.object(value, "collision",
+                     {"steps_per_segment", "overlap", "margin", "time_limit_s", "node_limit", "relative_gap"}))
+    return;
+  if (auto steps = optional_integer(reader, value, "collision", "steps_per_segment", collision.steps_per_segment))
+    collision.steps_per_segment = *steps;
+  if (value.contains("overlap"))
+    if (auto overlap = reader.boolean(value["overlap"], "collision.overlap")) collision.overlap = *overlap;
+  if (auto nodes = optional_integer(reader, value, "collision", "node_limit", static_cast<int>(collision.node_limit)))
+    collision.node_limit = *nodes;
+  const std::pair<const char*, double*> numbers[] = {
+      {"margin", &collision.margin}, {"time_limit_s", &collision.time_limit_s}, {"relative_gap", &collision.relative_gap}};
+  for (const auto& [name, target] : numbers)
+    if (value.contains(name))
+      if (auto number = reader.number(value[name], member_path("collision", name))) *target = *number;
+}
+
 // §6.3.3 thresholds: {"velocity": …, "acceleration": …, "jerk": …, "snap": …}, each optional.
 void read_safety(Reader& reader, const json& value, const std::string& path, SafetyThresholds& safety) {
   if (!reader.object(value, path, {"velocity", "acceleration", "jerk", "snap"})) return;
@@ -206,7 +325,8 @@ ProblemReadResult read_problem_text(std::string_view text) {
   const auto document = json_fields::parse_strict(text, result.errors);
   if (!document) return result;
   Reader reader(result.errors);
-  if (!reader.object(*document, "", {"format", "description", "basis", "time", "vehicles"})) return result;
+  if (!reader.object(*document, "", {"format", "description", "basis", "time", "obstacles", "collision", "vehicles"}))
+    return result;
   const json& root = *document;
 
   if (!root.contains("format")) {
@@ -220,6 +340,8 @@ ProblemReadResult read_problem_text(std::string_view text) {
   Problem problem;
   if (root.contains("basis")) read_basis(reader, root["basis"], problem.basis);
   if (root.contains("time")) read_time(reader, root["time"], problem.time);
+  if (root.contains("obstacles")) read_obstacles(reader, root["obstacles"], problem.obstacles);
+  if (root.contains("collision")) read_collision(reader, root["collision"], problem.collision);
   if (!root.contains("vehicles")) {
     reader.error("vehicles", "required field is missing");
   } else if (reader.array(root["vehicles"], "vehicles")) {

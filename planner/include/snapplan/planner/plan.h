@@ -21,6 +21,8 @@ enum class PlanStatus {
   kSolverFailed,  // the KKT solve did not converge: see message
   kInfeasible,    // no trajectory meets the constraints: message names the conflicting one
   kUnsafe,        // the plan and its fallback exceed the safety thresholds (§6.3.3): keep the current plan
+  kFeasible,      // every constraint holds, but a search limit stopped the proof of optimality: see the gap
+  kTimeout,       // the time limit stopped the search: the best plan found and its gap
 };
 std::string_view to_string(PlanStatus status);
 
@@ -100,6 +102,25 @@ struct SafetyReport {
   bool fallback_used = false;           // the returned trajectory is the fallback
 };
 
+// What the obstacle search (obstacle_avoidance.h, thesis §7.2.3–7.2.4, §7.3.3) did for one
+// vehicle. Costs and the bound are in the plan's units (the position cost).
+struct ObstacleSearch {
+  std::string status;          // the branch and bound's: optimal, feasible, infeasible, no_solution
+  int n_c = 0;                 // (7.9) continuous variables, 3 n_w n_p
+  double n_b = 0.0;            // (7.10) as printed in the thesis, n_w n_k Π_o n_f(o) (n_q = 1)
+  long face_binaries = 0;      // the big-M form's binaries (7.5): n_w n_k Σ_o n_f(o) — we branch on disjunctions
+  int disjunctions = 0;        // (obstacle, time) pairs: n_k per segment and the keyframes
+  int disjunctions_used = 0;   // given to the branch and bound: those some solution violated (lazy)
+  int rounds = 0;              // branch-and-bound runs of the lazy loop
+  long nodes = 0;
+  long qp_iterations = 0;
+  int incumbents = 0;
+  double time_to_first_s = 0.0;    // T1 (the last round's, plus the rounds before it)
+  double time_to_optimal_s = 0.0;  // T_opt: when the returned plan was found
+  double time_s = 0.0;
+  double cost = 0.0, bound = 0.0, gap = 0.0;
+};
+
 struct VehiclePlan {
   std::string id;
   std::string model;
@@ -111,6 +132,7 @@ struct VehiclePlan {
   VehicleParameters parameters;                    // the problem's inline vehicle parameters
   std::optional<FeasibilityReport> feasibility;    // PlanOptions::feasibility
   std::optional<SafetyReport> safety;              // when the vehicle has safety thresholds
+  std::optional<ObstacleSearch> obstacle_search;   // when the problem has obstacles
 
   const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
   double start_time() const { return axes.front().start_time(); }
@@ -141,7 +163,10 @@ struct Plan {
   double solve_time_s = 0.0;  // validation, construction, solve and mapping back
   SolveStatistics statistics;
 
-  bool ok() const { return status == PlanStatus::kOptimal; }
+  // A trajectory for every vehicle that meets every constraint (optimal, or with a gap).
+  bool ok() const {
+    return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible || status == PlanStatus::kTimeout;
+  }
   std::string brief() const;   // one line
   std::string report() const;  // a few lines per vehicle, for `snapplan plan`
 };

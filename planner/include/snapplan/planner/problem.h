@@ -6,10 +6,13 @@
 // This is the in-memory model. Files (snapplan.problem/1) are read by problem_file.h,
 // which also applies the file's defaults (ends at rest); a Problem built in code states
 // every fixed value explicitly.
+#include "snapplan/geometry/convex_polytope.h"
+
 #include <array>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace snapplan::planner {
@@ -129,10 +132,38 @@ struct TimeOptimization {
   SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
 };
 
+// A convex obstacle (thesis §7.2.3), optionally moving: at time t its shape is `shape`
+// translated by velocity · t, or by the offset interpolated linearly in `path` (clamped to
+// its ends) — a time-varying n_of(t_k), s_of(t_k).
+struct Obstacle {
+  std::string id;
+  geometry::ConvexPolytope shape;
+  std::array<double, 3> velocity{};  // m/s
+  std::vector<std::pair<double, std::array<double, 3>>> path;  // (t, offset m), times increasing
+
+  std::array<double, 3> offset(double time) const;
+  geometry::ConvexPolytope at(double time) const { return shape.translated(Eigen::Vector3d(offset(time).data())); }
+};
+
+// How obstacles are imposed (§7.2.4): the vehicle's position keeps out of every obstacle,
+// inflated by the vehicle's collision box and `margin`, at `steps_per_segment` times inside
+// each segment (t_w + k/(n_k+1) T_w) and at the keyframes; with `overlap`, consecutive steps
+// stay within the box size of each other (7.6). Search limits of the branch and bound.
+struct CollisionOptions {
+  int steps_per_segment = 16;  // n_k
+  bool overlap = true;
+  double margin = 0.05;        // m
+  double time_limit_s = 10.0;
+  long node_limit = 200000;
+  double relative_gap = 1e-6;
+};
+
 struct Problem {
   Basis basis;
   std::vector<Vehicle> vehicles;
   TimeOptimization time;
+  std::vector<Obstacle> obstacles;
+  CollisionOptions collision;
 };
 
 // One reason a problem cannot be planned, with the JSON path of the field at fault

@@ -1,0 +1,187 @@
+#include "obstacle_avoidance.h"
+
+#include "snapplan/planner/vehicle_model.h"
+#include "snapplan/solvers/branch_and_bound.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace snapplan::planner {
+
+namespace {
+
+// A time at which every obstacle is imposed, on its segment.
+struct Step {
+  int segment;
+  double time;
+};
+
+std::vector<Step> collision_steps(const Vehicle& vehicle, int steps_per_segment) {
+  std::vector<Step> steps;
+  const auto& keyframes = vehicle.keyframes;
+  for (size_t w = 0; w + 1 < keyframes.size(); ++w) {
+    const double t0 = keyframes[w].time, t1 = keyframes[w + 1].time;
+    for (int k = 0; k <= steps_per_segment; ++k)
+      steps.push_back({static_cast<int>(w), t0 + (t1 - t0) * k / (steps_per_segment + 1)});
+  }
+  steps.push_back({static_cast<int>(keyframes.size()) - 2, keyframes.back().time});
+  return steps;
+}
+
+}  // namespace
+
+PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle, const JointPositionQp& joint,
+                                  Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
+                                  ObstacleSearch& search) {
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const CollisionOptions& options = problem.collision;
+  const VehicleModel model = vehicle_model(vehicle);
+  const Eigen::Vector3d size(model.collision_box.data());
+  const int variables = 3 * joint.block();
+  const int segments = static_cast<int>(vehicle.keyframes.size()) - 1;
+  search.n_c = variables;
+  search.n_b = segments * options.steps_per_segment;
+  for (const Obstacle& obstacle : problem.obstacles) {
+    search.n_b *= obstacle.shape.faces();
+    search.face_binaries += static_cast<long>(segments) * options.steps_per_segment * obstacle.shape.faces();
+  }
+  if (variables > kDenseVariableLimit) {
+    message = "vehicle \"" + vehicle.id + "\": " + std::to_string(variables) +
+              " variables are more than the branch and bound's dense QP takes (" + std::to_string(kDenseVariableLimit) +
+              "): use fewer segments or coefficients";
+    search.status = "not_run";
+    return PlanStatus::kSolverFailed;
+  }
+
+  solvers::DisjunctiveQp full;
+  full.qp = joint.qp().dense();
+  const std::vector<Step> steps = collision_steps(vehicle, options.steps_per_segment);
+  // Time-step overlap (7.6): |r_a(t_k) − r_a(t_{k+1})| ≤ l_a between consecutive steps.
+  if (options.overlap) {
+    std::vector<Eigen::RowVectorXd> rows;
+    std::vector<double> values;
+    for (size_t s = 0; s + 1 < steps.size(); ++s) {
+      const int w = steps[s].segment;
+      for (int a = 0; a < 3; ++a) {
+        std::array<double, 3> unit{};
+        unit[a] = 1.0;
+        const Eigen::RowVectorXd difference = joint.point_row(w, steps[s].time, 0, unit, 0.0).dense(variables) -
+                                              joint.point_row(w, steps[s + 1].time, 0, unit, 0.0).dense(variables);
+        rows.push_back(difference);
+        rows.push_back(-difference);
+        values.push_back(size[a]);
+        values.push_back(size[a]);
+      }
+    }
+    const Eigen::Index base = full.qp.inequality_matrix.rows();
+    full.qp.inequality_matrix.conservativeResize(base + static_cast<Eigen::Index>(rows.size()), Eigen::NoChange);
+    full.qp.inequality_values.conservativeResize(base + static_cast<Eigen::Index>(rows.size()));
+    for (size_t r = 0; r < rows.size(); ++r) {
+      full.qp.inequality_matrix.row(base + static_cast<Eigen::Index>(r)) = rows[r];
+      full.qp.inequality_values[base + static_cast<Eigen::Index>(r)] = values[r];
+    }
+  }
+  // One disjunction per (obstacle, step): outside some face of the inflated obstacle.
+  for (const Obstacle& obstacle : problem.obstacles)
+    for (const Step& step : steps) {
+      const geometry::ConvexPolytope inflated = obstacle.at(step.time).inflated(size, options.margin);
+      solvers::Disjunction d;
+      d.rows.resize(inflated.faces(), variables);
+      d.values.resize(inflated.faces());
+      for (int f = 0; f < inflated.faces(); ++f) {
+        const std::array<double, 3> outward{-inflated.normals(f, 0), -inflated.normals(f, 1), -inflated.normals(f, 2)};
+        const JointPositionQp::Row row = joint.point_row(step.segment, step.time, 0, outward, -inflated.offsets[f]);
+        d.rows.row(f) = row.dense(variables);
+        d.values[f] = row.bound;
+      }
+      full.disjunctions.push_back(std::move(d));
+    }
+  search.disjunctions = static_cast<int>(full.disjunctions.size());
+
+  // The lazy loop: the pairs some optimum violates, until an optimum violates none.
+  auto violated = [&](const Eigen::VectorXd& x, const solvers::Disjunction& d) {
+    return ((d.rows * x - d.values).array() > 1e-9).all();  // inside every face: a collision
+  };
+  solvers::DisjunctiveQp relaxed;
+  relaxed.qp = full.qp;
+  std::vector<char> used(full.disjunctions.size(), 0);
+  solvers::DualActiveSetQp root_solver;
+  const solvers::QpResult root = root_solver.solve(full.qp);
+  statistics.qp_iterations += root.iterations;
+  if (!root.optimal()) {
+    search.status = root.status == solvers::QpStatus::kInfeasible ? "infeasible" : "numerical_failure";
+    message = "vehicle \"" + vehicle.id + "\": the problem without obstacles already fails: " + root.brief();
+    return root.status == solvers::QpStatus::kInfeasible ? PlanStatus::kInfeasible : PlanStatus::kSolverFailed;
+  }
+  Eigen::VectorXd candidate = root.primal;
+  solvers::BranchAndBoundResult result;
+  double time_before_round = 0.0;
+  for (;;) {
+    bool added = false;
+    for (size_t k = 0; k < full.disjunctions.size(); ++k)
+      if (!used[k] && violated(candidate, full.disjunctions[k])) {
+        used[k] = 1;
+        relaxed.disjunctions.push_back(full.disjunctions[k]);
+        added = true;
+      }
+    if (!added && search.rounds > 0) break;
+    if (!added) {  // the obstacle-free optimum avoids every obstacle already
+      result.status = solvers::SearchStatus::kOptimal;
+      result.primal = root.primal;
+      result.objective = result.bound = root.objective;
+      result.gap = 0.0;
+      break;
+    }
+    time_before_round = elapsed();
+    const double remaining = options.time_limit_s - time_before_round;
+    result = solvers::BranchAndBound({.time_limit_s = std::max(remaining, 0.0),
+                                      .node_limit = std::max(1L, options.node_limit - search.nodes),
+                                      .relative_gap = options.relative_gap})
+                 .solve(relaxed);
+    ++search.rounds;
+    search.nodes += result.nodes;
+    search.qp_iterations += result.qp_iterations;
+    search.incumbents += result.incumbents;
+    if (!result.has_solution()) break;
+    candidate = result.primal;
+    if (result.status != solvers::SearchStatus::kOptimal) {
+      // A limit: the incumbent must still avoid every obstacle to be returned.
+      bool clear = true;
+      for (size_t k = 0; k < full.disjunctions.size() && clear; ++k) clear = !violated(candidate, full.disjunctions[k]);
+      if (!clear) result.status = solvers::SearchStatus::kNoSolution;
+      break;
+    }
+  }
+  search.disjunctions_used = static_cast<int>(relaxed.disjunctions.size());
+  search.status = std::string(solvers::to_string(result.status));
+  search.time_s = elapsed();
+  search.time_to_first_s = result.time_to_first_s >= 0 ? time_before_round + result.time_to_first_s : search.time_s;
+  search.time_to_optimal_s = result.time_to_optimal_s >= 0 ? time_before_round + result.time_to_optimal_s : search.time_s;
+  search.cost = result.objective;  // nondimensional here; the caller converts
+  search.bound = result.bound;
+  search.gap = result.gap;
+  statistics.qp_solver = "branch_and_bound";
+  statistics.variables += variables;
+  statistics.constraints += static_cast<int>(full.qp.equality_values.size());
+  statistics.inequalities += static_cast<int>(full.qp.inequality_values.size());
+  statistics.qp_iterations += static_cast<int>(search.qp_iterations);
+  switch (result.status) {
+    case solvers::SearchStatus::kOptimal:
+    case solvers::SearchStatus::kFeasible:
+      primal = result.primal;
+      if (result.status == solvers::SearchStatus::kOptimal) return PlanStatus::kOptimal;
+      return search.time_s >= options.time_limit_s ? PlanStatus::kTimeout : PlanStatus::kFeasible;
+    case solvers::SearchStatus::kInfeasible:
+      message = "vehicle \"" + vehicle.id + "\": no trajectory keeps out of the obstacles at the " +
+                std::to_string(options.steps_per_segment) +
+                " time steps per segment with these keyframes (and the time-step overlap)";
+      return PlanStatus::kInfeasible;
+    default:
+      message = "vehicle \"" + vehicle.id + "\": the obstacle search found no plan that avoids every obstacle within " +
+                "its limits (" + result.message + ")";
+      return PlanStatus::kSolverFailed;
+  }
+}
+
+}  // namespace snapplan::planner

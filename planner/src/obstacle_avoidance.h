@@ -1,0 +1,26 @@
+#pragma once
+// Obstacle avoidance for one vehicle (thesis §7.2.3–7.2.4): the joint x/y/z QP of
+// joint_position_qp.h, the time-step overlap rows (7.6) as ordinary inequalities, and per
+// (obstacle, time step) the disjunction "outside at least one face of the inflated
+// obstacle", −n_f · r(t_k) ≤ −s_f(t_k), solved by our branch and bound.
+//
+// Pairs that cannot matter are left out without losing exactness, lazily: the branch and
+// bound first sees only the pairs the obstacle-free optimum violates; each optimum is then
+// checked against every pair, the violated ones are added, and it runs again. The last
+// optimum satisfies every pair and is optimal for a relaxation of the full problem, hence
+// optimal for the full problem; any round's bound is a valid bound for it. (A cheaper a
+// priori proof — a pair whose obstacle no trajectory can reach — needs bounds on where the
+// vehicle can be, which a problem does not give in general.)
+#include "joint_position_qp.h"
+
+#include "snapplan/planner/plan.h"
+
+namespace snapplan::planner {
+
+// kOptimal, kFeasible (node limit) or kTimeout with `primal` (the QP's variables);
+// kInfeasible or kSolverFailed with `message` otherwise. `search` reports either way.
+PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle, const JointPositionQp& joint,
+                                  Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
+                                  ObstacleSearch& search);
+
+}  // namespace snapplan::planner
