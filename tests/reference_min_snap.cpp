@@ -37,8 +37,8 @@ long double ReferenceSolution::evaluate(double t, int derivative) const {
   return sum;
 }
 
-ReferenceSolution reference_min_snap(const std::vector<double>& times,
-                                     const std::vector<planner::FixedValues>& fixed, int n, int k) {
+ReferenceQp reference_qp(const std::vector<double>& times, const std::vector<planner::FixedValues>& fixed, int n,
+                         int k) {
   const int m = static_cast<int>(times.size()) - 1;
   const int variables = m * n;
   // Cost: ∫_0^T (dᵏx/dtᵏ)² dt = T^{1−2k} Σ_{i,l ≥ k} a_i a_l i!/(i−k)! l!/(l−k)! / (i+l−2k+1).
@@ -51,8 +51,9 @@ ReferenceSolution reference_min_snap(const std::vector<double>& times,
         hessian(w * n + i, w * n + l) =
             2.0L * factor * falling_factorial(i, k) * falling_factorial(l, k) / (i + l - 2 * k + 1);
   }
-  std::vector<Vector> rows;
-  std::vector<long double> values;
+  ReferenceQp qp;
+  std::vector<Vector>& rows = qp.rows;
+  std::vector<long double>& values = qp.values;
   auto end_row = [&](int w, bool at_end, int d, long double sign, Vector& row) {
     const long double T = times[w + 1] - times[w];
     for (int i = 0; i < n; ++i) row[w * n + i] += sign * power_derivative(i, d, at_end ? 1.0L : 0.0L, T);
@@ -78,6 +79,27 @@ ReferenceSolution reference_min_snap(const std::vector<double>& times,
         values.push_back(0.0L);
       }
     }
+  qp.hessian = std::move(hessian);
+  return qp;
+}
+
+Vector reference_row(const std::vector<double>& times, int n, int segment, double t, int derivative) {
+  const int m = static_cast<int>(times.size()) - 1;
+  Vector row = Vector::Zero(m * n);
+  const long double T = times[segment + 1] - times[segment];
+  const long double u = (t - times[segment]) / T;
+  for (int i = 0; i < n; ++i) row[segment * n + i] = power_derivative(i, derivative, u, T);
+  return row;
+}
+
+ReferenceSolution reference_min_snap(const std::vector<double>& times,
+                                     const std::vector<planner::FixedValues>& fixed, int n, int k) {
+  const int m = static_cast<int>(times.size()) - 1;
+  const int variables = m * n;
+  const ReferenceQp qp = reference_qp(times, fixed, n, k);
+  const Matrix& hessian = qp.hessian;
+  const std::vector<Vector>& rows = qp.rows;
+  const std::vector<long double>& values = qp.values;
   const int constraints = static_cast<int>(rows.size());
   Matrix kkt = Matrix::Zero(variables + constraints, variables + constraints);
   Vector rhs = Vector::Zero(variables + constraints);

@@ -5,6 +5,8 @@
 // It shares no code with the planner but the problem's data types.
 #include "snapplan/planner/problem.h"
 
+#include <Eigen/Dense>
+
 #include <vector>
 
 namespace snapplan::testing {
@@ -17,6 +19,19 @@ struct ReferenceSolution {
   // dᵈx/dtᵈ at time t (right-continuous at knots, as the planner).
   long double evaluate(double t, int derivative) const;
 };
+
+// The QP of one axis in that basis: variables a (segment-major, n per segment), cost
+// ½ aᵀ H a = ∫(dᵏx/dtᵏ)² dt, equalities rows · a = values (fixed values, continuity).
+struct ReferenceQp {
+  Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> hessian;
+  std::vector<Eigen::Matrix<long double, Eigen::Dynamic, 1>> rows;
+  std::vector<long double> values;
+};
+ReferenceQp reference_qp(const std::vector<double>& times, const std::vector<planner::FixedValues>& fixed,
+                         int coefficients, int minimized_derivative);
+// The row of dᵈx/dtᵈ at time t in those variables (t on segment `segment`).
+Eigen::Matrix<long double, Eigen::Dynamic, 1> reference_row(const std::vector<double>& times, int coefficients,
+                                                             int segment, double t, int derivative);
 
 // Same semantics as MinSnapProblem: fixed[i][j] set = value at keyframe i (both sides if
 // interior); free orders 0..k are continuous at interior keyframes.

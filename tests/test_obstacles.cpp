@@ -1,0 +1,201 @@
+// Obstacle avoidance (thesis §7.2.3–7.2.4) end to end against an independent reference:
+// the same problem written in the power basis (reference_min_snap.h), its face assignments
+// enumerated exhaustively — one convex QP for every choice of a face per (obstacle, time
+// step) — and the cheapest taken. The planner's branch and bound, with its lazily added
+// pairs, must find that optimum. Plus validation of obstacle input.
+#include "reference_min_snap.h"
+#include "scenarios.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/vehicle_model.h"
+#include "snapplan/solvers/dual_active_set_qp.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace snapplan::planner {
+namespace {
+
+using scenarios::point;
+
+// One vehicle, one segment from (0, 0, 1) to (L, y, 1) at rest, and 1–2 random boxes, each
+// around where the obstacle-free plan is at the step nearest the middle (so that most cases
+// must detour), no closer to the keyframes than their inflation allows. With the time-step
+// overlap (7.6) consecutive steps must stay within the vehicle's 0.55 m: those scenes have
+// L = 2 m and 3 steps (4 intervals of 0.5 m); the others L = 4 m.
+Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double length = overlap ? 2.0 : 4.0;
+  const double duration = 3.0 + 2.0 * unit(rng), end_y = 0.25 * length * (2 * unit(rng) - 1);
+  Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(duration, length, end_y, 1)});
+  problem.basis.coefficients = 10;
+  problem.collision.steps_per_segment = steps;
+  problem.collision.overlap = overlap;
+  const double inflation = 0.5 * 0.55 + problem.collision.margin + 0.05;  // half the vehicle box, margin, room
+  for (int o = 0; o < obstacles; ++o) {
+    // Rest to rest along a line: the fraction 35u⁴ − 84u⁵ + 70u⁶ − 20u⁷ of the way at u.
+    const int step = o == 0 ? (steps + 1) / 2 : steps;
+    const double u = step / (steps + 1.0);
+    const double along = 35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
+    const Eigen::Vector3d centre(length * along, end_y * along + 0.2 * (2 * unit(rng) - 1), 1.0 + 0.2 * (2 * unit(rng) - 1));
+    const double room = std::min(centre.x() - inflation, length - centre.x() - inflation);
+    const Eigen::Vector3d half(std::clamp(0.1 + 0.25 * unit(rng), 0.02, std::max(room, 0.02)), 0.1 + 0.25 * unit(rng),
+                               0.1 + 0.25 * unit(rng));
+    problem.obstacles.push_back({"box" + std::to_string(o),
+                                 geometry::ConvexPolytope::from_box({centre - half, centre + half}), {}, {}});
+  }
+  return problem;
+}
+
+// The reference: x, y, z in the power basis, the overlap rows (7.6) between consecutive
+// steps, and for every interior step and obstacle a face of the inflated box; the minimum
+// over every assignment. (The keyframes' disjunctions hold for any plan: they are fixed.)
+double enumerated_optimum(const Problem& problem) {
+  const Vehicle& vehicle = problem.vehicles[0];
+  const int n = problem.basis.coefficients, k = problem.basis.minimize_derivative;
+  std::vector<double> times;
+  for (const Keyframe& keyframe : vehicle.keyframes) times.push_back(keyframe.time);
+  const int block = n * (static_cast<int>(times.size()) - 1), variables = 3 * block;
+  solvers::DenseQp qp;
+  qp.hessian = Eigen::MatrixXd::Zero(variables, variables);
+  qp.linear_cost = Eigen::VectorXd::Zero(variables);
+  std::vector<Eigen::RowVectorXd> equalities;
+  std::vector<double> equality_values;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<FixedValues> fixed;
+    for (const Keyframe& keyframe : vehicle.keyframes) fixed.push_back(keyframe.fixed[a]);
+    const testing::ReferenceQp axis = testing::reference_qp(times, fixed, n, k);
+    qp.hessian.block(a * block, a * block, block, block) = axis.hessian.cast<double>();
+    for (size_t r = 0; r < axis.rows.size(); ++r) {
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
+      row.segment(a * block, block) = axis.rows[r].cast<double>().transpose();
+      equalities.push_back(row);
+      equality_values.push_back(static_cast<double>(axis.values[r]));
+    }
+  }
+  qp.equality_matrix.resize(static_cast<Eigen::Index>(equalities.size()), variables);
+  qp.equality_values.resize(static_cast<Eigen::Index>(equalities.size()));
+  for (size_t r = 0; r < equalities.size(); ++r) {
+    qp.equality_matrix.row(r) = equalities[r];
+    qp.equality_values[r] = equality_values[r];
+  }
+  const int steps = problem.collision.steps_per_segment;
+  const double T = times[1] - times[0];
+  auto position_row = [&](double t, int a) {
+    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
+    row.segment(a * block, block) = testing::reference_row(times, n, 0, t, 0).cast<double>().transpose();
+    return row;
+  };
+  const Eigen::Vector3d size(vehicle_model(vehicle).collision_box.data());
+  std::vector<Eigen::RowVectorXd> inequalities;
+  std::vector<double> inequality_values;
+  for (int s = 0; s <= steps && problem.collision.overlap; ++s)
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::RowVectorXd difference = position_row(T * s / (steps + 1), a) - position_row(T * (s + 1) / (steps + 1), a);
+      inequalities.push_back(difference);
+      inequalities.push_back(-difference);
+      inequality_values.push_back(size[a]);
+      inequality_values.push_back(size[a]);
+    }
+  // Faces: per (obstacle, interior step), "outside face f" as a row and a value.
+  std::vector<std::vector<std::pair<Eigen::RowVectorXd, double>>> disjunctions;
+  for (const Obstacle& obstacle : problem.obstacles)
+    for (int s = 1; s <= steps; ++s) {
+      const double t = T * s / (steps + 1);
+      const geometry::ConvexPolytope grown = obstacle.at(t).inflated(size, problem.collision.margin);
+      std::vector<std::pair<Eigen::RowVectorXd, double>> faces;
+      for (int f = 0; f < grown.faces(); ++f) {
+        Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
+        for (int a = 0; a < 3; ++a) row -= grown.normals(f, a) * position_row(t, a);
+        faces.emplace_back(row, -grown.offsets[f]);
+      }
+      disjunctions.push_back(faces);
+    }
+  std::vector<int> choice(disjunctions.size(), 0);
+  double best = INFINITY;
+  for (;;) {
+    solvers::DenseQp node = qp;
+    const size_t rows = inequalities.size() + disjunctions.size();
+    node.inequality_matrix.resize(static_cast<Eigen::Index>(rows), variables);
+    node.inequality_values.resize(static_cast<Eigen::Index>(rows));
+    for (size_t r = 0; r < inequalities.size(); ++r) {
+      node.inequality_matrix.row(r) = inequalities[r];
+      node.inequality_values[r] = inequality_values[r];
+    }
+    for (size_t d = 0; d < disjunctions.size(); ++d) {
+      node.inequality_matrix.row(inequalities.size() + d) = disjunctions[d][choice[d]].first;
+      node.inequality_values[inequalities.size() + d] = disjunctions[d][choice[d]].second;
+    }
+    const solvers::QpResult result = solvers::DualActiveSetQp().solve(node);
+    if (result.optimal()) best = std::min(best, result.objective);
+    size_t d = 0;
+    while (d < disjunctions.size() && ++choice[d] == static_cast<int>(disjunctions[d].size())) choice[d++] = 0;
+    if (d == disjunctions.size()) return best;
+  }
+}
+
+// 100 seeded cases (1 obstacle with 2–4 steps, 2 obstacles with 2 steps, or with the overlap
+// rows 1 obstacle with 3 steps: up to 6⁴ = 1296 face assignments each): the planner's cost equals the enumerated optimum to 1e-8
+// relative (both are exact QP optima in different bases; rounding is ~1e-12), and its
+// positions at the steps are outside every inflated obstacle.
+TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
+  std::mt19937 rng(77);
+  int detours = 0, feasible = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const int obstacles = trial % 3 == 2 ? 2 : 1;
+    const bool overlap = trial % 2 == 1;
+    const Problem problem = random_problem(rng, overlap ? 1 : obstacles, overlap ? 3 : obstacles == 2 ? 2 : 2 + trial % 3, overlap);
+    const Plan plan = plan_keyframes(problem, {.feasibility = false});
+    const double reference = enumerated_optimum(problem);
+    if (!std::isfinite(reference)) {
+      EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
+      continue;
+    }
+    ASSERT_EQ(plan.status, PlanStatus::kOptimal) << trial << ": " << plan.report();
+    ++feasible;
+    const VehiclePlan& vehicle = plan.vehicles[0];
+    EXPECT_NEAR(vehicle.cost, reference, 1e-8 * reference) << trial;
+    const ObstacleSearch& search = *vehicle.obstacle_search;
+    EXPECT_NEAR(search.bound, vehicle.cost, 1e-8 * vehicle.cost);
+    detours += search.disjunctions_used > 0;
+    const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+    const int steps = problem.collision.steps_per_segment;
+    for (const Obstacle& obstacle : problem.obstacles)
+      for (int s = 1; s <= steps; ++s) {
+        const double t = vehicle.end_time() * s / (steps + 1);
+        const Eigen::Vector3d p(vehicle.axis(Axis::kX).evaluate(t), vehicle.axis(Axis::kY).evaluate(t),
+                                vehicle.axis(Axis::kZ).evaluate(t));
+        EXPECT_GE(obstacle.at(t).inflated(size, problem.collision.margin).signed_face_distance(p), -1e-8) << trial;
+      }
+  }
+  EXPECT_GT(detours, 60);  // most cases really had to go around something
+  EXPECT_GT(feasible, 80);
+}
+
+// Bad obstacle input is named: overlapping shapes in one entry, an empty box, a keyframe
+// inside an inflated obstacle, a flat vertex set, nonsense collision options.
+TEST(Obstacles, BadObstaclesAreNamed) {
+  const char* header = R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q", "keyframes": [
+      {"t": 0, "position": [0, 0, 1]}, {"t": 3, "position": [4, 0, 1]}]}], )";
+  const std::pair<const char*, const char*> cases[] = {
+      {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [2,2,2]}, "vertices": [[0,0,0]]}]})", "obstacles[0]"},
+      {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [1,2,2]}}]})", "obstacles[0].box"},
+      {R"("obstacles": [{"id": "a", "box": {"min": [3.8,-1,0], "max": [4.5,1,2]}}]})", "vehicles[0].keyframes[1].position"},
+      {R"("obstacles": [{"id": "a", "vertices": [[0,0,0],[1,0,0],[0,1,0],[1,1,0]]}]})", "obstacles[0]"},
+      {R"("obstacles": [], "collision": {"steps_per_segment": 0}})", "collision.steps_per_segment"},
+      {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [2,2,2]}}, {"id": "a", "box": {"min": [1,1,5], "max": [2,2,6]}}]})", "obstacles[1].id"},
+  };
+  for (const auto& [tail, path] : cases) {
+    const ProblemReadResult read = read_problem_text(std::string(header) + tail);
+    ASSERT_FALSE(read.problem) << tail;
+    bool named = false;
+    for (const ValidationError& e : read.errors) named |= e.path == path;
+    EXPECT_TRUE(named) << tail << " -> " << to_string(read.errors.front());
+  }
+}
+
+}  // namespace
+}  // namespace snapplan::planner
