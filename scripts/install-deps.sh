@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   cmake g++ make pkg-config
-  libeigen3-dev libsuitesparse-dev nlohmann-json3-dev libcli11-dev coinor-libipopt-dev libnlopt-cxx-dev
+  libeigen3-dev libsuitesparse-dev nlohmann-json3-dev libcli11-dev coinor-libipopt-dev libnlopt-cxx-dev libfcl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-jsonschema  # tests: the JSON Schemas are checked against real files
 )

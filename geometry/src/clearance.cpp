@@ -1,0 +1,146 @@
+#include "snapplan/geometry/clearance.h"
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace snapplan::geometry {
+
+std::vector<Eigen::Vector3d> polytope_vertices(const ConvexPolytope& polytope) {
+  const int f = polytope.faces();
+  std::vector<Eigen::Vector3d> vertices;
+  double scale = 1.0;
+  for (int i = 0; i < f; ++i) scale = std::max(scale, std::abs(polytope.offsets[i]));
+  for (int i = 0; i < f; ++i)
+    for (int j = i + 1; j < f; ++j)
+      for (int k = j + 1; k < f; ++k) {
+        Eigen::Matrix3d a;
+        a << polytope.normals.row(i), polytope.normals.row(j), polytope.normals.row(k);
+        if (std::abs(a.determinant()) < 1e-12) continue;
+        const Eigen::Vector3d p = a.partialPivLu().solve(Eigen::Vector3d(polytope.offsets[i], polytope.offsets[j], polytope.offsets[k]));
+        if (polytope.signed_face_distance(p) > 1e-9 * scale) continue;
+        if (std::none_of(vertices.begin(), vertices.end(), [&](const Eigen::Vector3d& q) { return (q - p).norm() < 1e-9 * scale; }))
+          vertices.push_back(p);
+      }
+  if (vertices.size() < 4) return {};
+  // Bounded exactly when the hull of the vertices is the polytope: an unbounded one has a
+  // face (or recession direction) that the vertices' hull closes with a face of its own.
+  try {
+    const ConvexPolytope hull = ConvexPolytope::from_vertices(vertices);
+    for (int h = 0; h < hull.faces(); ++h) {
+      bool original = false;
+      for (int i = 0; i < f && !original; ++i)
+        original = (hull.normals.row(h) - polytope.normals.row(i)).norm() < 1e-7 &&
+                   std::abs(hull.offsets[h] - polytope.offsets[i]) < 1e-7 * scale;
+      if (!original) return {};
+    }
+  } catch (const std::invalid_argument&) {
+    return {};
+  }
+  return vertices;
+}
+
+namespace {
+
+// An FCL convex shape: the vertices, and each face's vertices ordered counter-clockwise as
+// seen from outside.
+std::shared_ptr<fcl::CollisionGeometryd> convex_geometry(const ConvexPolytope& polytope) {
+  const std::vector<Eigen::Vector3d> points = polytope_vertices(polytope);
+  if (points.empty()) throw std::invalid_argument("an obstacle for the clearance check must be a bounded polytope");
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(points.begin(), points.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  int count = 0;
+  for (int f = 0; f < polytope.faces(); ++f) {
+    const Eigen::Vector3d n = polytope.normals.row(f).transpose();
+    std::vector<int> on;
+    for (int v = 0; v < static_cast<int>(points.size()); ++v)
+      if (std::abs(n.dot(points[v]) - polytope.offsets[f]) < 1e-9 * (1 + std::abs(polytope.offsets[f]))) on.push_back(v);
+    if (on.size() < 3) continue;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int v : on) centre += points[v];
+    centre /= static_cast<double>(on.size());
+    const Eigen::Vector3d u = (points[on[0]] - centre).normalized(), w = n.cross(u);
+    std::sort(on.begin(), on.end(), [&](int a, int b) {
+      return std::atan2((points[a] - centre).dot(w), (points[a] - centre).dot(u)) <
+             std::atan2((points[b] - centre).dot(w), (points[b] - centre).dot(u));
+    });
+    faces->push_back(static_cast<int>(on.size()));
+    faces->insert(faces->end(), on.begin(), on.end());
+    ++count;
+  }
+  return std::make_shared<fcl::Convexd>(vertices, count, faces);
+}
+
+// A box obstacle (six axis-aligned faces) as an FCL box and its centre; nullptr otherwise.
+std::shared_ptr<fcl::CollisionGeometryd> box_geometry(const ConvexPolytope& polytope, Eigen::Vector3d& centre) {
+  if (polytope.faces() != 6) return nullptr;
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(NAN), high = Eigen::Vector3d::Constant(NAN);
+  for (int f = 0; f < 6; ++f) {
+    const Eigen::Vector3d n = polytope.normals.row(f).transpose();
+    int axis;
+    if (std::abs(std::abs(n.maxCoeff(&axis)) - 1.0) > 1e-12 && std::abs(std::abs(n.minCoeff(&axis)) - 1.0) > 1e-12) return nullptr;
+    if (std::abs(n.norm() - std::abs(n[axis])) > 1e-12) return nullptr;
+    if (n[axis] > 0) high[axis] = polytope.offsets[f];
+    else low[axis] = -polytope.offsets[f];
+  }
+  if (!low.allFinite() || !high.allFinite() || !((high - low).array() > 0).all()) return nullptr;
+  centre = 0.5 * (low + high);
+  const Eigen::Vector3d size = high - low;
+  return std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+}
+
+}  // namespace
+
+struct ClearanceQuery::Shapes {
+  std::shared_ptr<fcl::CollisionGeometryd> vehicle;
+  std::vector<std::shared_ptr<fcl::CollisionGeometryd>> obstacles;
+  std::vector<Eigen::Vector3d> origins;  // where each obstacle geometry is centred
+};
+
+ClearanceQuery::ClearanceQuery(VehicleShape shape, const Eigen::Vector3d& size, const std::vector<ConvexPolytope>& obstacles)
+    : shapes_(std::make_unique<Shapes>()) {
+  if (!((size.array() > 0).all()) || !size.allFinite()) throw std::invalid_argument("the vehicle size must be positive");
+  if (shape == VehicleShape::kBox) shapes_->vehicle = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+  else shapes_->vehicle = std::make_shared<fcl::Cylinderd>(0.5 * std::max(size.x(), size.y()), size.z());
+  for (const ConvexPolytope& obstacle : obstacles) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    auto geometry = box_geometry(obstacle, centre);
+    if (!geometry) geometry = convex_geometry(obstacle);
+    shapes_->obstacles.push_back(std::move(geometry));
+    shapes_->origins.push_back(centre);
+  }
+}
+
+ClearanceQuery::~ClearanceQuery() = default;
+ClearanceQuery::ClearanceQuery(ClearanceQuery&&) noexcept = default;
+ClearanceQuery& ClearanceQuery::operator=(ClearanceQuery&&) noexcept = default;
+
+int ClearanceQuery::obstacles() const { return static_cast<int>(shapes_->obstacles.size()); }
+
+ClearanceQuery::Answer ClearanceQuery::query(int obstacle, const Eigen::Vector3d& position,
+                                             const Eigen::Vector3d& offset) const {
+  fcl::Transform3d vehicle_pose = fcl::Transform3d::Identity();
+  vehicle_pose.translation() = position;
+  fcl::Transform3d obstacle_pose = fcl::Transform3d::Identity();
+  obstacle_pose.translation() = shapes_->origins[obstacle] + offset;
+  const fcl::CollisionObjectd a(shapes_->vehicle, vehicle_pose), b(shapes_->obstacles[obstacle], obstacle_pose);
+  fcl::CollisionRequestd collision_request;
+  fcl::CollisionResultd collision_result;
+  fcl::collide(&a, &b, collision_request, collision_result);
+  if (collision_result.isCollision()) return {true, 0.0};
+  fcl::DistanceRequestd request;
+  request.gjk_solver_type = fcl::GST_INDEP;
+  fcl::DistanceResultd result;
+  fcl::distance(&a, &b, request, result);
+  return {false, result.min_distance};
+}
+
+}  // namespace snapplan::geometry
