@@ -2,7 +2,7 @@
 // fly plans.
 //
 // Exit codes: 0 success; 2 invalid input file; 3 no plan (infeasible constraints, a failed
-// solve, or an unsafe plan, §6.3.3, written for diagnosis); 4 a file could not be written;
+// solve, or an unsafe or colliding plan, written for diagnosis); 4 a file could not be written;
 // 5 an internal error; a bad command line gets CLI11's message and its code (≥ 100).
 #include "snapplan/planner/flight_simulator.h"
 #include "snapplan/planner/keyframe_planner.h"
@@ -53,8 +53,9 @@ int run_plan(const std::string& problem_path, const std::string& output, bool mo
     return kExitInvalidInput;
   }
   const Plan plan = plan_keyframes(*read.problem, options);
-  if (plan.status == PlanStatus::kUnsafe) {
-    // §6.3.3: the caller keeps its current plan; the file holds both safety checks.
+  if (plan.status == PlanStatus::kUnsafe || plan.status == PlanStatus::kCollision) {
+    // §6.3.3: the caller keeps its current plan; the file holds both safety checks. A
+    // collision: the file holds the plan and where its shape hits, for diagnosis.
     std::cerr << problem_path << ": " << plan.report();
     return write_text(output, write_plan_text(plan, {.monomial = monomial})) ? kExitSolveFailed : kExitOutputFailed;
   }

@@ -154,7 +154,10 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
       EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
       continue;
     }
-    ASSERT_EQ(plan.status, PlanStatus::kOptimal) << trial << ": " << plan.report();
+    // Between its few steps the plan may clip a box: then the FCL check says so.
+    ASSERT_TRUE(plan.status == PlanStatus::kOptimal || plan.status == PlanStatus::kCollision)
+        << trial << ": " << plan.report();
+    ASSERT_EQ(plan.status == PlanStatus::kCollision, plan.vehicles[0].clearance->collision);
     ++feasible;
     const VehiclePlan& vehicle = plan.vehicles[0];
     EXPECT_NEAR(vehicle.cost, reference, 1e-8 * reference) << trial;
@@ -173,6 +176,42 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
   }
   EXPECT_GT(detours, 60);  // most cases really had to go around something
   EXPECT_GT(feasible, 80);
+}
+
+// A planted collision: a thin wall across the straight path, checked at only 4 steps, is
+// passed between steps; the FCL check catches it (status collision, the wall, a time at
+// which the analytic box overlap confirms it). With 40 steps the plan goes around, and the
+// clearance reported is positive and matches the analytic box distance at its time (1e-9).
+TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
+  Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 4, 0, 1)});
+  const geometry::AxisAlignedBox wall{{1.9, -0.6, 0.0}, {2.1, 0.6, 2.0}};
+  problem.obstacles.push_back({"wall", geometry::ConvexPolytope::from_box(wall), {}, {}});
+  problem.collision.steps_per_segment = 4;
+  problem.collision.overlap = false;
+  const Plan clipped = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(clipped.status, PlanStatus::kCollision) << clipped.report();
+  const ClearanceReport& hit = *clipped.vehicles[0].clearance;
+  EXPECT_EQ(hit.collision_obstacle, "wall");
+  const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+  auto position = [](const VehiclePlan& v, double t) {
+    return Eigen::Vector3d(v.axis(Axis::kX).evaluate(t), v.axis(Axis::kY).evaluate(t), v.axis(Axis::kZ).evaluate(t));
+  };
+  const Eigen::Vector3d at = position(clipped.vehicles[0], hit.collision_time);
+  EXPECT_TRUE(((at - 0.5 * (wall.min + wall.max)).cwiseAbs().array() <= (0.5 * (wall.max - wall.min) + 0.5 * size).array()).all());
+  EXPECT_NE(clipped.message.find("steps_per_segment"), std::string::npos);
+
+  problem.collision.steps_per_segment = 40;
+  const Plan around = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(around.status, PlanStatus::kOptimal) << around.report();
+  const ClearanceReport& clear = *around.vehicles[0].clearance;
+  EXPECT_FALSE(clear.collision);
+  EXPECT_GT(clear.lower_bound, 0.0);
+  EXPECT_LE(clear.lower_bound, clear.clearance);
+  const Eigen::Vector3d p = position(around.vehicles[0], clear.time);
+  Eigen::Vector3d gap;
+  for (int a = 0; a < 3; ++a)
+    gap[a] = std::max({0.0, wall.min[a] - (p[a] + size[a] / 2), (p[a] - size[a] / 2) - wall.max[a]});
+  EXPECT_NEAR(clear.clearance, gap.norm(), 1e-9);
 }
 
 // Bad obstacle input is named: overlapping shapes in one entry, an empty box, a keyframe

@@ -224,6 +224,10 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     vehicle_plan.constraint_violation =
         dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
   vehicle_plan.obstacle_search = std::move(search);
+  if (!problem.obstacles.empty()) {
+    vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
+    if (vehicle_plan.clearance->collision) status = PlanStatus::kCollision;
+  }
   if (options_.feasibility) vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
   return status;
 }
@@ -239,6 +243,7 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     return plan;
   }
   bool unsafe = false;
+  std::string collision;  // the first vehicle whose shape hits an obstacle
   PlanStatus searched = PlanStatus::kOptimal;  // kFeasible or kTimeout when a search limit stopped a proof
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
     const Vehicle& vehicle = problem.vehicles[index];
@@ -246,6 +251,15 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     const PlanStatus status = plan_vehicle(problem, index, vehicle, vehicle_plan, plan);
     if (status == PlanStatus::kFeasible || status == PlanStatus::kTimeout) {
       if (searched != PlanStatus::kTimeout) searched = status;
+    } else if (status == PlanStatus::kCollision) {
+      if (collision.empty()) {
+        const ClearanceReport& c = *vehicle_plan.clearance;
+        std::ostringstream reason;
+        reason << "vehicle \"" << vehicle.id << "\" collides with obstacle \"" << c.collision_obstacle << "\" at t = "
+               << c.collision_time << " s between the collision time steps: use more collision.steps_per_segment or "
+               << "a larger collision.margin";
+        collision = reason.str();
+      }
     } else if (status != PlanStatus::kOptimal) {
       plan.status = status;
       plan.vehicles.clear();
@@ -276,6 +290,11 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     plan.vehicles.push_back(std::move(vehicle_plan));
   }
   plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!collision.empty()) {  // never returned as a plan: the file keeps it for diagnosis
+    plan.status = PlanStatus::kCollision;
+    plan.message = collision;
+    return plan;
+  }
   if (unsafe) {
     plan.status = PlanStatus::kUnsafe;
     plan.message = "the plan exceeds the safety thresholds, and so does its fallback with the final velocity free "

@@ -23,4 +23,8 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
                                   Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
                                   ObstacleSearch& search);
 
+// The FCL clearance check of a planned trajectory (ClearanceReport in plan.h): the real
+// shape, not inflated, along the whole trajectory against every obstacle.
+ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, const VehiclePlan& plan);
+
 }  // namespace snapplan::planner

@@ -14,6 +14,7 @@ std::string_view to_string(PlanStatus status) {
     case PlanStatus::kUnsafe: return "unsafe";
     case PlanStatus::kFeasible: return "feasible";
     case PlanStatus::kTimeout: return "timeout";
+    case PlanStatus::kCollision: return "collision";
   }
   return "unknown";
 }
@@ -114,6 +115,12 @@ std::string Plan::report() const {
           << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3 << " ms, total "
           << s->time_s * 1e3 << " ms; n_c = " << s->n_c << " (7.9), n_b = " << s->n_b << " (7.10), "
           << s->face_binaries << " big-M binaries (7.5)\n";
+    }
+    if (const auto& c = vehicle.clearance) {
+      out << "    clearance (FCL, vehicle " << c->shape << "): ";
+      if (c->collision) out << "COLLISION with \"" << c->collision_obstacle << "\" at t = " << c->collision_time << " s";
+      else out << c->clearance << " m from \"" << c->obstacle << "\" at t = " << c->time << " s, at least " << c->lower_bound << " m everywhere";
+      out << " (" << c->samples << " samples every " << c->spacing * 1e3 << " ms)\n";
     }
     if (const auto& report = vehicle.feasibility) write_feasibility(out, *report);
   }

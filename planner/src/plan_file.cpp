@@ -102,6 +102,39 @@ ObstacleSearch read_obstacle_search(Reader& reader, const json& value, const std
   return s;
 }
 
+json clearance_json(const ClearanceReport& c) {
+  json out = {{"shape", c.shape},         {"clearance", c.clearance}, {"lower_bound", c.lower_bound},
+              {"t", c.time},              {"obstacle", c.obstacle},   {"collision", c.collision},
+              {"samples", c.samples},     {"spacing", c.spacing}};
+  if (c.collision) {
+    out["collision_time"] = c.collision_time;
+    out["collision_obstacle"] = c.collision_obstacle;
+  }
+  return out;
+}
+
+ClearanceReport read_clearance(Reader& reader, const json& value, const std::string& path) {
+  ClearanceReport c;
+  if (!reader.object(value, path,
+                     {"shape", "clearance", "lower_bound", "t", "obstacle", "collision", "samples", "spacing",
+                      "collision_time", "collision_obstacle"}))
+    return c;
+  Fields fields(reader, value, path);
+  fields.string("shape", c.shape);
+  fields.number("clearance", c.clearance);
+  fields.number("lower_bound", c.lower_bound);
+  fields.number("t", c.time);
+  fields.string("obstacle", c.obstacle);
+  fields.boolean("collision", c.collision);
+  fields.integer("samples", c.samples);
+  fields.number("spacing", c.spacing);
+  if (c.collision) {
+    fields.number("collision_time", c.collision_time);
+    fields.string("collision_obstacle", c.collision_obstacle);
+  }
+  return c;
+}
+
 json segment_times_json(const SegmentTimeResult& r) {
   return {{"method", to_string(r.method)},
           {"time_penalty", r.time_penalty},
@@ -329,6 +362,7 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
     if (json parameters = json_fields::vehicle_parameters_json(vehicle.parameters); !parameters.empty())
       vehicles.back()["parameters"] = parameters;
     if (vehicle.obstacle_search) vehicles.back()["obstacle_search"] = obstacle_search_json(*vehicle.obstacle_search);
+    if (vehicle.clearance) vehicles.back()["clearance"] = clearance_json(*vehicle.clearance);
     if (vehicle.feasibility) vehicles.back()["feasibility"] = feasibility_json(*vehicle.feasibility);
     if (vehicle.safety) vehicles.back()["safety"] = safety_json(*vehicle.safety);
   }
@@ -365,7 +399,7 @@ PlanReadResult read_plan_text(std::string_view text) {
       bool known = false;
       for (PlanStatus s : {PlanStatus::kNotRun, PlanStatus::kOptimal, PlanStatus::kInvalid,
                            PlanStatus::kSolverFailed, PlanStatus::kInfeasible, PlanStatus::kUnsafe,
-                           PlanStatus::kFeasible, PlanStatus::kTimeout})
+                           PlanStatus::kFeasible, PlanStatus::kTimeout, PlanStatus::kCollision})
         if (*value == to_string(s)) {
           plan.status = s;
           known = true;
@@ -423,7 +457,7 @@ PlanReadResult read_plan_text(std::string_view text) {
     const json& entry = (*vehicles)[v];
     if (!reader.object(entry, path,
                        {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation", "segment_times",
-                        "parameters", "feasibility", "safety", "obstacle_search"}))
+                        "parameters", "feasibility", "safety", "obstacle_search", "clearance"}))
       continue;
     VehiclePlan vehicle;
     if (const json* id = required(entry, path, "id"))
@@ -453,6 +487,8 @@ PlanReadResult read_plan_text(std::string_view text) {
     if (entry.contains("feasibility"))
       vehicle.feasibility = read_feasibility(reader, entry["feasibility"], member_path(path, "feasibility"));
     if (entry.contains("safety")) vehicle.safety = read_safety(reader, entry["safety"], member_path(path, "safety"));
+    if (entry.contains("clearance"))
+      vehicle.clearance = read_clearance(reader, entry["clearance"], member_path(path, "clearance"));
     if (entry.contains("obstacle_search"))
       vehicle.obstacle_search =
           read_obstacle_search(reader, entry["obstacle_search"], member_path(path, "obstacle_search"));

@@ -1,5 +1,6 @@
 #include "snapplan/planner/problem.h"
 
+#include "snapplan/geometry/clearance.h"
 #include "snapplan/planner/vehicle_model.h"
 
 #include <Eigen/Dense>
@@ -223,6 +224,8 @@ void validate_obstacles(const Problem& problem, std::vector<ValidationError>& er
     else if (!ids.insert(obstacle.id).second) errors.push_back({path + ".id", "\"" + obstacle.id + "\" is used twice"});
     if (obstacle.shape.faces() == 0 || !obstacle.shape.normals.allFinite() || !obstacle.shape.offsets.allFinite())
       errors.push_back({path, "needs a shape with finite faces (box, polytope or vertices)"});
+    else if (geometry::polytope_vertices(obstacle.shape).empty())
+      errors.push_back({path, "must be a bounded polytope with volume (the clearance check needs its vertices)"});
     for (double v : obstacle.velocity)
       if (!std::isfinite(v) || std::abs(v) > kMaxMagnitude) errors.push_back({path + ".velocity", "must be finite"});
     if (!obstacle.path.empty() && obstacle.velocity != std::array<double, 3>{})
@@ -242,6 +245,8 @@ void validate_obstacles(const Problem& problem, std::vector<ValidationError>& er
   if (!(c.margin >= 0.0) || !std::isfinite(c.margin)) errors.push_back({"collision.margin", "must be a finite number >= 0"});
   if (!(c.time_limit_s > 0.0)) errors.push_back({"collision.time_limit_s", "must be positive"});
   if (c.node_limit < 1) errors.push_back({"collision.node_limit", "must be at least 1"});
+  if (!(c.check_resolution > 0.0) || !std::isfinite(c.check_resolution))
+    errors.push_back({"collision.check_resolution", "must be a positive number (m)"});
   if (!(c.relative_gap >= 0.0) || !std::isfinite(c.relative_gap))
     errors.push_back({"collision.relative_gap", "must be a finite number >= 0"});
   if (!problem.obstacles.empty() && problem.time.optimize)

@@ -273,8 +273,14 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
 
 void read_collision(Reader& reader, const json& value, CollisionOptions& collision) {
   if (!reader.object(value, "collision",
-                     {"steps_per_segment", "overlap", "margin", "time_limit_s", "node_limit", "relative_gap"}))
+                     {"steps_per_segment", "overlap", "margin", "time_limit_s", "node_limit", "relative_gap", "shape",
+                      "check_resolution"}))
     return;
+  if (value.contains("shape"))
+    if (auto shape = reader.string(value["shape"], "collision.shape")) {
+      if (*shape != "box" && *shape != "cylinder") reader.error("collision.shape", "must be \"box\" or \"cylinder\"");
+      collision.cylinder = *shape == "cylinder";
+    }
   if (auto steps = optional_integer(reader, value, "collision", "steps_per_segment", collision.steps_per_segment))
     collision.steps_per_segment = *steps;
   if (value.contains("overlap"))
@@ -282,7 +288,10 @@ void read_collision(Reader& reader, const json& value, CollisionOptions& collisi
   if (auto nodes = optional_integer(reader, value, "collision", "node_limit", static_cast<int>(collision.node_limit)))
     collision.node_limit = *nodes;
   const std::pair<const char*, double*> numbers[] = {
-      {"margin", &collision.margin}, {"time_limit_s", &collision.time_limit_s}, {"relative_gap", &collision.relative_gap}};
+      {"margin", &collision.margin},
+      {"time_limit_s", &collision.time_limit_s},
+      {"relative_gap", &collision.relative_gap},
+      {"check_resolution", &collision.check_resolution}};
   for (const auto& [name, target] : numbers)
     if (value.contains(name))
       if (auto number = reader.number(value[name], member_path("collision", name))) *target = *number;

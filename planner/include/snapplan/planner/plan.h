@@ -23,6 +23,7 @@ enum class PlanStatus {
   kUnsafe,        // the plan and its fallback exceed the safety thresholds (§6.3.3): keep the current plan
   kFeasible,      // every constraint holds, but a search limit stopped the proof of optimality: see the gap
   kTimeout,       // the time limit stopped the search: the best plan found and its gap
+  kCollision,     // the plan's vehicle shape hits an obstacle between the time steps: see clearance
 };
 std::string_view to_string(PlanStatus status);
 
@@ -121,6 +122,23 @@ struct ObstacleSearch {
   double cost = 0.0, bound = 0.0, gap = 0.0;
 };
 
+// The FCL check of the real vehicle shape along the whole trajectory (obstacle_avoidance.h):
+// positions every `spacing` s; between samples the vehicle moves relative to any obstacle by
+// at most (peak speed + obstacle speed) · spacing / 2, so no point of the trajectory is
+// closer than `lower_bound`.
+struct ClearanceReport {
+  std::string shape;           // "box" or "cylinder"
+  double clearance = 0.0;      // smallest sampled distance to any obstacle, m (0 in collision)
+  double lower_bound = 0.0;    // clearance − the motion between samples: certified
+  double time = 0.0;           // where the smallest clearance is
+  std::string obstacle;
+  bool collision = false;
+  double collision_time = 0.0;  // the first sampled collision
+  std::string collision_obstacle;
+  int samples = 0;
+  double spacing = 0.0;        // s
+};
+
 struct VehiclePlan {
   std::string id;
   std::string model;
@@ -133,6 +151,7 @@ struct VehiclePlan {
   std::optional<FeasibilityReport> feasibility;    // PlanOptions::feasibility
   std::optional<SafetyReport> safety;              // when the vehicle has safety thresholds
   std::optional<ObstacleSearch> obstacle_search;   // when the problem has obstacles
+  std::optional<ClearanceReport> clearance;        // when the problem has obstacles
 
   const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
   double start_time() const { return axes.front().start_time(); }

@@ -153,6 +153,11 @@ struct CollisionOptions {
   int steps_per_segment = 16;  // n_k
   bool overlap = true;
   double margin = 0.05;        // m
+  // The clearance check (FCL) of the real shape: the vehicle's collision box, or the
+  // tip-to-tip cylinder; samples close enough that the motion between them is at most
+  // `check_resolution`.
+  bool cylinder = false;
+  double check_resolution = 1e-3;  // m
   double time_limit_s = 10.0;
   long node_limit = 200000;
   double relative_gap = 1e-6;
