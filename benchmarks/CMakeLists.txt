@@ -13,6 +13,7 @@ snapplan_add_benchmark(bench_fixed_terminal_time bench_fixed_terminal_time.cpp)
 snapplan_add_benchmark(bench_qp bench_qp.cpp)
 snapplan_add_benchmark(bench_segment_times bench_segment_times.cpp)
 snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
+snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
 
 # The smallest case of every benchmark also runs as a test, so benchmarks never rot.
 add_test(NAME benchmark.keyframe_solve.smallest
@@ -24,3 +25,4 @@ add_test(NAME benchmark.qp.smallest
 add_test(NAME benchmark.segment_times.smallest
          COMMAND bench_segment_times --benchmark_filter=/5$|/10$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.flatness.smallest COMMAND bench_flatness --benchmark_filter=Only|AndFlatness|/2$ --benchmark_min_time=0.001)
+add_test(NAME benchmark.obstacles.smallest COMMAND bench_obstacles --benchmark_filter=/24$ --benchmark_min_time=0.001)

@@ -3,6 +3,7 @@
 // as a test): each says where it comes from in the thesis.
 #include "snapplan/planner/problem.h"
 
+#include <string>
 #include <vector>
 
 namespace snapplan::scenarios {
@@ -59,6 +60,26 @@ inline Problem thrown_hoop(double goal_x = 1.6, double dy = 0.0, double goal_z =
   vehicle.id = "quad";
   vehicle.keyframes = {start, end};
   problem.vehicles.push_back(std::move(vehicle));
+  return problem;
+}
+
+// Thesis §7.2.3–7.2.4, in the spirit of Fig. 7.2 (one quadrotor, four box obstacles,
+// n_p = 15, n_k = 16): from (0, 0, 1) to (6, 0, 1) in 6 s through staggered boxes.
+inline Problem four_obstacles(int steps = 16) {
+  Problem problem = with_rest_ends({point(0, 0, 0, 1), point(6, 6, 0, 1)});
+  problem.basis.coefficients = 15;
+  problem.collision.steps_per_segment = steps;
+  problem.collision.margin = 0.2;
+  const double boxes[4][6] = {{1.0, -1.5, 0.0, 1.4, 0.3, 2.5},
+                              {2.4, -0.2, 0.0, 2.8, 1.5, 2.5},
+                              {3.6, -1.5, 0.0, 4.0, 0.2, 2.5},
+                              {4.8, -0.4, 0.0, 5.2, 1.2, 2.5}};
+  for (int o = 0; o < 4; ++o)
+    problem.obstacles.push_back({"box" + std::to_string(o),
+                                 geometry::ConvexPolytope::from_box({{boxes[o][0], boxes[o][1], boxes[o][2]},
+                                                                     {boxes[o][3], boxes[o][4], boxes[o][5]}}),
+                                 {},
+                                 {}});
   return problem;
 }
 

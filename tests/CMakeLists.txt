@@ -25,6 +25,7 @@ snapplan_add_test(test_obstacles test_obstacles.cpp reference_min_snap.cpp)
 snapplan_add_test(test_segment_times test_segment_times.cpp)
 snapplan_add_test(test_problem_file test_problem_file.cpp)
 snapplan_add_test(test_plan_file test_plan_file.cpp)
+target_compile_definitions(test_plan_file PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 snapplan_add_test(test_geometry test_geometry.cpp)
 
 # Every example problem plans from the command line (the README's examples included).

@@ -96,6 +96,7 @@ TEST(Clearance, FclAgreesWithTheAnalyticBoxDistance) {
     const double analytic = gap.norm();
     const bool overlap = ((p - centre).cwiseAbs().array() < (half + vehicle / 2).array()).all();
     const ClearanceQuery::Answer answer = query.query(0, p, Eigen::Vector3d::Zero());
+    EXPECT_NEAR(query.bounding_distance(0, p, Eigen::Vector3d::Zero()), analytic, 1e-12);  // boxes: the bound is exact
     if (overlap) {
       EXPECT_TRUE(answer.collides) << trial;
       ++colliding;

@@ -68,6 +68,23 @@ TEST(PlanFile, ReportsAndParametersRoundTrip) {
   }
 }
 
+// A plan around obstacles — with its obstacle search and clearance report — reads back to
+// a plan that writes the same text; so does a colliding one (kept for diagnosis).
+TEST(PlanFile, ObstacleReportsRoundTrip) {
+  for (const int steps : {60, 12}) {
+    auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
+    ASSERT_TRUE(read.problem) << to_string(read.errors.at(0));
+    read.problem->collision.steps_per_segment = steps;
+    const Plan plan = plan_keyframes(*read.problem);
+    ASSERT_EQ(plan.status, steps == 60 ? PlanStatus::kOptimal : PlanStatus::kCollision) << plan.report();
+    ASSERT_TRUE(plan.vehicles[0].obstacle_search && plan.vehicles[0].clearance);
+    const std::string text = write_plan_text(plan);
+    const PlanReadResult back = read_plan_text(text);
+    ASSERT_TRUE(back.plan) << to_string(back.errors.at(0));
+    EXPECT_EQ(write_plan_text(*back.plan), text);
+  }
+}
+
 // The monomial export, evaluated by Horner in local time as a consumer would, agrees with
 // the Legendre evaluation (relative 1e-12 of the position scale).
 TEST(PlanFile, MonomialExportAgreesWithLegendreEvaluation) {

@@ -103,6 +103,8 @@ struct ClearanceQuery::Shapes {
   std::shared_ptr<fcl::CollisionGeometryd> vehicle;
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> obstacles;
   std::vector<Eigen::Vector3d> origins;  // where each obstacle geometry is centred
+  Eigen::Vector3d vehicle_half;          // half-extents of the vehicle's bounding box
+  std::vector<Eigen::Vector3d> low, high;  // each obstacle's bounding box, untranslated
 };
 
 ClearanceQuery::ClearanceQuery(VehicleShape shape, const Eigen::Vector3d& size, const std::vector<ConvexPolytope>& obstacles)
@@ -110,7 +112,16 @@ ClearanceQuery::ClearanceQuery(VehicleShape shape, const Eigen::Vector3d& size, 
   if (!((size.array() > 0).all()) || !size.allFinite()) throw std::invalid_argument("the vehicle size must be positive");
   if (shape == VehicleShape::kBox) shapes_->vehicle = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
   else shapes_->vehicle = std::make_shared<fcl::Cylinderd>(0.5 * std::max(size.x(), size.y()), size.z());
+  shapes_->vehicle_half = shape == VehicleShape::kBox
+                              ? Eigen::Vector3d(0.5 * size)
+                              : Eigen::Vector3d(0.5 * std::max(size.x(), size.y()), 0.5 * std::max(size.x(), size.y()), 0.5 * size.z());
   for (const ConvexPolytope& obstacle : obstacles) {
+    const std::vector<Eigen::Vector3d> corners = polytope_vertices(obstacle);
+    if (corners.empty()) throw std::invalid_argument("an obstacle for the clearance check must be a bounded polytope");
+    Eigen::Vector3d low = corners.front(), high = corners.front();
+    for (const Eigen::Vector3d& c : corners) low = low.cwiseMin(c), high = high.cwiseMax(c);
+    shapes_->low.push_back(low);
+    shapes_->high.push_back(high);
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     auto geometry = box_geometry(obstacle, centre);
     if (!geometry) geometry = convex_geometry(obstacle);
@@ -124,6 +135,15 @@ ClearanceQuery::ClearanceQuery(ClearanceQuery&&) noexcept = default;
 ClearanceQuery& ClearanceQuery::operator=(ClearanceQuery&&) noexcept = default;
 
 int ClearanceQuery::obstacles() const { return static_cast<int>(shapes_->obstacles.size()); }
+
+double ClearanceQuery::bounding_distance(int obstacle, const Eigen::Vector3d& position,
+                                         const Eigen::Vector3d& offset) const {
+  const Eigen::Vector3d low = shapes_->low[obstacle] + offset, high = shapes_->high[obstacle] + offset;
+  const Eigen::Vector3d gap = (low - (position + shapes_->vehicle_half))
+                                  .cwiseMax((position - shapes_->vehicle_half) - high)
+                                  .cwiseMax(Eigen::Vector3d::Zero());
+  return gap.norm();
+}
 
 ClearanceQuery::Answer ClearanceQuery::query(int obstacle, const Eigen::Vector3d& position,
                                              const Eigen::Vector3d& offset) const {

@@ -100,7 +100,7 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
   Eigen::VectorXd primal;
   PlanStatus status = PlanStatus::kOptimal;
   if (!problem.obstacles.empty()) {
-    status = solve_around_obstacles(problem, vehicle, joint, primal, statistics, message, search.emplace());
+    status = solve_around_obstacles(problem, vehicle, joint, options, primal, statistics, message, search.emplace());
     if (primal.size() == 0) return status;
   } else {
     const bool use_ipopt = joint.uses_ipopt(options.backend);

@@ -35,7 +35,7 @@ std::vector<Step> collision_steps(const Vehicle& vehicle, int steps_per_segment)
 }  // namespace
 
 PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle, const JointPositionQp& joint,
-                                  Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
+                                  const PlanOptions& plan_options, Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
                                   ObstacleSearch& search) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -115,7 +115,11 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
   statistics.qp_iterations += root.iterations;
   if (!root.optimal()) {
     search.status = root.status == solvers::QpStatus::kInfeasible ? "infeasible" : "numerical_failure";
-    message = "vehicle \"" + vehicle.id + "\": the problem without obstacles already fails: " + root.brief();
+    message = "vehicle \"" + vehicle.id + "\": infeasible before any obstacle is imposed: the keyframes, constraints" +
+              (options.overlap ? " and time-step overlap (7.6: consecutive steps within the vehicle's box size — more "
+                                 "collision.steps_per_segment for long segments)"
+                               : "") +
+              " cannot all hold (" + root.brief() + ")";
     return root.status == solvers::QpStatus::kInfeasible ? PlanStatus::kInfeasible : PlanStatus::kSolverFailed;
   }
   Eigen::VectorXd candidate = root.primal;
@@ -124,7 +128,7 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
   for (;;) {
     bool added = false;
     for (size_t k = 0; k < full.disjunctions.size(); ++k)
-      if (!used[k] && violated(candidate, full.disjunctions[k])) {
+      if (!used[k] && (!plan_options.lazy_obstacle_pairs || violated(candidate, full.disjunctions[k]))) {
         used[k] = 1;
         relaxed.disjunctions.push_back(full.disjunctions[k]);
         added = true;
@@ -141,7 +145,9 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
     const double remaining = options.time_limit_s - time_before_round;
     result = solvers::BranchAndBound({.time_limit_s = std::max(remaining, 0.0),
                                       .node_limit = std::max(1L, options.node_limit - search.nodes),
-                                      .relative_gap = options.relative_gap})
+                                      .relative_gap = options.relative_gap,
+                                      .branching = plan_options.branching,
+                                      .warm_start = plan_options.warm_start_nodes})
                  .solve(relaxed);
     ++search.rounds;
     search.nodes += result.nodes;
@@ -220,8 +226,11 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
     const Eigen::Vector3d p(plan.axis(Axis::kX).evaluate(t), plan.axis(Axis::kY).evaluate(t), plan.axis(Axis::kZ).evaluate(t));
     ++report.samples;
     for (int o = 0; o < query.obstacles(); ++o) {
-      const geometry::ClearanceQuery::Answer answer =
-          query.query(o, p, Eigen::Vector3d(problem.obstacles[o].offset(t).data()));
+      const Eigen::Vector3d offset(problem.obstacles[o].offset(t).data());
+      // Bounding boxes farther apart than the closest obstacle so far: neither a collision
+      // nor a new minimum, no FCL query needed.
+      if (const double far = query.bounding_distance(o, p, offset); far > 0.0 && far >= report.clearance) continue;
+      const geometry::ClearanceQuery::Answer answer = query.query(o, p, offset);
       if (answer.collides && !report.collision) {
         report.collision = true;
         report.collision_time = t;

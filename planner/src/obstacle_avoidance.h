@@ -20,7 +20,7 @@ namespace snapplan::planner {
 // kOptimal, kFeasible (node limit) or kTimeout with `primal` (the QP's variables);
 // kInfeasible or kSolverFailed with `message` otherwise. `search` reports either way.
 PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle, const JointPositionQp& joint,
-                                  Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
+                                  const PlanOptions& plan_options, Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
                                   ObstacleSearch& search);
 
 // The FCL clearance check of a planned trajectory (ClearanceReport in plan.h): the real

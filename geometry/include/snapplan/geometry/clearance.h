@@ -36,6 +36,9 @@ class ClearanceQuery {
   };
   // The vehicle centred at `position` against obstacle i translated by `offset`.
   Answer query(int obstacle, const Eigen::Vector3d& position, const Eigen::Vector3d& offset) const;
+  // A lower bound on that distance, without FCL: the distance between the two shapes'
+  // axis-aligned bounding boxes (0 when they overlap).
+  double bounding_distance(int obstacle, const Eigen::Vector3d& position, const Eigen::Vector3d& offset) const;
   int obstacles() const;
 
  private:

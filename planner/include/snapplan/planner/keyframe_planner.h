@@ -5,6 +5,7 @@
 //
 #include "snapplan/planner/plan.h"
 #include "snapplan/planner/problem.h"
+#include "snapplan/solvers/branch_and_bound.h"
 #include "snapplan/solvers/equality_qp.h"
 
 #include <Eigen/Dense>
@@ -34,6 +35,12 @@ struct PlanOptions {
   // Slow each vehicle's plan to its minimal feasible time scale when it is above 1
   // (fit_to_limits in feasibility.h); implies `feasibility`.
   bool fit_limits = false;
+  // The obstacle search (obstacle_avoidance): branching rule, node QPs warm-started from
+  // their parent, and lazily added (obstacle, step) pairs — defaults are the fastest
+  // measured; the others exist to measure them (bench_obstacles).
+  solvers::BranchingRule branching = solvers::BranchingRule::kMostViolated;
+  bool warm_start_nodes = true;
+  bool lazy_obstacle_pairs = true;
 };
 
 // Plans problems one after another, keeping the solvers' symbolic analyses and buffers:
