@@ -179,6 +179,11 @@ int main(int argc, char** argv) {
                    "active-set, ipopt")
       ->check(CLI::IsMember({"auto", "active-set", "ipopt"}))
       ->capture_default_str();
+  double log_interval = 1.0;
+  plan->add_option("--log-interval", log_interval,
+                   "seconds between the obstacle search's progress lines on stderr (and one per new incumbent)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   bool fit_limits = false;
   plan->add_flag("--fit-limits", fit_limits,
                  "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
@@ -218,7 +223,9 @@ int main(int argc, char** argv) {
                       {.backend = solver == "ipopt"        ? QpBackend::kIpopt
                                   : solver == "active-set" ? QpBackend::kActiveSet
                                                            : QpBackend::kAuto,
-                       .fit_limits = fit_limits});
+                       .fit_limits = fit_limits,
+                       .search_log = quiet ? nullptr : &std::cerr,
+                       .search_log_interval_s = log_interval});
     if (validate->parsed()) return run_validate(problem_path);
     if (fly->parsed()) return run_fly(plan_path, fly_rate, csv_path);
     return run_sample(plan_path, rate, output);

@@ -214,6 +214,44 @@ TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
   EXPECT_NEAR(clear.clearance, gap.norm(), 1e-9);
 }
 
+// A moving obstacle (a door sliding across the path at 0.5 m/s) is avoided where it is at
+// each step, not where it started: the plan differs from the static door's, keeps out of
+// the moving inflated door at every step, and the FCL check follows the door (clearance
+// positive, recomputed analytically at its time with the door's offset, 1e-9). The search
+// is deterministic: the same problem gives bit-identical coefficients.
+TEST(Obstacles, MovingObstaclesAndDeterminism) {
+  Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 4, 0, 1)});
+  problem.collision.steps_per_segment = 40;
+  problem.collision.overlap = false;
+  const geometry::AxisAlignedBox door{{1.9, -1.5, 0.0}, {2.1, -0.5, 2.0}};
+  problem.obstacles.push_back({"door", geometry::ConvexPolytope::from_box(door), {0.0, 0.5, 0.0}, {}});
+  const Plan moving = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(moving.status, PlanStatus::kOptimal) << moving.report();
+  Problem still = problem;
+  still.obstacles[0].velocity = {};
+  const Plan fixed = plan_keyframes(still, {.feasibility = false});
+  ASSERT_EQ(fixed.status, PlanStatus::kOptimal) << fixed.report();
+  EXPECT_GT(std::abs(moving.cost - fixed.cost), 1e-6 * fixed.cost);
+  const VehiclePlan& v = moving.vehicles[0];
+  const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+  auto position = [&](double t) {
+    return Eigen::Vector3d(v.axis(Axis::kX).evaluate(t), v.axis(Axis::kY).evaluate(t), v.axis(Axis::kZ).evaluate(t));
+  };
+  for (int s = 1; s <= 40; ++s) {
+    const double t = 4.0 * s / 41;
+    EXPECT_GE(problem.obstacles[0].at(t).inflated(size, problem.collision.margin).signed_face_distance(position(t)), -1e-8);
+  }
+  const ClearanceReport& clear = *v.clearance;
+  ASSERT_FALSE(clear.collision);
+  const Eigen::Vector3d shift(0.0, 0.5 * clear.time, 0.0), p = position(clear.time);
+  Eigen::Vector3d gap;
+  for (int a = 0; a < 3; ++a)
+    gap[a] = std::max({0.0, door.min[a] + shift[a] - (p[a] + size[a] / 2), (p[a] - size[a] / 2) - (door.max[a] + shift[a])});
+  EXPECT_NEAR(clear.clearance, gap.norm(), 1e-9);
+  const Plan again = plan_keyframes(problem, {.feasibility = false});
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(again.vehicles[0].axes[a].coefficients(0), v.axes[a].coefficients(0));
+}
+
 // Bad obstacle input is named: overlapping shapes in one entry, an empty box, a keyframe
 // inside an inflated obstacle, a flat vertex set, nonsense collision options.
 TEST(Obstacles, BadObstaclesAreNamed) {

@@ -142,12 +142,18 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
       break;
     }
     time_before_round = elapsed();
+    if (plan_options.search_log)
+      *plan_options.search_log << "vehicle \"" << vehicle.id << "\", round " << search.rounds + 1 << ": "
+                               << relaxed.disjunctions.size() << " of " << full.disjunctions.size()
+                               << " (obstacle, step) disjunctions; costs below in nondimensional units\n";
     const double remaining = options.time_limit_s - time_before_round;
     result = solvers::BranchAndBound({.time_limit_s = std::max(remaining, 0.0),
                                       .node_limit = std::max(1L, options.node_limit - search.nodes),
                                       .relative_gap = options.relative_gap,
                                       .branching = plan_options.branching,
-                                      .warm_start = plan_options.warm_start_nodes})
+                                      .warm_start = plan_options.warm_start_nodes,
+                                      .log = plan_options.search_log,
+                                      .log_interval_s = plan_options.search_log_interval_s})
                  .solve(relaxed);
     ++search.rounds;
     search.nodes += result.nodes;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include <ostream>
 #include <vector>
 
 namespace snapplan::planner {
@@ -41,6 +42,10 @@ struct PlanOptions {
   solvers::BranchingRule branching = solvers::BranchingRule::kMostViolated;
   bool warm_start_nodes = true;
   bool lazy_obstacle_pairs = true;
+  // The branch and bound's progress lines (nodes, open nodes, incumbent, bound, gap, time)
+  // every `search_log_interval_s` and at each incumbent; nullptr: none.
+  std::ostream* search_log = nullptr;
+  double search_log_interval_s = 1.0;
 };
 
 // Plans problems one after another, keeping the solvers' symbolic analyses and buffers:
