@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev nlohmann-json3-dev libcli11-dev coinor-libipopt-dev libnlopt-cxx-dev libfcl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-jsonschema  # tests: the JSON Schemas are checked against real files
+  coinor-libbonmin-dev        # tests only: Bonmin is the reference MIQP solver (never linked into the product)
 )
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

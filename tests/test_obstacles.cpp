@@ -3,12 +3,11 @@
 // enumerated exhaustively — one convex QP for every choice of a face per (obstacle, time
 // step) — and the cheapest taken. The planner's branch and bound, with its lazily added
 // pairs, must find that optimum. Plus validation of obstacle input.
-#include "reference_min_snap.h"
+#include "reference_obstacles.h"
 #include "scenarios.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/problem_file.h"
 #include "snapplan/planner/vehicle_model.h"
-#include "snapplan/solvers/dual_active_set_qp.h"
 
 #include <gtest/gtest.h>
 
@@ -50,93 +49,6 @@ Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap
   return problem;
 }
 
-// The reference: x, y, z in the power basis, the overlap rows (7.6) between consecutive
-// steps, and for every interior step and obstacle a face of the inflated box; the minimum
-// over every assignment. (The keyframes' disjunctions hold for any plan: they are fixed.)
-double enumerated_optimum(const Problem& problem) {
-  const Vehicle& vehicle = problem.vehicles[0];
-  const int n = problem.basis.coefficients, k = problem.basis.minimize_derivative;
-  std::vector<double> times;
-  for (const Keyframe& keyframe : vehicle.keyframes) times.push_back(keyframe.time);
-  const int block = n * (static_cast<int>(times.size()) - 1), variables = 3 * block;
-  solvers::DenseQp qp;
-  qp.hessian = Eigen::MatrixXd::Zero(variables, variables);
-  qp.linear_cost = Eigen::VectorXd::Zero(variables);
-  std::vector<Eigen::RowVectorXd> equalities;
-  std::vector<double> equality_values;
-  for (int a = 0; a < 3; ++a) {
-    std::vector<FixedValues> fixed;
-    for (const Keyframe& keyframe : vehicle.keyframes) fixed.push_back(keyframe.fixed[a]);
-    const testing::ReferenceQp axis = testing::reference_qp(times, fixed, n, k);
-    qp.hessian.block(a * block, a * block, block, block) = axis.hessian.cast<double>();
-    for (size_t r = 0; r < axis.rows.size(); ++r) {
-      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
-      row.segment(a * block, block) = axis.rows[r].cast<double>().transpose();
-      equalities.push_back(row);
-      equality_values.push_back(static_cast<double>(axis.values[r]));
-    }
-  }
-  qp.equality_matrix.resize(static_cast<Eigen::Index>(equalities.size()), variables);
-  qp.equality_values.resize(static_cast<Eigen::Index>(equalities.size()));
-  for (size_t r = 0; r < equalities.size(); ++r) {
-    qp.equality_matrix.row(r) = equalities[r];
-    qp.equality_values[r] = equality_values[r];
-  }
-  const int steps = problem.collision.steps_per_segment;
-  const double T = times[1] - times[0];
-  auto position_row = [&](double t, int a) {
-    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
-    row.segment(a * block, block) = testing::reference_row(times, n, 0, t, 0).cast<double>().transpose();
-    return row;
-  };
-  const Eigen::Vector3d size(vehicle_model(vehicle).collision_box.data());
-  std::vector<Eigen::RowVectorXd> inequalities;
-  std::vector<double> inequality_values;
-  for (int s = 0; s <= steps && problem.collision.overlap; ++s)
-    for (int a = 0; a < 3; ++a) {
-      const Eigen::RowVectorXd difference = position_row(T * s / (steps + 1), a) - position_row(T * (s + 1) / (steps + 1), a);
-      inequalities.push_back(difference);
-      inequalities.push_back(-difference);
-      inequality_values.push_back(size[a]);
-      inequality_values.push_back(size[a]);
-    }
-  // Faces: per (obstacle, interior step), "outside face f" as a row and a value.
-  std::vector<std::vector<std::pair<Eigen::RowVectorXd, double>>> disjunctions;
-  for (const Obstacle& obstacle : problem.obstacles)
-    for (int s = 1; s <= steps; ++s) {
-      const double t = T * s / (steps + 1);
-      const geometry::ConvexPolytope grown = obstacle.at(t).inflated(size, problem.collision.margin);
-      std::vector<std::pair<Eigen::RowVectorXd, double>> faces;
-      for (int f = 0; f < grown.faces(); ++f) {
-        Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
-        for (int a = 0; a < 3; ++a) row -= grown.normals(f, a) * position_row(t, a);
-        faces.emplace_back(row, -grown.offsets[f]);
-      }
-      disjunctions.push_back(faces);
-    }
-  std::vector<int> choice(disjunctions.size(), 0);
-  double best = INFINITY;
-  for (;;) {
-    solvers::DenseQp node = qp;
-    const size_t rows = inequalities.size() + disjunctions.size();
-    node.inequality_matrix.resize(static_cast<Eigen::Index>(rows), variables);
-    node.inequality_values.resize(static_cast<Eigen::Index>(rows));
-    for (size_t r = 0; r < inequalities.size(); ++r) {
-      node.inequality_matrix.row(r) = inequalities[r];
-      node.inequality_values[r] = inequality_values[r];
-    }
-    for (size_t d = 0; d < disjunctions.size(); ++d) {
-      node.inequality_matrix.row(inequalities.size() + d) = disjunctions[d][choice[d]].first;
-      node.inequality_values[inequalities.size() + d] = disjunctions[d][choice[d]].second;
-    }
-    const solvers::QpResult result = solvers::DualActiveSetQp().solve(node);
-    if (result.optimal()) best = std::min(best, result.objective);
-    size_t d = 0;
-    while (d < disjunctions.size() && ++choice[d] == static_cast<int>(disjunctions[d].size())) choice[d++] = 0;
-    if (d == disjunctions.size()) return best;
-  }
-}
-
 // 100 seeded cases (1 obstacle with 2–4 steps, 2 obstacles with 2 steps, or with the overlap
 // rows 1 obstacle with 3 steps: up to 6⁴ = 1296 face assignments each): the planner's cost equals the enumerated optimum to 1e-8
 // relative (both are exact QP optima in different bases; rounding is ~1e-12), and its
@@ -149,7 +61,7 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
     const bool overlap = trial % 2 == 1;
     const Problem problem = random_problem(rng, overlap ? 1 : obstacles, overlap ? 3 : obstacles == 2 ? 2 : 2 + trial % 3, overlap);
     const Plan plan = plan_keyframes(problem, {.feasibility = false});
-    const double reference = enumerated_optimum(problem);
+    const double reference = testing::enumerate_assignments(testing::reference_obstacle_miqp(problem));
     if (!std::isfinite(reference)) {
       EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
       continue;
