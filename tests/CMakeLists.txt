@@ -111,3 +111,10 @@ set_tests_properties(cli.fly.example PROPERTIES DEPENDS example.three_hoops.plan
                      PASS_REGULAR_EXPRESSION "position error: RMSE [0-9.e-]+ cm")
 snapplan_add_rejection_test(fly_negative_mass "parameters.mass"
                             fly ${CMAKE_CURRENT_SOURCE_DIR}/bad_plans/negative_mass.plan.json)
+
+# A plan that clips an obstacle between its steps is reported, never returned as a plan.
+add_test(NAME cli.plan.collision
+         COMMAND snapplan plan ${CMAKE_CURRENT_SOURCE_DIR}/problems/clipped_wall.json
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/clipped_wall.plan.json)
+set_tests_properties(cli.plan.collision PROPERTIES
+                     PASS_REGULAR_EXPRESSION "collision: vehicle \"quad\" collides with obstacle \"wall\" at t = ")

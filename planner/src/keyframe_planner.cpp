@@ -284,7 +284,16 @@ Plan KeyframePlanner::plan(const Problem& problem) {
       unsafe |= !(safety.fallback_used || safety.planned.safe());
       vehicle_plan.safety = std::move(safety);
     }
-    if (options_.fit_limits) fit_to_limits(vehicle_plan, vehicle_model(vehicle));
+    if (options_.fit_limits) {
+      const bool checked = vehicle_plan.clearance.has_value();
+      fit_to_limits(vehicle_plan, vehicle_model(vehicle));
+      if (checked && !vehicle_plan.clearance) {  // slowed: check again where obstacles are then
+        vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
+        if (vehicle_plan.clearance->collision && collision.empty())
+          collision = "vehicle \"" + vehicle.id + "\" slowed to fit its limits collides with obstacle \"" +
+                      vehicle_plan.clearance->collision_obstacle + "\" (moving obstacles are elsewhere then)";
+      }
+    }
     plan.cost += vehicle_plan.cost;
     plan.yaw_cost += vehicle_plan.yaw_cost;
     plan.vehicles.push_back(std::move(vehicle_plan));

@@ -54,6 +54,7 @@ VehiclePlan time_scaled(const VehiclePlan& plan, double alpha) {
   scaled.constraint_violation.derivative_bound.reset();
   scaled.feasibility.reset();
   scaled.safety.reset();
+  scaled.clearance.reset();  // obstacles may move: the check belongs to the times it was made at
   return scaled;
 }
 
@@ -64,9 +65,10 @@ Plan time_scaled(const Plan& plan, double alpha) {
   Plan scaled = plan;
   scaled.cost = 0.0;
   scaled.yaw_cost = 0.0;
-  bool dropped_bound_check = false;
+  bool dropped_bound_check = false, dropped_clearance = false;
   for (VehiclePlan& vehicle : scaled.vehicles) {
     dropped_bound_check |= vehicle.constraint_violation.derivative_bound.has_value();
+    dropped_clearance |= vehicle.clearance.has_value();
     const bool had_feasibility = vehicle.feasibility.has_value();
     vehicle = time_scaled(vehicle, alpha);
     if (had_feasibility)
@@ -77,6 +79,7 @@ Plan time_scaled(const Plan& plan, double alpha) {
   std::ostringstream message;
   message << "time-scaled by " << alpha << " from an optimal plan (exact map, no re-solve)";
   if (dropped_bound_check) message << "; derivative bounds were not re-checked (they scale by alpha^-d)";
+  if (dropped_clearance) message << "; the obstacle clearance check was dropped (obstacles may move): plan again to check";
   scaled.message = message.str();
   return scaled;
 }

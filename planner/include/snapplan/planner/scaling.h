@@ -24,8 +24,9 @@ PiecewisePolynomial time_scaled(const PiecewisePolynomial& polynomial, double al
 PiecewisePolynomial space_mapped(const PiecewisePolynomial& polynomial, double scale, double shift);
 
 // One vehicle's plan time-scaled by α about its start time; costs recomputed. Its
-// feasibility and safety reports are dropped (they do not scale) and so is the
-// derivative-bound check (bounds scale by α⁻ᵈ); corridor and polytope checks carry over.
+// feasibility and safety reports are dropped (they do not scale), so are the clearance
+// check (obstacles may move) and the derivative-bound check (bounds scale by α⁻ᵈ);
+// corridor and polytope checks carry over.
 VehiclePlan time_scaled(const VehiclePlan& plan, double alpha);
 
 // Every vehicle of an optimal plan time-scaled by α about its own start time; costs follow
