@@ -23,6 +23,7 @@ find_package(NLopt 2.7 REQUIRED CONFIG)
 add_subdirectory(solvers)
 add_subdirectory(geometry)
 add_subdirectory(planner)
+add_subdirectory(idl)
 add_subdirectory(client)
 
 if(SNAPPLAN_BUILD_TESTS)

@@ -32,6 +32,9 @@ snapplan_add_test(test_problem_file test_problem_file.cpp)
 snapplan_add_test(test_plan_file test_plan_file.cpp)
 target_compile_definitions(test_plan_file PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 snapplan_add_test(test_geometry test_geometry.cpp)
+snapplan_add_test(test_messages test_messages.cpp)
+target_link_libraries(test_messages PRIVATE snapplan_messages)
+target_compile_definitions(test_messages PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
 # Every example problem plans from the command line (the README's examples included).
 file(GLOB example_problems CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)

@@ -1,0 +1,340 @@
+#include "snapplan/idl/messages.h"
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <utility>
+#include <stdexcept>
+
+namespace snapplan::idl {
+
+namespace {
+
+using planner::ValidationError;
+
+char* copy_string(const std::string& text) { return dds_string_dup(text.c_str()); }
+std::string text_of(const char* text) { return text ? std::string(text) : std::string(); }
+
+// A sequence of `count` zeroed elements, owned by the sample (_release).
+template <class Sequence>
+void allocate(Sequence& sequence, size_t count) {
+  using Element = std::remove_pointer_t<decltype(sequence._buffer)>;
+  sequence._maximum = sequence._length = static_cast<uint32_t>(count);
+  sequence._buffer = count ? static_cast<Element*>(dds_alloc(sizeof(Element) * count)) : nullptr;
+  if (count) std::memset(sequence._buffer, 0, sizeof(Element) * count);
+  sequence._release = true;
+}
+
+snapplan_msg_OptionalNumber number(const std::optional<double>& value) { return {value.has_value(), value.value_or(0.0)}; }
+std::optional<double> number(const snapplan_msg_OptionalNumber& value) {
+  return value.set ? std::optional<double>(value.number) : std::nullopt;
+}
+
+std::string at(const std::string& path, size_t index) { return path + "[" + std::to_string(index) + "]"; }
+
+// Rows of 3 numbers and their right-hand sides, as sequences.
+void fill_half_spaces(const std::vector<std::array<double, 3>>& normals, const std::vector<double>& offsets,
+                      dds_sequence_double& a, dds_sequence_double& b) {
+  allocate(a, 3 * normals.size());
+  allocate(b, offsets.size());
+  for (size_t r = 0; r < normals.size(); ++r)
+    for (int c = 0; c < 3; ++c) a._buffer[3 * r + c] = normals[r][c];
+  for (size_t r = 0; r < offsets.size(); ++r) b._buffer[r] = offsets[r];
+}
+
+bool read_half_spaces(const dds_sequence_double& a, const dds_sequence_double& b, const std::string& path,
+                      std::vector<std::array<double, 3>>& normals, std::vector<double>& offsets,
+                      std::vector<ValidationError>& errors) {
+  if (a._length != 3 * b._length) {
+    errors.push_back({path, "needs 3 numbers of A per number of b, got " + std::to_string(a._length) + " and " +
+                                std::to_string(b._length)});
+    return false;
+  }
+  for (uint32_t r = 0; r < b._length; ++r) {
+    normals.push_back({a._buffer[3 * r], a._buffer[3 * r + 1], a._buffer[3 * r + 2]});
+    offsets.push_back(b._buffer[r]);
+  }
+  return true;
+}
+
+snapplan_msg_Basis basis_message(const planner::Basis& b) {
+  return {b.coefficients, b.minimize_derivative, b.yaw_minimize_derivative};
+}
+planner::Basis basis_of(const snapplan_msg_Basis& b) { return {b.coefficients, b.minimize_derivative, b.yaw_minimize_derivative}; }
+
+// The optional scalar vehicle parameters, member for member.
+using ParameterPair = std::pair<std::optional<double> planner::VehicleParameters::*,
+                                snapplan_msg_OptionalNumber snapplan_msg_VehicleParameters::*>;
+constexpr std::array<ParameterPair, 10> kParameters = {{
+    {&planner::VehicleParameters::mass, &snapplan_msg_VehicleParameters::mass},
+    {&planner::VehicleParameters::arm_length, &snapplan_msg_VehicleParameters::arm_length},
+    {&planner::VehicleParameters::thrust_coefficient, &snapplan_msg_VehicleParameters::thrust_coefficient},
+    {&planner::VehicleParameters::moment_coefficient, &snapplan_msg_VehicleParameters::moment_coefficient},
+    {&planner::VehicleParameters::motor_gain, &snapplan_msg_VehicleParameters::motor_gain},
+    {&planner::VehicleParameters::min_rotor_speed, &snapplan_msg_VehicleParameters::min_rotor_speed},
+    {&planner::VehicleParameters::max_rotor_speed, &snapplan_msg_VehicleParameters::max_rotor_speed},
+    {&planner::VehicleParameters::max_tilt, &snapplan_msg_VehicleParameters::max_tilt},
+    {&planner::VehicleParameters::max_body_rate_xy, &snapplan_msg_VehicleParameters::max_body_rate_xy},
+    {&planner::VehicleParameters::max_yaw_rate, &snapplan_msg_VehicleParameters::max_yaw_rate},
+}};
+
+}  // namespace
+
+void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& request) {
+  request.basis = basis_message(problem.basis);
+  request.time = {problem.time.optimize, number(problem.time.total), problem.time.time_penalty,
+                  static_cast<int32_t>(problem.time.method)};
+  allocate(request.vehicles, problem.vehicles.size());
+  for (size_t v = 0; v < problem.vehicles.size(); ++v) {
+    const planner::Vehicle& vehicle = problem.vehicles[v];
+    snapplan_msg_Vehicle& out = request.vehicles._buffer[v];
+    out.id = copy_string(vehicle.id);
+    out.model = copy_string(vehicle.model);
+    const planner::VehicleParameters& p = vehicle.parameters;
+    for (const auto& [ours, theirs] : kParameters) out.parameters.*theirs = number(p.*ours);
+    out.parameters.inertia_set = p.inertia.has_value();
+    out.parameters.collision_box_set = p.collision_box.has_value();
+    if (p.inertia) std::copy(p.inertia->begin(), p.inertia->end(), out.parameters.inertia);
+    if (p.collision_box) std::copy(p.collision_box->begin(), p.collision_box->end(), out.parameters.collision_box);
+    out.safety = {number(vehicle.safety.velocity), number(vehicle.safety.acceleration), number(vehicle.safety.jerk),
+                  number(vehicle.safety.snap)};
+    allocate(out.keyframes, vehicle.keyframes.size());
+    for (size_t k = 0; k < vehicle.keyframes.size(); ++k) {
+      const planner::Keyframe& keyframe = vehicle.keyframes[k];
+      snapplan_msg_Keyframe& to = out.keyframes._buffer[k];
+      to.t = keyframe.time;
+      to.t_fixed = keyframe.time_fixed;
+      for (int axis = 0; axis < planner::kAxisCount; ++axis)
+        for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
+          to.conditions[axis * 5 + order] = number(keyframe.fixed[axis][order]);
+    }
+    allocate(out.corridors, vehicle.corridors.size());
+    for (size_t c = 0; c < vehicle.corridors.size(); ++c)
+      out.corridors._buffer[c] = {vehicle.corridors[c].segment, vehicle.corridors[c].half_width,
+                                  vehicle.corridors[c].samples};
+    allocate(out.polytopes, vehicle.polytopes.size());
+    for (size_t q = 0; q < vehicle.polytopes.size(); ++q) {
+      const planner::PolytopeCorridor& polytope = vehicle.polytopes[q];
+      snapplan_msg_Polytope& to = out.polytopes._buffer[q];
+      to.segment = polytope.segment;
+      to.samples = polytope.samples;
+      fill_half_spaces(polytope.normals, polytope.offsets, to.normals, to.offsets);
+    }
+    allocate(out.bounds, vehicle.bounds.size());
+    for (size_t b = 0; b < vehicle.bounds.size(); ++b) {
+      const planner::DerivativeBound& bound = vehicle.bounds[b];
+      snapplan_msg_DerivativeBound& to = out.bounds._buffer[b];
+      to.derivative = bound.derivative;
+      to.samples = bound.samples;
+      for (int a = 0; a < 3; ++a) to.min[a] = number(bound.min[a]), to.max[a] = number(bound.max[a]);
+      allocate(to.segments, bound.segments.size());
+      for (size_t s = 0; s < bound.segments.size(); ++s) to.segments._buffer[s] = bound.segments[s];
+    }
+  }
+  allocate(request.obstacles, problem.obstacles.size());
+  for (size_t o = 0; o < problem.obstacles.size(); ++o) {
+    const planner::Obstacle& obstacle = problem.obstacles[o];
+    snapplan_msg_Obstacle& to = request.obstacles._buffer[o];
+    to.id = copy_string(obstacle.id);
+    std::vector<std::array<double, 3>> normals;
+    std::vector<double> offsets;
+    for (int f = 0; f < obstacle.shape.faces(); ++f) {
+      normals.push_back({obstacle.shape.normals(f, 0), obstacle.shape.normals(f, 1), obstacle.shape.normals(f, 2)});
+      offsets.push_back(obstacle.shape.offsets[f]);
+    }
+    fill_half_spaces(normals, offsets, to.normals, to.offsets);
+    std::copy(obstacle.velocity.begin(), obstacle.velocity.end(), to.velocity);
+    allocate(to.path, obstacle.path.size());
+    for (size_t i = 0; i < obstacle.path.size(); ++i) {
+      to.path._buffer[i].t = obstacle.path[i].first;
+      std::copy(obstacle.path[i].second.begin(), obstacle.path[i].second.end(), to.path._buffer[i].offset);
+    }
+  }
+  const planner::CollisionOptions& c = problem.collision;
+  request.collision = {c.steps_per_segment, c.overlap,    c.margin,   c.time_limit_s, c.node_limit,
+                       c.relative_gap,      c.cylinder, c.check_resolution};
+}
+
+RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
+  RequestReadResult result;
+  std::vector<ValidationError>& errors = result.errors;
+  planner::Problem problem;
+  problem.basis = basis_of(request.basis);
+  problem.time.optimize = request.time.optimize;
+  problem.time.total = number(request.time.total);
+  problem.time.time_penalty = request.time.time_penalty;
+  if (request.time.method < 0 || request.time.method > static_cast<int32_t>(planner::SegmentTimeMethod::kNlopt))
+    errors.push_back({"time.method", "unknown value " + std::to_string(request.time.method) +
+                                         " (this server knows 0 to 3: a newer client?)"});
+  else problem.time.method = static_cast<planner::SegmentTimeMethod>(request.time.method);
+  for (uint32_t v = 0; v < request.vehicles._length; ++v) {
+    const snapplan_msg_Vehicle& in = request.vehicles._buffer[v];
+    const std::string path = at("vehicles", v);
+    planner::Vehicle vehicle;
+    vehicle.id = text_of(in.id);
+    vehicle.model = text_of(in.model);
+    const snapplan_msg_VehicleParameters& p = in.parameters;
+    planner::VehicleParameters& to = vehicle.parameters;
+    for (const auto& [ours, theirs] : kParameters) to.*ours = number(p.*theirs);
+    if (p.inertia_set) to.inertia.emplace(), std::copy(p.inertia, p.inertia + 9, to.inertia->begin());
+    if (p.collision_box_set) to.collision_box.emplace(), std::copy(p.collision_box, p.collision_box + 3, to.collision_box->begin());
+    vehicle.safety = {number(in.safety.velocity), number(in.safety.acceleration), number(in.safety.jerk),
+                      number(in.safety.snap)};
+    for (uint32_t k = 0; k < in.keyframes._length; ++k) {
+      const snapplan_msg_Keyframe& from = in.keyframes._buffer[k];
+      planner::Keyframe keyframe;
+      keyframe.time = from.t;
+      keyframe.time_fixed = from.t_fixed;
+      for (int axis = 0; axis < planner::kAxisCount; ++axis)
+        for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
+          keyframe.fixed[axis][order] = number(from.conditions[axis * 5 + order]);
+      vehicle.keyframes.push_back(keyframe);
+    }
+    for (uint32_t c = 0; c < in.corridors._length; ++c) {
+      const snapplan_msg_Corridor& from = in.corridors._buffer[c];
+      vehicle.corridors.push_back({from.segment, from.half_width, from.samples});
+    }
+    for (uint32_t q = 0; q < in.polytopes._length; ++q) {
+      const snapplan_msg_Polytope& from = in.polytopes._buffer[q];
+      planner::PolytopeCorridor polytope;
+      polytope.segment = from.segment;
+      polytope.samples = from.samples;
+      if (read_half_spaces(from.normals, from.offsets, at(path + ".polytopes", q), polytope.normals, polytope.offsets,
+                           errors))
+        vehicle.polytopes.push_back(std::move(polytope));
+    }
+    for (uint32_t b = 0; b < in.bounds._length; ++b) {
+      const snapplan_msg_DerivativeBound& from = in.bounds._buffer[b];
+      planner::DerivativeBound bound;
+      bound.derivative = from.derivative;
+      bound.samples = from.samples;
+      for (int a = 0; a < 3; ++a) bound.min[a] = number(from.min[a]), bound.max[a] = number(from.max[a]);
+      bound.segments.assign(from.segments._buffer, from.segments._buffer + from.segments._length);
+      vehicle.bounds.push_back(std::move(bound));
+    }
+    problem.vehicles.push_back(std::move(vehicle));
+  }
+  for (uint32_t o = 0; o < request.obstacles._length; ++o) {
+    const snapplan_msg_Obstacle& from = request.obstacles._buffer[o];
+    const std::string path = at("obstacles", o);
+    planner::Obstacle obstacle;
+    obstacle.id = text_of(from.id);
+    std::vector<std::array<double, 3>> normals;
+    std::vector<double> offsets;
+    if (!read_half_spaces(from.normals, from.offsets, path + ".polytope", normals, offsets, errors)) continue;
+    Eigen::Matrix<double, Eigen::Dynamic, 3> a(static_cast<Eigen::Index>(normals.size()), 3);
+    for (size_t r = 0; r < normals.size(); ++r) a.row(static_cast<Eigen::Index>(r)) = Eigen::RowVector3d(normals[r].data());
+    try {
+      obstacle.shape = geometry::ConvexPolytope::from_half_spaces(
+          a, Eigen::Map<const Eigen::VectorXd>(offsets.data(), static_cast<Eigen::Index>(offsets.size())));
+    } catch (const std::invalid_argument& e) {
+      errors.push_back({path + ".polytope", e.what()});
+      continue;
+    }
+    std::copy(from.velocity, from.velocity + 3, obstacle.velocity.begin());
+    for (uint32_t i = 0; i < from.path._length; ++i) {
+      std::array<double, 3> offset{};
+      std::copy(from.path._buffer[i].offset, from.path._buffer[i].offset + 3, offset.begin());
+      obstacle.path.emplace_back(from.path._buffer[i].t, offset);
+    }
+    problem.obstacles.push_back(std::move(obstacle));
+  }
+  const snapplan_msg_Collision& c = request.collision;
+  problem.collision = {c.steps_per_segment, c.overlap,    c.margin,   c.cylinder,
+                       c.check_resolution,  c.time_limit_s, c.node_limit, c.relative_gap};
+  if (errors.empty()) errors = planner::validate(problem);
+  if (errors.empty()) result.problem = std::move(problem);
+  return result;
+}
+
+void fill_reply(const planner::Plan& plan, snapplan_msg_PlanReply& reply) {
+  reply.status = static_cast<int32_t>(plan.status);
+  reply.message = copy_string(plan.message);
+  allocate(reply.reasons, plan.errors.size());
+  for (size_t e = 0; e < plan.errors.size(); ++e)
+    reply.reasons._buffer[e] = {copy_string(plan.errors[e].path), copy_string(plan.errors[e].reason)};
+  reply.cost = plan.cost;
+  reply.solve_time_s = plan.solve_time_s;
+  reply.basis = basis_message(plan.basis);
+  allocate(reply.vehicles, plan.vehicles.size());
+  for (size_t v = 0; v < plan.vehicles.size(); ++v) {
+    const planner::VehiclePlan& vehicle = plan.vehicles[v];
+    snapplan_msg_VehicleResult& to = reply.vehicles._buffer[v];
+    to.id = copy_string(vehicle.id);
+    to.model = copy_string(vehicle.model);
+    const planner::PiecewisePolynomial& x = vehicle.axis(planner::Axis::kX);
+    allocate(to.knots, x.knots().size());
+    std::copy(x.knots().begin(), x.knots().end(), to.knots._buffer);
+    const int n = plan.basis.coefficients;
+    allocate(to.coefficients, static_cast<size_t>(x.segment_count()) * planner::kAxisCount * n);
+    for (int w = 0; w < x.segment_count(); ++w)
+      for (int axis = 0; axis < planner::kAxisCount; ++axis)
+        for (int i = 0; i < n; ++i)
+          to.coefficients._buffer[(w * planner::kAxisCount + axis) * n + i] = vehicle.axes[axis].coefficients(w)[i];
+    to.cost = vehicle.cost;
+    to.yaw_cost = vehicle.yaw_cost;
+    to.nearest_limit = copy_string("");
+    if (const auto& report = vehicle.feasibility) {
+      to.verdict = static_cast<int32_t>(report->verdict);
+      if (const planner::Peak* worst = report->worst()) {
+        dds_string_free(to.nearest_limit);
+        to.nearest_limit = copy_string(worst->quantity);
+        to.nearest_limit_excess = worst->excess();
+      }
+    }
+    if (vehicle.clearance) to.has_clearance = true, to.clearance = vehicle.clearance->clearance;
+    if (const auto& search = vehicle.obstacle_search) {
+      reply.gap = std::max(reply.gap, search->gap);
+      reply.bound += search->bound;
+    } else {
+      reply.bound += vehicle.cost;
+    }
+  }
+}
+
+std::optional<planner::Plan> read_reply(const snapplan_msg_PlanReply& reply, std::string& error) {
+  planner::Plan plan;
+  if (reply.status < 0 || reply.status > static_cast<int32_t>(planner::PlanStatus::kCollision)) {
+    error = "reply status " + std::to_string(reply.status) + " is not a plan status";
+    return std::nullopt;
+  }
+  plan.status = static_cast<planner::PlanStatus>(reply.status);
+  plan.message = text_of(reply.message);
+  for (uint32_t e = 0; e < reply.reasons._length; ++e)
+    plan.errors.push_back({text_of(reply.reasons._buffer[e].path), text_of(reply.reasons._buffer[e].reason)});
+  plan.cost = reply.cost;
+  plan.solve_time_s = reply.solve_time_s;
+  plan.basis = basis_of(reply.basis);
+  const int n = plan.basis.coefficients;
+  try {
+    for (uint32_t v = 0; v < reply.vehicles._length; ++v) {
+      const snapplan_msg_VehicleResult& from = reply.vehicles._buffer[v];
+      planner::VehiclePlan vehicle;
+      vehicle.id = text_of(from.id);
+      vehicle.model = text_of(from.model);
+      vehicle.cost = from.cost;
+      vehicle.yaw_cost = from.yaw_cost;
+      const std::vector<double> knots(from.knots._buffer, from.knots._buffer + from.knots._length);
+      const size_t segments = knots.size() < 2 ? 0 : knots.size() - 1;
+      if (segments == 0 || from.coefficients._length != segments * planner::kAxisCount * n) {
+        error = "vehicle " + vehicle.id + ": the coefficients do not match the knots and the basis";
+        return std::nullopt;
+      }
+      for (int axis = 0; axis < planner::kAxisCount; ++axis) {
+        std::vector<Eigen::VectorXd> coefficients;
+        for (size_t w = 0; w < segments; ++w)
+          coefficients.push_back(Eigen::Map<const Eigen::VectorXd>(
+              from.coefficients._buffer + (w * planner::kAxisCount + axis) * n, n));
+        vehicle.axes.emplace_back(planner::LegendreBasis::get(n, plan.basis.minimized_derivative(axis)), knots,
+                                  std::move(coefficients));
+      }
+      plan.vehicles.push_back(std::move(vehicle));
+    }
+  } catch (const std::invalid_argument& e) {
+    error = e.what();
+    return std::nullopt;
+  }
+  return plan;
+}
+
+}  // namespace snapplan::idl
