@@ -19,11 +19,13 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SuiteSparseLdl REQUIRED)
 find_package(NLopt 2.7 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
 
 add_subdirectory(solvers)
 add_subdirectory(geometry)
 add_subdirectory(planner)
 add_subdirectory(idl)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(SNAPPLAN_BUILD_TESTS)

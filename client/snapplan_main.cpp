@@ -1,9 +1,10 @@
 // The `snapplan` command line: plan problem files offline, validate them, sample, scale and
-// fly plans.
+// fly plans, and plan through a snapplan-server (call).
 //
 // Exit codes: 0 success; 2 invalid input file; 3 no plan (infeasible constraints, a failed
 // solve, or an unsafe or colliding plan, written for diagnosis); 4 a file could not be written;
 // 5 an internal error; a bad command line gets CLI11's message and its code (≥ 100).
+#include "snapplan/client/client.h"
 #include "snapplan/planner/flight_simulator.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/plan_file.h"
@@ -13,11 +14,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <fstream>
 #include <optional>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <unistd.h>
 
 namespace {
 
@@ -126,6 +129,35 @@ int run_scale(const std::string& plan_path, double alpha, const std::string& out
   return 0;
 }
 
+// Plans through a snapplan-server; the plan file holds what the reply carries (status,
+// message, reasons, costs and the trajectories).
+int run_call(const std::string& problem_path, const std::string& output, uint32_t domain, double deadline,
+             double timeout) {
+  const ProblemReadResult read = read_problem_file(problem_path);
+  if (!read.problem) {
+    print_errors(problem_path, read.errors);
+    return kExitInvalidInput;
+  }
+  snapplan::client::Client client(domain, "snapplan-call-" + std::to_string(getpid()));
+  const snapplan::client::CallResult result =
+      client.plan(*read.problem, {.timeout = std::chrono::milliseconds(static_cast<long>(timeout * 1e3)), .deadline_s = deadline});
+  if (!result.replied) {
+    std::cerr << problem_path << ": " << result.error << "\n";
+    return kExitSolveFailed;
+  }
+  if (!result.plan) {
+    std::cerr << problem_path << ": server " << result.server_id << " replied status " << result.status << ": "
+              << result.error << "\n";
+    return kExitSolveFailed;
+  }
+  const Plan& plan = *result.plan;
+  if (!plan.vehicles.empty() && !write_text(output, write_plan_text(plan))) return kExitOutputFailed;
+  std::cerr << problem_path << ": " << plan.brief() << " (server " << result.server_id << ")\n";
+  for (const ValidationError& error : plan.errors) std::cerr << "  " << to_string(error) << "\n";
+  if (plan.status == PlanStatus::kInvalid) return kExitInvalidInput;
+  return plan.ok() ? 0 : kExitSolveFailed;
+}
+
 int run_fly(const std::string& plan_path, double rate, const std::string& csv_path) {
   const auto plan = read_optimal_plan(plan_path);
   if (!plan) return kExitInvalidInput;
@@ -213,6 +245,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   fly->add_option("--csv", csv_path, "write the flown trajectory as CSV to this file (- for stdout)");
 
+  uint32_t domain = 0;
+  double deadline = 0.0, timeout = 30.0;
+  CLI::App* call = app.add_subcommand("call", "Plan a problem file through a snapplan-server on DDS (loopback-only unless CYCLONEDDS_URI is set)");
+  call->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  call->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
+  call->add_option("-d,--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  call->add_option("--deadline", deadline, "seconds the server may take (0: its default)")->check(CLI::NonNegativeNumber);
+  call->add_option("--timeout", timeout, "seconds to wait for the final reply, retries included")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   // Bad input never reaches here as an exception (it is validated); anything that does is a
   // defect, reported as such rather than as a crash.
@@ -228,6 +271,7 @@ int main(int argc, char** argv) {
                        .search_log_interval_s = log_interval});
     if (validate->parsed()) return run_validate(problem_path);
     if (fly->parsed()) return run_fly(plan_path, fly_rate, csv_path);
+    if (call->parsed()) return run_call(problem_path, output, domain, deadline, timeout);
     return run_sample(plan_path, rate, output);
   } catch (const std::exception& e) {
     std::cerr << "snapplan: internal error (please report): " << e.what() << "\n";

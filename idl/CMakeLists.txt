@@ -4,7 +4,7 @@
 find_package(CycloneDDS 0.10 REQUIRED)
 idlc_generate(TARGET snapplan_idl_generated FILES snapplan.idl DEFAULT_EXTENSIBILITY appendable)
 snapplan_add_library(snapplan_messages
-  SOURCES src/messages.cpp
+  SOURCES src/messages.cpp src/dds.cpp
   PUBLIC_DEPENDS snapplan_planner CycloneDDS::ddsc
   PRIVATE_DEPENDS snapplan_idl_generated)
 target_include_directories(snapplan_messages PUBLIC ${CMAKE_CURRENT_BINARY_DIR})

@@ -33,6 +33,16 @@ snapplan_add_test(test_plan_file test_plan_file.cpp)
 target_compile_definitions(test_plan_file PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 snapplan_add_test(test_geometry test_geometry.cpp)
 snapplan_add_test(test_messages test_messages.cpp)
+# The service, with a real snapplan-server process (loopback-only DDS). Its cases share one
+# server: they run in one CTest test, in order.
+add_executable(test_service test_service.cpp)
+target_link_libraries(test_service PRIVATE snapplan_client GTest::gtest_main Threads::Threads)
+snapplan_set_warnings(test_service)
+target_compile_definitions(test_service PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+                                                SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>")
+add_dependencies(test_service snapplan-server)
+add_test(NAME service.real_processes COMMAND test_service)
+set_tests_properties(service.real_processes PROPERTIES TIMEOUT 300)
 target_link_libraries(test_messages PRIVATE snapplan_messages)
 target_compile_definitions(test_messages PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 

@@ -1,0 +1,311 @@
+// snapplan-server: the long-running DDS planning service (issue 7).
+//
+// Requests (snapplan_PlanRequest) are read, validated exactly as problem files are
+// (idl/messages.h), queued by priority then deadline on a bounded queue, planned by a pool
+// of workers (one KeyframePlanner each) and answered with exactly one final reply
+// (snapplan_PlanReply, is_final) per request id:
+//  * invalid requests get status invalid with every reason, and the server goes on;
+//  * a full queue answers `overloaded` at once instead of growing;
+//  * a repeated request id (same client) is answered from the stored final reply, or, while
+//    it is queued or running, not at all (its one final reply is coming);
+//  * a request still queued when its deadline passes gets `timeout`; the obstacle search
+//    gets the remaining time as its limit;
+//  * a CancelRequest, or SIGTERM/SIGINT, ends queued and running requests with `cancelled`.
+// ServerStatus is published every second. One log line per request on stderr.
+// Loopback-only DDS unless CYCLONEDDS_URI is set (idl/dds.h).
+#include "snapplan/idl/dds.h"
+#include "snapplan/idl/messages.h"
+#include "snapplan/planner/keyframe_planner.h"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+using namespace snapplan;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> stop_requested{false};
+extern "C" void on_signal(int) { stop_requested = true; }
+
+struct Job {
+  std::string key;  // client id + '\n' + request id
+  std::string request_id, client_id;
+  planner::Problem problem;
+  int priority = 0;
+  Clock::time_point received, deadline;
+  long sequence = 0;
+};
+
+// Higher priority first, then the earlier deadline, then arrival order.
+bool runs_before(const Job& a, const Job& b) {
+  if (a.priority != b.priority) return a.priority > b.priority;
+  if (a.deadline != b.deadline) return a.deadline < b.deadline;
+  return a.sequence < b.sequence;
+}
+
+struct Options {
+  uint32_t domain = 0;
+  std::string server_id;
+  int workers = 2;
+  int queue = 64;
+  double default_deadline_s = 10.0;
+  double max_deadline_s = 60.0;
+  int max_keyframes = 100000;  // over all vehicles
+  int max_obstacles = 1000;
+};
+
+class Server {
+ public:
+  explicit Server(Options options)
+      : options_(std::move(options)),
+        participant_(options_.domain),
+        request_topic_(idl::create_topic(participant_, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic)),
+        reply_topic_(idl::create_topic(participant_, &snapplan_msg_PlanReply_desc, idl::kReplyTopic)),
+        cancel_topic_(idl::create_topic(participant_, &snapplan_msg_CancelRequest_desc, idl::kCancelTopic)),
+        status_topic_(idl::create_topic(participant_, &snapplan_msg_ServerStatus_desc, idl::kStatusTopic)),
+        requests_(idl::create_reader(participant_, request_topic_.get())),
+        cancels_(idl::create_reader(participant_, cancel_topic_.get())),
+        replies_(idl::create_writer(participant_, reply_topic_.get(), 1024)),
+        status_(idl::create_writer(participant_, status_topic_.get(), 1)) {}
+
+  int run() {
+    for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
+    std::cerr << "snapplan-server " << options_.server_id << ": domain " << options_.domain << ", " << options_.workers
+              << " workers, queue " << options_.queue << "\n";
+    auto next_status = Clock::now();
+    while (!stop_requested) {
+      take_requests();
+      take_cancels();
+      if (Clock::now() >= next_status) {
+        publish_status();
+        next_status = Clock::now() + std::chrono::seconds(1);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    shut_down();
+    return 0;
+  }
+
+ private:
+  void take_requests() {
+    idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [this](const snapplan_msg_PlanRequest& request) {
+      if (!request.server_id || !*request.server_id || options_.server_id == request.server_id) accept(request);
+    });
+  }
+
+  void accept(const snapplan_msg_PlanRequest& request) {
+    const auto received = Clock::now();
+    const std::string request_id = request.request_id ? request.request_id : "";
+    const std::string client_id = request.client_id ? request.client_id : "";
+    const std::string key = client_id + '\n' + request_id;
+    {
+      std::lock_guard lock(mutex_);
+      if (const auto done = finished_.find(key); done != finished_.end()) {  // idempotent: the same final reply
+        send_stored(done->second);
+        return;
+      }
+      if (pending_.count(key)) return;  // queued or running: its final reply is coming
+    }
+    auto refuse = [&](int status, const std::string& message, std::vector<planner::ValidationError> errors) {
+      planner::Plan plan;
+      plan.status = planner::PlanStatus::kInvalid;
+      plan.message = message;
+      plan.errors = std::move(errors);
+      finish(key, client_id, request_id, status, plan, 0.0);
+    };
+    if (request_id.empty()) return refuse(2, "a request needs a request_id", {{"request_id", "must not be empty"}});
+    if (!(request.deadline_s >= 0.0) || request.deadline_s > options_.max_deadline_s)
+      return refuse(2, "bad deadline",
+                    {{"deadline_s", "must be from 0 (the server's default) to " + std::to_string(options_.max_deadline_s) +
+                                        " s, got " + std::to_string(request.deadline_s)}});
+    size_t keyframes = 0;
+    for (uint32_t v = 0; v < request.vehicles._length; ++v) keyframes += request.vehicles._buffer[v].keyframes._length;
+    if (keyframes > static_cast<size_t>(options_.max_keyframes) || request.obstacles._length > static_cast<uint32_t>(options_.max_obstacles))
+      return refuse(2, "request too large",
+                    {{"vehicles", std::to_string(keyframes) + " keyframes and " + std::to_string(request.obstacles._length) +
+                                      " obstacles; this server takes at most " + std::to_string(options_.max_keyframes) +
+                                      " and " + std::to_string(options_.max_obstacles)}});
+    idl::RequestReadResult read = idl::read_request(request);
+    if (!read.problem)
+      return refuse(2, std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
+    Job job{key,      request_id, client_id, std::move(*read.problem), request.priority, received,
+            received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                           request.deadline_s > 0 ? request.deadline_s : options_.default_deadline_s)),
+            sequence_++};
+    std::unique_lock lock(mutex_);
+    if (static_cast<int>(queue_.size()) >= options_.queue) {
+      lock.unlock();
+      planner::Plan plan;
+      plan.message = "the server's queue is full (" + std::to_string(options_.queue) + "): try again or another server";
+      return reply_only(client_id, request_id, idl::kStatusOverloaded, plan);
+    }
+    pending_.insert(key);
+    queue_.push_back(std::move(job));
+    std::push_heap(queue_.begin(), queue_.end(), [](const Job& a, const Job& b) { return runs_before(b, a); });
+    ready_.notify_one();
+  }
+
+  void take_cancels() {
+    idl::take_each<snapplan_msg_CancelRequest>(cancels_.get(), [this](const snapplan_msg_CancelRequest& cancel) {
+      std::lock_guard lock(mutex_);
+      cancelled_.insert(std::string(cancel.client_id ? cancel.client_id : "") + '\n' +
+                        (cancel.request_id ? cancel.request_id : ""));
+    });
+  }
+
+  void work() {
+    planner::KeyframePlanner planner;
+    for (;;) {
+      std::unique_lock lock(mutex_);
+      ready_.wait(lock, [this] { return !queue_.empty() || stopping_; });
+      if (queue_.empty()) return;
+      std::pop_heap(queue_.begin(), queue_.end(), [](const Job& a, const Job& b) { return runs_before(b, a); });
+      Job job = std::move(queue_.back());
+      queue_.pop_back();
+      ++busy_;
+      const bool cancelled = cancelled_.count(job.key) > 0 || stopping_;
+      lock.unlock();
+      const auto start = Clock::now();
+      const double queued = std::chrono::duration<double>(start - job.received).count();
+      planner::Plan plan;
+      int status;
+      if (cancelled) {
+        plan.message = "cancelled before it ran";
+        status = idl::kStatusCancelled;
+      } else if (start >= job.deadline) {
+        plan.status = planner::PlanStatus::kTimeout;
+        plan.message = "the deadline passed while the request was queued";
+        status = static_cast<int>(plan.status);
+      } else {
+        job.problem.collision.time_limit_s =
+            std::min(job.problem.collision.time_limit_s, std::chrono::duration<double>(job.deadline - start).count());
+        plan = planner.plan(job.problem);
+        status = static_cast<int>(plan.status);
+        std::lock_guard again(mutex_);
+        if (cancelled_.count(job.key) || stopping_) status = idl::kStatusCancelled, plan.message = "cancelled while it ran";
+      }
+      finish(job.key, job.client_id, job.request_id, status, plan, queued);
+      std::lock_guard done(mutex_);
+      --busy_;
+    }
+  }
+
+  struct Stored {
+    std::string client_id, request_id;
+    int status;
+    planner::Plan plan;
+    double queue_time_s;
+  };
+
+  // Records the final reply (for repeats), sends it and logs the request.
+  void finish(const std::string& key, const std::string& client_id, const std::string& request_id, int status,
+              const planner::Plan& plan, double queue_time_s) {
+    Stored stored{client_id, request_id, status, plan, queue_time_s};
+    send_stored(stored);
+    std::cerr << "request " << request_id << " from " << client_id << ": " << plan.vehicles.size() << " vehicle(s), status "
+              << status << ", queued " << queue_time_s * 1e3 << " ms, solved " << plan.solve_time_s * 1e3 << " ms\n";
+    std::lock_guard lock(mutex_);
+    pending_.erase(key);
+    cancelled_.erase(key);
+    finished_.emplace(key, std::move(stored));
+    finished_order_.push_back(key);
+    while (finished_order_.size() > kRemembered) {
+      finished_.erase(finished_order_.front());
+      finished_order_.pop_front();
+    }
+  }
+
+  void send_stored(const Stored& s) { reply_only(s.client_id, s.request_id, s.status, s.plan, s.queue_time_s); }
+
+  void reply_only(const std::string& client_id, const std::string& request_id, int status, const planner::Plan& plan,
+                  double queue_time_s = 0.0) {
+    idl::Sample<snapplan_msg_PlanReply> sample(&snapplan_msg_PlanReply_desc);
+    idl::fill_reply(plan, *sample);
+    sample->request_id = dds_string_dup(request_id.c_str());
+    sample->client_id = dds_string_dup(client_id.c_str());
+    sample->server_id = dds_string_dup(options_.server_id.c_str());
+    sample->status = status;
+    sample->is_final = true;
+    sample->queue_time_s = queue_time_s;
+    dds_write(replies_.get(), sample.get());
+  }
+
+  void publish_status() {
+    idl::Sample<snapplan_msg_ServerStatus> sample(&snapplan_msg_ServerStatus_desc);
+    sample->server_id = dds_string_dup(options_.server_id.c_str());
+    sample->version = dds_string_dup("0.1.0");
+    std::lock_guard lock(mutex_);
+    sample->load = static_cast<double>(busy_) / options_.workers;
+    sample->queue_length = static_cast<int32_t>(queue_.size());
+    sample->capacity = options_.queue;
+    dds_write(status_.get(), sample.get());
+  }
+
+  void shut_down() {
+    {
+      std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    ready_.notify_all();  // workers drain the queue with `cancelled` replies, then stop
+    for (std::thread& worker : workers_) worker.join();
+    std::cerr << "snapplan-server " << options_.server_id << ": stopped\n";
+  }
+
+  static constexpr size_t kRemembered = 100000;
+  Options options_;
+  idl::Participant participant_;
+  idl::Entity request_topic_, reply_topic_, cancel_topic_, status_topic_;
+  idl::Entity requests_, cancels_, replies_, status_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::vector<Job> queue_;  // a heap on runs_before
+  std::set<std::string> pending_, cancelled_;
+  std::map<std::string, Stored> finished_;
+  std::deque<std::string> finished_order_;
+  long sequence_ = 0;
+  int busy_ = 0;
+  bool stopping_ = false;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"snapplan-server: the snapplan planning service on DDS (loopback-only unless CYCLONEDDS_URI is set)"};
+  Options options;
+  options.server_id = "server-" + std::to_string(getpid());
+  app.add_option("-d,--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_option("--server-id", options.server_id, "this server's id (requests may address it)")->capture_default_str();
+  app.add_option("-w,--workers", options.workers, "planning threads")->check(CLI::Range(1, 256))->capture_default_str();
+  app.add_option("-q,--queue", options.queue, "queued requests before `overloaded`")->check(CLI::Range(1, 1000000))->capture_default_str();
+  app.add_option("--default-deadline", options.default_deadline_s, "s, for requests without one")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--max-deadline", options.max_deadline_s, "s, the longest deadline accepted")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--max-keyframes", options.max_keyframes, "keyframes per request, over all vehicles")->check(CLI::PositiveNumber)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+  try {
+    return Server(options).run();
+  } catch (const std::exception& e) {
+    std::cerr << "snapplan-server: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,122 @@
+// The DDS service with real processes on loopback: a snapplan-server child process and
+// snapplan::Client callers in this process. Plans through the server equal offline plans
+// bit for bit; bad requests get `invalid` with reasons and the server keeps serving; a
+// repeated request id gets the stored final reply; concurrent clients each get exactly
+// one final reply per request; SIGTERM stops the server cleanly (exit code 0).
+#include "snapplan/client/client.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/problem_file.h"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+extern char** environ;
+
+namespace snapplan {
+namespace {
+
+// A distinct domain per test process, so concurrent runs do not meet.
+uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 100); }
+
+class Service : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string domain = std::to_string(test_domain());
+    const char* argv[] = {SNAPPLAN_SERVER_PATH, "--domain", domain.c_str(), "--server-id", "test-server",
+                          "--workers", "2", nullptr};
+    ASSERT_EQ(posix_spawn(&server_, SNAPPLAN_SERVER_PATH, nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  }
+  static void TearDownTestSuite() {
+    kill(server_, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 100 && waitpid(server_, &status, WNOHANG) == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the server did not stop cleanly on SIGTERM";
+  }
+  static pid_t server_;
+};
+pid_t Service::server_ = 0;
+
+void expect_same_trajectories(const planner::Plan& a, const planner::Plan& b, const std::string& what) {
+  ASSERT_EQ(a.status, b.status) << what << ": " << b.message;
+  ASSERT_EQ(a.vehicles.size(), b.vehicles.size()) << what;
+  for (size_t v = 0; v < a.vehicles.size(); ++v)
+    for (int axis = 0; axis < planner::kAxisCount; ++axis)
+      for (int w = 0; w < a.vehicles[v].axes[axis].segment_count(); ++w)
+        EXPECT_EQ(a.vehicles[v].axes[axis].coefficients(w), b.vehicles[v].axes[axis].coefficients(w)) << what;
+}
+
+TEST_F(Service, PlansThroughTheServerEqualOfflinePlansBitForBit) {
+  client::Client client(test_domain(), "round-trip");
+  for (const auto& entry : std::filesystem::directory_iterator(SNAPPLAN_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    const planner::ProblemReadResult read = planner::read_problem_file(entry.path());
+    ASSERT_TRUE(read.problem) << entry.path();
+    const client::CallResult result = client.plan(*read.problem);
+    ASSERT_TRUE(result.replied && result.plan) << entry.path() << ": " << result.error;
+    EXPECT_EQ(result.server_id, "test-server");
+    expect_same_trajectories(planner::plan_keyframes(*read.problem), *result.plan, entry.path().string());
+  }
+}
+
+// Invalid problems (built in code, past the file reader) and a deadline out of range get
+// status invalid with the field named; the next valid request is planned.
+TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
+  client::Client client(test_domain(), "bad-requests");
+  planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  planner::Problem backwards = problem;
+  backwards.vehicles[0].keyframes[1].time = -1.0;
+  const client::CallResult invalid = client.plan(backwards);
+  ASSERT_TRUE(invalid.replied && invalid.plan) << invalid.error;
+  EXPECT_EQ(invalid.status, static_cast<int>(planner::PlanStatus::kInvalid));
+  ASSERT_FALSE(invalid.plan->errors.empty());
+  EXPECT_EQ(invalid.plan->errors.front().path, "vehicles[0].keyframes[1].t");
+  const client::CallResult past = client.plan(problem, {.deadline_s = -1.0});
+  ASSERT_TRUE(past.replied && past.plan);
+  EXPECT_EQ(past.status, static_cast<int>(planner::PlanStatus::kInvalid));
+  EXPECT_EQ(past.plan->errors.front().path, "deadline_s");
+  const client::CallResult good = client.plan(problem);
+  ASSERT_TRUE(good.replied && good.plan);
+  EXPECT_EQ(good.status, static_cast<int>(planner::PlanStatus::kOptimal));
+}
+
+// The same request id twice: the second answer is the stored final reply (the same solve
+// time to the last bit: not a second solve).
+TEST_F(Service, RepeatedRequestIdGetsTheSameFinalReply) {
+  client::Client client(test_domain(), "repeat");
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
+  const client::CallResult first = client.plan(problem, {.request_id = "same-id"});
+  const client::CallResult second = client.plan(problem, {.request_id = "same-id"});
+  ASSERT_TRUE(first.plan && second.plan);
+  EXPECT_EQ(first.plan->solve_time_s, second.plan->solve_time_s);
+  expect_same_trajectories(*first.plan, *second.plan, "repeat");
+}
+
+// 4 clients × 50 requests at once: every request gets its own final reply, correct.
+TEST_F(Service, ConcurrentClientsEachGetEveryReply) {
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  const planner::Plan offline = planner::plan_keyframes(problem);
+  std::atomic<int> answered{0};
+  std::vector<std::thread> threads;
+  for (int c = 0; c < 4; ++c)
+    threads.emplace_back([&, c] {
+      client::Client client(test_domain(), "concurrent-" + std::to_string(c));
+      for (int r = 0; r < 50; ++r) {
+        const client::CallResult result = client.plan(problem);
+        if (result.replied && result.plan && result.plan->ok() &&
+            result.plan->vehicles[0].axes[0].coefficients(0) == offline.vehicles[0].axes[0].coefficients(0))
+          ++answered;
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(answered.load(), 200);
+}
+
+}  // namespace
+}  // namespace snapplan
