@@ -11,7 +11,10 @@
 //  * a request still queued when its deadline passes gets `timeout`; the obstacle search
 //    gets the remaining time as its limit;
 //  * a CancelRequest, or SIGTERM/SIGINT, ends queued and running requests with `cancelled`.
-// ServerStatus is published every second. One log line per request on stderr.
+// ServerStatus is published every second (transient-local: late clients see it at once).
+// With several servers on a domain, each serves the requests addressed to it (clients
+// choose the least loaded live server) and unaddressed ones only while it is alone.
+// One log line per request on stderr.
 // Loopback-only DDS unless CYCLONEDDS_URI is set (idl/dds.h).
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
@@ -30,6 +33,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <unistd.h>
@@ -82,7 +86,8 @@ class Server {
         requests_(idl::create_reader(participant_, request_topic_.get())),
         cancels_(idl::create_reader(participant_, cancel_topic_.get())),
         replies_(idl::create_writer(participant_, reply_topic_.get(), 1024)),
-        status_(idl::create_writer(participant_, status_topic_.get(), 1)) {}
+        status_(idl::create_writer(participant_, status_topic_.get(), 1, true)),
+        peers_(idl::create_reader(participant_, status_topic_.get(), 64, true)) {}
 
   int run() {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
@@ -103,9 +108,18 @@ class Server {
   }
 
  private:
+  // Requests addressed to this server; unaddressed ones only while no other server is live
+  // (clients address the server they choose from ServerStatus, so that with several servers
+  // on a domain each request is solved by exactly one).
   void take_requests() {
-    idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [this](const snapplan_msg_PlanRequest& request) {
-      if (!request.server_id || !*request.server_id || options_.server_id == request.server_id) accept(request);
+    idl::take_each<snapplan_msg_ServerStatus>(peers_.get(), [this](const snapplan_msg_ServerStatus& status) {
+      if (status.server_id && options_.server_id != status.server_id) peers_seen_[status.server_id] = Clock::now();
+    });
+    bool alone = true;
+    for (const auto& [id, seen] : peers_seen_) alone &= Clock::now() - seen > idl::kServerLiveness;
+    idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [&](const snapplan_msg_PlanRequest& request) {
+      const bool addressed = request.server_id && *request.server_id;
+      if (addressed ? options_.server_id == request.server_id : alone) accept(request);
     });
   }
 
@@ -150,6 +164,8 @@ class Server {
             sequence_++};
     std::unique_lock lock(mutex_);
     if (static_cast<int>(queue_.size()) >= options_.queue) {
+      planner::Plan refused;
+      log(request_id, client_id, refused, idl::kStatusOverloaded, 0.0);
       lock.unlock();
       planner::Plan plan;
       plan.message = "the server's queue is full (" + std::to_string(options_.queue) + "): try again or another server";
@@ -218,9 +234,8 @@ class Server {
               const planner::Plan& plan, double queue_time_s) {
     Stored stored{client_id, request_id, status, plan, queue_time_s};
     send_stored(stored);
-    std::cerr << "request " << request_id << " from " << client_id << ": " << plan.vehicles.size() << " vehicle(s), status "
-              << status << ", queued " << queue_time_s * 1e3 << " ms, solved " << plan.solve_time_s * 1e3 << " ms\n";
     std::lock_guard lock(mutex_);
+    log(request_id, client_id, plan, status, queue_time_s);
     pending_.erase(key);
     cancelled_.erase(key);
     finished_.emplace(key, std::move(stored));
@@ -229,6 +244,16 @@ class Server {
       finished_.erase(finished_order_.front());
       finished_order_.pop_front();
     }
+  }
+
+  // One line per request on stderr, written at once (workers log concurrently); the caller
+  // holds mutex_.
+  static void log(const std::string& request_id, const std::string& client_id, const planner::Plan& plan, int status,
+                  double queue_time_s) {
+    std::ostringstream line;
+    line << "request " << request_id << " from " << client_id << ": " << plan.vehicles.size() << " vehicle(s), status "
+         << status << ", queued " << queue_time_s * 1e3 << " ms, solved " << plan.solve_time_s * 1e3 << " ms\n";
+    std::cerr << line.str() << std::flush;
   }
 
   void send_stored(const Stored& s) { reply_only(s.client_id, s.request_id, s.status, s.plan, s.queue_time_s); }
@@ -271,7 +296,8 @@ class Server {
   Options options_;
   idl::Participant participant_;
   idl::Entity request_topic_, reply_topic_, cancel_topic_, status_topic_;
-  idl::Entity requests_, cancels_, replies_, status_;
+  idl::Entity requests_, cancels_, replies_, status_, peers_;
+  std::map<std::string, Clock::time_point> peers_seen_;  // other servers' last ServerStatus
   std::mutex mutex_;
   std::condition_variable ready_;
   std::vector<Job> queue_;  // a heap on runs_before

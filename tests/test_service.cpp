@@ -1,16 +1,20 @@
-// The DDS service with real processes on loopback: a snapplan-server child process and
+// The DDS service with real processes on loopback: snapplan-server child processes and
 // snapplan::Client callers in this process. Plans through the server equal offline plans
 // bit for bit; bad requests get `invalid` with reasons and the server keeps serving; a
 // repeated request id gets the stored final reply; concurrent clients each get exactly
-// one final reply per request; SIGTERM stops the server cleanly (exit code 0).
+// one final reply per request; with two servers each request is solved once, and a server
+// killed by SIGKILL is failed over; SIGTERM stops a server cleanly (exit code 0).
 #include "snapplan/client/client.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/problem_file.h"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <csignal>
+#include <fcntl.h>
 #include <filesystem>
+#include <fstream>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <thread>
@@ -21,24 +25,49 @@ extern char** environ;
 namespace snapplan {
 namespace {
 
-// A distinct domain per test process, so concurrent runs do not meet.
-uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 100); }
+// Distinct domains per test process, so concurrent runs do not meet: one for the
+// single-server cases, one for the two-server ones.
+uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 60); }
+uint32_t pair_domain() { return 160 + static_cast<uint32_t>(getpid() % 60); }
+
+// A snapplan-server child process, its stderr (the request log) into `log`.
+pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log) {
+  const std::string d = std::to_string(domain);
+  const char* argv[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", id.c_str(), "--workers", "2", nullptr};
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, SNAPPLAN_SERVER_PATH, &files, nullptr, const_cast<char**>(argv), environ), 0);
+  posix_spawn_file_actions_destroy(&files);
+  return pid;
+}
+
+// SIGTERM, and the exit status within 5 s (−1: still running, then killed).
+int stop_server(pid_t pid) {
+  kill(pid, SIGTERM);
+  int status = 0;
+  for (int i = 0; i < 100; ++i) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
 
 class Service : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    const std::string domain = std::to_string(test_domain());
-    const char* argv[] = {SNAPPLAN_SERVER_PATH, "--domain", domain.c_str(), "--server-id", "test-server",
-                          "--workers", "2", nullptr};
-    ASSERT_EQ(posix_spawn(&server_, SNAPPLAN_SERVER_PATH, nullptr, nullptr, const_cast<char**>(argv), environ), 0);
-  }
+  static void SetUpTestSuite() { server_ = spawn_server(test_domain(), "test-server", log_path()); }
   static void TearDownTestSuite() {
-    kill(server_, SIGTERM);
-    int status = 0;
-    for (int i = 0; i < 100 && waitpid(server_, &status, WNOHANG) == 0; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the server did not stop cleanly on SIGTERM";
+    EXPECT_EQ(stop_server(server_), 0) << "the server did not stop cleanly on SIGTERM:\n" << read_text(log_path());
   }
+  static std::string log_path() { return ::testing::TempDir() + "/snapplan-server-" + std::to_string(getpid()) + ".log"; }
   static pid_t server_;
 };
 pid_t Service::server_ = 0;
@@ -116,6 +145,47 @@ TEST_F(Service, ConcurrentClientsEachGetEveryReply) {
     });
   for (std::thread& t : threads) t.join();
   EXPECT_EQ(answered.load(), 200);
+}
+
+// Two servers on one domain: requests from 4 clients are each solved by exactly one server
+// (every request id appears once in the two request logs together), and both servers share
+// the work. Then one server dies by SIGKILL: the client's attempt on it times out, and the
+// same request succeeds on the other.
+TEST(TwoServers, EachRequestIsSolvedOnceAndFailoverWorks) {
+  const std::string dir = ::testing::TempDir() + "/snapplan-pair-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const pid_t a = spawn_server(pair_domain(), "a-server", dir + "/a.log");
+  const pid_t b = spawn_server(pair_domain(), "b-server", dir + "/b.log");
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  std::atomic<int> answered{0};
+  std::vector<std::thread> threads;
+  for (int c = 0; c < 4; ++c)
+    threads.emplace_back([&, c] {
+      client::Client client(pair_domain(), "pair-" + std::to_string(c));
+      for (int r = 0; r < 25; ++r)
+        if (const client::CallResult result = client.plan(problem); result.replied && result.plan && result.plan->ok())
+          ++answered;
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(answered.load(), 100);
+
+  // Failover: a-server (the tie-break choice of two idle servers) is killed; b answers.
+  kill(a, SIGKILL);
+  waitpid(a, nullptr, 0);
+  client::Client client(pair_domain(), "failover");
+  const client::CallResult result = client.plan(problem, {.attempt_timeout = std::chrono::milliseconds(1000)});
+  ASSERT_TRUE(result.replied && result.plan) << result.error;
+  EXPECT_EQ(result.server_id, "b-server");
+  EXPECT_EQ(stop_server(b), 0);
+
+  const std::string logs = read_text(dir + "/a.log") + read_text(dir + "/b.log");
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 25; ++r) {
+      const std::string line = "request pair-" + std::to_string(c) + "-" + std::to_string(r) + " ";
+      size_t count = 0;
+      for (size_t at = logs.find(line); at != std::string::npos; at = logs.find(line, at + 1)) ++count;
+      EXPECT_EQ(count, 1u) << line;
+    }
 }
 
 }  // namespace

@@ -47,11 +47,11 @@ Participant::Participant(uint32_t domain) {
 
 namespace {
 
-dds_qos_t* service_qos(int depth) {
+dds_qos_t* service_qos(int depth, bool durable = false) {
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, depth);
-  dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(qos, durable ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   return qos;
 }
 
@@ -64,15 +64,15 @@ dds_entity_t create_topic(const Participant& participant, const dds_topic_descri
   return check(topic, std::string("cannot create topic ") + name);
 }
 
-dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth) {
-  dds_qos_t* qos = service_qos(depth);
+dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth, bool durable) {
+  dds_qos_t* qos = service_qos(depth, durable);
   const dds_entity_t reader = dds_create_reader(participant.get(), topic, qos, nullptr);
   dds_delete_qos(qos);
   return check(reader, "cannot create a reader");
 }
 
-dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth) {
-  dds_qos_t* qos = service_qos(depth);
+dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth, bool durable) {
+  dds_qos_t* qos = service_qos(depth, durable);
   const dds_entity_t writer = dds_create_writer(participant.get(), topic, qos, nullptr);
   dds_delete_qos(qos);
   return check(writer, "cannot create a writer");

@@ -51,10 +51,22 @@ class Participant {
   Entity participant_;
 };
 
-// Reliable, keep-last `depth`, volatile: the QoS of every service topic.
+// Reliable, keep-last `depth`, volatile: the QoS of every service topic — except
+// ServerStatus, which is transient-local (`durable`) so that a client joining late learns
+// every live server at once.
 dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* type, const char* name);
-dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth = 256);
-dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth = 256);
+dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth = 256, bool durable = false);
+dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth = 256, bool durable = false);
+
+// What a participant knows of the live servers, from ServerStatus: a server counts as live
+// while its status is younger than kServerLiveness (it publishes every second).
+inline constexpr std::chrono::milliseconds kServerLiveness{3000};
+struct ServerView {
+  std::string id;
+  double load = 0.0;
+  int queue_length = 0, capacity = 0;
+  std::chrono::steady_clock::time_point seen;
+};
 
 // Waits until `writer` has at least `readers` matched readers (a reply written before the
 // peer's reader matched can be lost, DEPENDENCIES.md); false on timeout.
