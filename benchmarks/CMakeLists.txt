@@ -14,6 +14,14 @@ snapplan_add_benchmark(bench_qp bench_qp.cpp)
 snapplan_add_benchmark(bench_segment_times bench_segment_times.cpp)
 snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
 snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
+# The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
+# drives a real server process).
+add_executable(bench_service bench_service.cpp)
+target_link_libraries(bench_service PRIVATE snapplan_client Threads::Threads)
+snapplan_set_warnings(bench_service)
+target_compile_definitions(bench_service PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+                                                 SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>")
+add_dependencies(bench_service snapplan-server)
 
 # The smallest case of every benchmark also runs as a test, so benchmarks never rot.
 add_test(NAME benchmark.keyframe_solve.smallest
@@ -26,3 +34,4 @@ add_test(NAME benchmark.segment_times.smallest
          COMMAND bench_segment_times --benchmark_filter=/5$|/10$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.flatness.smallest COMMAND bench_flatness --benchmark_filter=Only|AndFlatness|/2$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.obstacles.smallest COMMAND bench_obstacles --benchmark_filter=/24$ --benchmark_min_time=0.001)
+add_test(NAME benchmark.service.smallest COMMAND bench_service 5)

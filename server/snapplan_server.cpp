@@ -93,6 +93,12 @@ class Server {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
     std::cerr << "snapplan-server " << options_.server_id << ": domain " << options_.domain << ", " << options_.workers
               << " workers, queue " << options_.queue << "\n";
+    // Woken by data on the request or cancel reader (or every 100 ms, for the status and
+    // the stop flag): no polling delay on a request.
+    const idl::Entity waitset(idl::check(dds_create_waitset(participant_.get()), "cannot create a waitset"));
+    for (const idl::Entity* reader : {&requests_, &cancels_})
+      idl::check(dds_waitset_attach(waitset.get(), dds_create_readcondition(reader->get(), DDS_ANY_STATE), 0),
+                 "cannot attach a read condition");
     auto next_status = Clock::now();
     while (!stop_requested) {
       take_requests();
@@ -101,7 +107,7 @@ class Server {
         publish_status();
         next_status = Clock::now() + std::chrono::seconds(1);
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(100));
     }
     shut_down();
     return 0;

@@ -16,7 +16,12 @@ Client::Client(uint32_t domain, std::string client_id)
       status_topic_(idl::create_topic(participant_, &snapplan_msg_ServerStatus_desc, idl::kStatusTopic)),
       requests_(idl::create_writer(participant_, request_topic_.get())),
       replies_(idl::create_reader(participant_, reply_topic_.get(), 1024)),
-      statuses_(idl::create_reader(participant_, status_topic_.get(), 64, true)) {}
+      statuses_(idl::create_reader(participant_, status_topic_.get(), 64, true)),
+      waitset_(idl::check(dds_create_waitset(participant_.get()), "cannot create a waitset")),
+      nonce_(std::to_string(std::chrono::steady_clock::now().time_since_epoch().count())) {
+  idl::check(dds_waitset_attach(waitset_.get(), dds_create_readcondition(replies_.get(), DDS_ANY_STATE), 0),
+             "cannot attach a read condition");
+}
 
 std::string Client::choose_server(const std::vector<std::string>& tried, std::chrono::steady_clock::time_point until) {
   for (;;) {
@@ -40,7 +45,7 @@ std::string Client::choose_server(const std::vector<std::string>& tried, std::ch
 CallResult Client::plan(const planner::Problem& problem, const CallOptions& options) {
   CallResult result;
   const std::string request_id =
-      options.request_id.empty() ? client_id_ + "-" + std::to_string(next_request_++) : options.request_id;
+      options.request_id.empty() ? client_id_ + "-" + nonce_ + "-" + std::to_string(next_request_++) : options.request_id;
   idl::Sample<snapplan_msg_PlanRequest> request(&snapplan_msg_PlanRequest_desc);
   idl::fill_request(problem, *request);
   request->request_id = dds_string_dup(request_id.c_str());
@@ -88,7 +93,7 @@ CallResult Client::plan(const planner::Problem& problem, const CallOptions& opti
         else result.error = reply.message ? reply.message : "";
       });
       if (result.replied) return result;
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(10));  // woken by a reply
     }
     if (!options.server_id.empty()) continue;  // an addressed server: keep trying it
   }

@@ -51,8 +51,9 @@ class Client {
   std::string client_id_;
   idl::Participant participant_;
   idl::Entity request_topic_, reply_topic_, status_topic_;
-  idl::Entity requests_, replies_, statuses_;
+  idl::Entity requests_, replies_, statuses_, waitset_;
   std::map<std::string, idl::ServerView> servers_;
+  std::string nonce_;  // in fresh request ids: a client id reused later (a restart) repeats no id
   long next_request_ = 0;
 };
 

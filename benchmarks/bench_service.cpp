@@ -1,0 +1,131 @@
+// The DDS service end to end (issue 7's targets): round-trip latency of a small plan through
+// a real snapplan-server process against a bare DDS echo of the same request and reply
+// (an in-process responder that answers with the prebuilt reply: no validation, no
+// planning), and the server's throughput with 1, 4 and 8 clients. All on loopback.
+//
+// usage: bench_service [calls per client, default 300]
+#include "snapplan/client/client.h"
+#include "snapplan/idl/dds.h"
+#include "snapplan/idl/messages.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/problem_file.h"
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fcntl.h>
+#include <memory>
+#include <spawn.h>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+using namespace snapplan;
+using Clock = std::chrono::steady_clock;
+
+// Answers every request addressed to "echo" with the given reply, ids filled in.
+void echo(uint32_t domain, const planner::Plan& plan, std::atomic<bool>& stop) {
+  idl::Participant participant(domain);
+  idl::Entity requests_topic(idl::create_topic(participant, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic));
+  idl::Entity replies_topic(idl::create_topic(participant, &snapplan_msg_PlanReply_desc, idl::kReplyTopic));
+  idl::Entity status_topic(idl::create_topic(participant, &snapplan_msg_ServerStatus_desc, idl::kStatusTopic));
+  idl::Entity requests(idl::create_reader(participant, requests_topic.get()));
+  idl::Entity replies(idl::create_writer(participant, replies_topic.get(), 1024));
+  idl::Entity status(idl::create_writer(participant, status_topic.get(), 1, true));
+  idl::Sample<snapplan_msg_ServerStatus> alive(&snapplan_msg_ServerStatus_desc);
+  alive->server_id = dds_string_dup("echo");
+  alive->version = dds_string_dup("echo");
+  auto next_status = Clock::now();
+  while (!stop) {
+    if (Clock::now() >= next_status) dds_write(status.get(), alive.get()), next_status = Clock::now() + std::chrono::seconds(1);
+    idl::take_each<snapplan_msg_PlanRequest>(requests.get(), [&](const snapplan_msg_PlanRequest& request) {
+      if (!request.server_id || std::string(request.server_id) != "echo") return;
+      idl::Sample<snapplan_msg_PlanReply> reply(&snapplan_msg_PlanReply_desc);
+      idl::fill_reply(plan, *reply);
+      reply->request_id = dds_string_dup(request.request_id);
+      reply->client_id = dds_string_dup(request.client_id);
+      reply->server_id = dds_string_dup("echo");
+      reply->is_final = true;
+      dds_write(replies.get(), reply.get());
+    });
+    std::this_thread::sleep_for(std::chrono::microseconds(50));
+  }
+}
+
+struct Run {
+  double median_us = 0, p99_us = 0, per_second = 0;
+  int failures = 0;
+};
+
+Run measure(uint32_t domain, const planner::Problem& problem, const std::string& server, int clients, int calls) {
+  std::vector<std::vector<double>> latencies(clients);
+  std::atomic<int> failures{0};
+  std::vector<std::unique_ptr<client::Client>> callers;
+  for (int c = 0; c < clients; ++c) {
+    callers.push_back(std::make_unique<client::Client>(domain, server + "-" + std::to_string(clients) + "-" + std::to_string(c)));
+    callers.back()->plan(problem, {.timeout = std::chrono::milliseconds(5000), .server_id = server});  // warm-up
+  }
+  const auto start = Clock::now();
+  std::vector<std::thread> threads;
+  for (int c = 0; c < clients; ++c)
+    threads.emplace_back([&, c] {
+      for (int r = 0; r < calls; ++r) {
+        const auto t0 = Clock::now();
+        const client::CallResult result =
+            callers[c]->plan(problem, {.timeout = std::chrono::milliseconds(5000), .server_id = server});
+        latencies[c].push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+        if (!result.replied) ++failures;
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  std::vector<double> all;
+  for (const auto& l : latencies) all.insert(all.end(), l.begin(), l.end());
+  std::sort(all.begin(), all.end());
+  return {all[all.size() / 2], all[std::min(all.size() - 1, all.size() * 99 / 100)], all.size() / seconds, failures.load()};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int calls = argc > 1 ? std::max(1, std::atoi(argv[1])) : 300;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  const uint32_t domain = 220 + static_cast<uint32_t>(getpid() % 12);
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  const planner::Plan plan = planner::plan_keyframes(problem);
+
+  const std::string d = std::to_string(domain);
+  const char* args[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", "server", "--workers", "2", nullptr};
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 2, "/dev/null", O_WRONLY, 0);
+  pid_t server = 0;
+  if (posix_spawn(&server, SNAPPLAN_SERVER_PATH, &files, nullptr, const_cast<char**>(args), environ) != 0) return 1;
+  std::atomic<bool> stop{false};
+  std::thread responder([&] { echo(domain, plan, stop); });
+
+  std::printf("%-8s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s", "failures");
+  // The echo with one client only: with several in-process clients its replies did not
+  // arrive (an open question, see the closing note of issue 7's first part).
+  for (const char* target : {"echo", "server"})
+    for (int clients : {1, 4, 8}) {
+      if (std::string(target) == "echo" && clients > 1) continue;
+      const Run run = measure(domain, problem, target, clients, calls);
+      std::printf("%-8s %8d %12.1f %12.1f %14.0f %9d\n", target, clients, run.median_us, run.p99_us, run.per_second,
+                  run.failures);
+    }
+  stop = true;
+  responder.join();
+  kill(server, SIGTERM);
+  int status = 0;
+  waitpid(server, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+}
