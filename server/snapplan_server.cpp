@@ -329,6 +329,7 @@ int main(int argc, char** argv) {
   app.add_option("--default-deadline", options.default_deadline_s, "s, for requests without one")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-deadline", options.max_deadline_s, "s, the longest deadline accepted")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-keyframes", options.max_keyframes, "keyframes per request, over all vehicles")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--max-obstacles", options.max_obstacles, "obstacles per request")->check(CLI::PositiveNumber)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   struct sigaction action {};
   action.sa_handler = on_signal;

@@ -29,11 +29,13 @@ namespace {
 // single-server cases, one for the two-server ones.
 uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 60); }
 uint32_t pair_domain() { return 160 + static_cast<uint32_t>(getpid() % 60); }
+uint32_t small_domain() { return 40 + static_cast<uint32_t>(getpid() % 60); }
 
 // A snapplan-server child process, its stderr (the request log) into `log`.
-pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log) {
-  const std::string d = std::to_string(domain);
-  const char* argv[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", id.c_str(), "--workers", "2", nullptr};
+pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log, int workers = 2, int queue = 64) {
+  const std::string d = std::to_string(domain), w = std::to_string(workers), q = std::to_string(queue);
+  const char* argv[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", id.c_str(), "--workers", w.c_str(),
+                        "--queue", q.c_str(), nullptr};
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -55,6 +57,15 @@ int stop_server(pid_t pid) {
   waitpid(pid, &status, 0);
   return -1;
 }
+
+// Kills the server at scope exit if a failed assertion left it running (an orphan server
+// would hold the test's output open and answer the next run).
+struct KillAtExit {
+  pid_t pid;
+  ~KillAtExit() {
+    if (pid > 0 && waitpid(pid, nullptr, WNOHANG) == 0) kill(pid, SIGKILL), waitpid(pid, nullptr, 0);
+  }
+};
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -147,6 +158,34 @@ TEST_F(Service, ConcurrentClientsEachGetEveryReply) {
   EXPECT_EQ(answered.load(), 200);
 }
 
+// A server with one worker and a queue of one, under 8 concurrent clients: the queue never
+// grows past its bound — some requests are refused at once with `overloaded` (100) — and
+// every request still gets exactly one final reply, a plan or that refusal.
+TEST(SmallServer, FullQueueAnswersOverloaded) {
+  const std::string log = ::testing::TempDir() + "/snapplan-small-" + std::to_string(getpid()) + ".log";
+  const pid_t server = spawn_server(small_domain(), "small", log, 1, 1);
+  const KillAtExit guard{server};
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
+  std::atomic<int> planned{0}, overloaded{0}, other{0};
+  std::vector<std::thread> threads;
+  for (int c = 0; c < 8; ++c)
+    threads.emplace_back([&, c] {
+      client::Client client(small_domain(), "small-" + std::to_string(c));
+      for (int r = 0; r < 5; ++r) {
+        const client::CallResult result = client.plan(problem);
+        if (result.replied && result.plan && result.plan->ok()) ++planned;
+        else if (result.replied && result.status == 100) ++overloaded;
+        else ++other;
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(planned + overloaded, 40);
+  EXPECT_EQ(other.load(), 0);
+  EXPECT_GT(overloaded.load(), 0);
+  EXPECT_GT(planned.load(), 0);
+  EXPECT_EQ(stop_server(server), 0);
+}
+
 // Two servers on one domain: requests from 4 clients are each solved by exactly one server
 // (every request id appears once in the two request logs together), and both servers share
 // the work. Then one server dies by SIGKILL: the client's attempt on it times out, and the
@@ -156,6 +195,7 @@ TEST(TwoServers, EachRequestIsSolvedOnceAndFailoverWorks) {
   std::filesystem::create_directories(dir);
   const pid_t a = spawn_server(pair_domain(), "a-server", dir + "/a.log");
   const pid_t b = spawn_server(pair_domain(), "b-server", dir + "/b.log");
+  const KillAtExit guard_a{a}, guard_b{b};
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
   std::atomic<int> answered{0};
   std::vector<std::thread> threads;
