@@ -1,7 +1,7 @@
 // The DDS service end to end (issue 7's targets): round-trip latency of a small plan through
 // a real snapplan-server process against a bare DDS echo of the same request and reply
 // (an in-process responder that answers with the prebuilt reply: no validation, no
-// planning), and the server's throughput with 1, 4 and 8 clients. All on loopback.
+// planning), and throughput with 1, 4 and 8 clients. All on loopback.
 //
 // usage: bench_service [calls per client, default 300]
 #include "snapplan/client/client.h"
@@ -113,11 +113,8 @@ int main(int argc, char** argv) {
   std::thread responder([&] { echo(domain, plan, stop); });
 
   std::printf("%-8s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s", "failures");
-  // The echo with one client only: with several in-process clients its replies did not
-  // arrive (an open question, see the closing note of issue 7's first part).
   for (const char* target : {"echo", "server"})
     for (int clients : {1, 4, 8}) {
-      if (std::string(target) == "echo" && clients > 1) continue;
       const Run run = measure(domain, problem, target, clients, calls);
       std::printf("%-8s %8d %12.1f %12.1f %14.0f %9d\n", target, clients, run.median_us, run.p99_us, run.per_second,
                   run.failures);

@@ -125,7 +125,16 @@ class Server {
     for (const auto& [id, seen] : peers_seen_) alone &= Clock::now() - seen > idl::kServerLiveness;
     idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [&](const snapplan_msg_PlanRequest& request) {
       const bool addressed = request.server_id && *request.server_id;
-      if (addressed ? options_.server_id == request.server_id : alone) accept(request);
+      if (!(addressed ? options_.server_id == request.server_id : alone)) return;
+      try {
+        accept(request);
+      } catch (const std::exception& e) {  // a defect in intake: answer it and serve the next request
+        planner::Plan failed;
+        failed.status = planner::PlanStatus::kSolverFailed;
+        failed.message = std::string("internal error (please report): ") + e.what();
+        reply_only(request.client_id ? request.client_id : "", request.request_id ? request.request_id : "",
+                   static_cast<int>(failed.status), failed);
+      }
     });
   }
 
@@ -217,7 +226,14 @@ class Server {
       } else {
         job.problem.collision.time_limit_s =
             std::min(job.problem.collision.time_limit_s, std::chrono::duration<double>(job.deadline - start).count());
-        plan = planner.plan(job.problem);
+        try {
+          plan = planner.plan(job.problem);
+        } catch (const std::exception& e) {  // a defect, never bad input (validated): answer it and serve on
+          plan = planner::Plan{};
+          plan.status = planner::PlanStatus::kSolverFailed;
+          plan.message = std::string("internal error (please report): ") + e.what();
+          planner = planner::KeyframePlanner();  // its caches may be inconsistent now
+        }
         status = static_cast<int>(plan.status);
         std::lock_guard again(mutex_);
         if (cancelled_.count(job.key) || stopping_) status = idl::kStatusCancelled, plan.message = "cancelled while it ran";

@@ -10,7 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include <algorithm>
+#include <iterator>
 #include <csignal>
 #include <fcntl.h>
 #include <filesystem>
@@ -66,6 +67,25 @@ struct KillAtExit {
     if (pid > 0 && waitpid(pid, nullptr, WNOHANG) == 0) kill(pid, SIGKILL), waitpid(pid, nullptr, 0);
   }
 };
+
+// `clients` clients ("<prefix>-<c>") on threads, each planning `problem` `calls` times in a
+// row: every result, in no particular order.
+std::vector<client::CallResult> call_concurrently(uint32_t domain, const std::string& prefix, int clients, int calls,
+                                                  const planner::Problem& problem) {
+  std::vector<std::vector<client::CallResult>> results(clients);
+  std::vector<std::thread> threads;
+  for (int c = 0; c < clients; ++c)
+    threads.emplace_back([&, c] {
+      client::Client client(domain, prefix + "-" + std::to_string(c));
+      for (int r = 0; r < calls; ++r) results[c].push_back(client.plan(problem));
+    });
+  for (std::thread& t : threads) t.join();
+  std::vector<client::CallResult> all;
+  for (auto& list : results) std::move(list.begin(), list.end(), std::back_inserter(all));
+  return all;
+}
+
+bool planned(const client::CallResult& result) { return result.replied && result.plan && result.plan->ok(); }
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -142,20 +162,12 @@ TEST_F(Service, RepeatedRequestIdGetsTheSameFinalReply) {
 TEST_F(Service, ConcurrentClientsEachGetEveryReply) {
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
   const planner::Plan offline = planner::plan_keyframes(problem);
-  std::atomic<int> answered{0};
-  std::vector<std::thread> threads;
-  for (int c = 0; c < 4; ++c)
-    threads.emplace_back([&, c] {
-      client::Client client(test_domain(), "concurrent-" + std::to_string(c));
-      for (int r = 0; r < 50; ++r) {
-        const client::CallResult result = client.plan(problem);
-        if (result.replied && result.plan && result.plan->ok() &&
-            result.plan->vehicles[0].axes[0].coefficients(0) == offline.vehicles[0].axes[0].coefficients(0))
-          ++answered;
-      }
-    });
-  for (std::thread& t : threads) t.join();
-  EXPECT_EQ(answered.load(), 200);
+  const auto results = call_concurrently(test_domain(), "concurrent", 4, 50, problem);
+  const auto answered = std::count_if(results.begin(), results.end(), [&](const client::CallResult& result) {
+    return planned(result) &&
+           result.plan->vehicles[0].axes[0].coefficients(0) == offline.vehicles[0].axes[0].coefficients(0);
+  });
+  EXPECT_EQ(answered, 200);
 }
 
 // A server with one worker and a queue of one, under 8 concurrent clients: the queue never
@@ -166,23 +178,16 @@ TEST(SmallServer, FullQueueAnswersOverloaded) {
   const pid_t server = spawn_server(small_domain(), "small", log, 1, 1);
   const KillAtExit guard{server};
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
-  std::atomic<int> planned{0}, overloaded{0}, other{0};
-  std::vector<std::thread> threads;
-  for (int c = 0; c < 8; ++c)
-    threads.emplace_back([&, c] {
-      client::Client client(small_domain(), "small-" + std::to_string(c));
-      for (int r = 0; r < 5; ++r) {
-        const client::CallResult result = client.plan(problem);
-        if (result.replied && result.plan && result.plan->ok()) ++planned;
-        else if (result.replied && result.status == 100) ++overloaded;
-        else ++other;
-      }
-    });
-  for (std::thread& t : threads) t.join();
-  EXPECT_EQ(planned + overloaded, 40);
-  EXPECT_EQ(other.load(), 0);
-  EXPECT_GT(overloaded.load(), 0);
-  EXPECT_GT(planned.load(), 0);
+  const auto results = call_concurrently(small_domain(), "small", 8, 5, problem);
+  const auto plans = std::count_if(results.begin(), results.end(), planned);
+  const auto overloaded = std::count_if(results.begin(), results.end(), [](const client::CallResult& result) {
+    return result.replied && result.status == 100;
+  });
+  const auto other = static_cast<long>(results.size()) - plans - overloaded;
+  EXPECT_EQ(plans + overloaded, 40);
+  EXPECT_EQ(other, 0);
+  EXPECT_GT(overloaded, 0);
+  EXPECT_GT(plans, 0);
   EXPECT_EQ(stop_server(server), 0);
 }
 
@@ -197,17 +202,8 @@ TEST(TwoServers, EachRequestIsSolvedOnceAndFailoverWorks) {
   const pid_t b = spawn_server(pair_domain(), "b-server", dir + "/b.log");
   const KillAtExit guard_a{a}, guard_b{b};
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
-  std::atomic<int> answered{0};
-  std::vector<std::thread> threads;
-  for (int c = 0; c < 4; ++c)
-    threads.emplace_back([&, c] {
-      client::Client client(pair_domain(), "pair-" + std::to_string(c));
-      for (int r = 0; r < 25; ++r)
-        if (const client::CallResult result = client.plan(problem); result.replied && result.plan && result.plan->ok())
-          ++answered;
-    });
-  for (std::thread& t : threads) t.join();
-  EXPECT_EQ(answered.load(), 100);
+  const auto results = call_concurrently(pair_domain(), "pair", 4, 25, problem);
+  EXPECT_EQ(std::count_if(results.begin(), results.end(), planned), 100);
 
   // Failover: a-server (the tie-break choice of two idle servers) is killed; b answers.
   kill(a, SIGKILL);

@@ -1,6 +1,8 @@
 #include "snapplan/idl/dds.h"
 
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 
@@ -35,11 +37,18 @@ dds_return_t check(dds_return_t code, const std::string& what) {
 Participant::Participant(uint32_t domain) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   if (!uri || !*uri) {
-    const dds_entity_t created = dds_create_domain(domain, kLoopbackConfig);
-    // An existing domain of this process (a second participant) was configured already.
-    if (created < 0 && created != DDS_RETCODE_PRECONDITION_NOT_MET)
-      check(created, "cannot create the loopback-only DDS domain " + std::to_string(domain));
-    if (created > 0) domain_ = Entity(created);
+    // One loopback-only domain per id for the whole process: deleting a domain deletes every
+    // participant in it, so no participant may own it (a client going away would take the
+    // other clients' participants with it).
+    static std::mutex mutex;
+    static std::map<uint32_t, dds_entity_t> domains;
+    std::lock_guard lock(mutex);
+    if (!domains.count(domain)) {
+      const dds_entity_t created = dds_create_domain(domain, kLoopbackConfig);
+      if (created < 0 && created != DDS_RETCODE_PRECONDITION_NOT_MET)
+        check(created, "cannot create the loopback-only DDS domain " + std::to_string(domain));
+      domains[domain] = created;
+    }
   }
   participant_ = Entity(check(dds_create_participant(domain, nullptr, nullptr),
                               "cannot create a DDS participant on domain " + std::to_string(domain)));

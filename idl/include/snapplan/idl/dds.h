@@ -39,7 +39,8 @@ class Entity {
   dds_entity_t handle_ = 0;
 };
 
-// A participant on `domain` (0–232), loopback-only unless CYCLONEDDS_URI is set. Throws
+// A participant on `domain` (0–232), loopback-only unless CYCLONEDDS_URI is set (the
+// loopback domain is created once per process and lives as long as the process). Throws
 // std::runtime_error with Cyclone's reason when it cannot be created.
 class Participant {
  public:
@@ -47,7 +48,6 @@ class Participant {
   dds_entity_t get() const { return participant_.get(); }
 
  private:
-  Entity domain_;       // when we created the domain with the loopback configuration
   Entity participant_;
 };
 
