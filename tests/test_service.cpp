@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <iterator>
 #include <csignal>
+#include <cstdlib>
+#include <exception>
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +34,17 @@ uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 60); }
 uint32_t pair_domain() { return 160 + static_cast<uint32_t>(getpid() % 60); }
 uint32_t small_domain() { return 40 + static_cast<uint32_t>(getpid() % 60); }
 
+// Every server spawned, killed if this process terminates abnormally (an orphan server
+// would hold CTest's output pipe open until its timeout).
+std::vector<pid_t>& spawned() {
+  static std::vector<pid_t> pids;
+  return pids;
+}
+[[noreturn]] void kill_servers_and_abort() {
+  for (pid_t pid : spawned()) kill(pid, SIGKILL);
+  std::abort();
+}
+
 // A snapplan-server child process, its stderr (the request log) into `log`.
 pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log, int workers = 2, int queue = 64) {
   const std::string d = std::to_string(domain), w = std::to_string(workers), q = std::to_string(queue);
@@ -43,6 +56,8 @@ pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& lo
   pid_t pid = 0;
   EXPECT_EQ(posix_spawn(&pid, SNAPPLAN_SERVER_PATH, &files, nullptr, const_cast<char**>(argv), environ), 0);
   posix_spawn_file_actions_destroy(&files);
+  spawned().push_back(pid);
+  std::set_terminate(kill_servers_and_abort);
   return pid;
 }
 
