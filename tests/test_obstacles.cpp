@@ -164,6 +164,47 @@ TEST(Obstacles, MovingObstaclesAndDeterminism) {
   for (int a = 0; a < 3; ++a) EXPECT_EQ(again.vehicles[0].axes[a].coefficients(0), v.axes[a].coefficients(0));
 }
 
+// The search's incumbents, streamed through PlanOptions::on_incumbent (the service's
+// intermediate replies), on the four-box scene (n_k = 24): numbered 1, 2, …, each cheaper
+// than the one before, each bound below the final optimum (1e-9 relative: both are QP
+// objectives mapped by one factor), and the last one is the plan, bit for bit. An
+// interruption after the first ends the search at once with that trajectory, status
+// feasible and a positive gap.
+TEST(Obstacles, IncumbentsImproveAndAnInterruptionKeepsTheBest) {
+  const Problem problem = scenarios::four_obstacles(24);
+  std::vector<IncumbentPlan> incumbents;
+  const Plan plan = plan_keyframes(
+      problem, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) { incumbents.push_back(i); }});
+  ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.report();
+  ASSERT_GE(incumbents.size(), 2u);
+  const VehiclePlan& final_plan = plan.vehicles[0];
+  for (size_t i = 0; i < incumbents.size(); ++i) {
+    EXPECT_EQ(incumbents[i].vehicle, 0u);
+    EXPECT_EQ(incumbents[i].number, static_cast<int>(i) + 1);
+    EXPECT_LE(incumbents[i].bound, final_plan.cost * (1 + 1e-9)) << i;
+    if (i > 0) {
+      EXPECT_LT(incumbents[i].plan.cost, incumbents[i - 1].plan.cost) << i;
+    }
+  }
+  for (int a = 0; a < kAxisCount; ++a)
+    for (int w = 0; w < final_plan.axes[a].segment_count(); ++w)
+      EXPECT_EQ(incumbents.back().plan.axes[a].coefficients(w), final_plan.axes[a].coefficients(w));
+
+  std::vector<IncumbentPlan> first;
+  const Plan interrupted = plan_keyframes(
+      problem, {.feasibility = false,
+                .interrupted = [&] { return !first.empty(); },
+                .on_incumbent = [&](const IncumbentPlan& i) { first.push_back(i); }});
+  ASSERT_EQ(interrupted.status, PlanStatus::kFeasible) << interrupted.report();
+  ASSERT_EQ(first.size(), 1u);
+  const VehiclePlan& kept = interrupted.vehicles[0];
+  EXPECT_EQ(kept.cost, first.front().plan.cost);
+  EXPECT_GT(kept.cost, final_plan.cost * (1 + 1e-9));
+  EXPECT_GT(kept.obstacle_search->gap, 0.0);
+  EXPECT_LT(kept.obstacle_search->nodes, final_plan.obstacle_search->nodes);
+  EXPECT_FALSE(kept.clearance->collision);
+}
+
 // Bad obstacle input is named: overlapping shapes in one entry, an empty box, a keyframe
 // inside an inflated obstacle, a flat vertex set, nonsense collision options.
 TEST(Obstacles, BadObstaclesAreNamed) {

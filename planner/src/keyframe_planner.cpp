@@ -89,18 +89,53 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
   return true;
 }
 
+// The trajectories of a vehicle (every axis solved) with their costs: no reports yet.
+VehiclePlan trajectory_plan(const Vehicle& vehicle, const Basis& basis, std::vector<AxisCoefficients> solutions) {
+  std::vector<double> knots;
+  for (const Keyframe& keyframe : vehicle.keyframes) knots.push_back(keyframe.time);
+  VehiclePlan plan;
+  plan.id = vehicle.id;
+  plan.model = vehicle.model;
+  plan.parameters = vehicle.parameters;
+  for (int axis = 0; axis < kAxisCount; ++axis)
+    plan.axes.emplace_back(LegendreBasis::get(basis.coefficients, basis.minimized_derivative(axis)), knots,
+                           std::move(solutions[axis]));
+  for (int axis = 0; axis < 3; ++axis) plan.cost += plan.axes[axis].cost();
+  plan.yaw_cost = plan.axis(Axis::kYaw).cost();
+  return plan;
+}
+
 // x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h), or with
-// obstacles as our branch and bound over it (obstacle_avoidance.h).
+// obstacles as our branch and bound over it (obstacle_avoidance.h). `solutions` holds yaw
+// already: the search's incumbents go to options.on_incumbent as whole trajectories.
 PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle, size_t index,
                                   const NondimensionalFrame& frame, const PlanOptions& options,
                                   std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics,
                                   std::string& message, std::optional<ObstacleSearch>& search) {
   const Basis& basis = problem.basis;
   const JointPositionQp joint(vehicle, index, basis, frame);
+  auto map_back = [&](const Eigen::VectorXd& primal, std::vector<AxisCoefficients>& axes) {
+    for (int a = 0; a < 3; ++a)
+      if (!frame.map_back(*LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
+                          primal.segment(a * joint.block(), joint.block()), a, axes[a]))
+        return a;
+    return -1;
+  };
   Eigen::VectorXd primal;
   PlanStatus status = PlanStatus::kOptimal;
   if (!problem.obstacles.empty()) {
-    status = solve_around_obstacles(problem, vehicle, joint, options, primal, statistics, message, search.emplace());
+    ObstacleIncumbent stream;
+    if (options.on_incumbent)
+      stream = [&, number = 0](const Eigen::VectorXd& candidate, double, double bound) mutable {
+        std::vector<AxisCoefficients> axes = solutions;
+        if (map_back(candidate, axes) >= 0) return;
+        IncumbentPlan incumbent{index, ++number, trajectory_plan(vehicle, basis, std::move(axes)), bound};
+        const double nondimensional = joint.nondimensional_cost(candidate);  // the plan's units: a positive factor
+        if (nondimensional > 0.0) incumbent.bound *= incumbent.plan.cost / nondimensional;
+        options.on_incumbent(incumbent);
+      };
+    status = solve_around_obstacles(problem, vehicle, joint, options, stream, primal, statistics, message,
+                                    search.emplace());
     if (primal.size() == 0) return status;
   } else {
     const bool use_ipopt = joint.uses_ipopt(options.backend);
@@ -126,25 +161,13 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
     }
     primal = result.primal;
   }
-  for (int a = 0; a < 3; ++a)
-    if (!frame.map_back(*LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
-                        primal.segment(a * joint.block(), joint.block()), a, solutions[a])) {
-      message = overflow_message(vehicle, a);
-      return PlanStatus::kSolverFailed;
-    }
+  if (const int axis = map_back(primal, solutions); axis >= 0) {
+    message = overflow_message(vehicle, axis);
+    return PlanStatus::kSolverFailed;
+  }
   if (search) {  // nondimensional cost and bound to the plan's units: the same positive factor
     const double nondimensional = joint.nondimensional_cost(primal);
-    double real = 0.0;
-    for (int a = 0; a < 3; ++a) {
-      const PiecewisePolynomial axis(LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
-                                     [&] {
-                                       std::vector<double> knots;
-                                       for (const Keyframe& k : vehicle.keyframes) knots.push_back(k.time);
-                                       return knots;
-                                     }(),
-                                     solutions[a]);
-      real += axis.cost();
-    }
+    const double real = trajectory_plan(vehicle, basis, solutions).cost;
     const double factor = nondimensional > 0.0 ? real / nondimensional : 1.0;
     search->cost = real;
     search->bound *= factor;
@@ -186,9 +209,21 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   if (joint) frame.share_position_scale();
   std::vector<AxisCoefficients> solutions(kAxisCount);
 
-  // Position: one joint QP when inequalities or obstacles couple the axes; otherwise the
-  // direct solve, with axes grouped by fixed pattern (axes sharing one share a factorisation).
-  std::vector<std::vector<int>> groups;
+  // Yaw first (its own k, always direct): the obstacle search's incumbents are then whole
+  // trajectories. Position: one joint QP when inequalities or obstacles couple the axes;
+  // otherwise the direct solve, with axes grouped by fixed pattern (axes sharing one share a
+  // factorisation).
+  std::vector<std::vector<int>> groups{{static_cast<int>(Axis::kYaw)}};
+  if (!joint) {
+    const auto position_groups = position_axes_by_pattern(keyframes);
+    groups.insert(groups.end(), position_groups.begin(), position_groups.end());
+  }
+  for (const auto& group : groups) {
+    solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
+    if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, options_.reuse_solutions ? &cache_ : nullptr,
+                          solutions, plan.statistics, plan.message))
+      return PlanStatus::kSolverFailed;
+  }
   std::optional<ObstacleSearch> search;
   PlanStatus status = PlanStatus::kOptimal;
   if (joint) {
@@ -196,30 +231,9 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
                                     search);
     if (status != PlanStatus::kOptimal && status != PlanStatus::kFeasible && status != PlanStatus::kTimeout)
       return status;
-  } else {
-    groups = position_axes_by_pattern(keyframes);
   }
-  groups.push_back({static_cast<int>(Axis::kYaw)});  // yaw: its own k, always direct
-
-  for (const auto& group : groups) {
-    solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
-    if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, options_.reuse_solutions ? &cache_ : nullptr,
-                          solutions, plan.statistics, plan.message))
-      return PlanStatus::kSolverFailed;
-  }
-  std::vector<double> knots;
-  for (const Keyframe& keyframe : keyframes) knots.push_back(keyframe.time);
-  vehicle_plan = VehiclePlan{};
-  vehicle_plan.id = vehicle.id;
-  vehicle_plan.model = vehicle.model;
-  vehicle_plan.parameters = vehicle.parameters;
+  vehicle_plan = trajectory_plan(vehicle, problem.basis, std::move(solutions));
   vehicle_plan.segment_times = std::move(segment_times);
-  for (int axis = 0; axis < kAxisCount; ++axis)
-    vehicle_plan.axes.emplace_back(
-        LegendreBasis::get(problem.basis.coefficients, problem.basis.minimized_derivative(axis)),
-        knots, std::move(solutions[axis]));
-  for (int axis = 0; axis < 3; ++axis) vehicle_plan.cost += vehicle_plan.axes[axis].cost();
-  vehicle_plan.yaw_cost = vehicle_plan.axis(Axis::kYaw).cost();
   if (vehicle.has_inequalities())
     vehicle_plan.constraint_violation =
         dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);

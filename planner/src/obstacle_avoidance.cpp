@@ -35,7 +35,8 @@ std::vector<Step> collision_steps(const Vehicle& vehicle, int steps_per_segment)
 }  // namespace
 
 PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle, const JointPositionQp& joint,
-                                  const PlanOptions& plan_options, Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
+                                  const PlanOptions& plan_options, const ObstacleIncumbent& on_incumbent,
+                                  Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
                                   ObstacleSearch& search) {
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -123,6 +124,16 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
     return root.status == solvers::QpStatus::kInfeasible ? PlanStatus::kInfeasible : PlanStatus::kSolverFailed;
   }
   Eigen::VectorXd candidate = root.primal;
+  // A round's incumbent avoids the pairs of that round; it is offered only when it avoids
+  // every pair and beats every one offered before (the bound is valid for the full problem).
+  double offered = std::numeric_limits<double>::infinity();
+  auto offer = [&](const solvers::Incumbent& incumbent) {
+    if (!on_incumbent || !(incumbent.objective < offered)) return;
+    for (const solvers::Disjunction& d : full.disjunctions)
+      if (violated(incumbent.primal, d)) return;
+    offered = incumbent.objective;
+    on_incumbent(incumbent.primal, incumbent.objective, incumbent.bound);
+  };
   solvers::BranchAndBoundResult result;
   double time_before_round = 0.0;
   for (;;) {
@@ -152,6 +163,8 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
                                       .relative_gap = options.relative_gap,
                                       .branching = plan_options.branching,
                                       .warm_start = plan_options.warm_start_nodes,
+                                      .on_incumbent = offer,
+                                      .interrupted = plan_options.interrupted,
                                       .log = plan_options.search_log,
                                       .log_interval_s = plan_options.search_log_interval_s})
                  .solve(relaxed);

@@ -15,12 +15,21 @@
 
 #include "snapplan/planner/plan.h"
 
+#include <functional>
+
 namespace snapplan::planner {
 
-// kOptimal, kFeasible (node limit) or kTimeout with `primal` (the QP's variables);
-// kInfeasible or kSolverFailed with `message` otherwise. `search` reports either way.
+// A better primal that avoids every (obstacle, step) pair, with the search's lower bound at
+// that moment (both nondimensional, as the QP's objective).
+using ObstacleIncumbent = std::function<void(const Eigen::VectorXd& primal, double objective, double bound)>;
+
+// kOptimal, kFeasible (node limit, or plan_options.interrupted) or kTimeout with `primal`
+// (the QP's variables); kInfeasible or kSolverFailed with `message` otherwise. `search`
+// reports either way. `on_incumbent` (may be empty) gets each better avoiding primal found
+// before the search ends.
 PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle, const JointPositionQp& joint,
-                                  const PlanOptions& plan_options, Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
+                                  const PlanOptions& plan_options, const ObstacleIncumbent& on_incumbent,
+                                  Eigen::VectorXd& primal, SolveStatistics& statistics, std::string& message,
                                   ObstacleSearch& search);
 
 // The FCL clearance check of a planned trajectory (ClearanceReport in plan.h): the real

@@ -161,7 +161,8 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
 
   bool stopped = false;
   while (!open.empty()) {
-    if (result.nodes >= options_.node_limit || elapsed() > options_.time_limit_s) {
+    result.interrupted = options_.interrupted && options_.interrupted();
+    if (result.interrupted || result.nodes >= options_.node_limit || elapsed() > options_.time_limit_s) {
       stopped = true;
       break;
     }
@@ -248,7 +249,8 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
     const bool proved = !stopped && result.failed_nodes == 0;
     result.status = proved ? SearchStatus::kInfeasible : SearchStatus::kNoSolution;
     result.message = proved    ? "no point meets the constraints and every disjunction"
-                     : stopped ? "a limit stopped the search before any point met every disjunction"
+                     : stopped ? std::string(result.interrupted ? "interrupted" : "a limit stopped the search") +
+                                     " before any point met every disjunction"
                                : "no incumbent found, but node QPs failed: infeasibility is not proved";
     if (proved) result.bound = kInfinity;
   } else {
@@ -256,7 +258,8 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
     result.status = result.objective - result.bound > allowed_gap(result.objective) ? SearchStatus::kFeasible
                                                                                    : SearchStatus::kOptimal;
     result.message = result.status == SearchStatus::kOptimal ? "optimal within the gap tolerances"
-                                                             : "a limit stopped the search: the incumbent and its gap";
+                     : result.interrupted ? "interrupted: the incumbent and its gap"
+                                          : "a limit stopped the search: the incumbent and its gap";
   }
   if (result.failed_nodes > 0)
     result.message += "; " + std::to_string(result.failed_nodes) +

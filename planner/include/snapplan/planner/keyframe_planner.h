@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include <functional>
 #include <ostream>
 #include <vector>
 
@@ -21,6 +22,15 @@ namespace snapplan::planner {
 // sparse interior point beyond.
 enum class QpBackend { kAuto, kActiveSet, kIpopt };
 inline constexpr int kDenseVariableLimit = 1200;
+
+// A trajectory the obstacle search found, better than the ones before it: it keeps out of
+// every obstacle at every time step (the final FCL clearance check has not run on it).
+struct IncumbentPlan {
+  size_t vehicle = 0;        // index in the problem
+  int number = 0;            // 1, 2, … per vehicle
+  VehiclePlan plan;          // trajectories and costs, no reports
+  double bound = 0.0;        // a lower bound on the vehicle's optimal cost at that moment
+};
 
 struct PlanOptions {
   QpBackend backend = QpBackend::kAuto;
@@ -46,6 +56,13 @@ struct PlanOptions {
   // every `search_log_interval_s` and at each incumbent; nullptr: none.
   std::ostream* search_log = nullptr;
   double search_log_interval_s = 1.0;
+  // Polled by the obstacle search between nodes: true ends it as a limit does, with the
+  // best plan so far (kFeasible, or kTimeout past collision.time_limit_s) — a cancelled
+  // request or a server shutting down.
+  std::function<bool()> interrupted = nullptr;
+  // Each better obstacle-avoiding trajectory the search finds before its last, of the vehicle
+  // being planned: what the service streams as intermediate replies (is_final = false).
+  std::function<void(const IncumbentPlan&)> on_incumbent = nullptr;
 };
 
 // Plans problems one after another, keeping the solvers' symbolic analyses and buffers:

@@ -80,6 +80,9 @@ struct BranchAndBoundOptions {
   // An alternative holds when (a x − b) / ‖a‖ ≤ this.
   double feasibility_tolerance = 1e-9;
   std::function<void(const Incumbent&)> on_incumbent = nullptr;  // each new, better incumbent
+  // Polled before each node: true stops the search as a limit does (the incumbent and its
+  // gap), e.g. for a cancelled request.
+  std::function<bool()> interrupted = nullptr;
   std::ostream* log = nullptr;                          // progress lines, MIP-solver style
   double log_interval_s = 1.0;
 };
@@ -100,6 +103,7 @@ struct BranchAndBoundResult {
   double time_to_first_s = -1.0;    // T1: the first incumbent
   double time_to_optimal_s = -1.0;  // the last incumbent (optimal when the search closed)
   double time_s = 0.0;
+  bool interrupted = false;   // `interrupted` stopped it
 
   bool has_solution() const { return status == SearchStatus::kOptimal || status == SearchStatus::kFeasible; }
 };
