@@ -16,6 +16,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <future>
 #include <optional>
 #include <iostream>
 #include <sstream>
@@ -129,18 +130,29 @@ int run_scale(const std::string& plan_path, double alpha, const std::string& out
   return 0;
 }
 
-// Plans through a snapplan-server; the plan file holds what the reply carries (status,
-// message, reasons, costs and the trajectories).
+// Plans through a snapplan-server; the plan file is the one the server wrote for the reply
+// (the file `snapplan plan` writes; timings aside, the same text). With `stream`, every
+// better incumbent of the obstacle search is reported on stderr as it arrives.
 int run_call(const std::string& problem_path, const std::string& output, uint32_t domain, double deadline,
-             double timeout) {
+             double timeout, bool stream) {
   const ProblemReadResult read = read_problem_file(problem_path);
   if (!read.problem) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
   }
   snapplan::client::Client client(domain, "snapplan-call-" + std::to_string(getpid()));
-  const snapplan::client::CallResult result =
-      client.plan(*read.problem, {.timeout = std::chrono::milliseconds(static_cast<long>(timeout * 1e3)), .deadline_s = deadline});
+  std::promise<snapplan::client::CallResult> final_result;
+  client.plan_async(*read.problem,
+                    {.timeout = std::chrono::milliseconds(static_cast<long>(timeout * 1e3)),
+                     .deadline_s = deadline,
+                     .stream = stream,
+                     .include_plan_file = true},
+                    [&](const snapplan::client::CallResult& reply) {
+                      if (reply.is_final) return final_result.set_value(reply);
+                      std::cerr << "incumbent " << reply.incumbent << ": cost " << reply.plan->cost << ", bound "
+                                << reply.bound << ", gap " << 100.0 * reply.gap << "% (" << reply.plan->message << ")\n";
+                    });
+  const snapplan::client::CallResult result = final_result.get_future().get();
   if (!result.replied) {
     std::cerr << problem_path << ": " << result.error << "\n";
     return kExitSolveFailed;
@@ -151,7 +163,7 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
     return kExitSolveFailed;
   }
   const Plan& plan = *result.plan;
-  if (!plan.vehicles.empty() && !write_text(output, write_plan_text(plan))) return kExitOutputFailed;
+  if (!result.plan_file.empty() && !write_text(output, result.plan_file)) return kExitOutputFailed;
   std::cerr << problem_path << ": " << plan.brief() << " (server " << result.server_id << ")\n";
   for (const ValidationError& error : plan.errors) std::cerr << "  " << to_string(error) << "\n";
   if (plan.status == PlanStatus::kInvalid) return kExitInvalidInput;
@@ -255,6 +267,8 @@ int main(int argc, char** argv) {
   call->add_option("--timeout", timeout, "seconds to wait for the final reply, retries included")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  bool stream = false;
+  call->add_flag("--stream", stream, "report each better incumbent of the obstacle search as it arrives");
 
   CLI11_PARSE(app, argc, argv);
   // Bad input never reaches here as an exception (it is validated); anything that does is a
@@ -271,7 +285,7 @@ int main(int argc, char** argv) {
                        .search_log_interval_s = log_interval});
     if (validate->parsed()) return run_validate(problem_path);
     if (fly->parsed()) return run_fly(plan_path, fly_rate, csv_path);
-    if (call->parsed()) return run_call(problem_path, output, domain, deadline, timeout);
+    if (call->parsed()) return run_call(problem_path, output, domain, deadline, timeout, stream);
     return run_sample(plan_path, rate, output);
   } catch (const std::exception& e) {
     std::cerr << "snapplan: internal error (please report): " << e.what() << "\n";

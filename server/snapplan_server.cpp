@@ -9,8 +9,11 @@
 //  * a repeated request id (same client) is answered from the stored final reply, or, while
 //    it is queued or running, not at all (its one final reply is coming);
 //  * a request still queued when its deadline passes gets `timeout`; the obstacle search
-//    gets the remaining time as its limit;
-//  * a CancelRequest, or SIGTERM/SIGINT, ends queued and running requests with `cancelled`.
+//    gets the remaining time as its limit (and replies `timeout` with its best plan);
+//  * a CancelRequest, or SIGTERM/SIGINT, ends queued and running requests with `cancelled`
+//    (a running obstacle search is interrupted between two nodes);
+//  * with `stream`, every better incumbent of the obstacle search is sent at once as an
+//    intermediate reply (is_final false, numbered), before the one final reply.
 // ServerStatus is published every second (transient-local: late clients see it at once).
 // With several servers on a domain, each serves the requests addressed to it (clients
 // choose the least loaded live server) and unaddressed ones only while it is alone.
@@ -19,6 +22,7 @@
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/plan_file.h"
 
 #include <CLI/CLI.hpp>
 
@@ -27,9 +31,11 @@
 #include <chrono>
 #include <condition_variable>
 #include <csignal>
+#include <cstdlib>
 #include <deque>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -51,7 +57,9 @@ struct Job {
   std::string key;  // client id + '\n' + request id
   std::string request_id, client_id;
   planner::Problem problem;
+  std::string size;  // for the log
   int priority = 0;
+  bool stream = false, include_plan_file = false;
   Clock::time_point received, deadline;
   long sequence = 0;
 };
@@ -72,6 +80,16 @@ struct Options {
   double max_deadline_s = 60.0;
   int max_keyframes = 100000;  // over all vehicles
   int max_obstacles = 1000;
+};
+
+// What a final reply is made of (kept for repeated request ids).
+struct Stored {
+  std::string client_id, request_id, size;
+  int status = 0;
+  planner::Plan plan;
+  double queue_time_s = 0.0;
+  int incumbents = 0;  // intermediate replies sent before it
+  bool include_plan_file = false;
 };
 
 class Server {
@@ -132,8 +150,8 @@ class Server {
         planner::Plan failed;
         failed.status = planner::PlanStatus::kSolverFailed;
         failed.message = std::string("internal error (please report): ") + e.what();
-        reply_only(request.client_id ? request.client_id : "", request.request_id ? request.request_id : "",
-                   static_cast<int>(failed.status), failed);
+        send({request.client_id ? request.client_id : "", request.request_id ? request.request_id : "", "",
+              static_cast<int>(failed.status), failed, 0.0, 0, false});
       }
     });
   }
@@ -146,25 +164,27 @@ class Server {
     {
       std::lock_guard lock(mutex_);
       if (const auto done = finished_.find(key); done != finished_.end()) {  // idempotent: the same final reply
-        send_stored(done->second);
+        send(done->second);
         return;
       }
       if (pending_.count(key)) return;  // queued or running: its final reply is coming
     }
+    size_t keyframes = 0;
+    for (uint32_t v = 0; v < request.vehicles._length; ++v) keyframes += request.vehicles._buffer[v].keyframes._length;
+    const std::string size = std::to_string(request.vehicles._length) + " vehicle(s), " + std::to_string(keyframes) +
+                             " keyframe(s), " + std::to_string(request.obstacles._length) + " obstacle(s)";
     auto refuse = [&](int status, const std::string& message, std::vector<planner::ValidationError> errors) {
       planner::Plan plan;
       plan.status = planner::PlanStatus::kInvalid;
       plan.message = message;
       plan.errors = std::move(errors);
-      finish(key, client_id, request_id, status, plan, 0.0);
+      finish(key, {client_id, request_id, size, status, plan, 0.0, 0, request.include_plan_file});
     };
     if (request_id.empty()) return refuse(2, "a request needs a request_id", {{"request_id", "must not be empty"}});
     if (!(request.deadline_s >= 0.0) || request.deadline_s > options_.max_deadline_s)
       return refuse(2, "bad deadline",
                     {{"deadline_s", "must be from 0 (the server's default) to " + std::to_string(options_.max_deadline_s) +
                                         " s, got " + std::to_string(request.deadline_s)}});
-    size_t keyframes = 0;
-    for (uint32_t v = 0; v < request.vehicles._length; ++v) keyframes += request.vehicles._buffer[v].keyframes._length;
     if (keyframes > static_cast<size_t>(options_.max_keyframes) || request.obstacles._length > static_cast<uint32_t>(options_.max_obstacles))
       return refuse(2, "request too large",
                     {{"vehicles", std::to_string(keyframes) + " keyframes and " + std::to_string(request.obstacles._length) +
@@ -173,18 +193,26 @@ class Server {
     idl::RequestReadResult read = idl::read_request(request);
     if (!read.problem)
       return refuse(2, std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
-    Job job{key,      request_id, client_id, std::move(*read.problem), request.priority, received,
+    Job job{key,
+            request_id,
+            client_id,
+            std::move(*read.problem),
+            size,
+            request.priority,
+            request.stream,
+            request.include_plan_file,
+            received,
             received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                            request.deadline_s > 0 ? request.deadline_s : options_.default_deadline_s)),
             sequence_++};
     std::unique_lock lock(mutex_);
     if (static_cast<int>(queue_.size()) >= options_.queue) {
-      planner::Plan refused;
-      log(request_id, client_id, refused, idl::kStatusOverloaded, 0.0);
-      lock.unlock();
       planner::Plan plan;
       plan.message = "the server's queue is full (" + std::to_string(options_.queue) + "): try again or another server";
-      return reply_only(client_id, request_id, idl::kStatusOverloaded, plan);
+      const Stored refused{client_id, request_id, size, idl::kStatusOverloaded, plan, 0.0, 0, false};
+      log(refused);
+      lock.unlock();
+      return send(refused);  // not stored: a repeat later may find room
     }
     pending_.insert(key);
     queue_.push_back(std::move(job));
@@ -192,11 +220,16 @@ class Server {
     ready_.notify_one();
   }
 
+  // A running request is interrupted (its flag); a queued one is marked and answered when a
+  // worker takes it. A cancel of a request not seen yet is marked too (it may be on its way).
   void take_cancels() {
     idl::take_each<snapplan_msg_CancelRequest>(cancels_.get(), [this](const snapplan_msg_CancelRequest& cancel) {
+      const std::string key =
+          std::string(cancel.client_id ? cancel.client_id : "") + '\n' + (cancel.request_id ? cancel.request_id : "");
       std::lock_guard lock(mutex_);
-      cancelled_.insert(std::string(cancel.client_id ? cancel.client_id : "") + '\n' +
-                        (cancel.request_id ? cancel.request_id : ""));
+      if (finished_.count(key)) return;
+      cancelled_.insert(key);
+      if (const auto running = running_.find(key); running != running_.end()) *running->second = true;
     });
   }
 
@@ -211,53 +244,71 @@ class Server {
       queue_.pop_back();
       ++busy_;
       const bool cancelled = cancelled_.count(job.key) > 0 || stopping_;
+      const auto interrupt = std::make_shared<std::atomic<bool>>(false);
+      running_[job.key] = interrupt;
       lock.unlock();
       const auto start = Clock::now();
-      const double queued = std::chrono::duration<double>(start - job.received).count();
-      planner::Plan plan;
-      int status;
+      Stored reply{job.client_id, job.request_id, job.size, 0, {}, std::chrono::duration<double>(start - job.received).count(),
+                   0, job.include_plan_file};
       if (cancelled) {
-        plan.message = "cancelled before it ran";
-        status = idl::kStatusCancelled;
+        reply.plan.message = "cancelled before it ran";
+        reply.status = idl::kStatusCancelled;
       } else if (start >= job.deadline) {
-        plan.status = planner::PlanStatus::kTimeout;
-        plan.message = "the deadline passed while the request was queued";
-        status = static_cast<int>(plan.status);
+        reply.plan.status = planner::PlanStatus::kTimeout;
+        reply.plan.message = "the deadline passed while the request was queued";
+        reply.status = static_cast<int>(reply.plan.status);
       } else {
         job.problem.collision.time_limit_s =
             std::min(job.problem.collision.time_limit_s, std::chrono::duration<double>(job.deadline - start).count());
+        planner::PlanOptions options;
+        options.interrupted = [&] { return interrupt->load() || stop_requested.load(); };
+        if (job.stream)
+          options.on_incumbent = [&](const planner::IncumbentPlan& incumbent) {
+            send_incumbent(job, incumbent, ++reply.incumbents);
+          };
         try {
-          plan = planner.plan(job.problem);
+          planner.set_options(std::move(options));
+          reply.plan = planner.plan(job.problem);
+          planner.set_options({});  // the callbacks refer to this request
         } catch (const std::exception& e) {  // a defect, never bad input (validated): answer it and serve on
-          plan = planner::Plan{};
-          plan.status = planner::PlanStatus::kSolverFailed;
-          plan.message = std::string("internal error (please report): ") + e.what();
+          reply.plan = planner::Plan{};
+          reply.plan.status = planner::PlanStatus::kSolverFailed;
+          reply.plan.message = std::string("internal error (please report): ") + e.what();
           planner = planner::KeyframePlanner();  // its caches may be inconsistent now
         }
-        status = static_cast<int>(plan.status);
-        std::lock_guard again(mutex_);
-        if (cancelled_.count(job.key) || stopping_) status = idl::kStatusCancelled, plan.message = "cancelled while it ran";
+        reply.status = static_cast<int>(reply.plan.status);
+        if (*interrupt || stop_requested)
+          reply.status = idl::kStatusCancelled, reply.plan.message = "cancelled while it ran";
       }
-      finish(job.key, job.client_id, job.request_id, status, plan, queued);
+      finish(job.key, std::move(reply));
       std::lock_guard done(mutex_);
+      running_.erase(job.key);
       --busy_;
     }
   }
 
-  struct Stored {
-    std::string client_id, request_id;
-    int status;
+  // An intermediate reply: the vehicle's better trajectory, status feasible, the search's
+  // bound and gap at that moment.
+  void send_incumbent(const Job& job, const planner::IncumbentPlan& incumbent, int number) {
     planner::Plan plan;
-    double queue_time_s;
-  };
+    plan.status = planner::PlanStatus::kFeasible;
+    plan.basis = job.problem.basis;
+    plan.cost = incumbent.plan.cost;
+    plan.message = "incumbent " + std::to_string(number) + " of vehicle \"" + incumbent.plan.id + "\"";
+    plan.vehicles.push_back(incumbent.plan);
+    idl::Sample<snapplan_msg_PlanReply> sample(&snapplan_msg_PlanReply_desc);
+    idl::fill_reply(plan, *sample);
+    sample->bound = incumbent.bound;
+    sample->gap = (incumbent.plan.cost - incumbent.bound) / std::max(std::abs(incumbent.plan.cost), 1e-10);
+    address(*sample, job.client_id, job.request_id, static_cast<int>(plan.status), number, false);
+    dds_write(replies_.get(), sample.get());
+  }
 
   // Records the final reply (for repeats), sends it and logs the request.
-  void finish(const std::string& key, const std::string& client_id, const std::string& request_id, int status,
-              const planner::Plan& plan, double queue_time_s) {
-    Stored stored{client_id, request_id, status, plan, queue_time_s};
-    send_stored(stored);
+  void finish(const std::string& key, Stored stored) {
+    send(stored);
     std::lock_guard lock(mutex_);
-    log(request_id, client_id, plan, status, queue_time_s);
+    log(stored);
     pending_.erase(key);
     cancelled_.erase(key);
     finished_.emplace(key, std::move(stored));
@@ -266,30 +317,40 @@ class Server {
       finished_.erase(finished_order_.front());
       finished_order_.pop_front();
     }
+    if (cancelled_.size() > kRemembered) cancelled_.clear();  // cancels of requests never seen
   }
 
   // One line per request on stderr, written at once (workers log concurrently); the caller
   // holds mutex_.
-  static void log(const std::string& request_id, const std::string& client_id, const planner::Plan& plan, int status,
-                  double queue_time_s) {
+  static void log(const Stored& s) {
     std::ostringstream line;
-    line << "request " << request_id << " from " << client_id << ": " << plan.vehicles.size() << " vehicle(s), status "
-         << status << ", queued " << queue_time_s * 1e3 << " ms, solved " << plan.solve_time_s * 1e3 << " ms\n";
+    line << "request " << s.request_id << " from " << s.client_id << ": " << s.size << ", status " << s.status
+         << ", queued " << s.queue_time_s * 1e3 << " ms, solved " << s.plan.solve_time_s * 1e3 << " ms";
+    if (s.incumbents > 0) line << ", " << s.incumbents << " incumbent(s) streamed";
+    line << "\n";
     std::cerr << line.str() << std::flush;
   }
 
-  void send_stored(const Stored& s) { reply_only(s.client_id, s.request_id, s.status, s.plan, s.queue_time_s); }
+  void address(snapplan_msg_PlanReply& reply, const std::string& client_id, const std::string& request_id, int status,
+               int incumbent, bool is_final) const {
+    reply.request_id = dds_string_dup(request_id.c_str());
+    reply.client_id = dds_string_dup(client_id.c_str());
+    reply.server_id = dds_string_dup(options_.server_id.c_str());
+    reply.status = status;
+    reply.incumbent = incumbent;
+    reply.is_final = is_final;
+  }
 
-  void reply_only(const std::string& client_id, const std::string& request_id, int status, const planner::Plan& plan,
-                  double queue_time_s = 0.0) {
+  // A final reply (with the plan file when asked for).
+  void send(const Stored& s) {
     idl::Sample<snapplan_msg_PlanReply> sample(&snapplan_msg_PlanReply_desc);
-    idl::fill_reply(plan, *sample);
-    sample->request_id = dds_string_dup(request_id.c_str());
-    sample->client_id = dds_string_dup(client_id.c_str());
-    sample->server_id = dds_string_dup(options_.server_id.c_str());
-    sample->status = status;
-    sample->is_final = true;
-    sample->queue_time_s = queue_time_s;
+    idl::fill_reply(s.plan, *sample);
+    address(*sample, s.client_id, s.request_id, s.status, s.incumbents, true);
+    sample->queue_time_s = s.queue_time_s;
+    if (s.include_plan_file && !s.plan.vehicles.empty()) {
+      dds_string_free(sample->plan_file);
+      sample->plan_file = dds_string_dup(planner::write_plan_text(s.plan).c_str());
+    }
     dds_write(replies_.get(), sample.get());
   }
 
@@ -308,6 +369,7 @@ class Server {
     {
       std::lock_guard lock(mutex_);
       stopping_ = true;
+      for (auto& [key, interrupt] : running_) *interrupt = true;
     }
     ready_.notify_all();  // workers drain the queue with `cancelled` replies, then stop
     for (std::thread& worker : workers_) worker.join();
@@ -324,6 +386,7 @@ class Server {
   std::condition_variable ready_;
   std::vector<Job> queue_;  // a heap on runs_before
   std::set<std::string> pending_, cancelled_;
+  std::map<std::string, std::shared_ptr<std::atomic<bool>>> running_;  // interrupt flags
   std::map<std::string, Stored> finished_;
   std::deque<std::string> finished_order_;
   long sequence_ = 0;
@@ -346,7 +409,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-deadline", options.max_deadline_s, "s, the longest deadline accepted")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-keyframes", options.max_keyframes, "keyframes per request, over all vehicles")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-obstacles", options.max_obstacles, "obstacles per request")->check(CLI::PositiveNumber)->capture_default_str();
+  std::string dds_config;
+  app.add_option("--dds-config", dds_config,
+                 "Cyclone DDS configuration (XML or file URI) instead of the built-in loopback-only one; as "
+                 "CYCLONEDDS_URI, which it overrides");
+  app.set_config("--config", "", "a file with these options, `name = value` per line (TOML/INI); flags override it");
   CLI11_PARSE(app, argc, argv);
+  if (!dds_config.empty()) setenv("CYCLONEDDS_URI", dds_config.c_str(), 1);  // the user's explicit choice
   struct sigaction action {};
   action.sa_handler = on_signal;
   sigaction(SIGTERM, &action, nullptr);

@@ -3,102 +3,209 @@
 #include "snapplan/idl/messages.h"
 
 #include <algorithm>
-#include <thread>
+#include <future>
+#include <stdexcept>
 #include <tuple>
+#include <utility>
 
 namespace snapplan::client {
+
+using Clock = std::chrono::steady_clock;
+
+struct Client::Call {
+  idl::Sample<snapplan_msg_PlanRequest> request{&snapplan_msg_PlanRequest_desc};
+  CallOptions options;
+  ReplyCallback on_reply;
+  Clock::time_point end, attempt_end, next_send, next_cancel;
+  std::string server;               // the server it is addressed to now
+  std::vector<std::string> tried;   // servers it was addressed to (failover takes another)
+  bool cancel = false;
+};
+
+namespace {
+
+CallResult result_of(const snapplan_msg_PlanReply& reply) {
+  CallResult result;
+  result.request_id = reply.request_id;
+  result.is_final = reply.is_final;
+  result.replied = true;
+  result.status = reply.status;
+  result.incumbent = reply.incumbent;
+  result.bound = reply.bound;
+  result.gap = reply.gap;
+  result.server_id = reply.server_id ? reply.server_id : "";
+  if (reply.status <= static_cast<int>(planner::PlanStatus::kCollision)) result.plan = idl::read_reply(reply, result.error);
+  else result.error = reply.message ? reply.message : "";
+  if (reply.plan_file) result.plan_file = reply.plan_file;
+  return result;
+}
+
+}  // namespace
 
 Client::Client(uint32_t domain, std::string client_id)
     : client_id_(std::move(client_id)),
       participant_(domain),
       request_topic_(idl::create_topic(participant_, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic)),
       reply_topic_(idl::create_topic(participant_, &snapplan_msg_PlanReply_desc, idl::kReplyTopic)),
+      cancel_topic_(idl::create_topic(participant_, &snapplan_msg_CancelRequest_desc, idl::kCancelTopic)),
       status_topic_(idl::create_topic(participant_, &snapplan_msg_ServerStatus_desc, idl::kStatusTopic)),
       requests_(idl::create_writer(participant_, request_topic_.get())),
+      cancels_(idl::create_writer(participant_, cancel_topic_.get())),
       replies_(idl::create_reader(participant_, reply_topic_.get(), 1024)),
       statuses_(idl::create_reader(participant_, status_topic_.get(), 64, true)),
       waitset_(idl::check(dds_create_waitset(participant_.get()), "cannot create a waitset")),
-      nonce_(std::to_string(std::chrono::steady_clock::now().time_since_epoch().count())) {
+      nonce_(std::to_string(Clock::now().time_since_epoch().count())) {
   idl::check(dds_waitset_attach(waitset_.get(), dds_create_readcondition(replies_.get(), DDS_ANY_STATE), 0),
              "cannot attach a read condition");
+  thread_ = std::thread([this] { run(); });
 }
 
-std::string Client::choose_server(const std::vector<std::string>& tried, std::chrono::steady_clock::time_point until) {
-  for (;;) {
-    idl::take_each<snapplan_msg_ServerStatus>(statuses_.get(), [this](const snapplan_msg_ServerStatus& s) {
-      if (!s.server_id) return;
-      servers_[s.server_id] = {s.server_id, s.load, s.queue_length, s.capacity, std::chrono::steady_clock::now()};
-    });
-    const idl::ServerView* best = nullptr;
-    for (const auto& [id, view] : servers_) {
-      if (std::chrono::steady_clock::now() - view.seen > idl::kServerLiveness) continue;
-      if (std::find(tried.begin(), tried.end(), id) != tried.end()) continue;
-      if (!best || std::tie(view.load, view.queue_length, view.id) < std::tie(best->load, best->queue_length, best->id))
-        best = &view;
-    }
-    if (best) return best->id;
-    if (std::chrono::steady_clock::now() >= until) return {};
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+Client::~Client() {
+  {
+    std::lock_guard lock(mutex_);
+    closing_ = true;
   }
+  dds_waitset_set_trigger(waitset_.get(), true);
+  thread_.join();
+}
+
+std::string Client::plan_async(const planner::Problem& problem, const CallOptions& options, ReplyCallback on_reply) {
+  auto call = std::make_unique<Call>();
+  idl::fill_request(problem, *call->request);
+  call->request->deadline_s = options.deadline_s;
+  call->request->priority = options.priority;
+  call->request->stream = options.stream;
+  call->request->include_plan_file = options.include_plan_file;
+  call->request->client_id = dds_string_dup(client_id_.c_str());
+  call->request->server_id = dds_string_dup(options.server_id.c_str());
+  call->options = options;
+  call->on_reply = std::move(on_reply);
+  call->server = options.server_id;
+  const auto now = Clock::now();
+  call->end = now + options.timeout;
+  call->attempt_end = now + options.attempt_timeout;
+  call->next_send = now;
+  std::string request_id;
+  {
+    std::lock_guard lock(mutex_);
+    request_id = options.request_id.empty() ? client_id_ + "-" + nonce_ + "-" + std::to_string(next_request_++)
+                                            : options.request_id;
+    if (calls_.count(request_id))
+      throw std::invalid_argument("request id " + request_id + " is already open on this client");
+    call->request->request_id = dds_string_dup(request_id.c_str());
+    calls_.emplace(request_id, std::move(call));
+  }
+  dds_waitset_set_trigger(waitset_.get(), true);  // the client's thread sends it at once
+  return request_id;
 }
 
 CallResult Client::plan(const planner::Problem& problem, const CallOptions& options) {
-  CallResult result;
-  const std::string request_id =
-      options.request_id.empty() ? client_id_ + "-" + nonce_ + "-" + std::to_string(next_request_++) : options.request_id;
-  idl::Sample<snapplan_msg_PlanRequest> request(&snapplan_msg_PlanRequest_desc);
-  idl::fill_request(problem, *request);
-  request->request_id = dds_string_dup(request_id.c_str());
-  request->client_id = dds_string_dup(client_id_.c_str());
-  request->server_id = dds_string_dup(options.server_id.c_str());
-  request->deadline_s = options.deadline_s;
-  request->priority = options.priority;
+  std::promise<CallResult> final_result;
+  std::future<CallResult> future = final_result.get_future();
+  plan_async(problem, options, [&final_result](const CallResult& result) {
+    if (result.is_final) final_result.set_value(result);
+  });
+  return future.get();
+}
 
-  const auto end = std::chrono::steady_clock::now() + options.timeout;
-  auto remaining = [&] {
-    return std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
-  };
-  std::vector<std::string> tried;
-  while (std::chrono::steady_clock::now() < end) {
-    std::string server = options.server_id;
-    if (server.empty()) {
-      server = choose_server(tried, end);
-      if (server.empty() && !tried.empty()) tried.clear(), server = choose_server(tried, end);  // all tried: again
-      if (server.empty()) {
-        result.error = "no snapplan-server is live on this DDS domain (none published ServerStatus)";
-        return result;
-      }
-    }
-    tried.push_back(server);
-    dds_string_free(request->server_id);
-    request->server_id = dds_string_dup(server.c_str());
-    // Both directions matched before the first send (DEPENDENCIES.md: an early reply is lost).
-    if (!idl::wait_for_readers(requests_.get(), 1, remaining()) || !idl::wait_for_writers(replies_.get(), 1, remaining()))
-      break;
-    const auto attempt_end = std::min(end, std::chrono::steady_clock::now() + options.attempt_timeout);
-    auto next_send = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() < attempt_end) {
-      if (std::chrono::steady_clock::now() >= next_send) {
-        idl::check(dds_write(requests_.get(), request.get()), "cannot send the request");
-        next_send = std::chrono::steady_clock::now() + options.resend;
-      }
-      idl::take_each<snapplan_msg_PlanReply>(replies_.get(), [&](const snapplan_msg_PlanReply& reply) {
-        if (result.replied || !reply.is_final || !reply.client_id || client_id_ != reply.client_id || !reply.request_id ||
-            request_id != reply.request_id)
-          return;
-        result.replied = true;
-        result.status = reply.status;
-        result.server_id = reply.server_id ? reply.server_id : "";
-        if (reply.status <= static_cast<int>(planner::PlanStatus::kCollision)) result.plan = idl::read_reply(reply, result.error);
-        else result.error = reply.message ? reply.message : "";
-      });
-      if (result.replied) return result;
-      dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(10));  // woken by a reply
-    }
-    if (!options.server_id.empty()) continue;  // an addressed server: keep trying it
+bool Client::cancel(const std::string& request_id) {
+  {
+    std::lock_guard lock(mutex_);
+    const auto call = calls_.find(request_id);
+    if (call == calls_.end()) return false;
+    call->second->cancel = true;
+    call->second->next_cancel = Clock::now();
   }
-  result.error = "no final reply to request " + request_id + " within the timeout";
-  return result;
+  dds_waitset_set_trigger(waitset_.get(), true);
+  return true;
+}
+
+std::string Client::choose_server(const std::vector<std::string>& tried) const {
+  const idl::ServerView* best = nullptr;
+  for (const auto& [id, view] : servers_) {
+    if (Clock::now() - view.seen > idl::kServerLiveness) continue;
+    if (std::find(tried.begin(), tried.end(), id) != tried.end()) continue;
+    if (!best || std::tie(view.load, view.queue_length, view.id) < std::tie(best->load, best->queue_length, best->id))
+      best = &view;
+  }
+  return best ? best->id : std::string();
+}
+
+bool Client::drive(Call& call, Clock::time_point now, CallResult& ended) {
+  if (now >= call.end) {
+    ended.request_id = call.request->request_id;
+    ended.error = call.tried.empty() && call.options.server_id.empty()
+                      ? "no snapplan-server is live on this DDS domain (none published ServerStatus)"
+                      : "no final reply to request " + ended.request_id + " within the timeout";
+    return true;
+  }
+  if (call.options.server_id.empty() && (call.server.empty() || now >= call.attempt_end)) {
+    std::string next = choose_server(call.tried);
+    if (next.empty() && !call.tried.empty()) {  // every live server tried: start again
+      call.tried.clear();
+      next = choose_server(call.tried);
+    }
+    if (next.empty() && call.server.empty()) return false;  // none live yet: wait for one
+    if (!next.empty() && next != call.server) {
+      call.server = next;
+      dds_string_free(call.request->server_id);
+      call.request->server_id = dds_string_dup(next.c_str());
+      call.next_send = now;
+    }
+    if (!next.empty()) call.tried.push_back(next);
+    call.attempt_end = now + call.options.attempt_timeout;
+  }
+  // Both directions matched before a send (DEPENDENCIES.md: an early reply is lost).
+  const bool matched = idl::wait_for_readers(requests_.get(), 1, std::chrono::milliseconds(0)) &&
+                       idl::wait_for_writers(replies_.get(), 1, std::chrono::milliseconds(0));
+  if (matched && now >= call.next_send) {
+    idl::check(dds_write(requests_.get(), call.request.get()), "cannot send the request");
+    call.next_send = now + call.options.resend;
+  }
+  if (call.cancel && now >= call.next_cancel && idl::wait_for_readers(cancels_.get(), 1, std::chrono::milliseconds(0))) {
+    idl::Sample<snapplan_msg_CancelRequest> cancel(&snapplan_msg_CancelRequest_desc);
+    cancel->request_id = dds_string_dup(call.request->request_id);
+    cancel->client_id = dds_string_dup(client_id_.c_str());
+    idl::check(dds_write(cancels_.get(), cancel.get()), "cannot send the cancel request");
+    call.next_cancel = now + call.options.resend;
+  }
+  return false;
+}
+
+void Client::run() {
+  for (bool done = false; !done;) {
+    dds_waitset_set_trigger(waitset_.get(), false);
+    idl::take_each<snapplan_msg_ServerStatus>(statuses_.get(), [this](const snapplan_msg_ServerStatus& s) {
+      if (s.server_id) servers_[s.server_id] = {s.server_id, s.load, s.queue_length, s.capacity, Clock::now()};
+    });
+    std::vector<std::pair<ReplyCallback, CallResult>> deliveries;  // called with the lock released
+    {
+      std::lock_guard lock(mutex_);
+      idl::take_each<snapplan_msg_PlanReply>(replies_.get(), [&](const snapplan_msg_PlanReply& reply) {
+        if (!reply.client_id || client_id_ != reply.client_id || !reply.request_id) return;
+        const auto call = calls_.find(reply.request_id);
+        if (call == calls_.end()) return;  // ended already (a second server's final reply after a failover)
+        if (!reply.is_final && !call->second->options.stream) return;
+        if (!reply.is_final) return deliveries.emplace_back(call->second->on_reply, result_of(reply)), void();
+        deliveries.emplace_back(std::move(call->second->on_reply), result_of(reply));
+        calls_.erase(call);
+      });
+      const auto now = Clock::now();
+      for (auto call = calls_.begin(); call != calls_.end();) {
+        CallResult ended;
+        if (closing_) ended.request_id = call->first, ended.error = "the client was destroyed before the final reply";
+        if (closing_ || drive(*call->second, now, ended)) {
+          deliveries.emplace_back(std::move(call->second->on_reply), std::move(ended));
+          call = calls_.erase(call);
+        } else {
+          ++call;
+        }
+      }
+      done = closing_;
+    }
+    for (auto& [on_reply, result] : deliveries) on_reply(result);
+    if (!done) dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(5));
+  }
 }
 
 }  // namespace snapplan::client

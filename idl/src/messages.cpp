@@ -256,6 +256,7 @@ void fill_reply(const planner::Plan& plan, snapplan_msg_PlanReply& reply) {
   reply.cost = plan.cost;
   reply.solve_time_s = plan.solve_time_s;
   reply.basis = basis_message(plan.basis);
+  reply.plan_file = copy_string("");
   allocate(reply.vehicles, plan.vehicles.size());
   for (size_t v = 0; v < plan.vehicles.size(); ++v) {
     const planner::VehiclePlan& vehicle = plan.vehicles[v];

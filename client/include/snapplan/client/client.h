@@ -8,14 +8,23 @@
 // every `resend` (servers answer a repeated id idempotently: a reply lost before discovery
 // completed costs a retry, not a second solve); when a server gives no final reply within
 // `attempt_timeout` (it may have died), the same request goes to the next live server.
+//
+// Threads: one thread per Client reads every reply and drives every call's resends and
+// failovers; callbacks run on it (they may call cancel(), not plan()). plan() and
+// plan_async() may be called from any number of threads.
 #include "snapplan/idl/dds.h"
 #include "snapplan/planner/plan.h"
 #include "snapplan/planner/problem.h"
 
 #include <chrono>
+#include <condition_variable>
+#include <functional>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace snapplan::client {
@@ -26,35 +35,67 @@ struct CallOptions {
   std::chrono::milliseconds attempt_timeout{5000};  // then try another server
   double deadline_s = 0.0;                    // for the server; 0: its default
   int priority = 0;
-  std::string request_id = {};                // empty: a fresh one
+  std::string request_id = {};                // empty: a fresh one; a call's id again: a retry
   std::string server_id = {};                 // empty: the least loaded live server
+  bool stream = false;                        // intermediate replies, one per better incumbent
+  bool include_plan_file = false;             // the final reply carries the whole plan file
 };
 
+// One reply: intermediate (is_final false: a better incumbent of one vehicle's obstacle
+// search) or final (exactly one per call; replied false when none came within the timeout).
 struct CallResult {
-  bool replied = false;        // false: no final reply within the timeout
+  std::string request_id;
+  bool is_final = true;
+  bool replied = false;        // false: no final reply within the timeout (is_final is true)
   int status = 0;              // the reply's status (planner::PlanStatus, or 100 overloaded, 101 cancelled)
+  int incumbent = 0;           // intermediate: its number; final: how many came before it
+  double bound = 0.0, gap = 0.0;  // the obstacle search's lower bound on the cost, and its gap
   std::string server_id;
   std::optional<planner::Plan> plan;  // the reply's trajectories, status, message and reasons
+  std::string plan_file;       // with include_plan_file: the plan file `snapplan plan` writes
   std::string error;           // why there is no plan
 };
+
+using ReplyCallback = std::function<void(const CallResult&)>;
 
 class Client {
  public:
   Client(uint32_t domain, std::string client_id);
+  ~Client();  // calls still open get a final result (replied false) first
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  // Waits for the final reply.
   CallResult plan(const planner::Problem& problem, const CallOptions& options = {});
+  // Returns the request id at once; `on_reply` gets every intermediate reply (with
+  // options.stream) and then exactly one final result.
+  std::string plan_async(const planner::Problem& problem, const CallOptions& options, ReplyCallback on_reply);
+  // Asks the servers to cancel an open call (sent again every `resend` until its final
+  // reply, which then has status 101 cancelled — or its plan, when it finished first).
+  // False when no call of this client has that id open.
+  bool cancel(const std::string& request_id);
   const std::string& id() const { return client_id_; }
 
  private:
-  // The least loaded live server not in `tried`, waiting up to `until` for one; "" if none.
-  std::string choose_server(const std::vector<std::string>& tried, std::chrono::steady_clock::time_point until);
+  struct Call;
+  void run();  // the client's thread
+  // Resends, failover and the timeout of one call; true when it ended (`ended` is set).
+  bool drive(Call& call, std::chrono::steady_clock::time_point now, CallResult& ended);
+  // The least loaded live server not in `tried`; "" if none.
+  std::string choose_server(const std::vector<std::string>& tried) const;
 
   std::string client_id_;
   idl::Participant participant_;
-  idl::Entity request_topic_, reply_topic_, status_topic_;
-  idl::Entity requests_, replies_, statuses_, waitset_;
-  std::map<std::string, idl::ServerView> servers_;
+  idl::Entity request_topic_, reply_topic_, cancel_topic_, status_topic_;
+  idl::Entity requests_, cancels_, replies_, statuses_, waitset_;
   std::string nonce_;  // in fresh request ids: a client id reused later (a restart) repeats no id
+
+  std::mutex mutex_;
+  std::map<std::string, std::unique_ptr<Call>> calls_;  // open calls by request id
+  std::map<std::string, idl::ServerView> servers_;      // the client's thread only
   long next_request_ = 0;
+  bool closing_ = false;
+  std::thread thread_;
 };
 
 }  // namespace snapplan::client

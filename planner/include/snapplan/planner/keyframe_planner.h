@@ -12,6 +12,7 @@
 
 #include <functional>
 #include <ostream>
+#include <utility>
 #include <vector>
 
 namespace snapplan::planner {
@@ -74,6 +75,8 @@ class KeyframePlanner {
   // Plans every vehicle. Never throws on bad input: an invalid problem gives kInvalid with
   // every error, a failed solve kSolverFailed with the reason.
   Plan plan(const Problem& problem);
+  // New options for the next plans (e.g. a request's callbacks); the caches stay.
+  void set_options(PlanOptions options) { options_ = std::move(options); }
 
   // A nondimensional problem of one axis is fixed by the basis, the durations T̃, the fixed
   // pattern and the fixed values; its solution serves every problem that maps to it.
