@@ -163,6 +163,11 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
     return kExitSolveFailed;
   }
   const Plan& plan = *result.plan;
+  if (plan.vehicles.empty() && plan.ok()) {  // `timeout` before any plan
+    std::cerr << problem_path << ": " << to_string(plan.status) << ": " << plan.message << " (server " << result.server_id
+              << ")\n";
+    return kExitSolveFailed;
+  }
   if (!result.plan_file.empty() && !write_text(output, result.plan_file)) return kExitOutputFailed;
   std::cerr << problem_path << ": " << plan.brief() << " (server " << result.server_id << ")\n";
   for (const ValidationError& error : plan.errors) std::cerr << "  " << to_string(error) << "\n";

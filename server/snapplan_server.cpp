@@ -9,7 +9,8 @@
 //  * a repeated request id (same client) is answered from the stored final reply, or, while
 //    it is queued or running, not at all (its one final reply is coming);
 //  * a request still queued when its deadline passes gets `timeout`; the obstacle search
-//    gets the remaining time as its limit (and replies `timeout` with its best plan);
+//    gets the remaining time as its limit and replies `timeout` with its best plan (or, when
+//    it found none by then, `timeout` with no vehicles);
 //  * a CancelRequest, or SIGTERM/SIGINT, ends queued and running requests with `cancelled`
 //    (a running obstacle search is interrupted between two nodes);
 //  * with `stream`, every better incumbent of the obstacle search is sent at once as an
@@ -90,6 +91,7 @@ struct Stored {
   double queue_time_s = 0.0;
   int incumbents = 0;  // intermediate replies sent before it
   bool include_plan_file = false;
+  double run_time_s = 0.0;  // in a worker
 };
 
 class Server {
@@ -277,9 +279,15 @@ class Server {
           planner = planner::KeyframePlanner();  // its caches may be inconsistent now
         }
         reply.status = static_cast<int>(reply.plan.status);
+        if (!reply.plan.ok() && reply.plan.status != planner::PlanStatus::kInvalid && Clock::now() >= job.deadline) {
+          // The search's time limit was the deadline: it ran out before any plan.
+          reply.status = static_cast<int>(planner::PlanStatus::kTimeout);
+          reply.plan.message = "the deadline passed before any plan was found: " + reply.plan.message;
+        }
         if (*interrupt || stop_requested)
           reply.status = idl::kStatusCancelled, reply.plan.message = "cancelled while it ran";
       }
+      reply.run_time_s = std::chrono::duration<double>(Clock::now() - start).count();
       finish(job.key, std::move(reply));
       std::lock_guard done(mutex_);
       running_.erase(job.key);
@@ -325,7 +333,7 @@ class Server {
   static void log(const Stored& s) {
     std::ostringstream line;
     line << "request " << s.request_id << " from " << s.client_id << ": " << s.size << ", status " << s.status
-         << ", queued " << s.queue_time_s * 1e3 << " ms, solved " << s.plan.solve_time_s * 1e3 << " ms";
+         << ", queued " << s.queue_time_s * 1e3 << " ms, ran " << s.run_time_s * 1e3 << " ms";
     if (s.incumbents > 0) line << ", " << s.incumbents << " incumbent(s) streamed";
     line << "\n";
     std::cerr << line.str() << std::flush;

@@ -36,11 +36,14 @@ snapplan_add_test(test_messages test_messages.cpp)
 # The service, with a real snapplan-server process (loopback-only DDS). Its cases share one
 # server: they run in one CTest test, in order.
 add_executable(test_service test_service.cpp)
-target_link_libraries(test_service PRIVATE snapplan_client GTest::gtest_main Threads::Threads)
+target_link_libraries(test_service PRIVATE snapplan_client nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+target_include_directories(test_service PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 snapplan_set_warnings(test_service)
 target_compile_definitions(test_service PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
-                                                SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>")
-add_dependencies(test_service snapplan-server)
+                                                SNAPPLAN_PROBLEMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/problems"
+                                                SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>"
+                                                SNAPPLAN_CLI_PATH="$<TARGET_FILE:snapplan>")
+add_dependencies(test_service snapplan-server snapplan)
 add_test(NAME service.real_processes COMMAND test_service)
 set_tests_properties(service.real_processes PROPERTIES TIMEOUT 300)
 target_link_libraries(test_messages PRIVATE snapplan_messages)

@@ -1,14 +1,21 @@
-// The DDS service with real processes on loopback: snapplan-server child processes and
-// snapplan::Client callers in this process. Plans through the server equal offline plans
-// bit for bit; bad requests get `invalid` with reasons and the server keeps serving; a
-// repeated request id gets the stored final reply; concurrent clients each get exactly
-// one final reply per request; with two servers each request is solved once, and a server
-// killed by SIGKILL is failed over; SIGTERM stops a server cleanly (exit code 0).
+// The DDS service with real processes on loopback: snapplan-server child processes,
+// snapplan::Client callers in this process and the snapplan command line. Plans through the
+// server equal offline plans bit for bit, and `snapplan call` writes the file `snapplan plan`
+// writes; bad requests (validation classes, too large, bad deadline, a newer client's enum
+// value, sent raw) get `invalid` with reasons and the server keeps serving; a repeated
+// request id gets the stored final reply; 8 concurrent clients × 200 requests each get
+// exactly one final reply per request; incumbents stream before the final reply; a tight
+// deadline is met; cancellation and SIGTERM interrupt a running search (`cancelled`); with
+// two servers each request is solved once, and a server killed by SIGKILL mid-request is
+// failed over; SIGTERM stops a server cleanly (exit code 0).
+#include "scenarios.h"
 #include "snapplan/client/client.h"
+#include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/problem_file.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <iterator>
@@ -18,6 +25,12 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <future>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <thread>
@@ -33,6 +46,10 @@ namespace {
 uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 60); }
 uint32_t pair_domain() { return 160 + static_cast<uint32_t>(getpid() % 60); }
 uint32_t small_domain() { return 40 + static_cast<uint32_t>(getpid() % 60); }
+uint32_t stop_domain() { return 220 + static_cast<uint32_t>(getpid() % 12); }
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // Every server spawned, killed if this process terminates abnormally (an orphan server
 // would hold CTest's output pipe open until its timeout).
@@ -46,10 +63,12 @@ std::vector<pid_t>& spawned() {
 }
 
 // A snapplan-server child process, its stderr (the request log) into `log`.
-pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log, int workers = 2, int queue = 64) {
-  const std::string d = std::to_string(domain), w = std::to_string(workers), q = std::to_string(queue);
+pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log, int workers = 2, int queue = 64,
+                   int max_keyframes = 100000) {
+  const std::string d = std::to_string(domain), w = std::to_string(workers), q = std::to_string(queue),
+                    k = std::to_string(max_keyframes);
   const char* argv[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", id.c_str(), "--workers", w.c_str(),
-                        "--queue", q.c_str(), nullptr};
+                        "--queue", q.c_str(), "--max-keyframes", k.c_str(), nullptr};
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -109,7 +128,8 @@ std::string read_text(const std::string& path) {
 
 class Service : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { server_ = spawn_server(test_domain(), "test-server", log_path()); }
+  static void SetUpTestSuite() { server_ = spawn_server(test_domain(), "test-server", log_path(), 2, 64, kMaxKeyframes); }
+  static constexpr int kMaxKeyframes = 50;
   static void TearDownTestSuite() {
     EXPECT_EQ(stop_server(server_), 0) << "the server did not stop cleanly on SIGTERM:\n" << read_text(log_path());
   }
@@ -140,27 +160,6 @@ TEST_F(Service, PlansThroughTheServerEqualOfflinePlansBitForBit) {
   }
 }
 
-// Invalid problems (built in code, past the file reader) and a deadline out of range get
-// status invalid with the field named; the next valid request is planned.
-TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
-  client::Client client(test_domain(), "bad-requests");
-  planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
-  planner::Problem backwards = problem;
-  backwards.vehicles[0].keyframes[1].time = -1.0;
-  const client::CallResult invalid = client.plan(backwards);
-  ASSERT_TRUE(invalid.replied && invalid.plan) << invalid.error;
-  EXPECT_EQ(invalid.status, static_cast<int>(planner::PlanStatus::kInvalid));
-  ASSERT_FALSE(invalid.plan->errors.empty());
-  EXPECT_EQ(invalid.plan->errors.front().path, "vehicles[0].keyframes[1].t");
-  const client::CallResult past = client.plan(problem, {.deadline_s = -1.0});
-  ASSERT_TRUE(past.replied && past.plan);
-  EXPECT_EQ(past.status, static_cast<int>(planner::PlanStatus::kInvalid));
-  EXPECT_EQ(past.plan->errors.front().path, "deadline_s");
-  const client::CallResult good = client.plan(problem);
-  ASSERT_TRUE(good.replied && good.plan);
-  EXPECT_EQ(good.status, static_cast<int>(planner::PlanStatus::kOptimal));
-}
-
 // The same request id twice: the second answer is the stored final reply (the same solve
 // time to the last bit: not a second solve).
 TEST_F(Service, RepeatedRequestIdGetsTheSameFinalReply) {
@@ -173,16 +172,251 @@ TEST_F(Service, RepeatedRequestIdGetsTheSameFinalReply) {
   expect_same_trajectories(*first.plan, *second.plan, "repeat");
 }
 
-// 4 clients × 50 requests at once: every request gets its own final reply, correct.
-TEST_F(Service, ConcurrentClientsEachGetEveryReply) {
+// 8 clients × 200 requests at once: every request gets exactly one final reply, the right
+// plan, and the server's log has exactly one line for each request id (none solved twice).
+TEST_F(Service, EightClientsTimesTwoHundredRequestsEachGetOneFinalReply) {
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
   const planner::Plan offline = planner::plan_keyframes(problem);
-  const auto results = call_concurrently(test_domain(), "concurrent", 4, 50, problem);
+  const auto results = call_concurrently(test_domain(), "eight", 8, 200, problem);
   const auto answered = std::count_if(results.begin(), results.end(), [&](const client::CallResult& result) {
     return planned(result) &&
            result.plan->vehicles[0].axes[0].coefficients(0) == offline.vehicles[0].axes[0].coefficients(0);
   });
-  EXPECT_EQ(answered, 200);
+  EXPECT_EQ(answered, 1600);
+  std::set<std::string> ids;
+  for (const client::CallResult& result : results) ids.insert(result.request_id);
+  EXPECT_EQ(ids.size(), 1600u);
+  // The server logs a request just after replying to it: wait for the last lines.
+  std::map<std::string, int> lines;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    lines.clear();
+    std::istringstream log(read_text(log_path()));
+    for (std::string line; std::getline(log, line);)
+      if (line.rfind("request eight-", 0) == 0) ++lines[line.substr(8, line.find(' ', 8) - 8)];
+    if (lines.size() >= 1600u) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(lines.size(), 1600u);
+  for (const std::string& id : ids) EXPECT_EQ(lines[id], 1) << id;
+}
+
+// The wall-clock fields of a plan file (solve and search times) removed: what must be equal.
+nlohmann::json without_timings(nlohmann::json json) {
+  if (json.is_object()) {
+    for (const char* key : {"solve_time_s", "time_s", "time_to_first_s", "time_to_optimal_s"}) json.erase(key);
+    for (auto& item : json.items()) item.value() = without_timings(item.value());
+  } else if (json.is_array()) {
+    for (auto& element : json) element = without_timings(element);
+  }
+  return json;
+}
+
+std::string without_reuse_note(const std::string& message) {
+  static const std::regex note("; [0-9]+ axis solution\\(s\\) mapped from an earlier nondimensional solve [^;]*");
+  return std::regex_replace(message, note, "");
+}
+
+int run_command(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// `snapplan call` and `snapplan plan`, as processes, write the same plan file for every
+// example: equal JSON, every number to the last bit (the server writes the file with the
+// same writer from the same plan), once the wall-clock times are removed; and the same exit
+// code (3 for a plan written for diagnosis).
+TEST_F(Service, CallWritesThePlanFileThatPlanWrites) {
+  const std::string dir = ::testing::TempDir() + "/snapplan-call-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  int examples = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(SNAPPLAN_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    const std::string problem = entry.path().string(), stem = entry.path().stem().string();
+    const std::string offline = dir + "/" + stem + ".plan.json", served = dir + "/" + stem + ".call.json";
+    const int plan_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " plan '" + problem + "' -o '" + offline + "' >/dev/null 2>&1");
+    const int call_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " call '" + problem + "' -d " +
+                                      std::to_string(test_domain()) + " -o '" + served + "' 2>/dev/null");
+    EXPECT_EQ(call_code, plan_code) << stem;
+    const nlohmann::json a = nlohmann::json::parse(read_text(offline), nullptr, false);
+    const nlohmann::json b = nlohmann::json::parse(read_text(served), nullptr, false);
+    ASSERT_FALSE(a.is_discarded()) << offline;
+    ASSERT_FALSE(b.is_discarded()) << served;
+    // What may differ besides: how it was solved — a server's planner may map an earlier
+    // request's nondimensional solution (§6.2.2) instead of factorising, which `statistics`
+    // and a note appended to `message` record; the trajectories are the same bits.
+    for (const nlohmann::json& change : nlohmann::json::diff(without_timings(a), without_timings(b))) {
+      const std::string path = change["path"];
+      if (path == "/message")
+        EXPECT_EQ(without_reuse_note(a["message"]), without_reuse_note(b["message"])) << stem;
+      else
+        EXPECT_EQ(path.rfind("/statistics/", 0), 0u) << stem << ": " << change.dump();
+    }
+    ++examples;
+  }
+  EXPECT_GE(examples, 10);
+}
+
+// Requests as a broken or newer client may send them, written raw to the request topic: each
+// gets `invalid` naming the field; then a good one is planned.
+class RawRequester {
+ public:
+  explicit RawRequester(uint32_t domain)
+      : participant_(domain),
+        request_topic_(idl::create_topic(participant_, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic)),
+        reply_topic_(idl::create_topic(participant_, &snapplan_msg_PlanReply_desc, idl::kReplyTopic)),
+        requests_(idl::create_writer(participant_, request_topic_.get())),
+        replies_(idl::create_reader(participant_, reply_topic_.get(), 1024)) {}
+
+  // The final reply's status and first reason path; status −1 when none came in 10 s.
+  std::pair<int, std::string> send(idl::Sample<snapplan_msg_PlanRequest>& request) {
+    const std::string id = request->request_id;
+    request->client_id = dds_string_dup("raw");
+    if (!idl::wait_for_readers(requests_.get(), 1, std::chrono::seconds(10)) ||
+        !idl::wait_for_writers(replies_.get(), 1, std::chrono::seconds(10)))
+      return {-1, "not matched"};
+    std::pair<int, std::string> answer{-1, ""};
+    const auto end = Clock::now() + std::chrono::seconds(10);
+    for (auto next_send = Clock::now(); answer.first < 0 && Clock::now() < end;) {
+      if (Clock::now() >= next_send) dds_write(requests_.get(), request.get()), next_send = Clock::now() + std::chrono::seconds(1);
+      idl::take_each<snapplan_msg_PlanReply>(replies_.get(), [&](const snapplan_msg_PlanReply& reply) {
+        if (!reply.is_final || std::string(reply.client_id) != "raw" || id != reply.request_id) return;
+        answer = {reply.status, reply.reasons._length > 0 ? reply.reasons._buffer[0].path : ""};
+      });
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return answer;
+  }
+
+ private:
+  idl::Participant participant_;
+  idl::Entity request_topic_, reply_topic_, requests_, replies_;
+};
+
+TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
+  const planner::Problem good = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json").problem.value();
+  struct Case {
+    std::string name, path;
+    std::function<void(planner::Problem&)> problem;
+    std::function<void(snapplan_msg_PlanRequest&)> request;
+  };
+  const std::vector<Case> cases = {
+      {"backwards keyframe time", "vehicles[0].keyframes[1].t", [](planner::Problem& p) { p.vehicles[0].keyframes[1].time = -1.0; }, nullptr},
+      {"too few coefficients", "basis.coefficients", [](planner::Problem& p) { p.basis.coefficients = 3; }, nullptr},
+      {"unknown vehicle model", "vehicles[0].model", [](planner::Problem& p) { p.vehicles[0].model = "zeppelin"; }, nullptr},
+      {"keyframe inside an obstacle", "vehicles[0].keyframes[0].position",
+       [](planner::Problem& p) { p.obstacles[0].shape = p.obstacles[0].shape.translated({-1.15, 0.0, 0.0}); }, nullptr},
+      {"duplicate obstacle id", "obstacles[1].id", [](planner::Problem& p) { p.obstacles[1].id = p.obstacles[0].id; }, nullptr},
+      {"negative collision margin", "collision.margin", [](planner::Problem& p) { p.collision.margin = -1.0; }, nullptr},
+      {"too large", "vehicles",
+       [](planner::Problem& p) {
+         auto& keyframes = p.vehicles[0].keyframes;
+         const planner::Keyframe last = keyframes.back();
+         keyframes.pop_back();
+         for (int k = 1; k < kMaxKeyframes + 5; ++k) {
+           planner::Keyframe middle = last;
+           middle.time = k * 0.01;
+           keyframes.push_back(middle);
+         }
+         keyframes.push_back(last);
+         keyframes.back().time = 10.0;
+       },
+       nullptr},
+      {"deadline in the past", "deadline_s", nullptr, [](snapplan_msg_PlanRequest& r) { r.deadline_s = -1.0; }},
+      {"deadline past the maximum", "deadline_s", nullptr, [](snapplan_msg_PlanRequest& r) { r.deadline_s = 1e9; }},
+      {"a newer client's time method", "time.method", nullptr, [](snapplan_msg_PlanRequest& r) { r.time.method = 9; }},
+      {"a ragged obstacle", "obstacles[1].polytope", nullptr,
+       [](snapplan_msg_PlanRequest& r) { r.obstacles._buffer[1].offsets._length = 5; }},
+      {"no request id", "request_id", nullptr,
+       [](snapplan_msg_PlanRequest& r) { dds_string_free(r.request_id), r.request_id = dds_string_dup(""); }},
+  };
+  RawRequester raw(test_domain());
+  int n = 0;
+  for (const Case& c : cases) {
+    planner::Problem problem = good;
+    if (c.problem) c.problem(problem);
+    idl::Sample<snapplan_msg_PlanRequest> request(&snapplan_msg_PlanRequest_desc);
+    idl::fill_request(problem, *request);
+    request->server_id = dds_string_dup("");
+    request->request_id = dds_string_dup(("raw-" + std::to_string(getpid()) + "-" + std::to_string(n++)).c_str());
+    if (c.request) c.request(*request);
+    const auto [status, path] = raw.send(request);
+    EXPECT_EQ(status, static_cast<int>(planner::PlanStatus::kInvalid)) << c.name;
+    EXPECT_EQ(path, c.path) << c.name;
+  }
+  idl::Sample<snapplan_msg_PlanRequest> request(&snapplan_msg_PlanRequest_desc);
+  idl::fill_request(good, *request);
+  request->server_id = dds_string_dup("");
+  request->request_id = dds_string_dup(("raw-good-" + std::to_string(getpid())).c_str());
+  EXPECT_EQ(raw.send(request).first, static_cast<int>(planner::PlanStatus::kOptimal));
+}
+
+// The obstacle search's incumbents stream as intermediate replies, numbered, each the
+// trajectory the offline search finds at that point (its cost to the last bit: the search
+// is deterministic), all before the one final reply, whose plan is the last of them.
+TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
+  const planner::Problem problem = scenarios::four_obstacles(24);
+  std::vector<double> offline;
+  const planner::Plan plan = planner::plan_keyframes(
+      problem, {.on_incumbent = [&](const planner::IncumbentPlan& i) { offline.push_back(i.plan.cost); }});
+  ASSERT_GE(offline.size(), 2u);
+  client::Client client(test_domain(), "stream");
+  std::vector<client::CallResult> replies;
+  std::promise<void> ended;
+  client.plan_async(problem, {.stream = true}, [&](const client::CallResult& reply) {
+    replies.push_back(reply);
+    if (reply.is_final) ended.set_value();
+  });
+  ended.get_future().wait();
+  ASSERT_EQ(replies.size(), offline.size() + 1);
+  for (size_t i = 0; i < offline.size(); ++i) {
+    ASSERT_FALSE(replies[i].is_final);
+    EXPECT_EQ(replies[i].incumbent, static_cast<int>(i) + 1);
+    EXPECT_EQ(replies[i].status, static_cast<int>(planner::PlanStatus::kFeasible));
+    ASSERT_TRUE(replies[i].plan && replies[i].plan->vehicles.size() == 1u);
+    EXPECT_EQ(replies[i].plan->vehicles[0].cost, offline[i]) << i;
+    EXPECT_LE(replies[i].bound, plan.vehicles[0].cost * (1 + 1e-9));
+  }
+  const client::CallResult& final_reply = replies.back();
+  ASSERT_TRUE(final_reply.is_final && final_reply.plan);
+  EXPECT_EQ(final_reply.status, static_cast<int>(planner::PlanStatus::kOptimal));
+  EXPECT_EQ(final_reply.incumbent, static_cast<int>(offline.size()));
+  expect_same_trajectories(plan, *final_reply.plan, "streamed");
+  const planner::VehiclePlan& last = replies[offline.size() - 1].plan->vehicles[0];
+  for (int axis = 0; axis < planner::kAxisCount; ++axis)
+    EXPECT_EQ(last.axes[axis].coefficients(0), final_reply.plan->vehicles[0].axes[axis].coefficients(0));
+}
+
+// A long obstacle search (tests/problems/forest.json: 300 pillars, many seconds to prove)
+// with a 1 s deadline replies `timeout` by the deadline plus a stated slack of 0.75 s (a node
+// QP takes milliseconds; the rest covers the reply and a loaded machine).
+TEST_F(Service, ATightDeadlineIsMet) {
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  client::Client client(test_domain(), "deadline");
+  client.plan(planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value());  // matched
+  const auto start = Clock::now();
+  const client::CallResult result = client.plan(problem, {.deadline_s = 1.0});
+  const double elapsed = seconds_since(start);
+  ASSERT_TRUE(result.replied && result.plan) << result.error;
+  EXPECT_EQ(result.status, static_cast<int>(planner::PlanStatus::kTimeout)) << result.plan->message;
+  EXPECT_LE(elapsed, 1.0 + 0.75);
+}
+
+// A cancel interrupts the same long search while it runs: the final reply is `cancelled`,
+// well before the search's 20 s deadline (the call's own timeout is 10 s).
+TEST_F(Service, CancelInterruptsARunningSearch) {
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  client::Client client(test_domain(), "cancel");
+  std::promise<client::CallResult> final_reply;
+  const std::string id = client.plan_async(problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0},
+                                           [&](const client::CallResult& r) {
+                                             if (r.is_final) final_reply.set_value(r);
+                                           });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_TRUE(client.cancel(id));
+  const client::CallResult result = final_reply.get_future().get();
+  ASSERT_TRUE(result.replied) << result.error;
+  EXPECT_EQ(result.status, 101);
+  EXPECT_FALSE(client.cancel(id));  // ended
 }
 
 // A server with one worker and a queue of one, under 8 concurrent clients: the queue never
@@ -220,14 +454,30 @@ TEST(TwoServers, EachRequestIsSolvedOnceAndFailoverWorks) {
   const auto results = call_concurrently(pair_domain(), "pair", 4, 25, problem);
   EXPECT_EQ(std::count_if(results.begin(), results.end(), planned), 100);
 
-  // Failover: a-server (the tie-break choice of two idle servers) is killed; b answers.
+  // kill -9 mid-request: a-server is planning tests/problems/pillars.json (about 1.7 s of
+  // search) when it dies; the call addressed to it reports a timeout, and the retry with
+  // the same request id, to any server, is planned by b-server.
+  const planner::Problem pillars = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/pillars.json").problem.value();
+  client::Client client(pair_domain(), "failover");
+  std::promise<client::CallResult> first;
+  const std::string id = client.plan_async(pillars, {.timeout = std::chrono::milliseconds(1500), .server_id = "a-server"},
+                                           [&](const client::CallResult& r) {
+                                             if (r.is_final) first.set_value(r);
+                                           });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(a, SIGKILL);
   waitpid(a, nullptr, 0);
-  client::Client client(pair_domain(), "failover");
-  const client::CallResult result = client.plan(problem, {.attempt_timeout = std::chrono::milliseconds(1000)});
+  const client::CallResult timed_out = first.get_future().get();
+  EXPECT_FALSE(timed_out.replied);
+  EXPECT_NE(timed_out.error.find("within the timeout"), std::string::npos) << timed_out.error;
+  const client::CallResult result = client.plan(pillars, {.attempt_timeout = std::chrono::milliseconds(1000), .request_id = id});
   ASSERT_TRUE(result.replied && result.plan) << result.error;
   EXPECT_EQ(result.server_id, "b-server");
+  // The same plan as offline (it clips a pillar between two of its 100 steps: status
+  // collision, the trajectory kept for diagnosis).
+  expect_same_trajectories(planner::plan_keyframes(pillars), *result.plan, "failover");
   EXPECT_EQ(stop_server(b), 0);
+  EXPECT_EQ(read_text(dir + "/a.log").find("request " + id), std::string::npos);  // a died before replying
 
   const std::string logs = read_text(dir + "/a.log") + read_text(dir + "/b.log");
   for (int c = 0; c < 4; ++c)
@@ -241,6 +491,29 @@ TEST(TwoServers, EachRequestIsSolvedOnceAndFailoverWorks) {
       for (size_t at = logs.find(line); at != std::string::npos; at = logs.find(line, at + 1)) ++count;
       EXPECT_EQ(count, 1u) << line;
     }
+}
+
+// SIGTERM while a search runs: the request in flight gets a final `cancelled` reply and the
+// server exits with code 0.
+TEST(StoppingServer, SigtermCancelsTheRequestInFlightAndExitsCleanly) {
+  const std::string log = ::testing::TempDir() + "/snapplan-stop-" + std::to_string(getpid()) + ".log";
+  const pid_t server = spawn_server(stop_domain(), "stopping", log);
+  const KillAtExit guard{server};
+  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  client::Client client(stop_domain(), "stop");
+  std::promise<client::CallResult> final_reply;
+  client.plan_async(problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0},
+                    [&](const client::CallResult& r) {
+                      if (r.is_final) final_reply.set_value(r);
+                    });
+  for (int i = 0; i < 200 && read_text(log).find("workers") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the request reached a worker
+  kill(server, SIGTERM);
+  const client::CallResult result = final_reply.get_future().get();
+  ASSERT_TRUE(result.replied) << result.error;
+  EXPECT_EQ(result.status, 101);
+  EXPECT_EQ(stop_server(server), 0) << read_text(log);
 }
 
 }  // namespace

@@ -126,13 +126,16 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
   Eigen::VectorXd candidate = root.primal;
   // A round's incumbent avoids the pairs of that round; it is offered only when it avoids
   // every pair and beats every one offered before (the bound is valid for the full problem).
-  double offered = std::numeric_limits<double>::infinity();
+  // The best of them is also what a limit returns when the last round's incumbent does not
+  // avoid every pair.
+  solvers::Incumbent best_avoiding;
+  best_avoiding.objective = std::numeric_limits<double>::infinity();
   auto offer = [&](const solvers::Incumbent& incumbent) {
-    if (!on_incumbent || !(incumbent.objective < offered)) return;
+    if (!(incumbent.objective < best_avoiding.objective)) return;
     for (const solvers::Disjunction& d : full.disjunctions)
       if (violated(incumbent.primal, d)) return;
-    offered = incumbent.objective;
-    on_incumbent(incumbent.primal, incumbent.objective, incumbent.bound);
+    best_avoiding = incumbent;
+    if (on_incumbent) on_incumbent(incumbent.primal, incumbent.objective, incumbent.bound);
   };
   solvers::BranchAndBoundResult result;
   double time_before_round = 0.0;
@@ -174,12 +177,21 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
     search.incumbents += result.incumbents;
     if (!result.has_solution()) break;
     candidate = result.primal;
-    if (result.status != solvers::SearchStatus::kOptimal) {
-      // A limit: the incumbent must still avoid every obstacle to be returned.
-      bool clear = true;
-      for (size_t k = 0; k < full.disjunctions.size() && clear; ++k) clear = !violated(candidate, full.disjunctions[k]);
-      if (!clear) result.status = solvers::SearchStatus::kNoSolution;
-      break;
+    if (result.status != solvers::SearchStatus::kOptimal) break;  // a limit
+  }
+  // A limit: the plan returned must avoid every pair — the better of the round's incumbent
+  // (when it does) and the best avoiding one of any round (an earlier round's may be better);
+  // the round's bound stays valid for the full problem.
+  if (result.status == solvers::SearchStatus::kFeasible || result.status == solvers::SearchStatus::kNoSolution) {
+    bool clear = result.has_solution();
+    for (size_t k = 0; k < full.disjunctions.size() && clear; ++k) clear = !violated(result.primal, full.disjunctions[k]);
+    if (best_avoiding.objective < (clear ? result.objective : std::numeric_limits<double>::infinity())) {
+      result.status = solvers::SearchStatus::kFeasible;
+      result.primal = best_avoiding.primal;
+      result.objective = best_avoiding.objective;
+      result.gap = (result.objective - result.bound) / std::max(std::abs(result.objective), 1e-10);
+    } else if (!clear) {
+      result.status = solvers::SearchStatus::kNoSolution;
     }
   }
   search.disjunctions_used = static_cast<int>(relaxed.disjunctions.size());

@@ -51,7 +51,9 @@ struct CallResult {
   int incumbent = 0;           // intermediate: its number; final: how many came before it
   double bound = 0.0, gap = 0.0;  // the obstacle search's lower bound on the cost, and its gap
   std::string server_id;
-  std::optional<planner::Plan> plan;  // the reply's trajectories, status, message and reasons
+  // The reply's trajectories, status, message and reasons (status timeout: vehicles empty when
+  // the deadline passed before any plan).
+  std::optional<planner::Plan> plan;
   std::string plan_file;       // with include_plan_file: the plan file `snapplan plan` writes
   std::string error;           // why there is no plan
 };
