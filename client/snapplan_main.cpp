@@ -168,11 +168,24 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
               << ")\n";
     return kExitSolveFailed;
   }
-  if (!result.plan_file.empty() && !write_text(output, result.plan_file)) return kExitOutputFailed;
-  std::cerr << problem_path << ": " << plan.brief() << " (server " << result.server_id << ")\n";
-  for (const ValidationError& error : plan.errors) std::cerr << "  " << to_string(error) << "\n";
-  if (plan.status == PlanStatus::kInvalid) return kExitInvalidInput;
-  return plan.ok() ? 0 : kExitSolveFailed;
+  if (plan.status == PlanStatus::kInvalid) {
+    print_errors(problem_path + " (server " + result.server_id + ")", plan.errors);
+    return kExitInvalidInput;
+  }
+  if (result.plan_file.empty()) {  // no trajectory: the reason
+    std::cerr << problem_path << ": " << plan.brief() << " (server " << result.server_id << ")\n";
+    return kExitSolveFailed;
+  }
+  if (!write_text(output, result.plan_file)) return kExitOutputFailed;
+  // The summary `snapplan plan` prints, from the file the server wrote.
+  const PlanReadResult written = read_plan_text(result.plan_file);
+  const bool ok = plan.ok();  // unsafe and collision plans are written for diagnosis, exit 3
+  std::ostream& log = output == "-" || !ok ? std::cerr : std::cout;
+  log << (written.plan ? written.plan->report() : plan.brief() + "\n");
+  log << "  planned by server " << result.server_id;
+  if (output != "-") log << ", wrote " << output;
+  log << "\n";
+  return ok ? 0 : kExitSolveFailed;
 }
 
 int run_fly(const std::string& plan_path, double rate, const std::string& csv_path) {
