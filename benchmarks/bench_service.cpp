@@ -1,9 +1,11 @@
 // The DDS service end to end (issue 7's targets): round-trip latency of a small plan through
 // a real snapplan-server process against a bare DDS echo of the same request and reply
 // (an in-process responder that answers with the prebuilt reply: no validation, no
-// planning), and throughput with 1, 4 and 8 clients. All on loopback.
+// planning), and throughput with 1, 4 and 8 clients; then, optionally, the server's
+// resident memory after 10³ requests and after `memory_requests` (8 clients). All on
+// loopback.
 //
-// usage: bench_service [calls per client, default 300]
+// usage: bench_service [calls per client, default 300] [memory_requests, default 0: skip]
 #include "snapplan/client/client.h"
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
@@ -16,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fcntl.h>
+#include <fstream>
 #include <memory>
 #include <spawn.h>
 #include <string>
@@ -65,7 +68,8 @@ struct Run {
   int failures = 0;
 };
 
-Run measure(uint32_t domain, const planner::Problem& problem, const std::string& server, int clients, int calls) {
+Run measure(uint32_t domain, const planner::Problem& problem, const std::string& server, int clients, int calls,
+            bool skip_feasibility) {
   std::vector<std::vector<double>> latencies(clients);
   std::atomic<int> failures{0};
   std::vector<std::unique_ptr<client::Client>> callers;
@@ -80,7 +84,9 @@ Run measure(uint32_t domain, const planner::Problem& problem, const std::string&
       for (int r = 0; r < calls; ++r) {
         const auto t0 = Clock::now();
         const client::CallResult result =
-            callers[c]->plan(problem, {.timeout = std::chrono::milliseconds(5000), .server_id = server});
+            callers[c]->plan(problem, {.timeout = std::chrono::milliseconds(5000),
+                                       .server_id = server,
+                                       .skip_feasibility = skip_feasibility});
         latencies[c].push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
         if (!result.replied) ++failures;
       }
@@ -93,10 +99,31 @@ Run measure(uint32_t domain, const planner::Problem& problem, const std::string&
   return {all[all.size() / 2], all[std::min(all.size() - 1, all.size() * 99 / 100)], all.size() / seconds, failures.load()};
 }
 
+// The server's resident set (VmRSS), in MiB.
+double resident_mib(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  return -1.0;
+}
+
+// The same 8 clients (so that the server's discovery state does not change) planning until
+// `total` requests have been answered in all.
+void load(std::vector<std::unique_ptr<client::Client>>& clients, const planner::Problem& problem, long total) {
+  std::atomic<long> sent{0};
+  std::vector<std::thread> threads;
+  for (auto& caller : clients)
+    threads.emplace_back([&] {
+      while (sent++ < total) caller->plan(problem, {.server_id = "server"});
+    });
+  for (std::thread& t : threads) t.join();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int calls = argc > 1 ? std::max(1, std::atoi(argv[1])) : 300;
+  const long memory_requests = argc > 2 ? std::atol(argv[2]) : 0;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const uint32_t domain = 220 + static_cast<uint32_t>(getpid() % 12);
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
@@ -112,15 +139,29 @@ int main(int argc, char** argv) {
   std::atomic<bool> stop{false};
   std::thread responder([&] { echo(domain, plan, stop); });
 
-  std::printf("%-8s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s", "failures");
-  for (const char* target : {"echo", "server"})
+  std::printf("%-16s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s", "failures");
+  // The server with its feasibility report (the default) and without (skip_feasibility).
+  for (const std::string target : {"echo", "server", "server-no-report"})
     for (int clients : {1, 4, 8}) {
-      const Run run = measure(domain, problem, target, clients, calls);
-      std::printf("%-8s %8d %12.1f %12.1f %14.0f %9d\n", target, clients, run.median_us, run.p99_us, run.per_second,
-                  run.failures);
+      const bool skip = target == "server-no-report";
+      const Run run = measure(domain, problem, skip ? "server" : target, clients, calls, skip);
+      std::printf("%-16s %8d %12.1f %12.1f %14.0f %9d\n", target.c_str(), clients, run.median_us, run.p99_us,
+                  run.per_second, run.failures);
     }
   stop = true;
   responder.join();
+  if (memory_requests > 1000) {
+    std::vector<std::unique_ptr<client::Client>> clients;
+    for (int c = 0; c < 8; ++c) clients.push_back(std::make_unique<client::Client>(domain, "memory-" + std::to_string(c)));
+    const double start = resident_mib(server);
+    load(clients, problem, 1000);
+    const double after_thousand = resident_mib(server);
+    const auto t0 = Clock::now();
+    load(clients, problem, memory_requests - 1000);
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("server VmRSS: %.1f MiB at start, %.1f MiB after 1000 requests, %.1f MiB after %ld (%.0f requests/s)\n",
+                start, after_thousand, resident_mib(server), memory_requests, (memory_requests - 1000) / seconds);
+  }
   kill(server, SIGTERM);
   int status = 0;
   waitpid(server, &status, 0);

@@ -6,8 +6,9 @@
 // (snapplan_PlanReply, is_final) per request id:
 //  * invalid requests get status invalid with every reason, and the server goes on;
 //  * a full queue answers `overloaded` at once instead of growing;
-//  * a repeated request id (same client) is answered from the stored final reply, or, while
-//    it is queued or running, not at all (its one final reply is coming);
+//  * a repeated request id (same client) is answered from the stored final reply (the newest
+//    --remember ones are kept), or, while it is queued or running, not at all (its one final
+//    reply is coming);
 //  * a request still queued when its deadline passes gets `timeout`; the obstacle search
 //    gets the remaining time as its limit and replies `timeout` with its best plan (or, when
 //    it found none by then, `timeout` with no vehicles);
@@ -44,6 +45,7 @@
 #include <string>
 #include <thread>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -60,7 +62,7 @@ struct Job {
   planner::Problem problem;
   std::string size;  // for the log
   int priority = 0;
-  bool stream = false, include_plan_file = false;
+  bool stream = false, include_plan_file = false, skip_feasibility = false;
   Clock::time_point received, deadline;
   long sequence = 0;
 };
@@ -81,6 +83,9 @@ struct Options {
   double max_deadline_s = 60.0;
   int max_keyframes = 100000;  // over all vehicles
   int max_obstacles = 1000;
+  // Final replies kept for repeated request ids: the newest this many (a client repeats an id
+  // within its call's timeout; the bound keeps memory flat however long the server runs).
+  int remember = 1000;
 };
 
 // What a final reply is made of (kept for repeated request ids).
@@ -113,8 +118,9 @@ class Server {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
     std::cerr << "snapplan-server " << options_.server_id << ": domain " << options_.domain << ", " << options_.workers
               << " workers, queue " << options_.queue << "\n";
-    // Woken by data on the request or cancel reader (or every 100 ms, for the status and
-    // the stop flag): no polling delay on a request.
+    // Woken by data on the request or cancel reader (or every 20 ms, for the status and the
+    // stop flag): no polling delay on a request. The status goes out every second, and
+    // within 20 ms of a change of load or queue length (clients choose by it).
     const idl::Entity waitset(idl::check(dds_create_waitset(participant_.get()), "cannot create a waitset"));
     for (const idl::Entity* reader : {&requests_, &cancels_})
       idl::check(dds_waitset_attach(waitset.get(), dds_create_readcondition(reader->get(), DDS_ANY_STATE), 0),
@@ -123,11 +129,11 @@ class Server {
     while (!stop_requested) {
       take_requests();
       take_cancels();
-      if (Clock::now() >= next_status) {
+      if (Clock::now() >= next_status || load_changed()) {
         publish_status();
         next_status = Clock::now() + std::chrono::seconds(1);
       }
-      dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(100));
+      dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(20));
     }
     shut_down();
     return 0;
@@ -203,6 +209,7 @@ class Server {
             request.priority,
             request.stream,
             request.include_plan_file,
+            request.skip_feasibility,
             received,
             received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                            request.deadline_s > 0 ? request.deadline_s : options_.default_deadline_s)),
@@ -263,6 +270,7 @@ class Server {
         job.problem.collision.time_limit_s =
             std::min(job.problem.collision.time_limit_s, std::chrono::duration<double>(job.deadline - start).count());
         planner::PlanOptions options;
+        options.feasibility = !job.skip_feasibility;
         options.interrupted = [&] { return interrupt->load() || stop_requested.load(); };
         if (job.stream)
           options.on_incumbent = [&](const planner::IncumbentPlan& incumbent) {
@@ -321,11 +329,11 @@ class Server {
     cancelled_.erase(key);
     finished_.emplace(key, std::move(stored));
     finished_order_.push_back(key);
-    while (finished_order_.size() > kRemembered) {
+    while (finished_order_.size() > static_cast<size_t>(options_.remember)) {
       finished_.erase(finished_order_.front());
       finished_order_.pop_front();
     }
-    if (cancelled_.size() > kRemembered) cancelled_.clear();  // cancels of requests never seen
+    if (cancelled_.size() > static_cast<size_t>(options_.remember)) cancelled_.clear();  // cancels of requests never seen
   }
 
   // One line per request on stderr, written at once (workers log concurrently); the caller
@@ -362,11 +370,17 @@ class Server {
     dds_write(replies_.get(), sample.get());
   }
 
+  bool load_changed() {
+    std::lock_guard lock(mutex_);
+    return published_ != std::pair(busy_, queue_.size());
+  }
+
   void publish_status() {
     idl::Sample<snapplan_msg_ServerStatus> sample(&snapplan_msg_ServerStatus_desc);
     sample->server_id = dds_string_dup(options_.server_id.c_str());
     sample->version = dds_string_dup("0.1.0");
     std::lock_guard lock(mutex_);
+    published_ = {busy_, queue_.size()};
     sample->load = static_cast<double>(busy_) / options_.workers;
     sample->queue_length = static_cast<int32_t>(queue_.size());
     sample->capacity = options_.queue;
@@ -384,7 +398,6 @@ class Server {
     std::cerr << "snapplan-server " << options_.server_id << ": stopped\n";
   }
 
-  static constexpr size_t kRemembered = 100000;
   Options options_;
   idl::Participant participant_;
   idl::Entity request_topic_, reply_topic_, cancel_topic_, status_topic_;
@@ -399,6 +412,7 @@ class Server {
   std::deque<std::string> finished_order_;
   long sequence_ = 0;
   int busy_ = 0;
+  std::pair<int, size_t> published_{-1, 0};  // busy_ and queue length in the last ServerStatus
   bool stopping_ = false;
   std::vector<std::thread> workers_;
 };
@@ -417,6 +431,7 @@ int main(int argc, char** argv) {
   app.add_option("--max-deadline", options.max_deadline_s, "s, the longest deadline accepted")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-keyframes", options.max_keyframes, "keyframes per request, over all vehicles")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-obstacles", options.max_obstacles, "obstacles per request")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--remember", options.remember, "final replies kept for repeated request ids")->check(CLI::PositiveNumber)->capture_default_str();
   std::string dds_config;
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration (XML or file URI) instead of the built-in loopback-only one; as "

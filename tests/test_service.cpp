@@ -46,6 +46,7 @@ namespace {
 uint32_t test_domain() { return 100 + static_cast<uint32_t>(getpid() % 60); }
 uint32_t pair_domain() { return 160 + static_cast<uint32_t>(getpid() % 60); }
 uint32_t small_domain() { return 40 + static_cast<uint32_t>(getpid() % 60); }
+uint32_t order_domain() { return 1 + static_cast<uint32_t>(getpid() % 39); }
 uint32_t stop_domain() { return 220 + static_cast<uint32_t>(getpid() % 12); }
 
 using Clock = std::chrono::steady_clock;
@@ -235,7 +236,7 @@ TEST_F(Service, CallWritesThePlanFileThatPlanWrites) {
     const std::string offline = dir + "/" + stem + ".plan.json", served = dir + "/" + stem + ".call.json";
     const int plan_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " plan '" + problem + "' -o '" + offline + "' >/dev/null 2>&1");
     const int call_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " call '" + problem + "' -d " +
-                                      std::to_string(test_domain()) + " -o '" + served + "' 2>/dev/null");
+                                      std::to_string(test_domain()) + " -o '" + served + "' >/dev/null 2>&1");
     EXPECT_EQ(call_code, plan_code) << stem;
     const nlohmann::json a = nlohmann::json::parse(read_text(offline), nullptr, false);
     const nlohmann::json b = nlohmann::json::parse(read_text(served), nullptr, false);
@@ -440,19 +441,65 @@ TEST(SmallServer, FullQueueAnswersOverloaded) {
   EXPECT_EQ(stop_server(server), 0);
 }
 
-// Two servers on one domain: requests from 4 clients are each solved by exactly one server
-// (every request id appears once in the two request logs together), and both servers share
-// the work. Then one server dies by SIGKILL: the client's attempt on it times out, and the
-// same request succeeds on the other.
-TEST(TwoServers, EachRequestIsSolvedOnceAndFailoverWorks) {
+// One worker, busy with a long search (forest.json, 1.5 s deadline), while four requests
+// queue: (priority 0, deadline 30 s), (priority 0, deadline 20 s), (priority 5, deadline
+// 30 s) and one of priority 9 cancelled while queued. The worker takes them by priority, then
+// the earlier deadline (the order of the log's lines); the cancelled one is answered
+// `cancelled` (101) without running.
+TEST(OneWorker, QueueRunsByPriorityThenDeadlineAndCancelsQueuedRequests) {
+  const std::string log = ::testing::TempDir() + "/snapplan-order-" + std::to_string(getpid()) + ".log";
+  const pid_t server = spawn_server(order_domain(), "order", log, 1, 8);
+  const KillAtExit guard{server};
+  const planner::Problem small = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  const planner::Problem forest = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  client::Client client(order_domain(), "order");
+  ASSERT_TRUE(planned(client.plan(small)));  // discovery done
+  std::mutex mutex;
+  std::map<std::string, client::CallResult> finals;
+  std::promise<void> all_done;
+  auto collect = [&](const client::CallResult& r) {
+    std::lock_guard lock(mutex);
+    finals[r.request_id] = r;
+    if (finals.size() == 5) all_done.set_value();
+  };
+  client.plan_async(forest, {.deadline_s = 1.5, .request_id = "busy"}, collect);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  client.plan_async(small, {.deadline_s = 30, .priority = 0, .request_id = "low-late"}, collect);
+  client.plan_async(small, {.deadline_s = 20, .priority = 0, .request_id = "low-early"}, collect);
+  client.plan_async(small, {.deadline_s = 30, .priority = 5, .request_id = "high"}, collect);
+  client.plan_async(small, {.deadline_s = 30, .priority = 9, .request_id = "doomed"}, collect);
+  EXPECT_TRUE(client.cancel("doomed"));
+  all_done.get_future().wait();
+  EXPECT_EQ(finals["doomed"].status, 101);
+  for (const char* id : {"low-late", "low-early", "high"}) EXPECT_TRUE(planned(finals[id])) << id;
+  const std::string text = read_text(log);
+  const size_t busy = text.find("request busy "), high = text.find("request high "),
+               early = text.find("request low-early "), late = text.find("request low-late ");
+  ASSERT_NE(late, std::string::npos) << text;
+  EXPECT_LT(busy, high);
+  EXPECT_LT(high, early);
+  EXPECT_LT(early, late);
+  EXPECT_EQ(stop_server(server), 0);
+}
+
+// Servers joining and leaving a domain: 4 clients × 400 requests start against a-server
+// alone, b-server joins while they run; every request is planned and solved by exactly one
+// server (each request id appears once in the two request logs together), and b takes a
+// share. Then a dies by SIGKILL mid-request: the call addressed to it times out, and the
+// retry with the same id succeeds on b.
+TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
   const std::string dir = ::testing::TempDir() + "/snapplan-pair-" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
   const pid_t a = spawn_server(pair_domain(), "a-server", dir + "/a.log");
-  const pid_t b = spawn_server(pair_domain(), "b-server", dir + "/b.log");
-  const KillAtExit guard_a{a}, guard_b{b};
+  const KillAtExit guard_a{a};
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
-  const auto results = call_concurrently(pair_domain(), "pair", 4, 25, problem);
-  EXPECT_EQ(std::count_if(results.begin(), results.end(), planned), 100);
+  auto calls = std::async(std::launch::async, [&] { return call_concurrently(pair_domain(), "pair", 4, 400, problem); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const pid_t b = spawn_server(pair_domain(), "b-server", dir + "/b.log");
+  const KillAtExit guard_b{b};
+  const auto results = calls.get();
+  EXPECT_EQ(std::count_if(results.begin(), results.end(), planned), 1600);
+  EXPECT_NE(read_text(dir + "/b.log").find("request pair-"), std::string::npos);  // b joined and served
 
   // kill -9 mid-request: a-server is planning tests/problems/pillars.json (about 1.7 s of
   // search) when it dies; the call addressed to it reports a timeout, and the retry with
@@ -481,7 +528,7 @@ TEST(TwoServers, EachRequestIsSolvedOnceAndFailoverWorks) {
 
   const std::string logs = read_text(dir + "/a.log") + read_text(dir + "/b.log");
   for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 25; ++r) {
+    for (int r = 0; r < 400; ++r) {
       std::string line = "-";  // built in steps: GCC 12 warns falsely on one long concatenation
       line += std::to_string(r);
       line += " from pair-";

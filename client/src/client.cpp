@@ -57,6 +57,9 @@ Client::Client(uint32_t domain, std::string client_id)
       nonce_(std::to_string(Clock::now().time_since_epoch().count())) {
   idl::check(dds_waitset_attach(waitset_.get(), dds_create_readcondition(replies_.get(), DDS_ANY_STATE), 0),
              "cannot attach a read condition");
+  // Attached to itself, the waitset wakes on its own trigger (set by plan_async, cancel and
+  // the destructor).
+  idl::check(dds_waitset_attach(waitset_.get(), waitset_.get(), 0), "cannot attach the waitset to itself");
   thread_ = std::thread([this] { run(); });
 }
 
@@ -76,6 +79,7 @@ std::string Client::plan_async(const planner::Problem& problem, const CallOption
   call->request->priority = options.priority;
   call->request->stream = options.stream;
   call->request->include_plan_file = options.include_plan_file;
+  call->request->skip_feasibility = options.skip_feasibility;
   call->request->client_id = dds_string_dup(client_id_.c_str());
   call->request->server_id = dds_string_dup(options.server_id.c_str());
   call->options = options;

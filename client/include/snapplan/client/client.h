@@ -39,6 +39,7 @@ struct CallOptions {
   std::string server_id = {};                 // empty: the least loaded live server
   bool stream = false;                        // intermediate replies, one per better incumbent
   bool include_plan_file = false;             // the final reply carries the whole plan file
+  bool skip_feasibility = false;              // no feasibility report: the fastest reply
 };
 
 // One reply: intermediate (is_final false: a better incumbent of one vehicle's obstacle
