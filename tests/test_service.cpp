@@ -12,6 +12,7 @@
 #include "snapplan/client/client.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/plan_file.h"
 #include "snapplan/planner/problem_file.h"
 
 #include <gtest/gtest.h>
@@ -255,6 +256,20 @@ TEST_F(Service, CallWritesThePlanFileThatPlanWrites) {
     ++examples;
   }
   EXPECT_GE(examples, 10);
+}
+
+// `snapplan call --stream` reports each better incumbent on stderr as it arrives, then the
+// summary; the plan file is written as without it.
+TEST_F(Service, CallStreamReportsIncumbents) {
+  const std::string dir = ::testing::TempDir() + "/snapplan-stream-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const int code = run_command(std::string(SNAPPLAN_CLI_PATH) + " call " SNAPPLAN_EXAMPLES_DIR
+                               "/obstacles_wall_and_pillar.json --stream -d " + std::to_string(test_domain()) +
+                               " -o " + dir + "/plan.json >" + dir + "/out.txt 2>" + dir + "/err.txt");
+  EXPECT_EQ(code, 0) << read_text(dir + "/err.txt");
+  EXPECT_NE(read_text(dir + "/err.txt").find("incumbent 1: cost "), std::string::npos) << read_text(dir + "/err.txt");
+  EXPECT_NE(read_text(dir + "/out.txt").find("planned by server test-server"), std::string::npos);
+  EXPECT_TRUE(planner::read_plan_file(dir + "/plan.json").plan);
 }
 
 // Requests as a broken or newer client may send them, written raw to the request topic: each

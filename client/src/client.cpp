@@ -189,8 +189,10 @@ void Client::run() {
         if (!reply.client_id || client_id_ != reply.client_id || !reply.request_id) return;
         const auto call = calls_.find(reply.request_id);
         if (call == calls_.end()) return;  // ended already (a second server's final reply after a failover)
-        if (!reply.is_final && !call->second->options.stream) return;
-        if (!reply.is_final) return deliveries.emplace_back(call->second->on_reply, result_of(reply)), void();
+        if (!reply.is_final) {
+          if (call->second->options.stream) deliveries.emplace_back(call->second->on_reply, result_of(reply));
+          return;
+        }
         deliveries.emplace_back(std::move(call->second->on_reply), result_of(reply));
         calls_.erase(call);
       });
