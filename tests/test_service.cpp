@@ -29,7 +29,6 @@
 #include <functional>
 #include <future>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <spawn.h>
@@ -213,9 +212,13 @@ nlohmann::json without_timings(nlohmann::json json) {
   return json;
 }
 
-std::string without_reuse_note(const std::string& message) {
-  static const std::regex note("; [0-9]+ axis solution\\(s\\) mapped from an earlier nondimensional solve [^;]*");
-  return std::regex_replace(message, note, "");
+// The note "; N axis solution(s) mapped from an earlier nondimensional solve (…)" removed.
+std::string without_reuse_note(std::string message) {
+  const size_t at = message.find(" axis solution(s) mapped from an earlier nondimensional solve");
+  if (at == std::string::npos) return message;
+  const size_t start = message.rfind("; ", at), end = message.find(';', at);
+  message.erase(start, (end == std::string::npos ? message.size() : end) - start);
+  return message;
 }
 
 int run_command(const std::string& command) {
