@@ -320,11 +320,15 @@ class Server {
     dds_write(replies_.get(), sample.get());
   }
 
-  // Records the final reply (for repeats), sends it and logs the request.
+  // Logs the request, sends its final reply and records it (for repeats). Logged first, so
+  // that whoever has the reply finds the line.
   void finish(const std::string& key, Stored stored) {
+    {
+      std::lock_guard lock(mutex_);
+      log(stored);
+    }
     send(stored);
     std::lock_guard lock(mutex_);
-    log(stored);
     pending_.erase(key);
     cancelled_.erase(key);
     finished_.emplace(key, std::move(stored));

@@ -187,16 +187,10 @@ TEST_F(Service, EightClientsTimesTwoHundredRequestsEachGetOneFinalReply) {
   std::set<std::string> ids;
   for (const client::CallResult& result : results) ids.insert(result.request_id);
   EXPECT_EQ(ids.size(), 1600u);
-  // The server logs a request just after replying to it: wait for the last lines.
-  std::map<std::string, int> lines;
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    lines.clear();
-    std::istringstream log(read_text(log_path()));
-    for (std::string line; std::getline(log, line);)
-      if (line.rfind("request eight-", 0) == 0) ++lines[line.substr(8, line.find(' ', 8) - 8)];
-    if (lines.size() >= 1600u) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  std::map<std::string, int> lines;  // the server logs a request before replying to it
+  std::istringstream log(read_text(log_path()));
+  for (std::string line; std::getline(log, line);)
+    if (line.rfind("request eight-", 0) == 0) ++lines[line.substr(8, line.find(' ', 8) - 8)];
   EXPECT_EQ(lines.size(), 1600u);
   for (const std::string& id : ids) EXPECT_EQ(lines[id], 1) << id;
 }

@@ -59,8 +59,7 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
     return PlanStatus::kSolverFailed;
   }
 
-  solvers::DisjunctiveQp full;
-  full.qp = joint.qp().dense();
+  solvers::DenseQp convex = joint.qp().dense();  // keyframes, inequalities, overlap rows
   const std::vector<Step> steps = collision_steps(vehicle, options.steps_per_segment);
   // Time-step overlap (7.6): |r_a(t_k) − r_a(t_{k+1})| ≤ l_a between consecutive steps.
   if (options.overlap) {
@@ -79,40 +78,76 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
         values.push_back(size[a]);
       }
     }
-    const Eigen::Index base = full.qp.inequality_matrix.rows();
-    full.qp.inequality_matrix.conservativeResize(base + static_cast<Eigen::Index>(rows.size()), Eigen::NoChange);
-    full.qp.inequality_values.conservativeResize(base + static_cast<Eigen::Index>(rows.size()));
+    const Eigen::Index base = convex.inequality_matrix.rows();
+    convex.inequality_matrix.conservativeResize(base + static_cast<Eigen::Index>(rows.size()), Eigen::NoChange);
+    convex.inequality_values.conservativeResize(base + static_cast<Eigen::Index>(rows.size()));
     for (size_t r = 0; r < rows.size(); ++r) {
-      full.qp.inequality_matrix.row(base + static_cast<Eigen::Index>(r)) = rows[r];
-      full.qp.inequality_values[base + static_cast<Eigen::Index>(r)] = values[r];
+      convex.inequality_matrix.row(base + static_cast<Eigen::Index>(r)) = rows[r];
+      convex.inequality_values[base + static_cast<Eigen::Index>(r)] = values[r];
     }
   }
-  // One disjunction per (obstacle, step): outside some face of the inflated obstacle.
-  for (const Obstacle& obstacle : problem.obstacles)
-    for (const Step& step : steps) {
-      const geometry::ConvexPolytope inflated = obstacle.at(step.time).inflated(size, options.margin);
-      solvers::Disjunction d;
-      d.rows.resize(inflated.faces(), variables);
-      d.values.resize(inflated.faces());
-      for (int f = 0; f < inflated.faces(); ++f) {
-        const std::array<double, 3> outward{-inflated.normals(f, 0), -inflated.normals(f, 1), -inflated.normals(f, 2)};
-        const JointPositionQp::Row row = joint.point_row(step.segment, step.time, 0, outward, -inflated.offsets[f]);
-        d.rows.row(f) = row.dense(variables);
-        d.values[f] = row.bound;
-      }
-      full.disjunctions.push_back(std::move(d));
+  // One disjunction per (obstacle, step): outside some face of the inflated obstacle. Only
+  // the pairs the search uses get their rows (a 300-obstacle scene at 150 steps has 45 600
+  // pairs: 100 MB of dense rows, most never used). Whether a trajectory violates a pair needs
+  // only its position at the step, r(t_k) = P_k x + shift_k: point_row is linear in its
+  // weights, and a face's row is its outward normal times those of P_k.
+  struct Pair {
+    size_t obstacle, step, offsets;  // offsets: where the inflated offsets start in pair_offsets
+  };
+  std::vector<Pair> pairs;
+  std::vector<double> pair_offsets;
+  for (size_t o = 0; o < problem.obstacles.size(); ++o)
+    for (size_t k = 0; k < steps.size(); ++k) {
+      const geometry::ConvexPolytope inflated = problem.obstacles[o].at(steps[k].time).inflated(size, options.margin);
+      pairs.push_back({o, k, pair_offsets.size()});
+      pair_offsets.insert(pair_offsets.end(), inflated.offsets.data(), inflated.offsets.data() + inflated.faces());
     }
-  search.disjunctions = static_cast<int>(full.disjunctions.size());
+  Eigen::MatrixXd position_rows(3 * static_cast<Eigen::Index>(steps.size()), variables);
+  Eigen::VectorXd position_shifts(position_rows.rows());
+  for (size_t k = 0; k < steps.size(); ++k)
+    for (int a = 0; a < 3; ++a) {
+      std::array<double, 3> unit{};
+      unit[a] = 1.0;
+      const JointPositionQp::Row row = joint.point_row(steps[k].segment, steps[k].time, 0, unit, 0.0);
+      position_rows.row(3 * static_cast<Eigen::Index>(k) + a) = row.dense(variables);
+      position_shifts[3 * static_cast<Eigen::Index>(k) + a] = -row.bound;
+    }
+  auto positions = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd { return position_rows * x + position_shifts; };
+  // Inside every face (by more than 1e-9): a collision at the step.
+  auto violated = [&](const Eigen::VectorXd& at_steps, const Pair& pair) {
+    const Eigen::MatrixXd& normals = problem.obstacles[pair.obstacle].shape.normals;
+    const Eigen::Vector3d p = at_steps.segment<3>(3 * static_cast<Eigen::Index>(pair.step));
+    for (Eigen::Index f = 0; f < normals.rows(); ++f)
+      if (normals.row(f).dot(p) - pair_offsets[pair.offsets + f] >= -1e-9) return false;
+    return true;
+  };
+  auto violates_any = [&](const Eigen::VectorXd& x) {
+    const Eigen::VectorXd at_steps = positions(x);
+    return std::any_of(pairs.begin(), pairs.end(), [&](const Pair& pair) { return violated(at_steps, pair); });
+  };
+  auto disjunction = [&](const Pair& pair) {
+    const Eigen::MatrixXd& normals = problem.obstacles[pair.obstacle].shape.normals;
+    const Step& step = steps[pair.step];
+    solvers::Disjunction d;
+    d.rows.resize(normals.rows(), variables);
+    d.values.resize(normals.rows());
+    for (Eigen::Index f = 0; f < normals.rows(); ++f) {
+      const std::array<double, 3> outward{-normals(f, 0), -normals(f, 1), -normals(f, 2)};
+      const JointPositionQp::Row row =
+          joint.point_row(step.segment, step.time, 0, outward, -pair_offsets[pair.offsets + f]);
+      d.rows.row(f) = row.dense(variables);
+      d.values[f] = row.bound;
+    }
+    return d;
+  };
+  search.disjunctions = static_cast<int>(pairs.size());
 
   // The lazy loop: the pairs some optimum violates, until an optimum violates none.
-  auto violated = [&](const Eigen::VectorXd& x, const solvers::Disjunction& d) {
-    return ((d.rows * x - d.values).array() > 1e-9).all();  // inside every face: a collision
-  };
   solvers::DisjunctiveQp relaxed;
-  relaxed.qp = full.qp;
-  std::vector<char> used(full.disjunctions.size(), 0);
+  relaxed.qp = convex;
+  std::vector<char> used(pairs.size(), 0);
   solvers::DualActiveSetQp root_solver;
-  const solvers::QpResult root = root_solver.solve(full.qp);
+  const solvers::QpResult root = root_solver.solve(convex);
   statistics.qp_iterations += root.iterations;
   if (!root.optimal()) {
     search.status = root.status == solvers::QpStatus::kInfeasible ? "infeasible" : "numerical_failure";
@@ -132,8 +167,7 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
   best_avoiding.objective = std::numeric_limits<double>::infinity();
   auto offer = [&](const solvers::Incumbent& incumbent) {
     if (!(incumbent.objective < best_avoiding.objective)) return;
-    for (const solvers::Disjunction& d : full.disjunctions)
-      if (violated(incumbent.primal, d)) return;
+    if (violates_any(incumbent.primal)) return;
     best_avoiding = incumbent;
     if (on_incumbent) on_incumbent(incumbent.primal, incumbent.objective, incumbent.bound);
   };
@@ -141,10 +175,11 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
   double time_before_round = 0.0;
   for (;;) {
     bool added = false;
-    for (size_t k = 0; k < full.disjunctions.size(); ++k)
-      if (!used[k] && (!plan_options.lazy_obstacle_pairs || violated(candidate, full.disjunctions[k]))) {
+    const Eigen::VectorXd at_steps = positions(candidate);
+    for (size_t k = 0; k < pairs.size(); ++k)
+      if (!used[k] && (!plan_options.lazy_obstacle_pairs || violated(at_steps, pairs[k]))) {
         used[k] = 1;
-        relaxed.disjunctions.push_back(full.disjunctions[k]);
+        relaxed.disjunctions.push_back(disjunction(pairs[k]));
         added = true;
       }
     if (!added && search.rounds > 0) break;
@@ -158,7 +193,7 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
     time_before_round = elapsed();
     if (plan_options.search_log)
       *plan_options.search_log << "vehicle \"" << vehicle.id << "\", round " << search.rounds + 1 << ": "
-                               << relaxed.disjunctions.size() << " of " << full.disjunctions.size()
+                               << relaxed.disjunctions.size() << " of " << pairs.size()
                                << " (obstacle, step) disjunctions; costs below in nondimensional units\n";
     const double remaining = options.time_limit_s - time_before_round;
     result = solvers::BranchAndBound({.time_limit_s = std::max(remaining, 0.0),
@@ -183,8 +218,7 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
   // (when it does) and the best avoiding one of any round (an earlier round's may be better);
   // the round's bound stays valid for the full problem.
   if (result.status == solvers::SearchStatus::kFeasible || result.status == solvers::SearchStatus::kNoSolution) {
-    bool clear = result.has_solution();
-    for (size_t k = 0; k < full.disjunctions.size() && clear; ++k) clear = !violated(result.primal, full.disjunctions[k]);
+    const bool clear = result.has_solution() && !violates_any(result.primal);
     if (best_avoiding.objective < (clear ? result.objective : std::numeric_limits<double>::infinity())) {
       result.status = solvers::SearchStatus::kFeasible;
       result.primal = best_avoiding.primal;
@@ -204,8 +238,8 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
   search.gap = result.gap;
   statistics.qp_solver = "branch_and_bound";
   statistics.variables += variables;
-  statistics.constraints += static_cast<int>(full.qp.equality_values.size());
-  statistics.inequalities += static_cast<int>(full.qp.inequality_values.size());
+  statistics.constraints += static_cast<int>(convex.equality_values.size());
+  statistics.inequalities += static_cast<int>(convex.inequality_values.size());
   statistics.qp_iterations += static_cast<int>(search.qp_iterations);
   switch (result.status) {
     case solvers::SearchStatus::kOptimal:
