@@ -72,6 +72,20 @@ double resolve_choices(const DisjunctiveQp& problem, const std::vector<int>& cho
   return r.objective;
 }
 
+// The result against the enumerated optimum: infeasible when it is infinite, else optimal
+// with its objective (1e-8 relative: both are exact QP optima; 1e-8 covers the QP
+// tolerances) and a bound below it. True when there is a solution to check further.
+bool matches_reference(const BranchAndBoundResult& result, double reference, int trial) {
+  if (!std::isfinite(reference)) {
+    EXPECT_EQ(result.status, SearchStatus::kInfeasible) << trial;
+    return false;
+  }
+  EXPECT_EQ(result.status, SearchStatus::kOptimal) << trial << ": " << result.message;
+  EXPECT_NEAR(result.objective, reference, 1e-8 * (1.0 + std::abs(reference))) << trial;
+  EXPECT_LE(result.bound, result.objective);
+  return result.status == SearchStatus::kOptimal;
+}
+
 // 200 seeded problems, 4–8 variables, 1–5 disjunctions: the optimum equals enumeration's
 // to 1e-8 relative (both are exact QP optima; 1e-8 covers the QP tolerances), with both
 // branching rules and with and without warm starts; infeasible exactly when enumeration
@@ -88,13 +102,7 @@ TEST(BranchAndBound, MatchesExhaustiveEnumeration) {
          {BranchAndBoundOptions{}, BranchAndBoundOptions{.branching = BranchingRule::kFirstViolated},
           BranchAndBoundOptions{.warm_start = false, .root_heuristic = false}}) {
       const BranchAndBoundResult result = BranchAndBound(options).solve(problem);
-      if (!std::isfinite(reference)) {
-        EXPECT_EQ(result.status, SearchStatus::kInfeasible) << trial;
-        continue;
-      }
-      ASSERT_EQ(result.status, SearchStatus::kOptimal) << trial << ": " << result.message;
-      EXPECT_NEAR(result.objective, reference, 1e-8 * (1.0 + std::abs(reference))) << trial;
-      EXPECT_LE(result.bound, result.objective);
+      if (!matches_reference(result, reference, trial)) continue;
       EXPECT_NEAR(resolve_choices(problem, result.choices), result.objective, 1e-8 * (1.0 + std::abs(reference)));
     }
     feasible += std::isfinite(reference);
@@ -102,6 +110,36 @@ TEST(BranchAndBound, MatchesExhaustiveEnumeration) {
   // The generator mostly makes feasible problems whose disjunctions move the optimum: the test bites.
   EXPECT_GT(feasible, 150);
   EXPECT_GT(binding, 150);
+}
+
+// Lazy disjunctions: the same 200 problems given with none of their disjunctions, each
+// separated when a node solution violates it (every alternative by more than 1e-9). The
+// optimum equals enumeration's (1e-8 relative, as above), the solution satisfies every
+// disjunction, and most problems needed separations.
+TEST(BranchAndBound, LazyDisjunctionsReachTheSameOptimum) {
+  std::mt19937 rng(2026);
+  int separated = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const DisjunctiveQp problem = random_problem(4 + trial % 5, 1 + trial % 5, rng);
+    const double reference = enumerate(problem);
+    DisjunctiveQp lazy{problem.qp, {}};
+    std::vector<char> given(problem.disjunctions.size(), 0);
+    auto separate = [&](const Eigen::VectorXd& x) {
+      std::vector<Disjunction> more;
+      for (size_t k = 0; k < problem.disjunctions.size(); ++k) {
+        const Disjunction& d = problem.disjunctions[k];
+        if (!given[k] && ((d.rows * x - d.values).array() > 1e-9).all()) given[k] = 1, more.push_back(d);
+      }
+      return more;
+    };
+    const BranchAndBoundResult result = BranchAndBound({.separate = separate}).solve(lazy);
+    if (!matches_reference(result, reference, trial)) continue;
+    for (const Disjunction& d : problem.disjunctions)
+      EXPECT_LE((d.rows * result.primal - d.values).minCoeff(), 1e-7) << trial;
+    EXPECT_EQ(result.disjunctions, std::count(given.begin(), given.end(), 1));
+    separated += result.separations > 0;
+  }
+  EXPECT_GT(separated, 150);
 }
 
 // A node limit stops the search with an honest gap: bound ≤ objective, and the objective is

@@ -400,8 +400,9 @@ TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
 }
 
 // A long obstacle search (tests/problems/forest.json: 300 pillars, many seconds to prove)
-// with a 1 s deadline replies `timeout` by the deadline plus a stated slack of 0.75 s (a node
-// QP takes milliseconds; the rest covers the reply and a loaded machine).
+// with a 1 s deadline replies `timeout` with its best plan by the deadline plus a stated
+// slack of 0.75 s (a node QP takes milliseconds, the setup 50 ms; the rest covers the reply
+// and a loaded machine).
 TEST_F(Service, ATightDeadlineIsMet) {
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(test_domain(), "deadline");
@@ -412,6 +413,10 @@ TEST_F(Service, ATightDeadlineIsMet) {
   ASSERT_TRUE(result.replied && result.plan) << result.error;
   EXPECT_EQ(result.status, static_cast<int>(planner::PlanStatus::kTimeout)) << result.plan->message;
   EXPECT_LE(elapsed, 1.0 + 0.75);
+  // With its best plan so far: the search's bound below its cost, the gap open.
+  ASSERT_EQ(result.plan->vehicles.size(), 1u);
+  EXPECT_GT(result.gap, 0.0);
+  EXPECT_LT(result.bound, result.plan->vehicles[0].cost);
 }
 
 // A cancel interrupts the same long search while it runs: the final reply is `cancelled`,
@@ -513,7 +518,7 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
   EXPECT_EQ(std::count_if(results.begin(), results.end(), planned), 1600);
   EXPECT_NE(read_text(dir + "/b.log").find("request pair-"), std::string::npos);  // b joined and served
 
-  // kill -9 mid-request: a-server is planning tests/problems/pillars.json (about 1.7 s of
+  // kill -9 mid-request: a-server is planning tests/problems/pillars.json (about 0.5 s of
   // search) when it dies; the call addressed to it reports a timeout, and the retry with
   // the same request id, to any server, is planned by b-server.
   const planner::Problem pillars = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/pillars.json").problem.value();
@@ -523,7 +528,7 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
                                            [&](const client::CallResult& r) {
                                              if (r.is_final) first.set_value(r);
                                            });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   kill(a, SIGKILL);
   waitpid(a, nullptr, 0);
   const client::CallResult timed_out = first.get_future().get();

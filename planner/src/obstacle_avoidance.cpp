@@ -121,10 +121,6 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
       if (normals.row(f).dot(p) - pair_offsets[pair.offsets + f] >= -1e-9) return false;
     return true;
   };
-  auto violates_any = [&](const Eigen::VectorXd& x) {
-    const Eigen::VectorXd at_steps = positions(x);
-    return std::any_of(pairs.begin(), pairs.end(), [&](const Pair& pair) { return violated(at_steps, pair); });
-  };
   auto disjunction = [&](const Pair& pair) {
     const Eigen::MatrixXd& normals = problem.obstacles[pair.obstacle].shape.normals;
     const Step& step = steps[pair.step];
@@ -158,81 +154,66 @@ PlanStatus solve_around_obstacles(const Problem& problem, const Vehicle& vehicle
               " cannot all hold (" + root.brief() + ")";
     return root.status == solvers::QpStatus::kInfeasible ? PlanStatus::kInfeasible : PlanStatus::kSolverFailed;
   }
-  Eigen::VectorXd candidate = root.primal;
-  // A round's incumbent avoids the pairs of that round; it is offered only when it avoids
-  // every pair and beats every one offered before (the bound is valid for the full problem).
-  // The best of them is also what a limit returns when the last round's incumbent does not
-  // avoid every pair.
-  solvers::Incumbent best_avoiding;
-  best_avoiding.objective = std::numeric_limits<double>::infinity();
-  auto offer = [&](const solvers::Incumbent& incumbent) {
-    if (!(incumbent.objective < best_avoiding.objective)) return;
-    if (violates_any(incumbent.primal)) return;
-    best_avoiding = incumbent;
-    if (on_incumbent) on_incumbent(incumbent.primal, incumbent.objective, incumbent.bound);
-  };
-  solvers::BranchAndBoundResult result;
-  double time_before_round = 0.0;
-  for (;;) {
-    bool added = false;
-    const Eigen::VectorXd at_steps = positions(candidate);
+  // The pairs the obstacle-free optimum violates (every pair when not lazy); the search adds
+  // each further pair a node solution violates (BranchAndBoundOptions::separate).
+  auto violated_pairs = [&](const Eigen::VectorXd& x) {
+    std::vector<solvers::Disjunction> more;
+    const Eigen::VectorXd at_steps = positions(x);
     for (size_t k = 0; k < pairs.size(); ++k)
       if (!used[k] && (!plan_options.lazy_obstacle_pairs || violated(at_steps, pairs[k]))) {
         used[k] = 1;
-        relaxed.disjunctions.push_back(disjunction(pairs[k]));
-        added = true;
+        more.push_back(disjunction(pairs[k]));
       }
-    if (!added && search.rounds > 0) break;
-    if (!added) {  // the obstacle-free optimum avoids every obstacle already
-      result.status = solvers::SearchStatus::kOptimal;
-      result.primal = root.primal;
-      result.objective = result.bound = root.objective;
-      result.gap = 0.0;
-      break;
-    }
-    time_before_round = elapsed();
+    return more;
+  };
+  relaxed.disjunctions = violated_pairs(root.primal);
+  solvers::BranchAndBoundResult result;
+  if (relaxed.disjunctions.empty()) {  // the obstacle-free optimum avoids every obstacle already
+    result.status = solvers::SearchStatus::kOptimal;
+    result.primal = root.primal;
+    result.objective = result.bound = root.objective;
+    result.gap = 0.0;
+  } else {
     if (plan_options.search_log)
-      *plan_options.search_log << "vehicle \"" << vehicle.id << "\", round " << search.rounds + 1 << ": "
-                               << relaxed.disjunctions.size() << " of " << pairs.size()
-                               << " (obstacle, step) disjunctions; costs below in nondimensional units\n";
-    const double remaining = options.time_limit_s - time_before_round;
-    result = solvers::BranchAndBound({.time_limit_s = std::max(remaining, 0.0),
-                                      .node_limit = std::max(1L, options.node_limit - search.nodes),
+      *plan_options.search_log << "vehicle \"" << vehicle.id << "\": " << relaxed.disjunctions.size() << " of "
+                               << pairs.size() << " (obstacle, step) disjunctions to start; costs below in "
+                               << "nondimensional units\n";
+    auto separate = [&](const Eigen::VectorXd& x) {
+      std::vector<solvers::Disjunction> more = violated_pairs(x);
+      if (plan_options.search_log && !more.empty())
+        *plan_options.search_log << "  + " << more.size() << " (obstacle, step) disjunction(s) a node violated\n";
+      return more;
+    };
+    // Every incumbent avoids every pair: separation leaves none violated.
+    auto offer = [&](const solvers::Incumbent& incumbent) {
+      if (on_incumbent) on_incumbent(incumbent.primal, incumbent.objective, incumbent.bound);
+    };
+    result = solvers::BranchAndBound({.time_limit_s = std::max(options.time_limit_s - elapsed(), 0.0),
+                                      .node_limit = options.node_limit,
                                       .relative_gap = options.relative_gap,
                                       .branching = plan_options.branching,
                                       .warm_start = plan_options.warm_start_nodes,
                                       .on_incumbent = offer,
                                       .interrupted = plan_options.interrupted,
+                                      .separate = plan_options.lazy_obstacle_pairs
+                                                      ? std::function<std::vector<solvers::Disjunction>(
+                                                            const Eigen::VectorXd&)>(separate)
+                                                      : nullptr,
                                       .log = plan_options.search_log,
                                       .log_interval_s = plan_options.search_log_interval_s})
                  .solve(relaxed);
-    ++search.rounds;
-    search.nodes += result.nodes;
-    search.qp_iterations += result.qp_iterations;
-    search.incumbents += result.incumbents;
-    if (!result.has_solution()) break;
-    candidate = result.primal;
-    if (result.status != solvers::SearchStatus::kOptimal) break;  // a limit
+    search.rounds = 1 + result.separations;
+    search.nodes = result.nodes;
+    search.qp_iterations = result.qp_iterations;
+    search.incumbents = result.incumbents;
   }
-  // A limit: the plan returned must avoid every pair — the better of the round's incumbent
-  // (when it does) and the best avoiding one of any round (an earlier round's may be better);
-  // the round's bound stays valid for the full problem.
-  if (result.status == solvers::SearchStatus::kFeasible || result.status == solvers::SearchStatus::kNoSolution) {
-    const bool clear = result.has_solution() && !violates_any(result.primal);
-    if (best_avoiding.objective < (clear ? result.objective : std::numeric_limits<double>::infinity())) {
-      result.status = solvers::SearchStatus::kFeasible;
-      result.primal = best_avoiding.primal;
-      result.objective = best_avoiding.objective;
-      result.gap = (result.objective - result.bound) / std::max(std::abs(result.objective), 1e-10);
-    } else if (!clear) {
-      result.status = solvers::SearchStatus::kNoSolution;
-    }
-  }
-  search.disjunctions_used = static_cast<int>(relaxed.disjunctions.size());
+  const double time_before_search = elapsed() - result.time_s;
+  search.disjunctions_used = static_cast<int>(std::count(used.begin(), used.end(), 1));
   search.status = std::string(solvers::to_string(result.status));
   search.time_s = elapsed();
-  search.time_to_first_s = result.time_to_first_s >= 0 ? time_before_round + result.time_to_first_s : search.time_s;
-  search.time_to_optimal_s = result.time_to_optimal_s >= 0 ? time_before_round + result.time_to_optimal_s : search.time_s;
+  search.time_to_first_s = result.time_to_first_s >= 0 ? time_before_search + result.time_to_first_s : search.time_s;
+  search.time_to_optimal_s =
+      result.time_to_optimal_s >= 0 ? time_before_search + result.time_to_optimal_s : search.time_s;
   search.cost = result.objective;  // nondimensional here; the caller converts
   search.bound = result.bound;
   search.gap = result.gap;

@@ -5,12 +5,13 @@
 // obstacle", −n_f · r(t_k) ≤ −s_f(t_k), solved by our branch and bound.
 //
 // Pairs that cannot matter are left out without losing exactness, lazily: the branch and
-// bound first sees only the pairs the obstacle-free optimum violates; each optimum is then
-// checked against every pair, the violated ones are added, and it runs again. The last
-// optimum satisfies every pair and is optimal for a relaxation of the full problem, hence
-// optimal for the full problem; any round's bound is a valid bound for it. (A cheaper a
-// priori proof — a pair whose obstacle no trajectory can reach — needs bounds on where the
-// vehicle can be, which a problem does not give in general.)
+// bound starts with the pairs the obstacle-free optimum violates, and every node solution
+// that satisfies the pairs known so far is checked against all of them; those it violates
+// join the search (BranchAndBoundOptions::separate) and the node branches on them. Every
+// node QP is a relaxation of the full problem, so bounds stay valid, and an incumbent avoids
+// every pair: the search's optimum is the full problem's, in one tree. (A cheaper a priori
+// proof — a pair whose obstacle no trajectory can reach — needs bounds on where the vehicle
+// can be, which a problem does not give in general.)
 #include "joint_position_qp.h"
 
 #include "snapplan/planner/plan.h"

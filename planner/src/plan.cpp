@@ -110,7 +110,7 @@ std::string Plan::report() const {
     }
     if (const auto& s = vehicle.obstacle_search) {
       out << "    obstacles: " << s->status << ", cost " << s->cost << ", bound " << s->bound << ", gap " << 100 * s->gap
-          << " %; " << s->nodes << " nodes, " << s->qp_iterations << " QP iterations, " << s->rounds << " round(s), "
+          << " %; " << s->nodes << " nodes, " << s->qp_iterations << " QP iterations, pairs added " << s->rounds << " time(s), "
           << s->disjunctions_used << " of " << s->disjunctions << " (obstacle, step) disjunctions used\n"
           << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3 << " ms, total "
           << s->time_s * 1e3 << " ms; n_c = " << s->n_c << " (7.9), n_b = " << s->n_b << " (7.10), "

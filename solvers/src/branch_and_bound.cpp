@@ -69,7 +69,7 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
     throw std::invalid_argument("BranchAndBound: " + reason);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  const auto& disjunctions = problem.disjunctions;
+  std::vector<Disjunction> disjunctions = problem.disjunctions;  // grows with `separate`
   const int n = problem.qp.variables();
   BranchAndBoundResult result;
 
@@ -113,6 +113,18 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
     for (const Node& node : open) bound = std::min(bound, node.bound);
     return bound;
   };
+  // Lazy disjunctions the solution violates join the problem; true when there were any.
+  auto separated = [&](const Eigen::VectorXd& solution) {
+    if (!options_.separate) return false;
+    std::vector<Disjunction> more = options_.separate(solution);
+    for (Disjunction& d : more) {
+      if (d.alternatives() == 0 || d.rows.cols() != n || d.values.size() != d.rows.rows())
+        throw std::invalid_argument("BranchAndBound: a separated disjunction is malformed");
+      disjunctions.push_back(std::move(d));
+    }
+    result.separations += !more.empty();
+    return !more.empty();
+  };
   // A node's solution: satisfies every disjunction (→ incumbent) or names the one to branch on.
   auto offer = [&](const QpResult& qp, std::vector<int> choices) {
     if (!(qp.objective < result.objective)) return;
@@ -137,7 +149,7 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
     const QpResult guess = solver.solve_with(rows, values, root.active_set);
     ++result.nodes;
     result.qp_iterations += guess.iterations;
-    if (guess.optimal()) {
+    if (guess.optimal() && !separated(guess.primal)) {
       std::vector<int> choices;
       for (const auto& [k, alternative] : fixed) choices.push_back(alternative);
       offer(guess, std::move(choices));
@@ -213,15 +225,22 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
     double worst = options_.feasibility_tolerance;
     std::vector<int> choices(disjunctions.size(), 0);
     for (const auto& [k, alternative] : node.fixed) choices[k] = alternative;
-    for (size_t k = 0; k < disjunctions.size(); ++k) {
-      if (is_fixed[k]) continue;
-      const auto [alternative, v] = nearest_alternative(disjunctions[k], qp.primal);
-      choices[k] = alternative;
-      if (v > worst) {
-        worst = v;
-        branch = static_cast<int>(k);
-        if (options_.branching == BranchingRule::kFirstViolated) break;
+    auto choose = [&](size_t from) {
+      for (size_t k = from; k < disjunctions.size(); ++k) {
+        if (k < is_fixed.size() && is_fixed[k]) continue;
+        const auto [alternative, v] = nearest_alternative(disjunctions[k], qp.primal);
+        choices[k] = alternative;
+        if (v > worst) {
+          worst = v;
+          branch = static_cast<int>(k);
+          if (options_.branching == BranchingRule::kFirstViolated) break;
+        }
       }
+    };
+    choose(0);
+    if (const size_t known = disjunctions.size(); branch < 0 && separated(qp.primal)) {
+      choices.resize(disjunctions.size(), 0);
+      choose(known);  // branch on the new ones
     }
     if (branch < 0) {
       offer(qp, std::move(choices));
@@ -243,6 +262,7 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
     }
   }
 
+  result.disjunctions = static_cast<int>(disjunctions.size());
   result.bound = stopped ? current_bound() : std::min(result.objective, failed_bound);
   result.time_s = elapsed();
   if (!std::isfinite(result.objective)) {

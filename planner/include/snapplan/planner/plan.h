@@ -112,11 +112,11 @@ struct ObstacleSearch {
   long face_binaries = 0;      // the big-M form's binaries (7.5): n_w n_k Σ_o n_f(o) — we branch on disjunctions
   int disjunctions = 0;        // (obstacle, time) pairs: n_k per segment and the keyframes
   int disjunctions_used = 0;   // given to the branch and bound: those some solution violated (lazy)
-  int rounds = 0;              // branch-and-bound runs of the lazy loop
+  int rounds = 0;              // times pairs were added: at the start, then by node solutions (lazy)
   long nodes = 0;
   long qp_iterations = 0;
   int incumbents = 0;
-  double time_to_first_s = 0.0;    // T1 (the last round's, plus the rounds before it)
+  double time_to_first_s = 0.0;    // T1: the first obstacle-avoiding plan
   double time_to_optimal_s = 0.0;  // T_opt: when the returned plan was found
   double time_s = 0.0;
   double cost = 0.0, bound = 0.0, gap = 0.0;

@@ -15,6 +15,12 @@
 // typically a few active-set changes. Every node QP carries the incumbent as an objective
 // limit, so it stops as soon as its lower bound shows the node cannot improve.
 //
+// Lazy disjunctions: a problem may start with some of its disjunctions only; `separate` is
+// shown each node solution that satisfies every disjunction known so far and returns those it
+// violates that the search does not have yet. They join the problem for every node (node
+// bounds stay valid: each node's QP is a relaxation), and the node branches on them; a
+// solution `separate` finds nothing against is an incumbent. One tree, no restarts.
+//
 // Search: depth-first (most promising alternative first) until the first incumbent, then
 // best-bound to close the gap. Branching on the most violated disjunction (largest
 // distance to its nearest alternative) or the first violated one. Incumbent heuristic at the
@@ -83,6 +89,8 @@ struct BranchAndBoundOptions {
   // Polled before each node: true stops the search as a limit does (the incumbent and its
   // gap), e.g. for a cancelled request.
   std::function<bool()> interrupted = nullptr;
+  // Lazy disjunctions (see the top): those the solution violates and the search lacks.
+  std::function<std::vector<Disjunction>(const Eigen::VectorXd& solution)> separate = nullptr;
   std::ostream* log = nullptr;                          // progress lines, MIP-solver style
   double log_interval_s = 1.0;
 };
@@ -104,6 +112,8 @@ struct BranchAndBoundResult {
   double time_to_optimal_s = -1.0;  // the last incumbent (optimal when the search closed)
   double time_s = 0.0;
   bool interrupted = false;   // `interrupted` stopped it
+  int separations = 0;        // calls of `separate` that added disjunctions
+  int disjunctions = 0;       // the problem's, and those added
 
   bool has_solution() const { return status == SearchStatus::kOptimal || status == SearchStatus::kFeasible; }
 };
