@@ -287,7 +287,8 @@ class Server {
           planner = planner::KeyframePlanner();  // its caches may be inconsistent now
         }
         reply.status = static_cast<int>(reply.plan.status);
-        if (!reply.plan.ok() && reply.plan.status != planner::PlanStatus::kInvalid && Clock::now() >= job.deadline) {
+        if (reply.plan.vehicles.empty() && reply.plan.status != planner::PlanStatus::kInvalid &&
+            Clock::now() >= job.deadline) {
           // The search's time limit was the deadline: it ran out before any plan.
           reply.status = static_cast<int>(planner::PlanStatus::kTimeout);
           reply.plan.message = "the deadline passed before any plan was found: " + reply.plan.message;

@@ -167,10 +167,10 @@ TEST(Obstacles, MovingObstaclesAndDeterminism) {
 // The search's incumbents, streamed through PlanOptions::on_incumbent (the service's
 // intermediate replies), on the four-box scene (n_k = 24): numbered 1, 2, …, each cheaper
 // than the one before, each bound below the final optimum (1e-9 relative: both are QP
-// objectives mapped by one factor), and the last one is the plan, bit for bit. An
-// interruption after the first ends the search at once with that trajectory, status
-// feasible and a positive gap.
-TEST(Obstacles, IncumbentsImproveAndAnInterruptionKeepsTheBest) {
+// objectives mapped by one factor), and the last one is the plan, bit for bit. A
+// node limit keeps the best so far (status feasible, a positive gap); an interruption
+// abandons planning.
+TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   const Problem problem = scenarios::four_obstacles(24);
   std::vector<IncumbentPlan> incumbents;
   const Plan plan = plan_keyframes(
@@ -190,19 +190,31 @@ TEST(Obstacles, IncumbentsImproveAndAnInterruptionKeepsTheBest) {
     for (int w = 0; w < final_plan.axes[a].segment_count(); ++w)
       EXPECT_EQ(incumbents.back().plan.axes[a].coefficients(w), final_plan.axes[a].coefficients(w));
 
+  // A node limit (50) keeps the best plan so far: the last incumbent of that search.
+  Problem limited = problem;
+  limited.collision.node_limit = 50;
+  std::vector<IncumbentPlan> early;
+  const Plan kept = plan_keyframes(
+      limited, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) { early.push_back(i); }});
+  ASSERT_EQ(kept.status, PlanStatus::kFeasible) << kept.report();
+  ASSERT_FALSE(early.empty());
+  EXPECT_EQ(kept.vehicles[0].cost, early.back().plan.cost);
+  EXPECT_GT(kept.vehicles[0].cost, final_plan.cost * (1 + 1e-9));
+  EXPECT_GT(kept.vehicles[0].obstacle_search->gap, 0.0);
+  EXPECT_LE(kept.vehicles[0].obstacle_search->nodes, 50);
+  EXPECT_FALSE(kept.vehicles[0].clearance->collision);
+
+  // An interruption after the first incumbent abandons the plan at once: no further
+  // incumbent, no plan.
   std::vector<IncumbentPlan> first;
   const Plan interrupted = plan_keyframes(
       problem, {.feasibility = false,
                 .interrupted = [&] { return !first.empty(); },
                 .on_incumbent = [&](const IncumbentPlan& i) { first.push_back(i); }});
-  ASSERT_EQ(interrupted.status, PlanStatus::kFeasible) << interrupted.report();
-  ASSERT_EQ(first.size(), 1u);
-  const VehiclePlan& kept = interrupted.vehicles[0];
-  EXPECT_EQ(kept.cost, first.front().plan.cost);
-  EXPECT_GT(kept.cost, final_plan.cost * (1 + 1e-9));
-  EXPECT_GT(kept.obstacle_search->gap, 0.0);
-  EXPECT_LT(kept.obstacle_search->nodes, final_plan.obstacle_search->nodes);
-  EXPECT_FALSE(kept.clearance->collision);
+  EXPECT_EQ(interrupted.status, PlanStatus::kSolverFailed);
+  EXPECT_EQ(interrupted.message, "interrupted");
+  EXPECT_TRUE(interrupted.vehicles.empty());
+  EXPECT_EQ(first.size(), 1u);
 }
 
 // Bad obstacle input is named: overlapping shapes in one entry, an empty box, a keyframe

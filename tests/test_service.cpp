@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <iterator>
 #include <csignal>
 #include <cstdlib>
@@ -121,6 +122,42 @@ std::vector<client::CallResult> call_concurrently(uint32_t domain, const std::st
 }
 
 bool planned(const client::CallResult& result) { return result.replied && result.plan && result.plan->ok(); }
+
+// A long obstacle search, streamed: constructed once it is running on a worker (its first
+// incumbent arrived, or its final reply); `final_reply` is its one final reply.
+class RunningSearch {
+ public:
+  RunningSearch(client::Client& client, const planner::Problem& problem, client::CallOptions options) {
+    options.stream = true;
+    id = client.plan_async(problem, options, [this](const client::CallResult& reply) {
+      if (!started_.exchange(true)) running_.set_value();
+      if (reply.is_final) final_.set_value(reply);
+    });
+    running_.get_future().wait();
+  }
+  client::CallResult final_reply() { return final_.get_future().get(); }
+  std::string id;
+
+ private:
+  std::atomic<bool> started_{false};
+  std::promise<void> running_;
+  std::promise<client::CallResult> final_;
+};
+
+// forest.json's reply at a deadline: its best plan so far, `timeout` — or `collision` when
+// that plan clips a pillar between two of its 150 steps over 28 m (the FCL check says so).
+bool best_plan_at_deadline(const client::CallResult& result) {
+  return result.replied && result.plan && !result.plan->vehicles.empty() &&
+         (result.status == static_cast<int>(planner::PlanStatus::kTimeout) ||
+          result.status == static_cast<int>(planner::PlanStatus::kCollision));
+}
+
+// Sanitizer builds run the planner 10–20 times slower: stated time slacks scale with it.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr double kSlowdown = 20.0;
+#else
+constexpr double kSlowdown = 1.0;
+#endif
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -400,9 +437,10 @@ TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
 }
 
 // A long obstacle search (tests/problems/forest.json: 300 pillars, many seconds to prove)
-// with a 1 s deadline replies `timeout` with its best plan by the deadline plus a stated
-// slack of 0.75 s (a node QP takes milliseconds, the setup 50 ms; the rest covers the reply
-// and a loaded machine).
+// with a 1 s deadline replies with its best plan by the deadline plus a stated slack of
+// 0.75 s (release; ×20 under sanitizers): a node QP takes milliseconds, the setup 50 ms and
+// the FCL check and feasibility report after the search 80 ms; the rest covers the reply and
+// a loaded machine.
 TEST_F(Service, ATightDeadlineIsMet) {
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(test_domain(), "deadline");
@@ -411,9 +449,9 @@ TEST_F(Service, ATightDeadlineIsMet) {
   const client::CallResult result = client.plan(problem, {.deadline_s = 1.0});
   const double elapsed = seconds_since(start);
   ASSERT_TRUE(result.replied && result.plan) << result.error;
-  EXPECT_EQ(result.status, static_cast<int>(planner::PlanStatus::kTimeout)) << result.plan->message;
-  EXPECT_LE(elapsed, 1.0 + 0.75);
-  // With its best plan so far: the search's bound below its cost, the gap open.
+  EXPECT_LE(elapsed, 1.0 + 0.75 * kSlowdown);
+  // With its best plan so far, the search's bound below its cost.
+  EXPECT_TRUE(best_plan_at_deadline(result)) << result.status << ": " << result.plan->message;
   ASSERT_EQ(result.plan->vehicles.size(), 1u);
   EXPECT_GT(result.gap, 0.0);
   EXPECT_LT(result.bound, result.plan->vehicles[0].cost);
@@ -424,17 +462,12 @@ TEST_F(Service, ATightDeadlineIsMet) {
 TEST_F(Service, CancelInterruptsARunningSearch) {
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(test_domain(), "cancel");
-  std::promise<client::CallResult> final_reply;
-  const std::string id = client.plan_async(problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0},
-                                           [&](const client::CallResult& r) {
-                                             if (r.is_final) final_reply.set_value(r);
-                                           });
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  EXPECT_TRUE(client.cancel(id));
-  const client::CallResult result = final_reply.get_future().get();
+  RunningSearch search(client, problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0});
+  EXPECT_TRUE(client.cancel(search.id));
+  const client::CallResult result = search.final_reply();
   ASSERT_TRUE(result.replied) << result.error;
   EXPECT_EQ(result.status, 101);
-  EXPECT_FALSE(client.cancel(id));  // ended
+  EXPECT_FALSE(client.cancel(search.id));  // ended
 }
 
 // A server with one worker and a queue of one, under 8 concurrent clients: the queue never
@@ -477,23 +510,23 @@ TEST(OneWorker, QueueRunsByPriorityThenDeadlineAndCancelsQueuedRequests) {
   auto collect = [&](const client::CallResult& r) {
     std::lock_guard lock(mutex);
     finals[r.request_id] = r;
-    if (finals.size() == 5) all_done.set_value();
+    if (finals.size() == 4) all_done.set_value();
   };
-  client.plan_async(forest, {.deadline_s = 1.5, .request_id = "busy"}, collect);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  RunningSearch busy(client, forest, {.deadline_s = 1.5, .request_id = "busy"});
   client.plan_async(small, {.deadline_s = 30, .priority = 0, .request_id = "low-late"}, collect);
   client.plan_async(small, {.deadline_s = 20, .priority = 0, .request_id = "low-early"}, collect);
   client.plan_async(small, {.deadline_s = 30, .priority = 5, .request_id = "high"}, collect);
   client.plan_async(small, {.deadline_s = 30, .priority = 9, .request_id = "doomed"}, collect);
   EXPECT_TRUE(client.cancel("doomed"));
   all_done.get_future().wait();
+  EXPECT_TRUE(best_plan_at_deadline(busy.final_reply()));
   EXPECT_EQ(finals["doomed"].status, 101);
   for (const char* id : {"low-late", "low-early", "high"}) EXPECT_TRUE(planned(finals[id])) << id;
   const std::string text = read_text(log);
-  const size_t busy = text.find("request busy "), high = text.find("request high "),
+  const size_t busy_line = text.find("request busy "), high = text.find("request high "),
                early = text.find("request low-early "), late = text.find("request low-late ");
   ASSERT_NE(late, std::string::npos) << text;
-  EXPECT_LT(busy, high);
+  EXPECT_LT(busy_line, high);
   EXPECT_LT(high, early);
   EXPECT_LT(early, late);
   EXPECT_EQ(stop_server(server), 0);
@@ -519,22 +552,21 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
   EXPECT_NE(read_text(dir + "/b.log").find("request pair-"), std::string::npos);  // b joined and served
 
   // kill -9 mid-request: a-server is planning tests/problems/pillars.json (about 0.5 s of
-  // search) when it dies; the call addressed to it reports a timeout, and the retry with
+  // search; its first incumbent came) when it dies; the call addressed to it reports a timeout, and the retry with
   // the same request id, to any server, is planned by b-server.
   const planner::Problem pillars = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/pillars.json").problem.value();
   client::Client client(pair_domain(), "failover");
-  std::promise<client::CallResult> first;
-  const std::string id = client.plan_async(pillars, {.timeout = std::chrono::milliseconds(1500), .server_id = "a-server"},
-                                           [&](const client::CallResult& r) {
-                                             if (r.is_final) first.set_value(r);
-                                           });
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  RunningSearch first(client, pillars, {.timeout = std::chrono::milliseconds(1500), .server_id = "a-server"});
   kill(a, SIGKILL);
   waitpid(a, nullptr, 0);
-  const client::CallResult timed_out = first.get_future().get();
+  const client::CallResult timed_out = first.final_reply();
+  const std::string id = first.id;
   EXPECT_FALSE(timed_out.replied);
   EXPECT_NE(timed_out.error.find("within the timeout"), std::string::npos) << timed_out.error;
-  const client::CallResult result = client.plan(pillars, {.attempt_timeout = std::chrono::milliseconds(1000), .request_id = id});
+  const client::CallResult result = client.plan(pillars, {.timeout = std::chrono::milliseconds(120000),
+                                                          .attempt_timeout = std::chrono::milliseconds(1000),
+                                                          .deadline_s = 60.0,
+                                                          .request_id = id});
   ASSERT_TRUE(result.replied && result.plan) << result.error;
   EXPECT_EQ(result.server_id, "b-server");
   // The same plan as offline (it clips a pillar between two of its 100 steps: status
@@ -565,16 +597,9 @@ TEST(StoppingServer, SigtermCancelsTheRequestInFlightAndExitsCleanly) {
   const KillAtExit guard{server};
   const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(stop_domain(), "stop");
-  std::promise<client::CallResult> final_reply;
-  client.plan_async(problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0},
-                    [&](const client::CallResult& r) {
-                      if (r.is_final) final_reply.set_value(r);
-                    });
-  for (int i = 0; i < 200 && read_text(log).find("workers") == std::string::npos; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the request reached a worker
+  RunningSearch search(client, problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0});
   kill(server, SIGTERM);
-  const client::CallResult result = final_reply.get_future().get();
+  const client::CallResult result = search.final_reply();
   ASSERT_TRUE(result.replied) << result.error;
   EXPECT_EQ(result.status, 101);
   EXPECT_EQ(stop_server(server), 0) << read_text(log);

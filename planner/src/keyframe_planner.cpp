@@ -231,6 +231,7 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
                                     search);
     if (status != PlanStatus::kOptimal && status != PlanStatus::kFeasible && status != PlanStatus::kTimeout)
       return status;
+    if (options_.interrupted && options_.interrupted()) return PlanStatus::kSolverFailed;  // plan() says why
   }
   vehicle_plan = trajectory_plan(vehicle, problem.basis, std::move(solutions));
   vehicle_plan.segment_times = std::move(segment_times);
@@ -259,10 +260,18 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   bool unsafe = false;
   std::string collision;  // the first vehicle whose shape hits an obstacle
   PlanStatus searched = PlanStatus::kOptimal;  // kFeasible or kTimeout when a search limit stopped a proof
+  auto interrupted = [&] { return options_.interrupted && options_.interrupted(); };
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
     const Vehicle& vehicle = problem.vehicles[index];
     VehiclePlan vehicle_plan;
-    const PlanStatus status = plan_vehicle(problem, index, vehicle, vehicle_plan, plan);
+    const PlanStatus status = interrupted() ? PlanStatus::kSolverFailed
+                                            : plan_vehicle(problem, index, vehicle, vehicle_plan, plan);
+    if (interrupted()) {
+      plan.status = PlanStatus::kSolverFailed;
+      plan.message = "interrupted";
+      plan.vehicles.clear();
+      return plan;
+    }
     if (status == PlanStatus::kFeasible || status == PlanStatus::kTimeout) {
       if (searched != PlanStatus::kTimeout) searched = status;
     } else if (status == PlanStatus::kCollision) {

@@ -57,9 +57,10 @@ struct PlanOptions {
   // every `search_log_interval_s` and at each incumbent; nullptr: none.
   std::ostream* search_log = nullptr;
   double search_log_interval_s = 1.0;
-  // Polled by the obstacle search between nodes: true ends it as a limit does, with the
-  // best plan so far (kFeasible, or kTimeout past collision.time_limit_s) — a cancelled
-  // request or a server shutting down.
+  // Polled before each vehicle, by the obstacle search between nodes and after it: true
+  // abandons planning at once — kSolverFailed, message "interrupted", no vehicles (the
+  // checks after the search are skipped, and an unchecked trajectory is no plan): a
+  // cancelled request or a server shutting down.
   std::function<bool()> interrupted = nullptr;
   // Each better obstacle-avoiding trajectory the search finds before its last, of the vehicle
   // being planned: what the service streams as intermediate replies (is_final = false).
