@@ -62,8 +62,9 @@ struct PlanOptions {
   // checks after the search are skipped, and an unchecked trajectory is no plan): a
   // cancelled request or a server shutting down.
   std::function<bool()> interrupted = nullptr;
-  // Each better obstacle-avoiding trajectory the search finds before its last, of the vehicle
-  // being planned: what the service streams as intermediate replies (is_final = false).
+  // Each better trajectory the obstacle search finds for the vehicle being planned (the last
+  // one is the plan's, when the search closes): what the service streams as intermediate
+  // replies (is_final = false).
   std::function<void(const IncumbentPlan&)> on_incumbent = nullptr;
 };
 
