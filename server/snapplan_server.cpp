@@ -16,11 +16,12 @@
 //    (a running obstacle search is interrupted between two nodes);
 //  * with `stream`, every better incumbent of the obstacle search is sent at once as an
 //    intermediate reply (is_final false, numbered), before the one final reply.
-// ServerStatus is published every second (transient-local: late clients see it at once).
-// With several servers on a domain, each serves the requests addressed to it (clients
-// choose the least loaded live server) and unaddressed ones only while it is alone.
-// One log line per request on stderr.
-// Loopback-only DDS unless CYCLONEDDS_URI is set (idl/dds.h).
+// ServerStatus is published every second and within 20 ms of a change of load
+// (transient-local: late clients see it at once). With several servers on a domain, each
+// serves the requests addressed to it (clients choose the least loaded live server) and
+// unaddressed ones only while it is alone. One log line per request on stderr, written
+// before its final reply. Options from flags and an optional --config file; DDS loopback-
+// only unless CYCLONEDDS_URI (or --dds-config) is set (idl/dds.h). docs/service.md.
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
