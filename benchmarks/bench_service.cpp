@@ -37,12 +37,10 @@ using Clock = std::chrono::steady_clock;
 // Answers every request addressed to "echo" with the given reply, ids filled in.
 void echo(uint32_t domain, const planner::Plan& plan, std::atomic<bool>& stop) {
   idl::Participant participant(domain);
-  idl::Entity requests_topic(idl::create_topic(participant, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic));
-  idl::Entity replies_topic(idl::create_topic(participant, &snapplan_msg_PlanReply_desc, idl::kReplyTopic));
-  idl::Entity status_topic(idl::create_topic(participant, &snapplan_msg_ServerStatus_desc, idl::kStatusTopic));
-  idl::Entity requests(idl::create_reader(participant, requests_topic.get()));
-  idl::Entity replies(idl::create_writer(participant, replies_topic.get(), 1024));
-  idl::Entity status(idl::create_writer(participant, status_topic.get(), 1, true));
+  const idl::ServiceTopics topics(participant);
+  idl::Entity requests(idl::create_reader(participant, topics.request.get()));
+  idl::Entity replies(idl::create_writer(participant, topics.reply.get(), 1024));
+  idl::Entity status(idl::create_writer(participant, topics.status.get(), 1, true));
   idl::Sample<snapplan_msg_ServerStatus> alive(&snapplan_msg_ServerStatus_desc);
   alive->server_id = dds_string_dup("echo");
   alive->version = dds_string_dup("echo");

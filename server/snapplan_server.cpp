@@ -105,15 +105,12 @@ class Server {
   explicit Server(Options options)
       : options_(std::move(options)),
         participant_(options_.domain),
-        request_topic_(idl::create_topic(participant_, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic)),
-        reply_topic_(idl::create_topic(participant_, &snapplan_msg_PlanReply_desc, idl::kReplyTopic)),
-        cancel_topic_(idl::create_topic(participant_, &snapplan_msg_CancelRequest_desc, idl::kCancelTopic)),
-        status_topic_(idl::create_topic(participant_, &snapplan_msg_ServerStatus_desc, idl::kStatusTopic)),
-        requests_(idl::create_reader(participant_, request_topic_.get())),
-        cancels_(idl::create_reader(participant_, cancel_topic_.get())),
-        replies_(idl::create_writer(participant_, reply_topic_.get(), 1024)),
-        status_(idl::create_writer(participant_, status_topic_.get(), 1, true)),
-        peers_(idl::create_reader(participant_, status_topic_.get(), 64, true)) {}
+        topics_(participant_),
+        requests_(idl::create_reader(participant_, topics_.request.get())),
+        cancels_(idl::create_reader(participant_, topics_.cancel.get())),
+        replies_(idl::create_writer(participant_, topics_.reply.get(), 1024)),
+        status_(idl::create_writer(participant_, topics_.status.get(), 1, true)),
+        peers_(idl::create_reader(participant_, topics_.status.get(), 64, true)) {}
 
   int run() {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
@@ -155,12 +152,14 @@ class Server {
       if (!(addressed ? options_.server_id == request.server_id : alone)) return;
       try {
         accept(request);
-      } catch (const std::exception& e) {  // a defect in intake: answer it and serve the next request
+      } catch (const std::exception& e) {  // a defect in intake: answer it, log it, serve the next request
         planner::Plan failed;
         failed.status = planner::PlanStatus::kSolverFailed;
         failed.message = std::string("internal error (please report): ") + e.what();
-        send({request.client_id ? request.client_id : "", request.request_id ? request.request_id : "", "",
-              static_cast<int>(failed.status), failed, 0.0, 0, false});
+        const std::string client_id = request.client_id ? request.client_id : "";
+        const std::string request_id = request.request_id ? request.request_id : "";
+        finish(client_id + '\n' + request_id,
+               {client_id, request_id, "intake failed", static_cast<int>(failed.status), failed, 0.0, 0, false});
       }
     });
   }
@@ -182,26 +181,26 @@ class Server {
     for (uint32_t v = 0; v < request.vehicles._length; ++v) keyframes += request.vehicles._buffer[v].keyframes._length;
     const std::string size = std::to_string(request.vehicles._length) + " vehicle(s), " + std::to_string(keyframes) +
                              " keyframe(s), " + std::to_string(request.obstacles._length) + " obstacle(s)";
-    auto refuse = [&](int status, const std::string& message, std::vector<planner::ValidationError> errors) {
+    auto refuse = [&](const std::string& message, std::vector<planner::ValidationError> errors) {
       planner::Plan plan;
       plan.status = planner::PlanStatus::kInvalid;
       plan.message = message;
       plan.errors = std::move(errors);
-      finish(key, {client_id, request_id, size, status, plan, 0.0, 0, request.include_plan_file});
+      finish(key, {client_id, request_id, size, static_cast<int>(plan.status), plan, 0.0, 0, request.include_plan_file});
     };
-    if (request_id.empty()) return refuse(2, "a request needs a request_id", {{"request_id", "must not be empty"}});
+    if (request_id.empty()) return refuse("a request needs a request_id", {{"request_id", "must not be empty"}});
     if (!(request.deadline_s >= 0.0) || request.deadline_s > options_.max_deadline_s)
-      return refuse(2, "bad deadline",
+      return refuse("bad deadline",
                     {{"deadline_s", "must be from 0 (the server's default) to " + std::to_string(options_.max_deadline_s) +
                                         " s, got " + std::to_string(request.deadline_s)}});
     if (keyframes > static_cast<size_t>(options_.max_keyframes) || request.obstacles._length > static_cast<uint32_t>(options_.max_obstacles))
-      return refuse(2, "request too large",
+      return refuse("request too large",
                     {{"vehicles", std::to_string(keyframes) + " keyframes and " + std::to_string(request.obstacles._length) +
                                       " obstacles; this server takes at most " + std::to_string(options_.max_keyframes) +
                                       " and " + std::to_string(options_.max_obstacles)}});
     idl::RequestReadResult read = idl::read_request(request);
     if (!read.problem)
-      return refuse(2, std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
+      return refuse(std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
     Job job{key,
             request_id,
             client_id,
@@ -406,7 +405,7 @@ class Server {
 
   Options options_;
   idl::Participant participant_;
-  idl::Entity request_topic_, reply_topic_, cancel_topic_, status_topic_;
+  idl::ServiceTopics topics_;
   idl::Entity requests_, cancels_, replies_, status_, peers_;
   std::map<std::string, Clock::time_point> peers_seen_;  // other servers' last ServerStatus
   std::mutex mutex_;

@@ -313,10 +313,9 @@ class RawRequester {
  public:
   explicit RawRequester(uint32_t domain)
       : participant_(domain),
-        request_topic_(idl::create_topic(participant_, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic)),
-        reply_topic_(idl::create_topic(participant_, &snapplan_msg_PlanReply_desc, idl::kReplyTopic)),
-        requests_(idl::create_writer(participant_, request_topic_.get())),
-        replies_(idl::create_reader(participant_, reply_topic_.get(), 1024)) {}
+        topics_(participant_),
+        requests_(idl::create_writer(participant_, topics_.request.get())),
+        replies_(idl::create_reader(participant_, topics_.reply.get(), 1024)) {}
 
   // The final reply's status and first reason path; status −1 when none came in 10 s.
   std::pair<int, std::string> send(idl::Sample<snapplan_msg_PlanRequest>& request) {
@@ -340,7 +339,8 @@ class RawRequester {
 
  private:
   idl::Participant participant_;
-  idl::Entity request_topic_, reply_topic_, requests_, replies_;
+  idl::ServiceTopics topics_;
+  idl::Entity requests_, replies_;
 };
 
 TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {

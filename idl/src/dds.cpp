@@ -64,14 +64,20 @@ dds_qos_t* service_qos(int depth, bool durable = false) {
   return qos;
 }
 
-}  // namespace
-
 dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* type, const char* name) {
   dds_qos_t* qos = service_qos(256);
   const dds_entity_t topic = dds_create_topic(participant.get(), type, name, qos, nullptr);
   dds_delete_qos(qos);
   return check(topic, std::string("cannot create topic ") + name);
 }
+
+}  // namespace
+
+ServiceTopics::ServiceTopics(const Participant& participant)
+    : request(create_topic(participant, &snapplan_msg_PlanRequest_desc, kRequestTopic)),
+      reply(create_topic(participant, &snapplan_msg_PlanReply_desc, kReplyTopic)),
+      cancel(create_topic(participant, &snapplan_msg_CancelRequest_desc, kCancelTopic)),
+      status(create_topic(participant, &snapplan_msg_ServerStatus_desc, kStatusTopic)) {}
 
 dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth, bool durable) {
   dds_qos_t* qos = service_qos(depth, durable);

@@ -71,7 +71,8 @@ class Client {
   // Waits for the final reply.
   CallResult plan(const planner::Problem& problem, const CallOptions& options = {});
   // Returns the request id at once; `on_reply` gets every intermediate reply (with
-  // options.stream) and then exactly one final result.
+  // options.stream) and then exactly one final result. Throws std::invalid_argument when
+  // options.request_id names a call still open on this client.
   std::string plan_async(const planner::Problem& problem, const CallOptions& options, ReplyCallback on_reply);
   // Asks the servers to cancel an open call (sent again every `resend` until its final
   // reply, which then has status 101 cancelled — or its plan, when it finished first).
@@ -89,7 +90,7 @@ class Client {
 
   std::string client_id_;
   idl::Participant participant_;
-  idl::Entity request_topic_, reply_topic_, cancel_topic_, status_topic_;
+  idl::ServiceTopics topics_;
   idl::Entity requests_, cancels_, replies_, statuses_, waitset_;
   std::string nonce_;  // in fresh request ids: a client id reused later (a restart) repeats no id
 

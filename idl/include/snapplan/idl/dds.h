@@ -51,10 +51,13 @@ class Participant {
   Entity participant_;
 };
 
-// Reliable, keep-last `depth`, volatile: the QoS of every service topic — except
-// ServerStatus, which is transient-local (`durable`) so that a client joining late learns
-// every live server at once.
-dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* type, const char* name);
+// The service's four topics in a participant. Reliable, keep-last `depth`, volatile: the QoS
+// of every service reader and writer — except ServerStatus's, which are transient-local
+// (`durable`) so that a client joining late learns every live server at once.
+struct ServiceTopics {
+  explicit ServiceTopics(const Participant& participant);
+  Entity request, reply, cancel, status;
+};
 dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth = 256, bool durable = false);
 dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth = 256, bool durable = false);
 
