@@ -3,9 +3,9 @@
 // of what is built on it: the feasibility report (per segment and per second of plan),
 // the minimal time scale, and the closed-loop flight check (per second flown).
 #include "scenarios.h"
-#include "snapplan/planner/feasibility.h"
-#include "snapplan/planner/flatness.h"
-#include "snapplan/planner/flight_simulator.h"
+#include "snapplan/planner/analysis/feasibility.h"
+#include "snapplan/planner/analysis/flatness.h"
+#include "snapplan/planner/analysis/flight_simulator.h"
 #include "snapplan/planner/keyframe_planner.h"
 
 #include <benchmark/benchmark.h>

@@ -4,7 +4,7 @@
 // Every timed solve is checked: it must be optimal and reproduce the cost of a reference
 // solve whose keyframes were verified, so a broken solver cannot post a fast time.
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/min_snap_problem.h"
+#include "snapplan/planner/formulation/min_snap_problem.h"
 
 #include <benchmark/benchmark.h>
 

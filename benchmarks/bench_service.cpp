@@ -10,7 +10,7 @@
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/io/problem_file.h"
 
 #include <algorithm>
 #include <atomic>

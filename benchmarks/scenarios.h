@@ -1,7 +1,7 @@
 #pragma once
 // Scenarios shared by the benchmarks and the tests (the smallest of each benchmark also runs
 // as a test): each says where it comes from in the thesis.
-#include "snapplan/planner/problem.h"
+#include "snapplan/planner/model/problem.h"
 
 #include <string>
 #include <vector>

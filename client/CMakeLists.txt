@@ -1,8 +1,7 @@
-# snapplan::Client (plans through a snapplan-server) and the `snapplan` command line.
+# snapplan::Client: the C++ library that plans through a snapplan-server over DDS.
 snapplan_add_library(snapplan_client
   SOURCES src/client.cpp
   PUBLIC_DEPENDS snapplan_messages)
 
-add_executable(snapplan snapplan_main.cpp)
-target_link_libraries(snapplan PRIVATE snapplan_planner snapplan_client CLI11::CLI11)
-snapplan_set_warnings(snapplan)
+# The `snapplan` command line: offline planning from files, export, and calls to a server.
+add_subdirectory(cli)

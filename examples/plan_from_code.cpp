@@ -2,7 +2,7 @@
 // by the tests (examples/ is part of the suite), so this stays true.
 //   usage: plan_from_code PROBLEM.json
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/io/problem_file.h"
 
 #include <iostream>
 

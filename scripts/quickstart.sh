@@ -13,5 +13,5 @@ domain=$((100 + RANDOM % 100))  # not another user's service on this machine
 build/release/server/snapplan-server --domain "$domain" --server-id quickstart 2>quickstart-server.log &
 server=$!
 trap 'kill -TERM "$server" 2>/dev/null || true; wait "$server" 2>/dev/null || true' EXIT
-build/release/client/snapplan call examples/three_keyframes.json -d "$domain" -o three_keyframes.plan.json
+build/release/client/cli/snapplan call examples/three_keyframes.json -d "$domain" -o three_keyframes.plan.json
 echo "planned through snapplan-server (domain $domain; its request log: quickstart-server.log)"

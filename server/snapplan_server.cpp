@@ -25,7 +25,7 @@
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/plan_file.h"
+#include "snapplan/planner/io/plan_file.h"
 
 #include <CLI/CLI.hpp>
 

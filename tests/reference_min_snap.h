@@ -3,7 +3,7 @@
 // basis in normalised local time u = (t − t_w)/T_w ∈ [0, 1], the exact cost Hessian of
 // ∫(dᵏx/dtᵏ)² dt in that basis, and the dense KKT system solved by LU in long double.
 // It shares no code with the planner but the problem's data types.
-#include "snapplan/planner/problem.h"
+#include "snapplan/planner/model/problem.h"
 
 #include <Eigen/Dense>
 

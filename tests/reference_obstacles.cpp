@@ -1,7 +1,7 @@
 #include "reference_obstacles.h"
 
 #include "reference_min_snap.h"
-#include "snapplan/planner/vehicle_model.h"
+#include "snapplan/planner/model/vehicle_model.h"
 #include "snapplan/solvers/dual_active_set_qp.h"
 
 #include <cmath>

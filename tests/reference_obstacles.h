@@ -4,7 +4,7 @@
 // consecutive steps, and for every interior step and obstacle the disjunction "outside one
 // face of the inflated obstacle". (The keyframes' own disjunctions hold for any plan: their
 // positions are fixed.) Its cost ½ xᵀHx is the plan's position cost.
-#include "snapplan/planner/problem.h"
+#include "snapplan/planner/model/problem.h"
 #include "snapplan/solvers/branch_and_bound.h"
 
 namespace snapplan::testing {

@@ -2,11 +2,12 @@
 // bounds): our dual active-set QP against Ipopt, constraints held at samples, the dense
 // post-check against brute force, infeasibility named, and the file format's errors.
 #include "scenarios.h"
-#include "snapplan/planner/inequality_constraints.h"
+#include "snapplan/planner/formulation/inequality_constraints.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/plan_file.h"
-#include "snapplan/planner/scaling.h"
-#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/io/plan_file.h"
+#include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/polynomial/polynomial_scaling.h"
+#include "snapplan/planner/io/problem_file.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The dual active-set QP against brute-force enumeration of active sets, planted optima,
 // and the direct KKT solver; warm starts, added constraints and infeasibility.
 #include "qp_examples.h"
-#include "snapplan/planner/min_snap_problem.h"
+#include "snapplan/planner/formulation/min_snap_problem.h"
 #include "snapplan/solvers/dual_active_set_qp.h"
 #include "snapplan/solvers/equality_qp.h"
 

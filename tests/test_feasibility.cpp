@@ -4,11 +4,12 @@
 // against where a dense scan finds it, the minimal time scale against its defining
 // property, and the §6.3.3 safety fallback.
 #include "scenarios.h"
-#include "snapplan/planner/bernstein.h"
-#include "snapplan/planner/feasibility.h"
-#include "snapplan/planner/flatness.h"
+#include "snapplan/planner/polynomial/bernstein.h"
+#include "snapplan/planner/analysis/feasibility.h"
+#include "snapplan/planner/analysis/flatness.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/scaling.h"
+#include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
 

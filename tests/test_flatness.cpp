@@ -4,10 +4,12 @@
 // (2.1)–(2.2) with the map's inputs and must reproduce the plan. Plus the singularities and
 // the vehicle models' validation.
 #include "scenarios.h"
-#include "snapplan/planner/flatness.h"
+#include "snapplan/planner/analysis/flatness.h"
+#include "snapplan/planner/model/validation.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/problem_file.h"
-#include "snapplan/planner/scaling.h"
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // reported (and tracked within the thesis's measured 8 cm); a plan whose rotors the
 // feasibility report finds out of range saturates in flight.
 #include "scenarios.h"
-#include "snapplan/planner/flight_simulator.h"
+#include "snapplan/planner/analysis/flight_simulator.h"
 #include "snapplan/planner/keyframe_planner.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // The Legendre basis (legendre_basis.h) against independent references: std::legendre
 // (C++17 special functions), finite differences, Gauss quadrature and power-basis algebra.
-#include "snapplan/planner/legendre_basis.h"
-#include "snapplan/planner/piecewise_polynomial.h"
+#include "snapplan/planner/polynomial/legendre_basis.h"
+#include "snapplan/planner/polynomial/piecewise_polynomial.h"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // and the file's semantic rules are named with the file's paths.
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/io/problem_file.h"
 
 #include <gtest/gtest.h>
 

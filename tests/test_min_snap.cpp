@@ -2,7 +2,8 @@
 // formulation, numerical integrals and the exact time-scaling law.
 #include "reference_min_snap.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/scaling.h"
+#include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
 

@@ -6,8 +6,8 @@
 #include "reference_obstacles.h"
 #include "scenarios.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/problem_file.h"
-#include "snapplan/planner/vehicle_model.h"
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/model/vehicle_model.h"
 
 #include <gtest/gtest.h>
 

@@ -7,7 +7,7 @@
 #include "reference_obstacles.h"
 #include "scenarios.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/vehicle_model.h"
+#include "snapplan/planner/model/vehicle_model.h"
 
 #include <BonBonminSetup.hpp>
 #include <BonCbc.hpp>

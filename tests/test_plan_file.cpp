@@ -1,9 +1,9 @@
 // Plan files: bit-exact round trip, monomial export and CSV sampling against the Legendre
 // evaluation, and bad plan files rejected with their paths.
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/plan_file.h"
-#include "snapplan/planner/problem_file.h"
-#include "snapplan/planner/sampling.h"
+#include "snapplan/planner/io/plan_file.h"
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/io/sampling.h"
 
 #include <gtest/gtest.h>
 

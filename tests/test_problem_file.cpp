@@ -1,5 +1,6 @@
 // Problem files: defaults, and every class of bad input rejected with its JSON path.
-#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/model/validation.h"
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 // pinned keyframes, corridors kept while times move, and the file fields.
 #include "scenarios.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/plan_file.h"
-#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/io/plan_file.h"
+#include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/segment_times.h"
 
 #include <gtest/gtest.h>

@@ -12,8 +12,8 @@
 #include "snapplan/client/client.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/plan_file.h"
-#include "snapplan/planner/problem_file.h"
+#include "snapplan/planner/io/plan_file.h"
+#include "snapplan/planner/io/problem_file.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

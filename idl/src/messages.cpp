@@ -1,5 +1,7 @@
 #include "snapplan/idl/messages.h"
 
+#include "snapplan/planner/model/validation.h"
+
 #include <array>
 #include <cmath>
 #include <cstring>

@@ -1,13 +1,15 @@
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/model/validation.h"
 
-#include "joint_position_qp.h"
+#include "snapplan/planner/formulation/joint_position_qp.h"
 #include "obstacle_avoidance.h"
+#include "snapplan/planner/analysis/clearance_check.h"
 
-#include "snapplan/planner/feasibility.h"
-#include "snapplan/planner/inequality_constraints.h"
-#include "snapplan/planner/min_snap_problem.h"
-#include "snapplan/planner/nondimensional.h"
-#include "snapplan/planner/scaling.h"
+#include "snapplan/planner/analysis/feasibility.h"
+#include "snapplan/planner/formulation/inequality_constraints.h"
+#include "snapplan/planner/formulation/min_snap_problem.h"
+#include "snapplan/planner/formulation/nondimensional.h"
+#include "snapplan/planner/polynomial/polynomial_scaling.h"
 #include "snapplan/planner/segment_times.h"
 #include "snapplan/solvers/dual_active_set_qp.h"
 #include "snapplan/solvers/equality_qp.h"
@@ -134,9 +136,15 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
         if (nondimensional > 0.0) incumbent.bound *= incumbent.plan.cost / nondimensional;
         options.on_incumbent(incumbent);
       };
-    status = solve_around_obstacles(problem, vehicle, joint, options, stream, primal, statistics, message,
-                                    search.emplace());
-    if (primal.size() == 0) return status;
+    ObstacleSearchOutcome outcome = ObstacleAvoidance(problem, vehicle, joint, options).solve(stream);
+    statistics.add(outcome.statistics);
+    search = std::move(outcome.search);
+    status = outcome.status;
+    if (outcome.primal.size() == 0) {
+      message = std::move(outcome.message);
+      return status;
+    }
+    primal = std::move(outcome.primal);
   } else {
     const bool use_ipopt = joint.uses_ipopt(options.backend);
     const solvers::QpResult result = joint.solve(options.backend);

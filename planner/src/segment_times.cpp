@@ -1,8 +1,8 @@
 #include "snapplan/planner/segment_times.h"
 
-#include "joint_position_qp.h"
-#include "snapplan/planner/min_snap_problem.h"
-#include "snapplan/planner/nondimensional.h"
+#include "snapplan/planner/formulation/joint_position_qp.h"
+#include "snapplan/planner/formulation/min_snap_problem.h"
+#include "snapplan/planner/formulation/nondimensional.h"
 
 #include "snapplan/solvers/slsqp.h"
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iomanip>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -62,173 +63,210 @@ std::string DisjunctiveQp::invalid_reason() const {
   return {};
 }
 
-BranchAndBound::BranchAndBound(BranchAndBoundOptions options) : options_(std::move(options)) {}
-
-BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
-  if (const std::string reason = problem.invalid_reason(); !reason.empty())
-    throw std::invalid_argument("BranchAndBound: " + reason);
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  std::vector<Disjunction> disjunctions = problem.disjunctions;  // grows with `separate`
-  const int n = problem.qp.variables();
-  BranchAndBoundResult result;
-
-  DualActiveSetQp solver;
-  const QpResult root = solver.solve(problem.qp);
-  result.nodes = 1;
-  result.qp_iterations = root.iterations;
-  if (root.status == QpStatus::kInfeasible) {
-    result.status = SearchStatus::kInfeasible;
-    result.message = "the convex constraints alone are infeasible: " + root.message;
-    result.time_s = elapsed();
-    return result;
+std::string_view to_string(SearchStop stop) {
+  switch (stop) {
+    case SearchStop::kNone: return "none";
+    case SearchStop::kTimeLimit: return "time_limit";
+    case SearchStop::kNodeLimit: return "node_limit";
+    case SearchStop::kInterrupted: return "interrupted";
   }
-  if (!root.optimal()) {
-    result.status = SearchStatus::kNumericalFailure;
-    result.message = "root QP: " + root.brief();
-    result.time_s = elapsed();
-    return result;
+  return "unknown";
+}
+
+namespace {
+
+// One run of the search over one problem (the header's algorithm): the open nodes, the
+// incumbent and the disjunctions known so far, with the steps as members — node selection,
+// bounding, branching, incumbent update — so that solve() reads as the loop it is.
+class Search {
+ public:
+  Search(const DisjunctiveQp& problem, const BranchAndBoundOptions& options)
+      : options_(options), qp_(problem.qp), disjunctions_(problem.disjunctions), n_(problem.qp.variables()),
+        start_(std::chrono::steady_clock::now()) {}
+
+  BranchAndBoundResult run() {
+    if (!solve_root()) return result_;
+    if (options_.root_heuristic && !disjunctions_.empty()) try_root_heuristic();
+    open_.push_back({{}, root_.objective, root_.active_set, 0});
+    if (options_.log) *options_.log << "    nodes     open       incumbent           bound        gap     time\n";
+    while (!open_.empty()) {
+      if (limit_reached()) break;
+      std::optional<Node> node = select_node();
+      if (!node) break;
+      process(*node);
+    }
+    finish();
+    return result_;
+  }
+
+ private:
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  double allowed_gap(double incumbent) const {
+    return std::max(options_.absolute_gap, options_.relative_gap * std::abs(incumbent));
+  }
+  static bool later(const Node& a, const Node& b) { return a.bound > b.bound || (a.bound == b.bound && a.id > b.id); }
+
+  // The convex part alone: infeasible there means infeasible everywhere.
+  bool solve_root() {
+    root_ = solver_.solve(qp_);
+    result_.nodes = 1;
+    result_.qp_iterations = root_.iterations;
+    if (root_.optimal()) return true;
+    const bool infeasible = root_.status == QpStatus::kInfeasible;
+    result_.status = infeasible ? SearchStatus::kInfeasible : SearchStatus::kNumericalFailure;
+    result_.message = infeasible ? "the convex constraints alone are infeasible: " + root_.message
+                                 : "root QP: " + root_.brief();
+    result_.time_s = elapsed();
+    return false;
   }
 
   // Node rows: the fixed alternatives, stacked in order of fixing.
-  auto node_rows = [&](const std::vector<std::pair<int, int>>& fixed, Eigen::MatrixXd& rows, Eigen::VectorXd& values) {
-    rows.resize(static_cast<Eigen::Index>(fixed.size()), n);
+  void node_rows(const std::vector<std::pair<int, int>>& fixed, Eigen::MatrixXd& rows, Eigen::VectorXd& values) const {
+    rows.resize(static_cast<Eigen::Index>(fixed.size()), n_);
     values.resize(static_cast<Eigen::Index>(fixed.size()));
     for (size_t r = 0; r < fixed.size(); ++r) {
-      rows.row(r) = disjunctions[fixed[r].first].rows.row(fixed[r].second);
-      values[r] = disjunctions[fixed[r].first].values[fixed[r].second];
+      rows.row(r) = disjunctions_[fixed[r].first].rows.row(fixed[r].second);
+      values[r] = disjunctions_[fixed[r].first].values[fixed[r].second];
     }
-  };
-  auto allowed_gap = [&](double incumbent) {
-    return std::max(options_.absolute_gap, options_.relative_gap * std::abs(incumbent));
-  };
-  // Open nodes: a stack while diving (no incumbent yet), then a heap on (bound, id).
-  std::vector<Node> open;
-  bool best_first = false;
-  const auto later = [](const Node& a, const Node& b) { return a.bound > b.bound || (a.bound == b.bound && a.id > b.id); };
-  double failed_bound = kInfinity;  // nodes whose QP failed still bound the optimum
-  auto current_bound = [&] {
-    double bound = std::min(result.objective, failed_bound);
-    if (best_first && !open.empty()) return std::min(bound, open.front().bound);
-    for (const Node& node : open) bound = std::min(bound, node.bound);
+  }
+
+  // min(incumbent, the open nodes' bounds, failed nodes' bounds): a valid lower bound.
+  double current_bound() const {
+    double bound = std::min(result_.objective, failed_bound_);
+    if (best_first_ && !open_.empty()) return std::min(bound, open_.front().bound);
+    for (const Node& node : open_) bound = std::min(bound, node.bound);
     return bound;
-  };
+  }
+
   // Lazy disjunctions the solution violates join the problem; true when there were any.
-  auto separated = [&](const Eigen::VectorXd& solution) {
+  bool separated(const Eigen::VectorXd& solution) {
     if (!options_.separate) return false;
     std::vector<Disjunction> more = options_.separate(solution);
     for (Disjunction& d : more) {
-      if (d.alternatives() == 0 || d.rows.cols() != n || d.values.size() != d.rows.rows())
+      if (d.alternatives() == 0 || d.rows.cols() != n_ || d.values.size() != d.rows.rows())
         throw std::invalid_argument("BranchAndBound: a separated disjunction is malformed");
-      disjunctions.push_back(std::move(d));
+      disjunctions_.push_back(std::move(d));
     }
-    result.separations += !more.empty();
+    result_.separations += !more.empty();
     return !more.empty();
-  };
-  // A node's solution: satisfies every disjunction (→ incumbent) or names the one to branch on.
-  auto offer = [&](const QpResult& qp, std::vector<int> choices) {
-    if (!(qp.objective < result.objective)) return;
-    result.primal = qp.primal;
-    result.objective = qp.objective;
-    result.choices = std::move(choices);
-    ++result.incumbents;
-    result.time_to_optimal_s = elapsed();
-    if (result.time_to_first_s < 0.0) result.time_to_first_s = result.time_to_optimal_s;
-    if (options_.on_incumbent)
-      options_.on_incumbent({result.primal, result.objective, result.choices, result.nodes, result.time_to_optimal_s,
-                             std::min(current_bound(), result.objective)});
-  };
+  }
 
-  if (options_.root_heuristic && !disjunctions.empty()) {
+  // A solution that satisfies every disjunction: the new incumbent when it is better.
+  void offer(const QpResult& qp, std::vector<int> choices) {
+    if (!(qp.objective < result_.objective)) return;
+    result_.primal = qp.primal;
+    result_.objective = qp.objective;
+    result_.choices = std::move(choices);
+    ++result_.incumbents;
+    result_.time_to_optimal_s = elapsed();
+    if (result_.time_to_first_s < 0.0) result_.time_to_first_s = result_.time_to_optimal_s;
+    if (options_.on_incumbent)
+      options_.on_incumbent({result_.primal, result_.objective, result_.choices, result_.nodes,
+                             result_.time_to_optimal_s, std::min(current_bound(), result_.objective)});
+  }
+
+  // Every disjunction's least-violated alternative at the root optimum, as one QP.
+  void try_root_heuristic() {
     std::vector<std::pair<int, int>> fixed;
-    for (size_t k = 0; k < disjunctions.size(); ++k)
-      fixed.emplace_back(static_cast<int>(k), nearest_alternative(disjunctions[k], root.primal).first);
+    for (size_t k = 0; k < disjunctions_.size(); ++k)
+      fixed.emplace_back(static_cast<int>(k), nearest_alternative(disjunctions_[k], root_.primal).first);
     Eigen::MatrixXd rows;
     Eigen::VectorXd values;
     node_rows(fixed, rows, values);
-    const QpResult guess = solver.solve_with(rows, values, root.active_set);
-    ++result.nodes;
-    result.qp_iterations += guess.iterations;
+    const QpResult guess = solver_.solve_with(rows, values, root_.active_set);
+    ++result_.nodes;
+    result_.qp_iterations += guess.iterations;
     if (guess.optimal() && !separated(guess.primal)) {
       std::vector<int> choices;
       for (const auto& [k, alternative] : fixed) choices.push_back(alternative);
       offer(guess, std::move(choices));
     }
   }
-  open.push_back({{}, root.objective, root.active_set, 0});
-  long next_id = 1;
-  double next_log = options_.log ? 0.0 : kInfinity;
-  auto log_line = [&](const char* event) {
-    if (!options_.log) return;
-    const double bound = current_bound();
-    *options_.log << std::setw(9) << result.nodes << std::setw(9) << open.size() << std::setw(16)
-                  << std::setprecision(9) << result.objective << std::setw(16) << bound << std::setw(11)
-                  << std::setprecision(3)
-                  << (std::isfinite(result.objective) ? 100.0 * (result.objective - bound) /
-                                                           std::max(std::abs(result.objective), 1e-10)
-                                                     : kInfinity)
-                  << "%" << std::setw(9) << std::setprecision(3) << elapsed() << "s " << event << "\n";
-  };
-  if (options_.log) *options_.log << "    nodes     open       incumbent           bound        gap     time\n";
 
-  bool stopped = false;
-  while (!open.empty()) {
-    result.interrupted = options_.interrupted && options_.interrupted();
-    if (result.interrupted || result.nodes >= options_.node_limit || elapsed() > options_.time_limit_s) {
-      stopped = true;
-      break;
-    }
-    // Depth first until an incumbent exists, then best bound (ties: the older node).
-    if (!best_first && std::isfinite(result.objective)) {
-      best_first = true;
-      std::make_heap(open.begin(), open.end(), later);
-    }
-    if (best_first) std::pop_heap(open.begin(), open.end(), later);
-    Node node = std::move(open.back());
-    open.pop_back();
-    if (node.bound >= result.objective - allowed_gap(result.objective)) {
-      if (best_first) {  // the smallest bound cannot improve on the incumbent: none can
-        open.clear();
-        break;
+  bool limit_reached() {
+    if (options_.interrupted && options_.interrupted())
+      result_.stopped_by = SearchStop::kInterrupted;
+    else if (result_.nodes >= options_.node_limit)
+      result_.stopped_by = SearchStop::kNodeLimit;
+    else if (elapsed() > options_.time_limit_s)
+      result_.stopped_by = SearchStop::kTimeLimit;
+    return result_.stopped_by != SearchStop::kNone;
+  }
+
+  // Node selection: depth first until an incumbent exists, then best bound (ties: the
+  // older node). nullopt when the best open bound cannot improve on the incumbent: the
+  // search has closed.
+  std::optional<Node> select_node() {
+    while (!open_.empty()) {
+      if (!best_first_ && std::isfinite(result_.objective)) {
+        best_first_ = true;
+        std::make_heap(open_.begin(), open_.end(), later);
       }
-      continue;
+      if (best_first_) std::pop_heap(open_.begin(), open_.end(), later);
+      Node node = std::move(open_.back());
+      open_.pop_back();
+      // (Written as a negation: without an incumbent the threshold is inf − inf = NaN, and
+      // no node may be pruned then.)
+      if (!(node.bound >= result_.objective - allowed_gap(result_.objective))) return node;
+      if (best_first_) {  // the smallest bound cannot improve on the incumbent: none can
+        open_.clear();
+        return std::nullopt;
+      }
+      if (limit_reached()) return std::nullopt;
     }
+    return std::nullopt;
+  }
 
+  // Bounding: the node's QP from its parent's active set, stopped at the incumbent's
+  // objective limit; then branching or a new incumbent.
+  void process(const Node& node) {
     Eigen::MatrixXd rows;
     Eigen::VectorXd values;
     node_rows(node.fixed, rows, values);
-    solver.set_objective_limit(std::isfinite(result.objective) ? result.objective - allowed_gap(result.objective)
-                                                               : kInfinity);
-    const QpResult qp = solver.solve_with(rows, values, options_.warm_start ? node.parent_active : std::vector<int>{});
-    ++result.nodes;
-    result.qp_iterations += qp.iterations;
-    if (elapsed() >= next_log) {
+    solver_.set_objective_limit(std::isfinite(result_.objective) ? result_.objective - allowed_gap(result_.objective)
+                                                                 : kInfinity);
+    const QpResult qp = solver_.solve_with(rows, values, options_.warm_start ? node.parent_active : std::vector<int>{});
+    ++result_.nodes;
+    result_.qp_iterations += qp.iterations;
+    if (elapsed() >= next_log_) {
       log_line("");
-      next_log = elapsed() + options_.log_interval_s;
+      next_log_ = elapsed() + options_.log_interval_s;
     }
     if (qp.status == QpStatus::kObjectiveLimit) {
-      ++result.pruned_by_limit;
-      continue;
+      ++result_.pruned_by_limit;
+      return;
     }
-    if (qp.status == QpStatus::kInfeasible) continue;
+    if (qp.status == QpStatus::kInfeasible) return;
     if (!qp.optimal()) {
-      ++result.failed_nodes;
-      failed_bound = std::min(failed_bound, node.bound);
-      continue;
+      ++result_.failed_nodes;
+      failed_bound_ = std::min(failed_bound_, node.bound);
+      return;
     }
-    if (qp.objective >= result.objective - allowed_gap(result.objective)) continue;
+    if (qp.objective >= result_.objective - allowed_gap(result_.objective)) return;
+    std::vector<int> choices;
+    const int branch = branching_disjunction(node, qp.primal, choices);
+    if (branch < 0) {
+      offer(qp, std::move(choices));
+      log_line("*");
+      return;
+    }
+    push_children(node, qp, branch);
+  }
 
-    // Branching: the most (or first) violated disjunction not yet fixed.
-    std::vector<char> is_fixed(disjunctions.size(), 0);
+  // Branching: the most (or first) violated disjunction the node has not fixed, or −1 when
+  // the solution satisfies all, counting the lazily separated ones; `choices` gets an
+  // alternative per disjunction (the nearest one where it is not fixed).
+  int branching_disjunction(const Node& node, const Eigen::VectorXd& x, std::vector<int>& choices) {
+    std::vector<char> is_fixed(disjunctions_.size(), 0);
     for (const auto& [k, alternative] : node.fixed) is_fixed[k] = 1;
     int branch = -1;
     double worst = options_.feasibility_tolerance;
-    std::vector<int> choices(disjunctions.size(), 0);
+    choices.assign(disjunctions_.size(), 0);
     for (const auto& [k, alternative] : node.fixed) choices[k] = alternative;
     auto choose = [&](size_t from) {
-      for (size_t k = from; k < disjunctions.size(); ++k) {
+      for (size_t k = from; k < disjunctions_.size(); ++k) {
         if (k < is_fixed.size() && is_fixed[k]) continue;
-        const auto [alternative, v] = nearest_alternative(disjunctions[k], qp.primal);
+        const auto [alternative, v] = nearest_alternative(disjunctions_[k], x);
         choices[k] = alternative;
         if (v > worst) {
           worst = v;
@@ -238,54 +276,94 @@ BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
       }
     };
     choose(0);
-    if (const size_t known = disjunctions.size(); branch < 0 && separated(qp.primal)) {
-      choices.resize(disjunctions.size(), 0);
+    if (const size_t known = disjunctions_.size(); branch < 0 && separated(x)) {
+      choices.resize(disjunctions_.size(), 0);
       choose(known);  // branch on the new ones
     }
-    if (branch < 0) {
-      offer(qp, std::move(choices));
-      log_line("*");
-      continue;
-    }
-    // Children, the least violated alternative last so that depth first takes it next.
-    const Disjunction& d = disjunctions[branch];
+    return branch;
+  }
+
+  // A child per alternative, the least violated last so that depth first takes it next.
+  void push_children(const Node& node, const QpResult& qp, int branch) {
+    const Disjunction& d = disjunctions_[branch];
     std::vector<int> order(d.alternatives());
     std::iota(order.begin(), order.end(), 0);
     std::vector<double> distance(d.alternatives());
     for (int i = 0; i < d.alternatives(); ++i) distance[i] = violation(d, i, qp.primal);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return distance[a] > distance[b]; });
     for (int alternative : order) {
-      Node child{node.fixed, qp.objective, qp.active_set, next_id++};
+      Node child{node.fixed, qp.objective, qp.active_set, next_id_++};
       child.fixed.emplace_back(branch, alternative);
-      open.push_back(std::move(child));
-      if (best_first) std::push_heap(open.begin(), open.end(), later);
+      open_.push_back(std::move(child));
+      if (best_first_) std::push_heap(open_.begin(), open_.end(), later);
     }
   }
 
-  result.disjunctions = static_cast<int>(disjunctions.size());
-  result.bound = stopped ? current_bound() : std::min(result.objective, failed_bound);
-  result.time_s = elapsed();
-  if (!std::isfinite(result.objective)) {
-    const bool proved = !stopped && result.failed_nodes == 0;
-    result.status = proved ? SearchStatus::kInfeasible : SearchStatus::kNoSolution;
-    result.message = proved    ? "no point meets the constraints and every disjunction"
-                     : stopped ? std::string(result.interrupted ? "interrupted" : "a limit stopped the search") +
-                                     " before any point met every disjunction"
-                               : "no incumbent found, but node QPs failed: infeasibility is not proved";
-    if (proved) result.bound = kInfinity;
-  } else {
-    result.gap = (result.objective - result.bound) / std::max(std::abs(result.objective), 1e-10);
-    result.status = result.objective - result.bound > allowed_gap(result.objective) ? SearchStatus::kFeasible
-                                                                                   : SearchStatus::kOptimal;
-    result.message = result.status == SearchStatus::kOptimal ? "optimal within the gap tolerances"
-                     : result.interrupted ? "interrupted: the incumbent and its gap"
-                                          : "a limit stopped the search: the incumbent and its gap";
+  // Status, bound, gap and message once the loop has ended.
+  void finish() {
+    const bool stopped = result_.stopped_by != SearchStop::kNone;
+    const bool interrupted = result_.stopped_by == SearchStop::kInterrupted;
+    result_.disjunctions = static_cast<int>(disjunctions_.size());
+    result_.bound = stopped ? current_bound() : std::min(result_.objective, failed_bound_);
+    result_.time_s = elapsed();
+    if (!std::isfinite(result_.objective)) {
+      const bool proved = !stopped && result_.failed_nodes == 0;
+      result_.status = proved ? SearchStatus::kInfeasible : SearchStatus::kNoSolution;
+      result_.message = proved    ? "no point meets the constraints and every disjunction"
+                        : stopped ? std::string(interrupted ? "interrupted" : "a limit stopped the search") +
+                                        " before any point met every disjunction"
+                                  : "no incumbent found, but node QPs failed: infeasibility is not proved";
+      if (proved) result_.bound = kInfinity;
+    } else {
+      result_.gap = (result_.objective - result_.bound) / std::max(std::abs(result_.objective), 1e-10);
+      result_.status = result_.objective - result_.bound > allowed_gap(result_.objective) ? SearchStatus::kFeasible
+                                                                                         : SearchStatus::kOptimal;
+      result_.message = result_.status == SearchStatus::kOptimal ? "optimal within the gap tolerances"
+                        : interrupted ? "interrupted: the incumbent and its gap"
+                                      : "a limit stopped the search: the incumbent and its gap";
+    }
+    if (result_.failed_nodes > 0)
+      result_.message += "; " + std::to_string(result_.failed_nodes) +
+                         " node QP(s) failed numerically: their parents' bounds stay in the bound";
+    log_line("done");
   }
-  if (result.failed_nodes > 0)
-    result.message += "; " + std::to_string(result.failed_nodes) +
-                      " node QP(s) failed numerically: their parents' bounds stay in the bound";
-  log_line("done");
-  return result;
+
+  // A progress line, MIP-solver style.
+  void log_line(const char* event) const {
+    if (!options_.log) return;
+    const double bound = current_bound();
+    *options_.log << std::setw(9) << result_.nodes << std::setw(9) << open_.size() << std::setw(16)
+                  << std::setprecision(9) << result_.objective << std::setw(16) << bound << std::setw(11)
+                  << std::setprecision(3)
+                  << (std::isfinite(result_.objective)
+                          ? 100.0 * (result_.objective - bound) / std::max(std::abs(result_.objective), 1e-10)
+                          : kInfinity)
+                  << "%" << std::setw(9) << std::setprecision(3) << elapsed() << "s " << event << "\n";
+  }
+
+  const BranchAndBoundOptions& options_;
+  const DenseQp& qp_;
+  std::vector<Disjunction> disjunctions_;  // grows with `separate`
+  const int n_;
+  const std::chrono::steady_clock::time_point start_;
+  BranchAndBoundResult result_;
+  DualActiveSetQp solver_;
+  QpResult root_;
+  std::vector<Node> open_;  // a stack while diving (no incumbent yet), then a heap on (bound, id)
+  bool best_first_ = false;
+  double failed_bound_ = kInfinity;  // nodes whose QP failed still bound the optimum
+  long next_id_ = 1;
+  double next_log_ = options_.log ? 0.0 : kInfinity;
+};
+
+}  // namespace
+
+BranchAndBound::BranchAndBound(BranchAndBoundOptions options) : options_(std::move(options)) {}
+
+BranchAndBoundResult BranchAndBound::solve(const DisjunctiveQp& problem) {
+  if (const std::string reason = problem.invalid_reason(); !reason.empty())
+    throw std::invalid_argument("BranchAndBound: " + reason);
+  return Search(problem, options_).run();
 }
 
 }  // namespace snapplan::solvers

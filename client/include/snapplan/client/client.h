@@ -13,8 +13,8 @@
 // failovers; callbacks run on it (they may call cancel(), not plan()). plan() and
 // plan_async() may be called from any number of threads.
 #include "snapplan/idl/dds.h"
-#include "snapplan/planner/plan.h"
-#include "snapplan/planner/problem.h"
+#include "snapplan/planner/model/plan.h"
+#include "snapplan/planner/model/problem.h"
 
 #include <chrono>
 #include <condition_variable>

@@ -10,8 +10,8 @@
 //
 // Samples are filled with dds_alloc'd memory; Sample<T> owns one and frees its contents.
 #include "snapplan.h"  // generated
-#include "snapplan/planner/plan.h"
-#include "snapplan/planner/problem.h"
+#include "snapplan/planner/model/plan.h"
+#include "snapplan/planner/model/problem.h"
 
 #include <optional>
 #include <string>

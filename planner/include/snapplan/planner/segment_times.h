@@ -32,9 +32,9 @@
 //    the bounds and sums by construction; ∂f/∂z by the chain rule from the exact gradient.
 //  - kNlopt — NLopt's SLSQP (solvers/slsqp.h) on T scaled to order one, with the group sums as equality constraints and
 //    T ≥ T_min as bounds, exact gradient; the best point it evaluated is the result.
-#include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/plan.h"
-#include "snapplan/planner/problem.h"
+#include "snapplan/planner/formulation/qp_backend.h"
+#include "snapplan/planner/model/plan.h"
+#include "snapplan/planner/model/problem.h"
 #include "snapplan/solvers/equality_qp.h"
 
 #include <Eigen/Dense>

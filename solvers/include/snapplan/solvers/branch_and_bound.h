@@ -64,6 +64,10 @@ enum class SearchStatus {
 };
 std::string_view to_string(SearchStatus status);
 
+// Why a search ended before closing its gap (kNone: it closed, or proved infeasibility).
+enum class SearchStop { kNone, kTimeLimit, kNodeLimit, kInterrupted };
+std::string_view to_string(SearchStop stop);  // "none", "time_limit", "node_limit", "interrupted"
+
 enum class BranchingRule { kMostViolated, kFirstViolated };
 
 struct Incumbent {
@@ -111,7 +115,7 @@ struct BranchAndBoundResult {
   double time_to_first_s = -1.0;    // T1: the first incumbent
   double time_to_optimal_s = -1.0;  // the last incumbent (optimal when the search closed)
   double time_s = 0.0;
-  bool interrupted = false;   // `interrupted` stopped it
+  SearchStop stopped_by = SearchStop::kNone;  // the limit that ended the search, if any
   int separations = 0;        // calls of `separate` that added disjunctions
   int disjunctions = 0;       // the problem's, and those added
 

@@ -1,0 +1,69 @@
+#pragma once
+// "Can this vehicle fly it?" — the peaks of a plan's kinematic and dynamic quantities,
+// each with the time and segment where it occurs, compared with the vehicle's limits
+// (vehicle_model.h) and given a three-valued verdict: feasible, infeasible (by how much,
+// where), or undetermined.
+//
+// How the peaks are found, and the error bound each one carries (`bound`, with `certified`):
+//  * Polynomial quantities — speed ‖ṙ‖, acceleration ‖r̈‖, jerk, snap, and thrust
+//    u₁ = m‖r̈ + g z_W‖ (maximum and minimum) — are squared norms of polynomials: per segment
+//    they are put in Bernstein form and maximised by subdivision (bernstein.h). The peak is
+//    attained and the true peak lies within [value, bound] with bound − value ≤ 1e-9 of the
+//    peak (relative) or 1e-12 absolute: CERTIFIED.
+//  * Quantities of the flatness map (flatness.h) — tilt, |ω_xy| = |(p, q)|, |r|, the moments
+//    u₂..u₄ and each rotor's speed (maximum and minimum) — are sampled on a grid of spacing
+//    h ≤ 1 / sample_rate_hz per segment (at least min_samples_per_segment intervals). On an
+//    interval [a, b], g ≤ max(g(a), g(b)) + M₂ (b − a)² / 8 for any g with |g''| ≤ M₂; M₂ is
+//    ESTIMATED per segment as twice the largest second difference on its grid. Intervals
+//    whose bound exceeds the best value are bisected, best first, until bound − value ≤ 1e-7
+//    of the value (4000 evaluations at most per quantity). The bounds are estimates (a
+//    quantity oscillating faster than the grid resolves can escape them): certified = false.
+//
+// Verdict of one limit: infeasible when the attained value passes it (a real point of the
+// plan violates it, whatever the bound); feasible when the bound is within it; undetermined
+// in between. A report's verdict is the worst of its limits (infeasible > undetermined).
+// Rotor speeds are reported signed: −√|ω²| where the map demands negative thrust from a
+// rotor, which no rotor gives.
+#include "snapplan/planner/model/plan.h"
+#include "snapplan/planner/model/vehicle_model.h"
+
+#include <optional>
+
+namespace snapplan::planner {
+
+struct FeasibilityOptions {
+  double sample_rate_hz = 500.0;     // grid density for the flatness-map quantities
+  int min_samples_per_segment = 32;  // intervals per segment, however short
+  double relative_tolerance = 1e-9;  // certified peaks: bound − value ≤ this × |value|
+};
+
+FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
+                                      const FeasibilityOptions& options = {});
+
+// The smallest α in [1/64, 64] such that the plan time-scaled by α (scaling.h, exact) has a
+// feasible report and so does every slower scaling tried above it — feasibility is not
+// monotone in α (the thrust minimum and rotor minimum speeds can be violated by slowing
+// down a plan that falls, and met again by slowing it further), so α is found by scanning
+// a geometric grid down from 64 (ratio 2^(1/4)) to the first α that fails, then bisecting
+// that bracket to a relative width of 1e-8. α < 1 means the plan could fly faster.
+// nullopt when even α = 64 is not feasible (e.g. the vehicle cannot hover within its limits).
+std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleModel& model,
+                                         const FeasibilityOptions& options = {});
+
+// `snapplan plan --fit-limits`: records α* = minimum_time_scale() in the plan's report and,
+// when α* > 1, slows the plan by it (the report is then recomputed: applied_time_scale = α*).
+// A plan that is already feasible is never sped up (α* < 1 is only reported): its times
+// are the user's. The safety report is kept: slowing lowers every per-axis peak.
+void fit_to_limits(VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options = {});
+
+// The §6.3.3 check of a plan against per-axis thresholds (SafetyCheck in plan.h).
+SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresholds);
+
+// The vehicle with its last keyframe's velocity free on x, y and z (the §6.3.3 fallback).
+Vehicle with_final_velocity_free(const Vehicle& vehicle);
+
+// Per-axis peaks max |dᵈx_a/dtᵈ| (certified, as above) for the §6.3.3 safety check.
+double certified_axis_peak(const VehiclePlan& plan, Axis axis, int derivative,
+                           double relative_tolerance = 1e-9, double* time = nullptr);
+
+}  // namespace snapplan::planner

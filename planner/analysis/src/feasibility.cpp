@@ -1,0 +1,354 @@
+#include "snapplan/planner/analysis/feasibility.h"
+
+#include "snapplan/planner/polynomial/bernstein.h"
+#include "snapplan/planner/analysis/flatness.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <sstream>
+
+namespace snapplan::planner {
+
+namespace {
+
+// Sampled peaks are refined until bound − value ≤ this × |value| (or the budget runs out).
+constexpr double kSampledRelativeTolerance = 1e-7;
+constexpr int kMaxRefinements = 4000;
+
+// σ and its derivatives on one segment at local time s (no knot ambiguity), from the
+// Legendre series of every derivative: one recurrence per time serves all 18 values.
+class SegmentOutputs {
+ public:
+  SegmentOutputs(const VehiclePlan& plan, int segment)
+      : duration_(plan.axis(Axis::kX).duration(segment)), n_(plan.axis(Axis::kX).basis().coefficients()) {
+    series_.resize(n_, 18);
+    for (int a = 0; a < 3; ++a)
+      for (int d = 0; d <= 4; ++d) series_.col(5 * a + d) = plan.axes[a].legendre_series(segment, d);
+    for (int d = 0; d <= 2; ++d) series_.col(15 + d) = plan.axis(Axis::kYaw).legendre_series(segment, d);
+  }
+
+  FlatOutputs operator()(double s) const {
+    double legendre[32];
+    legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
+    const Eigen::Matrix<double, 1, 18> v = Eigen::Map<const Eigen::RowVectorXd>(legendre, n_) * series_;
+    FlatOutputs sigma;
+    Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk, &sigma.snap};
+    for (int a = 0; a < 3; ++a)
+      for (int d = 0; d <= 4; ++d) (*derivatives[d])[a] = v[5 * a + d];
+    sigma.yaw = v[15];
+    sigma.yaw_rate = v[16];
+    sigma.yaw_acceleration = v[17];
+    return sigma;
+  }
+
+ private:
+  double duration_;
+  int n_;
+  Eigen::Matrix<double, Eigen::Dynamic, 18> series_;
+};
+
+// max (or min) over the plan of ‖(dᵈr/dtᵈ) + offset‖, certified (bernstein.h).
+Peak certified_norm(const VehiclePlan& plan, int derivative, double offset_z, bool minimum, double tolerance,
+                    std::string quantity, std::string unit, double scale) {
+  Peak peak;
+  peak.quantity = std::move(quantity);
+  peak.unit = std::move(unit);
+  peak.minimum = minimum;
+  peak.certified = true;
+  peak.value = peak.bound = minimum ? std::numeric_limits<double>::infinity() : -1.0;
+  const PiecewisePolynomial& x = plan.axis(Axis::kX);
+  for (int w = 0; w < x.segment_count(); ++w) {
+    BernsteinPolynomial squared;
+    for (int a = 0; a < 3; ++a) {
+      BernsteinPolynomial component = BernsteinPolynomial::from_segment(plan.axes[a], w, derivative);
+      if (a == 2 && offset_z != 0.0) component = component + BernsteinPolynomial::constant(offset_z);
+      squared = a == 0 ? component * component : squared + component * component;
+    }
+    const double floor = tolerance * squared.coefficients().cwiseAbs().maxCoeff() + 1e-24;
+    const CertifiedExtremum e = minimum ? certified_minimum(squared, floor) : certified_maximum(squared, floor);
+    const double value = scale * std::sqrt(std::max(0.0, e.value)), bound = scale * std::sqrt(std::max(0.0, e.bound));
+    if (minimum ? value < peak.value : value > peak.value) {
+      peak.value = value;
+      peak.time = x.knots()[w] + e.u * x.duration(w);
+      peak.segment = w;
+    }
+    peak.bound = minimum ? std::min(peak.bound, bound) : std::max(peak.bound, bound);
+  }
+  return peak;
+}
+
+struct SampledQuantity {
+  const char* name;
+  const char* unit;
+  bool minimum;
+  std::optional<double> limit;
+  std::function<double(const FlatState&)> value;
+};
+
+double signed_rotor_speed(const FlatState& state, int rotor) {
+  const double squared = state.rotor_speed_squared[rotor];
+  return std::copysign(std::sqrt(std::abs(squared)), squared);
+}
+
+std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
+  std::vector<SampledQuantity> q = {
+      {"tilt", "rad", false, model.max_tilt, [](const FlatState& s) { return s.tilt(); }},
+      {"body_rate_xy", "rad/s", false, model.max_body_rate_xy,
+       [](const FlatState& s) { return s.body_rate.head<2>().norm(); }},
+      {"yaw_rate", "rad/s", false, model.max_yaw_rate, [](const FlatState& s) { return std::abs(s.body_rate.z()); }},
+      {"moment_x", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.x()); }},
+      {"moment_y", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.y()); }},
+      {"moment_z", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.z()); }},
+  };
+  static const char* const max_names[] = {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max", "rotor_4_speed_max"};
+  static const char* const min_names[] = {"rotor_1_speed_min", "rotor_2_speed_min", "rotor_3_speed_min", "rotor_4_speed_min"};
+  for (int i = 0; i < 4; ++i) {
+    q.push_back({max_names[i], "rpm", false, model.max_rotor_speed,
+                 [i](const FlatState& s) { return signed_rotor_speed(s, i); }});
+    q.push_back({min_names[i], "rpm", true, model.min_rotor_speed,
+                 [i](const FlatState& s) { return signed_rotor_speed(s, i); }});
+  }
+  return q;
+}
+
+void set_verdict(Peak& peak) {
+  if (!peak.limit) return;
+  const double sign = peak.minimum ? -1.0 : 1.0;  // compare as maxima
+  if (sign * (peak.value - *peak.limit) > 0.0) peak.verdict = Verdict::kInfeasible;
+  else if (sign * (peak.bound - *peak.limit) <= 0.0) peak.verdict = Verdict::kFeasible;
+  else peak.verdict = Verdict::kUndetermined;
+}
+
+}  // namespace
+
+FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
+                                      const FeasibilityOptions& options) {
+  FeasibilityReport report;
+  const double tol = options.relative_tolerance;
+  const double m = model.mass;
+  report.peaks.push_back(certified_norm(plan, 1, 0.0, false, tol, "speed", "m/s", 1.0));
+  report.peaks.push_back(certified_norm(plan, 2, 0.0, false, tol, "acceleration", "m/s^2", 1.0));
+  report.peaks.push_back(certified_norm(plan, 3, 0.0, false, tol, "jerk", "m/s^3", 1.0));
+  report.peaks.push_back(certified_norm(plan, 4, 0.0, false, tol, "snap", "m/s^4", 1.0));
+  report.peaks.push_back(certified_norm(plan, 2, kGravity, false, tol, "thrust_max", "N", m));
+  report.peaks.back().limit = 4.0 * model.max_rotor_thrust();
+  report.peaks.push_back(certified_norm(plan, 2, kGravity, true, tol, "thrust_min", "N", m));
+  report.peaks.back().limit = 4.0 * model.min_rotor_thrust();
+
+  // The flatness-map quantities on the grid, in time order (for the continuous choices),
+  // then per quantity a best-first refinement of the intervals whose bound can beat the
+  // best value found (the estimated M̂₂ of their segment).
+  const FlatnessMap map(model);
+  const std::vector<SampledQuantity> quantities = sampled_quantities(model);
+  const PiecewisePolynomial& x = plan.axis(Axis::kX);
+  struct Grid {
+    double h = 0.0;
+    std::vector<FlatState> states;
+  };
+  std::vector<Grid> grids(x.segment_count());
+  std::vector<SegmentOutputs> outputs;
+  FlatState previous;
+  for (int w = 0; w < x.segment_count(); ++w) {
+    outputs.emplace_back(plan, w);
+    const double T = x.duration(w);
+    const int intervals = std::max(options.min_samples_per_segment, static_cast<int>(std::ceil(T * options.sample_rate_hz)));
+    grids[w].h = T / intervals;
+    grids[w].states.reserve(intervals + 1);
+    for (int i = 0; i <= intervals; ++i) {
+      const double s = i == intervals ? T : i * grids[w].h;
+      previous = map(outputs[w](s), w > 0 || i > 0 ? &previous : nullptr);
+      report.free_fall_samples += previous.free_fall;
+      report.yaw_singular_samples += previous.yaw_singular;
+      grids[w].states.push_back(previous);
+    }
+    report.samples += intervals + 1;
+  }
+  std::vector<std::vector<double>> values(x.segment_count());
+  for (const SampledQuantity& quantity : quantities) {
+    const double sign = quantity.minimum ? -1.0 : 1.0;  // refine minima as maxima of −g
+    auto g = [&](const FlatState& state) { return sign * quantity.value(state); };
+    struct Interval {
+      double upper;
+      int segment, left;  // left: the grid state that seeds the continuous choices
+      double a, b, ga, gb, curvature;
+      bool operator<(const Interval& other) const { return upper < other.upper; }
+    };
+    double best = -std::numeric_limits<double>::infinity(), best_s = 0.0;
+    int best_segment = 0;
+    for (int w = 0; w < x.segment_count(); ++w) {
+      const Grid& grid = grids[w];
+      values[w].resize(grid.states.size());
+      for (size_t i = 0; i < grid.states.size(); ++i) {
+        values[w][i] = g(grid.states[i]);
+        if (values[w][i] > best) best = values[w][i], best_s = std::min(i * grid.h, x.duration(w)), best_segment = w;
+      }
+    }
+    // Only the intervals whose bound beats the best sample need refining.
+    const double tolerance = kSampledRelativeTolerance * std::max(std::abs(best), 1e-12);
+    std::priority_queue<Interval> open;
+    for (int w = 0; w < x.segment_count(); ++w) {
+      const std::vector<double>& v = values[w];
+      const int n = static_cast<int>(v.size()) - 1;
+      const double h = grids[w].h;
+      double second = 0.0;  // largest |second difference|
+      for (int i = 1; i < n; ++i) second = std::max(second, std::abs(v[i + 1] - 2.0 * v[i] + v[i - 1]));
+      const double curvature = 2.0 * second / (h * h);  // M̂₂, with a factor 2 of margin
+      for (int i = 0; i < n; ++i) {
+        const double a = i * h, b = i + 1 == n ? x.duration(w) : (i + 1) * h;
+        const double upper = std::max(v[i], v[i + 1]) + curvature * (b - a) * (b - a) / 8.0;
+        if (upper > best + tolerance) open.push({upper, w, i, a, b, v[i], v[i + 1], curvature});
+      }
+    }
+    for (int evaluations = 0; !open.empty() && open.top().upper > best + tolerance && evaluations < kMaxRefinements;
+         ++evaluations) {
+      const Interval interval = open.top();
+      open.pop();
+      const double middle = 0.5 * (interval.a + interval.b);
+      const double gm = g(map(outputs[interval.segment](middle), &grids[interval.segment].states[interval.left]));
+      ++report.samples;
+      if (gm > best) best = gm, best_s = middle, best_segment = interval.segment;
+      const double half = 0.5 * (interval.b - interval.a), slack = interval.curvature * half * half / 8.0;
+      open.push({std::max(interval.ga, gm) + slack, interval.segment, interval.left, interval.a, middle, interval.ga, gm,
+                 interval.curvature});
+      open.push({std::max(gm, interval.gb) + slack, interval.segment, interval.left, middle, interval.b, gm, interval.gb,
+                 interval.curvature});
+    }
+    Peak peak;
+    peak.quantity = quantity.name;
+    peak.unit = quantity.unit;
+    peak.minimum = quantity.minimum;
+    peak.value = sign * best;
+    peak.bound = sign * (open.empty() ? best : std::max(best, open.top().upper));
+    peak.time = x.knots()[best_segment] + best_s;
+    peak.segment = best_segment;
+    peak.certified = false;
+    peak.limit = quantity.limit;
+    report.peaks.push_back(std::move(peak));
+  }
+
+  for (Peak& peak : report.peaks) {
+    set_verdict(peak);
+    if (peak.verdict == Verdict::kInfeasible) report.verdict = Verdict::kInfeasible;
+    else if (peak.verdict == Verdict::kUndetermined && report.verdict == Verdict::kFeasible)
+      report.verdict = Verdict::kUndetermined;
+  }
+  return report;
+}
+
+std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleModel& model,
+                                         const FeasibilityOptions& options) {
+  // The scan samples each scaled plan at the same relative times as the plan itself (its
+  // grid rate scales with 1/α), so slow scalings cost no more than fast ones; the bracket's
+  // ends and the bisection use the caller's options, so α* is exactly as feasible as
+  // analyze_feasibility(time_scaled(plan, α*), model, options) says.
+  auto feasible = [&](double alpha, bool coarse) {
+    FeasibilityOptions scaled = options;
+    if (coarse) scaled.sample_rate_hz = options.sample_rate_hz / alpha;
+    return analyze_feasibility(time_scaled(plan, alpha), model, scaled).verdict == Verdict::kFeasible;
+  };
+  constexpr double kLargest = 64.0, kSmallest = 1.0 / 64.0;
+  const double ratio = std::pow(2.0, 0.25);
+  double upper = kLargest;
+  if (!feasible(upper, true)) return std::nullopt;
+  double lower = upper / ratio;
+  while (feasible(lower, true)) {
+    upper = lower;
+    if (upper <= kSmallest * (1.0 + 1e-12)) break;
+    lower = upper / ratio;
+  }
+  while (!feasible(upper, false)) {  // the coarse grid was too kind near a limit
+    lower = upper;
+    upper *= ratio;
+  }
+  if (upper <= kSmallest * (1.0 + 1e-12)) return upper;
+  while (upper - lower > 1e-8 * upper) {
+    const double middle = 0.5 * (lower + upper);
+    (feasible(middle, false) ? upper : lower) = middle;
+  }
+  return upper;
+}
+
+double certified_axis_peak(const VehiclePlan& plan, Axis axis, int derivative, double relative_tolerance,
+                           double* time) {
+  const PiecewisePolynomial& p = plan.axis(axis);
+  double peak = -1.0;
+  for (int w = 0; w < p.segment_count(); ++w) {
+    const BernsteinPolynomial f = BernsteinPolynomial::from_segment(p, w, derivative);
+    const double tolerance = relative_tolerance * f.coefficients().cwiseAbs().maxCoeff() + 1e-300;
+    const CertifiedExtremum high = certified_maximum(f, tolerance), low = certified_minimum(f, tolerance);
+    for (const CertifiedExtremum& e : {high, low})
+      if (std::abs(e.value) > peak) {
+        peak = std::abs(e.value);
+        if (time) *time = p.knots()[w] + e.u * p.duration(w);
+      }
+  }
+  return peak;
+}
+
+void fit_to_limits(VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options) {
+  const std::optional<double> alpha = minimum_time_scale(plan, model, options);
+  if (alpha && *alpha > 1.0) {
+    std::optional<SafetyReport> safety = std::move(plan.safety);
+    plan = time_scaled(plan, *alpha);
+    plan.safety = std::move(safety);
+    plan.feasibility = analyze_feasibility(plan, model, options);
+    plan.feasibility->applied_time_scale = *alpha;
+  } else if (!plan.feasibility) {
+    plan.feasibility = analyze_feasibility(plan, model, options);
+  }
+  plan.feasibility->minimum_time_scale = alpha;
+}
+
+SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresholds) {
+  static const char* const names[] = {"velocity", "acceleration", "jerk", "snap"};
+  static const char* const axes[] = {"x", "y", "z"};
+  SafetyCheck check;
+  for (int d = 1; d <= 4; ++d)
+    for (int a = 0; a < 3; ++a) {
+      double& peak = check.peaks[d - 1][a];
+      double& time = check.times[d - 1][a];
+      peak = certified_axis_peak(plan, static_cast<Axis>(a), d, 1e-9, &time);
+      if (const auto& threshold = thresholds.of_order(d); threshold && peak > *threshold) {
+        std::ostringstream reason;
+        reason << names[d - 1] << " " << axes[a] << " " << peak << " > " << *threshold << " at t = " << time << " s";
+        check.exceeded.push_back(reason.str());
+      }
+    }
+  return check;
+}
+
+Vehicle with_final_velocity_free(const Vehicle& vehicle) {
+  Vehicle relaxed = vehicle;
+  for (int a = 0; a < 3; ++a) relaxed.keyframes.back().fixed[a][1].reset();
+  return relaxed;
+}
+
+double Peak::excess() const {
+  if (!limit) return 0.0;
+  return minimum ? *limit - value : value - *limit;
+}
+
+const Peak* FeasibilityReport::find(std::string_view quantity) const {
+  for (const Peak& peak : peaks)
+    if (peak.quantity == quantity) return &peak;
+  return nullptr;
+}
+
+const Peak* FeasibilityReport::worst() const {
+  const Peak* worst = nullptr;
+  double worst_ratio = -std::numeric_limits<double>::infinity();
+  for (const Peak& peak : peaks) {
+    if (!peak.limit) continue;
+    const double ratio = peak.excess() / std::max(std::abs(*peak.limit), 1e-12);
+    if (ratio > worst_ratio) {
+      worst_ratio = ratio;
+      worst = &peak;
+    }
+  }
+  return worst;
+}
+
+}  // namespace snapplan::planner

@@ -1,0 +1,59 @@
+#pragma once
+// What a caller of the planner chooses (keyframe_planner.h): the QP backend, the checks,
+// the obstacle search's rules, progress lines, interruption and streamed incumbents. Apart
+// from the planner so that its steps (the obstacle search) read them without seeing it.
+#include "snapplan/planner/formulation/qp_backend.h"
+#include "snapplan/planner/model/plan.h"
+#include "snapplan/solvers/branch_and_bound.h"
+
+#include <cstddef>
+#include <functional>
+#include <ostream>
+
+namespace snapplan::planner {
+
+// A trajectory the obstacle search found, better than the ones before it: it keeps out of
+// every obstacle at every time step (the final FCL clearance check has not run on it).
+struct IncumbentPlan {
+  size_t vehicle = 0;        // index in the problem
+  int number = 0;            // 1, 2, … per vehicle
+  VehiclePlan plan;          // trajectories and costs, no reports
+  double bound = 0.0;        // a lower bound on the vehicle's optimal cost at that moment
+};
+
+struct PlanOptions {
+  QpBackend backend = QpBackend::kAuto;
+  // Times per segment at which the inequalities are re-checked after the solve.
+  int check_points_per_segment = 400;
+  // Keep nondimensional solutions (equality-only axes) and map them to later problems that
+  // reduce to the same nondimensional problem instead of solving again — the thesis's
+  // spatial scaling (§6.2.2): e.g. every rest-to-rest move of one duration pattern, any
+  // start, goal and time scale. A KeyframePlanner keeps the last 64.
+  bool reuse_solutions = true;
+  // Attach a feasibility report (feasibility.h) to every vehicle's plan.
+  bool feasibility = true;
+  // Slow each vehicle's plan to its minimal feasible time scale when it is above 1
+  // (fit_to_limits in feasibility.h); implies `feasibility`.
+  bool fit_limits = false;
+  // The obstacle search (obstacle_avoidance): branching rule, node QPs warm-started from
+  // their parent, and lazily added (obstacle, step) pairs — defaults are the fastest
+  // measured; the others exist to measure them (bench_obstacles).
+  solvers::BranchingRule branching = solvers::BranchingRule::kMostViolated;
+  bool warm_start_nodes = true;
+  bool lazy_obstacle_pairs = true;
+  // The branch and bound's progress lines (nodes, open nodes, incumbent, bound, gap, time)
+  // every `search_log_interval_s` and at each incumbent; nullptr: none.
+  std::ostream* search_log = nullptr;
+  double search_log_interval_s = 1.0;
+  // Polled before each vehicle, by the obstacle search between nodes and after it: true
+  // abandons planning at once — kSolverFailed, message "interrupted", no vehicles (the
+  // checks after the search are skipped, and an unchecked trajectory is no plan): a
+  // cancelled request or a server shutting down.
+  std::function<bool()> interrupted = nullptr;
+  // Each better trajectory the obstacle search finds for the vehicle being planned (the last
+  // one is the plan's, when the search closes): what the service streams as intermediate
+  // replies (is_final = false).
+  std::function<void(const IncumbentPlan&)> on_incumbent = nullptr;
+};
+
+}  // namespace snapplan::planner

@@ -1,0 +1,400 @@
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/model/validation.h"
+
+#include "json_fields.h"
+
+#include <array>
+
+
+namespace snapplan::planner {
+
+using json_fields::index_path;
+using json_fields::json;
+using json_fields::member_path;
+using json_fields::Reader;
+
+namespace {
+
+constexpr std::string_view kVectorFields[] = {"position", "velocity", "acceleration", "jerk", "snap"};
+constexpr std::string_view kYawFields[] = {"yaw", "yaw_rate", "yaw_acceleration"};
+
+void read_basis(Reader& reader, const json& value, Basis& basis) {
+  if (!reader.object(value, "basis", {"coefficients", "minimize_derivative", "yaw_minimize_derivative"}))
+    return;
+  auto field = [&](const char* name, int& target) {
+    if (!value.contains(name)) return;
+    if (auto number = reader.integer(value[name], member_path("basis", name))) target = *number;
+  };
+  field("coefficients", basis.coefficients);
+  field("minimize_derivative", basis.minimize_derivative);
+  field("yaw_minimize_derivative", basis.yaw_minimize_derivative);
+}
+
+// One keyframe; `at_end` applies the rest defaults of the first and last keyframe.
+Keyframe read_keyframe(Reader& reader, const json& value, const std::string& path, bool at_end,
+                       const Basis& basis) {
+  Keyframe keyframe;
+  if (!reader.object(value, path, {"t", "t_fixed", "position", "velocity", "acceleration", "jerk", "snap", "yaw",
+                                   "yaw_rate", "yaw_acceleration"}))
+    return keyframe;
+  if (!value.contains("t")) reader.error(member_path(path, "t"), "required field is missing");
+  else if (auto t = reader.number(value["t"], member_path(path, "t"))) keyframe.time = *t;
+  if (value.contains("t_fixed"))
+    if (auto pinned = reader.boolean(value["t_fixed"], member_path(path, "t_fixed"))) keyframe.time_fixed = *pinned;
+  if (!value.contains("position")) reader.error(member_path(path, "position"), "required field is missing");
+
+  for (int order = 0; order <= kMaxFixedOrder; ++order) {
+    const std::string_view name = kVectorFields[order];
+    const std::string field_path = member_path(path, name);
+    if (!value.contains(name)) {
+      const bool rest = at_end && order >= 1 && order < basis.minimize_derivative;
+      for (int axis = 0; axis < 3; ++axis)
+        if (rest) keyframe.fixed[axis][order] = 0.0;
+      continue;
+    }
+    const json& entry = value[std::string(name)];
+    if (!entry.is_array() || entry.size() != 3) {
+      reader.error(field_path, "must be an array of 3 entries (x, y, z), each a number or null");
+      continue;
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+      bool ok = true;
+      keyframe.fixed[axis][order] = reader.number_or_null(entry[axis], index_path(field_path, axis), ok);
+    }
+  }
+  constexpr int yaw = static_cast<int>(Axis::kYaw);
+  for (int order = 0; order < 3; ++order) {
+    const std::string_view name = kYawFields[order];
+    if (!value.contains(name)) {
+      const bool rest = at_end && order < basis.yaw_minimize_derivative;  // yaw itself: 0
+      if (rest) keyframe.fixed[yaw][order] = 0.0;
+      continue;
+    }
+    bool ok = true;
+    keyframe.fixed[yaw][order] = reader.number_or_null(value[std::string(name)], member_path(path, name), ok);
+  }
+  return keyframe;
+}
+
+std::optional<int> optional_integer(Reader& reader, const json& object, const std::string& path, const char* name,
+                                    std::optional<int> fallback) {
+  if (!object.contains(name)) {
+    if (!fallback) reader.error(member_path(path, name), "required field is missing");
+    return fallback;
+  }
+  return reader.integer(object[name], member_path(path, name));
+}
+
+// A 3-vector of numbers or nulls.
+bool read_limits(Reader& reader, const json& value, const std::string& path, std::array<std::optional<double>, 3>& out) {
+  if (!value.is_array() || value.size() != 3) {
+    reader.error(path, "must be an array of 3 entries (x, y, z), each a number or null");
+    return false;
+  }
+  bool ok = true;
+  for (int a = 0; a < 3; ++a) out[a] = reader.number_or_null(value[a], index_path(path, a), ok);
+  return ok;
+}
+
+void read_inequalities(Reader& reader, const json& entry, const std::string& path, Vehicle& vehicle) {
+  if (entry.contains("corridors") && reader.array(entry["corridors"], member_path(path, "corridors"))) {
+    const json& list = entry["corridors"];
+    for (size_t c = 0; c < list.size(); ++c) {
+      const std::string where = index_path(member_path(path, "corridors"), c);
+      if (!reader.object(list[c], where, {"segment", "half_width", "samples"})) continue;
+      Corridor corridor;
+      if (auto segment = optional_integer(reader, list[c], where, "segment", std::nullopt)) corridor.segment = *segment;
+      if (auto samples = optional_integer(reader, list[c], where, "samples", kDefaultSamples)) corridor.samples = *samples;
+      if (!list[c].contains("half_width")) reader.error(member_path(where, "half_width"), "required field is missing");
+      else if (auto width = reader.number(list[c]["half_width"], member_path(where, "half_width"))) corridor.half_width = *width;
+      vehicle.corridors.push_back(corridor);
+    }
+  }
+  if (entry.contains("polytopes") && reader.array(entry["polytopes"], member_path(path, "polytopes"))) {
+    const json& list = entry["polytopes"];
+    for (size_t q = 0; q < list.size(); ++q) {
+      const std::string where = index_path(member_path(path, "polytopes"), q);
+      if (!reader.object(list[q], where, {"segment", "A", "b", "samples"})) continue;
+      PolytopeCorridor polytope;
+      if (auto segment = optional_integer(reader, list[q], where, "segment", std::nullopt)) polytope.segment = *segment;
+      if (auto samples = optional_integer(reader, list[q], where, "samples", kDefaultSamples)) polytope.samples = *samples;
+      if (!list[q].contains("A") || !list[q].contains("b")) {
+        reader.error(where, "needs both A (rows of 3 numbers) and b");
+      } else if (reader.array(list[q]["A"], member_path(where, "A")) && reader.array(list[q]["b"], member_path(where, "b"))) {
+        const json& rows = list[q]["A"];
+        for (size_t r = 0; r < rows.size(); ++r) {
+          const std::string row_path = index_path(member_path(where, "A"), r);
+          std::array<double, 3> normal{};
+          if (!rows[r].is_array() || rows[r].size() != 3) {
+            reader.error(row_path, "must be an array of 3 numbers");
+            continue;
+          }
+          for (int a = 0; a < 3; ++a)
+            if (auto value = reader.number(rows[r][a], index_path(row_path, a))) normal[a] = *value;
+          polytope.normals.push_back(normal);
+        }
+        const json& offsets = list[q]["b"];
+        for (size_t r = 0; r < offsets.size(); ++r)
+          if (auto value = reader.number(offsets[r], index_path(member_path(where, "b"), r))) polytope.offsets.push_back(*value);
+      }
+      vehicle.polytopes.push_back(std::move(polytope));
+    }
+  }
+  if (entry.contains("bounds") && reader.array(entry["bounds"], member_path(path, "bounds"))) {
+    const json& list = entry["bounds"];
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string where = index_path(member_path(path, "bounds"), i);
+      if (!reader.object(list[i], where, {"derivative", "min", "max", "segments", "samples"})) continue;
+      DerivativeBound bound;
+      if (!list[i].contains("derivative")) {
+        reader.error(member_path(where, "derivative"), "required field is missing");
+      } else if (auto name = reader.string(list[i]["derivative"], member_path(where, "derivative"))) {
+        const std::string_view names[] = {"velocity", "acceleration", "jerk"};
+        bound.derivative = 0;
+        for (int d = 0; d < 3; ++d)
+          if (*name == names[d]) bound.derivative = d + 1;
+        if (bound.derivative == 0)
+          reader.error(member_path(where, "derivative"), "must be velocity, acceleration or jerk, got \"" + *name + "\"");
+      }
+      if (list[i].contains("min")) read_limits(reader, list[i]["min"], member_path(where, "min"), bound.min);
+      if (list[i].contains("max")) read_limits(reader, list[i]["max"], member_path(where, "max"), bound.max);
+      if (auto samples = optional_integer(reader, list[i], where, "samples", kDefaultSamples)) bound.samples = *samples;
+      if (list[i].contains("segments") && reader.array(list[i]["segments"], member_path(where, "segments"))) {
+        const json& segments = list[i]["segments"];
+        for (size_t j = 0; j < segments.size(); ++j)
+          if (auto segment = reader.integer(segments[j], index_path(member_path(where, "segments"), j)))
+            bound.segments.push_back(*segment);
+      }
+      vehicle.bounds.push_back(std::move(bound));
+    }
+  }
+}
+
+// [x, y, z], each a finite number.
+std::optional<std::array<double, 3>> read_vector3(Reader& reader, const json& value, const std::string& path) {
+  if (!value.is_array() || value.size() != 3) {
+    reader.error(path, "must be an array of 3 numbers (x, y, z)");
+    return std::nullopt;
+  }
+  std::array<double, 3> out{};
+  for (int a = 0; a < 3; ++a)
+    if (auto number = reader.number(value[a], index_path(path, a))) out[a] = *number;
+    else return std::nullopt;
+  return out;
+}
+
+// {"id", one of "box" {min, max} / "polytope" {A, b} / "vertices" [[x,y,z]…], optional
+// "velocity" [vx, vy, vz] or "path" [{"t", "offset"}…]}.
+void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obstacles) {
+  if (!reader.array(list, "obstacles")) return;
+  for (size_t o = 0; o < list.size(); ++o) {
+    const std::string path = index_path("obstacles", o);
+    const json& entry = list[o];
+    if (!reader.object(entry, path, {"id", "box", "polytope", "vertices", "velocity", "path"})) continue;
+    Obstacle obstacle;
+    if (!entry.contains("id")) reader.error(member_path(path, "id"), "required field is missing");
+    else if (auto id = reader.string(entry["id"], member_path(path, "id"))) obstacle.id = *id;
+    const int shapes = entry.contains("box") + entry.contains("polytope") + entry.contains("vertices");
+    if (shapes != 1) {
+      reader.error(path, "needs exactly one shape: box, polytope or vertices");
+      continue;
+    }
+    try {
+      if (entry.contains("box")) {
+        const std::string where = member_path(path, "box");
+        if (reader.object(entry["box"], where, {"min", "max"})) {
+          if (!entry["box"].contains("min") || !entry["box"].contains("max")) {
+            reader.error(where, "needs min and max");
+          } else {
+            const auto low = read_vector3(reader, entry["box"]["min"], member_path(where, "min"));
+            const auto high = read_vector3(reader, entry["box"]["max"], member_path(where, "max"));
+            if (low && high) {
+              const geometry::AxisAlignedBox box{Eigen::Vector3d(low->data()), Eigen::Vector3d(high->data())};
+              if (!((box.min.array() < box.max.array()).all())) reader.error(where, "min must be below max on every axis");
+              else obstacle.shape = geometry::ConvexPolytope::from_box(box);
+            }
+          }
+        }
+      } else if (entry.contains("polytope")) {
+        const std::string where = member_path(path, "polytope");
+        const json& polytope = entry["polytope"];
+        if (reader.object(polytope, where, {"A", "b"})) {
+          if (!polytope.contains("A") || !polytope.contains("b")) {
+            reader.error(where, "needs A (rows of 3 numbers) and b");
+          } else if (reader.array(polytope["A"], member_path(where, "A")) && reader.array(polytope["b"], member_path(where, "b"))) {
+            if (polytope["A"].size() != polytope["b"].size() || polytope["A"].empty()) {
+              reader.error(where, "A and b need the same, non-zero number of rows");
+            } else {
+              Eigen::Matrix<double, Eigen::Dynamic, 3> a(polytope["A"].size(), 3);
+              Eigen::VectorXd b(polytope["b"].size());
+              bool ok = true;
+              for (size_t r = 0; r < polytope["A"].size(); ++r) {
+                const auto row = read_vector3(reader, polytope["A"][r], index_path(member_path(where, "A"), r));
+                const auto value = reader.number(polytope["b"][r], index_path(member_path(where, "b"), r));
+                if (row && value) a.row(r) = Eigen::RowVector3d(row->data()), b[r] = *value;
+                else ok = false;
+              }
+              if (ok) obstacle.shape = geometry::ConvexPolytope::from_half_spaces(a, b);
+            }
+          }
+        }
+      } else {
+        const std::string where = member_path(path, "vertices");
+        if (reader.array(entry["vertices"], where)) {
+          std::vector<Eigen::Vector3d> vertices;
+          bool ok = true;
+          for (size_t i = 0; i < entry["vertices"].size(); ++i)
+            if (auto v = read_vector3(reader, entry["vertices"][i], index_path(where, i))) vertices.emplace_back(v->data());
+            else ok = false;
+          if (ok) obstacle.shape = geometry::ConvexPolytope::from_vertices(vertices);
+        }
+      }
+    } catch (const std::invalid_argument& e) {
+      reader.error(path, e.what());
+    }
+    if (entry.contains("velocity"))
+      if (auto v = read_vector3(reader, entry["velocity"], member_path(path, "velocity"))) obstacle.velocity = *v;
+    if (entry.contains("path") && reader.array(entry["path"], member_path(path, "path"))) {
+      for (size_t i = 0; i < entry["path"].size(); ++i) {
+        const std::string where = index_path(member_path(path, "path"), i);
+        const json& pose = entry["path"][i];
+        if (!reader.object(pose, where, {"t", "offset"})) continue;
+        if (!pose.contains("t") || !pose.contains("offset")) {
+          reader.error(where, "needs t and offset");
+          continue;
+        }
+        const auto time = reader.number(pose["t"], member_path(where, "t"));
+        const auto offset = read_vector3(reader, pose["offset"], member_path(where, "offset"));
+        if (time && offset) obstacle.path.emplace_back(*time, *offset);
+      }
+    }
+    obstacles.push_back(std::move(obstacle));
+  }
+}
+
+void read_collision(Reader& reader, const json& value, CollisionOptions& collision) {
+  if (!reader.object(value, "collision",
+                     {"steps_per_segment", "overlap", "margin", "time_limit_s", "node_limit", "relative_gap", "shape",
+                      "check_resolution"}))
+    return;
+  if (value.contains("shape"))
+    if (auto shape = reader.string(value["shape"], "collision.shape")) {
+      if (*shape != "box" && *shape != "cylinder") reader.error("collision.shape", "must be \"box\" or \"cylinder\"");
+      collision.cylinder = *shape == "cylinder";
+    }
+  if (auto steps = optional_integer(reader, value, "collision", "steps_per_segment", collision.steps_per_segment))
+    collision.steps_per_segment = *steps;
+  if (value.contains("overlap"))
+    if (auto overlap = reader.boolean(value["overlap"], "collision.overlap")) collision.overlap = *overlap;
+  if (auto nodes = optional_integer(reader, value, "collision", "node_limit", static_cast<int>(collision.node_limit)))
+    collision.node_limit = *nodes;
+  const std::pair<const char*, double*> numbers[] = {
+      {"margin", &collision.margin},
+      {"time_limit_s", &collision.time_limit_s},
+      {"relative_gap", &collision.relative_gap},
+      {"check_resolution", &collision.check_resolution}};
+  for (const auto& [name, target] : numbers)
+    if (value.contains(name))
+      if (auto number = reader.number(value[name], member_path("collision", name))) *target = *number;
+}
+
+// §6.3.3 thresholds: {"velocity": …, "acceleration": …, "jerk": …, "snap": …}, each optional.
+void read_safety(Reader& reader, const json& value, const std::string& path, SafetyThresholds& safety) {
+  if (!reader.object(value, path, {"velocity", "acceleration", "jerk", "snap"})) return;
+  const std::pair<const char*, std::optional<double>*> thresholds[] = {
+      {"velocity", &safety.velocity}, {"acceleration", &safety.acceleration}, {"jerk", &safety.jerk}, {"snap", &safety.snap}};
+  for (const auto& [name, target] : thresholds)
+    if (value.contains(name))
+      if (auto number = reader.number(value[name], member_path(path, name))) *target = *number;
+}
+
+void read_time(Reader& reader, const json& value, TimeOptimization& time) {
+  if (!reader.object(value, "time", {"optimize", "total", "time_penalty", "method"})) return;
+  if (value.contains("optimize"))
+    if (auto optimize = reader.boolean(value["optimize"], "time.optimize")) time.optimize = *optimize;
+  if (value.contains("total"))
+    if (auto total = reader.number(value["total"], "time.total")) time.total = *total;
+  if (value.contains("time_penalty"))
+    if (auto penalty = reader.number(value["time_penalty"], "time.time_penalty")) time.time_penalty = *penalty;
+  if (value.contains("method")) {
+    const auto name = reader.string(value["method"], "time.method");
+    if (!name) return;
+    std::string known;
+    if (const auto method = segment_time_method(*name, &known)) {
+      time.method = *method;
+      return;
+    }
+    reader.error("time.method", "unknown method \"" + *name + "\" (known: " + known + ")");
+  }
+}
+
+}  // namespace
+
+ProblemReadResult read_problem_text(std::string_view text) {
+  ProblemReadResult result;
+  const auto document = json_fields::parse_strict(text, result.errors);
+  if (!document) return result;
+  Reader reader(result.errors);
+  if (!reader.object(*document, "", {"format", "description", "basis", "time", "obstacles", "collision", "vehicles"}))
+    return result;
+  const json& root = *document;
+
+  if (!root.contains("format")) {
+    reader.error("format", "required field is missing (expected \"" + std::string(kProblemFormat) + "\")");
+  } else if (auto format = reader.string(root["format"], "format"); format && *format != kProblemFormat) {
+    reader.error("format", "unknown format \"" + *format + "\" (this version reads \"" +
+                               std::string(kProblemFormat) + "\")");
+  }
+  if (root.contains("description")) reader.string(root["description"], "description");
+
+  Problem problem;
+  if (root.contains("basis")) read_basis(reader, root["basis"], problem.basis);
+  if (root.contains("time")) read_time(reader, root["time"], problem.time);
+  if (root.contains("obstacles")) read_obstacles(reader, root["obstacles"], problem.obstacles);
+  if (root.contains("collision")) read_collision(reader, root["collision"], problem.collision);
+  if (!root.contains("vehicles")) {
+    reader.error("vehicles", "required field is missing");
+  } else if (reader.array(root["vehicles"], "vehicles")) {
+    const json& vehicles = root["vehicles"];
+    for (size_t v = 0; v < vehicles.size(); ++v) {
+      const std::string path = index_path("vehicles", v);
+      const json& entry = vehicles[v];
+      Vehicle vehicle;
+      if (reader.object(entry, path,
+                        {"id", "model", "parameters", "safety", "keyframes", "corridors", "polytopes", "bounds"})) {
+        if (entry.contains("parameters"))
+          json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"), vehicle.parameters);
+        if (entry.contains("safety")) read_safety(reader, entry["safety"], member_path(path, "safety"), vehicle.safety);
+        read_inequalities(reader, entry, path, vehicle);
+        if (!entry.contains("id")) reader.error(member_path(path, "id"), "required field is missing");
+        else if (auto id = reader.string(entry["id"], member_path(path, "id"))) vehicle.id = *id;
+        if (entry.contains("model"))
+          if (auto model = reader.string(entry["model"], member_path(path, "model"))) vehicle.model = *model;
+        const std::string keyframes_path = member_path(path, "keyframes");
+        if (!entry.contains("keyframes")) {
+          reader.error(keyframes_path, "required field is missing");
+        } else if (reader.array(entry["keyframes"], keyframes_path)) {
+          const json& keyframes = entry["keyframes"];
+          for (size_t i = 0; i < keyframes.size(); ++i)
+            vehicle.keyframes.push_back(read_keyframe(reader, keyframes[i], index_path(keyframes_path, i),
+                                                      i == 0 || i + 1 == keyframes.size(), problem.basis));
+        }
+      }
+      problem.vehicles.push_back(std::move(vehicle));
+    }
+  }
+  // Semantic rules need well-typed input; report them only when the types were right.
+  if (reader.error_count() == 0) {
+    for (auto& error : validate(problem)) result.errors.push_back(std::move(error));
+  }
+  if (result.errors.empty()) result.problem = std::move(problem);
+  return result;
+}
+
+ProblemReadResult read_problem_file(const std::filesystem::path& path) {
+  const auto text = json_fields::read_file_text(path);
+  if (!text) return {std::nullopt, {{"", "cannot read problem file " + path.string()}}};
+  return read_problem_text(*text);
+}
+
+}  // namespace snapplan::planner

@@ -1,0 +1,8 @@
+# Problem and plan types, vehicle models, validation.
+snapplan_add_library(snapplan_model
+  SOURCES
+    src/problem.cpp
+    src/validation.cpp
+    src/vehicle_model.cpp
+    src/plan.cpp
+  PUBLIC_DEPENDS snapplan_polynomial snapplan_geometry)

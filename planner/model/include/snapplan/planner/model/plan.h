@@ -1,0 +1,203 @@
+#pragma once
+// The planner's answer: per vehicle, one piecewise polynomial per axis (x, y, z, yaw) on
+// the keyframe times, in real time (s) and space (m, rad).
+#include "snapplan/planner/polynomial/piecewise_polynomial.h"
+#include "snapplan/planner/model/problem.h"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace snapplan::planner {
+
+// Enum values travel in files: they only grow at the end.
+enum class PlanStatus {
+  kNotRun,        // the planner was not called
+  kOptimal,       // every vehicle has its unique optimum
+  kInvalid,       // the problem failed validation: see errors
+  kSolverFailed,  // the KKT solve did not converge: see message
+  kInfeasible,    // no trajectory meets the constraints: message names the conflicting one
+  kUnsafe,        // the plan and its fallback exceed the safety thresholds (§6.3.3): keep the current plan
+  kFeasible,      // every constraint holds, but a search limit stopped the proof of optimality: see the gap
+  kTimeout,       // the time limit stopped the search: the best plan found and its gap
+  kCollision,     // the plan's vehicle shape hits an obstacle between the time steps: see clearance
+};
+std::string_view to_string(PlanStatus status);
+
+// Worst violation max(0, g) of each kind of inequality, checked densely along the whole
+// trajectory (not only at the samples the QP enforced), in the constraint's SI units;
+// nullopt where the vehicle has no constraint of that kind.
+struct ConstraintViolations {
+  std::optional<double> corridor;
+  std::optional<double> polytope;
+  std::optional<double> derivative_bound;
+};
+
+// What segment-time optimisation (segment_times.h) did for one vehicle. The objective is
+// the position cost plus time_penalty × Σ T (the cost alone when the penalty is zero).
+struct SegmentTimeResult {
+  SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
+  double time_penalty = 0.0;
+  std::vector<double> initial_durations, durations, minimum_durations;  // s, per segment
+  double initial_cost = 0.0, cost = 0.0;            // position cost before and after
+  double initial_objective = 0.0, objective = 0.0;
+  std::vector<double> objective_history;            // at every accepted iterate, never increasing
+  int iterations = 0;
+  int solves = 0;                                   // QP solves (one per durations tried)
+  bool converged = false;                           // the tolerance was met, not an iteration limit
+};
+
+// Feasibility of a plan for its vehicle (feasibility.h says how peaks and bounds are found).
+// Enum values travel in files: they only grow at the end.
+enum class Verdict { kFeasible, kInfeasible, kUndetermined };
+std::string_view to_string(Verdict verdict);  // "feasible", "infeasible", "undetermined"
+std::optional<Verdict> verdict_from_string(std::string_view name);
+
+// The extreme value of one quantity over the plan.
+struct Peak {
+  std::string quantity;  // "speed", "thrust_min", "rotor_2_speed_max", … (file names)
+  std::string unit;      // SI, and rpm for rotor speeds
+  bool minimum = false;  // the lowest value (the limit, if any, is a lower bound)
+  double value = 0.0;    // attained at `time`
+  double time = 0.0;
+  int segment = 0;
+  double bound = 0.0;    // the true extremum is within [value, bound] (max) or [bound, value] (min)
+  bool certified = false;
+  std::optional<double> limit;
+  std::optional<Verdict> verdict;  // with a limit
+
+  // How far the attained value is past the limit (positive: infeasible); 0 without one.
+  double excess() const;
+};
+
+struct FeasibilityReport {
+  Verdict verdict = Verdict::kFeasible;
+  std::vector<Peak> peaks;
+  int samples = 0;                // flatness-map evaluations (grid and refinement)
+  int free_fall_samples = 0;      // thrust ≈ 0: attitude undetermined there
+  int yaw_singular_samples = 0;   // z_B ∥ x_C
+  // The smallest time scale α that makes every verdict feasible (time_scaled(plan, α)),
+  // when it was asked for; see minimum_time_scale().
+  std::optional<double> minimum_time_scale;
+  double applied_time_scale = 1.0;  // the plan was slowed by this factor to fit (--fit-limits)
+
+  const Peak* find(std::string_view quantity) const;
+  // The limit-bearing peak that is closest to (or furthest past) its limit, relative to it.
+  const Peak* worst() const;
+};
+
+// The §6.3.3 safety check of one trajectory: per-axis peaks max|dᵈx_a/dtᵈ| (certified, as
+// in feasibility.h) for d = 1..4 against the vehicle's thresholds.
+struct SafetyCheck {
+  std::array<std::array<double, 3>, 4> peaks{};  // [d − 1][axis], SI units
+  std::array<std::array<double, 3>, 4> times{};  // where each peak occurs, s
+  std::vector<std::string> exceeded;             // "jerk z 41.2 > 40 at t = 0.31 s"
+  bool safe() const { return exceeded.empty(); }
+};
+struct SafetyReport {
+  SafetyCheck planned;                  // the trajectory as the keyframes ask
+  std::optional<SafetyCheck> fallback;  // re-planned with the final velocity free, when tried
+  bool fallback_used = false;           // the returned trajectory is the fallback
+};
+
+// What the obstacle search (obstacle_avoidance.h, thesis §7.2.3–7.2.4, §7.3.3) did for one
+// vehicle. Costs and the bound are in the plan's units (the position cost).
+struct ObstacleSearch {
+  std::string status;          // the branch and bound's: optimal, feasible, infeasible, no_solution
+  int n_c = 0;                 // (7.9) continuous variables, 3 n_w n_p
+  double n_b = 0.0;            // (7.10) as printed in the thesis, n_w n_k Π_o n_f(o) (n_q = 1)
+  long face_binaries = 0;      // the big-M form's binaries (7.5): n_w n_k Σ_o n_f(o) — we branch on disjunctions
+  int disjunctions = 0;        // (obstacle, time) pairs: n_k per segment and the keyframes
+  int disjunctions_used = 0;   // given to the branch and bound: those some solution violated (lazy)
+  int rounds = 0;              // times pairs were added: at the start, then by node solutions (lazy)
+  long nodes = 0;
+  long qp_iterations = 0;
+  int incumbents = 0;
+  double time_to_first_s = 0.0;    // T1: the first obstacle-avoiding plan
+  double time_to_optimal_s = 0.0;  // T_opt: when the returned plan was found
+  double time_s = 0.0;
+  double cost = 0.0, bound = 0.0, gap = 0.0;
+};
+
+// The FCL check of the real vehicle shape along the whole trajectory (obstacle_avoidance.h):
+// positions every `spacing` s; between samples the vehicle moves relative to any obstacle by
+// at most (peak speed + obstacle speed) · spacing / 2, so no point of the trajectory is
+// closer than `lower_bound`.
+struct ClearanceReport {
+  std::string shape;           // "box" or "cylinder"
+  double clearance = 0.0;      // smallest sampled distance to any obstacle, m (0 in collision)
+  double lower_bound = 0.0;    // clearance − the motion between samples: certified
+  double time = 0.0;           // where the smallest clearance is
+  std::string obstacle;
+  bool collision = false;
+  double collision_time = 0.0;  // the first sampled collision
+  std::string collision_obstacle;
+  int samples = 0;
+  double spacing = 0.0;        // s
+};
+
+struct VehiclePlan {
+  std::string id;
+  std::string model;
+  std::vector<PiecewisePolynomial> axes;  // x, y, z, yaw (index = Axis)
+  double cost = 0.0;      // Σ over x, y, z of ∫(d^{k_r}/dt^{k_r})², SI units
+  double yaw_cost = 0.0;  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
+  ConstraintViolations constraint_violation;
+  std::optional<SegmentTimeResult> segment_times;  // when the problem asked for it
+  VehicleParameters parameters;                    // the problem's inline vehicle parameters
+  std::optional<FeasibilityReport> feasibility;    // PlanOptions::feasibility
+  std::optional<SafetyReport> safety;              // when the vehicle has safety thresholds
+  std::optional<ObstacleSearch> obstacle_search;   // when the problem has obstacles
+  std::optional<ClearanceReport> clearance;        // when the problem has obstacles
+
+  const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
+  double start_time() const { return axes.front().start_time(); }
+  double end_time() const { return axes.front().end_time(); }
+};
+
+struct SolveStatistics {
+  int variables = 0;          // over all vehicles and axes
+  int constraints = 0;
+  int factorizations = 0;     // KKT factorisations (axes sharing a pattern share one)
+  int refinement_steps = 0;   // the most any right-hand side needed
+  double kkt_residual = 0.0;  // worst ‖residual‖∞ in nondimensional units
+  int inequalities = 0;       // sampled inequality rows given to the QP solver
+  int active_constraints = 0; // of them, active at the optimum
+  int qp_iterations = 0;      // active-set changes (or interior-point iterations)
+  int reused_solutions = 0;   // axes mapped from a cached nondimensional solution (§6.2.2)
+  std::string qp_solver;      // "active_set" or "ipopt" when inequalities were solved
+
+  // Adds the counts of another solve (the worst residual and refinement count; its solver
+  // name when it has one).
+  void add(const SolveStatistics& part);
+};
+
+struct Plan {
+  PlanStatus status = PlanStatus::kNotRun;
+  std::string message = "the planner was not run";
+  std::vector<ValidationError> errors;  // when kInvalid
+  Basis basis;
+  std::vector<VehiclePlan> vehicles;
+  double cost = 0.0;       // Σ over vehicles
+  double yaw_cost = 0.0;
+  double solve_time_s = 0.0;  // validation, construction, solve and mapping back
+  SolveStatistics statistics;
+
+  // A trajectory for every vehicle that meets every constraint (optimal, or with a gap).
+  bool ok() const {
+    return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible || status == PlanStatus::kTimeout;
+  }
+  std::string brief() const;   // one line
+  std::string report() const;  // a few lines per vehicle, for `snapplan plan`
+};
+
+// Time scaling of a plan (polynomial_scaling.h is the exact map of each axis).
+// One vehicle's plan time-scaled by α about its start time; costs recomputed. Its
+// feasibility and safety reports are dropped (they do not scale), so are the clearance
+// check (obstacles may move) and the derivative-bound check (bounds scale by α⁻ᵈ);
+// corridor and polytope checks carry over.
+VehiclePlan time_scaled(const VehiclePlan& plan, double alpha);
+
+}  // namespace snapplan::planner

@@ -1,0 +1,186 @@
+#pragma once
+// The keyframe problem of thesis §6.2.1 (6.3), (7.1): per vehicle, keyframes at given
+// times with positions, yaw and optional fixed derivatives; the planner minimises
+// ∫‖dᵏʳr/dtᵏʳ‖² dt for position and ∫(d^{k_ψ}ψ/dt^{k_ψ})² dt for yaw.
+//
+// This is the in-memory model. Files (snapplan.problem/1) are read by problem_file.h,
+// which also applies the file's defaults (ends at rest); a Problem built in code states
+// every fixed value explicitly.
+#include "snapplan/geometry/convex_polytope.h"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace snapplan::planner {
+
+inline constexpr int kAxisCount = 4;  // x, y, z, yaw
+enum class Axis { kX = 0, kY = 1, kZ = 2, kYaw = 3 };
+const char* axis_name(int axis);  // "x", "y", "z", "yaw"
+
+// Highest derivative order a keyframe can fix (snap). Yaw uses orders 0..2 in files.
+inline constexpr int kMaxFixedOrder = 4;
+// Shortest segment the planner accepts (seconds).
+inline constexpr double kMinSegmentDuration = 1e-6;
+// Largest magnitude of a time (s) or fixed value (SI units) the planner accepts: beyond it
+// the nondimensional scaling factors α^±k would leave the range of double precision.
+inline constexpr double kMaxMagnitude = 1e9;
+// Largest n_p accepted (the thesis uses 9–15, §7.2.2).
+inline constexpr int kMaxCoefficients = 15;
+
+struct Basis {
+  int coefficients = 10;            // n_p, per segment and axis
+  int minimize_derivative = 4;      // k_r for position (4 = snap)
+  int yaw_minimize_derivative = 2;  // k_r for yaw (2, as in (6.3))
+
+  int minimized_derivative(int axis) const {
+    return axis == static_cast<int>(Axis::kYaw) ? yaw_minimize_derivative : minimize_derivative;
+  }
+};
+
+// A derivative order of one axis at a keyframe: a value to meet, or nullopt (free).
+using FixedValues = std::array<std::optional<double>, kMaxFixedOrder + 1>;
+
+struct Keyframe {
+  double time = 0.0;
+  std::array<FixedValues, kAxisCount> fixed;  // fixed[axis][order]
+  // With segment-time optimisation: this time is kept (pinned); the others are a guess.
+  bool time_fixed = false;
+};
+
+// Inequality constraints, each enforced at `samples` points strictly inside its segment,
+// t = t_w + j/(samples+1)·T_w, j = 1..samples (§6.2.1), and checked densely after solving.
+inline constexpr int kDefaultSamples = 8;
+inline constexpr int kMaxSamples = 1000;
+
+// Mellinger corridor (§6.2.1): ‖δ(t)‖∞ ≤ half_width, δ the perpendicular distance from the
+// straight line between the segment's keyframes (whose positions must be fixed and distinct).
+struct Corridor {
+  int segment = 0;
+  double half_width = 0.0;
+  int samples = kDefaultSamples;
+};
+
+// Convex polytope {p : A p ≤ b} that the position stays in on one segment (as safe-flight-
+// corridor generators produce).
+struct PolytopeCorridor {
+  int segment = 0;
+  std::vector<std::array<double, 3>> normals;  // rows of A
+  std::vector<double> offsets;                 // b
+  int samples = kDefaultSamples;
+};
+
+// Box limits min ≤ dᵈr_a/dtᵈ ≤ max per axis on the listed segments (all when empty), for
+// d = 1 (velocity), 2 (acceleration) or 3 (jerk).
+struct DerivativeBound {
+  int derivative = 1;
+  std::array<std::optional<double>, 3> min, max;
+  std::vector<int> segments;
+  int samples = kDefaultSamples;
+};
+
+// Vehicle parameters given inline (problem file "parameters"): each replaces the value of
+// the model preset (vehicle_model.h, same names and units).
+struct VehicleParameters {
+  std::optional<double> mass, arm_length, thrust_coefficient, moment_coefficient, motor_gain, min_rotor_speed,
+      max_rotor_speed, max_tilt, max_body_rate_xy, max_yaw_rate;
+  std::optional<std::array<double, 9>> inertia;  // row-major 3 × 3, kg m²
+  std::optional<std::array<double, 3>> collision_box;
+};
+
+// §6.3.3 safety thresholds on per-axis peaks |dᵈx_a/dtᵈ| (d = 1..4); a plan exceeding one is
+// re-planned with the final velocity free, and reported unsafe if that exceeds one too.
+struct SafetyThresholds {
+  std::optional<double> velocity, acceleration, jerk, snap;  // m/s, m/s², m/s³, m/s⁴
+  bool any() const { return velocity || acceleration || jerk || snap; }
+  // By derivative order 1..4.
+  const std::optional<double>& of_order(int derivative) const;
+};
+
+struct Vehicle {
+  std::string id;
+  std::string model = "hummingbird";
+  VehicleParameters parameters;
+  SafetyThresholds safety;
+  std::vector<Keyframe> keyframes;
+  std::vector<Corridor> corridors;
+  std::vector<PolytopeCorridor> polytopes;
+  std::vector<DerivativeBound> bounds;
+
+  bool has_inequalities() const { return !corridors.empty() || !polytopes.empty() || !bounds.empty(); }
+};
+
+// Segment-time optimisation (§6.2.1, (6.6)) of every vehicle, each on its own: the keyframe
+// times (except the first, pinned ones and, with a fixed total, the last) become a guess.
+// Methods in segment_times.h. Enum values travel in files: they only grow at the end.
+enum class SegmentTimeMethod { kFiniteDifference = 0, kGradient = 1, kLbfgs = 2, kNlopt = 3 };
+const char* to_string(SegmentTimeMethod method);  // "finite_difference", "gradient", "lbfgs", "nlopt"
+// The method of that name (as to_string gives), or nullopt; `known` lists the names.
+std::optional<SegmentTimeMethod> segment_time_method(std::string_view name, std::string* known = nullptr);
+
+struct TimeOptimization {
+  bool optimize = false;
+  // The total time t_m: the keyframe times, scaled between the pinned ones to fit it, give
+  // the initial guess. Absent: the span of the keyframe times.
+  std::optional<double> total;
+  // k_T ≥ 0. Positive: minimise cost + k_T Σ T_w with the total free (the last keyframe's
+  // time moves unless pinned); `total` is then only the initial guess.
+  double time_penalty = 0.0;
+  SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
+};
+
+// A convex obstacle (thesis §7.2.3), optionally moving: at time t its shape is `shape`
+// translated by velocity · t, or by the offset interpolated linearly in `path` (clamped to
+// its ends) — a time-varying n_of(t_k), s_of(t_k).
+struct Obstacle {
+  std::string id;
+  geometry::ConvexPolytope shape;
+  std::array<double, 3> velocity{};  // m/s
+  std::vector<std::pair<double, std::array<double, 3>>> path;  // (t, offset m), times increasing
+
+  std::array<double, 3> offset(double time) const;
+  geometry::ConvexPolytope at(double time) const { return shape.translated(Eigen::Vector3d(offset(time).data())); }
+};
+
+// How obstacles are imposed (§7.2.4): the vehicle's position keeps out of every obstacle,
+// inflated by the vehicle's collision box and `margin`, at `steps_per_segment` times inside
+// each segment (t_w + k/(n_k+1) T_w) and at the keyframes; with `overlap`, consecutive steps
+// stay within the box size of each other (7.6). Search limits of the branch and bound.
+struct CollisionOptions {
+  int steps_per_segment = 16;  // n_k
+  bool overlap = true;
+  double margin = 0.05;        // m
+  // The clearance check (FCL) of the real shape: the vehicle's collision box, or the
+  // tip-to-tip cylinder; samples close enough that the motion between them is at most
+  // `check_resolution`.
+  bool cylinder = false;
+  double check_resolution = 1e-3;  // m
+  double time_limit_s = 10.0;
+  long node_limit = 200000;
+  double relative_gap = 1e-6;
+};
+
+struct Problem {
+  Basis basis;
+  std::vector<Vehicle> vehicles;
+  TimeOptimization time;
+  std::vector<Obstacle> obstacles;
+  CollisionOptions collision;
+};
+
+// One reason a problem cannot be planned, with the JSON path of the field at fault
+// ("vehicles[0].keyframes[2].t"), in file vocabulary, so file and code users read the same.
+struct ValidationError {
+  std::string path;
+  std::string reason;
+};
+std::string to_string(const ValidationError& error);
+
+// The starting keyframe times that `time` asks for: with `total`, the keyframe times scaled,
+// between pinned keyframes, to end at t_0 + total; otherwise the vehicle as it is.
+Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time);
+
+}  // namespace snapplan::planner

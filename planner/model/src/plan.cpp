@@ -1,0 +1,174 @@
+#include "snapplan/planner/model/plan.h"
+
+#include "snapplan/planner/polynomial/polynomial_scaling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace snapplan::planner {
+
+std::string_view to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kNotRun: return "not_run";
+    case PlanStatus::kOptimal: return "optimal";
+    case PlanStatus::kInvalid: return "invalid";
+    case PlanStatus::kSolverFailed: return "solver_failed";
+    case PlanStatus::kInfeasible: return "infeasible";
+    case PlanStatus::kUnsafe: return "unsafe";
+    case PlanStatus::kFeasible: return "feasible";
+    case PlanStatus::kTimeout: return "timeout";
+    case PlanStatus::kCollision: return "collision";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kFeasible: return "feasible";
+    case Verdict::kInfeasible: return "infeasible";
+    case Verdict::kUndetermined: return "undetermined";
+  }
+  return "unknown";
+}
+
+std::optional<Verdict> verdict_from_string(std::string_view name) {
+  for (Verdict v : {Verdict::kFeasible, Verdict::kInfeasible, Verdict::kUndetermined})
+    if (to_string(v) == name) return v;
+  return std::nullopt;
+}
+
+namespace {
+
+void write_feasibility(std::ostream& out, const FeasibilityReport& report) {
+  out << "    feasibility: " << to_string(report.verdict) << " (" << report.samples << " flatness-map samples";
+  if (report.free_fall_samples) out << ", " << report.free_fall_samples << " in free fall";
+  if (report.yaw_singular_samples) out << ", " << report.yaw_singular_samples << " at the yaw singularity";
+  out << ")";
+  if (const Peak* worst = report.worst()) out << ", nearest limit: " << worst->quantity;
+  out << "\n";
+  if (report.applied_time_scale != 1.0) out << "      slowed by alpha = " << report.applied_time_scale << " to fit the limits\n";
+  if (report.minimum_time_scale)
+    out << "      minimal feasible time scale alpha* = " << *report.minimum_time_scale
+        << (*report.minimum_time_scale < 1.0 ? " (it could fly faster)" : "") << "\n";
+  for (const Peak& peak : report.peaks) {
+    out << "      " << peak.quantity << " " << peak.value << " " << peak.unit << " at t = " << peak.time << " s";
+    if (peak.limit) {
+      out << ", limit " << (peak.minimum ? ">= " : "<= ") << *peak.limit << ": " << to_string(*peak.verdict);
+      if (peak.verdict == Verdict::kInfeasible) out << " by " << peak.excess() << " " << peak.unit;
+      if (peak.verdict == Verdict::kUndetermined) out << " (bound " << peak.bound << ")";
+    }
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+std::string Plan::brief() const {
+  std::ostringstream out;
+  out << to_string(status);
+  if (ok()) {
+    out << ": " << vehicles.size() << " vehicle(s), cost " << cost << ", yaw cost " << yaw_cost
+        << ", solved in " << solve_time_s * 1e3 << " ms";
+  } else {
+    out << ": " << message;
+  }
+  return out.str();
+}
+
+std::string Plan::report() const {
+  std::ostringstream out;
+  out << brief() << "\n";
+  for (const ValidationError& error : errors) out << "  " << to_string(error) << "\n";
+  for (const VehiclePlan& vehicle : vehicles) {
+    const PiecewisePolynomial& x = vehicle.axis(Axis::kX);
+    out << "  " << vehicle.id << " (" << vehicle.model << "): " << x.segment_count()
+        << " segment(s), t = " << vehicle.start_time() << " .. " << vehicle.end_time()
+        << " s, cost " << vehicle.cost << ", yaw cost " << vehicle.yaw_cost << "\n";
+    const ConstraintViolations& v = vehicle.constraint_violation;
+    const std::pair<const char*, const std::optional<double>*> kinds[] = {
+        {"corridor", &v.corridor}, {"polytope", &v.polytope}, {"derivative bound", &v.derivative_bound}};
+    for (const auto& [name, worst] : kinds)
+      if (*worst) out << "    worst " << name << " violation (dense check): " << **worst << "\n";
+    if (const auto& times = vehicle.segment_times) {
+      out << "    segment times (" << to_string(times->method) << "): cost " << times->initial_cost << " -> "
+          << times->cost;
+      if (times->time_penalty > 0.0)
+        out << ", objective with time penalty " << times->time_penalty << ": " << times->initial_objective << " -> "
+            << times->objective;
+      out << " in " << times->iterations << " iteration(s), " << times->solves << " QP solves"
+          << (times->converged ? "" : " (iteration limit: not converged)") << "\n      T =";
+      for (double T : times->durations) out << " " << T;
+      out << " s (from";
+      for (double T : times->initial_durations) out << " " << T;
+      out << ")\n";
+    }
+    if (const auto& safety = vehicle.safety) {
+      const SafetyCheck& chosen = safety->fallback_used ? *safety->fallback : safety->planned;
+      out << "    safety (6.3.3): " << (chosen.safe() ? "within the thresholds" : "UNSAFE")
+          << (safety->fallback_used ? " with the final velocity free (the keyframes' plan exceeded them)" : "") << "\n";
+      for (const SafetyCheck* check : {&safety->planned, safety->fallback ? &*safety->fallback : nullptr})
+        if (check)
+          for (const std::string& reason : check->exceeded)
+            out << "      " << (check == &safety->planned ? "planned: " : "fallback: ") << reason << "\n";
+    }
+    if (const auto& s = vehicle.obstacle_search) {
+      out << "    obstacles: " << s->status << ", cost " << s->cost << ", bound " << s->bound << ", gap " << 100 * s->gap
+          << " %; " << s->nodes << " nodes, " << s->qp_iterations << " QP iterations, pairs added " << s->rounds << " time(s), "
+          << s->disjunctions_used << " of " << s->disjunctions << " (obstacle, step) disjunctions used\n"
+          << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3 << " ms, total "
+          << s->time_s * 1e3 << " ms; n_c = " << s->n_c << " (7.9), n_b = " << s->n_b << " (7.10), "
+          << s->face_binaries << " big-M binaries (7.5)\n";
+    }
+    if (const auto& c = vehicle.clearance) {
+      out << "    clearance (FCL, vehicle " << c->shape << "): ";
+      if (c->collision) out << "COLLISION with \"" << c->collision_obstacle << "\" at t = " << c->collision_time << " s";
+      else out << c->clearance << " m from \"" << c->obstacle << "\" at t = " << c->time << " s, at least " << c->lower_bound << " m everywhere";
+      out << " (" << c->samples << " samples every " << c->spacing * 1e3 << " ms)\n";
+    }
+    if (const auto& report = vehicle.feasibility) write_feasibility(out, *report);
+  }
+  if (ok()) {
+    out << "  " << statistics.variables << " variables, " << statistics.constraints
+        << " equality constraints, " << statistics.factorizations << " factorisation(s), KKT residual "
+        << statistics.kkt_residual << "\n";
+    if (statistics.inequalities > 0)
+      out << "  " << statistics.inequalities << " sampled inequalities, " << statistics.active_constraints
+          << " active, " << statistics.qp_iterations << " QP iterations\n";
+  }
+  return out.str();
+}
+
+VehiclePlan time_scaled(const VehiclePlan& plan, double alpha) {
+  if (!(alpha > 0.0) || !std::isfinite(alpha))
+    throw std::invalid_argument("time_scaled: the time scale must be positive and finite");
+  VehiclePlan scaled = plan;
+  const double origin = plan.start_time();
+  for (PiecewisePolynomial& axis : scaled.axes) axis = time_scaled(axis, alpha, origin);
+  scaled.cost = 0.0;
+  for (int axis = 0; axis < 3; ++axis) scaled.cost += scaled.axes[axis].cost();
+  scaled.yaw_cost = scaled.axis(Axis::kYaw).cost();
+  // Corridors and polytopes constrain the path, which time scaling keeps: their dense check
+  // still holds. Derivative bounds scale by α⁻ᵈ: that check no longer applies.
+  scaled.constraint_violation.derivative_bound.reset();
+  scaled.feasibility.reset();
+  scaled.safety.reset();
+  scaled.clearance.reset();  // obstacles may move: the check belongs to the times it was made at
+  return scaled;
+}
+
+void SolveStatistics::add(const SolveStatistics& part) {
+  variables += part.variables;
+  constraints += part.constraints;
+  factorizations += part.factorizations;
+  refinement_steps = std::max(refinement_steps, part.refinement_steps);
+  kkt_residual = std::max(kkt_residual, part.kkt_residual);
+  inequalities += part.inequalities;
+  active_constraints += part.active_constraints;
+  qp_iterations += part.qp_iterations;
+  reused_solutions += part.reused_solutions;
+  if (!part.qp_solver.empty()) qp_solver = part.qp_solver;
+}
+
+}  // namespace snapplan::planner

@@ -1,0 +1,88 @@
+#include "snapplan/planner/model/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace snapplan::planner {
+
+const char* axis_name(int axis) {
+  static constexpr const char* kNames[kAxisCount] = {"x", "y", "z", "yaw"};
+  return kNames[axis];
+}
+
+const char* to_string(SegmentTimeMethod method) {
+  switch (method) {
+    case SegmentTimeMethod::kFiniteDifference: return "finite_difference";
+    case SegmentTimeMethod::kGradient: return "gradient";
+    case SegmentTimeMethod::kLbfgs: return "lbfgs";
+    case SegmentTimeMethod::kNlopt: return "nlopt";
+  }
+  return "unknown";
+}
+
+std::optional<SegmentTimeMethod> segment_time_method(std::string_view name, std::string* known) {
+  constexpr SegmentTimeMethod kMethods[] = {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
+                                            SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt};
+  if (known) known->clear();
+  for (SegmentTimeMethod method : kMethods) {
+    if (name == to_string(method)) return method;
+    if (known) *known += (known->empty() ? "" : ", ") + std::string(to_string(method));
+  }
+  return std::nullopt;
+}
+
+Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time) {
+  if (!time.total) return vehicle;
+  Vehicle scaled = vehicle;
+  auto& keyframes = scaled.keyframes;
+  const int m = static_cast<int>(keyframes.size()) - 1;
+  const double t0 = keyframes.front().time;
+  const double end = t0 + *time.total;
+  // Between consecutive anchors (t_0, pinned keyframes, the new end), the keyframes keep
+  // their relative positions.
+  std::vector<int> anchors{0};
+  for (int i = 1; i < m; ++i)
+    if (keyframes[i].time_fixed) anchors.push_back(i);
+  anchors.push_back(m);
+  std::vector<double> original;
+  for (const Keyframe& keyframe : vehicle.keyframes) original.push_back(keyframe.time);
+  keyframes[m].time = end;
+  for (size_t a = 0; a + 1 < anchors.size(); ++a) {
+    const int i0 = anchors[a], i1 = anchors[a + 1];
+    const double scale = (keyframes[i1].time - keyframes[i0].time) / (original[i1] - original[i0]);
+    for (int i = i0 + 1; i < i1; ++i) keyframes[i].time = keyframes[i0].time + scale * (original[i] - original[i0]);
+  }
+  return scaled;
+}
+
+std::string to_string(const ValidationError& error) {
+  return (error.path.empty() ? std::string("(problem)") : error.path) + ": " + error.reason;
+}
+
+const std::optional<double>& SafetyThresholds::of_order(int derivative) const {
+  switch (derivative) {
+    case 1: return velocity;
+    case 2: return acceleration;
+    case 3: return jerk;
+    case 4: return snap;
+  }
+  throw std::invalid_argument("safety thresholds exist for derivative orders 1 to 4");
+}
+
+std::array<double, 3> Obstacle::offset(double time) const {
+  std::array<double, 3> at{};
+  if (path.empty()) {
+    for (int a = 0; a < 3; ++a) at[a] = velocity[a] * time;
+    return at;
+  }
+  if (time <= path.front().first) return path.front().second;
+  if (time >= path.back().first) return path.back().second;
+  size_t i = 1;
+  while (path[i].first < time) ++i;
+  const double u = (time - path[i - 1].first) / (path[i].first - path[i - 1].first);
+  for (int a = 0; a < 3; ++a) at[a] = (1 - u) * path[i - 1].second[a] + u * path[i].second[a];
+  return at;
+}
+
+}  // namespace snapplan::planner

@@ -1,0 +1,346 @@
+#include "snapplan/planner/model/validation.h"
+
+#include "snapplan/geometry/clearance.h"
+#include "snapplan/planner/model/vehicle_model.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace snapplan::planner {
+
+namespace {
+
+std::string keyframe_path(size_t vehicle, size_t keyframe) {
+  return "vehicles[" + std::to_string(vehicle) + "].keyframes[" + std::to_string(keyframe) + "]";
+}
+
+// True when a nonzero polynomial q of degree < k meets q⁽ʲ⁾(t_i) = 0 for every fixed
+// (keyframe i, order j) of the axis. Such a q has zero cost and satisfies the homogeneous
+// constraints, and continuity glues the segments into one polynomial, so the minimiser
+// would not be unique (see MinSnapProblem). Time is mapped to u ∈ [−1, 1] for conditioning.
+bool axis_is_underdetermined(const std::vector<Keyframe>& keyframes, int axis, int k) {
+  // Fast path: values at k distinct times determine a polynomial of degree < k.
+  int fixed_positions = 0;
+  for (const Keyframe& keyframe : keyframes) fixed_positions += keyframe.fixed[axis][0].has_value() ? 1 : 0;
+  if (fixed_positions >= k) return false;
+  const double t0 = keyframes.front().time;
+  const double half = 0.5 * (keyframes.back().time - t0);
+  std::vector<Eigen::RowVectorXd> rows;
+  for (const Keyframe& keyframe : keyframes) {
+    const double u = (keyframe.time - t0) / half - 1.0;
+    for (int order = 0; order <= kMaxFixedOrder && order < k; ++order) {
+      if (!keyframe.fixed[axis][order]) continue;
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(k);
+      for (int power = order; power < k; ++power) {
+        double value = std::pow(u, power - order);
+        for (int i = power - order + 1; i <= power; ++i) value *= i;
+        row[power] = value;
+      }
+      rows.push_back(row / row.norm());
+    }
+  }
+  if (static_cast<int>(rows.size()) < k) return true;
+  Eigen::MatrixXd matrix(rows.size(), k);
+  for (size_t r = 0; r < rows.size(); ++r) matrix.row(static_cast<Eigen::Index>(r)) = rows[r];
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(matrix);
+  qr.setThreshold(1e-10);
+  return qr.rank() < k;
+}
+
+int fixed_count(const FixedValues& values) {
+  int count = 0;
+  for (const auto& value : values) count += value.has_value() ? 1 : 0;
+  return count;
+}
+
+void validate_inequalities(const Vehicle& vehicle, const std::string& path, std::vector<ValidationError>& errors) {
+  auto error = [&errors](std::string where, std::string reason) { errors.push_back({std::move(where), std::move(reason)}); };
+  const int segments = static_cast<int>(vehicle.keyframes.size()) - 1;
+  auto check_segment = [&](const std::string& where, int segment) {
+    if (segment < 0 || segment >= segments) {
+      error(where, "unknown segment " + std::to_string(segment) + " (this vehicle has segments 0.." +
+                       std::to_string(segments - 1) + ")");
+      return false;
+    }
+    return true;
+  };
+  auto check_samples = [&](const std::string& where, int samples) {
+    if (samples < 1 || samples > kMaxSamples)
+      error(where, "must be from 1 to " + std::to_string(kMaxSamples) + ", got " + std::to_string(samples));
+  };
+  for (size_t c = 0; c < vehicle.corridors.size(); ++c) {
+    const Corridor& corridor = vehicle.corridors[c];
+    const std::string where = path + ".corridors[" + std::to_string(c) + "]";
+    check_samples(where + ".samples", corridor.samples);
+    if (!(corridor.half_width > 0.0) || corridor.half_width > kMaxMagnitude)
+      error(where + ".half_width", "must be positive (and at most 1e9 m)");
+    if (!check_segment(where + ".segment", corridor.segment)) continue;
+    double distance = 0.0;
+    bool fixed = true;
+    for (int a = 0; a < 3; ++a) {
+      const auto& start = vehicle.keyframes[corridor.segment].fixed[a][0];
+      const auto& end = vehicle.keyframes[corridor.segment + 1].fixed[a][0];
+      fixed = fixed && start && end;
+      if (start && end) distance = std::max(distance, std::abs(*end - *start));
+    }
+    if (!fixed) error(where, "a corridor needs the positions of both its keyframes fixed in x, y and z");
+    else if (distance < 1e-9) error(where, "a corridor needs distinct keyframe positions (it follows the line between them)");
+  }
+  for (size_t q = 0; q < vehicle.polytopes.size(); ++q) {
+    const PolytopeCorridor& polytope = vehicle.polytopes[q];
+    const std::string where = path + ".polytopes[" + std::to_string(q) + "]";
+    check_samples(where + ".samples", polytope.samples);
+    check_segment(where + ".segment", polytope.segment);
+    if (polytope.normals.empty()) error(where + ".A", "needs at least one face");
+    if (polytope.normals.size() != polytope.offsets.size())
+      error(where + ".b", "needs one entry per row of A (" + std::to_string(polytope.normals.size()) + ")");
+    for (size_t r = 0; r < polytope.normals.size(); ++r) {
+      double norm = 0.0;
+      bool finite = true;
+      for (double value : polytope.normals[r]) {
+        norm += value * value;
+        finite = finite && std::abs(value) <= kMaxMagnitude;
+      }
+      if (!finite || !(norm > 0.0)) error(where + ".A[" + std::to_string(r) + "]", "must be a finite, nonzero normal");
+      if (r < polytope.offsets.size() && !(std::abs(polytope.offsets[r]) <= kMaxMagnitude))
+        error(where + ".b[" + std::to_string(r) + "]", "must be finite (within ±1e9)");
+    }
+  }
+  for (size_t i = 0; i < vehicle.bounds.size(); ++i) {
+    const DerivativeBound& bound = vehicle.bounds[i];
+    const std::string where = path + ".bounds[" + std::to_string(i) + "]";
+    check_samples(where + ".samples", bound.samples);
+    if (bound.derivative < 1 || bound.derivative > 3)
+      error(where + ".derivative", "must be velocity, acceleration or jerk");
+    bool any = false;
+    for (int a = 0; a < 3; ++a) {
+      for (const auto* limit : {&bound.min[a], &bound.max[a]})
+        if (*limit && !(std::abs(**limit) <= kMaxMagnitude))
+          error(where, std::string("limit of axis ") + axis_name(a) + " is not finite or exceeds ±1e9");
+      any = any || bound.min[a] || bound.max[a];
+      if (bound.min[a] && bound.max[a] && *bound.min[a] > *bound.max[a])
+        error(where + ".min[" + std::to_string(a) + "]", "exceeds max[" + std::to_string(a) + "]");
+    }
+    if (!any) error(where, "gives no limit: set min or max for at least one axis");
+    for (size_t j = 0; j < bound.segments.size(); ++j)
+      check_segment(where + ".segments[" + std::to_string(j) + "]", bound.segments[j]);
+  }
+}
+
+
+void validate_obstacles(const Problem& problem, std::vector<ValidationError>& errors) {
+  std::set<std::string> ids;
+  for (size_t o = 0; o < problem.obstacles.size(); ++o) {
+    const Obstacle& obstacle = problem.obstacles[o];
+    const std::string path = "obstacles[" + std::to_string(o) + "]";
+    if (obstacle.id.empty()) errors.push_back({path + ".id", "must be a non-empty string"});
+    else if (!ids.insert(obstacle.id).second) errors.push_back({path + ".id", "\"" + obstacle.id + "\" is used twice"});
+    if (obstacle.shape.faces() == 0 || !obstacle.shape.normals.allFinite() || !obstacle.shape.offsets.allFinite())
+      errors.push_back({path, "needs a shape with finite faces (box, polytope or vertices)"});
+    else if (geometry::polytope_vertices(obstacle.shape).empty())
+      errors.push_back({path, "must be a bounded polytope with volume (the clearance check needs its vertices)"});
+    for (double v : obstacle.velocity)
+      if (!std::isfinite(v) || std::abs(v) > kMaxMagnitude) errors.push_back({path + ".velocity", "must be finite"});
+    if (!obstacle.path.empty() && obstacle.velocity != std::array<double, 3>{})
+      errors.push_back({path + ".path", "give a velocity or a path, not both"});
+    for (size_t i = 0; i < obstacle.path.size(); ++i) {
+      const auto& [time, offset] = obstacle.path[i];
+      const std::string where = path + ".path[" + std::to_string(i) + "]";
+      if (!std::isfinite(time) || (i > 0 && !(time > obstacle.path[i - 1].first)))
+        errors.push_back({where + ".t", "times must be finite and strictly increasing"});
+      for (double value : offset)
+        if (!std::isfinite(value)) errors.push_back({where + ".offset", "must be finite"});
+    }
+  }
+  const CollisionOptions& c = problem.collision;
+  if (c.steps_per_segment < 1 || c.steps_per_segment > 200)
+    errors.push_back({"collision.steps_per_segment", "must be an integer from 1 to 200"});
+  if (!(c.margin >= 0.0) || !std::isfinite(c.margin)) errors.push_back({"collision.margin", "must be a finite number >= 0"});
+  if (!(c.time_limit_s > 0.0)) errors.push_back({"collision.time_limit_s", "must be positive"});
+  if (c.node_limit < 1) errors.push_back({"collision.node_limit", "must be at least 1"});
+  if (!(c.check_resolution > 0.0) || !std::isfinite(c.check_resolution))
+    errors.push_back({"collision.check_resolution", "must be a positive number (m)"});
+  if (!(c.relative_gap >= 0.0) || !std::isfinite(c.relative_gap))
+    errors.push_back({"collision.relative_gap", "must be a finite number >= 0"});
+  if (!problem.obstacles.empty() && problem.time.optimize)
+    errors.push_back({"time.optimize", "segment-time optimisation with obstacles is not supported yet"});
+}
+
+// A keyframe whose whole position is fixed inside an inflated obstacle can never be met.
+void validate_against_obstacles(const Problem& problem, size_t v, const std::string& path,
+                                std::vector<ValidationError>& errors) {
+  const Vehicle& vehicle = problem.vehicles[v];
+  if (!is_known_vehicle_model(vehicle.model)) return;
+  const VehicleModel model = vehicle_model(vehicle);
+  const Eigen::Vector3d size(model.collision_box.data());
+  for (size_t k = 0; k < vehicle.keyframes.size(); ++k) {
+    const Keyframe& keyframe = vehicle.keyframes[k];
+    if (!keyframe.fixed[0][0] || !keyframe.fixed[1][0] || !keyframe.fixed[2][0]) continue;
+    const Eigen::Vector3d p(*keyframe.fixed[0][0], *keyframe.fixed[1][0], *keyframe.fixed[2][0]);
+    for (const Obstacle& obstacle : problem.obstacles)
+      if (obstacle.at(keyframe.time).inflated(size, problem.collision.margin).contains(p, -1e-9)) {
+        std::ostringstream reason;
+        reason << "at t = " << keyframe.time << " s the position is inside obstacle \"" << obstacle.id
+               << "\" inflated by the vehicle's collision box and collision.margin: no plan can meet it";
+        errors.push_back({path + ".keyframes[" + std::to_string(k) + "].position", reason.str()});
+      }
+  }
+}
+
+}  // namespace
+
+std::vector<ValidationError> validate(const Problem& problem) {
+  std::vector<ValidationError> errors;
+  auto error = [&errors](std::string path, std::string reason) {
+    errors.push_back({std::move(path), std::move(reason)});
+  };
+
+  const Basis& basis = problem.basis;
+  bool basis_ok = true;
+  if (basis.minimize_derivative < 2 || basis.minimize_derivative > kMaxFixedOrder + 1) {
+    error("basis.minimize_derivative",
+          "must be an integer from 2 to 5 (4 = snap; rest at the ends fixes orders 1..k_r-1, at most snap), got " + std::to_string(basis.minimize_derivative));
+    basis_ok = false;
+  }
+  if (basis.yaw_minimize_derivative < 1 || basis.yaw_minimize_derivative > 3) {
+    error("basis.yaw_minimize_derivative",
+          "must be an integer from 1 to 3 (2 = yaw acceleration; files fix yaw up to its second derivative), got " +
+              std::to_string(basis.yaw_minimize_derivative));
+    basis_ok = false;
+  }
+  if (basis_ok) {
+    const int k = std::max(basis.minimize_derivative, basis.yaw_minimize_derivative);
+    if (basis.coefficients < 2 * k || basis.coefficients > kMaxCoefficients) {
+      error("basis.coefficients",
+            "must be from " + std::to_string(2 * k) + " (2·k_r, the fewest that meet rest-to-rest "
+            "conditions on one segment) to " + std::to_string(kMaxCoefficients) + ", got " +
+                std::to_string(basis.coefficients));
+      basis_ok = false;
+    }
+  }
+
+  const TimeOptimization& time = problem.time;
+  if (time.total && !(*time.total > 0.0 && *time.total <= kMaxMagnitude))
+    error("time.total", "must be a positive number of seconds up to 1e9");
+  if (!(time.time_penalty >= 0.0 && time.time_penalty <= kMaxMagnitude))
+    error("time.time_penalty", "must be a non-negative number up to 1e9");
+  if (!time.optimize && time.total) error("time.total", "has effect only with \"optimize\": true");
+  if (!time.optimize && time.time_penalty > 0.0) error("time.time_penalty", "has effect only with \"optimize\": true");
+
+  if (problem.vehicles.empty()) error("vehicles", "must list at least one vehicle");
+  std::set<std::string> ids;
+  for (size_t v = 0; v < problem.vehicles.size(); ++v) {
+    const Vehicle& vehicle = problem.vehicles[v];
+    const std::string path = "vehicles[" + std::to_string(v) + "]";
+    if (vehicle.id.empty()) error(path + ".id", "must be a non-empty string");
+    else if (!ids.insert(vehicle.id).second)
+      error(path + ".id", "duplicate vehicle id \"" + vehicle.id + "\"");
+    if (!is_known_vehicle_model(vehicle.model)) {
+      std::string known;
+      for (auto name : vehicle_model_names()) known += (known.empty() ? "" : ", ") + std::string(name);
+      error(path + ".model", "unknown vehicle model \"" + vehicle.model + "\" (known: " + known + ")");
+    } else {
+      for (auto& e : vehicle_model(vehicle).validate(path + ".parameters")) errors.push_back(std::move(e));
+    }
+    const char* threshold_names[] = {"velocity", "acceleration", "jerk", "snap"};
+    for (int d = 1; d <= 4; ++d)
+      if (const auto& threshold = vehicle.safety.of_order(d); threshold && !(*threshold > 0.0))
+        error(path + ".safety." + threshold_names[d - 1], "a safety threshold must be positive");
+    const auto& keyframes = vehicle.keyframes;
+    if (keyframes.size() < 2) {
+      error(path + ".keyframes", "needs at least two keyframes, got " + std::to_string(keyframes.size()));
+      continue;
+    }
+    bool times_ok = true;
+    for (size_t i = 0; i < keyframes.size(); ++i) {
+      const Keyframe& keyframe = keyframes[i];
+      const std::string kpath = keyframe_path(v, i);
+      if (!std::isfinite(keyframe.time) || std::abs(keyframe.time) > kMaxMagnitude) {
+        error(kpath + ".t", "must be a finite number within ±1e9 s");
+        times_ok = false;
+      } else if (i > 0 && std::isfinite(keyframes[i - 1].time)) {
+        const double gap = keyframe.time - keyframes[i - 1].time;
+        if (gap <= 0.0) {
+          std::ostringstream reason;
+          reason << "times must increase strictly: " << keyframe.time << " follows "
+                 << keyframes[i - 1].time;
+          error(kpath + ".t", reason.str());
+          times_ok = false;
+        } else if (gap < kMinSegmentDuration || !std::isfinite(gap)) {
+          std::ostringstream reason;
+          reason << "segment " << i - 1 << " lasts " << gap << " s, less than the minimum "
+                 << kMinSegmentDuration << " s";
+          error(kpath + ".t", reason.str());
+          times_ok = false;
+        }
+      }
+      for (int axis = 0; axis < kAxisCount; ++axis)
+        for (int order = 0; order <= kMaxFixedOrder; ++order) {
+          const auto& value = keyframe.fixed[axis][order];
+          if (value && !(std::abs(*value) <= kMaxMagnitude))
+            error(kpath, std::string("fixed value of axis ") + axis_name(axis) + ", derivative " +
+                             std::to_string(order) + " is not finite or exceeds ±1e9");
+        }
+    }
+    if (times_ok && time.optimize && time.total) {
+      // Pinned keyframes keep their times: they must fall inside the new span.
+      const double end = keyframes.front().time + *time.total;
+      for (size_t i = 1; i < keyframes.size(); ++i) {
+        if (!keyframes[i].time_fixed) continue;
+        const bool last = i + 1 == keyframes.size();
+        if (last ? std::abs(keyframes[i].time - end) > 1e-12 * std::max(1.0, std::abs(end)) : keyframes[i].time >= end) {
+          std::ostringstream reason;
+          reason << "the pinned time " << keyframes[i].time << " s " << (last ? "differs from" : "is not before")
+                 << " the end t_0 + time.total = " << end << " s";
+          error(keyframe_path(v, i) + ".t_fixed", reason.str());
+          times_ok = false;
+        }
+      }
+    }
+    if (times_ok && time.optimize && time.total) {
+      const Vehicle scaled = initial_timing(vehicle, time);
+      for (size_t i = 1; i < keyframes.size(); ++i)
+        if (const double gap = scaled.keyframes[i].time - scaled.keyframes[i - 1].time; !(gap >= kMinSegmentDuration)) {
+          std::ostringstream reason;
+          reason << "scaled to time.total, segment " << i - 1 << " would last " << gap << " s, less than the minimum "
+                 << kMinSegmentDuration << " s";
+          error("time.total", reason.str());
+          times_ok = false;
+          break;
+        }
+    }
+    if (!basis_ok || !times_ok) continue;
+    // Fixed values at both ends of a segment constrain its n_p coefficients alone.
+    for (size_t i = 0; i + 1 < keyframes.size(); ++i)
+      for (int axis = 0; axis < kAxisCount; ++axis) {
+        const int count = fixed_count(keyframes[i].fixed[axis]) + fixed_count(keyframes[i + 1].fixed[axis]);
+        if (count > basis.coefficients)
+          error(keyframe_path(v, i + 1),
+                "segment " + std::to_string(i) + " (keyframes " + std::to_string(i) + " to " +
+                    std::to_string(i + 1) + ") has " + std::to_string(count) + " fixed values of axis " +
+                    axis_name(axis) + " at its ends, more than its " +
+                    std::to_string(basis.coefficients) + " coefficients: basis.coefficients must be at least " +
+                    std::to_string(count));
+      }
+    validate_inequalities(vehicle, path, errors);
+    if (!problem.obstacles.empty()) validate_against_obstacles(problem, v, path, errors);
+    for (int axis = 0; axis < kAxisCount; ++axis) {
+      const int k = basis.minimized_derivative(axis);
+      if (axis_is_underdetermined(keyframes, axis, k))
+        error(path + ".keyframes",
+              std::string("axis ") + axis_name(axis) + " is underdetermined: its fixed values admit a "
+              "nonzero polynomial of degree < " + std::to_string(k) +
+              " with zero cost, so the optimum is not unique; fix the value at more keyframes or "
+              "derivatives at the ends");
+    }
+  }
+  validate_obstacles(problem, errors);
+  return errors;
+}
+
+}  // namespace snapplan::planner

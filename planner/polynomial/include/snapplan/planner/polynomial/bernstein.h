@@ -1,0 +1,58 @@
+#pragma once
+// Polynomials in Bernstein form on u ∈ [0, 1], for certified extrema of polynomial
+// quantities along a plan segment (speed², ‖r̈ + g z_W‖², one axis's derivative, …).
+//
+//   f(u) = Σ_{k=0}^{N} b_k C(N, k) uᵏ (1 − u)^{N−k}
+//
+// Why this form: f on [0, 1] lies in the convex hull of its coefficients, so max_k b_k
+// bounds max f from above, b_0 = f(0) and b_N = f(1) are exact values, and de Casteljau
+// subdivision at u = ½ gives the coefficients on each half (a convex combination, stable).
+// Repeated subdivision makes the upper bound converge to the true maximum (quadratically
+// near a smooth interior maximum), so the maximum is found with a certificate:
+// the returned value is attained at the returned u, and no point of [0, 1] exceeds `bound`.
+//
+// Conversion from a plan segment never goes through power-basis coefficients (whose
+// shifted-Legendre expansion cancels ~8 digits at degree 14): the segment's derivative is
+// projected onto the Legendre polynomials by Gauss–Legendre quadrature (exact for its
+// degree), and each shifted Legendre polynomial has the integer Bernstein coefficients
+// L_p(2u − 1) = Σ_k (−1)^{p+k} C(p, k) B_k^p(u), raised to degree N by degree elevation.
+#include "snapplan/planner/polynomial/piecewise_polynomial.h"
+
+#include <Eigen/Dense>
+
+namespace snapplan::planner {
+
+class BernsteinPolynomial {
+ public:
+  BernsteinPolynomial() = default;
+  explicit BernsteinPolynomial(Eigen::VectorXd coefficients);
+
+  // dᵈx/dtᵈ of one segment as a function of u = (t − t_w)/T_w, degree n − 1.
+  static BernsteinPolynomial from_segment(const PiecewisePolynomial& polynomial, int segment, int derivative);
+  static BernsteinPolynomial constant(double value) { return BernsteinPolynomial(Eigen::VectorXd::Constant(1, value)); }
+
+  int degree() const { return static_cast<int>(coefficients_.size()) - 1; }
+  const Eigen::VectorXd& coefficients() const { return coefficients_; }
+  double operator()(double u) const;  // de Casteljau
+
+  BernsteinPolynomial elevated(int degree) const;  // the same polynomial, higher degree
+  BernsteinPolynomial operator+(const BernsteinPolynomial& other) const;
+  BernsteinPolynomial operator*(const BernsteinPolynomial& other) const;
+  BernsteinPolynomial operator*(double scale) const;
+
+ private:
+  Eigen::VectorXd coefficients_;
+};
+
+struct CertifiedExtremum {
+  double value = 0.0;  // f(u), attained
+  double u = 0.0;
+  double bound = 0.0;  // max: f ≤ bound on [0, 1]; min: f ≥ bound
+};
+
+// The maximum (minimum) of f on [0, 1] to within `tolerance`: bound − value ≤ tolerance
+// (unless max_nodes subdivisions run out first; the bound stays valid either way).
+CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance, int max_nodes = 20000);
+CertifiedExtremum certified_minimum(const BernsteinPolynomial& f, double tolerance, int max_nodes = 20000);
+
+}  // namespace snapplan::planner

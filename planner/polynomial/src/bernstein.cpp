@@ -1,0 +1,156 @@
+#include "snapplan/planner/polynomial/bernstein.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <stdexcept>
+#include <vector>
+
+namespace snapplan::planner {
+
+namespace {
+
+// C(n, k) as a double, from a Pascal table up to the degrees products reach (2 × 31 + …).
+double binomial(int n, int k) {
+  static const std::vector<std::vector<double>> table = [] {
+    std::vector<std::vector<double>> t(129);
+    for (int i = 0; i < 129; ++i) {
+      t[i].assign(i + 1, 1.0);
+      for (int j = 1; j < i; ++j) t[i][j] = t[i - 1][j - 1] + t[i - 1][j];
+    }
+    return t;
+  }();
+  if (n < 0 || n >= static_cast<int>(table.size())) throw std::invalid_argument("Bernstein degree above 128");
+  return k < 0 || k > n ? 0.0 : table[n][k];
+}
+
+// Coefficients on [0, ½] and [½, 1] (de Casteljau at ½).
+void split(const Eigen::VectorXd& b, Eigen::VectorXd& left, Eigen::VectorXd& right) {
+  const int n = static_cast<int>(b.size()) - 1;
+  Eigen::VectorXd work = b;
+  left.resize(n + 1);
+  right.resize(n + 1);
+  left[0] = work[0];
+  right[n] = work[n];
+  for (int level = 1; level <= n; ++level) {
+    for (int k = 0; k <= n - level; ++k) work[k] = 0.5 * (work[k] + work[k + 1]);
+    left[level] = work[0];
+    right[n - level] = work[n - level];
+  }
+}
+
+// Column p: the degree-(n−1) Bernstein coefficients of L_p(2u − 1), which in degree p are
+// (−1)^{p+j} C(p, j), raised by degree elevation. One table per n, built once.
+const Eigen::MatrixXd& legendre_to_bernstein(int n) {
+  constexpr int kLargest = 32;  // LegendreBasis allows n ≤ 32
+  static const std::vector<Eigen::MatrixXd> tables = [] {
+    std::vector<Eigen::MatrixXd> all(kLargest + 1);
+    for (int size = 1; size <= kLargest; ++size) {
+      const int degree = size - 1;
+      Eigen::MatrixXd& m = all[size];
+      m.setZero(size, size);
+      for (int p = 0; p < size; ++p)
+        for (int k = 0; k <= degree; ++k) {
+          for (int j = std::max(0, k - (degree - p)); j <= std::min(p, k); ++j)
+            m(k, p) += ((p + j) % 2 ? -1.0 : 1.0) * binomial(p, j) * binomial(p, j) * binomial(degree - p, k - j);
+          m(k, p) /= binomial(degree, k);
+        }
+    }
+    return all;
+  }();
+  if (n < 1 || n > kLargest) throw std::invalid_argument("Legendre series longer than 32 coefficients");
+  return tables[n];
+}
+
+}  // namespace
+
+BernsteinPolynomial::BernsteinPolynomial(Eigen::VectorXd coefficients) : coefficients_(std::move(coefficients)) {
+  if (coefficients_.size() == 0) throw std::invalid_argument("a Bernstein polynomial needs a coefficient");
+}
+
+BernsteinPolynomial BernsteinPolynomial::from_segment(const PiecewisePolynomial& polynomial, int segment,
+                                                      int derivative) {
+  const Eigen::VectorXd legendre = polynomial.legendre_series(segment, derivative);
+  return BernsteinPolynomial(legendre_to_bernstein(static_cast<int>(legendre.size())) * legendre);
+}
+
+double BernsteinPolynomial::operator()(double u) const {
+  Eigen::VectorXd work = coefficients_;
+  for (int level = 1; level <= degree(); ++level)
+    for (int k = 0; k <= degree() - level; ++k) work[k] = (1.0 - u) * work[k] + u * work[k + 1];
+  return work[0];
+}
+
+BernsteinPolynomial BernsteinPolynomial::elevated(int target) const {
+  const int m = degree();
+  if (target == m) return *this;
+  if (target < m) throw std::invalid_argument("degree elevation cannot lower the degree");
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(target + 1);
+  for (int k = 0; k <= target; ++k) {
+    for (int j = std::max(0, k - (target - m)); j <= std::min(m, k); ++j)
+      b[k] += binomial(m, j) * binomial(target - m, k - j) * coefficients_[j];
+    b[k] /= binomial(target, k);
+  }
+  return BernsteinPolynomial(std::move(b));
+}
+
+BernsteinPolynomial BernsteinPolynomial::operator+(const BernsteinPolynomial& other) const {
+  const int degree = std::max(this->degree(), other.degree());
+  return BernsteinPolynomial(elevated(degree).coefficients_ + other.elevated(degree).coefficients_);
+}
+
+BernsteinPolynomial BernsteinPolynomial::operator*(const BernsteinPolynomial& other) const {
+  const int m = degree(), n = other.degree();
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(m + n + 1);
+  for (int i = 0; i <= m; ++i)
+    for (int j = 0; j <= n; ++j) b[i + j] += binomial(m, i) * binomial(n, j) * coefficients_[i] * other.coefficients_[j];
+  for (int k = 0; k <= m + n; ++k) b[k] /= binomial(m + n, k);
+  return BernsteinPolynomial(std::move(b));
+}
+
+BernsteinPolynomial BernsteinPolynomial::operator*(double scale) const {
+  return BernsteinPolynomial(coefficients_ * scale);
+}
+
+CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance, int max_nodes) {
+  struct Node {
+    double upper, u0, u1;
+    Eigen::VectorXd b;
+    bool operator<(const Node& other) const { return upper < other.upper; }
+  };
+  CertifiedExtremum best;
+  const Eigen::VectorXd& b = f.coefficients();
+  best.value = b[0];
+  best.u = 0.0;
+  if (b[b.size() - 1] > best.value) {
+    best.value = b[b.size() - 1];
+    best.u = 1.0;
+  }
+  std::priority_queue<Node> open;
+  open.push({b.maxCoeff(), 0.0, 1.0, b});
+  for (int nodes = 0; !open.empty() && nodes < max_nodes; ++nodes) {
+    if (open.top().upper - best.value <= tolerance) break;
+    Node node = open.top();
+    open.pop();
+    Eigen::VectorXd left, right;
+    split(node.b, left, right);
+    const double middle = 0.5 * (node.u0 + node.u1);
+    if (right[0] > best.value) {  // the value at the middle
+      best.value = right[0];
+      best.u = middle;
+    }
+    open.push({left.maxCoeff(), node.u0, middle, std::move(left)});
+    open.push({right.maxCoeff(), middle, node.u1, std::move(right)});
+  }
+  best.bound = open.empty() ? best.value : std::max(best.value, open.top().upper);
+  return best;
+}
+
+CertifiedExtremum certified_minimum(const BernsteinPolynomial& f, double tolerance, int max_nodes) {
+  CertifiedExtremum negated = certified_maximum(f * -1.0, tolerance, max_nodes);
+  negated.value = -negated.value;
+  negated.bound = -negated.bound;
+  return negated;
+}
+
+}  // namespace snapplan::planner
