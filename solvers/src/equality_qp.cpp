@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-extern "C" {  // ldl.h lacks extern "C" (DEPENDENCIES.md)
+extern "C" {  // ldl.h lacks extern "C" (docs/dependencies.md)
 #include <amd.h>
 #include <ldl.h>
 }
@@ -191,282 +191,48 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
   const int n = static_cast<int>(hessian.rows());
   const int m = static_cast<int>(constraint_matrix.rows());
   const int rhs_count = static_cast<int>(linear_costs.cols());
-
   EqualityQpResult result;
   result.primal.setZero(n, rhs_count);
   result.multipliers.setZero(m, rhs_count);
 
-  // 1. Split the variables: E (diagonal-only positive Hessian column) and R (the rest).
-  Workspace& w = workspace_;  // buffers kept between solves: no allocation when sizes repeat
-  std::vector<int>& kept = w.kept;
-  std::vector<int>& eliminated = w.eliminated;
-  std::vector<int>& reduced_index = w.reduced_index;
-  std::vector<double>& eliminated_inverse_diagonal = w.inverse_diagonal;  // 1/D_e, by original index
-  kept.clear();
-  eliminated.clear();
-  reduced_index.assign(n, -1);
-  eliminated_inverse_diagonal.assign(n, 0.0);
-  for (int col = 0; col < n; ++col) {
-    const int begin = hessian.outerIndexPtr()[col], end = hessian.outerIndexPtr()[col + 1];
-    double diagonal = 0.0;
-    bool diagonal_only = true;
-    for (int i = begin; i < end; ++i) {
-      const double value = hessian.valuePtr()[i];
-      if (value == 0.0) continue;
-      if (hessian.innerIndexPtr()[i] == col) diagonal = value;
-      else diagonal_only = false;
-    }
-    if (diagonal_only && diagonal > 0.0) {
-      eliminated.push_back(col);
-      eliminated_inverse_diagonal[col] = 1.0 / diagonal;
-    } else {
-      reduced_index[col] = static_cast<int>(kept.size());
-      kept.push_back(col);
-    }
-  }
-  const int nr = static_cast<int>(kept.size());
-  const int size = nr + m;
-  result.eliminated_variables = static_cast<int>(eliminated.size());
-
-  // 2. The regularised reduced matrix (R) + diag(δI, −εI), both triangles, assembled
-  //    column by column in compressed form (rows come out sorted, no triplet sort).
-  w.transposed = constraint_matrix.transpose();  // row access to A
-  const SparseMatrix& transposed = w.transposed;
-  std::vector<int>& starts = w.starts;
-  std::vector<int>& rows = w.rows;
-  std::vector<double>& values = w.values;
-  starts.assign(1, 0);
-  rows.clear();
-  values.clear();
-  std::vector<std::pair<int, double>>& column = w.column;
-  for (int c = 0; c < nr; ++c) {
-    const int j = kept[c];
-    column.clear();
-    bool has_diagonal = false;
-    for (SparseMatrix::InnerIterator it(hessian, j); it; ++it) {
-      const int row = reduced_index[it.row()];
-      if (row < 0) continue;
-      const double value = it.value() + (row == c ? delta : 0.0);
-      has_diagonal = has_diagonal || row == c;
-      column.emplace_back(row, value);
-    }
-    if (!has_diagonal) column.emplace_back(c, delta);
-    std::sort(column.begin(), column.end());
-    for (const auto& [row, value] : column) {
-      rows.push_back(row);
-      values.push_back(value);
-    }
-    for (SparseMatrix::InnerIterator it(constraint_matrix, j); it; ++it) {
-      rows.push_back(nr + static_cast<int>(it.row()));
-      values.push_back(it.value());
-    }
-    starts.push_back(static_cast<int>(rows.size()));
-  }
-  std::vector<double>& accumulator = w.accumulator;
-  std::vector<char>& touched = w.touched;
-  std::vector<int>& touched_rows = w.touched_rows;
-  accumulator.assign(m, 0.0);
-  touched.assign(m, 0);
-  for (int r = 0; r < m; ++r) {
-    touched_rows.clear();
-    for (SparseMatrix::InnerIterator it(transposed, r); it; ++it) {
-      const int j = static_cast<int>(it.row());
-      if (reduced_index[j] >= 0) {  // A_R row r, as rows of this column
-        rows.push_back(reduced_index[j]);
-        values.push_back(it.value());
-        continue;
-      }
-      // −S column r: −Σ_e A_re A_se / D_e over the eliminated variables e of row r.
-      const double weight = it.value() * eliminated_inverse_diagonal[j];
-      for (SparseMatrix::InnerIterator jt(constraint_matrix, j); jt; ++jt) {
-        const int s = static_cast<int>(jt.row());
-        if (!touched[s]) {
-          touched[s] = 1;
-          touched_rows.push_back(s);
-        }
-        accumulator[s] -= weight * jt.value();
-      }
-    }
-    if (!touched[r]) {
-      touched[r] = 1;
-      touched_rows.push_back(r);
-    }
-    accumulator[r] -= epsilon;
-    std::sort(touched_rows.begin(), touched_rows.end());
-    for (int s : touched_rows) {
-      rows.push_back(nr + s);
-      values.push_back(accumulator[s]);
-      accumulator[s] = 0.0;
-      touched[s] = 0;
-    }
-    starts.push_back(static_cast<int>(rows.size()));
-  }
-  const bool same_pattern =
-      analysed_ && static_cast<int>(analysis_.column_starts.size()) == size + 1 &&
-      analysis_.column_starts == starts && analysis_.row_indices == rows;
-  if (!same_pattern) {
-    analysis_.column_starts = starts;
-    analysis_.row_indices = rows;
-    analyse(size, options_.ordering == KktOrdering::kBanded ? banded_order(constraint_matrix, reduced_index, nr)
-                                                            : std::vector<int>{});
-  }
-  result.reused_analysis = same_pattern;
-
-  // 3. Numeric factorisation.
-  Analysis& a = analysis_;
-  const int factor_nonzeros = a.factor_column_starts[size];
-  result.factor_nonzeros = factor_nonzeros;
-  std::vector<int>& factor_rows = w.factor_rows;
-  std::vector<int>& pattern = w.pattern;
-  std::vector<int>& flag = w.flag;
-  std::vector<double>& factor_values = w.factor_values;
-  std::vector<double>& diagonal = w.diagonal;
-  std::vector<double>& work = w.work;
-  factor_rows.resize(factor_nonzeros);
-  factor_values.resize(factor_nonzeros);
-  pattern.resize(size);
-  flag.resize(size);
-  diagonal.resize(size);
-  work.resize(size);
-  const int pivots = ldl_numeric(
-      size, a.column_starts.data(), a.row_indices.data(), values.data(), a.factor_column_starts.data(),
-      a.elimination_parent.data(), a.factor_column_counts.data(), factor_rows.data(), factor_values.data(),
-      diagonal.data(), work.data(), pattern.data(), flag.data(), a.permutation.data(),
-      a.inverse_permutation.data());
-  if (pivots != size) {
+  const int kept = split_variables(hessian);
+  result.eliminated_variables = n - kept;
+  assemble_reduced(hessian, constraint_matrix, kept, delta, epsilon);
+  result.reused_analysis = reuse_or_analyse(constraint_matrix, kept);
+  result.factor_nonzeros = analysis_.factor_column_starts[kept + m];
+  if (const int pivots = factorize(kept + m); pivots != kept + m) {
     result.status = EqualityQpStatus::kNumericalFailure;
     result.message = "zero pivot in LDL factorisation at column " + std::to_string(pivots);
     return result;
   }
-  std::vector<double>& permuted = w.permuted;
-  permuted.resize(size);
-  auto solve_regularised = [&](Eigen::VectorXd& v) {
-    ldl_perm(size, permuted.data(), v.data(), a.permutation.data());
-    ldl_lsolve(size, permuted.data(), a.factor_column_starts.data(), factor_rows.data(), factor_values.data());
-    ldl_dsolve(size, permuted.data(), diagonal.data());
-    ldl_ltsolve(size, permuted.data(), a.factor_column_starts.data(), factor_rows.data(), factor_values.data());
-    ldl_permt(size, v.data(), permuted.data(), a.permutation.data());
-  };
 
-  // 4. Per right-hand side: iterative refinement on the original system (K). Each step
-  //    computes the exact residual (r_x, r_λ) of (K) and the correction that (K) maps to it,
-  //    through (R): [r_R; r_λ − A_E D⁻¹ r_E] → (Δx_R, Δλ), then Δx_E = D⁻¹(r_E − A_Eᵀ Δλ).
-  //    The first step, from zero, is the plain solve.
-  const double hessian_norm = infinity_norm(hessian);
-  const double constraint_norm = infinity_norm(constraint_matrix);
+  // 4. Per right-hand side: iterative refinement on the original system (K).
+  const Norms norms{infinity_norm(hessian), infinity_norm(constraint_matrix)};
   bool all_converged = true;
   double worst_scaled_residual = 0.0;
-  Eigen::VectorXd& x = w.x;
-  Eigen::VectorXd& lambda = w.lambda;
-  Eigen::VectorXd& residual_x = w.residual_x;
-  Eigen::VectorXd& residual_lambda = w.residual_lambda;
-  Eigen::VectorXd& correction = w.correction;
-  x.resize(n);
-  lambda.resize(m);
-  residual_x.resize(n);
-  residual_lambda.resize(m);
-  correction.resize(size);
-  // r_x = −g − H x − Aᵀλ and r_λ = b − A x, in one pass over the columns.
-  // Accumulated in extended precision (long double): refinement with residuals more exact
-  // than the working precision converges to a solution accurate to working precision as long
-  // as cond(K)·ε_double < 1 (Wilkinson), instead of to a backward-stable one whose forward
-  // error grows with cond(K) — which matters for segments of very unequal durations.
-  std::vector<long double>& extended = w.extended_residual;
-  bool use_extended = false;  // switched on when refinement in double stagnates
-  auto update_residual = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& lambda, const auto& g, const auto& b) {
-    if (!use_extended) {
-      residual_lambda = b;
-      for (int col = 0; col < n; ++col) {
-        double value = -g[col];
-        for (SparseMatrix::InnerIterator it(hessian, col); it; ++it) value -= it.value() * x[it.row()];
-        const double xc = x[col];
-        for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
-          value -= it.value() * lambda[it.row()];
-          residual_lambda[it.row()] -= it.value() * xc;
-        }
-        residual_x[col] = value;
-      }
-      return;
-    }
-    extended.assign(b.data(), b.data() + m);
-    for (int col = 0; col < n; ++col) {
-      long double value = -static_cast<long double>(g[col]);
-      for (SparseMatrix::InnerIterator it(hessian, col); it; ++it)
-        value -= static_cast<long double>(it.value()) * x[it.row()];
-      const long double xc = x[col];
-      for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
-        value -= static_cast<long double>(it.value()) * lambda[it.row()];
-        extended[it.row()] -= static_cast<long double>(it.value()) * xc;
-      }
-      residual_x[col] = static_cast<double>(value);
-    }
-    for (int i = 0; i < m; ++i) residual_lambda[i] = static_cast<double>(extended[i]);
-  };
   for (int column = 0; column < rhs_count; ++column) {
-    use_extended = false;
-    const auto g = linear_costs.col(column);
-    const auto b = constraint_values.col(column);
-    x.setZero();
-    lambda.setZero();
-    residual_x = -g;  // the residual at (x, λ) = 0
-    residual_lambda = b;
-    double scaled = std::numeric_limits<double>::infinity();
-    double previous = scaled;
-    int steps = 0;
-    for (;; ++steps) {
-      if (steps > 0) update_residual(x, lambda, g, b);
-      // Backward errors of each block, relative to the terms that make it up.
-      const double x_norm = max_abs(x);
-      const double stationarity_scale = 1.0 + max_abs(g) + hessian_norm * x_norm + constraint_norm * max_abs(lambda);
-      // Feasibility against the data alone: ‖A‖‖x‖ can be huge through cancellation when
-      // the data span many decades, and would excuse unmet equalities.
-      const double feasibility_scale = 1.0 + max_abs(b);
-      scaled = std::max(max_abs(residual_x) / stationarity_scale, max_abs(residual_lambda) / feasibility_scale);
-      if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps) break;
-      if (scaled > 0.5 * previous) {  // stagnation: the rounding floor of double residuals,
-        // or (K) is singular. Near the floor (1e-12) that is the answer; above it, residuals in
-        // long double can take refinement further on an ill-conditioned (K).
-        if (use_extended || scaled <= 1e-12) break;
-        use_extended = true;          // the next residual, at the same point, in long double
-        previous = std::numeric_limits<double>::infinity();
-        continue;
-      }
-      previous = scaled;
-      for (int i = 0; i < nr; ++i) correction[i] = residual_x[kept[i]];
-      correction.tail(m) = residual_lambda;
-      for (int e : eliminated) {
-        const double weight = residual_x[e] * eliminated_inverse_diagonal[e];
-        if (weight == 0.0) continue;
-        for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) correction[nr + it.row()] -= weight * it.value();
-      }
-      solve_regularised(correction);
-      for (int i = 0; i < nr; ++i) x[kept[i]] += correction[i];
-      lambda += correction.tail(m);
-      for (int e : eliminated) {
-        double dot = 0.0;
-        for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) dot += it.value() * correction[nr + it.row()];
-        x[e] += eliminated_inverse_diagonal[e] * (residual_x[e] - dot);
-      }
-    }
+    const Refinement refinement =
+        refine(hessian, constraint_matrix, linear_costs.col(column), constraint_values.col(column), kept, norms);
     // The first step is the solve itself; the rest are refinement.
-    result.refinement_steps = std::max(result.refinement_steps, std::max(steps - 1, 0));
-    result.primal.col(column) = x;
-    result.multipliers.col(column) = lambda;
+    result.refinement_steps = std::max(result.refinement_steps, std::max(refinement.steps - 1, 0));
+    Workspace& w = workspace_;
+    result.primal.col(column) = w.x;
+    result.multipliers.col(column) = w.lambda;
     // Residuals of the original system: the equilibrated ones divided by the (power-of-two,
     // hence exact) scalings, H x + g + Aᵀλ = S⁻¹ r_x and A x − b = R⁻¹ r_λ.
-    const Eigen::VectorXd& s_scale = w.variable_scale;
-    const Eigen::VectorXd& r_scale = w.constraint_scale;
     for (int i = 0; i < n; ++i)
-      result.stationarity_residual = std::max(result.stationarity_residual, std::abs(residual_x[i] / s_scale[i]));
+      result.stationarity_residual =
+          std::max(result.stationarity_residual, std::abs(w.residual_x[i] / w.variable_scale[i]));
     for (int i = 0; i < m; ++i)
-      result.feasibility_residual = std::max(result.feasibility_residual, std::abs(residual_lambda[i] / r_scale[i]));
-    if (!std::isfinite(scaled)) {
+      result.feasibility_residual =
+          std::max(result.feasibility_residual, std::abs(w.residual_lambda[i] / w.constraint_scale[i]));
+    if (!std::isfinite(refinement.scaled_residual)) {
       result.status = EqualityQpStatus::kNumericalFailure;
       result.message = "non-finite values in the solution";
       return result;
     }
-    worst_scaled_residual = std::max(worst_scaled_residual, scaled);
-    if (scaled > options_.acceptable_tolerance) all_converged = false;
+    worst_scaled_residual = std::max(worst_scaled_residual, refinement.scaled_residual);
+    if (refinement.scaled_residual > options_.acceptable_tolerance) all_converged = false;
   }
   std::ostringstream message;
   message << "scaled KKT residual " << worst_scaled_residual;
@@ -479,6 +245,266 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
   }
   result.message = message.str();
   return result;
+}
+
+// 1. Split the variables: E (diagonal-only positive Hessian column) and R (the rest).
+int EqualityQpSolver::split_variables(const SparseMatrix& hessian) {
+  const int n = static_cast<int>(hessian.rows());
+  Workspace& w = workspace_;  // buffers kept between solves: no allocation when sizes repeat
+  w.kept.clear();
+  w.eliminated.clear();
+  w.reduced_index.assign(n, -1);
+  w.inverse_diagonal.assign(n, 0.0);  // 1/D_e, by original index
+  for (int col = 0; col < n; ++col) {
+    const int begin = hessian.outerIndexPtr()[col], end = hessian.outerIndexPtr()[col + 1];
+    double diagonal = 0.0;
+    bool diagonal_only = true;
+    for (int i = begin; i < end; ++i) {
+      const double value = hessian.valuePtr()[i];
+      if (value == 0.0) continue;
+      if (hessian.innerIndexPtr()[i] == col) diagonal = value;
+      else diagonal_only = false;
+    }
+    if (diagonal_only && diagonal > 0.0) {
+      w.eliminated.push_back(col);
+      w.inverse_diagonal[col] = 1.0 / diagonal;
+    } else {
+      w.reduced_index[col] = static_cast<int>(w.kept.size());
+      w.kept.push_back(col);
+    }
+  }
+  return static_cast<int>(w.kept.size());
+}
+
+// 2. The regularised reduced matrix (R) + diag(δI, −εI), both triangles, assembled column
+//    by column in compressed form (rows come out sorted, no triplet sort): first the kept
+//    variables' columns [H_RR + δI; A_R], then the constraints' [A_Rᵀ; −S − εI].
+void EqualityQpSolver::assemble_reduced(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix, int kept,
+                                        double delta, double epsilon) {
+  Workspace& w = workspace_;
+  w.starts.assign(1, 0);
+  w.rows.clear();
+  w.values.clear();
+  for (int c = 0; c < kept; ++c) {
+    const int j = w.kept[c];
+    w.column.clear();
+    bool has_diagonal = false;
+    for (SparseMatrix::InnerIterator it(hessian, j); it; ++it) {
+      const int row = w.reduced_index[it.row()];
+      if (row < 0) continue;
+      const double value = it.value() + (row == c ? delta : 0.0);
+      has_diagonal = has_diagonal || row == c;
+      w.column.emplace_back(row, value);
+    }
+    if (!has_diagonal) w.column.emplace_back(c, delta);
+    std::sort(w.column.begin(), w.column.end());
+    for (const auto& [row, value] : w.column) {
+      w.rows.push_back(row);
+      w.values.push_back(value);
+    }
+    for (SparseMatrix::InnerIterator it(constraint_matrix, j); it; ++it) {
+      w.rows.push_back(kept + static_cast<int>(it.row()));
+      w.values.push_back(it.value());
+    }
+    w.starts.push_back(static_cast<int>(w.rows.size()));
+  }
+  assemble_constraint_columns(constraint_matrix, kept, epsilon);
+}
+
+void EqualityQpSolver::assemble_constraint_columns(const SparseMatrix& constraint_matrix, int kept, double epsilon) {
+  Workspace& w = workspace_;
+  const int m = static_cast<int>(constraint_matrix.rows());
+  w.transposed = constraint_matrix.transpose();  // row access to A
+  w.accumulator.assign(m, 0.0);
+  w.touched.assign(m, 0);
+  for (int r = 0; r < m; ++r) {
+    w.touched_rows.clear();
+    for (SparseMatrix::InnerIterator it(w.transposed, r); it; ++it) {
+      const int j = static_cast<int>(it.row());
+      if (w.reduced_index[j] >= 0) {  // A_R row r, as rows of this column
+        w.rows.push_back(w.reduced_index[j]);
+        w.values.push_back(it.value());
+        continue;
+      }
+      // −S column r: −Σ_e A_re A_se / D_e over the eliminated variables e of row r.
+      const double weight = it.value() * w.inverse_diagonal[j];
+      for (SparseMatrix::InnerIterator jt(constraint_matrix, j); jt; ++jt) {
+        const int s = static_cast<int>(jt.row());
+        if (!w.touched[s]) {
+          w.touched[s] = 1;
+          w.touched_rows.push_back(s);
+        }
+        w.accumulator[s] -= weight * jt.value();
+      }
+    }
+    if (!w.touched[r]) {
+      w.touched[r] = 1;
+      w.touched_rows.push_back(r);
+    }
+    w.accumulator[r] -= epsilon;
+    std::sort(w.touched_rows.begin(), w.touched_rows.end());
+    for (int s : w.touched_rows) {
+      w.rows.push_back(kept + s);
+      w.values.push_back(w.accumulator[s]);
+      w.accumulator[s] = 0.0;
+      w.touched[s] = 0;
+    }
+    w.starts.push_back(static_cast<int>(w.rows.size()));
+  }
+}
+
+// The symbolic analysis of the last solve when the pattern is the same; true then.
+bool EqualityQpSolver::reuse_or_analyse(const SparseMatrix& constraint_matrix, int kept) {
+  const Workspace& w = workspace_;
+  const int size = kept + static_cast<int>(constraint_matrix.rows());
+  const bool same_pattern = analysed_ && static_cast<int>(analysis_.column_starts.size()) == size + 1 &&
+                            analysis_.column_starts == w.starts && analysis_.row_indices == w.rows;
+  if (!same_pattern) {
+    analysis_.column_starts = w.starts;
+    analysis_.row_indices = w.rows;
+    analyse(size, options_.ordering == KktOrdering::kBanded ? banded_order(constraint_matrix, w.reduced_index, kept)
+                                                            : std::vector<int>{});
+  }
+  return same_pattern;
+}
+
+// 3. Numeric LDLᵀ factorisation of (R); the number of pivots (size when it succeeded).
+int EqualityQpSolver::factorize(int size) {
+  Workspace& w = workspace_;
+  Analysis& a = analysis_;  // ldl.h takes non-const pointers
+  const int factor_nonzeros = a.factor_column_starts[size];
+  w.factor_rows.resize(factor_nonzeros);
+  w.factor_values.resize(factor_nonzeros);
+  w.pattern.resize(size);
+  w.flag.resize(size);
+  w.diagonal.resize(size);
+  w.work.resize(size);
+  w.permuted.resize(size);
+  return ldl_numeric(size, a.column_starts.data(), a.row_indices.data(), w.values.data(),
+                     a.factor_column_starts.data(), a.elimination_parent.data(), a.factor_column_counts.data(),
+                     w.factor_rows.data(), w.factor_values.data(), w.diagonal.data(), w.work.data(), w.pattern.data(),
+                     w.flag.data(), a.permutation.data(), a.inverse_permutation.data());
+}
+
+// v ← (R)⁻¹ v with the factors.
+void EqualityQpSolver::solve_regularised(Eigen::VectorXd& v) {
+  Workspace& w = workspace_;
+  Analysis& a = analysis_;  // ldl.h takes non-const pointers
+  const int size = static_cast<int>(v.size());
+  ldl_perm(size, w.permuted.data(), v.data(), a.permutation.data());
+  ldl_lsolve(size, w.permuted.data(), a.factor_column_starts.data(), w.factor_rows.data(), w.factor_values.data());
+  ldl_dsolve(size, w.permuted.data(), w.diagonal.data());
+  ldl_ltsolve(size, w.permuted.data(), a.factor_column_starts.data(), w.factor_rows.data(), w.factor_values.data());
+  ldl_permt(size, v.data(), w.permuted.data(), a.permutation.data());
+}
+
+// r_x = −g − H x − Aᵀλ and r_λ = b − A x at the workspace's (x, λ), in one pass over the
+// columns. `extended`: accumulated in long double — refinement with residuals more exact
+// than the working precision converges to a solution accurate to working precision as long
+// as cond(K)·ε_double < 1 (Wilkinson), instead of to a backward-stable one whose forward
+// error grows with cond(K), which matters for segments of very unequal durations.
+void EqualityQpSolver::update_residual(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
+                                       const Eigen::Ref<const Eigen::VectorXd>& g,
+                                       const Eigen::Ref<const Eigen::VectorXd>& b, bool extended) {
+  Workspace& w = workspace_;
+  const int n = static_cast<int>(hessian.rows());
+  const int m = static_cast<int>(constraint_matrix.rows());
+  const Eigen::VectorXd& x = w.x;
+  const Eigen::VectorXd& lambda = w.lambda;
+  if (!extended) {
+    w.residual_lambda = b;
+    for (int col = 0; col < n; ++col) {
+      double value = -g[col];
+      for (SparseMatrix::InnerIterator it(hessian, col); it; ++it) value -= it.value() * x[it.row()];
+      const double xc = x[col];
+      for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
+        value -= it.value() * lambda[it.row()];
+        w.residual_lambda[it.row()] -= it.value() * xc;
+      }
+      w.residual_x[col] = value;
+    }
+    return;
+  }
+  std::vector<long double>& residual = w.extended_residual;
+  residual.assign(b.data(), b.data() + m);
+  for (int col = 0; col < n; ++col) {
+    long double value = -static_cast<long double>(g[col]);
+    for (SparseMatrix::InnerIterator it(hessian, col); it; ++it)
+      value -= static_cast<long double>(it.value()) * x[it.row()];
+    const long double xc = x[col];
+    for (SparseMatrix::InnerIterator it(constraint_matrix, col); it; ++it) {
+      value -= static_cast<long double>(it.value()) * lambda[it.row()];
+      residual[it.row()] -= static_cast<long double>(it.value()) * xc;
+    }
+    w.residual_x[col] = static_cast<double>(value);
+  }
+  for (int i = 0; i < m; ++i) w.residual_lambda[i] = static_cast<double>(residual[i]);
+}
+
+// One refinement step: the correction that (K) maps to the residual (r_x, r_λ), through
+// (R): [r_R; r_λ − A_E D⁻¹ r_E] → (Δx_R, Δλ), then Δx_E = D⁻¹(r_E − A_Eᵀ Δλ); added to (x, λ).
+void EqualityQpSolver::apply_correction(const SparseMatrix& constraint_matrix, int kept) {
+  Workspace& w = workspace_;
+  const int m = static_cast<int>(constraint_matrix.rows());
+  Eigen::VectorXd& correction = w.correction;
+  for (int i = 0; i < kept; ++i) correction[i] = w.residual_x[w.kept[i]];
+  correction.tail(m) = w.residual_lambda;
+  for (int e : w.eliminated) {
+    const double weight = w.residual_x[e] * w.inverse_diagonal[e];
+    if (weight == 0.0) continue;
+    for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) correction[kept + it.row()] -= weight * it.value();
+  }
+  solve_regularised(correction);
+  for (int i = 0; i < kept; ++i) w.x[w.kept[i]] += correction[i];
+  w.lambda += correction.tail(m);
+  for (int e : w.eliminated) {
+    double dot = 0.0;
+    for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) dot += it.value() * correction[kept + it.row()];
+    w.x[e] += w.inverse_diagonal[e] * (w.residual_x[e] - dot);
+  }
+}
+
+// Iterative refinement of one right-hand side from (x, λ) = 0 (the first step is the plain
+// solve), until the scaled residual meets the tolerance, stagnates or the step limit.
+EqualityQpSolver::Refinement EqualityQpSolver::refine(const SparseMatrix& hessian,
+                                                      const SparseMatrix& constraint_matrix,
+                                                      const Eigen::Ref<const Eigen::VectorXd>& g,
+                                                      const Eigen::Ref<const Eigen::VectorXd>& b, int kept,
+                                                      const Norms& norms) {
+  Workspace& w = workspace_;
+  const int n = static_cast<int>(hessian.rows());
+  const int m = static_cast<int>(constraint_matrix.rows());
+  w.x.setZero(n);
+  w.lambda.setZero(m);
+  w.residual_x = -g;  // the residual at (x, λ) = 0
+  w.residual_lambda = b;
+  w.correction.resize(kept + m);
+  bool extended = false;  // switched on when refinement in double stagnates
+  double scaled = std::numeric_limits<double>::infinity();
+  double previous = scaled;
+  int steps = 0;
+  for (;; ++steps) {
+    if (steps > 0) update_residual(hessian, constraint_matrix, g, b, extended);
+    // Backward errors of each block, relative to the terms that make it up.
+    const double stationarity_scale =
+        1.0 + max_abs(g) + norms.hessian * max_abs(w.x) + norms.constraints * max_abs(w.lambda);
+    // Feasibility against the data alone: ‖A‖‖x‖ can be huge through cancellation when the
+    // data span many decades, and would excuse unmet equalities.
+    const double feasibility_scale = 1.0 + max_abs(b);
+    scaled = std::max(max_abs(w.residual_x) / stationarity_scale, max_abs(w.residual_lambda) / feasibility_scale);
+    if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps) break;
+    if (scaled > 0.5 * previous) {  // stagnation: the rounding floor of double residuals, or
+      // (K) is singular. Near the floor (1e-12) that is the answer; above it, residuals in
+      // long double can take refinement further on an ill-conditioned (K).
+      if (extended || scaled <= 1e-12) break;
+      extended = true;  // the next residual, at the same point, in long double
+      previous = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    previous = scaled;
+    apply_correction(constraint_matrix, kept);
+  }
+  return {steps, scaled};
 }
 
 }  // namespace snapplan::solvers

@@ -130,6 +130,29 @@ class EqualityQpSolver {
                                       double delta, double epsilon);
   // Orders (AMD when permutation is empty) and runs the symbolic LDL on analysis_'s pattern.
   void analyse(int size, std::vector<int> permutation);
+  // The steps of solve_equilibrated (the header's steps 1–4), each on workspace_; `kept`
+  // counts the variables R that stay in the reduced matrix.
+  int split_variables(const SparseMatrix& hessian);
+  void assemble_reduced(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix, int kept, double delta,
+                        double epsilon);
+  void assemble_constraint_columns(const SparseMatrix& constraint_matrix, int kept, double epsilon);
+  bool reuse_or_analyse(const SparseMatrix& constraint_matrix, int kept);
+  int factorize(int size);
+  void solve_regularised(Eigen::VectorXd& v);
+  void update_residual(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
+                       const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& b,
+                       bool extended);
+  void apply_correction(const SparseMatrix& constraint_matrix, int kept);
+  struct Norms {
+    double hessian, constraints;  // ‖H‖∞, ‖A‖∞
+  };
+  struct Refinement {
+    int steps = 0;                // the solve and the refinement steps after it
+    double scaled_residual = 0.0;
+  };
+  Refinement refine(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
+                    const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& b, int kept,
+                    const Norms& norms);
 
   // Buffers of one solve, kept so that repeated solves of similar size do not allocate.
   struct Workspace {
