@@ -25,7 +25,8 @@ void replan_towards_moving_goal(benchmark::State& state, bool reuse) {
       state.SkipWithError("a plan missed its goal");
       break;
     }
-    benchmark::DoNotOptimize(&plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
+    benchmark::DoNotOptimize(
+        &plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
   }
 }
 

@@ -64,8 +64,8 @@ void BM_FeasibilityReport(benchmark::State& state) {
   }
   state.counters["samples"] = samples;
   state.counters["per_segment"] =
-      benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate |
-                                                                  benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(state.range(0)),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_MinimumTimeScale(benchmark::State& state) {
@@ -87,8 +87,8 @@ void BM_FlightSimulation(benchmark::State& state) {
     benchmark::DoNotOptimize(&flight);
   }
   state.counters["per_second"] =
-      benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate |
-                                                                  benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(state.range(0)),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 }  // namespace

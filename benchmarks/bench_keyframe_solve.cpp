@@ -3,8 +3,8 @@
 //
 // Every timed solve is checked: it must be optimal and reproduce the cost of a reference
 // solve whose keyframes were verified, so a broken solver cannot post a fast time.
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/formulation/min_snap_problem.h"
+#include "snapplan/planner/keyframe_planner.h"
 
 #include <benchmark/benchmark.h>
 
@@ -31,7 +31,8 @@ Problem random_problem(int segments) {
     keyframe.fixed[3][0] = yaw(rng);
     if (i == 0 || i == segments) {
       for (int axis = 0; axis < 3; ++axis)
-        for (int order = 1; order < problem.basis.minimize_derivative; ++order) keyframe.fixed[axis][order] = 0.0;
+        for (int order = 1; order < problem.basis.minimize_derivative; ++order)
+          keyframe.fixed[axis][order] = 0.0;
       keyframe.fixed[3][1] = 0.0;
     }
     vehicle.keyframes.push_back(keyframe);
@@ -67,14 +68,15 @@ void time_plans(benchmark::State& state, PlanOnce plan_once) {
       state.SkipWithError("a timed solve did not reproduce the verified optimum");
       break;
     }
-    benchmark::DoNotOptimize(&plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
+    benchmark::DoNotOptimize(
+        &plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
   }
   state.counters["segments"] = static_cast<double>(state.range(0));
   state.counters["variables"] = reference.statistics.variables;
   state.counters["refinement_steps"] = reference.statistics.refinement_steps;
-  state.counters["us_per_segment"] = benchmark::Counter(
-      static_cast<double>(state.range(0)) * static_cast<double>(state.iterations()),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_segment"] =
+      benchmark::Counter(static_cast<double>(state.range(0)) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // A one-off plan: fresh solvers, symbolic analysis and buffers every time.
@@ -86,7 +88,8 @@ void BM_PlanKeyframes(benchmark::State& state) {
 // keyframe values would cost the same) reuses analyses and buffers; solutions are not
 // reused, so every iteration solves.
 void BM_ReplanKeyframes(benchmark::State& state) {
-  KeyframePlanner planner({.reuse_solutions = false, .feasibility = false});  // re-solve every time (no fast path)
+  KeyframePlanner planner(
+      {.reuse_solutions = false, .feasibility = false});  // re-solve every time (no fast path)
   time_plans(state, [&planner](const Problem& problem) { return planner.plan(problem); });
 }
 
@@ -106,8 +109,9 @@ void BM_PositionKktSolveWarm(benchmark::State& state) {
   const Problem problem = random_problem(segments);
   const auto& keyframes = problem.vehicles[0].keyframes;
   std::vector<double> durations;
-  for (int w = 0; w < segments; ++w) durations.push_back(2.0 * (keyframes[w + 1].time - keyframes[w].time) /
-                                                         (keyframes.back().time / segments));
+  for (int w = 0; w < segments; ++w)
+    durations.push_back(2.0 * (keyframes[w + 1].time - keyframes[w].time) /
+                        (keyframes.back().time / segments));
   const MinSnapProblem qp(LegendreBasis::get(10, 4), durations, fixed_pattern(keyframes, 0));
   Eigen::MatrixXd values(qp.constraint_count(), 3);
   for (int axis = 0; axis < 3; ++axis) {

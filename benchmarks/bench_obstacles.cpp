@@ -1,9 +1,9 @@
 // The obstacle search (thesis §7.2.3–7.2.4, §7.3.3): our branch and bound on the Fig. 7.2-like
-// scene of scenarios.h (four boxes, n_p = 15, n_k = 24, 32, 48: with 16 steps the optimum clips a box between steps), with its design choices
-// switched one at a time — node QPs from scratch instead of from the parent's active set,
-// first- instead of most-violated branching, every (obstacle, step) pair from the start
-// instead of lazily. Counters: nodes, QP iterations (active-set changes), pairs used, and
-// the proof time T_opt; every run is checked to be optimal with the same cost.
+// scene of scenarios.h (four boxes, n_p = 15, n_k = 24, 32, 48: with 16 steps the optimum clips a box between
+// steps), with its design choices switched one at a time — node QPs from scratch instead of from the parent's
+// active set, first- instead of most-violated branching, every (obstacle, step) pair from the start instead
+// of lazily. Counters: nodes, QP iterations (active-set changes), pairs used, and the proof time T_opt; every
+// run is checked to be optimal with the same cost.
 #include "scenarios.h"
 #include "snapplan/planner/keyframe_planner.h"
 
@@ -33,7 +33,8 @@ void plan_around(benchmark::State& state, PlanOptions options) {
   search = &*plan.vehicles[0].obstacle_search;
   state.counters["nodes"] = static_cast<double>(search->nodes);
   state.counters["qp_iterations"] = static_cast<double>(search->qp_iterations);
-  state.counters["iterations_per_node"] = static_cast<double>(search->qp_iterations) / static_cast<double>(search->nodes);
+  state.counters["iterations_per_node"] =
+      static_cast<double>(search->qp_iterations) / static_cast<double>(search->nodes);
   state.counters["pairs_used"] = search->disjunctions_used;
   state.counters["pairs"] = search->disjunctions;
   state.counters["T1_ms"] = 1e3 * search->time_to_first_s;

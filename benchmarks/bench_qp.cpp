@@ -46,14 +46,17 @@ void time_backend(benchmark::State& state, const Problem& problem, QpBackend bac
       state.SkipWithError("a timed plan did not reproduce the reference optimum");
       break;
     }
-    benchmark::DoNotOptimize(&plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
+    benchmark::DoNotOptimize(
+        &plan);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
   }
   state.counters["inequalities"] = reference.statistics.inequalities;
   state.counters["active"] = reference.statistics.active_constraints;
   state.counters["variables"] = reference.statistics.variables;
 }
 
-void BM_ThreeHoopsActiveSet(benchmark::State& state) { time_backend(state, three_hoops(), QpBackend::kActiveSet); }
+void BM_ThreeHoopsActiveSet(benchmark::State& state) {
+  time_backend(state, three_hoops(), QpBackend::kActiveSet);
+}
 void BM_ThreeHoopsIpopt(benchmark::State& state) { time_backend(state, three_hoops(), QpBackend::kIpopt); }
 void BM_RandomCorridorsActiveSet(benchmark::State& state) {
   time_backend(state, random_corridors(static_cast<int>(state.range(0))), QpBackend::kActiveSet);

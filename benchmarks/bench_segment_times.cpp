@@ -34,11 +34,17 @@ void optimise(benchmark::State& state, SegmentTimeMethod method) {
   for (auto _ : state) {
     // Steepest descent is slow on long problems (its rate depends on the conditioning of
     // ∇²f): allow it iterations enough to converge.
-    outcome = optimize_segment_times(problem.vehicles[0], 0, problem.basis, {.method = method, .max_iterations = 20000});
-    benchmark::DoNotOptimize(&outcome);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
+    outcome = optimize_segment_times(problem.vehicles[0], 0, problem.basis,
+                                     {.method = method, .max_iterations = 20000});
+    benchmark::DoNotOptimize(
+        &outcome);  // a pointer: GCC may corrupt a double lvalue through "+m,r" (benchmark 1.7)
   }
   if (!outcome.ok() || !outcome.result.converged || !(outcome.result.cost < outcome.result.initial_cost)) {
-    state.SkipWithError(("did not converge to a lower cost: " + outcome.message + ", iterations " + std::to_string(outcome.result.iterations) + ", cost " + std::to_string(outcome.result.cost) + " from " + std::to_string(outcome.result.initial_cost)).c_str());
+    state.SkipWithError(("did not converge to a lower cost: " + outcome.message + ", iterations " +
+                         std::to_string(outcome.result.iterations) + ", cost " +
+                         std::to_string(outcome.result.cost) + " from " +
+                         std::to_string(outcome.result.initial_cost))
+                            .c_str());
     return;
   }
   state.counters["solves"] = outcome.result.solves;

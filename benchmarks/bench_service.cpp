@@ -9,22 +9,22 @@
 #include "snapplan/client/client.h"
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <fcntl.h>
 #include <fstream>
 #include <memory>
-#include <spawn.h>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 #include <vector>
 
 extern char** environ;
@@ -46,7 +46,8 @@ void echo(uint32_t domain, const planner::Plan& plan, std::atomic<bool>& stop) {
   alive->version = dds_string_dup("echo");
   auto next_status = Clock::now();
   while (!stop) {
-    if (Clock::now() >= next_status) dds_write(status.get(), alive.get()), next_status = Clock::now() + std::chrono::seconds(1);
+    if (Clock::now() >= next_status)
+      dds_write(status.get(), alive.get()), next_status = Clock::now() + std::chrono::seconds(1);
     idl::take_each<snapplan_msg_PlanRequest>(requests.get(), [&](const snapplan_msg_PlanRequest& request) {
       if (!request.server_id || std::string(request.server_id) != "echo") return;
       idl::Sample<snapplan_msg_PlanReply> reply(&snapplan_msg_PlanReply_desc);
@@ -66,14 +67,16 @@ struct Run {
   int failures = 0;
 };
 
-Run measure(uint32_t domain, const planner::Problem& problem, const std::string& server, int clients, int calls,
-            bool skip_feasibility) {
+Run measure(uint32_t domain, const planner::Problem& problem, const std::string& server, int clients,
+            int calls, bool skip_feasibility) {
   std::vector<std::vector<double>> latencies(clients);
   std::atomic<int> failures{0};
   std::vector<std::unique_ptr<client::Client>> callers;
   for (int c = 0; c < clients; ++c) {
-    callers.push_back(std::make_unique<client::Client>(domain, server + "-" + std::to_string(clients) + "-" + std::to_string(c)));
-    callers.back()->plan(problem, {.timeout = std::chrono::milliseconds(5000), .server_id = server});  // warm-up
+    callers.push_back(std::make_unique<client::Client>(
+        domain, server + "-" + std::to_string(clients) + "-" + std::to_string(c)));
+    callers.back()->plan(problem,
+                         {.timeout = std::chrono::milliseconds(5000), .server_id = server});  // warm-up
   }
   const auto start = Clock::now();
   std::vector<std::thread> threads;
@@ -94,7 +97,8 @@ Run measure(uint32_t domain, const planner::Problem& problem, const std::string&
   std::vector<double> all;
   for (const auto& l : latencies) all.insert(all.end(), l.begin(), l.end());
   std::sort(all.begin(), all.end());
-  return {all[all.size() / 2], all[std::min(all.size() - 1, all.size() * 99 / 100)], all.size() / seconds, failures.load()};
+  return {all[all.size() / 2], all[std::min(all.size() - 1, all.size() * 99 / 100)], all.size() / seconds,
+          failures.load()};
 }
 
 // The server's resident set (VmRSS), in MiB.
@@ -107,7 +111,8 @@ double resident_mib(pid_t pid) {
 
 // The same 8 clients (so that the server's discovery state does not change) planning until
 // `total` requests have been answered in all.
-void load(std::vector<std::unique_ptr<client::Client>>& clients, const planner::Problem& problem, long total) {
+void load(std::vector<std::unique_ptr<client::Client>>& clients, const planner::Problem& problem,
+          long total) {
   std::atomic<long> sent{0};
   std::vector<std::thread> threads;
   for (auto& caller : clients)
@@ -124,20 +129,24 @@ int main(int argc, char** argv) {
   const long memory_requests = argc > 2 ? std::atol(argv[2]) : 0;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const uint32_t domain = 220 + static_cast<uint32_t>(getpid() % 12);
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
   const planner::Plan plan = planner::plan_keyframes(problem);
 
   const std::string d = std::to_string(domain);
-  const char* args[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", "server", "--workers", "2", nullptr};
+  const char* args[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", "server",
+                        "--workers",          "2",        nullptr};
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 2, "/dev/null", O_WRONLY, 0);
   pid_t server = 0;
-  if (posix_spawn(&server, SNAPPLAN_SERVER_PATH, &files, nullptr, const_cast<char**>(args), environ) != 0) return 1;
+  if (posix_spawn(&server, SNAPPLAN_SERVER_PATH, &files, nullptr, const_cast<char**>(args), environ) != 0)
+    return 1;
   std::atomic<bool> stop{false};
   std::thread responder([&] { echo(domain, plan, stop); });
 
-  std::printf("%-16s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s", "failures");
+  std::printf("%-16s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s",
+              "failures");
   // The server with its feasibility report (the default) and without (skip_feasibility).
   for (const std::string target : {"echo", "server", "server-no-report"})
     for (int clients : {1, 4, 8}) {
@@ -150,15 +159,18 @@ int main(int argc, char** argv) {
   responder.join();
   if (memory_requests > 1000) {
     std::vector<std::unique_ptr<client::Client>> clients;
-    for (int c = 0; c < 8; ++c) clients.push_back(std::make_unique<client::Client>(domain, "memory-" + std::to_string(c)));
+    for (int c = 0; c < 8; ++c)
+      clients.push_back(std::make_unique<client::Client>(domain, "memory-" + std::to_string(c)));
     const double start = resident_mib(server);
     load(clients, problem, 1000);
     const double after_thousand = resident_mib(server);
     const auto t0 = Clock::now();
     load(clients, problem, memory_requests - 1000);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::printf("server VmRSS: %.1f MiB at start, %.1f MiB after 1000 requests, %.1f MiB after %ld (%.0f requests/s)\n",
-                start, after_thousand, resident_mib(server), memory_requests, (memory_requests - 1000) / seconds);
+    std::printf(
+        "server VmRSS: %.1f MiB at start, %.1f MiB after 1000 requests, %.1f MiB after %ld (%.0f "
+        "requests/s)\n",
+        start, after_thousand, resident_mib(server), memory_requests, (memory_requests - 1000) / seconds);
   }
   kill(server, SIGTERM);
   int status = 0;

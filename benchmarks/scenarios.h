@@ -75,17 +75,19 @@ inline Problem four_obstacles(int steps = 16) {
                               {3.6, -1.5, 0.0, 4.0, 0.2, 2.5},
                               {4.8, -0.4, 0.0, 5.2, 1.2, 2.5}};
   for (int o = 0; o < 4; ++o)
-    problem.obstacles.push_back({"box" + std::to_string(o),
-                                 geometry::ConvexPolytope::from_box({{boxes[o][0], boxes[o][1], boxes[o][2]},
-                                                                     {boxes[o][3], boxes[o][4], boxes[o][5]}}),
-                                 {},
-                                 {}});
+    problem.obstacles.push_back(
+        {"box" + std::to_string(o),
+         geometry::ConvexPolytope::from_box(
+             {{boxes[o][0], boxes[o][1], boxes[o][2]}, {boxes[o][3], boxes[o][4], boxes[o][5]}}),
+         {},
+         {}});
   return problem;
 }
 
 // Thesis Fig. 6.1: four keyframes, a corridor d = 0.05 with n_c = 8 on the 2nd segment.
 inline Problem figure_6_1() {
-  Problem problem = with_rest_ends({point(0, 0, 0, 1), point(1.5, 1, 1.2, 1), point(3, 2.5, 1, 1), point(4.5, 3, 0, 1)});
+  Problem problem =
+      with_rest_ends({point(0, 0, 0, 1), point(1.5, 1, 1.2, 1), point(3, 2.5, 1, 1), point(4.5, 3, 0, 1)});
   problem.vehicles[0].corridors.push_back({1, 0.05, 8});
   return problem;
 }

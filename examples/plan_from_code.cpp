@@ -1,8 +1,8 @@
 // Using snapplan as a library: read a problem file, plan, evaluate, re-plan. Built and run
 // by the tests (examples/ is part of the suite), so this stays true.
 //   usage: plan_from_code PROBLEM.json
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
 
 #include <iostream>
 
@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   const sp::VehiclePlan& vehicle = plan.vehicles.front();
   const double middle = 0.5 * (vehicle.start_time() + vehicle.end_time());
   std::cout << vehicle.id << " at t = " << middle << " s: z = " << vehicle.axis(sp::Axis::kZ).evaluate(middle)
-            << " m, vz = " << vehicle.axis(sp::Axis::kZ).evaluate(middle, 1) << " m/s; cost " << plan.cost << "\n";
+            << " m, vz = " << vehicle.axis(sp::Axis::kZ).evaluate(middle, 1) << " m/s; cost " << plan.cost
+            << "\n";
   return 0;
 }

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev nlohmann-json3-dev libcli11-dev coinor-libipopt-dev libnlopt-cxx-dev libfcl-dev
   cyclonedds-dev cyclonedds-tools  # the service types: idlc is in -tools, which -dev only recommends
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-format                # CI: scripts/check-format.sh
   python3 python3-jsonschema  # tests: the JSON Schemas are checked against real files
   coinor-libbonmin-dev        # tests only: Bonmin is the reference MIQP solver (never linked into the product)
 )

@@ -24,11 +24,12 @@
 // only unless CYCLONEDDS_URI (or --dds-config) is set (idl/dds.h). docs/service.md.
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/plan_file.h"
+#include "snapplan/planner/keyframe_planner.h"
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -45,7 +46,6 @@
 #include <sstream>
 #include <string>
 #include <thread>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
@@ -114,8 +114,8 @@ class Server {
 
   int run() {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
-    std::cerr << "snapplan-server " << options_.server_id << ": domain " << options_.domain << ", " << options_.workers
-              << " workers, queue " << options_.queue << "\n";
+    std::cerr << "snapplan-server " << options_.server_id << ": domain " << options_.domain << ", "
+              << options_.workers << " workers, queue " << options_.queue << "\n";
     // Woken by data on the request or cancel reader (or every 20 ms, for the status and the
     // stop flag): no polling delay on a request. The status goes out every second, and
     // within 20 ms of a change of load or queue length (clients choose by it).
@@ -143,7 +143,8 @@ class Server {
   // on a domain each request is solved by exactly one).
   void take_requests() {
     idl::take_each<snapplan_msg_ServerStatus>(peers_.get(), [this](const snapplan_msg_ServerStatus& status) {
-      if (status.server_id && options_.server_id != status.server_id) peers_seen_[status.server_id] = Clock::now();
+      if (status.server_id && options_.server_id != status.server_id)
+        peers_seen_[status.server_id] = Clock::now();
     });
     bool alone = true;
     for (const auto& [id, seen] : peers_seen_) alone &= Clock::now() - seen > idl::kServerLiveness;
@@ -158,8 +159,8 @@ class Server {
         failed.message = std::string("internal error (please report): ") + e.what();
         const std::string client_id = request.client_id ? request.client_id : "";
         const std::string request_id = request.request_id ? request.request_id : "";
-        finish(client_id + '\n' + request_id,
-               {client_id, request_id, "intake failed", static_cast<int>(failed.status), failed, 0.0, 0, false});
+        finish(client_id + '\n' + request_id, {client_id, request_id, "intake failed",
+                                               static_cast<int>(failed.status), failed, 0.0, 0, false});
       }
     });
   }
@@ -171,33 +172,40 @@ class Server {
     const std::string key = client_id + '\n' + request_id;
     {
       std::lock_guard lock(mutex_);
-      if (const auto done = finished_.find(key); done != finished_.end()) {  // idempotent: the same final reply
+      if (const auto done = finished_.find(key);
+          done != finished_.end()) {  // idempotent: the same final reply
         send(done->second);
         return;
       }
       if (pending_.count(key)) return;  // queued or running: its final reply is coming
     }
     size_t keyframes = 0;
-    for (uint32_t v = 0; v < request.vehicles._length; ++v) keyframes += request.vehicles._buffer[v].keyframes._length;
-    const std::string size = std::to_string(request.vehicles._length) + " vehicle(s), " + std::to_string(keyframes) +
-                             " keyframe(s), " + std::to_string(request.obstacles._length) + " obstacle(s)";
+    for (uint32_t v = 0; v < request.vehicles._length; ++v)
+      keyframes += request.vehicles._buffer[v].keyframes._length;
+    const std::string size = std::to_string(request.vehicles._length) + " vehicle(s), " +
+                             std::to_string(keyframes) + " keyframe(s), " +
+                             std::to_string(request.obstacles._length) + " obstacle(s)";
     auto refuse = [&](const std::string& message, std::vector<planner::ValidationError> errors) {
       planner::Plan plan;
       plan.status = planner::PlanStatus::kInvalid;
       plan.message = message;
       plan.errors = std::move(errors);
-      finish(key, {client_id, request_id, size, static_cast<int>(plan.status), plan, 0.0, 0, request.include_plan_file});
+      finish(key, {client_id, request_id, size, static_cast<int>(plan.status), plan, 0.0, 0,
+                   request.include_plan_file});
     };
-    if (request_id.empty()) return refuse("a request needs a request_id", {{"request_id", "must not be empty"}});
+    if (request_id.empty())
+      return refuse("a request needs a request_id", {{"request_id", "must not be empty"}});
     if (!(request.deadline_s >= 0.0) || request.deadline_s > options_.max_deadline_s)
-      return refuse("bad deadline",
-                    {{"deadline_s", "must be from 0 (the server's default) to " + std::to_string(options_.max_deadline_s) +
-                                        " s, got " + std::to_string(request.deadline_s)}});
-    if (keyframes > static_cast<size_t>(options_.max_keyframes) || request.obstacles._length > static_cast<uint32_t>(options_.max_obstacles))
-      return refuse("request too large",
-                    {{"vehicles", std::to_string(keyframes) + " keyframes and " + std::to_string(request.obstacles._length) +
-                                      " obstacles; this server takes at most " + std::to_string(options_.max_keyframes) +
-                                      " and " + std::to_string(options_.max_obstacles)}});
+      return refuse("bad deadline", {{"deadline_s", "must be from 0 (the server's default) to " +
+                                                        std::to_string(options_.max_deadline_s) + " s, got " +
+                                                        std::to_string(request.deadline_s)}});
+    if (keyframes > static_cast<size_t>(options_.max_keyframes) ||
+        request.obstacles._length > static_cast<uint32_t>(options_.max_obstacles))
+      return refuse("request too large", {{"vehicles", std::to_string(keyframes) + " keyframes and " +
+                                                           std::to_string(request.obstacles._length) +
+                                                           " obstacles; this server takes at most " +
+                                                           std::to_string(options_.max_keyframes) + " and " +
+                                                           std::to_string(options_.max_obstacles)}});
     idl::RequestReadResult read = idl::read_request(request);
     if (!read.problem)
       return refuse(std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
@@ -217,7 +225,8 @@ class Server {
     std::unique_lock lock(mutex_);
     if (static_cast<int>(queue_.size()) >= options_.queue) {
       planner::Plan plan;
-      plan.message = "the server's queue is full (" + std::to_string(options_.queue) + "): try again or another server";
+      plan.message =
+          "the server's queue is full (" + std::to_string(options_.queue) + "): try again or another server";
       const Stored refused{client_id, request_id, size, idl::kStatusOverloaded, plan, 0.0, 0, false};
       log(refused);
       lock.unlock();
@@ -225,21 +234,23 @@ class Server {
     }
     pending_.insert(key);
     queue_.push_back(std::move(job));
-    std::push_heap(queue_.begin(), queue_.end(), [](const Job& a, const Job& b) { return runs_before(b, a); });
+    std::push_heap(queue_.begin(), queue_.end(),
+                   [](const Job& a, const Job& b) { return runs_before(b, a); });
     ready_.notify_one();
   }
 
   // A running request is interrupted (its flag); a queued one is marked and answered when a
   // worker takes it. A cancel of a request not seen yet is marked too (it may be on its way).
   void take_cancels() {
-    idl::take_each<snapplan_msg_CancelRequest>(cancels_.get(), [this](const snapplan_msg_CancelRequest& cancel) {
-      const std::string key =
-          std::string(cancel.client_id ? cancel.client_id : "") + '\n' + (cancel.request_id ? cancel.request_id : "");
-      std::lock_guard lock(mutex_);
-      if (finished_.count(key)) return;
-      cancelled_.insert(key);
-      if (const auto running = running_.find(key); running != running_.end()) *running->second = true;
-    });
+    idl::take_each<snapplan_msg_CancelRequest>(
+        cancels_.get(), [this](const snapplan_msg_CancelRequest& cancel) {
+          const std::string key = std::string(cancel.client_id ? cancel.client_id : "") + '\n' +
+                                  (cancel.request_id ? cancel.request_id : "");
+          std::lock_guard lock(mutex_);
+          if (finished_.count(key)) return;
+          cancelled_.insert(key);
+          if (const auto running = running_.find(key); running != running_.end()) *running->second = true;
+        });
   }
 
   void work() {
@@ -248,7 +259,8 @@ class Server {
       std::unique_lock lock(mutex_);
       ready_.wait(lock, [this] { return !queue_.empty() || stopping_; });
       if (queue_.empty()) return;
-      std::pop_heap(queue_.begin(), queue_.end(), [](const Job& a, const Job& b) { return runs_before(b, a); });
+      std::pop_heap(queue_.begin(), queue_.end(),
+                    [](const Job& a, const Job& b) { return runs_before(b, a); });
       Job job = std::move(queue_.back());
       queue_.pop_back();
       ++busy_;
@@ -257,8 +269,14 @@ class Server {
       running_[job.key] = interrupt;
       lock.unlock();
       const auto start = Clock::now();
-      Stored reply{job.client_id, job.request_id, job.size, 0, {}, std::chrono::duration<double>(start - job.received).count(),
-                   0, job.include_plan_file};
+      Stored reply{job.client_id,
+                   job.request_id,
+                   job.size,
+                   0,
+                   {},
+                   std::chrono::duration<double>(start - job.received).count(),
+                   0,
+                   job.include_plan_file};
       if (cancelled) {
         reply.plan.message = "cancelled before it ran";
         reply.status = idl::kStatusCancelled;
@@ -267,8 +285,8 @@ class Server {
         reply.plan.message = "the deadline passed while the request was queued";
         reply.status = static_cast<int>(reply.plan.status);
       } else {
-        job.problem.collision.time_limit_s =
-            std::min(job.problem.collision.time_limit_s, std::chrono::duration<double>(job.deadline - start).count());
+        job.problem.collision.time_limit_s = std::min(
+            job.problem.collision.time_limit_s, std::chrono::duration<double>(job.deadline - start).count());
         planner::PlanOptions options;
         options.feasibility = !job.skip_feasibility;
         options.interrupted = [&] { return interrupt->load() || stop_requested.load(); };
@@ -279,7 +297,7 @@ class Server {
         try {
           planner.set_options(std::move(options));
           reply.plan = planner.plan(job.problem);
-          planner.set_options({});  // the callbacks refer to this request
+          planner.set_options({});           // the callbacks refer to this request
         } catch (const std::exception& e) {  // a defect, never bad input (validated): answer it and serve on
           reply.plan = planner::Plan{};
           reply.plan.status = planner::PlanStatus::kSolverFailed;
@@ -338,7 +356,8 @@ class Server {
       finished_.erase(finished_order_.front());
       finished_order_.pop_front();
     }
-    if (cancelled_.size() > static_cast<size_t>(options_.remember)) cancelled_.clear();  // cancels of requests never seen
+    if (cancelled_.size() > static_cast<size_t>(options_.remember))
+      cancelled_.clear();  // cancels of requests never seen
   }
 
   // One line per request on stderr, written at once (workers log concurrently); the caller
@@ -352,8 +371,8 @@ class Server {
     std::cerr << line.str() << std::flush;
   }
 
-  void address(snapplan_msg_PlanReply& reply, const std::string& client_id, const std::string& request_id, int status,
-               int incumbent, bool is_final) const {
+  void address(snapplan_msg_PlanReply& reply, const std::string& client_id, const std::string& request_id,
+               int status, int incumbent, bool is_final) const {
     reply.request_id = dds_string_dup(request_id.c_str());
     reply.client_id = dds_string_dup(client_id.c_str());
     reply.server_id = dds_string_dup(options_.server_id.c_str());
@@ -425,23 +444,42 @@ class Server {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"snapplan-server: the snapplan planning service on DDS (loopback-only unless CYCLONEDDS_URI is set)"};
+  CLI::App app{
+      "snapplan-server: the snapplan planning service on DDS (loopback-only unless CYCLONEDDS_URI is set)"};
   Options options;
   options.server_id = "server-" + std::to_string(getpid());
-  app.add_option("-d,--domain", options.domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
-  app.add_option("--server-id", options.server_id, "this server's id (requests may address it)")->capture_default_str();
-  app.add_option("-w,--workers", options.workers, "planning threads")->check(CLI::Range(1, 256))->capture_default_str();
-  app.add_option("-q,--queue", options.queue, "queued requests before `overloaded`")->check(CLI::Range(1, 1000000))->capture_default_str();
-  app.add_option("--default-deadline", options.default_deadline_s, "s, for requests without one")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--max-deadline", options.max_deadline_s, "s, the longest deadline accepted")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--max-keyframes", options.max_keyframes, "keyframes per request, over all vehicles")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--max-obstacles", options.max_obstacles, "obstacles per request")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--remember", options.remember, "final replies kept for repeated request ids")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("-d,--domain", options.domain, "DDS domain id")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--server-id", options.server_id, "this server's id (requests may address it)")
+      ->capture_default_str();
+  app.add_option("-w,--workers", options.workers, "planning threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  app.add_option("-q,--queue", options.queue, "queued requests before `overloaded`")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--default-deadline", options.default_deadline_s, "s, for requests without one")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-deadline", options.max_deadline_s, "s, the longest deadline accepted")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-keyframes", options.max_keyframes, "keyframes per request, over all vehicles")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-obstacles", options.max_obstacles, "obstacles per request")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--remember", options.remember, "final replies kept for repeated request ids")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   std::string dds_config;
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration (XML or file URI) instead of the built-in loopback-only one; as "
                  "CYCLONEDDS_URI, which it overrides");
-  app.set_config("--config", "", "a file with these options, `name = value` per line (TOML/INI); flags override it");
+  app.set_config("--config", "",
+                 "a file with these options, `name = value` per line (TOML/INI); flags override it");
   CLI11_PARSE(app, argc, argv);
   if (!dds_config.empty()) setenv("CYCLONEDDS_URI", dds_config.c_str(), 1);  // the user's explicit choice
   struct sigaction action {};

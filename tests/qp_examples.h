@@ -33,7 +33,8 @@ inline solvers::DenseQp contradictory_bounds_qp() {
 // equalities and, with a margin drawn from |N(0, 0.5²)|, the inequalities. With
 // zero_block > 0 the last variables carry no cost and only the equalities pin them (the
 // structure of the Legendre basis); the cost is scaled so that many inequalities bind.
-inline solvers::DenseQp random_feasible_qp(int n, int equalities, int inequalities, int zero_block, std::mt19937& rng) {
+inline solvers::DenseQp random_feasible_qp(int n, int equalities, int inequalities, int zero_block,
+                                           std::mt19937& rng) {
   solvers::DenseQp qp;
   const Eigen::MatrixXd root = random_matrix(n - zero_block, n - zero_block, rng);
   qp.hessian = Eigen::MatrixXd::Zero(n, n);
@@ -44,8 +45,8 @@ inline solvers::DenseQp random_feasible_qp(int n, int equalities, int inequaliti
   qp.equality_matrix = random_matrix(equalities, n, rng);
   qp.equality_values = qp.equality_matrix * feasible;
   qp.inequality_matrix = random_matrix(inequalities, n, rng);
-  qp.inequality_values =
-      qp.inequality_matrix * feasible + Eigen::VectorXd(random_matrix(inequalities, 1, rng).array().abs() * 0.5);
+  qp.inequality_values = qp.inequality_matrix * feasible +
+                         Eigen::VectorXd(random_matrix(inequalities, 1, rng).array().abs() * 0.5);
   return qp;
 }
 

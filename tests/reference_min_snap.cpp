@@ -37,8 +37,8 @@ long double ReferenceSolution::evaluate(double t, int derivative) const {
   return sum;
 }
 
-ReferenceQp reference_qp(const std::vector<double>& times, const std::vector<planner::FixedValues>& fixed, int n,
-                         int k) {
+ReferenceQp reference_qp(const std::vector<double>& times, const std::vector<planner::FixedValues>& fixed,
+                         int n, int k) {
   const int m = static_cast<int>(times.size()) - 1;
   const int variables = m * n;
   // Cost: ∫_0^T (dᵏx/dtᵏ)² dt = T^{1−2k} Σ_{i,l ≥ k} a_i a_l i!/(i−k)! l!/(l−k)! / (i+l−2k+1).

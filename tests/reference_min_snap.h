@@ -30,8 +30,9 @@ struct ReferenceQp {
 ReferenceQp reference_qp(const std::vector<double>& times, const std::vector<planner::FixedValues>& fixed,
                          int coefficients, int minimized_derivative);
 // The row of dᵈx/dtᵈ at time t in those variables (t on segment `segment`).
-Eigen::Matrix<long double, Eigen::Dynamic, 1> reference_row(const std::vector<double>& times, int coefficients,
-                                                             int segment, double t, int derivative);
+Eigen::Matrix<long double, Eigen::Dynamic, 1> reference_row(const std::vector<double>& times,
+                                                            int coefficients, int segment, double t,
+                                                            int derivative);
 
 // Same semantics as MinSnapProblem: fixed[i][j] set = value at keyframe i (both sides if
 // interior); free orders 0..k are continuous at interior keyframes.

@@ -51,7 +51,8 @@ ReferenceMiqp reference_obstacle_miqp(const Problem& problem) {
   std::vector<double> inequality_values;
   for (int s = 0; s <= steps && problem.collision.overlap; ++s)
     for (int a = 0; a < 3; ++a) {
-      const Eigen::RowVectorXd difference = position_row(T * s / (steps + 1), a) - position_row(T * (s + 1) / (steps + 1), a);
+      const Eigen::RowVectorXd difference =
+          position_row(T * s / (steps + 1), a) - position_row(T * (s + 1) / (steps + 1), a);
       inequalities.push_back(difference);
       inequalities.push_back(-difference);
       inequality_values.push_back(size[a]);
@@ -89,7 +90,8 @@ double enumerate_assignments(const ReferenceMiqp& miqp) {
   const Eigen::Index base = miqp.qp.inequality_matrix.rows();
   for (;;) {
     solvers::DenseQp node = miqp.qp;
-    node.inequality_matrix.conservativeResize(base + static_cast<Eigen::Index>(disjunctions.size()), Eigen::NoChange);
+    node.inequality_matrix.conservativeResize(base + static_cast<Eigen::Index>(disjunctions.size()),
+                                              Eigen::NoChange);
     node.inequality_values.conservativeResize(base + static_cast<Eigen::Index>(disjunctions.size()));
     for (size_t d = 0; d < disjunctions.size(); ++d) {
       node.inequality_matrix.row(base + d) = disjunctions[d].rows.row(choice[d]);

@@ -103,7 +103,8 @@ TEST(BranchAndBound, MatchesExhaustiveEnumeration) {
           BranchAndBoundOptions{.warm_start = false, .root_heuristic = false}}) {
       const BranchAndBoundResult result = BranchAndBound(options).solve(problem);
       if (!matches_reference(result, reference, trial)) continue;
-      EXPECT_NEAR(resolve_choices(problem, result.choices), result.objective, 1e-8 * (1.0 + std::abs(reference)));
+      EXPECT_NEAR(resolve_choices(problem, result.choices), result.objective,
+                  1e-8 * (1.0 + std::abs(reference)));
     }
     feasible += std::isfinite(reference);
   }
@@ -155,10 +156,13 @@ TEST(BranchAndBound, LimitsGiveHonestGapsAndIncumbentsImprove) {
     const BranchAndBoundResult result = BranchAndBound(options).solve(problem);
     if (!result.has_solution()) continue;
     EXPECT_LE(result.bound, result.objective + 1e-12);
-    EXPECT_NEAR(result.gap, (result.objective - result.bound) / std::max(std::abs(result.objective), 1e-10), 1e-12);
-    EXPECT_NEAR(resolve_choices(problem, result.choices), result.objective, 1e-8 * (1.0 + std::abs(result.objective)));
+    EXPECT_NEAR(result.gap, (result.objective - result.bound) / std::max(std::abs(result.objective), 1e-10),
+                1e-12);
+    EXPECT_NEAR(resolve_choices(problem, result.choices), result.objective,
+                1e-8 * (1.0 + std::abs(result.objective)));
     ASSERT_EQ(static_cast<int>(incumbents.size()), result.incumbents);
-    for (size_t i = 1; i < incumbents.size(); ++i) EXPECT_LT(incumbents[i].objective, incumbents[i - 1].objective);
+    for (size_t i = 1; i < incumbents.size(); ++i)
+      EXPECT_LT(incumbents[i].objective, incumbents[i - 1].objective);
     for (const Incumbent& incumbent : incumbents) EXPECT_LE(incumbent.bound, incumbent.objective + 1e-12);
     const BranchAndBoundResult full = BranchAndBound().solve(problem);
     EXPECT_GE(result.objective, full.objective - 1e-9 * (1 + std::abs(full.objective)));

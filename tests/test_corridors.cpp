@@ -2,12 +2,12 @@
 // bounds): our dual active-set QP against Ipopt, constraints held at samples, the dense
 // post-check against brute force, infeasibility named, and the file format's errors.
 #include "scenarios.h"
-#include "snapplan/planner/formulation/inequality_constraints.h"
-#include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
-#include "snapplan/planner/polynomial/polynomial_scaling.h"
+#include "snapplan/planner/formulation/inequality_constraints.h"
+#include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
 
@@ -21,10 +21,13 @@ using scenarios::figure_6_1;
 using scenarios::point;
 using scenarios::three_hoops;
 
-Problem vehicle_problem(std::vector<Keyframe> keyframes) { return scenarios::with_rest_ends(std::move(keyframes)); }
+Problem vehicle_problem(std::vector<Keyframe> keyframes) {
+  return scenarios::with_rest_ends(std::move(keyframes));
+}
 
 // Worst corridor distance ‖δ(t)‖∞ − d on a segment by brute force (2001 points, ends included).
-double brute_force_corridor_excess(const VehiclePlan& plan, const Problem& problem, const Corridor& corridor) {
+double brute_force_corridor_excess(const VehiclePlan& plan, const Problem& problem,
+                                   const Corridor& corridor) {
   const auto& keyframes = problem.vehicles[0].keyframes;
   Eigen::Vector3d start, end;
   for (int a = 0; a < 3; ++a) {
@@ -119,7 +122,8 @@ TEST(Corridors, RandomProblemsAgreeWithIpopt) {
   for (int trial = 0; trial < 40; ++trial) {
     const int segments = 2 + trial % 3;
     std::vector<Keyframe> keyframes;
-    for (int i = 0; i <= segments; ++i) keyframes.push_back(point(1.2 * i, position(rng), position(rng), 1 + 0.3 * position(rng)));
+    for (int i = 0; i <= segments; ++i)
+      keyframes.push_back(point(1.2 * i, position(rng), position(rng), 1 + 0.3 * position(rng)));
     Problem problem = vehicle_problem(keyframes);
     Vehicle& vehicle = problem.vehicles[0];
     vehicle.corridors.push_back({trial % segments, width(rng), 6});
@@ -127,8 +131,10 @@ TEST(Corridors, RandomProblemsAgreeWithIpopt) {
       PolytopeCorridor box;
       box.segment = segments - 1;
       for (int a = 0; a < 3; ++a) {
-        const double lo = std::min(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) - 0.3;
-        const double hi = std::max(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) + 0.3;
+        const double lo =
+            std::min(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) - 0.3;
+        const double hi =
+            std::max(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) + 0.3;
         std::array<double, 3> normal{};
         normal[a] = 1.0;
         box.normals.push_back(normal);
@@ -142,7 +148,8 @@ TEST(Corridors, RandomProblemsAgreeWithIpopt) {
     const Plan free_plan = plan_keyframes(problem);
     ASSERT_TRUE(free_plan.ok());
     double peak = 0.0;
-    for (double t = 0.0; t <= keyframes.back().time; t += 0.01) peak = std::max(peak, std::abs(free_plan.vehicles[0].axes[0].evaluate(t, 1)));
+    for (double t = 0.0; t <= keyframes.back().time; t += 0.01)
+      peak = std::max(peak, std::abs(free_plan.vehicles[0].axes[0].evaluate(t, 1)));
     DerivativeBound bound;
     bound.max[0] = 0.8 * peak;
     bound.min[0] = -0.8 * peak;
@@ -155,7 +162,8 @@ TEST(Corridors, RandomProblemsAgreeWithIpopt) {
     EXPECT_NEAR(ours.cost, ipopt.cost, 1e-6 * ours.cost) << trial;
     for (int a = 0; a < 3; ++a)
       for (double t = 0.0; t <= keyframes.back().time; t += 0.1)
-        EXPECT_NEAR(ours.vehicles[0].axes[a].evaluate(t), ipopt.vehicles[0].axes[a].evaluate(t), 1e-5 * 3.0) << trial;
+        EXPECT_NEAR(ours.vehicles[0].axes[a].evaluate(t), ipopt.vehicles[0].axes[a].evaluate(t), 1e-5 * 3.0)
+            << trial;
     EXPECT_LT(ours.statistics.kkt_residual, 1e-9) << trial;
   }
   EXPECT_GE(optimal, 30);
@@ -205,7 +213,8 @@ TEST(Corridors, OptimalCostIsInvariantUnderRotation) {
 // it agrees with our dense solver forced onto the same 45-segment problem (1350 variables).
 TEST(Corridors, LongProblemsGoToTheSparseInteriorPoint) {
   std::vector<Keyframe> keyframes;
-  for (int i = 0; i <= 45; ++i) keyframes.push_back(point(1.0 * i, 1.0 * i, std::sin(0.7 * i), 1 + 0.2 * std::cos(1.3 * i)));
+  for (int i = 0; i <= 45; ++i)
+    keyframes.push_back(point(1.0 * i, 1.0 * i, std::sin(0.7 * i), 1 + 0.2 * std::cos(1.3 * i)));
   Problem problem = vehicle_problem(keyframes);
   for (int w = 0; w < 45; w += 3) problem.vehicles[0].corridors.push_back({w, 0.05, 6});
   const Plan automatic = plan_keyframes(problem);
@@ -273,19 +282,24 @@ TEST_P(BadInequality, IsRejectedWithItsPath) {
 INSTANTIATE_TEST_SUITE_P(
     Classes, BadInequality,
     ::testing::Values(
-        BadCase{"zero_width", R"("corridors": [{"segment": 0, "half_width": 0}])", "vehicles[0].corridors[0].half_width"},
-        BadCase{"negative_width", R"("corridors": [{"segment": 0, "half_width": -1}])", "vehicles[0].corridors[0].half_width"},
-        BadCase{"unknown_segment", R"("corridors": [{"segment": 2, "half_width": 0.1}])", "vehicles[0].corridors[0].segment"},
+        BadCase{"zero_width", R"("corridors": [{"segment": 0, "half_width": 0}])",
+                "vehicles[0].corridors[0].half_width"},
+        BadCase{"negative_width", R"("corridors": [{"segment": 0, "half_width": -1}])",
+                "vehicles[0].corridors[0].half_width"},
+        BadCase{"unknown_segment", R"("corridors": [{"segment": 2, "half_width": 0.1}])",
+                "vehicles[0].corridors[0].segment"},
         BadCase{"no_samples", R"("corridors": [{"segment": 0, "half_width": 0.1, "samples": 0}])",
                 "vehicles[0].corridors[0].samples"},
-        BadCase{"min_above_max", R"("bounds": [{"derivative": "velocity", "min": [2, null, null], "max": [1, null, null]}])",
+        BadCase{"min_above_max",
+                R"("bounds": [{"derivative": "velocity", "min": [2, null, null], "max": [1, null, null]}])",
                 "vehicles[0].bounds[0].min[0]"},
         BadCase{"unknown_derivative", R"("bounds": [{"derivative": "snap", "max": [1, 1, 1]}])",
                 "vehicles[0].bounds[0].derivative"},
         BadCase{"no_limit", R"("bounds": [{"derivative": "velocity"}])", "vehicles[0].bounds[0]"},
         BadCase{"bound_segment", R"("bounds": [{"derivative": "jerk", "max": [1, 1, 1], "segments": [5]}])",
                 "vehicles[0].bounds[0].segments[0]"},
-        BadCase{"empty_polytope", R"("polytopes": [{"segment": 0, "A": [], "b": []}])", "vehicles[0].polytopes[0].A"},
+        BadCase{"empty_polytope", R"("polytopes": [{"segment": 0, "A": [], "b": []}])",
+                "vehicles[0].polytopes[0].A"},
         BadCase{"zero_normal", R"("polytopes": [{"segment": 0, "A": [[0, 0, 0]], "b": [1]}])",
                 "vehicles[0].polytopes[0].A[0]"},
         BadCase{"mismatched_b", R"("polytopes": [{"segment": 0, "A": [[1, 0, 0]], "b": [1, 2]}])",

@@ -57,7 +57,8 @@ Enumerated enumerate_active_sets(const DenseQp& qp) {
     kkt.topLeftCorner(n, n) = qp.hessian;
     rhs.head(n) = -qp.linear_cost;
     for (int r = 0; r < m; ++r) {
-      const Eigen::RowVectorXd row = r < me ? qp.equality_matrix.row(r) : qp.inequality_matrix.row(rows[r - me]);
+      const Eigen::RowVectorXd row =
+          r < me ? qp.equality_matrix.row(r) : qp.inequality_matrix.row(rows[r - me]);
       kkt.block(n + r, 0, 1, n) = row;
       kkt.block(0, n + r, n, 1) = row.transpose();
       rhs[n + r] = r < me ? qp.equality_values[r] : qp.inequality_values[rows[r - me]];
@@ -76,7 +77,8 @@ Enumerated enumerate_active_sets(const DenseQp& qp) {
 void expect_kkt(const DenseQp& qp, const QpResult& result) {
   Eigen::VectorXd gradient = qp.hessian * result.primal + qp.linear_cost;
   if (qp.equality_matrix.rows() > 0) gradient += qp.equality_matrix.transpose() * result.equality_multipliers;
-  if (qp.inequality_matrix.rows() > 0) gradient += qp.inequality_matrix.transpose() * result.inequality_multipliers;
+  if (qp.inequality_matrix.rows() > 0)
+    gradient += qp.inequality_matrix.transpose() * result.inequality_multipliers;
   EXPECT_LT(gradient.lpNorm<Eigen::Infinity>(), 1e-9);
   if (qp.inequality_matrix.rows() > 0) {
     EXPECT_GE(result.inequality_multipliers.minCoeff(), 0.0);
@@ -107,7 +109,8 @@ TEST(DualActiveSetQp, MatchesEnumerationOfActiveSets) {
     active += static_cast<int>(result.active_set.size());
   }
   // The family must exercise optima with active constraints and infeasible problems.
-  std::printf("enumeration: %d optimal (%d active constraints in all), %d infeasible\n", solved, active, infeasible);
+  std::printf("enumeration: %d optimal (%d active constraints in all), %d infeasible\n", solved, active,
+              infeasible);
   EXPECT_GT(solved, 40);
   EXPECT_GT(active, solved);
   EXPECT_GT(infeasible, 0);
@@ -132,7 +135,8 @@ TEST(DualActiveSetQp, RecoversPlantedOptimumAndActiveSet) {
   qp.inequality_values = qp.inequality_matrix * x;
   for (int i = 0; i < mi; ++i)
     if (mu[i] == 0.0) qp.inequality_values[i] += uniform(rng);  // strictly inactive
-  qp.linear_cost = -qp.hessian * x - qp.equality_matrix.transpose() * lambda - qp.inequality_matrix.transpose() * mu;
+  qp.linear_cost =
+      -qp.hessian * x - qp.equality_matrix.transpose() * lambda - qp.inequality_matrix.transpose() * mu;
   DualActiveSetQp solver;
   const QpResult result = solver.solve(qp);
   ASSERT_TRUE(result.optimal()) << result.brief();

@@ -4,11 +4,11 @@
 // against where a dense scan finds it, the minimal time scale against its defining
 // property, and the §6.3.3 safety fallback.
 #include "scenarios.h"
-#include "snapplan/planner/polynomial/bernstein.h"
 #include "snapplan/planner/analysis/feasibility.h"
 #include "snapplan/planner/analysis/flatness.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/polynomial/bernstein.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
@@ -52,9 +52,11 @@ TEST(Bernstein, SegmentFormsAndArithmeticMatchEvaluation) {
       const BernsteinPolynomial by = BernsteinPolynomial::from_segment(y, w, d);
       const BernsteinPolynomial sum = bx * bx + by * 2.0;
       double scale = 1.0;
-      for (double u = 0.0; u <= 1.0; u += 0.01) scale = std::max(scale, std::abs(x.evaluate_segment(w, u * x.duration(w), d)));
+      for (double u = 0.0; u <= 1.0; u += 0.01)
+        scale = std::max(scale, std::abs(x.evaluate_segment(w, u * x.duration(w), d)));
       for (double u = 0.0; u <= 1.0; u += 0.037) {
-        const double fx = x.evaluate_segment(w, u * x.duration(w), d), fy = y.evaluate_segment(w, u * y.duration(w), d);
+        const double fx = x.evaluate_segment(w, u * x.duration(w), d),
+                     fy = y.evaluate_segment(w, u * y.duration(w), d);
         EXPECT_NEAR(bx(u), fx, 1e-11 * scale) << w << " " << d << " " << u;
         EXPECT_NEAR(sum(u), fx * fx + 2 * fy, 1e-10 * scale * scale);
       }
@@ -116,7 +118,8 @@ TEST(Feasibility, CertifiedPeaksMatchClosedFormAndDenseScan) {
   EXPECT_TRUE(speed.certified);
   EXPECT_LE(speed.bound - speed.value, 1e-9 * speed.value);
   double dense = 0.0;
-  for (int i = 0; i <= 1000000; ++i) dense = std::max(dense, std::abs(vehicle.axis(Axis::kX).evaluate(T * i / 1e6, 2)));
+  for (int i = 0; i <= 1000000; ++i)
+    dense = std::max(dense, std::abs(vehicle.axis(Axis::kX).evaluate(T * i / 1e6, 2)));
   const Peak& acceleration = *report.find("acceleration");
   EXPECT_GE(acceleration.bound, dense);
   EXPECT_NEAR(acceleration.value, dense, 1e-9 * dense);
@@ -206,8 +209,9 @@ TEST(Feasibility, SlowerPlansHaveLowerPeaks) {
 // within 1e-4 (relative) of it and the report is feasible; just below α* it is not.
 TEST(Feasibility, MinimalTimeScaleMakesTheWorstLimitActive) {
   const VehicleModel model = vehicle_model("hummingbird");
-  for (const Problem& problem : {scenarios::with_rest_ends({point(0, 0, 0, 1), point(0.35, 0, 0, 2)}),
-                                 random_problem(2, 3), scenarios::with_rest_ends({point(0, 0, 0, 1), point(3, 0.5, 0, 1)})}) {
+  for (const Problem& problem :
+       {scenarios::with_rest_ends({point(0, 0, 0, 1), point(0.35, 0, 0, 2)}), random_problem(2, 3),
+        scenarios::with_rest_ends({point(0, 0, 0, 1), point(3, 0.5, 0, 1)})}) {
     const Plan plan = plan_of(problem);
     const auto alpha = minimum_time_scale(plan.vehicles[0], model);
     ASSERT_TRUE(alpha.has_value());

@@ -5,10 +5,10 @@
 // the vehicle models' validation.
 #include "scenarios.h"
 #include "snapplan/planner/analysis/flatness.h"
-#include "snapplan/planner/model/validation.h"
-#include "snapplan/planner/keyframe_planner.h"
-#include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/model/validation.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
@@ -64,13 +64,15 @@ TEST(Flatness, RotationAndRatesAgreeWithFiniteDifferences) {
     const double h = 1e-5;
     for (double t = 0.05; t < vehicle.end_time() - 0.05; t += 0.173) {
       const FlatState at = map(flat_outputs(vehicle, t));
-      const FlatState before = map(flat_outputs(vehicle, t - h), &at), after = map(flat_outputs(vehicle, t + h), &at);
+      const FlatState before = map(flat_outputs(vehicle, t - h), &at),
+                      after = map(flat_outputs(vehicle, t + h), &at);
       const Eigen::Matrix3d& R = at.rotation;
       EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
       EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
       const Eigen::Matrix3d derivative = (after.rotation - before.rotation) / (2 * h);
       const Eigen::Vector3d omega = vee(R.transpose() * derivative);
-      EXPECT_LT((omega - at.body_rate).norm(), 1e-6 * (at.body_rate.norm() + 1)) << "seed " << seed << " t " << t;
+      EXPECT_LT((omega - at.body_rate).norm(), 1e-6 * (at.body_rate.norm() + 1))
+          << "seed " << seed << " t " << t;
       const Eigen::Vector3d omega_dot = (after.body_rate - before.body_rate) / (2 * h);
       EXPECT_LT((omega_dot - at.body_acceleration).norm(), 1e-6 * (at.body_acceleration.norm() + 1))
           << "seed " << seed << " t " << t;
@@ -118,8 +120,10 @@ TEST(Flatness, OpenLoopReplayReproducesThePlan) {
       const double t = t0 + k * h;
       const State k1 = derivative(s, t), k2 = derivative(add(s, k1, h / 2), t + h / 2),
                   k3 = derivative(add(s, k2, h / 2), t + h / 2), k4 = derivative(add(s, k3, h), t + h);
-      s = State{s.r + h / 6 * (k1.r + 2 * k2.r + 2 * k3.r + k4.r), s.v + h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v),
-                s.R + h / 6 * (k1.R + 2 * k2.R + 2 * k3.R + k4.R), s.w + h / 6 * (k1.w + 2 * k2.w + 2 * k3.w + k4.w)};
+      s = State{s.r + h / 6 * (k1.r + 2 * k2.r + 2 * k3.r + k4.r),
+                s.v + h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v),
+                s.R + h / 6 * (k1.R + 2 * k2.R + 2 * k3.R + k4.R),
+                s.w + h / 6 * (k1.w + 2 * k2.w + 2 * k3.w + k4.w)};
       worst = std::max(worst, (s.r - flat_outputs(vehicle, t + h).position).norm());
     }
     EXPECT_LT(worst, 1e-6) << "seed " << seed;
@@ -164,7 +168,8 @@ TEST(Flatness, FreeFallIsReportedNotDividedBy) {
   const FlatState state = map(sigma);
   EXPECT_TRUE(state.free_fall);
   EXPECT_EQ(state.thrust, 0.0);
-  EXPECT_TRUE(state.rotation.allFinite() && state.body_rate.allFinite() && state.rotor_speed_squared.allFinite());
+  EXPECT_TRUE(state.rotation.allFinite() && state.body_rate.allFinite() &&
+              state.rotor_speed_squared.allFinite());
 }
 
 // z_B ∥ x_C (thrust pointing along the heading): y_B comes from the previous sample, so the
@@ -212,10 +217,14 @@ TEST(VehicleModels, PresetsAreValidAndBadValuesAreNamed) {
 // rejected at the file boundary with their paths.
 TEST(VehicleModels, InlineParametersFromTheProblemFile) {
   auto read = [](const std::string& parameters) {
-    return read_problem_text(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "a", "model": "kquad65",
-      "parameters": )" + parameters + R"(, "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, "position": [1, 0, 1]}]}]})");
+    return read_problem_text(
+        R"({"format": "snapplan.problem/1", "vehicles": [{"id": "a", "model": "kquad65",
+      "parameters": )" +
+        parameters +
+        R"(, "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, "position": [1, 0, 1]}]}]})");
   };
-  const ProblemReadResult good = read(R"({"mass": 0.07, "inertia": [1e-5, 1.2e-5, 2e-5], "collision_box": [0.2, 0.2, 0.05]})");
+  const ProblemReadResult good =
+      read(R"({"mass": 0.07, "inertia": [1e-5, 1.2e-5, 2e-5], "collision_box": [0.2, 0.2, 0.05]})");
   ASSERT_TRUE(good.problem) << to_string(good.errors.front());
   const VehicleModel model = vehicle_model(good.problem->vehicles[0]);
   EXPECT_EQ(model.mass, 0.07);

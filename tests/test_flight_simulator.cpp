@@ -25,11 +25,14 @@ VehiclePlan plan_of(const Problem& problem) {
 }
 
 // A gentle plan: 2.2 m in 4 s through a keyframe, peak speed ≈ 1 m/s.
-Problem gentle() { return scenarios::with_rest_ends({point(0, 0, 0, 1), point(2, 1, 0.5, 1.2), point(4, 2, 0, 1)}); }
+Problem gentle() {
+  return scenarios::with_rest_ends({point(0, 0, 0, 1), point(2, 1, 0.5, 1.2), point(4, 2, 0, 1)});
+}
 
 TEST(FlightSimulator, HoverStaysAtHover) {
   const VehicleModel model = vehicle_model("hummingbird");
-  const FlightResult flight = simulate_flight(plan_of(scenarios::with_rest_ends({point(0, 1, 1, 1), point(2, 1, 1, 1)})), model);
+  const FlightResult flight =
+      simulate_flight(plan_of(scenarios::with_rest_ends({point(0, 1, 1, 1), point(2, 1, 1, 1)})), model);
   EXPECT_LT(flight.max_error, 1e-12);
   EXPECT_EQ(flight.saturation_time, 0.0);
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(flight.peak_command[i], model.hover_rotor_speed(), 1e-6);
@@ -67,7 +70,8 @@ TEST(FlightSimulator, ThrownHoopManoeuvreIsReported) {
   EXPECT_LT(flight.max_error, 0.08);
   EXPECT_EQ(flight.saturation_time, 0.0);
   EXPECT_EQ(plan.feasibility->find("tilt")->verdict, Verdict::kInfeasible);
-  for (const char* rotor : {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max", "rotor_4_speed_max"})
+  for (const char* rotor :
+       {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max", "rotor_4_speed_max"})
     EXPECT_EQ(plan.feasibility->find(rotor)->verdict, Verdict::kFeasible);
   std::ostringstream csv;
   write_flight_csv({"quad"}, {flight}, csv);

@@ -29,7 +29,8 @@ TEST(ConvexPolytope, BoxHullInflationAndTranslationAgreeWithTheBox) {
   const AxisAlignedBox box{{-1, 0, 2}, {1, 0.5, 3}};
   std::vector<Eigen::Vector3d> corners;
   for (int i = 0; i < 8; ++i)
-    corners.emplace_back(i & 1 ? box.max.x() : box.min.x(), i & 2 ? box.max.y() : box.min.y(), i & 4 ? box.max.z() : box.min.z());
+    corners.emplace_back(i & 1 ? box.max.x() : box.min.x(), i & 2 ? box.max.y() : box.min.y(),
+                         i & 4 ? box.max.z() : box.min.z());
   corners.push_back(0.5 * (box.min + box.max));
   const ConvexPolytope hull = ConvexPolytope::from_vertices(corners);
   EXPECT_EQ(hull.faces(), 6);
@@ -62,9 +63,11 @@ TEST(ConvexPolytope, HullOfATetrahedronAndBadInput) {
   }
   EXPECT_TRUE(hull.contains({0.2, 0.2, 0.2}));
   EXPECT_FALSE(hull.contains({0.5, 0.5, 0.5}));
-  EXPECT_THROW(ConvexPolytope::from_vertices({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}), std::invalid_argument);
-  EXPECT_THROW(ConvexPolytope::from_half_spaces(Eigen::Matrix<double, 1, 3>::Zero(), Eigen::VectorXd::Ones(1)),
+  EXPECT_THROW(ConvexPolytope::from_vertices({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}),
                std::invalid_argument);
+  EXPECT_THROW(
+      ConvexPolytope::from_half_spaces(Eigen::Matrix<double, 1, 3>::Zero(), Eigen::VectorXd::Ones(1)),
+      std::invalid_argument);
 }
 
 // FCL's clearance of the vehicle box from box obstacles equals the analytic distance between
@@ -96,7 +99,8 @@ TEST(Clearance, FclAgreesWithTheAnalyticBoxDistance) {
     const double analytic = gap.norm();
     const bool overlap = ((p - centre).cwiseAbs().array() < (half + vehicle / 2).array()).all();
     const ClearanceQuery::Answer answer = query.query(0, p, Eigen::Vector3d::Zero());
-    EXPECT_NEAR(query.bounding_distance(0, p, Eigen::Vector3d::Zero()), analytic, 1e-12);  // boxes: the bound is exact
+    EXPECT_NEAR(query.bounding_distance(0, p, Eigen::Vector3d::Zero()), analytic,
+                1e-12);  // boxes: the bound is exact
     if (overlap) {
       EXPECT_TRUE(answer.collides) << trial;
       ++colliding;
@@ -117,7 +121,8 @@ TEST(Clearance, FclAgreesWithTheAnalyticBoxDistance) {
 
 // An unbounded polytope (a half-space) has no vertices and is refused by the clearance check.
 TEST(Clearance, UnboundedObstaclesAreRefused) {
-  const ConvexPolytope floor = ConvexPolytope::from_half_spaces(Eigen::RowVector3d(0, 0, 1), Eigen::VectorXd::Zero(1));
+  const ConvexPolytope floor =
+      ConvexPolytope::from_half_spaces(Eigen::RowVector3d(0, 0, 1), Eigen::VectorXd::Zero(1));
   EXPECT_TRUE(polytope_vertices(floor).empty());
   EXPECT_EQ(polytope_vertices(ConvexPolytope::from_box({{0, 0, 0}, {1, 1, 1}})).size(), 8u);
   EXPECT_THROW(ClearanceQuery(VehicleShape::kBox, {0.5, 0.5, 0.1}, {floor}), std::invalid_argument);

@@ -23,7 +23,8 @@ TEST(IpoptQp, AgreesWithDualActiveSetOnRandomProblems) {
     ASSERT_TRUE(b.optimal()) << b.brief();
     active += static_cast<int>(a.active_set.size());
     EXPECT_NEAR(a.objective, b.objective, 1e-6 * (1.0 + std::abs(a.objective))) << trial;
-    EXPECT_LT((a.primal - b.primal).lpNorm<Eigen::Infinity>(), 1e-5 * (1.0 + a.primal.lpNorm<Eigen::Infinity>()))
+    EXPECT_LT((a.primal - b.primal).lpNorm<Eigen::Infinity>(),
+              1e-5 * (1.0 + a.primal.lpNorm<Eigen::Infinity>()))
         << trial;
     EXPECT_LT(a.stationarity_residual, 1e-9);
   }

@@ -58,11 +58,12 @@ TEST_P(LegendreBasisTest, DerivativesMatchFiniteDifferences) {
     for (double s : {0.3, 0.9}) {
       const Eigen::RowVectorXd derivative = basis->row(s, T, d + 1);
       const Eigen::RowVectorXd value = basis->row(s, T, d);
-      const Eigen::RowVectorXd difference =
-          (basis->row(s - 2 * h, T, d) - 8 * basis->row(s - h, T, d) + 8 * basis->row(s + h, T, d) -
-           basis->row(s + 2 * h, T, d)) / (12 * h);
+      const Eigen::RowVectorXd difference = (basis->row(s - 2 * h, T, d) - 8 * basis->row(s - h, T, d) +
+                                             8 * basis->row(s + h, T, d) - basis->row(s + 2 * h, T, d)) /
+                                            (12 * h);
       for (int i = 0; i < n; ++i)
-        EXPECT_NEAR(difference[i], derivative[i], 1e-8 * (1.0 + std::abs(derivative[i])) + 1e-9 * std::abs(value[i]))
+        EXPECT_NEAR(difference[i], derivative[i],
+                    1e-8 * (1.0 + std::abs(derivative[i])) + 1e-9 * std::abs(value[i]))
             << "d=" << d << " i=" << i;
     }
 }

@@ -4,8 +4,8 @@
 // types cannot rule out (unknown enumerated values from a newer client, ragged sequences)
 // and the file's semantic rules are named with the file's paths.
 #include "snapplan/idl/messages.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
 
 #include <gtest/gtest.h>
 
@@ -64,9 +64,12 @@ TEST(Messages, RequestRoundTripPlansBitForBitForEveryExample) {
 // A newer client's enumerated value, a ragged polytope and a semantic error (a keyframe
 // time going backwards) are each named with the path a problem file would get.
 TEST(Messages, BadRequestsAreNamedWithFilePaths) {
-  const planner::ProblemReadResult read = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
+  const planner::ProblemReadResult read =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
   ASSERT_TRUE(read.problem);
-  auto first_path = [](const RequestReadResult& r) { return r.errors.empty() ? std::string() : r.errors.front().path; };
+  auto first_path = [](const RequestReadResult& r) {
+    return r.errors.empty() ? std::string() : r.errors.front().path;
+  };
   {
     Request request(&snapplan_msg_PlanRequest_desc);
     fill_request(*read.problem, *request);

@@ -1,8 +1,8 @@
 // The keyframe planner (thesis §6.2.1) against closed forms, an independent dense
 // formulation, numerical integrals and the exact time-scaling law.
 #include "reference_min_snap.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
@@ -67,7 +67,8 @@ TEST(MinSnap, SingleSegmentEqualsClosedForm) {
     const VehiclePlan& vehicle = plan.vehicles[0];
     for (double u : {0.0, 0.13, 0.5, 0.77, 1.0}) {
       const double h = 35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
-      const double h1 = 140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
+      const double h1 =
+          140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
       const double h4 = 840 - 10080 * u + 25200 * u * u - 16800 * u * u * u;
       for (int axis = 0; axis < 3; ++axis) {
         const PiecewisePolynomial& x = vehicle.axes[axis];
@@ -131,8 +132,8 @@ TEST(MinSnap, KeyframesContinuityFixedValuesAndCostIntegral) {
           EXPECT_NEAR(x.evaluate_segment(right, 0.0, order), *fixed, 1e-9 * scale);
         }
         if (left >= 0 && right < x.segment_count() && order <= k) {
-          EXPECT_NEAR(x.evaluate_segment(left, x.duration(left), order), x.evaluate_segment(right, 0.0, order),
-                      1e-9 * scale)
+          EXPECT_NEAR(x.evaluate_segment(left, x.duration(left), order),
+                      x.evaluate_segment(right, 0.0, order), 1e-9 * scale)
               << "axis " << axis << " order " << order << " keyframe " << i;
         }
       }
@@ -186,8 +187,8 @@ TEST(MinSnap, MatchesIndependentDenseFormulation) {
     for (int axis = 0; axis < kAxisCount; ++axis) {
       std::vector<FixedValues> fixed;
       for (const Keyframe& k : problem.vehicles[0].keyframes) fixed.push_back(k.fixed[axis]);
-      const auto reference = testing::reference_min_snap(times, fixed, basis.coefficients,
-                                                         basis.minimized_derivative(axis));
+      const auto reference =
+          testing::reference_min_snap(times, fixed, basis.coefficients, basis.minimized_derivative(axis));
       const double cost = plan.vehicles[0].axes[axis].cost();
       EXPECT_NEAR(cost, static_cast<double>(reference.cost), 1e-8 * static_cast<double>(reference.cost))
           << "trial " << trial << " axis " << axis_name(axis) << " m " << m;
@@ -211,7 +212,8 @@ TEST(MinSnap, VeryUnequalSegmentDurations) {
   for (double ratio : {20.0, 150.0, 1e3, 1e4}) {
     const double shortest = 4.0 / ratio;
     std::vector<Keyframe> keyframes = {keyframe(0.0, 0, 0, 1, 0), keyframe(shortest, 1, 0.2, 1),
-                                       keyframe(2 * shortest, 1.5, 1.5, 1.2), keyframe(2 * shortest + 4.0, 3, 1, 1, 0)};
+                                       keyframe(2 * shortest, 1.5, 1.5, 1.2),
+                                       keyframe(2 * shortest + 4.0, 3, 1, 1, 0)};
     const Problem problem = single_vehicle(keyframes);
     const Plan plan = plan_keyframes(problem);
     if (ratio > 200.0 && !plan.ok()) {
@@ -253,8 +255,8 @@ TEST(MinSnap, TimeScalingIsExact) {
                 1e-9 * plan.yaw_cost * std::pow(alpha, -3));
     for (double t = 0.0; t <= 5.0; t += 0.37)
       for (int axis = 0; axis < kAxisCount; ++axis)
-        EXPECT_NEAR(scaled_plan.vehicles[0].axes[axis].evaluate(alpha * t), plan.vehicles[0].axes[axis].evaluate(t),
-                    1e-9 * 3.0);
+        EXPECT_NEAR(scaled_plan.vehicles[0].axes[axis].evaluate(alpha * t),
+                    plan.vehicles[0].axes[axis].evaluate(t), 1e-9 * 3.0);
   }
 }
 
@@ -291,7 +293,8 @@ TEST(MinSnap, ScalingAPlanEqualsResolving) {
   const Plan resolved = plan_keyframes(mirrored);
   const PiecewisePolynomial mapped = space_mapped(plan.vehicles[0].axis(Axis::kX), -2.0, 3.0);
   for (int w = 0; w < 4; ++w)
-    EXPECT_LT((mapped.coefficients(w) - resolved.vehicles[0].axis(Axis::kX).coefficients(w)).lpNorm<Eigen::Infinity>(),
+    EXPECT_LT((mapped.coefficients(w) - resolved.vehicles[0].axis(Axis::kX).coefficients(w))
+                  .lpNorm<Eigen::Infinity>(),
               1e-9 * (1.0 + mapped.coefficients(w).lpNorm<Eigen::Infinity>()));
   EXPECT_NEAR(mapped.cost(), 4.0 * plan.vehicles[0].axis(Axis::kX).cost(), 1e-12 * mapped.cost());
   EXPECT_THROW(time_scaled(plan, 0.0), std::invalid_argument);
@@ -325,9 +328,10 @@ TEST(MinSnap, FixedTerminalTimeSpatialScalingFastPath) {
     double duration, start_vx;
     int reused;
   };
-  for (const Case& c : {Case{{3, 2, 1}, {1, 4, 2.5}, 0.9, 0.0, 4}, Case{{-1, 0, 2}, {0.5, -3, 2}, 1.8, 0.0, 4},
-                        // x starts moving: x, y, z share one factorisation, so the group is solved; yaw is mapped
-                        Case{{0, 0, 1}, {1.6, 0, 0.4}, 0.9, 0.7, 1}}) {
+  for (const Case& c :
+       {Case{{3, 2, 1}, {1, 4, 2.5}, 0.9, 0.0, 4}, Case{{-1, 0, 2}, {0.5, -3, 2}, 1.8, 0.0, 4},
+        // x starts moving: x, y, z share one factorisation, so the group is solved; yaw is mapped
+        Case{{0, 0, 1}, {1.6, 0, 0.4}, 0.9, 0.7, 1}}) {
     const Problem problem = manoeuvre(c.start, c.goal, c.duration, c.start_vx);
     const Plan mapped = planner.plan(problem);
     const Plan fresh = plan_keyframes(problem, {.reuse_solutions = false});
@@ -345,10 +349,11 @@ TEST(MinSnap, FixedTerminalTimeSpatialScalingFastPath) {
 // Axes with different fixed patterns are solved as separate groups and still agree with
 // the reference; axes with the same pattern share one factorisation.
 TEST(MinSnap, SharesFactorisationAcrossAxesWithTheSamePattern) {
-  const Problem same = single_vehicle({keyframe(0, 0, 0, 0, 0), keyframe(1, 1, 1, 1), keyframe(2, 2, 0, 1, 0)});
+  const Problem same =
+      single_vehicle({keyframe(0, 0, 0, 0, 0), keyframe(1, 1, 1, 1), keyframe(2, 2, 0, 1, 0)});
   const Plan plan = plan_keyframes(same);
   ASSERT_TRUE(plan.ok());
-  EXPECT_EQ(plan.statistics.factorizations, 2);  // x, y, z together; yaw alone
+  EXPECT_EQ(plan.statistics.factorizations, 2);                                // x, y, z together; yaw alone
   EXPECT_EQ(plan_keyframes(five_keyframes(10)).statistics.factorizations, 3);  // x differs
 }
 

@@ -5,8 +5,8 @@
 // pairs, must find that optimum. Plus validation of obstacle input.
 #include "reference_obstacles.h"
 #include "scenarios.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/model/vehicle_model.h"
 
 #include <gtest/gtest.h>
@@ -33,33 +33,42 @@ Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap
   problem.basis.coefficients = 10;
   problem.collision.steps_per_segment = steps;
   problem.collision.overlap = overlap;
-  const double inflation = 0.5 * 0.55 + problem.collision.margin + 0.05;  // half the vehicle box, margin, room
+  const double inflation =
+      0.5 * 0.55 + problem.collision.margin + 0.05;  // half the vehicle box, margin, room
   for (int o = 0; o < obstacles; ++o) {
     // Rest to rest along a line: the fraction 35u⁴ − 84u⁵ + 70u⁶ − 20u⁷ of the way at u.
     const int step = o == 0 ? (steps + 1) / 2 : steps;
     const double u = step / (steps + 1.0);
-    const double along = 35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
-    const Eigen::Vector3d centre(length * along, end_y * along + 0.2 * (2 * unit(rng) - 1), 1.0 + 0.2 * (2 * unit(rng) - 1));
+    const double along =
+        35 * std::pow(u, 4) - 84 * std::pow(u, 5) + 70 * std::pow(u, 6) - 20 * std::pow(u, 7);
+    const Eigen::Vector3d centre(length * along, end_y * along + 0.2 * (2 * unit(rng) - 1),
+                                 1.0 + 0.2 * (2 * unit(rng) - 1));
     const double room = std::min(centre.x() - inflation, length - centre.x() - inflation);
-    const Eigen::Vector3d half(std::clamp(0.1 + 0.25 * unit(rng), 0.02, std::max(room, 0.02)), 0.1 + 0.25 * unit(rng),
-                               0.1 + 0.25 * unit(rng));
+    const Eigen::Vector3d half(std::clamp(0.1 + 0.25 * unit(rng), 0.02, std::max(room, 0.02)),
+                               0.1 + 0.25 * unit(rng), 0.1 + 0.25 * unit(rng));
     problem.obstacles.push_back({"box" + std::to_string(o),
-                                 geometry::ConvexPolytope::from_box({centre - half, centre + half}), {}, {}});
+                                 geometry::ConvexPolytope::from_box({centre - half, centre + half}),
+                                 {},
+                                 {}});
   }
   return problem;
 }
 
 // 100 seeded cases (1 obstacle with 2–4 steps, 2 obstacles with 2 steps, or with the overlap
-// rows 1 obstacle with 3 steps: up to 6⁴ = 1296 face assignments each): the planner's cost equals the enumerated optimum to 1e-8
-// relative (both are exact QP optima in different bases; rounding is ~1e-12), and its
-// positions at the steps are outside every inflated obstacle.
+// rows 1 obstacle with 3 steps: up to 6⁴ = 1296 face assignments each): the planner's cost equals the
+// enumerated optimum to 1e-8 relative (both are exact QP optima in different bases; rounding is ~1e-12), and
+// its positions at the steps are outside every inflated obstacle.
 TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
   std::mt19937 rng(77);
   int detours = 0, feasible = 0;
   for (int trial = 0; trial < 100; ++trial) {
     const int obstacles = trial % 3 == 2 ? 2 : 1;
     const bool overlap = trial % 2 == 1;
-    const Problem problem = random_problem(rng, overlap ? 1 : obstacles, overlap ? 3 : obstacles == 2 ? 2 : 2 + trial % 3, overlap);
+    const Problem problem = random_problem(rng, overlap ? 1 : obstacles,
+                                           overlap          ? 3
+                                           : obstacles == 2 ? 2
+                                                            : 2 + trial % 3,
+                                           overlap);
     const Plan plan = plan_keyframes(problem, {.feasibility = false});
     const double reference = testing::enumerate_assignments(testing::reference_obstacle_miqp(problem));
     if (!std::isfinite(reference)) {
@@ -83,7 +92,8 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
         const double t = vehicle.end_time() * s / (steps + 1);
         const Eigen::Vector3d p(vehicle.axis(Axis::kX).evaluate(t), vehicle.axis(Axis::kY).evaluate(t),
                                 vehicle.axis(Axis::kZ).evaluate(t));
-        EXPECT_GE(obstacle.at(t).inflated(size, problem.collision.margin).signed_face_distance(p), -1e-8) << trial;
+        EXPECT_GE(obstacle.at(t).inflated(size, problem.collision.margin).signed_face_distance(p), -1e-8)
+            << trial;
       }
   }
   EXPECT_GT(detours, 60);  // most cases really had to go around something
@@ -106,10 +116,13 @@ TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
   EXPECT_EQ(hit.collision_obstacle, "wall");
   const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
   auto position = [](const VehiclePlan& v, double t) {
-    return Eigen::Vector3d(v.axis(Axis::kX).evaluate(t), v.axis(Axis::kY).evaluate(t), v.axis(Axis::kZ).evaluate(t));
+    return Eigen::Vector3d(v.axis(Axis::kX).evaluate(t), v.axis(Axis::kY).evaluate(t),
+                           v.axis(Axis::kZ).evaluate(t));
   };
   const Eigen::Vector3d at = position(clipped.vehicles[0], hit.collision_time);
-  EXPECT_TRUE(((at - 0.5 * (wall.min + wall.max)).cwiseAbs().array() <= (0.5 * (wall.max - wall.min) + 0.5 * size).array()).all());
+  EXPECT_TRUE(((at - 0.5 * (wall.min + wall.max)).cwiseAbs().array() <=
+               (0.5 * (wall.max - wall.min) + 0.5 * size).array())
+                  .all());
   EXPECT_NE(clipped.message.find("steps_per_segment"), std::string::npos);
 
   problem.collision.steps_per_segment = 40;
@@ -147,18 +160,22 @@ TEST(Obstacles, MovingObstaclesAndDeterminism) {
   const VehiclePlan& v = moving.vehicles[0];
   const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
   auto position = [&](double t) {
-    return Eigen::Vector3d(v.axis(Axis::kX).evaluate(t), v.axis(Axis::kY).evaluate(t), v.axis(Axis::kZ).evaluate(t));
+    return Eigen::Vector3d(v.axis(Axis::kX).evaluate(t), v.axis(Axis::kY).evaluate(t),
+                           v.axis(Axis::kZ).evaluate(t));
   };
   for (int s = 1; s <= 40; ++s) {
     const double t = 4.0 * s / 41;
-    EXPECT_GE(problem.obstacles[0].at(t).inflated(size, problem.collision.margin).signed_face_distance(position(t)), -1e-8);
+    EXPECT_GE(
+        problem.obstacles[0].at(t).inflated(size, problem.collision.margin).signed_face_distance(position(t)),
+        -1e-8);
   }
   const ClearanceReport& clear = *v.clearance;
   ASSERT_FALSE(clear.collision);
   const Eigen::Vector3d shift(0.0, 0.5 * clear.time, 0.0), p = position(clear.time);
   Eigen::Vector3d gap;
   for (int a = 0; a < 3; ++a)
-    gap[a] = std::max({0.0, door.min[a] + shift[a] - (p[a] + size[a] / 2), (p[a] - size[a] / 2) - (door.max[a] + shift[a])});
+    gap[a] = std::max({0.0, door.min[a] + shift[a] - (p[a] + size[a] / 2),
+                       (p[a] - size[a] / 2) - (door.max[a] + shift[a])});
   EXPECT_NEAR(clear.clearance, gap.norm(), 1e-9);
   const Plan again = plan_keyframes(problem, {.feasibility = false});
   for (int a = 0; a < 3; ++a) EXPECT_EQ(again.vehicles[0].axes[a].coefficients(0), v.axes[a].coefficients(0));
@@ -174,7 +191,8 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   const Problem problem = scenarios::four_obstacles(24);
   std::vector<IncumbentPlan> incumbents;
   const Plan plan = plan_keyframes(
-      problem, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) { incumbents.push_back(i); }});
+      problem,
+      {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) { incumbents.push_back(i); }});
   ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.report();
   ASSERT_GE(incumbents.size(), 2u);
   const VehiclePlan& final_plan = plan.vehicles[0];
@@ -207,10 +225,10 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   // An interruption after the first incumbent abandons the plan at once: no further
   // incumbent, no plan.
   std::vector<IncumbentPlan> first;
-  const Plan interrupted = plan_keyframes(
-      problem, {.feasibility = false,
-                .interrupted = [&] { return !first.empty(); },
-                .on_incumbent = [&](const IncumbentPlan& i) { first.push_back(i); }});
+  const Plan interrupted =
+      plan_keyframes(problem, {.feasibility = false,
+                               .interrupted = [&] { return !first.empty(); },
+                               .on_incumbent = [&](const IncumbentPlan& i) { first.push_back(i); }});
   EXPECT_EQ(interrupted.status, PlanStatus::kSolverFailed);
   EXPECT_EQ(interrupted.message, "interrupted");
   EXPECT_TRUE(interrupted.vehicles.empty());
@@ -223,12 +241,15 @@ TEST(Obstacles, BadObstaclesAreNamed) {
   const char* header = R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q", "keyframes": [
       {"t": 0, "position": [0, 0, 1]}, {"t": 3, "position": [4, 0, 1]}]}], )";
   const std::pair<const char*, const char*> cases[] = {
-      {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [2,2,2]}, "vertices": [[0,0,0]]}]})", "obstacles[0]"},
+      {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [2,2,2]}, "vertices": [[0,0,0]]}]})",
+       "obstacles[0]"},
       {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [1,2,2]}}]})", "obstacles[0].box"},
-      {R"("obstacles": [{"id": "a", "box": {"min": [3.8,-1,0], "max": [4.5,1,2]}}]})", "vehicles[0].keyframes[1].position"},
+      {R"("obstacles": [{"id": "a", "box": {"min": [3.8,-1,0], "max": [4.5,1,2]}}]})",
+       "vehicles[0].keyframes[1].position"},
       {R"("obstacles": [{"id": "a", "vertices": [[0,0,0],[1,0,0],[0,1,0],[1,1,0]]}]})", "obstacles[0]"},
       {R"("obstacles": [], "collision": {"steps_per_segment": 0}})", "collision.steps_per_segment"},
-      {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [2,2,2]}}, {"id": "a", "box": {"min": [1,1,5], "max": [2,2,6]}}]})", "obstacles[1].id"},
+      {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [2,2,2]}}, {"id": "a", "box": {"min": [1,1,5], "max": [2,2,6]}}]})",
+       "obstacles[1].id"},
   };
   for (const auto& [tail, path] : cases) {
     const ProblemReadResult read = read_problem_text(std::string(header) + tail);

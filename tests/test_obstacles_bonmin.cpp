@@ -64,7 +64,8 @@ class BigMProblem : public Bonmin::TMINLP {
     }
     Index row = 0;
     for (Index r = 0; r < equalities(); ++r, ++row) g_l[row] = g_u[row] = miqp_.qp.equality_values[r];
-    for (Index r = 0; r < inequalities(); ++r, ++row) g_l[row] = -1e19, g_u[row] = miqp_.qp.inequality_values[r];
+    for (Index r = 0; r < inequalities(); ++r, ++row)
+      g_l[row] = -1e19, g_u[row] = miqp_.qp.inequality_values[r];
     for (const auto& d : miqp_.disjunctions)
       for (Index f = 0; f < d.alternatives(); ++f, ++row) g_l[row] = -1e19, g_u[row] = d.values[f];
     for (const auto& d : miqp_.disjunctions) g_l[row] = -1e19, g_u[row++] = d.alternatives() - 1;
@@ -100,12 +101,15 @@ class BigMProblem : public Bonmin::TMINLP {
     }
     return true;
   }
-  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols,
+                  Number* values) override {
     Index k = 0, row = 0;
     auto dense = [&](const Eigen::RowVectorXd* coefficients) {
       for (Index j = 0; j < variables(); ++j, ++k) {
-        if (rows) rows[k] = row, cols[k] = j;
-        else values[k] = (*coefficients)[j];
+        if (rows)
+          rows[k] = row, cols[k] = j;
+        else
+          values[k] = (*coefficients)[j];
       }
     };
     for (Index r = 0; r < equalities(); ++r, ++row) {
@@ -121,28 +125,34 @@ class BigMProblem : public Bonmin::TMINLP {
       for (Index f = 0; f < d.alternatives(); ++f, ++row) {
         const Eigen::RowVectorXd line = d.rows.row(f);
         dense(&line);
-        if (rows) rows[k] = row, cols[k] = binary;
-        else values[k] = -kBigM;
+        if (rows)
+          rows[k] = row, cols[k] = binary;
+        else
+          values[k] = -kBigM;
         ++k;
         ++binary;
       }
     binary = variables();
     for (const auto& d : miqp_.disjunctions) {
       for (Index f = 0; f < d.alternatives(); ++f, ++k) {
-        if (rows) rows[k] = row, cols[k] = binary++;
-        else values[k] = 1.0;
+        if (rows)
+          rows[k] = row, cols[k] = binary++;
+        else
+          values[k] = 1.0;
       }
       ++row;
     }
     return true;
   }
-  bool eval_h(Index, const Number*, bool, Number factor, Index, const Number*, bool, Index, Index* rows, Index* cols,
-              Number* values) override {
+  bool eval_h(Index, const Number*, bool, Number factor, Index, const Number*, bool, Index, Index* rows,
+              Index* cols, Number* values) override {
     Index k = 0;
     for (Index i = 0; i < variables(); ++i)
       for (Index j = 0; j <= i; ++j, ++k) {
-        if (rows) rows[k] = i, cols[k] = j;
-        else values[k] = factor * miqp_.qp.hessian(i, j);
+        if (rows)
+          rows[k] = i, cols[k] = j;
+        else
+          values[k] = factor * miqp_.qp.hessian(i, j);
       }
     return true;
   }
@@ -190,29 +200,35 @@ TEST(ObstaclesBonmin, BranchAndBoundMatchesBonmin) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   int compared = 0;
   for (int trial = 0; trial < 4; ++trial) {
-    planner::Problem problem =
-        scenarios::with_rest_ends({scenarios::point(0, 0, 0, 1), scenarios::point(4.0 + unit(rng), 4, 2 * unit(rng) - 1, 1)});
+    planner::Problem problem = scenarios::with_rest_ends(
+        {scenarios::point(0, 0, 0, 1), scenarios::point(4.0 + unit(rng), 4, 2 * unit(rng) - 1, 1)});
     problem.basis.coefficients = 10;
     problem.collision.steps_per_segment = 6;
     problem.collision.overlap = false;
     for (int o = 0; o < 2; ++o) {
-      const Eigen::Vector3d centre(1.3 + 1.4 * o + 0.2 * unit(rng), 0.4 * unit(rng) - 0.2, 1.0 + 0.2 * (unit(rng) - 0.5));
+      const Eigen::Vector3d centre(1.3 + 1.4 * o + 0.2 * unit(rng), 0.4 * unit(rng) - 0.2,
+                                   1.0 + 0.2 * (unit(rng) - 0.5));
       const Eigen::Vector3d half(0.15 + 0.1 * unit(rng), 0.2 + 0.3 * unit(rng), 0.2 + 0.2 * unit(rng));
       problem.obstacles.push_back({"box" + std::to_string(o),
-                                   geometry::ConvexPolytope::from_box({centre - half, centre + half}), {}, {}});
+                                   geometry::ConvexPolytope::from_box({centre - half, centre + half}),
+                                   {},
+                                   {}});
     }
     const ReferenceMiqp miqp = reference_obstacle_miqp(problem);
     const planner::Plan plan = planner::plan_keyframes(problem, {.feasibility = false});
-    ASSERT_TRUE(plan.status == planner::PlanStatus::kOptimal || plan.status == planner::PlanStatus::kCollision)
+    ASSERT_TRUE(plan.status == planner::PlanStatus::kOptimal ||
+                plan.status == planner::PlanStatus::kCollision)
         << plan.report();
     const solvers::BranchAndBoundResult ours = solvers::BranchAndBound().solve({miqp.qp, miqp.disjunctions});
     ASSERT_EQ(ours.status, solvers::SearchStatus::kOptimal);
     const auto start = std::chrono::steady_clock::now();
     const double bonmin = bonmin_optimum(miqp);
     // For the record (not a test of speed): both solve times, and our node count.
-    RecordProperty("trial" + std::to_string(trial),
-                   "ours " + std::to_string(ours.time_s) + " s in " + std::to_string(ours.nodes) + " nodes, Bonmin " +
-                       std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) + " s");
+    RecordProperty(
+        "trial" + std::to_string(trial),
+        "ours " + std::to_string(ours.time_s) + " s in " + std::to_string(ours.nodes) + " nodes, Bonmin " +
+            std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) +
+            " s");
     EXPECT_NEAR(ours.objective, bonmin, 1e-6 * bonmin) << trial;
     EXPECT_NEAR(plan.vehicles[0].cost, bonmin, 1e-6 * bonmin) << trial;
     EXPECT_GT(plan.vehicles[0].obstacle_search->disjunctions_used, 0) << trial;  // it had to go around

@@ -1,9 +1,9 @@
 // Plan files: bit-exact round trip, monomial export and CSV sampling against the Legendre
 // evaluation, and bad plan files rejected with their paths.
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/io/sampling.h"
+#include "snapplan/planner/keyframe_planner.h"
 
 #include <gtest/gtest.h>
 
@@ -53,7 +53,8 @@ TEST(PlanFile, ReportsAndParametersRoundTrip) {
   for (const double threshold : {3.0, 0.1}) {
     const auto problem = read_problem_text(R"({"format": "snapplan.problem/1",
       "vehicles": [{"id": "quad", "parameters": {"mass": 0.5, "inertia": [0.004, 0.004, 0.006],
-                    "collision_box": [0.5, 0.5, 0.1]}, "safety": {"acceleration": )" + std::to_string(threshold) + R"(},
+                    "collision_box": [0.5, 0.5, 0.1]}, "safety": {"acceleration": )" +
+                                           std::to_string(threshold) + R"(},
                     "keyframes": [{"t": 0.0, "position": [0,0,1]},
                                   {"t": 2.0, "position": [2,0,1], "velocity": [4, 0, 0]}]}]})");
     ASSERT_TRUE(problem.problem) << to_string(problem.errors.at(0));
@@ -99,7 +100,8 @@ TEST(PlanFile, MonomialExportAgreesWithLegendreEvaluation) {
         const double s = u * (t1 - t0);
         double horner = 0.0;
         for (size_t j = a.size(); j-- > 0;) horner = horner * s + a[j];
-        EXPECT_NEAR(horner, plan.vehicles[0].axes[axis].evaluate_segment(static_cast<int>(w), s, 0), 1e-12 * 3);
+        EXPECT_NEAR(horner, plan.vehicles[0].axes[axis].evaluate_segment(static_cast<int>(w), s, 0),
+                    1e-12 * 3);
       }
     }
   }
@@ -167,7 +169,8 @@ TEST(Sampling, CsvAgreesWithEvaluation) {
         EXPECT_NEAR(values[1 + 3 * order + axis], vehicle.axes[axis].evaluate(t, order),
                     1e-15 * (1.0 + std::abs(values[1 + 3 * order + axis])));
     for (int order = 0; order <= 2; ++order)
-      EXPECT_NEAR(values[16 + order], vehicle.axis(Axis::kYaw).evaluate(t, order), 1e-15 * (1.0 + std::abs(values[16 + order])));
+      EXPECT_NEAR(values[16 + order], vehicle.axis(Axis::kYaw).evaluate(t, order),
+                  1e-15 * (1.0 + std::abs(values[16 + order])));
     ++rows;
   }
   EXPECT_EQ(rows, 31 + 11);  // 0..3 s at 10 Hz, and 1..2 s

@@ -37,7 +37,8 @@ TEST(ProblemFile, ReadsTheIssueExampleWithDefaults) {
 }
 
 TEST(ProblemFile, ExplicitNullFreesAnEndDerivative) {
-  const auto read = read_problem_text(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "a", "keyframes": [
+  const auto read =
+      read_problem_text(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "a", "keyframes": [
     {"t": 0, "position": [0,0,0], "velocity": [null, 1, null]}, {"t": 1, "position": [1,1,1]}]}]})");
   ASSERT_TRUE(read.problem);
   const auto& first = read.problem->vehicles[0].keyframes[0];
@@ -81,43 +82,65 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadCase{"not_json", "{\"format\": ", "", "not valid JSON"},
         BadCase{"nan_literal", with_vehicles("[]").replace(1, 0, "\"x\": NaN, "), "", "not valid JSON"},
-        BadCase{"overflowing_number",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 1e400, "position": [0,0,1]}, {"t": 2, "position": [1,0,1]}]}])"),
-                "", "overflow"},
-        BadCase{"huge_time",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1]}, {"t": 1e300, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[1].t", "within"},
-        BadCase{"huge_value",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [1e200,0,1]}, {"t": 1, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[0]", "exceeds"},
-        BadCase{"unknown_format", R"({"format": "snapplan.problem/9", "vehicles": []})", "format", "unknown format"},
+        BadCase{
+            "overflowing_number",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 1e400, "position": [0,0,1]}, {"t": 2, "position": [1,0,1]}]}])"),
+            "", "overflow"},
+        BadCase{
+            "huge_time",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1]}, {"t": 1e300, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[1].t", "within"},
+        BadCase{
+            "huge_value",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [1e200,0,1]}, {"t": 1, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[0]", "exceeds"},
+        BadCase{"unknown_format", R"({"format": "snapplan.problem/9", "vehicles": []})", "format",
+                "unknown format"},
         BadCase{"missing_format", R"({"vehicles": []})", "format", "missing"},
         BadCase{"empty_vehicles", with_vehicles("[]"), "vehicles", "at least one vehicle"},
         BadCase{"missing_keyframes", with_vehicles(R"([{"id": "a"}])"), "vehicles[0].keyframes", "missing"},
-        BadCase{"wrong_type_time",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": "zero", "position": [0,0,1]}, {"t": 2, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[0].t", "must be a number"},
-        BadCase{"wrong_length_velocity",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocity": [0, 0]}, {"t": 2, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[0].velocity", "3 entries"},
-        BadCase{"unknown_field",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocty": [0,0,0]}, {"t": 2, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[0].velocty", "unknown field"},
-        BadCase{"duplicate_derivative",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocity": [0,0,0], "velocity": [1,0,0]}, {"t": 2, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[0].velocity", "duplicate key"},
-        BadCase{"one_keyframe", with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1]}]}])"),
+        BadCase{
+            "wrong_type_time",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": "zero", "position": [0,0,1]}, {"t": 2, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[0].t", "must be a number"},
+        BadCase{
+            "wrong_length_velocity",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocity": [0, 0]}, {"t": 2, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[0].velocity", "3 entries"},
+        BadCase{
+            "unknown_field",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocty": [0,0,0]}, {"t": 2, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[0].velocty", "unknown field"},
+        BadCase{
+            "duplicate_derivative",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocity": [0,0,0], "velocity": [1,0,0]}, {"t": 2, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[0].velocity", "duplicate key"},
+        BadCase{"one_keyframe",
+                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1]}]}])"),
                 "vehicles[0].keyframes", "at least two keyframes"},
-        BadCase{"decreasing_times",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 2, "position": [0,0,1]}, {"t": 1, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[1].t", "increase strictly"},
-        BadCase{"short_segment",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1]}, {"t": 1e-7, "position": [1,0,1]}]}])"),
-                "vehicles[0].keyframes[1].t", "less than the minimum"},
-        BadCase{"too_few_coefficients_for_constraints",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "snap": [0,0,0]}, {"t": 2, "position": [1,0,1], "snap": [0,0,0]}]}])",
-                              R"("basis": {"coefficients": 9}, )"),
-                "vehicles[0].keyframes[1]", "must be at least 10"},
+        BadCase{
+            "decreasing_times",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 2, "position": [0,0,1]}, {"t": 1, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[1].t", "increase strictly"},
+        BadCase{
+            "short_segment",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1]}, {"t": 1e-7, "position": [1,0,1]}]}])"),
+            "vehicles[0].keyframes[1].t", "less than the minimum"},
+        BadCase{
+            "too_few_coefficients_for_constraints",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "snap": [0,0,0]}, {"t": 2, "position": [1,0,1], "snap": [0,0,0]}]}])",
+                R"("basis": {"coefficients": 9}, )"),
+            "vehicles[0].keyframes[1]", "must be at least 10"},
         BadCase{"too_few_coefficients", with_vehicles(kOneVehicle, R"("basis": {"coefficients": 7}, )"),
                 "basis.coefficients", "from 8"},
         BadCase{"too_many_coefficients", with_vehicles(kOneVehicle, R"("basis": {"coefficients": 16}, )"),
@@ -126,15 +149,18 @@ INSTANTIATE_TEST_SUITE_P(
                 "basis.minimize_derivative", "from 2 to 5"},
         BadCase{"k_not_integer", with_vehicles(kOneVehicle, R"("basis": {"minimize_derivative": 3.5}, )"),
                 "basis.minimize_derivative", "integer"},
-        BadCase{"unknown_model", with_vehicles(R"([{"id": "a", "model": "x500", "keyframes": )" + kTwoKeyframes + "}]"),
+        BadCase{"unknown_model",
+                with_vehicles(R"([{"id": "a", "model": "x500", "keyframes": )" + kTwoKeyframes + "}]"),
                 "vehicles[0].model", "unknown vehicle model"},
         BadCase{"duplicate_ids",
-                with_vehicles(R"([{"id": "a", "keyframes": )" + kTwoKeyframes + R"(}, {"id": "a", "keyframes": )" +
-                              kTwoKeyframes + "}]"),
+                with_vehicles(R"([{"id": "a", "keyframes": )" + kTwoKeyframes +
+                              R"(}, {"id": "a", "keyframes": )" + kTwoKeyframes + "}]"),
                 "vehicles[1].id", "duplicate vehicle id"},
-        BadCase{"underdetermined_axis",
-                with_vehicles(R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocity": [null,null,null], "acceleration": [null,null,null], "jerk": [null,null,null]}, {"t": 2, "position": [1,0,1], "velocity": [null,null,null], "acceleration": [null,null,null], "jerk": [null,null,null]}]}])"),
-                "vehicles[0].keyframes", "underdetermined"}),
+        BadCase{
+            "underdetermined_axis",
+            with_vehicles(
+                R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocity": [null,null,null], "acceleration": [null,null,null], "jerk": [null,null,null]}, {"t": 2, "position": [1,0,1], "velocity": [null,null,null], "acceleration": [null,null,null], "jerk": [null,null,null]}]}])"),
+            "vehicles[0].keyframes", "underdetermined"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 
 // In-memory problems get the same semantic checks, including non-finite numbers.

@@ -3,9 +3,9 @@
 // methods against a grid search over the simplex, the time penalty against a closed form,
 // pinned keyframes, corridors kept while times move, and the file fields.
 #include "scenarios.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/segment_times.h"
 
 #include <gtest/gtest.h>
@@ -69,7 +69,8 @@ TEST(SegmentTimes, ExactGradientMatchesCentralDifferences) {
       t += duration(rng);
     }
     Problem problem = scenarios::with_rest_ends(keyframes);
-    if (trial % 2 == 1) problem.vehicles[0].keyframes.back().fixed[0][1] = 0.5;  // a velocity: cost not homogeneous in T
+    if (trial % 2 == 1)
+      problem.vehicles[0].keyframes.back().fixed[0][1] = 0.5;  // a velocity: cost not homogeneous in T
     expect_gradient_matches_differences(problem, 1e-6, "trial " + std::to_string(trial));
   }
 }
@@ -86,8 +87,9 @@ TEST(SegmentTimes, ExactGradientWithActiveInequalitiesMatchesCentralDifferences)
   }
   expect_gradient_matches_differences(hoops, 1e-5, "three hoops");
 
-  Problem bounded = scenarios::with_rest_ends({scenarios::point(0, 0, 0, 1), scenarios::point(1.5, 2, 1, 1),
-                                               scenarios::point(3.0, 3, -1, 2), scenarios::point(4.0, 5, 0, 1)});
+  Problem bounded =
+      scenarios::with_rest_ends({scenarios::point(0, 0, 0, 1), scenarios::point(1.5, 2, 1, 1),
+                                 scenarios::point(3.0, 3, -1, 2), scenarios::point(4.0, 5, 0, 1)});
   // Bounds at 90 % of the free plan's peak x velocity and least y acceleration.
   const Plan free_plan = plan_keyframes(bounded);
   double peak_velocity = 0.0, least_acceleration = 0.0;
@@ -148,7 +150,8 @@ TEST(SegmentTimes, EveryMethodMatchesGridSearchOverTheSimplex) {
       if (const double c = cost(t1, t2); c < best) best = c, best_t1 = t1, best_t2 = t2;
 
   for (SegmentTimeMethod method : kMethods) {
-    const SegmentTimeOutcome outcome = optimize_segment_times(problem.vehicles[0], 0, problem.basis, {.method = method});
+    const SegmentTimeOutcome outcome =
+        optimize_segment_times(problem.vehicles[0], 0, problem.basis, {.method = method});
     ASSERT_TRUE(outcome.ok()) << outcome.message;
     const SegmentTimeResult& result = outcome.result;
     EXPECT_TRUE(result.converged) << to_string(method);
@@ -158,8 +161,8 @@ TEST(SegmentTimes, EveryMethodMatchesGridSearchOverTheSimplex) {
     EXPECT_NEAR(result.durations[1], best_t2, 0.001) << to_string(method);
     expect_feasible_and_monotone(result, total);
     EXPECT_LT(result.cost, 0.5 * result.initial_cost);  // the poor split costs much more
-    std::printf("%-17s cost %.9g in %d iterations, %d solves\n", to_string(method), result.cost, result.iterations,
-                result.solves);
+    std::printf("%-17s cost %.9g in %d iterations, %d solves\n", to_string(method), result.cost,
+                result.iterations, result.solves);
   }
 }
 
@@ -183,12 +186,13 @@ TEST(SegmentTimes, ExactGradientNeedsFewerSolvesThanFiniteDifferences) {
 // Every method finds T* to 1e-4 relative: the objective is flat there (relative change
 // ≈ 28 (δT/T)²), so stopping at a relative decrease of 1e-10 fixes T to ~1e-5, not better.
 TEST(SegmentTimes, TimePenaltyMatchesTheClosedForm) {
-  const Problem problem = scenarios::with_rest_ends({scenarios::point(0, 0, 0, 1), scenarios::point(2.0, 3, -1, 2)});
+  const Problem problem =
+      scenarios::with_rest_ends({scenarios::point(0, 0, 0, 1), scenarios::point(2.0, 3, -1, 2)});
   const double squared = 9 + 1 + 1, k_T = 50.0;
   const double expected = std::pow(7 * 100800 * squared / k_T, 1.0 / 8.0);
   for (SegmentTimeMethod method : kMethods) {
-    const SegmentTimeOutcome outcome =
-        optimize_segment_times(problem.vehicles[0], 0, problem.basis, {.method = method, .time_penalty = k_T});
+    const SegmentTimeOutcome outcome = optimize_segment_times(problem.vehicles[0], 0, problem.basis,
+                                                              {.method = method, .time_penalty = k_T});
     ASSERT_TRUE(outcome.ok()) << outcome.message;
     EXPECT_TRUE(outcome.result.converged) << to_string(method);
     EXPECT_NEAR(outcome.result.durations[0], expected, 1e-4 * expected) << to_string(method);
@@ -224,7 +228,8 @@ TEST(SegmentTimes, TimePenaltyOptimumIsStationary) {
   const Plan plan = expect_stationary_with_penalty(three_segments(), 20.0, 0);
   ASSERT_TRUE(plan.ok());
   const SegmentTimeResult& result = *plan.vehicles[0].segment_times;
-  EXPECT_NEAR(result.objective, result.cost + 20.0 * (plan.vehicles[0].end_time() - 0.0), 1e-9 * result.objective);
+  EXPECT_NEAR(result.objective, result.cost + 20.0 * (plan.vehicles[0].end_time() - 0.0),
+              1e-9 * result.objective);
 }
 
 // Free total with a pinned keyframe: the segment before the pin keeps its time exactly, the
@@ -269,7 +274,8 @@ TEST(SegmentTimes, ThreeHoopsWithTimesOptimised) {
   const Plan fixed_times = plan_keyframes(problem);
   ASSERT_TRUE(fixed_times.ok());
   problem.time.optimize = true;
-  for (SegmentTimeMethod method : {SegmentTimeMethod::kGradient, SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt}) {
+  for (SegmentTimeMethod method :
+       {SegmentTimeMethod::kGradient, SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt}) {
     problem.time.method = method;
     const Plan plan = plan_keyframes(problem);
     ASSERT_TRUE(plan.ok()) << plan.report();
@@ -281,7 +287,8 @@ TEST(SegmentTimes, ThreeHoopsWithTimesOptimised) {
     expect_feasible_and_monotone(result, problem.vehicles[0].keyframes.back().time);
     EXPECT_LT(*plan.vehicles[0].constraint_violation.corridor, 5e-3) << to_string(method);  // hoops of 1 cm
     std::printf("%-7s cost %.6g -> %.6g, %d solves, worst corridor excess %.2g m\n", to_string(method),
-                result.initial_cost, result.cost, result.solves, *plan.vehicles[0].constraint_violation.corridor);
+                result.initial_cost, result.cost, result.solves,
+                *plan.vehicles[0].constraint_violation.corridor);
   }
 }
 
@@ -290,7 +297,8 @@ TEST(SegmentTimes, MethodsAgreeWithCorridors) {
   Problem problem = scenarios::three_hoops();
   problem.time.optimize = true;
   std::vector<double> costs;
-  for (SegmentTimeMethod method : {SegmentTimeMethod::kGradient, SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt}) {
+  for (SegmentTimeMethod method :
+       {SegmentTimeMethod::kGradient, SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt}) {
     problem.time.method = method;
     costs.push_back(plan_keyframes(problem).cost);
   }
@@ -328,16 +336,17 @@ TEST(SegmentTimes, FileFieldsRoundTrip) {
 
 struct BadTimeCase {
   const char* name;
-  const char* time;       // the "time" member
-  const char* keyframe;   // extra members of keyframe 1
-  const char* path;       // the error's path
+  const char* time;      // the "time" member
+  const char* keyframe;  // extra members of keyframe 1
+  const char* path;      // the error's path
 };
 class BadTimeField : public testing::TestWithParam<BadTimeCase> {};
 TEST_P(BadTimeField, IsRejectedWithItsPath) {
   const BadTimeCase& c = GetParam();
-  const std::string text = std::string(R"({"format": "snapplan.problem/1", "time": )") + c.time +
-                           R"(, "vehicles": [{"id": "a", "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, )" +
-                           c.keyframe + R"("position": [1, 0, 1]}, {"t": 2, "position": [2, 0, 1]}]}]})";
+  const std::string text =
+      std::string(R"({"format": "snapplan.problem/1", "time": )") + c.time +
+      R"(, "vehicles": [{"id": "a", "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, )" + c.keyframe +
+      R"("position": [1, 0, 1]}, {"t": 2, "position": [2, 0, 1]}]}]})";
   const ProblemReadResult read = read_problem_text(text);
   ASSERT_FALSE(read.problem);
   ASSERT_FALSE(read.errors.empty());
@@ -345,18 +354,19 @@ TEST_P(BadTimeField, IsRejectedWithItsPath) {
 }
 INSTANTIATE_TEST_SUITE_P(
     Classes, BadTimeField,
-    testing::Values(BadTimeCase{"negative_total", R"({"optimize": true, "total": -1})", "", "time.total"},
-                    BadTimeCase{"negative_penalty", R"({"optimize": true, "time_penalty": -1})", "", "time.time_penalty"},
-                    BadTimeCase{"penalty_without_optimize", R"({"time_penalty": 3})", "", "time.time_penalty"},
-                    BadTimeCase{"total_without_optimize", R"({"total": 3})", "", "time.total"},
-                    BadTimeCase{"unknown_method", R"({"optimize": true, "method": "newton"})", "", "time.method"},
-                    BadTimeCase{"optimize_not_boolean", R"({"optimize": 1})", "", "time.optimize"},
-                    BadTimeCase{"unknown_field", R"({"optimize": true, "totl": 3})", "", "time.totl"},
-                    BadTimeCase{"t_fixed_not_boolean", R"({"optimize": true})", R"("t_fixed": "yes", )",
-                                "vehicles[0].keyframes[1].t_fixed"},
-                    BadTimeCase{"total_too_short", R"({"optimize": true, "total": 1e-7})", "", "time.total"},
-                    BadTimeCase{"pinned_after_end", R"({"optimize": true, "total": 0.5})", R"("t_fixed": true, )",
-                                "vehicles[0].keyframes[1].t_fixed"}),
+    testing::Values(
+        BadTimeCase{"negative_total", R"({"optimize": true, "total": -1})", "", "time.total"},
+        BadTimeCase{"negative_penalty", R"({"optimize": true, "time_penalty": -1})", "", "time.time_penalty"},
+        BadTimeCase{"penalty_without_optimize", R"({"time_penalty": 3})", "", "time.time_penalty"},
+        BadTimeCase{"total_without_optimize", R"({"total": 3})", "", "time.total"},
+        BadTimeCase{"unknown_method", R"({"optimize": true, "method": "newton"})", "", "time.method"},
+        BadTimeCase{"optimize_not_boolean", R"({"optimize": 1})", "", "time.optimize"},
+        BadTimeCase{"unknown_field", R"({"optimize": true, "totl": 3})", "", "time.totl"},
+        BadTimeCase{"t_fixed_not_boolean", R"({"optimize": true})", R"("t_fixed": "yes", )",
+                    "vehicles[0].keyframes[1].t_fixed"},
+        BadTimeCase{"total_too_short", R"({"optimize": true, "total": 1e-7})", "", "time.total"},
+        BadTimeCase{"pinned_after_end", R"({"optimize": true, "total": 0.5})", R"("t_fixed": true, )",
+                    "vehicles[0].keyframes[1].t_fixed"}),
     [](const testing::TestParamInfo<BadTimeCase>& info) { return info.param.name; });
 
 }  // namespace

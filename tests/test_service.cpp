@@ -11,31 +11,31 @@
 #include "scenarios.h"
 #include "snapplan/client/client.h"
 #include "snapplan/idl/messages.h"
-#include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
-#include <iterator>
 #include <csignal>
 #include <cstdlib>
 #include <exception>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <future>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 extern char** environ;
 
@@ -51,7 +51,9 @@ uint32_t order_domain() { return 1 + static_cast<uint32_t>(getpid() % 39); }
 uint32_t stop_domain() { return 220 + static_cast<uint32_t>(getpid() % 12); }
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 // Every server spawned, killed if this process terminates abnormally (an orphan server
 // would hold CTest's output pipe open until its timeout).
@@ -65,12 +67,22 @@ std::vector<pid_t>& spawned() {
 }
 
 // A snapplan-server child process, its stderr (the request log) into `log`.
-pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log, int workers = 2, int queue = 64,
-                   int max_keyframes = 100000) {
+pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log, int workers = 2,
+                   int queue = 64, int max_keyframes = 100000) {
   const std::string d = std::to_string(domain), w = std::to_string(workers), q = std::to_string(queue),
                     k = std::to_string(max_keyframes);
-  const char* argv[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", id.c_str(), "--workers", w.c_str(),
-                        "--queue", q.c_str(), "--max-keyframes", k.c_str(), nullptr};
+  const char* argv[] = {SNAPPLAN_SERVER_PATH,
+                        "--domain",
+                        d.c_str(),
+                        "--server-id",
+                        id.c_str(),
+                        "--workers",
+                        w.c_str(),
+                        "--queue",
+                        q.c_str(),
+                        "--max-keyframes",
+                        k.c_str(),
+                        nullptr};
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -106,8 +118,8 @@ struct KillAtExit {
 
 // `clients` clients ("<prefix>-<c>") on threads, each planning `problem` `calls` times in a
 // row: every result, in no particular order.
-std::vector<client::CallResult> call_concurrently(uint32_t domain, const std::string& prefix, int clients, int calls,
-                                                  const planner::Problem& problem) {
+std::vector<client::CallResult> call_concurrently(uint32_t domain, const std::string& prefix, int clients,
+                                                  int calls, const planner::Problem& problem) {
   std::vector<std::vector<client::CallResult>> results(clients);
   std::vector<std::thread> threads;
   for (int c = 0; c < clients; ++c)
@@ -167,12 +179,17 @@ std::string read_text(const std::string& path) {
 
 class Service : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { server_ = spawn_server(test_domain(), "test-server", log_path(), 2, 64, kMaxKeyframes); }
+  static void SetUpTestSuite() {
+    server_ = spawn_server(test_domain(), "test-server", log_path(), 2, 64, kMaxKeyframes);
+  }
   static constexpr int kMaxKeyframes = 50;
   static void TearDownTestSuite() {
-    EXPECT_EQ(stop_server(server_), 0) << "the server did not stop cleanly on SIGTERM:\n" << read_text(log_path());
+    EXPECT_EQ(stop_server(server_), 0) << "the server did not stop cleanly on SIGTERM:\n"
+                                       << read_text(log_path());
   }
-  static std::string log_path() { return ::testing::TempDir() + "/snapplan-server-" + std::to_string(getpid()) + ".log"; }
+  static std::string log_path() {
+    return ::testing::TempDir() + "/snapplan-server-" + std::to_string(getpid()) + ".log";
+  }
   static pid_t server_;
 };
 pid_t Service::server_ = 0;
@@ -203,7 +220,8 @@ TEST_F(Service, PlansThroughTheServerEqualOfflinePlansBitForBit) {
 // time to the last bit: not a second solve).
 TEST_F(Service, RepeatedRequestIdGetsTheSameFinalReply) {
   client::Client client(test_domain(), "repeat");
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
   const client::CallResult first = client.plan(problem, {.request_id = "same-id"});
   const client::CallResult second = client.plan(problem, {.request_id = "same-id"});
   ASSERT_TRUE(first.plan && second.plan);
@@ -214,7 +232,8 @@ TEST_F(Service, RepeatedRequestIdGetsTheSameFinalReply) {
 // 8 clients × 200 requests at once: every request gets exactly one final reply, the right
 // plan, and the server's log has exactly one line for each request id (none solved twice).
 TEST_F(Service, EightClientsTimesTwoHundredRequestsEachGetOneFinalReply) {
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
   const planner::Plan offline = planner::plan_keyframes(problem);
   const auto results = call_concurrently(test_domain(), "eight", 8, 200, problem);
   const auto answered = std::count_if(results.begin(), results.end(), [&](const client::CallResult& result) {
@@ -236,7 +255,8 @@ TEST_F(Service, EightClientsTimesTwoHundredRequestsEachGetOneFinalReply) {
 // The wall-clock fields of a plan file (solve and search times) removed: what must be equal.
 nlohmann::json without_timings(nlohmann::json json) {
   if (json.is_object()) {
-    for (const char* key : {"solve_time_s", "time_s", "time_to_first_s", "time_to_optimal_s"}) json.erase(key);
+    for (const char* key : {"solve_time_s", "time_s", "time_to_first_s", "time_to_optimal_s"})
+      json.erase(key);
     for (auto& item : json.items()) item.value() = without_timings(item.value());
   } else if (json.is_array()) {
     for (auto& element : json) element = without_timings(element);
@@ -270,7 +290,8 @@ TEST_F(Service, CallWritesThePlanFileThatPlanWrites) {
     if (entry.path().extension() != ".json") continue;
     const std::string problem = entry.path().string(), stem = entry.path().stem().string();
     const std::string offline = dir + "/" + stem + ".plan.json", served = dir + "/" + stem + ".call.json";
-    const int plan_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " plan '" + problem + "' -o '" + offline + "' >/dev/null 2>&1");
+    const int plan_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " plan '" + problem + "' -o '" +
+                                      offline + "' >/dev/null 2>&1");
     const int call_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " call '" + problem + "' -d " +
                                       std::to_string(test_domain()) + " -o '" + served + "' >/dev/null 2>&1");
     EXPECT_EQ(call_code, plan_code) << stem;
@@ -298,11 +319,13 @@ TEST_F(Service, CallWritesThePlanFileThatPlanWrites) {
 TEST_F(Service, CallStreamReportsIncumbents) {
   const std::string dir = ::testing::TempDir() + "/snapplan-stream-" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
-  const int code = run_command(std::string(SNAPPLAN_CLI_PATH) + " call " SNAPPLAN_EXAMPLES_DIR
-                               "/obstacles_wall_and_pillar.json --stream -d " + std::to_string(test_domain()) +
-                               " -o " + dir + "/plan.json >" + dir + "/out.txt 2>" + dir + "/err.txt");
+  const int code = run_command(std::string(SNAPPLAN_CLI_PATH) +
+                               " call " SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json --stream -d " +
+                               std::to_string(test_domain()) + " -o " + dir + "/plan.json >" + dir +
+                               "/out.txt 2>" + dir + "/err.txt");
   EXPECT_EQ(code, 0) << read_text(dir + "/err.txt");
-  EXPECT_NE(read_text(dir + "/err.txt").find("incumbent 1: cost "), std::string::npos) << read_text(dir + "/err.txt");
+  EXPECT_NE(read_text(dir + "/err.txt").find("incumbent 1: cost "), std::string::npos)
+      << read_text(dir + "/err.txt");
   EXPECT_NE(read_text(dir + "/out.txt").find("planned by server test-server"), std::string::npos);
   EXPECT_TRUE(planner::read_plan_file(dir + "/plan.json").plan);
 }
@@ -327,7 +350,8 @@ class RawRequester {
     std::pair<int, std::string> answer{-1, ""};
     const auto end = Clock::now() + std::chrono::seconds(10);
     for (auto next_send = Clock::now(); answer.first < 0 && Clock::now() < end;) {
-      if (Clock::now() >= next_send) dds_write(requests_.get(), request.get()), next_send = Clock::now() + std::chrono::seconds(1);
+      if (Clock::now() >= next_send)
+        dds_write(requests_.get(), request.get()), next_send = Clock::now() + std::chrono::seconds(1);
       idl::take_each<snapplan_msg_PlanReply>(replies_.get(), [&](const snapplan_msg_PlanReply& reply) {
         if (!reply.is_final || std::string(reply.client_id) != "raw" || id != reply.request_id) return;
         answer = {reply.status, reply.reasons._length > 0 ? reply.reasons._buffer[0].path : ""};
@@ -344,20 +368,29 @@ class RawRequester {
 };
 
 TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
-  const planner::Problem good = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json").problem.value();
+  const planner::Problem good =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json").problem.value();
   struct Case {
     std::string name, path;
     std::function<void(planner::Problem&)> problem;
     std::function<void(snapplan_msg_PlanRequest&)> request;
   };
   const std::vector<Case> cases = {
-      {"backwards keyframe time", "vehicles[0].keyframes[1].t", [](planner::Problem& p) { p.vehicles[0].keyframes[1].time = -1.0; }, nullptr},
-      {"too few coefficients", "basis.coefficients", [](planner::Problem& p) { p.basis.coefficients = 3; }, nullptr},
-      {"unknown vehicle model", "vehicles[0].model", [](planner::Problem& p) { p.vehicles[0].model = "zeppelin"; }, nullptr},
+      {"backwards keyframe time", "vehicles[0].keyframes[1].t",
+       [](planner::Problem& p) { p.vehicles[0].keyframes[1].time = -1.0; }, nullptr},
+      {"too few coefficients", "basis.coefficients", [](planner::Problem& p) { p.basis.coefficients = 3; },
+       nullptr},
+      {"unknown vehicle model", "vehicles[0].model",
+       [](planner::Problem& p) { p.vehicles[0].model = "zeppelin"; }, nullptr},
       {"keyframe inside an obstacle", "vehicles[0].keyframes[0].position",
-       [](planner::Problem& p) { p.obstacles[0].shape = p.obstacles[0].shape.translated({-1.15, 0.0, 0.0}); }, nullptr},
-      {"duplicate obstacle id", "obstacles[1].id", [](planner::Problem& p) { p.obstacles[1].id = p.obstacles[0].id; }, nullptr},
-      {"negative collision margin", "collision.margin", [](planner::Problem& p) { p.collision.margin = -1.0; }, nullptr},
+       [](planner::Problem& p) {
+         p.obstacles[0].shape = p.obstacles[0].shape.translated({-1.15, 0.0, 0.0});
+       },
+       nullptr},
+      {"duplicate obstacle id", "obstacles[1].id",
+       [](planner::Problem& p) { p.obstacles[1].id = p.obstacles[0].id; }, nullptr},
+      {"negative collision margin", "collision.margin",
+       [](planner::Problem& p) { p.collision.margin = -1.0; }, nullptr},
       {"too large", "vehicles",
        [](planner::Problem& p) {
          auto& keyframes = p.vehicles[0].keyframes;
@@ -372,9 +405,12 @@ TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
          keyframes.back().time = 10.0;
        },
        nullptr},
-      {"deadline in the past", "deadline_s", nullptr, [](snapplan_msg_PlanRequest& r) { r.deadline_s = -1.0; }},
-      {"deadline past the maximum", "deadline_s", nullptr, [](snapplan_msg_PlanRequest& r) { r.deadline_s = 1e9; }},
-      {"a newer client's time method", "time.method", nullptr, [](snapplan_msg_PlanRequest& r) { r.time.method = 9; }},
+      {"deadline in the past", "deadline_s", nullptr,
+       [](snapplan_msg_PlanRequest& r) { r.deadline_s = -1.0; }},
+      {"deadline past the maximum", "deadline_s", nullptr,
+       [](snapplan_msg_PlanRequest& r) { r.deadline_s = 1e9; }},
+      {"a newer client's time method", "time.method", nullptr,
+       [](snapplan_msg_PlanRequest& r) { r.time.method = 9; }},
       {"a ragged obstacle", "obstacles[1].polytope", nullptr,
        [](snapplan_msg_PlanRequest& r) { r.obstacles._buffer[1].offsets._length = 5; }},
       {"no request id", "request_id", nullptr,
@@ -388,7 +424,8 @@ TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
     idl::Sample<snapplan_msg_PlanRequest> request(&snapplan_msg_PlanRequest_desc);
     idl::fill_request(problem, *request);
     request->server_id = dds_string_dup("");
-    request->request_id = dds_string_dup(("raw-" + std::to_string(getpid()) + "-" + std::to_string(n++)).c_str());
+    request->request_id =
+        dds_string_dup(("raw-" + std::to_string(getpid()) + "-" + std::to_string(n++)).c_str());
     if (c.request) c.request(*request);
     const auto [status, path] = raw.send(request);
     EXPECT_EQ(status, static_cast<int>(planner::PlanStatus::kInvalid)) << c.name;
@@ -443,12 +480,14 @@ TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
 // the FCL check and feasibility report after the search 80 ms; the rest covers the reply and
 // a loaded machine.
 TEST_F(Service, ATightDeadlineIsMet) {
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(test_domain(), "deadline");
-  client.plan(planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value());  // matched
+  client.plan(
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value());  // matched
   const auto start = Clock::now();
-  const client::CallResult result =
-      client.plan(problem, {.timeout = std::chrono::milliseconds(kSanitized ? 600000 : 30000), .deadline_s = 1.0});
+  const client::CallResult result = client.plan(
+      problem, {.timeout = std::chrono::milliseconds(kSanitized ? 600000 : 30000), .deadline_s = 1.0});
   const double elapsed = seconds_since(start);
   ASSERT_TRUE(result.replied && result.plan) << result.error;
   if (!kSanitized) {
@@ -464,7 +503,8 @@ TEST_F(Service, ATightDeadlineIsMet) {
 // A cancel interrupts the same long search while it runs: the final reply is `cancelled`,
 // well before the search's 20 s deadline (the call's own timeout is 10 s).
 TEST_F(Service, CancelInterruptsARunningSearch) {
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(test_domain(), "cancel");
   RunningSearch search(client, problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0});
   EXPECT_TRUE(client.cancel(search.id));
@@ -481,7 +521,8 @@ TEST(SmallServer, FullQueueAnswersOverloaded) {
   const std::string log = ::testing::TempDir() + "/snapplan-small-" + std::to_string(getpid()) + ".log";
   const pid_t server = spawn_server(small_domain(), "small", log, 1, 1);
   const KillAtExit guard{server};
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
   const auto results = call_concurrently(small_domain(), "small", 8, 5, problem);
   const auto plans = std::count_if(results.begin(), results.end(), planned);
   const auto overloaded = std::count_if(results.begin(), results.end(), [](const client::CallResult& result) {
@@ -504,8 +545,10 @@ TEST(OneWorker, QueueRunsByPriorityThenDeadlineAndCancelsQueuedRequests) {
   const std::string log = ::testing::TempDir() + "/snapplan-order-" + std::to_string(getpid()) + ".log";
   const pid_t server = spawn_server(order_domain(), "order", log, 1, 8);
   const KillAtExit guard{server};
-  const planner::Problem small = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
-  const planner::Problem forest = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  const planner::Problem small =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  const planner::Problem forest =
+      planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(order_domain(), "order");
   ASSERT_TRUE(planned(client.plan(small)));  // discovery done
   std::mutex mutex;
@@ -546,8 +589,10 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
   std::filesystem::create_directories(dir);
   const pid_t a = spawn_server(pair_domain(), "a-server", dir + "/a.log");
   const KillAtExit guard_a{a};
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
-  auto calls = std::async(std::launch::async, [&] { return call_concurrently(pair_domain(), "pair", 4, 400, problem); });
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  auto calls = std::async(std::launch::async,
+                          [&] { return call_concurrently(pair_domain(), "pair", 4, 400, problem); });
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const pid_t b = spawn_server(pair_domain(), "b-server", dir + "/b.log");
   const KillAtExit guard_b{b};
@@ -556,9 +601,10 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
   EXPECT_NE(read_text(dir + "/b.log").find("request pair-"), std::string::npos);  // b joined and served
 
   // kill -9 mid-request: a-server is planning tests/problems/pillars.json (about 0.5 s of
-  // search; its first incumbent came) when it dies; the call addressed to it reports a timeout, and the retry with
-  // the same request id, to any server, is planned by b-server.
-  const planner::Problem pillars = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/pillars.json").problem.value();
+  // search; its first incumbent came) when it dies; the call addressed to it reports a timeout, and the retry
+  // with the same request id, to any server, is planned by b-server.
+  const planner::Problem pillars =
+      planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/pillars.json").problem.value();
   client::Client client(pair_domain(), "failover");
   RunningSearch first(client, pillars, {.timeout = std::chrono::milliseconds(1500), .server_id = "a-server"});
   kill(a, SIGKILL);
@@ -599,7 +645,8 @@ TEST(StoppingServer, SigtermCancelsTheRequestInFlightAndExitsCleanly) {
   const std::string log = ::testing::TempDir() + "/snapplan-stop-" + std::to_string(getpid()) + ".log";
   const pid_t server = spawn_server(stop_domain(), "stopping", log);
   const KillAtExit guard{server};
-  const planner::Problem problem = planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
   client::Client client(stop_domain(), "stop");
   RunningSearch search(client, problem, {.timeout = std::chrono::milliseconds(10000), .deadline_s = 20.0});
   kill(server, SIGTERM);

@@ -6,24 +6,24 @@
 // 5 an internal error; a bad command line gets CLI11's message and its code (≥ 100).
 #include "snapplan/client/client.h"
 #include "snapplan/planner/analysis/flight_simulator.h"
-#include "snapplan/planner/model/validation.h"
-#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/analysis/plan_scaling.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/io/sampling.h"
-#include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/model/validation.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
 #include <chrono>
 #include <fstream>
 #include <future>
-#include <optional>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace {
 
@@ -63,7 +63,8 @@ int run_plan(const std::string& problem_path, const std::string& output, bool mo
     // §6.3.3: the caller keeps its current plan; the file holds both safety checks. A
     // collision: the file holds the plan and where its shape hits, for diagnosis.
     std::cerr << problem_path << ": " << plan.report();
-    return write_text(output, write_plan_text(plan, {.monomial = monomial})) ? kExitSolveFailed : kExitOutputFailed;
+    return write_text(output, write_plan_text(plan, {.monomial = monomial})) ? kExitSolveFailed
+                                                                             : kExitOutputFailed;
   }
   if (!plan.ok()) {
     std::cerr << problem_path << ": " << plan.report();
@@ -86,8 +87,8 @@ int run_validate(const std::string& problem_path) {
   }
   size_t keyframes = 0;
   for (const Vehicle& vehicle : read.problem->vehicles) keyframes += vehicle.keyframes.size();
-  std::cout << problem_path << ": valid, " << read.problem->vehicles.size() << " vehicle(s), "
-            << keyframes << " keyframe(s)\n";
+  std::cout << problem_path << ": valid, " << read.problem->vehicles.size() << " vehicle(s), " << keyframes
+            << " keyframe(s)\n";
   return 0;
 }
 
@@ -151,8 +152,9 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
                      .include_plan_file = true},
                     [&](const snapplan::client::CallResult& reply) {
                       if (reply.is_final) return final_result.set_value(reply);
-                      std::cerr << "incumbent " << reply.incumbent << ": cost " << reply.plan->cost << ", bound "
-                                << reply.bound << ", gap " << 100.0 * reply.gap << "% (" << reply.plan->message << ")\n";
+                      std::cerr << "incumbent " << reply.incumbent << ": cost " << reply.plan->cost
+                                << ", bound " << reply.bound << ", gap " << 100.0 * reply.gap << "% ("
+                                << reply.plan->message << ")\n";
                     });
   const snapplan::client::CallResult result = final_result.get_future().get();
   if (!result.replied) {
@@ -160,14 +162,14 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
     return kExitSolveFailed;
   }
   if (!result.plan) {
-    std::cerr << problem_path << ": server " << result.server_id << " replied status " << result.status << ": "
-              << result.error << "\n";
+    std::cerr << problem_path << ": server " << result.server_id << " replied status " << result.status
+              << ": " << result.error << "\n";
     return kExitSolveFailed;
   }
   const Plan& plan = *result.plan;
   if (plan.vehicles.empty() && plan.ok()) {  // `timeout` before any plan
-    std::cerr << problem_path << ": " << to_string(plan.status) << ": " << plan.message << " (server " << result.server_id
-              << ")\n";
+    std::cerr << problem_path << ": " << to_string(plan.status) << ": " << plan.message << " (server "
+              << result.server_id << ")\n";
     return kExitSolveFailed;
   }
   if (plan.status == PlanStatus::kInvalid) {
@@ -211,7 +213,8 @@ int run_fly(const std::string& plan_path, double rate, const std::string& csv_pa
     }
     flights.push_back(simulate_flight(vehicle, model, {.rate_hz = rate, .record = !csv_path.empty()}));
     ids.push_back(vehicle.id);
-    std::cout << vehicle.id << " (" << model.name << ", closed loop at " << rate << " Hz, thesis 2.3.3 controller):\n";
+    std::cout << vehicle.id << " (" << model.name << ", closed loop at " << rate
+              << " Hz, thesis 2.3.3 controller):\n";
     std::istringstream lines(flights.back().report());
     for (std::string line; std::getline(lines, line);) std::cout << "  " << line << "\n";
   }
@@ -238,39 +241,47 @@ int main(int argc, char** argv) {
   plan->add_flag("--monomial", monomial, "also write power-basis coefficients per segment");
   plan->add_flag("-q,--quiet", quiet, "print nothing on success");
   std::string solver = "auto";
-  plan->add_option("--solver", solver,
-                   "QP solver for problems with inequalities: auto (active-set up to 1200 variables, then ipopt), "
-                   "active-set, ipopt")
+  plan->add_option(
+          "--solver", solver,
+          "QP solver for problems with inequalities: auto (active-set up to 1200 variables, then ipopt), "
+          "active-set, ipopt")
       ->check(CLI::IsMember({"auto", "active-set", "ipopt"}))
       ->capture_default_str();
   double log_interval = 1.0;
-  plan->add_option("--log-interval", log_interval,
-                   "seconds between the obstacle search's progress lines on stderr (and one per new incumbent)")
+  plan->add_option(
+          "--log-interval", log_interval,
+          "seconds between the obstacle search's progress lines on stderr (and one per new incumbent)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   bool fit_limits = false;
-  plan->add_flag("--fit-limits", fit_limits,
-                 "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
-                 "scaling; a feasible plan is not sped up)");
+  plan->add_flag(
+      "--fit-limits", fit_limits,
+      "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
+      "scaling; a feasible plan is not sped up)");
 
-  CLI::App* validate = app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
+  CLI::App* validate =
+      app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
   validate->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
 
   CLI::App* sample = app.add_subcommand("sample", "Sample a plan file at a fixed rate into CSV");
   sample->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
-  sample->add_option("-r,--rate", rate, "samples per second")->check(CLI::PositiveNumber)->capture_default_str();
+  sample->add_option("-r,--rate", rate, "samples per second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sample->add_option("-o,--output", output, "CSV file to write; - for stdout")->capture_default_str();
 
   double alpha = 1.0;
-  CLI::App* scale = app.add_subcommand("scale", "Time-scale a plan exactly (t -> alpha t, no re-solve; cost x alpha^(1-2k))");
+  CLI::App* scale = app.add_subcommand(
+      "scale", "Time-scale a plan exactly (t -> alpha t, no re-solve; cost x alpha^(1-2k))");
   scale->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
   scale->add_option("-t,--time", alpha, "time scale alpha > 0 (2 = twice as slow)")->required();
   scale->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
 
   std::string csv_path;
   double fly_rate = 1000.0;
-  CLI::App* fly = app.add_subcommand(
-      "fly", "Fly a plan file in closed loop (thesis model 2.1-2.2 with motor lag and rotor limits, controller 2.3.3)");
+  CLI::App* fly = app.add_subcommand("fly",
+                                     "Fly a plan file in closed loop (thesis model 2.1-2.2 with motor lag "
+                                     "and rotor limits, controller 2.3.3)");
   fly->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
   fly->add_option("-r,--rate", fly_rate, "control and integration rate, Hz")
       ->check(CLI::Range(500.0, 1e6))
@@ -279,11 +290,14 @@ int main(int argc, char** argv) {
 
   uint32_t domain = 0;
   double deadline = 0.0, timeout = 30.0;
-  CLI::App* call = app.add_subcommand("call", "Plan a problem file through a snapplan-server on DDS (loopback-only unless CYCLONEDDS_URI is set)");
+  CLI::App* call = app.add_subcommand(
+      "call",
+      "Plan a problem file through a snapplan-server on DDS (loopback-only unless CYCLONEDDS_URI is set)");
   call->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
   call->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
   call->add_option("-d,--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
-  call->add_option("--deadline", deadline, "seconds the server may take (0: its default)")->check(CLI::NonNegativeNumber);
+  call->add_option("--deadline", deadline, "seconds the server may take (0: its default)")
+      ->check(CLI::NonNegativeNumber);
   call->add_option("--timeout", timeout, "seconds to wait for the final reply, retries included")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -17,8 +17,8 @@ struct Client::Call {
   CallOptions options;
   ReplyCallback on_reply;
   Clock::time_point end, attempt_end, next_send, next_cancel;
-  std::string server;               // the server it is addressed to now
-  std::vector<std::string> tried;   // servers it was addressed to (failover takes another)
+  std::string server;              // the server it is addressed to now
+  std::vector<std::string> tried;  // servers it was addressed to (failover takes another)
   bool cancel = false;
 };
 
@@ -34,8 +34,10 @@ CallResult result_of(const snapplan_msg_PlanReply& reply) {
   result.bound = reply.bound;
   result.gap = reply.gap;
   result.server_id = reply.server_id ? reply.server_id : "";
-  if (reply.status <= static_cast<int>(planner::PlanStatus::kCollision)) result.plan = idl::read_reply(reply, result.error);
-  else result.error = reply.message ? reply.message : "";
+  if (reply.status <= static_cast<int>(planner::PlanStatus::kCollision))
+    result.plan = idl::read_reply(reply, result.error);
+  else
+    result.error = reply.message ? reply.message : "";
   if (reply.plan_file) result.plan_file = reply.plan_file;
   return result;
 }
@@ -69,7 +71,8 @@ Client::~Client() {
   thread_.join();
 }
 
-std::string Client::plan_async(const planner::Problem& problem, const CallOptions& options, ReplyCallback on_reply) {
+std::string Client::plan_async(const planner::Problem& problem, const CallOptions& options,
+                               ReplyCallback on_reply) {
   auto call = std::make_unique<Call>();
   idl::fill_request(problem, *call->request);
   call->request->deadline_s = options.deadline_s;
@@ -89,8 +92,9 @@ std::string Client::plan_async(const planner::Problem& problem, const CallOption
   std::string request_id;
   {
     std::lock_guard lock(mutex_);
-    request_id = options.request_id.empty() ? client_id_ + "-" + nonce_ + "-" + std::to_string(next_request_++)
-                                            : options.request_id;
+    request_id = options.request_id.empty()
+                     ? client_id_ + "-" + nonce_ + "-" + std::to_string(next_request_++)
+                     : options.request_id;
     if (calls_.count(request_id))
       throw std::invalid_argument("request id " + request_id + " is already open on this client");
     call->request->request_id = dds_string_dup(request_id.c_str());
@@ -126,7 +130,8 @@ std::string Client::choose_server(const std::vector<std::string>& tried) const {
   for (const auto& [id, view] : servers_) {
     if (Clock::now() - view.seen > idl::kServerLiveness) continue;
     if (std::find(tried.begin(), tried.end(), id) != tried.end()) continue;
-    if (!best || std::tie(view.load, view.queue_length, view.id) < std::tie(best->load, best->queue_length, best->id))
+    if (!best ||
+        std::tie(view.load, view.queue_length, view.id) < std::tie(best->load, best->queue_length, best->id))
       best = &view;
   }
   return best ? best->id : std::string();
@@ -163,7 +168,8 @@ bool Client::drive(Call& call, Clock::time_point now, CallResult& ended) {
     idl::check(dds_write(requests_.get(), call.request.get()), "cannot send the request");
     call.next_send = now + call.options.resend;
   }
-  if (call.cancel && now >= call.next_cancel && idl::wait_for_readers(cancels_.get(), 1, std::chrono::milliseconds(0))) {
+  if (call.cancel && now >= call.next_cancel &&
+      idl::wait_for_readers(cancels_.get(), 1, std::chrono::milliseconds(0))) {
     idl::Sample<snapplan_msg_CancelRequest> cancel(&snapplan_msg_CancelRequest_desc);
     cancel->request_id = dds_string_dup(call.request->request_id);
     cancel->client_id = dds_string_dup(client_id_.c_str());
@@ -177,7 +183,8 @@ void Client::run() {
   for (bool done = false; !done;) {
     dds_waitset_set_trigger(waitset_.get(), false);
     idl::take_each<snapplan_msg_ServerStatus>(statuses_.get(), [this](const snapplan_msg_ServerStatus& s) {
-      if (s.server_id) servers_[s.server_id] = {s.server_id, s.load, s.queue_length, s.capacity, Clock::now()};
+      if (s.server_id)
+        servers_[s.server_id] = {s.server_id, s.load, s.queue_length, s.capacity, Clock::now()};
     });
     std::vector<std::pair<ReplyCallback, CallResult>> deliveries;  // called with the lock released
     {
@@ -196,7 +203,8 @@ void Client::run() {
       const auto now = Clock::now();
       for (auto call = calls_.begin(); call != calls_.end();) {
         CallResult ended;
-        if (closing_) ended.request_id = call->first, ended.error = "the client was destroyed before the final reply";
+        if (closing_)
+          ended.request_id = call->first, ended.error = "the client was destroyed before the final reply";
         if (closing_ || drive(*call->second, now, ended)) {
           deliveries.emplace_back(std::move(call->second->on_reply), std::move(ended));
           call = calls_.erase(call);

@@ -25,9 +25,11 @@ std::vector<Eigen::Vector3d> polytope_vertices(const ConvexPolytope& polytope) {
         Eigen::Matrix3d a;
         a << polytope.normals.row(i), polytope.normals.row(j), polytope.normals.row(k);
         if (std::abs(a.determinant()) < 1e-12) continue;
-        const Eigen::Vector3d p = a.partialPivLu().solve(Eigen::Vector3d(polytope.offsets[i], polytope.offsets[j], polytope.offsets[k]));
+        const Eigen::Vector3d p = a.partialPivLu().solve(
+            Eigen::Vector3d(polytope.offsets[i], polytope.offsets[j], polytope.offsets[k]));
         if (polytope.signed_face_distance(p) > 1e-9 * scale) continue;
-        if (std::none_of(vertices.begin(), vertices.end(), [&](const Eigen::Vector3d& q) { return (q - p).norm() < 1e-9 * scale; }))
+        if (std::none_of(vertices.begin(), vertices.end(),
+                         [&](const Eigen::Vector3d& q) { return (q - p).norm() < 1e-9 * scale; }))
           vertices.push_back(p);
       }
   if (vertices.size() < 4) return {};
@@ -54,7 +56,8 @@ namespace {
 // seen from outside.
 std::shared_ptr<fcl::CollisionGeometryd> convex_geometry(const ConvexPolytope& polytope) {
   const std::vector<Eigen::Vector3d> points = polytope_vertices(polytope);
-  if (points.empty()) throw std::invalid_argument("an obstacle for the clearance check must be a bounded polytope");
+  if (points.empty())
+    throw std::invalid_argument("an obstacle for the clearance check must be a bounded polytope");
   auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(points.begin(), points.end());
   auto faces = std::make_shared<std::vector<int>>();
   int count = 0;
@@ -62,7 +65,8 @@ std::shared_ptr<fcl::CollisionGeometryd> convex_geometry(const ConvexPolytope& p
     const Eigen::Vector3d n = polytope.normals.row(f).transpose();
     std::vector<int> on;
     for (int v = 0; v < static_cast<int>(points.size()); ++v)
-      if (std::abs(n.dot(points[v]) - polytope.offsets[f]) < 1e-9 * (1 + std::abs(polytope.offsets[f]))) on.push_back(v);
+      if (std::abs(n.dot(points[v]) - polytope.offsets[f]) < 1e-9 * (1 + std::abs(polytope.offsets[f])))
+        on.push_back(v);
     if (on.size() < 3) continue;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (int v : on) centre += points[v];
@@ -80,16 +84,21 @@ std::shared_ptr<fcl::CollisionGeometryd> convex_geometry(const ConvexPolytope& p
 }
 
 // A box obstacle (six axis-aligned faces) as an FCL box and its centre; nullptr otherwise.
-std::shared_ptr<fcl::CollisionGeometryd> box_geometry(const ConvexPolytope& polytope, Eigen::Vector3d& centre) {
+std::shared_ptr<fcl::CollisionGeometryd> box_geometry(const ConvexPolytope& polytope,
+                                                      Eigen::Vector3d& centre) {
   if (polytope.faces() != 6) return nullptr;
   Eigen::Vector3d low = Eigen::Vector3d::Constant(NAN), high = Eigen::Vector3d::Constant(NAN);
   for (int f = 0; f < 6; ++f) {
     const Eigen::Vector3d n = polytope.normals.row(f).transpose();
     int axis;
-    if (std::abs(std::abs(n.maxCoeff(&axis)) - 1.0) > 1e-12 && std::abs(std::abs(n.minCoeff(&axis)) - 1.0) > 1e-12) return nullptr;
+    if (std::abs(std::abs(n.maxCoeff(&axis)) - 1.0) > 1e-12 &&
+        std::abs(std::abs(n.minCoeff(&axis)) - 1.0) > 1e-12)
+      return nullptr;
     if (std::abs(n.norm() - std::abs(n[axis])) > 1e-12) return nullptr;
-    if (n[axis] > 0) high[axis] = polytope.offsets[f];
-    else low[axis] = -polytope.offsets[f];
+    if (n[axis] > 0)
+      high[axis] = polytope.offsets[f];
+    else
+      low[axis] = -polytope.offsets[f];
   }
   if (!low.allFinite() || !high.allFinite() || !((high - low).array() > 0).all()) return nullptr;
   centre = 0.5 * (low + high);
@@ -102,22 +111,28 @@ std::shared_ptr<fcl::CollisionGeometryd> box_geometry(const ConvexPolytope& poly
 struct ClearanceQuery::Shapes {
   std::shared_ptr<fcl::CollisionGeometryd> vehicle;
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> obstacles;
-  std::vector<Eigen::Vector3d> origins;  // where each obstacle geometry is centred
-  Eigen::Vector3d vehicle_half;          // half-extents of the vehicle's bounding box
+  std::vector<Eigen::Vector3d> origins;    // where each obstacle geometry is centred
+  Eigen::Vector3d vehicle_half;            // half-extents of the vehicle's bounding box
   std::vector<Eigen::Vector3d> low, high;  // each obstacle's bounding box, untranslated
 };
 
-ClearanceQuery::ClearanceQuery(VehicleShape shape, const Eigen::Vector3d& size, const std::vector<ConvexPolytope>& obstacles)
+ClearanceQuery::ClearanceQuery(VehicleShape shape, const Eigen::Vector3d& size,
+                               const std::vector<ConvexPolytope>& obstacles)
     : shapes_(std::make_unique<Shapes>()) {
-  if (!((size.array() > 0).all()) || !size.allFinite()) throw std::invalid_argument("the vehicle size must be positive");
-  if (shape == VehicleShape::kBox) shapes_->vehicle = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
-  else shapes_->vehicle = std::make_shared<fcl::Cylinderd>(0.5 * std::max(size.x(), size.y()), size.z());
+  if (!((size.array() > 0).all()) || !size.allFinite())
+    throw std::invalid_argument("the vehicle size must be positive");
+  if (shape == VehicleShape::kBox)
+    shapes_->vehicle = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+  else
+    shapes_->vehicle = std::make_shared<fcl::Cylinderd>(0.5 * std::max(size.x(), size.y()), size.z());
   shapes_->vehicle_half = shape == VehicleShape::kBox
                               ? Eigen::Vector3d(0.5 * size)
-                              : Eigen::Vector3d(0.5 * std::max(size.x(), size.y()), 0.5 * std::max(size.x(), size.y()), 0.5 * size.z());
+                              : Eigen::Vector3d(0.5 * std::max(size.x(), size.y()),
+                                                0.5 * std::max(size.x(), size.y()), 0.5 * size.z());
   for (const ConvexPolytope& obstacle : obstacles) {
     const std::vector<Eigen::Vector3d> corners = polytope_vertices(obstacle);
-    if (corners.empty()) throw std::invalid_argument("an obstacle for the clearance check must be a bounded polytope");
+    if (corners.empty())
+      throw std::invalid_argument("an obstacle for the clearance check must be a bounded polytope");
     Eigen::Vector3d low = corners.front(), high = corners.front();
     for (const Eigen::Vector3d& c : corners) low = low.cwiseMin(c), high = high.cwiseMax(c);
     shapes_->low.push_back(low);
@@ -151,7 +166,8 @@ ClearanceQuery::Answer ClearanceQuery::query(int obstacle, const Eigen::Vector3d
   vehicle_pose.translation() = position;
   fcl::Transform3d obstacle_pose = fcl::Transform3d::Identity();
   obstacle_pose.translation() = shapes_->origins[obstacle] + offset;
-  const fcl::CollisionObjectd a(shapes_->vehicle, vehicle_pose), b(shapes_->obstacles[obstacle], obstacle_pose);
+  const fcl::CollisionObjectd a(shapes_->vehicle, vehicle_pose),
+      b(shapes_->obstacles[obstacle], obstacle_pose);
   fcl::CollisionRequestd collision_request;
   fcl::CollisionResultd collision_result;
   fcl::collide(&a, &b, collision_request, collision_result);

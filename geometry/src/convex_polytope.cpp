@@ -9,7 +9,8 @@ namespace snapplan::geometry {
 
 ConvexPolytope ConvexPolytope::from_half_spaces(const Eigen::Matrix<double, Eigen::Dynamic, 3>& a,
                                                 const Eigen::VectorXd& b) {
-  if (a.rows() != b.size() || a.rows() == 0) throw std::invalid_argument("a polytope needs as many offsets as faces, and a face");
+  if (a.rows() != b.size() || a.rows() == 0)
+    throw std::invalid_argument("a polytope needs as many offsets as faces, and a face");
   ConvexPolytope polytope{a, b};
   for (int f = 0; f < polytope.faces(); ++f) {
     const double norm = a.row(f).norm();
@@ -89,7 +90,8 @@ double ConvexPolytope::signed_face_distance(const Eigen::Vector3d& point) const 
 ConvexPolytope ConvexPolytope::inflated(const Eigen::Vector3d& vehicle_size, double margin) const {
   ConvexPolytope grown = *this;
   for (int f = 0; f < faces(); ++f)
-    grown.offsets[f] += 0.5 * normals.row(f).cwiseAbs().dot(vehicle_size.transpose()) + margin * normals.row(f).norm();
+    grown.offsets[f] +=
+        0.5 * normals.row(f).cwiseAbs().dot(vehicle_size.transpose()) + margin * normals.row(f).norm();
   return grown;
 }
 

@@ -64,7 +64,8 @@ dds_qos_t* service_qos(int depth, bool durable = false) {
   return qos;
 }
 
-dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* type, const char* name) {
+dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* type,
+                          const char* name) {
   dds_qos_t* qos = service_qos(256);
   const dds_entity_t topic = dds_create_topic(participant.get(), type, name, qos, nullptr);
   dds_delete_qos(qos);
@@ -112,7 +113,8 @@ bool wait_for_readers(dds_entity_t writer, uint32_t readers, std::chrono::millis
   return wait_until(
       [&] {
         dds_publication_matched_status_t status;
-        return dds_get_publication_matched_status(writer, &status) == DDS_RETCODE_OK && status.current_count >= readers;
+        return dds_get_publication_matched_status(writer, &status) == DDS_RETCODE_OK &&
+               status.current_count >= readers;
       },
       timeout);
 }
@@ -121,7 +123,8 @@ bool wait_for_writers(dds_entity_t reader, uint32_t writers, std::chrono::millis
   return wait_until(
       [&] {
         dds_subscription_matched_status_t status;
-        return dds_get_subscription_matched_status(reader, &status) == DDS_RETCODE_OK && status.current_count >= writers;
+        return dds_get_subscription_matched_status(reader, &status) == DDS_RETCODE_OK &&
+               status.current_count >= writers;
       },
       timeout);
 }

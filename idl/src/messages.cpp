@@ -5,8 +5,8 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 namespace snapplan::idl {
 
@@ -27,7 +27,9 @@ void allocate(Sequence& sequence, size_t count) {
   sequence._release = true;
 }
 
-snapplan_msg_OptionalNumber number(const std::optional<double>& value) { return {value.has_value(), value.value_or(0.0)}; }
+snapplan_msg_OptionalNumber number(const std::optional<double>& value) {
+  return {value.has_value(), value.value_or(0.0)};
+}
 std::optional<double> number(const snapplan_msg_OptionalNumber& value) {
   return value.set ? std::optional<double>(value.number) : std::nullopt;
 }
@@ -48,8 +50,8 @@ bool read_half_spaces(const dds_sequence_double& a, const dds_sequence_double& b
                       std::vector<std::array<double, 3>>& normals, std::vector<double>& offsets,
                       std::vector<ValidationError>& errors) {
   if (a._length != 3 * b._length) {
-    errors.push_back({path, "needs 3 numbers of A per number of b, got " + std::to_string(a._length) + " and " +
-                                std::to_string(b._length)});
+    errors.push_back({path, "needs 3 numbers of A per number of b, got " + std::to_string(a._length) +
+                                " and " + std::to_string(b._length)});
     return false;
   }
   for (uint32_t r = 0; r < b._length; ++r) {
@@ -62,7 +64,9 @@ bool read_half_spaces(const dds_sequence_double& a, const dds_sequence_double& b
 snapplan_msg_Basis basis_message(const planner::Basis& b) {
   return {b.coefficients, b.minimize_derivative, b.yaw_minimize_derivative};
 }
-planner::Basis basis_of(const snapplan_msg_Basis& b) { return {b.coefficients, b.minimize_derivative, b.yaw_minimize_derivative}; }
+planner::Basis basis_of(const snapplan_msg_Basis& b) {
+  return {b.coefficients, b.minimize_derivative, b.yaw_minimize_derivative};
+}
 
 // The optional scalar vehicle parameters, member for member.
 using ParameterPair = std::pair<std::optional<double> planner::VehicleParameters::*,
@@ -97,9 +101,10 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     out.parameters.inertia_set = p.inertia.has_value();
     out.parameters.collision_box_set = p.collision_box.has_value();
     if (p.inertia) std::copy(p.inertia->begin(), p.inertia->end(), out.parameters.inertia);
-    if (p.collision_box) std::copy(p.collision_box->begin(), p.collision_box->end(), out.parameters.collision_box);
-    out.safety = {number(vehicle.safety.velocity), number(vehicle.safety.acceleration), number(vehicle.safety.jerk),
-                  number(vehicle.safety.snap)};
+    if (p.collision_box)
+      std::copy(p.collision_box->begin(), p.collision_box->end(), out.parameters.collision_box);
+    out.safety = {number(vehicle.safety.velocity), number(vehicle.safety.acceleration),
+                  number(vehicle.safety.jerk), number(vehicle.safety.snap)};
     allocate(out.keyframes, vehicle.keyframes.size());
     for (size_t k = 0; k < vehicle.keyframes.size(); ++k) {
       const planner::Keyframe& keyframe = vehicle.keyframes[k];
@@ -141,7 +146,8 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     std::vector<std::array<double, 3>> normals;
     std::vector<double> offsets;
     for (int f = 0; f < obstacle.shape.faces(); ++f) {
-      normals.push_back({obstacle.shape.normals(f, 0), obstacle.shape.normals(f, 1), obstacle.shape.normals(f, 2)});
+      normals.push_back(
+          {obstacle.shape.normals(f, 0), obstacle.shape.normals(f, 1), obstacle.shape.normals(f, 2)});
       offsets.push_back(obstacle.shape.offsets[f]);
     }
     fill_half_spaces(normals, offsets, to.normals, to.offsets);
@@ -153,8 +159,8 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     }
   }
   const planner::CollisionOptions& c = problem.collision;
-  request.collision = {c.steps_per_segment, c.overlap,    c.margin,   c.time_limit_s, c.node_limit,
-                       c.relative_gap,      c.cylinder, c.check_resolution};
+  request.collision = {c.steps_per_segment, c.overlap,      c.margin,   c.time_limit_s,
+                       c.node_limit,        c.relative_gap, c.cylinder, c.check_resolution};
 }
 
 RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
@@ -165,10 +171,12 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
   problem.time.optimize = request.time.optimize;
   problem.time.total = number(request.time.total);
   problem.time.time_penalty = request.time.time_penalty;
-  if (request.time.method < 0 || request.time.method > static_cast<int32_t>(planner::SegmentTimeMethod::kNlopt))
+  if (request.time.method < 0 ||
+      request.time.method > static_cast<int32_t>(planner::SegmentTimeMethod::kNlopt))
     errors.push_back({"time.method", "unknown value " + std::to_string(request.time.method) +
                                          " (this server knows 0 to 3: a newer client?)"});
-  else problem.time.method = static_cast<planner::SegmentTimeMethod>(request.time.method);
+  else
+    problem.time.method = static_cast<planner::SegmentTimeMethod>(request.time.method);
   for (uint32_t v = 0; v < request.vehicles._length; ++v) {
     const snapplan_msg_Vehicle& in = request.vehicles._buffer[v];
     const std::string path = at("vehicles", v);
@@ -179,7 +187,8 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     planner::VehicleParameters& to = vehicle.parameters;
     for (const auto& [ours, theirs] : kParameters) to.*ours = number(p.*theirs);
     if (p.inertia_set) to.inertia.emplace(), std::copy(p.inertia, p.inertia + 9, to.inertia->begin());
-    if (p.collision_box_set) to.collision_box.emplace(), std::copy(p.collision_box, p.collision_box + 3, to.collision_box->begin());
+    if (p.collision_box_set)
+      to.collision_box.emplace(), std::copy(p.collision_box, p.collision_box + 3, to.collision_box->begin());
     vehicle.safety = {number(in.safety.velocity), number(in.safety.acceleration), number(in.safety.jerk),
                       number(in.safety.snap)};
     for (uint32_t k = 0; k < in.keyframes._length; ++k) {
@@ -201,8 +210,8 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
       planner::PolytopeCorridor polytope;
       polytope.segment = from.segment;
       polytope.samples = from.samples;
-      if (read_half_spaces(from.normals, from.offsets, at(path + ".polytopes", q), polytope.normals, polytope.offsets,
-                           errors))
+      if (read_half_spaces(from.normals, from.offsets, at(path + ".polytopes", q), polytope.normals,
+                           polytope.offsets, errors))
         vehicle.polytopes.push_back(std::move(polytope));
     }
     for (uint32_t b = 0; b < in.bounds._length; ++b) {
@@ -225,7 +234,8 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     std::vector<double> offsets;
     if (!read_half_spaces(from.normals, from.offsets, path + ".polytope", normals, offsets, errors)) continue;
     Eigen::Matrix<double, Eigen::Dynamic, 3> a(static_cast<Eigen::Index>(normals.size()), 3);
-    for (size_t r = 0; r < normals.size(); ++r) a.row(static_cast<Eigen::Index>(r)) = Eigen::RowVector3d(normals[r].data());
+    for (size_t r = 0; r < normals.size(); ++r)
+      a.row(static_cast<Eigen::Index>(r)) = Eigen::RowVector3d(normals[r].data());
     try {
       obstacle.shape = geometry::ConvexPolytope::from_half_spaces(
           a, Eigen::Map<const Eigen::VectorXd>(offsets.data(), static_cast<Eigen::Index>(offsets.size())));
@@ -242,7 +252,7 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     problem.obstacles.push_back(std::move(obstacle));
   }
   const snapplan_msg_Collision& c = request.collision;
-  problem.collision = {c.steps_per_segment, c.overlap,    c.margin,   c.cylinder,
+  problem.collision = {c.steps_per_segment, c.overlap,      c.margin,     c.cylinder,
                        c.check_resolution,  c.time_limit_s, c.node_limit, c.relative_gap};
   if (errors.empty()) errors = planner::validate(problem);
   if (errors.empty()) result.problem = std::move(problem);
@@ -273,7 +283,8 @@ void fill_reply(const planner::Plan& plan, snapplan_msg_PlanReply& reply) {
     for (int w = 0; w < x.segment_count(); ++w)
       for (int axis = 0; axis < planner::kAxisCount; ++axis)
         for (int i = 0; i < n; ++i)
-          to.coefficients._buffer[(w * planner::kAxisCount + axis) * n + i] = vehicle.axes[axis].coefficients(w)[i];
+          to.coefficients._buffer[(w * planner::kAxisCount + axis) * n + i] =
+              vehicle.axes[axis].coefficients(w)[i];
     to.cost = vehicle.cost;
     to.yaw_cost = vehicle.yaw_cost;
     to.nearest_limit = copy_string("");
@@ -328,8 +339,8 @@ std::optional<planner::Plan> read_reply(const snapplan_msg_PlanReply& reply, std
         for (size_t w = 0; w < segments; ++w)
           coefficients.push_back(Eigen::Map<const Eigen::VectorXd>(
               from.coefficients._buffer + (w * planner::kAxisCount + axis) * n, n));
-        vehicle.axes.emplace_back(planner::LegendreBasis::get(n, plan.basis.minimized_derivative(axis)), knots,
-                                  std::move(coefficients));
+        vehicle.axes.emplace_back(planner::LegendreBasis::get(n, plan.basis.minimized_derivative(axis)),
+                                  knots, std::move(coefficients));
       }
       plan.vehicles.push_back(std::move(vehicle));
     }

@@ -1,9 +1,9 @@
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/model/validation.h"
 
-#include "snapplan/planner/formulation/joint_position_qp.h"
 #include "obstacle_avoidance.h"
 #include "snapplan/planner/analysis/clearance_check.h"
+#include "snapplan/planner/formulation/joint_position_qp.h"
 
 #include "snapplan/planner/analysis/feasibility.h"
 #include "snapplan/planner/formulation/inequality_constraints.h"
@@ -25,21 +25,21 @@ namespace snapplan::planner {
 
 namespace {
 
-
 std::string overflow_message(const Vehicle& vehicle, int axis) {
-  return "vehicle \"" + vehicle.id + "\", axis " + axis_name(axis) + ": coefficients overflowed when mapped back to real units";
+  return "vehicle \"" + vehicle.id + "\", axis " + axis_name(axis) +
+         ": coefficients overflowed when mapped back to real units";
 }
 
 constexpr size_t kCachedSolutions = 64;
-
 
 // Solves the axes in `axes` (which share a pattern and k) of one vehicle directly — or, when
 // every one of them maps to a nondimensional problem solved before, maps the stored
 // solutions: the spatial (and temporal) scaling fast path of §6.2.2.
 bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, const Basis& basis,
                       const NondimensionalFrame& frame, solvers::EqualityQpSolver& solver,
-                      std::vector<KeyframePlanner::CachedSolution>* cache, std::vector<AxisCoefficients>& solutions,
-                      SolveStatistics& statistics, std::string& message) {
+                      std::vector<KeyframePlanner::CachedSolution>* cache,
+                      std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics,
+                      std::string& message) {
   const auto& keyframes = vehicle.keyframes;
   const int k = basis.minimized_derivative(axes.front());
   const auto legendre = LegendreBasis::get(basis.coefficients, k);
@@ -47,8 +47,12 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
   std::vector<KeyframePlanner::CachedSolution> keys(count);
   std::vector<const Eigen::VectorXd*> cached(count, nullptr);
   for (int a = 0; a < count; ++a) {
-    keys[a] = {basis.coefficients, k, frame.durations, fixed_pattern(keyframes, axes[a]),
-               frame.fixed_values(keyframes, axes[a]), {}};
+    keys[a] = {basis.coefficients,
+               k,
+               frame.durations,
+               fixed_pattern(keyframes, axes[a]),
+               frame.fixed_values(keyframes, axes[a]),
+               {}};
     if (!cache) continue;
     for (const auto& entry : *cache)
       if (entry.matches(keys[a])) cached[a] = &entry.solution;
@@ -72,7 +76,8 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
   statistics.constraints += problem.constraint_count() * count;
   statistics.factorizations += 1;
   statistics.refinement_steps = std::max(statistics.refinement_steps, result.refinement_steps);
-  statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.feasibility_residual});
+  statistics.kkt_residual =
+      std::max({statistics.kkt_residual, result.stationarity_residual, result.feasibility_residual});
   if (!result.optimal()) {
     message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes.front()) + ": " + result.brief();
     return false;
@@ -92,7 +97,8 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
 }
 
 // The trajectories of a vehicle (every axis solved) with their costs: no reports yet.
-VehiclePlan trajectory_plan(const Vehicle& vehicle, const Basis& basis, std::vector<AxisCoefficients> solutions) {
+VehiclePlan trajectory_plan(const Vehicle& vehicle, const Basis& basis,
+                            std::vector<AxisCoefficients> solutions) {
   std::vector<double> knots;
   for (const Keyframe& keyframe : vehicle.keyframes) knots.push_back(keyframe.time);
   VehiclePlan plan;
@@ -132,7 +138,8 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
         std::vector<AxisCoefficients> axes = solutions;
         if (map_back(candidate, axes) >= 0) return;
         IncumbentPlan incumbent{index, ++number, trajectory_plan(vehicle, basis, std::move(axes)), bound};
-        const double nondimensional = joint.nondimensional_cost(candidate);  // the plan's units: a positive factor
+        const double nondimensional =
+            joint.nondimensional_cost(candidate);  // the plan's units: a positive factor
         if (nondimensional > 0.0) incumbent.bound *= incumbent.plan.cost / nondimensional;
         options.on_incumbent(incumbent);
       };
@@ -154,7 +161,8 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
     statistics.inequalities += static_cast<int>(joint.qp().inequality_values.size());
     statistics.active_constraints += static_cast<int>(result.active_set.size());
     statistics.qp_iterations += result.iterations;
-    statistics.kkt_residual = std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
+    statistics.kkt_residual =
+        std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
     if (result.status == solvers::QpStatus::kInfeasible) {
       message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
       message += result.infeasible_constraint >= 0
@@ -191,7 +199,9 @@ KeyframePlanner::KeyframePlanner(PlanOptions options)
       position_solver_({.ordering = solvers::KktOrdering::kBanded}),
       yaw_solver_({.ordering = solvers::KktOrdering::kBanded}) {}
 
-Plan plan_keyframes(const Problem& problem, const PlanOptions& options) { return KeyframePlanner(options).plan(problem); }
+Plan plan_keyframes(const Problem& problem, const PlanOptions& options) {
+  return KeyframePlanner(options).plan(problem);
+}
 
 PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, const Vehicle& given,
                                          VehiclePlan& vehicle_plan, Plan& plan) {
@@ -227,16 +237,18 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     groups.insert(groups.end(), position_groups.begin(), position_groups.end());
   }
   for (const auto& group : groups) {
-    solvers::EqualityQpSolver& solver = group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
-    if (!solve_axis_group(vehicle, group, problem.basis, frame, solver, options_.reuse_solutions ? &cache_ : nullptr,
-                          solutions, plan.statistics, plan.message))
+    solvers::EqualityQpSolver& solver =
+        group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
+    if (!solve_axis_group(vehicle, group, problem.basis, frame, solver,
+                          options_.reuse_solutions ? &cache_ : nullptr, solutions, plan.statistics,
+                          plan.message))
       return PlanStatus::kSolverFailed;
   }
   std::optional<ObstacleSearch> search;
   PlanStatus status = PlanStatus::kOptimal;
   if (joint) {
-    status = solve_position_jointly(problem, vehicle, index, frame, options_, solutions, plan.statistics, plan.message,
-                                    search);
+    status = solve_position_jointly(problem, vehicle, index, frame, options_, solutions, plan.statistics,
+                                    plan.message, search);
     if (status != PlanStatus::kOptimal && status != PlanStatus::kFeasible && status != PlanStatus::kTimeout)
       return status;
     if (options_.interrupted && options_.interrupted()) return PlanStatus::kSolverFailed;  // plan() says why
@@ -251,7 +263,8 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
     if (vehicle_plan.clearance->collision) status = PlanStatus::kCollision;
   }
-  if (options_.feasibility) vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
+  if (options_.feasibility)
+    vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
   return status;
 }
 
@@ -266,14 +279,14 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     return plan;
   }
   bool unsafe = false;
-  std::string collision;  // the first vehicle whose shape hits an obstacle
+  std::string collision;                       // the first vehicle whose shape hits an obstacle
   PlanStatus searched = PlanStatus::kOptimal;  // kFeasible or kTimeout when a search limit stopped a proof
   auto interrupted = [&] { return options_.interrupted && options_.interrupted(); };
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
     const Vehicle& vehicle = problem.vehicles[index];
     VehiclePlan vehicle_plan;
-    const PlanStatus status = interrupted() ? PlanStatus::kSolverFailed
-                                            : plan_vehicle(problem, index, vehicle, vehicle_plan, plan);
+    const PlanStatus status =
+        interrupted() ? PlanStatus::kSolverFailed : plan_vehicle(problem, index, vehicle, vehicle_plan, plan);
     if (interrupted()) {
       plan.status = PlanStatus::kSolverFailed;
       plan.message = "interrupted";
@@ -286,8 +299,9 @@ Plan KeyframePlanner::plan(const Problem& problem) {
       if (collision.empty()) {
         const ClearanceReport& c = *vehicle_plan.clearance;
         std::ostringstream reason;
-        reason << "vehicle \"" << vehicle.id << "\" collides with obstacle \"" << c.collision_obstacle << "\" at t = "
-               << c.collision_time << " s between the collision time steps: use more collision.steps_per_segment or "
+        reason << "vehicle \"" << vehicle.id << "\" collides with obstacle \"" << c.collision_obstacle
+               << "\" at t = " << c.collision_time
+               << " s between the collision time steps: use more collision.steps_per_segment or "
                << "a larger collision.margin";
         collision = reason.str();
       }
@@ -304,7 +318,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
       if (!safety.planned.safe() && relaxed.keyframes.back().fixed != vehicle.keyframes.back().fixed) {
         VehiclePlan fallback;
         if (const PlanStatus again = plan_vehicle(problem, index, relaxed, fallback, plan);
-            again == PlanStatus::kOptimal || again == PlanStatus::kFeasible || again == PlanStatus::kTimeout) {
+            again == PlanStatus::kOptimal || again == PlanStatus::kFeasible ||
+            again == PlanStatus::kTimeout) {
           safety.fallback = check_safety(fallback, vehicle.safety);
           if (safety.fallback->safe()) {
             vehicle_plan = std::move(fallback);
@@ -337,8 +352,9 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   }
   if (unsafe) {
     plan.status = PlanStatus::kUnsafe;
-    plan.message = "the plan exceeds the safety thresholds, and so does its fallback with the final velocity free "
-                   "(thesis 6.3.3): keep the current plan";
+    plan.message =
+        "the plan exceeds the safety thresholds, and so does its fallback with the final velocity free "
+        "(thesis 6.3.3): keep the current plan";
     return plan;
   }
   plan.status = searched;
@@ -348,7 +364,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
                        : "the obstacle search stopped at its node limit: the best plan found, with its gap";
     return plan;
   }
-  plan.message = !problem.obstacles.empty()          ? "optimum around the obstacles (branch and bound, within its gap)"
+  plan.message = !problem.obstacles.empty()
+                     ? "optimum around the obstacles (branch and bound, within its gap)"
                  : plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
                                                     : "unique optimum of the equality-constrained problem";
   if (plan.statistics.reused_solutions > 0)

@@ -18,9 +18,13 @@ std::array<double, 3> unit_vector(int axis) {
 
 }  // namespace
 
-ObstacleAvoidance::ObstacleAvoidance(const Problem& problem, const Vehicle& vehicle, const JointPositionQp& joint,
-                                     const PlanOptions& options)
-    : problem_(problem), vehicle_(vehicle), joint_(joint), options_(options), variables_(3 * joint.block()),
+ObstacleAvoidance::ObstacleAvoidance(const Problem& problem, const Vehicle& vehicle,
+                                     const JointPositionQp& joint, const PlanOptions& options)
+    : problem_(problem),
+      vehicle_(vehicle),
+      joint_(joint),
+      options_(options),
+      variables_(3 * joint.block()),
       size_(vehicle_model(vehicle).collision_box.data()) {
   const int steps_per_segment = problem.collision.steps_per_segment;
   const auto& keyframes = vehicle.keyframes;
@@ -50,8 +54,9 @@ void ObstacleAvoidance::add_overlap_rows() {
   for (size_t s = 0; s + 1 < steps_.size(); ++s) {
     const int w = steps_[s].segment;
     for (int a = 0; a < 3; ++a) {
-      const Eigen::RowVectorXd difference = joint_.point_row(w, steps_[s].time, 0, unit_vector(a), 0.0).dense(variables_) -
-                                            joint_.point_row(w, steps_[s + 1].time, 0, unit_vector(a), 0.0).dense(variables_);
+      const Eigen::RowVectorXd difference =
+          joint_.point_row(w, steps_[s].time, 0, unit_vector(a), 0.0).dense(variables_) -
+          joint_.point_row(w, steps_[s + 1].time, 0, unit_vector(a), 0.0).dense(variables_);
       rows.push_back(difference);
       rows.push_back(-difference);
       values.push_back(size_[a]);
@@ -59,7 +64,8 @@ void ObstacleAvoidance::add_overlap_rows() {
     }
   }
   const Eigen::Index base = convex_.inequality_matrix.rows();
-  convex_.inequality_matrix.conservativeResize(base + static_cast<Eigen::Index>(rows.size()), Eigen::NoChange);
+  convex_.inequality_matrix.conservativeResize(base + static_cast<Eigen::Index>(rows.size()),
+                                               Eigen::NoChange);
   convex_.inequality_values.conservativeResize(base + static_cast<Eigen::Index>(rows.size()));
   for (size_t r = 0; r < rows.size(); ++r) {
     convex_.inequality_matrix.row(base + static_cast<Eigen::Index>(r)) = rows[r];
@@ -76,7 +82,8 @@ void ObstacleAvoidance::build_pairs() {
       const geometry::ConvexPolytope inflated =
           problem_.obstacles[o].at(steps_[k].time).inflated(size_, problem_.collision.margin);
       pairs_.push_back({o, k, pair_offsets_.size()});
-      pair_offsets_.insert(pair_offsets_.end(), inflated.offsets.data(), inflated.offsets.data() + inflated.faces());
+      pair_offsets_.insert(pair_offsets_.end(), inflated.offsets.data(),
+                           inflated.offsets.data() + inflated.faces());
     }
   used_.assign(pairs_.size(), 0);
 }
@@ -89,7 +96,8 @@ void ObstacleAvoidance::build_position_rows() {
   position_shifts_.resize(position_rows_.rows());
   for (size_t k = 0; k < steps_.size(); ++k)
     for (int a = 0; a < 3; ++a) {
-      const JointPositionQp::Row row = joint_.point_row(steps_[k].segment, steps_[k].time, 0, unit_vector(a), 0.0);
+      const JointPositionQp::Row row =
+          joint_.point_row(steps_[k].segment, steps_[k].time, 0, unit_vector(a), 0.0);
       position_rows_.row(3 * static_cast<Eigen::Index>(k) + a) = row.dense(variables_);
       position_shifts_[3 * static_cast<Eigen::Index>(k) + a] = -row.bound;
     }
@@ -113,7 +121,8 @@ solvers::Disjunction ObstacleAvoidance::disjunction(const Pair& pair) const {
   d.values.resize(normals.rows());
   for (Eigen::Index f = 0; f < normals.rows(); ++f) {
     const std::array<double, 3> outward{-normals(f, 0), -normals(f, 1), -normals(f, 2)};
-    const JointPositionQp::Row row = joint_.point_row(step.segment, step.time, 0, outward, -pair_offsets_[pair.offsets + f]);
+    const JointPositionQp::Row row =
+        joint_.point_row(step.segment, step.time, 0, outward, -pair_offsets_[pair.offsets + f]);
     d.rows.row(f) = row.dense(variables_);
     d.values[f] = row.bound;
   }
@@ -132,7 +141,8 @@ std::vector<solvers::Disjunction> ObstacleAvoidance::take_violated_pairs(const E
 }
 
 solvers::BranchAndBoundResult ObstacleAvoidance::run_branch_and_bound(const solvers::DisjunctiveQp& relaxed,
-                                                       const ObstacleIncumbent& on_incumbent, double time_limit_s) {
+                                                                      const ObstacleIncumbent& on_incumbent,
+                                                                      double time_limit_s) {
   std::ostream* log = options_.search_log;
   if (log)
     *log << "vehicle \"" << vehicle_.id << "\": " << relaxed.disjunctions.size() << " of " << pairs_.size()
@@ -140,7 +150,8 @@ solvers::BranchAndBoundResult ObstacleAvoidance::run_branch_and_bound(const solv
   // The pairs a node solution violates join the search (BranchAndBoundOptions::separate).
   auto separate = [&](const Eigen::VectorXd& x) {
     std::vector<solvers::Disjunction> more = take_violated_pairs(x);
-    if (log && !more.empty()) *log << "  + " << more.size() << " (obstacle, step) disjunction(s) a node violated\n";
+    if (log && !more.empty())
+      *log << "  + " << more.size() << " (obstacle, step) disjunction(s) a node violated\n";
     return more;
   };
   // Every incumbent avoids every pair: separation leaves none violated.
@@ -163,34 +174,41 @@ solvers::BranchAndBoundResult ObstacleAvoidance::run_branch_and_bound(const solv
 }
 
 std::string ObstacleAvoidance::infeasible_root_message(const solvers::QpResult& root) const {
-  return "vehicle \"" + vehicle_.id + "\": infeasible before any obstacle is imposed: the keyframes, constraints" +
-         (problem_.collision.overlap ? " and time-step overlap (7.6: consecutive steps within the vehicle's box size — "
-                                       "more collision.steps_per_segment for long segments)"
-                                     : "") +
+  return "vehicle \"" + vehicle_.id +
+         "\": infeasible before any obstacle is imposed: the keyframes, constraints" +
+         (problem_.collision.overlap
+              ? " and time-step overlap (7.6: consecutive steps within the vehicle's box size — "
+                "more collision.steps_per_segment for long segments)"
+              : "") +
          " cannot all hold (" + root.brief() + ")";
 }
 
-PlanStatus ObstacleAvoidance::plan_status(const solvers::BranchAndBoundResult& result, std::string& message) const {
+PlanStatus ObstacleAvoidance::plan_status(const solvers::BranchAndBoundResult& result,
+                                          std::string& message) const {
   switch (result.status) {
     case solvers::SearchStatus::kOptimal:
       return PlanStatus::kOptimal;
     case solvers::SearchStatus::kFeasible:
-      return result.stopped_by == solvers::SearchStop::kTimeLimit ? PlanStatus::kTimeout : PlanStatus::kFeasible;
+      return result.stopped_by == solvers::SearchStop::kTimeLimit ? PlanStatus::kTimeout
+                                                                  : PlanStatus::kFeasible;
     case solvers::SearchStatus::kInfeasible:
       message = "vehicle \"" + vehicle_.id + "\": no trajectory keeps out of the obstacles at the " +
                 std::to_string(problem_.collision.steps_per_segment) +
                 " time steps per segment with these keyframes (and the time-step overlap)";
       return PlanStatus::kInfeasible;
     default:
-      message = "vehicle \"" + vehicle_.id + "\": the obstacle search found no plan that avoids every obstacle within " +
-                "its limits (" + result.message + ")";
+      message = "vehicle \"" + vehicle_.id +
+                "\": the obstacle search found no plan that avoids every obstacle within " + "its limits (" +
+                result.message + ")";
       return PlanStatus::kSolverFailed;
   }
 }
 
 ObstacleSearchOutcome ObstacleAvoidance::solve(const ObstacleIncumbent& on_incumbent) {
   const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   ObstacleSearchOutcome outcome;
   ObstacleSearch& search = outcome.search;
   count_variables(search);
@@ -231,7 +249,8 @@ ObstacleSearchOutcome ObstacleAvoidance::solve(const ObstacleIncumbent& on_incum
     result.objective = result.bound = root.objective;
     result.gap = 0.0;
   } else {
-    result = run_branch_and_bound(relaxed, on_incumbent, std::max(problem_.collision.time_limit_s - elapsed(), 0.0));
+    result = run_branch_and_bound(relaxed, on_incumbent,
+                                  std::max(problem_.collision.time_limit_s - elapsed(), 0.0));
     search.rounds = 1 + result.separations;
     search.nodes = result.nodes;
     search.qp_iterations = result.qp_iterations;
@@ -241,7 +260,8 @@ ObstacleSearchOutcome ObstacleAvoidance::solve(const ObstacleIncumbent& on_incum
   search.disjunctions_used = static_cast<int>(std::count(used_.begin(), used_.end(), 1));
   search.status = std::string(solvers::to_string(result.status));
   search.time_s = elapsed();
-  search.time_to_first_s = result.time_to_first_s >= 0 ? time_before_search + result.time_to_first_s : search.time_s;
+  search.time_to_first_s =
+      result.time_to_first_s >= 0 ? time_before_search + result.time_to_first_s : search.time_s;
   search.time_to_optimal_s =
       result.time_to_optimal_s >= 0 ? time_before_search + result.time_to_optimal_s : search.time_s;
   search.cost = result.objective;  // nondimensional here; the caller converts

@@ -70,8 +70,9 @@ class ObstacleAvoidance {
   solvers::Disjunction disjunction(const Pair& pair) const;
   // The pairs x violates that the search has not been given yet (every one when not lazy).
   std::vector<solvers::Disjunction> take_violated_pairs(const Eigen::VectorXd& x);
-  solvers::BranchAndBoundResult run_branch_and_bound(const solvers::DisjunctiveQp& relaxed, const ObstacleIncumbent& on_incumbent,
-                                       double time_limit_s);
+  solvers::BranchAndBoundResult run_branch_and_bound(const solvers::DisjunctiveQp& relaxed,
+                                                     const ObstacleIncumbent& on_incumbent,
+                                                     double time_limit_s);
   // The plan status and message the search's result stands for.
   PlanStatus plan_status(const solvers::BranchAndBoundResult& result, std::string& message) const;
   std::string infeasible_root_message(const solvers::QpResult& root) const;

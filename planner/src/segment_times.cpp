@@ -14,8 +14,12 @@
 
 namespace snapplan::planner {
 
-SegmentCostFunction::SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis, QpBackend backend)
-    : vehicle_(vehicle), index_(index), basis_(basis), backend_(backend),
+SegmentCostFunction::SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis,
+                                         QpBackend backend)
+    : vehicle_(vehicle),
+      index_(index),
+      basis_(basis),
+      backend_(backend),
       solver_({.ordering = solvers::KktOrdering::kBanded}) {}
 
 DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durations) {
@@ -51,12 +55,14 @@ DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durati
       const MinSnapProblem problem(legendre, frame.durations, fixed_pattern(keyframes, axes.front()));
       Eigen::MatrixXd values(problem.constraint_count(), static_cast<Eigen::Index>(axes.size()));
       for (size_t a = 0; a < axes.size(); ++a)
-        values.col(static_cast<Eigen::Index>(a)) = problem.constraint_values(frame.fixed_values(keyframes, axes[a]));
-      const solvers::EqualityQpResult solved = solver_.solve(
-          problem.hessian(), problem.constraint_matrix(), Eigen::MatrixXd::Zero(problem.variable_count(), values.cols()),
-          values);
+        values.col(static_cast<Eigen::Index>(a)) =
+            problem.constraint_values(frame.fixed_values(keyframes, axes[a]));
+      const solvers::EqualityQpResult solved =
+          solver_.solve(problem.hessian(), problem.constraint_matrix(),
+                        Eigen::MatrixXd::Zero(problem.variable_count(), values.cols()), values);
       if (!solved.optimal())
-        return fail(PlanStatus::kSolverFailed, std::string("axis ") + axis_name(axes.front()) + ": " + solved.brief());
+        return fail(PlanStatus::kSolverFailed,
+                    std::string("axis ") + axis_name(axes.front()) + ": " + solved.brief());
       for (size_t a = 0; a < axes.size(); ++a) {
         const Eigen::VectorXd x = solved.primal.col(static_cast<Eigen::Index>(a));
         const double factor = frame.cost_factor(axes[a], k);  // β₂² α^{1−2k}
@@ -75,7 +81,8 @@ bool SegmentTimeOptions::valid(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
-  if (!(time_penalty >= 0.0 && std::isfinite(time_penalty))) return fail("time_penalty must be finite and non-negative");
+  if (!(time_penalty >= 0.0 && std::isfinite(time_penalty)))
+    return fail("time_penalty must be finite and non-negative");
   if (!(minimum_duration_fraction > 0.0 && minimum_duration_fraction < 1.0))
     return fail("minimum_duration_fraction must be in (0, 1)");
   if (max_iterations < 0) return fail("max_iterations must be non-negative");
@@ -110,9 +117,9 @@ namespace {
 // the minimum of each segment.
 struct TimeGroups {
   struct Group {
-    int begin, end;   // segments [begin, end)
+    int begin, end;  // segments [begin, end)
     bool fixed_sum;
-    double sum;       // s: the span kept (fixed_sum), or the initial one
+    double sum;  // s: the span kept (fixed_sum), or the initial one
   };
   std::vector<Group> groups;
   std::vector<double> minimum;
@@ -123,8 +130,10 @@ struct TimeGroups {
     for (int i = 1; i <= m; ++i)
       if (keyframes[i].time_fixed || (i == m && !free_end)) pinned.push_back(i);
     for (size_t b = 0; b + 1 < pinned.size(); ++b)
-      groups.push_back({pinned[b], pinned[b + 1], true, keyframes[pinned[b + 1]].time - keyframes[pinned[b]].time});
-    if (pinned.back() < m) groups.push_back({pinned.back(), m, false, keyframes[m].time - keyframes[pinned.back()].time});
+      groups.push_back(
+          {pinned[b], pinned[b + 1], true, keyframes[pinned[b + 1]].time - keyframes[pinned[b]].time});
+    if (pinned.back() < m)
+      groups.push_back({pinned.back(), m, false, keyframes[m].time - keyframes[pinned.back()].time});
     minimum.resize(m);
     for (const Group& g : groups)
       for (int w = g.begin; w < g.end; ++w)
@@ -142,7 +151,8 @@ struct TimeGroups {
       if (sum > g.sum) {  // shrink the segments above their minima in proportion
         double spare = 0.0;
         for (auto it = first; it != last; ++it) spare += *it - minimum[it - T.begin()];
-        for (auto it = first; it != last; ++it) *it -= (sum - g.sum) * (*it - minimum[it - T.begin()]) / spare;
+        for (auto it = first; it != last; ++it)
+          *it -= (sum - g.sum) * (*it - minimum[it - T.begin()]) / spare;
       }
       *std::max_element(first, last) += g.sum - std::accumulate(first, last, 0.0);
     }
@@ -277,12 +287,14 @@ class Optimizer {
       for (const auto& g : groups_.groups) {
         if (g.fixed_sum && g.end - g.begin == 1) continue;
         if (!g.fixed_sum) {
-          for (int w = g.begin; w < g.end; ++w) gz[variable[w]] = (p.durations[w] - groups_.minimum[w]) * p.gradient[w];
+          for (int w = g.begin; w < g.end; ++w)
+            gz[variable[w]] = (p.durations[w] - groups_.minimum[w]) * p.gradient[w];
           continue;
         }
         const double free_time = spare(g);
         double mean = 0.0;  // Σ u_i ĝ_i, u_i = (T_i − T_min,i)/F_g
-        for (int w = g.begin; w < g.end; ++w) mean += (p.durations[w] - groups_.minimum[w]) / free_time * p.gradient[w];
+        for (int w = g.begin; w < g.end; ++w)
+          mean += (p.durations[w] - groups_.minimum[w]) / free_time * p.gradient[w];
         for (int w = g.begin; w < g.end; ++w)
           gz[variable[w]] = (p.durations[w] - groups_.minimum[w]) * (p.gradient[w] - mean);
       }
@@ -298,8 +310,10 @@ class Optimizer {
         alphas[i] = steps[i].dot(q) / changes[i].dot(steps[i]);
         q -= alphas[i] * changes[i];
       }
-      if (!steps.empty()) q *= steps.back().dot(changes.back()) / changes.back().squaredNorm();
-      else q *= 0.5 / std::max(q.lpNorm<Eigen::Infinity>(), 1e-300);  // first step: |Δz| ≤ 0.5
+      if (!steps.empty())
+        q *= steps.back().dot(changes.back()) / changes.back().squaredNorm();
+      else
+        q *= 0.5 / std::max(q.lpNorm<Eigen::Infinity>(), 1e-300);  // first step: |Δz| ≤ 0.5
       for (size_t i = 0; i < steps.size(); ++i)
         q += steps[i] * (alphas[i] - changes[i].dot(q) / changes[i].dot(steps[i]));
       Eigen::VectorXd direction = -q;
@@ -352,8 +366,10 @@ class Optimizer {
     for (int w = 0; w < m; ++w) problem.lower.push_back(groups_.minimum[w] / time_unit);
     for (const auto& g : groups_.groups) {
       if (!g.fixed_sum) continue;
-      if (g.end - g.begin == 1) problem.lower[g.begin] = problem.upper[g.begin] = current.durations[g.begin] / time_unit;
-      else problem.sums.push_back({g.begin, g.end, g.sum / time_unit});
+      if (g.end - g.begin == 1)
+        problem.lower[g.begin] = problem.upper[g.begin] = current.durations[g.begin] / time_unit;
+      else
+        problem.sums.push_back({g.begin, g.end, g.sum / time_unit});
     }
     problem.objective = [&](const std::vector<double>& y, std::vector<double>& gradient) {
       std::vector<double> T(y.size());
@@ -361,7 +377,8 @@ class Optimizer {
       groups_.restore(T);  // SLSQP keeps linear equalities only up to rounding
       Point p = evaluate(std::move(T));
       for (size_t w = 0; w < gradient.size(); ++w)
-        gradient[w] = p.value.ok() ? p.gradient[static_cast<Eigen::Index>(w)] * time_unit / objective_unit : 0.0;
+        gradient[w] =
+            p.value.ok() ? p.gradient[static_cast<Eigen::Index>(w)] * time_unit / objective_unit : 0.0;
       const double value = p.objective / objective_unit;
       if (p.objective < current.objective) {
         ++result.iterations;
@@ -372,10 +389,11 @@ class Optimizer {
     };
     std::vector<double> y(m);
     for (int w = 0; w < m; ++w) y[w] = current.durations[w] / time_unit;
-    result.converged = solvers::minimize_with_slsqp(problem, std::move(y),
-                                                    {.relative_tolerance = options_.relative_tolerance,
-                                                     .max_evaluations = 5 * std::max(1, options_.max_iterations)})
-                           .converged;
+    result.converged =
+        solvers::minimize_with_slsqp(problem, std::move(y),
+                                     {.relative_tolerance = options_.relative_tolerance,
+                                      .max_evaluations = 5 * std::max(1, options_.max_iterations)})
+            .converged;
     return current;
   }
 
@@ -393,7 +411,8 @@ class Optimizer {
         std::vector<double> moved = at.durations;
         if (g.fixed_sum)
           for (int j = g.begin; j < g.end; ++j) moved[j] += h * (j == i ? 1.0 : -1.0 / (size - 1));
-        else moved[i] += h;
+        else
+          moved[i] += h;
         const double derivative = (evaluate(std::move(moved)).objective - at.objective) / h;
         estimate[i] = g.fixed_sum ? (size - 1.0) / size * derivative : derivative;
       }
@@ -453,9 +472,15 @@ SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, 
   result.objective_history.push_back(current.objective);
   switch (options.method) {
     case SegmentTimeMethod::kFiniteDifference:
-    case SegmentTimeMethod::kGradient: current = optimizer.descend(std::move(current), result); break;
-    case SegmentTimeMethod::kLbfgs: current = optimizer.lbfgs(std::move(current), result); break;
-    case SegmentTimeMethod::kNlopt: current = optimizer.nlopt_slsqp(std::move(current), result); break;
+    case SegmentTimeMethod::kGradient:
+      current = optimizer.descend(std::move(current), result);
+      break;
+    case SegmentTimeMethod::kLbfgs:
+      current = optimizer.lbfgs(std::move(current), result);
+      break;
+    case SegmentTimeMethod::kNlopt:
+      current = optimizer.nlopt_slsqp(std::move(current), result);
+      break;
   }
   result.durations = current.durations;
   result.cost = current.value.cost;

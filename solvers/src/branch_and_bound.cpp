@@ -41,12 +41,18 @@ std::pair<int, double> nearest_alternative(const Disjunction& d, const Eigen::Ve
 
 std::string_view to_string(SearchStatus status) {
   switch (status) {
-    case SearchStatus::kNotRun: return "not_run";
-    case SearchStatus::kOptimal: return "optimal";
-    case SearchStatus::kFeasible: return "feasible";
-    case SearchStatus::kInfeasible: return "infeasible";
-    case SearchStatus::kNoSolution: return "no_solution";
-    case SearchStatus::kNumericalFailure: return "numerical_failure";
+    case SearchStatus::kNotRun:
+      return "not_run";
+    case SearchStatus::kOptimal:
+      return "optimal";
+    case SearchStatus::kFeasible:
+      return "feasible";
+    case SearchStatus::kInfeasible:
+      return "infeasible";
+    case SearchStatus::kNoSolution:
+      return "no_solution";
+    case SearchStatus::kNumericalFailure:
+      return "numerical_failure";
   }
   return "unknown";
 }
@@ -58,17 +64,22 @@ std::string DisjunctiveQp::invalid_reason() const {
     if (d.alternatives() == 0) return "disjunction " + std::to_string(k) + " has no alternative";
     if (d.rows.cols() != qp.variables() || d.values.size() != d.rows.rows())
       return "disjunction " + std::to_string(k) + " has the wrong dimensions";
-    if (!d.rows.allFinite() || !d.values.allFinite()) return "disjunction " + std::to_string(k) + " is not finite";
+    if (!d.rows.allFinite() || !d.values.allFinite())
+      return "disjunction " + std::to_string(k) + " is not finite";
   }
   return {};
 }
 
 std::string_view to_string(SearchStop stop) {
   switch (stop) {
-    case SearchStop::kNone: return "none";
-    case SearchStop::kTimeLimit: return "time_limit";
-    case SearchStop::kNodeLimit: return "node_limit";
-    case SearchStop::kInterrupted: return "interrupted";
+    case SearchStop::kNone:
+      return "none";
+    case SearchStop::kTimeLimit:
+      return "time_limit";
+    case SearchStop::kNodeLimit:
+      return "node_limit";
+    case SearchStop::kInterrupted:
+      return "interrupted";
   }
   return "unknown";
 }
@@ -81,14 +92,18 @@ namespace {
 class Search {
  public:
   Search(const DisjunctiveQp& problem, const BranchAndBoundOptions& options)
-      : options_(options), qp_(problem.qp), disjunctions_(problem.disjunctions), n_(problem.qp.variables()),
+      : options_(options),
+        qp_(problem.qp),
+        disjunctions_(problem.disjunctions),
+        n_(problem.qp.variables()),
         start_(std::chrono::steady_clock::now()) {}
 
   BranchAndBoundResult run() {
     if (!solve_root()) return result_;
     if (options_.root_heuristic && !disjunctions_.empty()) try_root_heuristic();
     open_.push_back({{}, root_.objective, root_.active_set, 0});
-    if (options_.log) *options_.log << "    nodes     open       incumbent           bound        gap     time\n";
+    if (options_.log)
+      *options_.log << "    nodes     open       incumbent           bound        gap     time\n";
     while (!open_.empty()) {
       if (limit_reached()) break;
       std::optional<Node> node = select_node();
@@ -100,11 +115,15 @@ class Search {
   }
 
  private:
-  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
   double allowed_gap(double incumbent) const {
     return std::max(options_.absolute_gap, options_.relative_gap * std::abs(incumbent));
   }
-  static bool later(const Node& a, const Node& b) { return a.bound > b.bound || (a.bound == b.bound && a.id > b.id); }
+  static bool later(const Node& a, const Node& b) {
+    return a.bound > b.bound || (a.bound == b.bound && a.id > b.id);
+  }
 
   // The convex part alone: infeasible there means infeasible everywhere.
   bool solve_root() {
@@ -121,7 +140,8 @@ class Search {
   }
 
   // Node rows: the fixed alternatives, stacked in order of fixing.
-  void node_rows(const std::vector<std::pair<int, int>>& fixed, Eigen::MatrixXd& rows, Eigen::VectorXd& values) const {
+  void node_rows(const std::vector<std::pair<int, int>>& fixed, Eigen::MatrixXd& rows,
+                 Eigen::VectorXd& values) const {
     rows.resize(static_cast<Eigen::Index>(fixed.size()), n_);
     values.resize(static_cast<Eigen::Index>(fixed.size()));
     for (size_t r = 0; r < fixed.size(); ++r) {
@@ -223,9 +243,10 @@ class Search {
     Eigen::MatrixXd rows;
     Eigen::VectorXd values;
     node_rows(node.fixed, rows, values);
-    solver_.set_objective_limit(std::isfinite(result_.objective) ? result_.objective - allowed_gap(result_.objective)
-                                                                 : kInfinity);
-    const QpResult qp = solver_.solve_with(rows, values, options_.warm_start ? node.parent_active : std::vector<int>{});
+    solver_.set_objective_limit(
+        std::isfinite(result_.objective) ? result_.objective - allowed_gap(result_.objective) : kInfinity);
+    const QpResult qp =
+        solver_.solve_with(rows, values, options_.warm_start ? node.parent_active : std::vector<int>{});
     ++result_.nodes;
     result_.qp_iterations += qp.iterations;
     if (elapsed() >= next_log_) {
@@ -316,10 +337,11 @@ class Search {
       if (proved) result_.bound = kInfinity;
     } else {
       result_.gap = (result_.objective - result_.bound) / std::max(std::abs(result_.objective), 1e-10);
-      result_.status = result_.objective - result_.bound > allowed_gap(result_.objective) ? SearchStatus::kFeasible
-                                                                                         : SearchStatus::kOptimal;
+      result_.status = result_.objective - result_.bound > allowed_gap(result_.objective)
+                           ? SearchStatus::kFeasible
+                           : SearchStatus::kOptimal;
       result_.message = result_.status == SearchStatus::kOptimal ? "optimal within the gap tolerances"
-                        : interrupted ? "interrupted: the incumbent and its gap"
+                        : interrupted                            ? "interrupted: the incumbent and its gap"
                                       : "a limit stopped the search: the incumbent and its gap";
     }
     if (result_.failed_nodes > 0)

@@ -14,12 +14,18 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 
 std::string_view to_string(QpStatus status) {
   switch (status) {
-    case QpStatus::kNotRun: return "not_run";
-    case QpStatus::kOptimal: return "optimal";
-    case QpStatus::kInfeasible: return "infeasible";
-    case QpStatus::kIterationLimit: return "iteration_limit";
-    case QpStatus::kNumericalFailure: return "numerical_failure";
-    case QpStatus::kObjectiveLimit: return "objective_limit";
+    case QpStatus::kNotRun:
+      return "not_run";
+    case QpStatus::kOptimal:
+      return "optimal";
+    case QpStatus::kInfeasible:
+      return "infeasible";
+    case QpStatus::kIterationLimit:
+      return "iteration_limit";
+    case QpStatus::kNumericalFailure:
+      return "numerical_failure";
+    case QpStatus::kObjectiveLimit:
+      return "objective_limit";
   }
   return "unknown";
 }
@@ -28,7 +34,8 @@ std::string DenseQp::invalid_reason() const {
   const auto n = hessian.rows();
   if (hessian.cols() != n) return "hessian is not square";
   if (linear_cost.size() != n) return "linear_cost has the wrong size";
-  if (equality_matrix.cols() != n && equality_matrix.rows() > 0) return "equality_matrix has the wrong number of columns";
+  if (equality_matrix.cols() != n && equality_matrix.rows() > 0)
+    return "equality_matrix has the wrong number of columns";
   if (equality_values.size() != equality_matrix.rows()) return "equality_values has the wrong size";
   if (inequality_matrix.cols() != n && inequality_matrix.rows() > 0)
     return "inequality_matrix has the wrong number of columns";
@@ -92,12 +99,14 @@ void DualActiveSetQp::set_up(const DenseQp& problem) {
     for (int i = 0; i < rank; ++i) basic_values[i] = problem.equality_values[equality_order_[i]];
     particular_ = range_basis_ * equality_r_.transpose().triangularView<Eigen::Lower>().solve(basic_values);
     const Eigen::VectorXd residual = problem.equality_matrix * particular_ - problem.equality_values;
-    const double scale = 1.0 + problem.equality_values.lpNorm<Eigen::Infinity>() +
-                         problem.equality_matrix.lpNorm<Eigen::Infinity>() * particular_.lpNorm<Eigen::Infinity>();
+    const double scale =
+        1.0 + problem.equality_values.lpNorm<Eigen::Infinity>() +
+        problem.equality_matrix.lpNorm<Eigen::Infinity>() * particular_.lpNorm<Eigen::Infinity>();
     if (residual.lpNorm<Eigen::Infinity>() > 1e-9 * scale) {
       setup_status_ = QpStatus::kInfeasible;
-      setup_message_ = "the equality constraints contradict each other (rank " + std::to_string(rank) + " of " +
-                       std::to_string(equalities) + ", residual " + std::to_string(residual.lpNorm<Eigen::Infinity>()) + ")";
+      setup_message_ = "the equality constraints contradict each other (rank " + std::to_string(rank) +
+                       " of " + std::to_string(equalities) + ", residual " +
+                       std::to_string(residual.lpNorm<Eigen::Infinity>()) + ")";
     }
   } else {
     range_basis_.resize(n, 0);
@@ -114,14 +123,17 @@ void DualActiveSetQp::set_up(const DenseQp& problem) {
       (ny > 0 && llt.matrixL().toDenseMatrix().diagonal().minCoeff() <= 1e-10 * std::sqrt(hessian_scale))) {
     if (setup_status_ == QpStatus::kOptimal) {
       setup_status_ = QpStatus::kNumericalFailure;
-      setup_message_ = "the Hessian is not positive definite on the null space of the equalities: the minimiser is not unique";
+      setup_message_ =
+          "the Hessian is not positive definite on the null space of the equalities: the minimiser is not "
+          "unique";
     }
     cholesky_ = Eigen::MatrixXd::Identity(ny, ny);
   } else {
     cholesky_ = llt.matrixL();
   }
   reduced_linear_ = null_basis_.transpose() * (problem.hessian * particular_ + problem.linear_cost);
-  objective_constant_ = 0.5 * particular_.dot(problem.hessian * particular_) + problem.linear_cost.dot(particular_);
+  objective_constant_ =
+      0.5 * particular_.dot(problem.hessian * particular_) + problem.linear_cost.dot(particular_);
   initial_j_ = cholesky_.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(ny, ny));
   initial_y_ = -(initial_j_ * (initial_j_.transpose() * reduced_linear_));
   base_inequalities_ = static_cast<int>(problem.inequality_matrix.rows());
@@ -134,7 +146,8 @@ void DualActiveSetQp::set_up(const DenseQp& problem) {
   ready_ = true;
 }
 
-void DualActiveSetQp::append_reduced_inequalities(const Eigen::MatrixXd& rows, const Eigen::VectorXd& values) {
+void DualActiveSetQp::append_reduced_inequalities(const Eigen::MatrixXd& rows,
+                                                  const Eigen::VectorXd& values) {
   const int ny = static_cast<int>(null_basis_.cols());
   const int old_count = static_cast<int>(normals_.rows());
   const int added = static_cast<int>(rows.rows());
@@ -255,12 +268,13 @@ void DualActiveSetQp::start_from(const std::vector<int>& active_set_guess) {
     const int count = static_cast<int>(normals_.rows());
     for (int constraint : active_set_guess) {
       if (constraint < 0 || constraint >= count)
-        throw std::invalid_argument("DualActiveSetQp: active-set guess names inequality " + std::to_string(constraint) +
-                                    " of " + std::to_string(count));
+        throw std::invalid_argument("DualActiveSetQp: active-set guess names inequality " +
+                                    std::to_string(constraint) + " of " + std::to_string(count));
       if (row_scales_[constraint] > 0.0) add_to_active_set(constraint);
     }
     // Release guessed constraints with negative multipliers until the point is dual feasible.
-    for (solve_on_active_set(); multipliers_.size() > 0 && multipliers_.minCoeff() < 0.0; solve_on_active_set()) {
+    for (solve_on_active_set(); multipliers_.size() > 0 && multipliers_.minCoeff() < 0.0;
+         solve_on_active_set()) {
       Eigen::Index worst;
       multipliers_.minCoeff(&worst);
       drop_from_active_set(static_cast<int>(worst));
@@ -306,7 +320,7 @@ QpResult DualActiveSetQp::iterate() {
       if (row_scales_[i] == 0.0) {
         if (slack < threshold) {  // 0 ≥ c with c > 0: no x satisfies this row
           QpResult result = finish(QpStatus::kInfeasible, "inequality " + std::to_string(i) +
-                                                               " has no variables left and cannot hold");
+                                                              " has no variables left and cannot hold");
           result.infeasible_constraint = i;
           return result;
         }
@@ -324,7 +338,8 @@ QpResult DualActiveSetQp::iterate() {
     double slack = normals_.row(p).dot(y_) - offsets_[p];
     for (;;) {  // Step 2: move towards satisfying p.
       if (iterations_ >= options_.max_iterations)
-        return finish(QpStatus::kIterationLimit, "stopped after " + std::to_string(iterations_) + " active-set changes");
+        return finish(QpStatus::kIterationLimit,
+                      "stopped after " + std::to_string(iterations_) + " active-set changes");
       const int q = static_cast<int>(active_.size());
       const Eigen::VectorXd d = j_.transpose() * normals_.row(p).transpose();
       const Eigen::VectorXd z = j_.rightCols(ny - q) * d.tail(ny - q);  // primal direction
@@ -337,11 +352,12 @@ QpResult DualActiveSetQp::iterate() {
           blocking = j;
         }
       const double curvature = d.tail(ny - q).squaredNorm();  // zᵀ n_p
-      const double full = curvature > 1e3 * kEpsilon * d.squaredNorm() ? -slack / curvature : kInfinity;  // t₂
+      const double full =
+          curvature > 1e3 * kEpsilon * d.squaredNorm() ? -slack / curvature : kInfinity;  // t₂
       const double step = std::min(partial, full);
       if (step == kInfinity) {
-        QpResult result = finish(QpStatus::kInfeasible,
-                                 "inequality " + std::to_string(p) + " cannot hold together with the active set");
+        QpResult result = finish(QpStatus::kInfeasible, "inequality " + std::to_string(p) +
+                                                            " cannot hold together with the active set");
         result.infeasible_constraint = p;
         return result;
       }
@@ -359,11 +375,13 @@ QpResult DualActiveSetQp::iterate() {
           return finish(QpStatus::kNumericalFailure, "inequality " + std::to_string(p) + " became dependent");
         multipliers_ = u;
         if (options_.objective_limit < kInfinity) {
-          const double bound = objective_constant_ +
-                               0.5 * (cholesky_.transpose().triangularView<Eigen::Upper>() * y_).squaredNorm() +
-                               reduced_linear_.dot(y_);
+          const double bound =
+              objective_constant_ +
+              0.5 * (cholesky_.transpose().triangularView<Eigen::Upper>() * y_).squaredNorm() +
+              reduced_linear_.dot(y_);
           if (bound > options_.objective_limit)
-            return finish(QpStatus::kObjectiveLimit, "a lower bound on the optimum passed the objective limit");
+            return finish(QpStatus::kObjectiveLimit,
+                          "a lower bound on the optimum passed the objective limit");
         }
         break;
       }

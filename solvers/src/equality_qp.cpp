@@ -15,10 +15,14 @@ namespace snapplan::solvers {
 
 std::string_view to_string(EqualityQpStatus status) {
   switch (status) {
-    case EqualityQpStatus::kNotRun: return "not_run";
-    case EqualityQpStatus::kOptimal: return "optimal";
-    case EqualityQpStatus::kSingular: return "singular";
-    case EqualityQpStatus::kNumericalFailure: return "numerical_failure";
+    case EqualityQpStatus::kNotRun:
+      return "not_run";
+    case EqualityQpStatus::kOptimal:
+      return "optimal";
+    case EqualityQpStatus::kSingular:
+      return "singular";
+    case EqualityQpStatus::kNumericalFailure:
+      return "numerical_failure";
   }
   return "unknown";
 }
@@ -68,7 +72,8 @@ double infinity_norm(const SparseMatrix& matrix) {  // max row sum of |a_ij|
 // constraint right before the last original variable it involves. A variable without cost
 // (zero diagonal) then comes after a constraint that pins it, so its pivot is well away
 // from zero and the regularisation barely perturbs the first solve.
-std::vector<int> banded_order(const SparseMatrix& constraints, const std::vector<int>& reduced_index, int kept) {
+std::vector<int> banded_order(const SparseMatrix& constraints, const std::vector<int>& reduced_index,
+                              int kept) {
   const int n = static_cast<int>(constraints.cols());
   const int m = static_cast<int>(constraints.rows());
   std::vector<int> anchor(m, -1);
@@ -85,7 +90,8 @@ std::vector<int> banded_order(const SparseMatrix& constraints, const std::vector
   order.reserve(kept + m);
   for (int i = bucket_start[0]; i < bucket_start[1]; ++i) order.push_back(kept + rows_by_anchor[i]);
   for (int col = 0; col < n; ++col) {
-    for (int i = bucket_start[col + 1]; i < bucket_start[col + 2]; ++i) order.push_back(kept + rows_by_anchor[i]);
+    for (int i = bucket_start[col + 1]; i < bucket_start[col + 2]; ++i)
+      order.push_back(kept + rows_by_anchor[i]);
     if (reduced_index[col] >= 0) order.push_back(reduced_index[col]);
   }
   return order;
@@ -98,8 +104,8 @@ void EqualityQpSolver::analyse(int size, std::vector<int> permutation) {
   a.inverse_permutation.resize(size);
   if (permutation.empty()) {
     permutation.resize(size);
-    if (amd_order(size, a.column_starts.data(), a.row_indices.data(), permutation.data(), nullptr,
-                  nullptr) != AMD_OK)
+    if (amd_order(size, a.column_starts.data(), a.row_indices.data(), permutation.data(), nullptr, nullptr) !=
+        AMD_OK)
       throw std::runtime_error("AMD ordering failed");
   }
   a.permutation = std::move(permutation);
@@ -108,8 +114,8 @@ void EqualityQpSolver::analyse(int size, std::vector<int> permutation) {
   a.factor_column_counts.resize(size);
   std::vector<int> flag(size);
   ldl_symbolic(size, a.column_starts.data(), a.row_indices.data(), a.factor_column_starts.data(),
-               a.elimination_parent.data(), a.factor_column_counts.data(), flag.data(),
-               a.permutation.data(), a.inverse_permutation.data());
+               a.elimination_parent.data(), a.factor_column_counts.data(), flag.data(), a.permutation.data(),
+               a.inverse_permutation.data());
   analysed_ = true;
 }
 
@@ -119,7 +125,8 @@ namespace {
 // such that every row of diag(s, r) K diag(s, r) has ∞-norm close to 1. Without it, very
 // unequal segment durations (ratios of 100 and more) spread the entries of K over many
 // decades, and a fixed regularisation dominates the small ones.
-void equilibrate(const SparseMatrix& hessian, const SparseMatrix& constraints, Eigen::VectorXd& s, Eigen::VectorXd& r) {
+void equilibrate(const SparseMatrix& hessian, const SparseMatrix& constraints, Eigen::VectorXd& s,
+                 Eigen::VectorXd& r) {
   const int n = static_cast<int>(hessian.rows());
   const int m = static_cast<int>(constraints.rows());
   s.setOnes(n);
@@ -173,8 +180,9 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian, const Spar
   int attempts = 0;
   for (double shrink : {1.0, 1e-2, 1e-4}) {
     ++attempts;
-    result = solve_equilibrated(scaled_hessian, scaled_constraints, scaled_costs, scaled_values,
-                                shrink * options_.primal_regularization, shrink * options_.dual_regularization);
+    result =
+        solve_equilibrated(scaled_hessian, scaled_constraints, scaled_costs, scaled_values,
+                           shrink * options_.primal_regularization, shrink * options_.dual_regularization);
     if (result.status != EqualityQpStatus::kSingular) break;
   }
   result.factorizations = attempts;
@@ -211,8 +219,8 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
   bool all_converged = true;
   double worst_scaled_residual = 0.0;
   for (int column = 0; column < rhs_count; ++column) {
-    const Refinement refinement =
-        refine(hessian, constraint_matrix, linear_costs.col(column), constraint_values.col(column), kept, norms);
+    const Refinement refinement = refine(hessian, constraint_matrix, linear_costs.col(column),
+                                         constraint_values.col(column), kept, norms);
     // The first step is the solve itself; the rest are refinement.
     result.refinement_steps = std::max(result.refinement_steps, std::max(refinement.steps - 1, 0));
     Workspace& w = workspace_;
@@ -262,8 +270,10 @@ int EqualityQpSolver::split_variables(const SparseMatrix& hessian) {
     for (int i = begin; i < end; ++i) {
       const double value = hessian.valuePtr()[i];
       if (value == 0.0) continue;
-      if (hessian.innerIndexPtr()[i] == col) diagonal = value;
-      else diagonal_only = false;
+      if (hessian.innerIndexPtr()[i] == col)
+        diagonal = value;
+      else
+        diagonal_only = false;
     }
     if (diagonal_only && diagonal > 0.0) {
       w.eliminated.push_back(col);
@@ -279,8 +289,8 @@ int EqualityQpSolver::split_variables(const SparseMatrix& hessian) {
 // 2. The regularised reduced matrix (R) + diag(δI, −εI), both triangles, assembled column
 //    by column in compressed form (rows come out sorted, no triplet sort): first the kept
 //    variables' columns [H_RR + δI; A_R], then the constraints' [A_Rᵀ; −S − εI].
-void EqualityQpSolver::assemble_reduced(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix, int kept,
-                                        double delta, double epsilon) {
+void EqualityQpSolver::assemble_reduced(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
+                                        int kept, double delta, double epsilon) {
   Workspace& w = workspace_;
   w.starts.assign(1, 0);
   w.rows.clear();
@@ -311,7 +321,8 @@ void EqualityQpSolver::assemble_reduced(const SparseMatrix& hessian, const Spars
   assemble_constraint_columns(constraint_matrix, kept, epsilon);
 }
 
-void EqualityQpSolver::assemble_constraint_columns(const SparseMatrix& constraint_matrix, int kept, double epsilon) {
+void EqualityQpSolver::assemble_constraint_columns(const SparseMatrix& constraint_matrix, int kept,
+                                                   double epsilon) {
   Workspace& w = workspace_;
   const int m = static_cast<int>(constraint_matrix.rows());
   w.transposed = constraint_matrix.transpose();  // row access to A
@@ -362,8 +373,9 @@ bool EqualityQpSolver::reuse_or_analyse(const SparseMatrix& constraint_matrix, i
   if (!same_pattern) {
     analysis_.column_starts = w.starts;
     analysis_.row_indices = w.rows;
-    analyse(size, options_.ordering == KktOrdering::kBanded ? banded_order(constraint_matrix, w.reduced_index, kept)
-                                                            : std::vector<int>{});
+    analyse(size, options_.ordering == KktOrdering::kBanded
+                      ? banded_order(constraint_matrix, w.reduced_index, kept)
+                      : std::vector<int>{});
   }
   return same_pattern;
 }
@@ -381,9 +393,10 @@ int EqualityQpSolver::factorize(int size) {
   w.work.resize(size);
   w.permuted.resize(size);
   return ldl_numeric(size, a.column_starts.data(), a.row_indices.data(), w.values.data(),
-                     a.factor_column_starts.data(), a.elimination_parent.data(), a.factor_column_counts.data(),
-                     w.factor_rows.data(), w.factor_values.data(), w.diagonal.data(), w.work.data(), w.pattern.data(),
-                     w.flag.data(), a.permutation.data(), a.inverse_permutation.data());
+                     a.factor_column_starts.data(), a.elimination_parent.data(),
+                     a.factor_column_counts.data(), w.factor_rows.data(), w.factor_values.data(),
+                     w.diagonal.data(), w.work.data(), w.pattern.data(), w.flag.data(), a.permutation.data(),
+                     a.inverse_permutation.data());
 }
 
 // v ← (R)⁻¹ v with the factors.
@@ -392,9 +405,11 @@ void EqualityQpSolver::solve_regularised(Eigen::VectorXd& v) {
   Analysis& a = analysis_;  // ldl.h takes non-const pointers
   const int size = static_cast<int>(v.size());
   ldl_perm(size, w.permuted.data(), v.data(), a.permutation.data());
-  ldl_lsolve(size, w.permuted.data(), a.factor_column_starts.data(), w.factor_rows.data(), w.factor_values.data());
+  ldl_lsolve(size, w.permuted.data(), a.factor_column_starts.data(), w.factor_rows.data(),
+             w.factor_values.data());
   ldl_dsolve(size, w.permuted.data(), w.diagonal.data());
-  ldl_ltsolve(size, w.permuted.data(), a.factor_column_starts.data(), w.factor_rows.data(), w.factor_values.data());
+  ldl_ltsolve(size, w.permuted.data(), a.factor_column_starts.data(), w.factor_rows.data(),
+              w.factor_values.data());
   ldl_permt(size, v.data(), w.permuted.data(), a.permutation.data());
 }
 
@@ -452,14 +467,16 @@ void EqualityQpSolver::apply_correction(const SparseMatrix& constraint_matrix, i
   for (int e : w.eliminated) {
     const double weight = w.residual_x[e] * w.inverse_diagonal[e];
     if (weight == 0.0) continue;
-    for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) correction[kept + it.row()] -= weight * it.value();
+    for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it)
+      correction[kept + it.row()] -= weight * it.value();
   }
   solve_regularised(correction);
   for (int i = 0; i < kept; ++i) w.x[w.kept[i]] += correction[i];
   w.lambda += correction.tail(m);
   for (int e : w.eliminated) {
     double dot = 0.0;
-    for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it) dot += it.value() * correction[kept + it.row()];
+    for (SparseMatrix::InnerIterator it(constraint_matrix, e); it; ++it)
+      dot += it.value() * correction[kept + it.row()];
     w.x[e] += w.inverse_diagonal[e] * (w.residual_x[e] - dot);
   }
 }
@@ -491,8 +508,10 @@ EqualityQpSolver::Refinement EqualityQpSolver::refine(const SparseMatrix& hessia
     // Feasibility against the data alone: ‖A‖‖x‖ can be huge through cancellation when the
     // data span many decades, and would excuse unmet equalities.
     const double feasibility_scale = 1.0 + max_abs(b);
-    scaled = std::max(max_abs(w.residual_x) / stationarity_scale, max_abs(w.residual_lambda) / feasibility_scale);
-    if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps) break;
+    scaled =
+        std::max(max_abs(w.residual_x) / stationarity_scale, max_abs(w.residual_lambda) / feasibility_scale);
+    if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps)
+      break;
     if (scaled > 0.5 * previous) {  // stagnation: the rounding floor of double residuals, or
       // (K) is singular. Near the floor (1e-12) that is the answer; above it, residuals in
       // long double can take refinement further on an ill-conditioned (K).

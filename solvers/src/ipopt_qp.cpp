@@ -43,7 +43,8 @@ class QpNlp : public Ipopt::TNLP {
     lower_hessian_.makeCompressed();
   }
 
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
     n = qp_.variables();
     m = static_cast<Index>(constraints_.rows());
     nnz_jac_g = static_cast<Index>(constraints_.nonZeros());
@@ -85,7 +86,8 @@ class QpNlp : public Ipopt::TNLP {
     Eigen::Map<Eigen::VectorXd>(g, m) = constraints_ * Eigen::Map<const Eigen::VectorXd>(x, n);
     return true;
   }
-  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols,
+                  Number* values) override {
     copy_entries(constraints_, 1.0, rows, cols, values);
     return true;
   }
@@ -105,7 +107,8 @@ class QpNlp : public Ipopt::TNLP {
 
  private:
   // The structure on the first call (values == nullptr), the values after.
-  static void copy_entries(const SparseMatrix& matrix, double factor, Index* rows, Index* cols, Number* values) {
+  static void copy_entries(const SparseMatrix& matrix, double factor, Index* rows, Index* cols,
+                           Number* values) {
     Index k = 0;
     for (int col = 0; col < matrix.outerSize(); ++col)
       for (SparseMatrix::InnerIterator it(matrix, col); it; ++it, ++k) {
@@ -147,7 +150,8 @@ std::string SparseQp::invalid_reason() const {
 }
 
 DenseQp SparseQp::dense() const {
-  return {Eigen::MatrixXd(hessian), linear_cost, Eigen::MatrixXd(equality_matrix), equality_values,
+  return {Eigen::MatrixXd(hessian),           linear_cost,
+          Eigen::MatrixXd(equality_matrix),   equality_values,
           Eigen::MatrixXd(inequality_matrix), inequality_values};
 }
 
@@ -160,10 +164,10 @@ QpResult solve_with_ipopt(const DenseQp& problem, const IpoptQpOptions& options)
     s.makeCompressed();
     return s;
   };
-  return solve_with_ipopt(SparseQp{sparse(problem.hessian), problem.linear_cost, sparse(problem.equality_matrix),
-                                   problem.equality_values, sparse(problem.inequality_matrix),
-                                   problem.inequality_values},
-                          options);
+  return solve_with_ipopt(
+      SparseQp{sparse(problem.hessian), problem.linear_cost, sparse(problem.equality_matrix),
+               problem.equality_values, sparse(problem.inequality_matrix), problem.inequality_values},
+      options);
 }
 
 QpResult solve_with_ipopt(const SparseQp& problem, const IpoptQpOptions& options) {
@@ -218,13 +222,15 @@ QpResult solve_with_ipopt(const SparseQp& problem, const IpoptQpOptions& options
   Eigen::VectorXd gradient = problem.hessian * x + problem.linear_cost;
   if (problem.equality_matrix.rows() > 0) {
     gradient += problem.equality_matrix.transpose() * result.equality_multipliers;
-    result.primal_residual = (problem.equality_matrix * x - problem.equality_values).lpNorm<Eigen::Infinity>();
+    result.primal_residual =
+        (problem.equality_matrix * x - problem.equality_values).lpNorm<Eigen::Infinity>();
   }
   if (problem.inequality_matrix.rows() > 0) {
     gradient += problem.inequality_matrix.transpose() * result.inequality_multipliers;
     const Eigen::VectorXd violation = problem.inequality_matrix * x - problem.inequality_values;
     result.primal_residual = std::max(result.primal_residual, violation.maxCoeff());
-    result.complementarity_residual = (result.inequality_multipliers.array() * violation.array()).abs().maxCoeff();
+    result.complementarity_residual =
+        (result.inequality_multipliers.array() * violation.array()).abs().maxCoeff();
     for (int i = 0; i < result.inequality_multipliers.size(); ++i)
       if (result.inequality_multipliers[i] > 1e-8) result.active_set.push_back(i);
   }

@@ -8,7 +8,8 @@
 
 namespace snapplan::solvers {
 
-SlsqpResult minimize_with_slsqp(const SlsqpProblem& problem, std::vector<double> start, const SlsqpOptions& options) {
+SlsqpResult minimize_with_slsqp(const SlsqpProblem& problem, std::vector<double> start,
+                                const SlsqpOptions& options) {
   const size_t n = start.size();
   if (problem.lower.size() != n || problem.upper.size() != n || !problem.objective)
     throw std::invalid_argument("minimize_with_slsqp: bounds and start differ in size, or no objective");

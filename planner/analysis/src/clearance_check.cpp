@@ -19,33 +19,38 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
     shapes.push_back(obstacle.shape);
     obstacle_speed = std::max(obstacle_speed, Eigen::Vector3d(obstacle.velocity.data()).norm());
     for (size_t i = 1; i < obstacle.path.size(); ++i) {
-      const Eigen::Vector3d step = Eigen::Vector3d(obstacle.path[i].second.data()) - Eigen::Vector3d(obstacle.path[i - 1].second.data());
-      obstacle_speed = std::max(obstacle_speed, step.norm() / (obstacle.path[i].first - obstacle.path[i - 1].first));
+      const Eigen::Vector3d step = Eigen::Vector3d(obstacle.path[i].second.data()) -
+                                   Eigen::Vector3d(obstacle.path[i - 1].second.data());
+      obstacle_speed =
+          std::max(obstacle_speed, step.norm() / (obstacle.path[i].first - obstacle.path[i - 1].first));
     }
   }
-  const geometry::ClearanceQuery query(options.cylinder ? geometry::VehicleShape::kCylinder : geometry::VehicleShape::kBox,
-                                       size, shapes);
+  const geometry::ClearanceQuery query(
+      options.cylinder ? geometry::VehicleShape::kCylinder : geometry::VehicleShape::kBox, size, shapes);
   // ‖ṙ‖ ≤ ‖(max|ẋ|, max|ẏ|, max|ż|)‖ with certified per-axis peaks.
   double speed = 0.0;
   for (int a = 0; a < 3; ++a) speed += std::pow(certified_axis_peak(plan, static_cast<Axis>(a), 1), 2);
   const double relative_speed = std::sqrt(speed) + obstacle_speed;
   const double duration = plan.end_time() - plan.start_time();
   constexpr int kMaxSamples = 200000;
-  const int intervals = std::clamp(static_cast<int>(std::ceil(duration * relative_speed / (2.0 * options.check_resolution))),
-                                   1, kMaxSamples);
+  const int intervals =
+      std::clamp(static_cast<int>(std::ceil(duration * relative_speed / (2.0 * options.check_resolution))), 1,
+                 kMaxSamples);
   ClearanceReport report;
   report.shape = options.cylinder ? "cylinder" : "box";
   report.spacing = duration / intervals;
   report.clearance = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= intervals; ++i) {
     const double t = i == intervals ? plan.end_time() : plan.start_time() + i * report.spacing;
-    const Eigen::Vector3d p(plan.axis(Axis::kX).evaluate(t), plan.axis(Axis::kY).evaluate(t), plan.axis(Axis::kZ).evaluate(t));
+    const Eigen::Vector3d p(plan.axis(Axis::kX).evaluate(t), plan.axis(Axis::kY).evaluate(t),
+                            plan.axis(Axis::kZ).evaluate(t));
     ++report.samples;
     for (int o = 0; o < query.obstacles(); ++o) {
       const Eigen::Vector3d offset(problem.obstacles[o].offset(t).data());
       // Bounding boxes farther apart than the closest obstacle so far: neither a collision
       // nor a new minimum, no FCL query needed.
-      if (const double far = query.bounding_distance(o, p, offset); far > 0.0 && far >= report.clearance) continue;
+      if (const double far = query.bounding_distance(o, p, offset); far > 0.0 && far >= report.clearance)
+        continue;
       const geometry::ClearanceQuery::Answer answer = query.query(o, p, offset);
       if (answer.collides && !report.collision) {
         report.collision = true;

@@ -1,7 +1,7 @@
 #include "snapplan/planner/analysis/feasibility.h"
 
-#include "snapplan/planner/polynomial/bernstein.h"
 #include "snapplan/planner/analysis/flatness.h"
+#include "snapplan/planner/polynomial/bernstein.h"
 
 #include <algorithm>
 #include <cmath>
@@ -35,7 +35,8 @@ class SegmentOutputs {
     legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
     const Eigen::Matrix<double, 1, 18> v = Eigen::Map<const Eigen::RowVectorXd>(legendre, n_) * series_;
     FlatOutputs sigma;
-    Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk, &sigma.snap};
+    Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk,
+                                      &sigma.snap};
     for (int a = 0; a < 3; ++a)
       for (int d = 0; d <= 4; ++d) (*derivatives[d])[a] = v[5 * a + d];
     sigma.yaw = v[15];
@@ -68,8 +69,10 @@ Peak certified_norm(const VehiclePlan& plan, int derivative, double offset_z, bo
       squared = a == 0 ? component * component : squared + component * component;
     }
     const double floor = tolerance * squared.coefficients().cwiseAbs().maxCoeff() + 1e-24;
-    const CertifiedExtremum e = minimum ? certified_minimum(squared, floor) : certified_maximum(squared, floor);
-    const double value = scale * std::sqrt(std::max(0.0, e.value)), bound = scale * std::sqrt(std::max(0.0, e.bound));
+    const CertifiedExtremum e =
+        minimum ? certified_minimum(squared, floor) : certified_maximum(squared, floor);
+    const double value = scale * std::sqrt(std::max(0.0, e.value)),
+                 bound = scale * std::sqrt(std::max(0.0, e.bound));
     if (minimum ? value < peak.value : value > peak.value) {
       peak.value = value;
       peak.time = x.knots()[w] + e.u * x.duration(w);
@@ -98,13 +101,16 @@ std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
       {"tilt", "rad", false, model.max_tilt, [](const FlatState& s) { return s.tilt(); }},
       {"body_rate_xy", "rad/s", false, model.max_body_rate_xy,
        [](const FlatState& s) { return s.body_rate.head<2>().norm(); }},
-      {"yaw_rate", "rad/s", false, model.max_yaw_rate, [](const FlatState& s) { return std::abs(s.body_rate.z()); }},
+      {"yaw_rate", "rad/s", false, model.max_yaw_rate,
+       [](const FlatState& s) { return std::abs(s.body_rate.z()); }},
       {"moment_x", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.x()); }},
       {"moment_y", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.y()); }},
       {"moment_z", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.z()); }},
   };
-  static const char* const max_names[] = {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max", "rotor_4_speed_max"};
-  static const char* const min_names[] = {"rotor_1_speed_min", "rotor_2_speed_min", "rotor_3_speed_min", "rotor_4_speed_min"};
+  static const char* const max_names[] = {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max",
+                                          "rotor_4_speed_max"};
+  static const char* const min_names[] = {"rotor_1_speed_min", "rotor_2_speed_min", "rotor_3_speed_min",
+                                          "rotor_4_speed_min"};
   for (int i = 0; i < 4; ++i) {
     q.push_back({max_names[i], "rpm", false, model.max_rotor_speed,
                  [i](const FlatState& s) { return signed_rotor_speed(s, i); }});
@@ -117,9 +123,12 @@ std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
 void set_verdict(Peak& peak) {
   if (!peak.limit) return;
   const double sign = peak.minimum ? -1.0 : 1.0;  // compare as maxima
-  if (sign * (peak.value - *peak.limit) > 0.0) peak.verdict = Verdict::kInfeasible;
-  else if (sign * (peak.bound - *peak.limit) <= 0.0) peak.verdict = Verdict::kFeasible;
-  else peak.verdict = Verdict::kUndetermined;
+  if (sign * (peak.value - *peak.limit) > 0.0)
+    peak.verdict = Verdict::kInfeasible;
+  else if (sign * (peak.bound - *peak.limit) <= 0.0)
+    peak.verdict = Verdict::kFeasible;
+  else
+    peak.verdict = Verdict::kUndetermined;
 }
 
 }  // namespace
@@ -154,7 +163,8 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
   for (int w = 0; w < x.segment_count(); ++w) {
     outputs.emplace_back(plan, w);
     const double T = x.duration(w);
-    const int intervals = std::max(options.min_samples_per_segment, static_cast<int>(std::ceil(T * options.sample_rate_hz)));
+    const int intervals =
+        std::max(options.min_samples_per_segment, static_cast<int>(std::ceil(T * options.sample_rate_hz)));
     grids[w].h = T / intervals;
     grids[w].states.reserve(intervals + 1);
     for (int i = 0; i <= intervals; ++i) {
@@ -183,7 +193,8 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
       values[w].resize(grid.states.size());
       for (size_t i = 0; i < grid.states.size(); ++i) {
         values[w][i] = g(grid.states[i]);
-        if (values[w][i] > best) best = values[w][i], best_s = std::min(i * grid.h, x.duration(w)), best_segment = w;
+        if (values[w][i] > best)
+          best = values[w][i], best_s = std::min(i * grid.h, x.duration(w)), best_segment = w;
       }
     }
     // Only the intervals whose bound beats the best sample need refining.
@@ -202,19 +213,21 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
         if (upper > best + tolerance) open.push({upper, w, i, a, b, v[i], v[i + 1], curvature});
       }
     }
-    for (int evaluations = 0; !open.empty() && open.top().upper > best + tolerance && evaluations < kMaxRefinements;
+    for (int evaluations = 0;
+         !open.empty() && open.top().upper > best + tolerance && evaluations < kMaxRefinements;
          ++evaluations) {
       const Interval interval = open.top();
       open.pop();
       const double middle = 0.5 * (interval.a + interval.b);
-      const double gm = g(map(outputs[interval.segment](middle), &grids[interval.segment].states[interval.left]));
+      const double gm =
+          g(map(outputs[interval.segment](middle), &grids[interval.segment].states[interval.left]));
       ++report.samples;
       if (gm > best) best = gm, best_s = middle, best_segment = interval.segment;
       const double half = 0.5 * (interval.b - interval.a), slack = interval.curvature * half * half / 8.0;
-      open.push({std::max(interval.ga, gm) + slack, interval.segment, interval.left, interval.a, middle, interval.ga, gm,
-                 interval.curvature});
-      open.push({std::max(gm, interval.gb) + slack, interval.segment, interval.left, middle, interval.b, gm, interval.gb,
-                 interval.curvature});
+      open.push({std::max(interval.ga, gm) + slack, interval.segment, interval.left, interval.a, middle,
+                 interval.ga, gm, interval.curvature});
+      open.push({std::max(gm, interval.gb) + slack, interval.segment, interval.left, middle, interval.b, gm,
+                 interval.gb, interval.curvature});
     }
     Peak peak;
     peak.quantity = quantity.name;
@@ -231,7 +244,8 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
 
   for (Peak& peak : report.peaks) {
     set_verdict(peak);
-    if (peak.verdict == Verdict::kInfeasible) report.verdict = Verdict::kInfeasible;
+    if (peak.verdict == Verdict::kInfeasible)
+      report.verdict = Verdict::kInfeasible;
     else if (peak.verdict == Verdict::kUndetermined && report.verdict == Verdict::kFeasible)
       report.verdict = Verdict::kUndetermined;
   }
@@ -313,7 +327,8 @@ SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresh
       peak = certified_axis_peak(plan, static_cast<Axis>(a), d, 1e-9, &time);
       if (const auto& threshold = thresholds.of_order(d); threshold && peak > *threshold) {
         std::ostringstream reason;
-        reason << names[d - 1] << " " << axes[a] << " " << peak << " > " << *threshold << " at t = " << time << " s";
+        reason << names[d - 1] << " " << axes[a] << " " << peak << " > " << *threshold << " at t = " << time
+               << " s";
         check.exceeded.push_back(reason.str());
       }
     }

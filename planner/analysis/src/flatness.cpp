@@ -7,7 +7,8 @@ namespace snapplan::planner {
 
 FlatOutputs flat_outputs(const VehiclePlan& plan, double t) {
   FlatOutputs sigma;
-  Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk, &sigma.snap};
+  Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk,
+                                    &sigma.snap};
   for (int order = 0; order <= 4; ++order)
     for (int a = 0; a < 3; ++a) (*derivatives[order])[a] = plan.axes[a].evaluate(t, order);
   const PiecewisePolynomial& yaw = plan.axis(Axis::kYaw);
@@ -27,7 +28,8 @@ Eigen::Vector3d vee(const Eigen::Matrix3d& m) { return {m(2, 1), m(0, 2), m(1, 0
 
 double FlatState::tilt() const { return std::acos(std::clamp(rotation(2, 2), -1.0, 1.0)); }
 
-FlatnessMap::FlatnessMap(VehicleModel model) : model_(std::move(model)), inverse_mixer_(model_.mixer().inverse()) {}
+FlatnessMap::FlatnessMap(VehicleModel model)
+    : model_(std::move(model)), inverse_mixer_(model_.mixer().inverse()) {}
 
 FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* previous) const {
   const double m = model_.mass;
@@ -50,7 +52,8 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
     if (y.norm() < 1e-9) y = z.cross(Eigen::Vector3d::UnitY());
   }
   y.normalize();
-  if (previous && !previous->free_fall && y.dot(previous->rotation.col(1)) < 0.0) y = -y;  // continuous choice
+  if (previous && !previous->free_fall && y.dot(previous->rotation.col(1)) < 0.0)
+    y = -y;  // continuous choice
   const Eigen::Vector3d x = y.cross(z);
   state.rotation.col(0) = x;
   state.rotation.col(1) = y;

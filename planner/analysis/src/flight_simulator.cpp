@@ -22,7 +22,9 @@ struct State {
     return {position + d.position, velocity + d.velocity, rotation + d.rotation, body_rate + d.body_rate,
             rotor_speed + d.rotor_speed};
   }
-  State operator*(double h) const { return {position * h, velocity * h, rotation * h, body_rate * h, rotor_speed * h}; }
+  State operator*(double h) const {
+    return {position * h, velocity * h, rotation * h, body_rate * h, rotor_speed * h};
+  }
 };
 
 // The nearest rotation (polar decomposition by SVD): keeps R in SO(3) against drift.
@@ -34,7 +36,10 @@ Eigen::Matrix3d orthonormalized(const Eigen::Matrix3d& r) {
 class Quadrotor {
  public:
   Quadrotor(const VehicleModel& model, bool motor_dynamics)
-      : model_(model), mixer_(model.mixer()), inertia_inverse_(model.inertia.inverse()), motor_dynamics_(motor_dynamics) {}
+      : model_(model),
+        mixer_(model.mixer()),
+        inertia_inverse_(model.inertia.inverse()),
+        motor_dynamics_(motor_dynamics) {}
 
   // d/dt of the state under rotor commands (rpm), (2.1)–(2.4) and the motor model.
   State derivative(const State& s, const Eigen::Vector4d& command) const {
@@ -45,7 +50,8 @@ class Quadrotor {
     d.velocity = Eigen::Vector3d(0, 0, -kGravity) + u[0] / model_.mass * s.rotation.col(2);
     d.rotation = s.rotation * hat(s.body_rate);
     d.body_rate = inertia_inverse_ * (u.tail<3>() - s.body_rate.cross(model_.inertia * s.body_rate));
-    d.rotor_speed = motor_dynamics_ ? Eigen::Vector4d(model_.motor_gain * (command - s.rotor_speed)) : Eigen::Vector4d::Zero();
+    d.rotor_speed = motor_dynamics_ ? Eigen::Vector4d(model_.motor_gain * (command - s.rotor_speed))
+                                    : Eigen::Vector4d::Zero();
     return d;
   }
 
@@ -58,7 +64,8 @@ class Quadrotor {
 
 }  // namespace
 
-FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model, const FlightOptions& options) {
+FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
+                             const FlightOptions& options) {
   if (!(options.rate_hz >= 500.0) || !std::isfinite(options.rate_hz))
     throw std::invalid_argument("simulate_flight: the rate must be at least 500 Hz");
   if (!(options.position_frequency > 0.0 && options.attitude_frequency > 0.0 && options.damping > 0.0))
@@ -95,12 +102,15 @@ FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
     }
     result.final_error = error;
     if (k == steps) {
-      if (options.record) result.samples.push_back({t, state.position, sigma.position, state.rotor_speed, state.rotor_speed, std::acos(std::clamp(state.rotation(2, 2), -1.0, 1.0))});
+      if (options.record)
+        result.samples.push_back({t, state.position, sigma.position, state.rotor_speed, state.rotor_speed,
+                                  std::acos(std::clamp(state.rotation(2, 2), -1.0, 1.0))});
       break;
     }
 
     // The controller of §2.3.3 with the flatness map's feed-forward.
-    const Eigen::Vector3d force = -kp * (state.position - sigma.position) - kv * (state.velocity - sigma.velocity) +
+    const Eigen::Vector3d force = -kp * (state.position - sigma.position) -
+                                  kv * (state.velocity - sigma.velocity) +
                                   m * (sigma.acceleration + Eigen::Vector3d(0, 0, kGravity));
     const Eigen::Matrix3d& r = state.rotation;
     const double thrust = force.dot(r.col(2));
@@ -117,7 +127,8 @@ FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
     }
     const Eigen::Vector3d rotation_error = 0.5 * vee(desired.transpose() * r - r.transpose() * desired);
     const Eigen::Vector3d rate_error = state.body_rate - reference.body_rate;
-    const Eigen::Vector3d moments = -kr * rotation_error - kw * rate_error + model.inertia * reference.body_acceleration +
+    const Eigen::Vector3d moments = -kr * rotation_error - kw * rate_error +
+                                    model.inertia * reference.body_acceleration +
                                     state.body_rate.cross(model.inertia * state.body_rate);
     Eigen::Vector4d u;
     u << thrust, moments;
@@ -152,8 +163,9 @@ FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
 
 std::string FlightResult::report() const {
   std::ostringstream out;
-  out << "position error: RMSE " << rmse * 100 << " cm, max " << max_error * 100 << " cm at t = " << max_error_time
-      << " s, final " << final_error * 100 << " cm (" << steps << " steps)\n";
+  out << "position error: RMSE " << rmse * 100 << " cm, max " << max_error * 100
+      << " cm at t = " << max_error_time << " s, final " << final_error * 100 << " cm (" << steps
+      << " steps)\n";
   out << "rotor commands (rpm): highest";
   for (int i = 0; i < 4; ++i) out << " " << peak_command[i];
   out << ", lowest";
@@ -164,16 +176,17 @@ std::string FlightResult::report() const {
 
 void write_flight_csv(const std::vector<std::string>& vehicles, const std::vector<FlightResult>& results,
                       std::ostream& out) {
-  out << "vehicle,t,x,y,z,x_ref,y_ref,z_ref,error,w1,w2,w3,w4,cmd1,cmd2,cmd3,cmd4,tilt\n" << std::setprecision(17);
+  out << "vehicle,t,x,y,z,x_ref,y_ref,z_ref,error,w1,w2,w3,w4,cmd1,cmd2,cmd3,cmd4,tilt\n"
+      << std::setprecision(17);
   for (size_t v = 0; v < results.size(); ++v)
     for (const FlightSample& s : results[v].samples) {
-    out << vehicles[v] << "," << s.time;
-    for (int a = 0; a < 3; ++a) out << "," << s.position[a];
-    for (int a = 0; a < 3; ++a) out << "," << s.reference[a];
-    out << "," << (s.position - s.reference).norm();
-    for (int i = 0; i < 4; ++i) out << "," << s.rotor_speed[i];
-    for (int i = 0; i < 4; ++i) out << "," << s.rotor_command[i];
-    out << "," << s.tilt << "\n";
+      out << vehicles[v] << "," << s.time;
+      for (int a = 0; a < 3; ++a) out << "," << s.position[a];
+      for (int a = 0; a < 3; ++a) out << "," << s.reference[a];
+      out << "," << (s.position - s.reference).norm();
+      for (int i = 0; i < 4; ++i) out << "," << s.rotor_speed[i];
+      for (int i = 0; i < 4; ++i) out << "," << s.rotor_command[i];
+      out << "," << s.tilt << "\n";
     }
 }
 

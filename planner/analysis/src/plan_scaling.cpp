@@ -30,7 +30,8 @@ Plan time_scaled(const Plan& plan, double alpha) {
   std::ostringstream message;
   message << "time-scaled by " << alpha << " from an optimal plan (exact map, no re-solve)";
   if (dropped_bound_check) message << "; derivative bounds were not re-checked (they scale by alpha^-d)";
-  if (dropped_clearance) message << "; the obstacle clearance check was dropped (obstacles may move): plan again to check";
+  if (dropped_clearance)
+    message << "; the obstacle clearance check was dropped (obstacles may move): plan again to check";
   scaled.message = message.str();
   return scaled;
 }

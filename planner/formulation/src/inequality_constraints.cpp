@@ -8,9 +8,12 @@ namespace snapplan::planner {
 
 const char* to_string(ConstraintKind kind) {
   switch (kind) {
-    case ConstraintKind::kCorridor: return "corridor";
-    case ConstraintKind::kPolytope: return "polytope";
-    case ConstraintKind::kDerivativeBound: return "derivative_bound";
+    case ConstraintKind::kCorridor:
+      return "corridor";
+    case ConstraintKind::kPolytope:
+      return "polytope";
+    case ConstraintKind::kDerivativeBound:
+      return "derivative_bound";
   }
   return "unknown";
 }
@@ -36,9 +39,15 @@ std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t in
     const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - tangent * tangent.transpose();
     for (int a = 0; a < 3; ++a)
       for (double sign : {1.0, -1.0}) {
-        PointConstraint p{ConstraintKind::kCorridor, path + ".corridors[" + std::to_string(c) + "]",
-                          std::string(axis_name(a)) + " component, " + (sign > 0 ? "upper" : "lower") + " side",
-                          corridor.segment, 0, {}, 0.0, corridor.samples};
+        PointConstraint p{
+            ConstraintKind::kCorridor,
+            path + ".corridors[" + std::to_string(c) + "]",
+            std::string(axis_name(a)) + " component, " + (sign > 0 ? "upper" : "lower") + " side",
+            corridor.segment,
+            0,
+            {},
+            0.0,
+            corridor.samples};
         for (int b = 0; b < 3; ++b) p.weights[b] = sign * projector(a, b);
         p.bound = corridor.half_width + sign * projector.row(a).dot(start);
         result.push_back(p);
@@ -48,8 +57,8 @@ std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t in
     const PolytopeCorridor& polytope = vehicle.polytopes[q];
     for (size_t r = 0; r < polytope.normals.size(); ++r)
       result.push_back({ConstraintKind::kPolytope, path + ".polytopes[" + std::to_string(q) + "]",
-                        "face " + std::to_string(r), polytope.segment, 0, polytope.normals[r], polytope.offsets[r],
-                        polytope.samples});
+                        "face " + std::to_string(r), polytope.segment, 0, polytope.normals[r],
+                        polytope.offsets[r], polytope.samples});
   }
   for (size_t i = 0; i < vehicle.bounds.size(); ++i) {
     const DerivativeBound& bound = vehicle.bounds[i];
@@ -61,9 +70,15 @@ std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t in
         for (bool upper : {true, false}) {
           const auto& limit = upper ? bound.max[a] : bound.min[a];
           if (!limit) continue;
-          PointConstraint p{ConstraintKind::kDerivativeBound, path + ".bounds[" + std::to_string(i) + "]",
-                            std::string(axis_name(a)) + (upper ? " max" : " min") + ", segment " + std::to_string(w),
-                            w, bound.derivative, {}, upper ? *limit : -*limit, bound.samples};
+          PointConstraint p{
+              ConstraintKind::kDerivativeBound,
+              path + ".bounds[" + std::to_string(i) + "]",
+              std::string(axis_name(a)) + (upper ? " max" : " min") + ", segment " + std::to_string(w),
+              w,
+              bound.derivative,
+              {},
+              upper ? *limit : -*limit,
+              bound.samples};
           p.weights[a] = upper ? 1.0 : -1.0;
           result.push_back(p);
         }
@@ -84,7 +99,8 @@ ConstraintViolations dense_violation(const std::vector<PointConstraint>& constra
       const double s = T * j / (points_per_segment - 1.0);
       double value = -p.bound;
       for (int a = 0; a < 3; ++a)
-        if (p.weights[a] != 0.0) value += p.weights[a] * plan.axes[a].evaluate_segment(p.segment, s, p.derivative);
+        if (p.weights[a] != 0.0)
+          value += p.weights[a] * plan.axes[a].evaluate_segment(p.segment, s, p.derivative);
       worst = std::max(*worst, value);
     }
   }

@@ -55,7 +55,8 @@ JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Bas
   qp_.equality_values = equality_values;
   qp_.inequality_matrix.resize(static_cast<int>(values.size()), 3 * block_);
   qp_.inequality_matrix.setFromTriplets(inequality_entries.begin(), inequality_entries.end());
-  qp_.inequality_values = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  qp_.inequality_values =
+      Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
 }
 
 JointPositionQp::Row JointPositionQp::point_row(int segment, double time, int derivative,
@@ -101,8 +102,8 @@ Eigen::VectorXd JointPositionQp::duration_gradient(const solvers::QpResult& opti
   int equality = 0;
   for (int a = 0; a < 3; ++a) {
     const MinSnapProblem& axis = axes_[a];
-    gradient += axis.duration_gradient(x.segment(a * block_, block_),
-                                       optimum.equality_multipliers.segment(equality, axis.constraint_count()));
+    gradient += axis.duration_gradient(x.segment(a * block_, block_), optimum.equality_multipliers.segment(
+                                                                          equality, axis.constraint_count()));
     equality += axis.constraint_count();
   }
   const LegendreBasis& basis = axes_.front().basis();

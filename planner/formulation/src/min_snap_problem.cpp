@@ -29,8 +29,8 @@ std::vector<std::vector<int>> position_axes_by_pattern(const std::vector<Keyfram
   return groups;
 }
 
-MinSnapProblem::MinSnapProblem(std::shared_ptr<const LegendreBasis> basis,
-                               std::vector<double> durations, FixedPattern pattern)
+MinSnapProblem::MinSnapProblem(std::shared_ptr<const LegendreBasis> basis, std::vector<double> durations,
+                               FixedPattern pattern)
     : basis_(std::move(basis)), durations_(std::move(durations)), pattern_(std::move(pattern)) {
   const int m = segment_count();
   const int n = basis_->coefficients();
@@ -109,7 +109,8 @@ Eigen::VectorXd MinSnapProblem::duration_gradient(const Eigen::VectorXd& solutio
   Eigen::VectorXd gradient = Eigen::VectorXd::Zero(segment_count());
   // ½ xᵀ (∂H/∂T_w) x: the cost weights T/(2p+1) give Σ_p c_p²/(2p+1).
   for (int w = 0; w < segment_count(); ++w)
-    for (int p = 0; p < n - k; ++p) gradient[w] += solution[w * n + p] * solution[w * n + p] / (2.0 * p + 1.0);
+    for (int p = 0; p < n - k; ++p)
+      gradient[w] += solution[w * n + p] * solution[w * n + p] / (2.0 * p + 1.0);
   // λᵀ (∂A/∂T_w) x, row by row.
   double values[32];
   auto add = [&](int segment, bool at_end, int order, double weight) {

@@ -20,7 +20,8 @@ AxisScaling axis_scaling(const std::vector<Keyframe>& keyframes, int axis, doubl
   for (const Keyframe& keyframe : keyframes)
     for (int order = 0; order <= kMaxFixedOrder; ++order)
       if (const auto& value = keyframe.fixed[axis][order]) {
-        const double deviation = (*value - (order == 0 ? scaling.shift : 0.0)) * integer_power(time_unit, order);
+        const double deviation =
+            (*value - (order == 0 ? scaling.shift : 0.0)) * integer_power(time_unit, order);
         if (std::abs(deviation) > std::abs(largest)) largest = deviation;
       }
   scaling.scale = largest != 0.0 ? largest : 1.0;
@@ -34,7 +35,8 @@ NondimensionalFrame::NondimensionalFrame(const std::vector<Keyframe>& keyframes)
   for (int axis = 0; axis < kAxisCount; ++axis) axes[axis] = axis_scaling(keyframes, axis, time_unit);
 }
 
-std::vector<FixedValues> NondimensionalFrame::fixed_values(const std::vector<Keyframe>& keyframes, int axis) const {
+std::vector<FixedValues> NondimensionalFrame::fixed_values(const std::vector<Keyframe>& keyframes,
+                                                           int axis) const {
   std::vector<FixedValues> fixed(keyframes.size());
   for (size_t i = 0; i < keyframes.size(); ++i)
     for (int order = 0; order <= kMaxFixedOrder; ++order)
@@ -44,8 +46,9 @@ std::vector<FixedValues> NondimensionalFrame::fixed_values(const std::vector<Key
   return fixed;
 }
 
-bool NondimensionalFrame::map_back(const LegendreBasis& basis, const Eigen::Ref<const Eigen::VectorXd>& solution,
-                                   int axis, AxisCoefficients& coefficients) const {
+bool NondimensionalFrame::map_back(const LegendreBasis& basis,
+                                   const Eigen::Ref<const Eigen::VectorXd>& solution, int axis,
+                                   AxisCoefficients& coefficients) const {
   const int n = basis.coefficients();
   coefficients.clear();
   for (size_t w = 0; w < durations.size(); ++w) {

@@ -53,8 +53,12 @@ std::optional<json> parse_strict(std::string_view text, std::vector<ValidationEr
   };
   json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
     switch (event) {
-      case json::parse_event_t::object_start: frames.push_back({true, {}, {}, 0}); break;
-      case json::parse_event_t::array_start: frames.push_back({false, {}, {}, 0}); break;
+      case json::parse_event_t::object_start:
+        frames.push_back({true, {}, {}, 0});
+        break;
+      case json::parse_event_t::array_start:
+        frames.push_back({false, {}, {}, 0});
+        break;
       case json::parse_event_t::key: {
         const std::string key = parsed.get<std::string>();
         if (!frames.back().keys.insert(key).second)
@@ -68,7 +72,9 @@ std::optional<json> parse_strict(std::string_view text, std::vector<ValidationEr
         frames.pop_back();
         element_done();
         break;
-      case json::parse_event_t::value: element_done(); break;
+      case json::parse_event_t::value:
+        element_done();
+        break;
     }
     return true;
   };
@@ -170,12 +176,13 @@ auto numeric_parameters(Parameters& p) {
 
 }  // namespace
 
-void read_vehicle_parameters(Reader& reader, const json& value, const std::string& path, VehicleParameters& parameters) {
+void read_vehicle_parameters(Reader& reader, const json& value, const std::string& path,
+                             VehicleParameters& parameters) {
   const auto numbers = numeric_parameters(parameters);
-  if (!reader.object(value, path,
-                     {"mass", "arm_length", "thrust_coefficient", "moment_coefficient", "motor_gain",
-                      "min_rotor_speed", "max_rotor_speed", "max_tilt", "max_body_rate_xy", "max_yaw_rate",
-                      "inertia", "collision_box"}))
+  if (!reader.object(
+          value, path,
+          {"mass", "arm_length", "thrust_coefficient", "moment_coefficient", "motor_gain", "min_rotor_speed",
+           "max_rotor_speed", "max_tilt", "max_body_rate_xy", "max_yaw_rate", "inertia", "collision_box"}))
     return;
   for (const auto& [name, target] : numbers)
     if (value.contains(name))
@@ -189,8 +196,10 @@ void read_vehicle_parameters(Reader& reader, const json& value, const std::strin
       std::array<double, 3> lengths{};
       bool ok = true;
       for (int a = 0; a < 3; ++a)
-        if (auto number = reader.number(box[a], index_path(where, a))) lengths[a] = *number;
-        else ok = false;
+        if (auto number = reader.number(box[a], index_path(where, a)))
+          lengths[a] = *number;
+        else
+          ok = false;
       if (ok) parameters.collision_box = lengths;
     }
   }
@@ -206,15 +215,20 @@ void read_vehicle_parameters(Reader& reader, const json& value, const std::strin
         for (int col = 0; col < 3 && ok; ++col)
           if (auto number = reader.number(inertia[row][col], index_path(index_path(where, row), col)))
             matrix[3 * row + col] = *number;
-          else ok = false;
+          else
+            ok = false;
       }
     } else if (ok) {
       for (int a = 0; a < 3 && ok; ++a)
-        if (auto number = reader.number(inertia[a], index_path(where, a))) matrix[4 * a] = *number;
-        else ok = false;
+        if (auto number = reader.number(inertia[a], index_path(where, a)))
+          matrix[4 * a] = *number;
+        else
+          ok = false;
     }
-    if (ok) parameters.inertia = matrix;
-    else reader.error(where, "must be [I_xx, I_yy, I_zz] or a 3 x 3 matrix of numbers (kg m^2)");
+    if (ok)
+      parameters.inertia = matrix;
+    else
+      reader.error(where, "must be [I_xx, I_yy, I_zz] or a 3 x 3 matrix of numbers (kg m^2)");
   }
 }
 

@@ -30,7 +30,9 @@ class Reader {
  public:
   explicit Reader(std::vector<ValidationError>& errors) : errors_(errors) {}
 
-  void error(std::string path, std::string reason) { errors_.push_back({std::move(path), std::move(reason)}); }
+  void error(std::string path, std::string reason) {
+    errors_.push_back({std::move(path), std::move(reason)});
+  }
   size_t error_count() const { return errors_.size(); }
 
   // Object with only the given keys; false (and an error) otherwise.
@@ -49,7 +51,8 @@ class Reader {
 };
 
 // The "parameters" object of a vehicle (problem and plan files): any VehicleModel value.
-void read_vehicle_parameters(Reader& reader, const json& value, const std::string& path, VehicleParameters& parameters);
+void read_vehicle_parameters(Reader& reader, const json& value, const std::string& path,
+                             VehicleParameters& parameters);
 json vehicle_parameters_json(const VehicleParameters& parameters);
 
 }  // namespace snapplan::planner::json_fields

@@ -2,7 +2,6 @@
 
 #include "json_fields.h"
 
-
 namespace snapplan::planner {
 
 using json_fields::index_path;
@@ -12,12 +11,15 @@ using json_fields::Reader;
 
 namespace {
 
-json vector_json(const Eigen::VectorXd& v) { return json(std::vector<double>(v.data(), v.data() + v.size())); }
+json vector_json(const Eigen::VectorXd& v) {
+  return json(std::vector<double>(v.data(), v.data() + v.size()));
+}
 
 // Required members of an object, read with an error for each that is missing or mistyped.
 class Fields {
  public:
-  Fields(Reader& reader, const json& object, std::string path) : reader_(reader), object_(object), path_(std::move(path)) {}
+  Fields(Reader& reader, const json& object, std::string path)
+      : reader_(reader), object_(object), path_(std::move(path)) {}
   const json* get(const char* name) {
     if (object_.contains(name)) return &object_[name];
     reader_.error(member_path(path_, name), "required field is missing");
@@ -44,8 +46,10 @@ class Fields {
     std::string text;
     if (!object_.contains(name)) return (void)get(name);
     string(name, text);
-    if (auto v = verdict_from_string(text)) target = *v;
-    else if (!text.empty()) reader_.error(at(name), "unknown verdict \"" + text + "\"");
+    if (auto v = verdict_from_string(text))
+      target = *v;
+    else if (!text.empty())
+      reader_.error(at(name), "unknown verdict \"" + text + "\"");
   }
 
  private:
@@ -76,9 +80,9 @@ json obstacle_search_json(const ObstacleSearch& s) {
 ObstacleSearch read_obstacle_search(Reader& reader, const json& value, const std::string& path) {
   ObstacleSearch s;
   if (!reader.object(value, path,
-                     {"status", "n_c", "n_b", "face_binaries", "disjunctions", "disjunctions_used", "rounds", "nodes",
-                      "qp_iterations", "incumbents", "time_to_first_s", "time_to_optimal_s", "time_s", "cost", "bound",
-                      "gap"}))
+                     {"status", "n_c", "n_b", "face_binaries", "disjunctions", "disjunctions_used", "rounds",
+                      "nodes", "qp_iterations", "incumbents", "time_to_first_s", "time_to_optimal_s",
+                      "time_s", "cost", "bound", "gap"}))
     return s;
   Fields fields(reader, value, path);
   fields.string("status", s.status);
@@ -89,12 +93,16 @@ ObstacleSearch read_obstacle_search(Reader& reader, const json& value, const std
                                                  {"incumbents", &s.incumbents}};
   for (const auto& [name, target] : counts) fields.integer(name, *target);
   double nodes = 0, iterations = 0, binaries = 0;
-  const std::pair<const char*, double*> numbers[] = {
-      {"n_b", &s.n_b},          {"nodes", &nodes},
-      {"qp_iterations", &iterations}, {"face_binaries", &binaries},
-      {"time_to_first_s", &s.time_to_first_s}, {"time_to_optimal_s", &s.time_to_optimal_s},
-      {"time_s", &s.time_s},    {"cost", &s.cost},
-      {"bound", &s.bound},      {"gap", &s.gap}};
+  const std::pair<const char*, double*> numbers[] = {{"n_b", &s.n_b},
+                                                     {"nodes", &nodes},
+                                                     {"qp_iterations", &iterations},
+                                                     {"face_binaries", &binaries},
+                                                     {"time_to_first_s", &s.time_to_first_s},
+                                                     {"time_to_optimal_s", &s.time_to_optimal_s},
+                                                     {"time_s", &s.time_s},
+                                                     {"cost", &s.cost},
+                                                     {"bound", &s.bound},
+                                                     {"gap", &s.gap}};
   for (const auto& [name, target] : numbers) fields.number(name, *target);
   s.nodes = static_cast<long>(nodes);
   s.qp_iterations = static_cast<long>(iterations);
@@ -103,9 +111,9 @@ ObstacleSearch read_obstacle_search(Reader& reader, const json& value, const std
 }
 
 json clearance_json(const ClearanceReport& c) {
-  json out = {{"shape", c.shape},         {"clearance", c.clearance}, {"lower_bound", c.lower_bound},
-              {"t", c.time},              {"obstacle", c.obstacle},   {"collision", c.collision},
-              {"samples", c.samples},     {"spacing", c.spacing}};
+  json out = {{"shape", c.shape},     {"clearance", c.clearance}, {"lower_bound", c.lower_bound},
+              {"t", c.time},          {"obstacle", c.obstacle},   {"collision", c.collision},
+              {"samples", c.samples}, {"spacing", c.spacing}};
   if (c.collision) {
     out["collision_time"] = c.collision_time;
     out["collision_obstacle"] = c.collision_obstacle;
@@ -154,15 +162,17 @@ json segment_times_json(const SegmentTimeResult& r) {
 SegmentTimeResult read_segment_times(Reader& reader, const json& value, const std::string& path) {
   SegmentTimeResult r;
   if (!reader.object(value, path,
-                     {"method", "time_penalty", "initial_durations", "durations", "minimum_durations", "initial_cost",
-                      "cost", "initial_objective", "objective", "objective_history", "iterations", "solves",
-                      "converged"}))
+                     {"method", "time_penalty", "initial_durations", "durations", "minimum_durations",
+                      "initial_cost", "cost", "initial_objective", "objective", "objective_history",
+                      "iterations", "solves", "converged"}))
     return r;
   Fields fields(reader, value, path);
   std::string method;
   fields.string("method", method);
-  if (const auto known = segment_time_method(method)) r.method = *known;
-  else if (!method.empty()) reader.error(fields.at("method"), "unknown method \"" + method + "\"");
+  if (const auto known = segment_time_method(method))
+    r.method = *known;
+  else if (!method.empty())
+    reader.error(fields.at("method"), "unknown method \"" + method + "\"");
   const std::pair<const char*, double*> numbers[] = {{"time_penalty", &r.time_penalty},
                                                      {"initial_cost", &r.initial_cost},
                                                      {"cost", &r.cost},
@@ -185,13 +195,17 @@ SegmentTimeResult read_segment_times(Reader& reader, const json& value, const st
   return r;
 }
 
-
 json feasibility_json(const FeasibilityReport& report) {
   json peaks = json::array();
   for (const Peak& peak : report.peaks) {
-    json entry = {{"quantity", peak.quantity}, {"unit", peak.unit},     {"kind", peak.minimum ? "min" : "max"},
-                  {"value", peak.value},       {"t", peak.time},        {"segment", peak.segment},
-                  {"bound", peak.bound},       {"certified", peak.certified}};
+    json entry = {{"quantity", peak.quantity},
+                  {"unit", peak.unit},
+                  {"kind", peak.minimum ? "min" : "max"},
+                  {"value", peak.value},
+                  {"t", peak.time},
+                  {"segment", peak.segment},
+                  {"bound", peak.bound},
+                  {"certified", peak.certified}};
     if (peak.limit) entry["limit"] = *peak.limit;
     if (peak.verdict) entry["verdict"] = to_string(*peak.verdict);
     peaks.push_back(entry);
@@ -235,14 +249,16 @@ FeasibilityReport read_feasibility(Reader& reader, const json& value, const std:
   fields.integer("free_fall_samples", report.free_fall_samples);
   fields.integer("yaw_singular_samples", report.yaw_singular_samples);
   fields.number("applied_time_scale", report.applied_time_scale);
-  if (value.contains("minimum_time_scale")) fields.number("minimum_time_scale", report.minimum_time_scale.emplace());
+  if (value.contains("minimum_time_scale"))
+    fields.number("minimum_time_scale", report.minimum_time_scale.emplace());
   const json* peaks = fields.get("peaks");
   if (!peaks || !reader.array(*peaks, fields.at("peaks"))) return report;
   for (size_t i = 0; i < peaks->size(); ++i) {
     const std::string where = index_path(fields.at("peaks"), i);
     const json& entry = (*peaks)[i];
-    if (!reader.object(entry, where,
-                       {"quantity", "unit", "kind", "value", "t", "segment", "bound", "certified", "limit", "verdict"}))
+    if (!reader.object(
+            entry, where,
+            {"quantity", "unit", "kind", "value", "t", "segment", "bound", "certified", "limit", "verdict"}))
       continue;
     Fields peak_fields(reader, entry, where);
     Peak peak;
@@ -250,7 +266,8 @@ FeasibilityReport read_feasibility(Reader& reader, const json& value, const std:
     peak_fields.string("unit", peak.unit);
     std::string kind;
     peak_fields.string("kind", kind);
-    if (kind != "max" && kind != "min" && !kind.empty()) reader.error(peak_fields.at("kind"), "must be \"max\" or \"min\"");
+    if (kind != "max" && kind != "min" && !kind.empty())
+      reader.error(peak_fields.at("kind"), "must be \"max\" or \"min\"");
     peak.minimum = kind == "min";
     peak_fields.number("value", peak.value);
     peak_fields.number("t", peak.time);
@@ -269,10 +286,11 @@ SafetyCheck read_safety_check(Reader& reader, const json& value, const std::stri
   if (!reader.object(value, path, {"peaks", "times", "exceeded"})) return check;
   Fields fields(reader, value, path);
   const std::pair<const char*, std::array<std::array<double, 3>, 4>*> tables[] = {{"peaks", &check.peaks},
-                                                                                 {"times", &check.times}};
+                                                                                  {"times", &check.times}};
   for (const auto& [name, table] : tables) {
     const json* object = fields.get(name);
-    if (!object || !reader.object(*object, fields.at(name), {"velocity", "acceleration", "jerk", "snap"})) continue;
+    if (!object || !reader.object(*object, fields.at(name), {"velocity", "acceleration", "jerk", "snap"}))
+      continue;
     Fields orders(reader, *object, fields.at(name));
     for (int d = 0; d < 4; ++d) {
       const json* row = orders.get(kSafetyOrders[d]);
@@ -282,12 +300,15 @@ SafetyCheck read_safety_check(Reader& reader, const json& value, const std::stri
         continue;
       }
       for (int a = 0; a < 3; ++a)
-        if (auto n = reader.number((*row)[a], index_path(orders.at(kSafetyOrders[d]), a))) (*table)[d][a] = *n;
+        if (auto n = reader.number((*row)[a], index_path(orders.at(kSafetyOrders[d]), a)))
+          (*table)[d][a] = *n;
     }
   }
-  if (const json* exceeded = fields.get("exceeded"); exceeded && reader.array(*exceeded, fields.at("exceeded")))
+  if (const json* exceeded = fields.get("exceeded");
+      exceeded && reader.array(*exceeded, fields.at("exceeded")))
     for (size_t i = 0; i < exceeded->size(); ++i)
-      if (auto s = reader.string((*exceeded)[i], index_path(fields.at("exceeded"), i))) check.exceeded.push_back(*s);
+      if (auto s = reader.string((*exceeded)[i], index_path(fields.at("exceeded"), i)))
+        check.exceeded.push_back(*s);
   return check;
 }
 
@@ -295,8 +316,10 @@ SafetyReport read_safety(Reader& reader, const json& value, const std::string& p
   SafetyReport report;
   if (!reader.object(value, path, {"planned", "fallback", "fallback_used"})) return report;
   Fields fields(reader, value, path);
-  if (const json* planned = fields.get("planned")) report.planned = read_safety_check(reader, *planned, fields.at("planned"));
-  if (value.contains("fallback")) report.fallback = read_safety_check(reader, value["fallback"], fields.at("fallback"));
+  if (const json* planned = fields.get("planned"))
+    report.planned = read_safety_check(reader, *planned, fields.at("planned"));
+  if (value.contains("fallback"))
+    report.fallback = read_safety_check(reader, value["fallback"], fields.at("fallback"));
   fields.boolean("fallback_used", report.fallback_used);
   return report;
 }
@@ -310,7 +333,8 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
   root["message"] = plan.message;
   if (!plan.errors.empty()) {
     json errors = json::array();
-    for (const ValidationError& error : plan.errors) errors.push_back({{"path", error.path}, {"reason", error.reason}});
+    for (const ValidationError& error : plan.errors)
+      errors.push_back({{"path", error.path}, {"reason", error.reason}});
     root["errors"] = errors;
   }
   root["basis"] = {{"coefficients", plan.basis.coefficients},
@@ -361,7 +385,8 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
     if (vehicle.segment_times) vehicles.back()["segment_times"] = segment_times_json(*vehicle.segment_times);
     if (json parameters = json_fields::vehicle_parameters_json(vehicle.parameters); !parameters.empty())
       vehicles.back()["parameters"] = parameters;
-    if (vehicle.obstacle_search) vehicles.back()["obstacle_search"] = obstacle_search_json(*vehicle.obstacle_search);
+    if (vehicle.obstacle_search)
+      vehicles.back()["obstacle_search"] = obstacle_search_json(*vehicle.obstacle_search);
     if (vehicle.clearance) vehicles.back()["clearance"] = clearance_json(*vehicle.clearance);
     if (vehicle.feasibility) vehicles.back()["feasibility"] = feasibility_json(*vehicle.feasibility);
     if (vehicle.safety) vehicles.back()["safety"] = safety_json(*vehicle.safety);
@@ -376,8 +401,9 @@ PlanReadResult read_plan_text(std::string_view text) {
   if (!document) return result;
   Reader reader(result.errors);
   const json& root = *document;
-  if (!reader.object(root, "", {"format", "status", "message", "errors", "basis", "cost", "yaw_cost",
-                                "solve_time_s", "statistics", "vehicles"}))
+  if (!reader.object(root, "",
+                     {"format", "status", "message", "errors", "basis", "cost", "yaw_cost", "solve_time_s",
+                      "statistics", "vehicles"}))
     return result;
   auto required = [&](const json& object, const std::string& path, const char* name) -> const json* {
     if (object.contains(name)) return &object[name];
@@ -433,19 +459,17 @@ PlanReadResult read_plan_text(std::string_view text) {
     }
   }
   if (root.contains("statistics") &&
-      reader.object(root["statistics"], "statistics",
-                    {"variables", "constraints", "factorizations", "refinement_steps", "kkt_residual", "inequalities",
-                     "active_constraints", "qp_iterations", "reused_solutions", "qp_solver"})) {
+      reader.object(
+          root["statistics"], "statistics",
+          {"variables", "constraints", "factorizations", "refinement_steps", "kkt_residual", "inequalities",
+           "active_constraints", "qp_iterations", "reused_solutions", "qp_solver"})) {
     SolveStatistics& s = plan.statistics;
     Fields fields(reader, root["statistics"], "statistics");
-    const std::pair<const char*, int*> counts[] = {{"variables", &s.variables},
-                                                   {"constraints", &s.constraints},
-                                                   {"factorizations", &s.factorizations},
-                                                   {"refinement_steps", &s.refinement_steps},
-                                                   {"inequalities", &s.inequalities},
-                                                   {"active_constraints", &s.active_constraints},
-                                                   {"qp_iterations", &s.qp_iterations},
-                                                   {"reused_solutions", &s.reused_solutions}};
+    const std::pair<const char*, int*> counts[] = {
+        {"variables", &s.variables},           {"constraints", &s.constraints},
+        {"factorizations", &s.factorizations}, {"refinement_steps", &s.refinement_steps},
+        {"inequalities", &s.inequalities},     {"active_constraints", &s.active_constraints},
+        {"qp_iterations", &s.qp_iterations},   {"reused_solutions", &s.reused_solutions}};
     for (const auto& [name, target] : counts) fields.integer(name, *target);
     fields.number("kkt_residual", s.kkt_residual);
     if (root["statistics"].contains("qp_solver")) fields.string("qp_solver", s.qp_solver);
@@ -455,9 +479,10 @@ PlanReadResult read_plan_text(std::string_view text) {
   for (size_t v = 0; v < vehicles->size(); ++v) {
     const std::string path = index_path("vehicles", v);
     const json& entry = (*vehicles)[v];
-    if (!reader.object(entry, path,
-                       {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation", "segment_times",
-                        "parameters", "feasibility", "safety", "obstacle_search", "clearance"}))
+    if (!reader.object(
+            entry, path,
+            {"id", "model", "cost", "yaw_cost", "segments", "constraint_violation", "segment_times",
+             "parameters", "feasibility", "safety", "obstacle_search", "clearance"}))
       continue;
     VehiclePlan vehicle;
     if (const json* id = required(entry, path, "id"))
@@ -467,7 +492,8 @@ PlanReadResult read_plan_text(std::string_view text) {
     if (entry.contains("cost"))
       if (auto value = reader.number(entry["cost"], member_path(path, "cost"))) vehicle.cost = *value;
     if (entry.contains("yaw_cost"))
-      if (auto value = reader.number(entry["yaw_cost"], member_path(path, "yaw_cost"))) vehicle.yaw_cost = *value;
+      if (auto value = reader.number(entry["yaw_cost"], member_path(path, "yaw_cost")))
+        vehicle.yaw_cost = *value;
     if (entry.contains("constraint_violation")) {
       const json& violations = entry["constraint_violation"];
       const std::string vpath = member_path(path, "constraint_violation");
@@ -481,12 +507,15 @@ PlanReadResult read_plan_text(std::string_view text) {
       }
     }
     if (entry.contains("segment_times"))
-      vehicle.segment_times = read_segment_times(reader, entry["segment_times"], member_path(path, "segment_times"));
+      vehicle.segment_times =
+          read_segment_times(reader, entry["segment_times"], member_path(path, "segment_times"));
     if (entry.contains("parameters"))
-      json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"), vehicle.parameters);
+      json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"),
+                                           vehicle.parameters);
     if (entry.contains("feasibility"))
       vehicle.feasibility = read_feasibility(reader, entry["feasibility"], member_path(path, "feasibility"));
-    if (entry.contains("safety")) vehicle.safety = read_safety(reader, entry["safety"], member_path(path, "safety"));
+    if (entry.contains("safety"))
+      vehicle.safety = read_safety(reader, entry["safety"], member_path(path, "safety"));
     if (entry.contains("clearance"))
       vehicle.clearance = read_clearance(reader, entry["clearance"], member_path(path, "clearance"));
     if (entry.contains("obstacle_search"))
@@ -512,7 +541,8 @@ PlanReadResult read_plan_text(std::string_view text) {
       const bool times_ok = t0 && t1 && read_number(*t0, member_path(spath, "t0"), start) &&
                             read_number(*t1, member_path(spath, "t1"), end);
       if (times_ok) {
-        if (w == 0) knots.push_back(start);
+        if (w == 0)
+          knots.push_back(start);
         else if (!knots.empty() && start != knots.back())
           reader.error(member_path(spath, "t0"), "must equal the previous segment's t1");
         if (!(end > start)) reader.error(member_path(spath, "t1"), "must be greater than t0");
@@ -535,8 +565,9 @@ PlanReadResult read_plan_text(std::string_view text) {
     }
     if (reader.error_count() != errors_before) continue;
     for (int axis = 0; axis < kAxisCount; ++axis)
-      vehicle.axes.emplace_back(LegendreBasis::get(plan.basis.coefficients, plan.basis.minimized_derivative(axis)),
-                                knots, std::move(coefficients[axis]));
+      vehicle.axes.emplace_back(
+          LegendreBasis::get(plan.basis.coefficients, plan.basis.minimized_derivative(axis)), knots,
+          std::move(coefficients[axis]));
     plan.vehicles.push_back(std::move(vehicle));
   }
   if (result.errors.empty()) result.plan = std::move(plan);

@@ -5,7 +5,6 @@
 
 #include <array>
 
-
 namespace snapplan::planner {
 
 using json_fields::index_path;
@@ -34,13 +33,17 @@ void read_basis(Reader& reader, const json& value, Basis& basis) {
 Keyframe read_keyframe(Reader& reader, const json& value, const std::string& path, bool at_end,
                        const Basis& basis) {
   Keyframe keyframe;
-  if (!reader.object(value, path, {"t", "t_fixed", "position", "velocity", "acceleration", "jerk", "snap", "yaw",
-                                   "yaw_rate", "yaw_acceleration"}))
+  if (!reader.object(value, path,
+                     {"t", "t_fixed", "position", "velocity", "acceleration", "jerk", "snap", "yaw",
+                      "yaw_rate", "yaw_acceleration"}))
     return keyframe;
-  if (!value.contains("t")) reader.error(member_path(path, "t"), "required field is missing");
-  else if (auto t = reader.number(value["t"], member_path(path, "t"))) keyframe.time = *t;
+  if (!value.contains("t"))
+    reader.error(member_path(path, "t"), "required field is missing");
+  else if (auto t = reader.number(value["t"], member_path(path, "t")))
+    keyframe.time = *t;
   if (value.contains("t_fixed"))
-    if (auto pinned = reader.boolean(value["t_fixed"], member_path(path, "t_fixed"))) keyframe.time_fixed = *pinned;
+    if (auto pinned = reader.boolean(value["t_fixed"], member_path(path, "t_fixed")))
+      keyframe.time_fixed = *pinned;
   if (!value.contains("position")) reader.error(member_path(path, "position"), "required field is missing");
 
   for (int order = 0; order <= kMaxFixedOrder; ++order) {
@@ -76,8 +79,8 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
   return keyframe;
 }
 
-std::optional<int> optional_integer(Reader& reader, const json& object, const std::string& path, const char* name,
-                                    std::optional<int> fallback) {
+std::optional<int> optional_integer(Reader& reader, const json& object, const std::string& path,
+                                    const char* name, std::optional<int> fallback) {
   if (!object.contains(name)) {
     if (!fallback) reader.error(member_path(path, name), "required field is missing");
     return fallback;
@@ -86,7 +89,8 @@ std::optional<int> optional_integer(Reader& reader, const json& object, const st
 }
 
 // A 3-vector of numbers or nulls.
-bool read_limits(Reader& reader, const json& value, const std::string& path, std::array<std::optional<double>, 3>& out) {
+bool read_limits(Reader& reader, const json& value, const std::string& path,
+                 std::array<std::optional<double>, 3>& out) {
   if (!value.is_array() || value.size() != 3) {
     reader.error(path, "must be an array of 3 entries (x, y, z), each a number or null");
     return false;
@@ -103,10 +107,14 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
       const std::string where = index_path(member_path(path, "corridors"), c);
       if (!reader.object(list[c], where, {"segment", "half_width", "samples"})) continue;
       Corridor corridor;
-      if (auto segment = optional_integer(reader, list[c], where, "segment", std::nullopt)) corridor.segment = *segment;
-      if (auto samples = optional_integer(reader, list[c], where, "samples", kDefaultSamples)) corridor.samples = *samples;
-      if (!list[c].contains("half_width")) reader.error(member_path(where, "half_width"), "required field is missing");
-      else if (auto width = reader.number(list[c]["half_width"], member_path(where, "half_width"))) corridor.half_width = *width;
+      if (auto segment = optional_integer(reader, list[c], where, "segment", std::nullopt))
+        corridor.segment = *segment;
+      if (auto samples = optional_integer(reader, list[c], where, "samples", kDefaultSamples))
+        corridor.samples = *samples;
+      if (!list[c].contains("half_width"))
+        reader.error(member_path(where, "half_width"), "required field is missing");
+      else if (auto width = reader.number(list[c]["half_width"], member_path(where, "half_width")))
+        corridor.half_width = *width;
       vehicle.corridors.push_back(corridor);
     }
   }
@@ -116,11 +124,14 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
       const std::string where = index_path(member_path(path, "polytopes"), q);
       if (!reader.object(list[q], where, {"segment", "A", "b", "samples"})) continue;
       PolytopeCorridor polytope;
-      if (auto segment = optional_integer(reader, list[q], where, "segment", std::nullopt)) polytope.segment = *segment;
-      if (auto samples = optional_integer(reader, list[q], where, "samples", kDefaultSamples)) polytope.samples = *samples;
+      if (auto segment = optional_integer(reader, list[q], where, "segment", std::nullopt))
+        polytope.segment = *segment;
+      if (auto samples = optional_integer(reader, list[q], where, "samples", kDefaultSamples))
+        polytope.samples = *samples;
       if (!list[q].contains("A") || !list[q].contains("b")) {
         reader.error(where, "needs both A (rows of 3 numbers) and b");
-      } else if (reader.array(list[q]["A"], member_path(where, "A")) && reader.array(list[q]["b"], member_path(where, "b"))) {
+      } else if (reader.array(list[q]["A"], member_path(where, "A")) &&
+                 reader.array(list[q]["b"], member_path(where, "b"))) {
         const json& rows = list[q]["A"];
         for (size_t r = 0; r < rows.size(); ++r) {
           const std::string row_path = index_path(member_path(where, "A"), r);
@@ -135,7 +146,8 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
         }
         const json& offsets = list[q]["b"];
         for (size_t r = 0; r < offsets.size(); ++r)
-          if (auto value = reader.number(offsets[r], index_path(member_path(where, "b"), r))) polytope.offsets.push_back(*value);
+          if (auto value = reader.number(offsets[r], index_path(member_path(where, "b"), r)))
+            polytope.offsets.push_back(*value);
       }
       vehicle.polytopes.push_back(std::move(polytope));
     }
@@ -154,11 +166,13 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
         for (int d = 0; d < 3; ++d)
           if (*name == names[d]) bound.derivative = d + 1;
         if (bound.derivative == 0)
-          reader.error(member_path(where, "derivative"), "must be velocity, acceleration or jerk, got \"" + *name + "\"");
+          reader.error(member_path(where, "derivative"),
+                       "must be velocity, acceleration or jerk, got \"" + *name + "\"");
       }
       if (list[i].contains("min")) read_limits(reader, list[i]["min"], member_path(where, "min"), bound.min);
       if (list[i].contains("max")) read_limits(reader, list[i]["max"], member_path(where, "max"), bound.max);
-      if (auto samples = optional_integer(reader, list[i], where, "samples", kDefaultSamples)) bound.samples = *samples;
+      if (auto samples = optional_integer(reader, list[i], where, "samples", kDefaultSamples))
+        bound.samples = *samples;
       if (list[i].contains("segments") && reader.array(list[i]["segments"], member_path(where, "segments"))) {
         const json& segments = list[i]["segments"];
         for (size_t j = 0; j < segments.size(); ++j)
@@ -171,15 +185,18 @@ void read_inequalities(Reader& reader, const json& entry, const std::string& pat
 }
 
 // [x, y, z], each a finite number.
-std::optional<std::array<double, 3>> read_vector3(Reader& reader, const json& value, const std::string& path) {
+std::optional<std::array<double, 3>> read_vector3(Reader& reader, const json& value,
+                                                  const std::string& path) {
   if (!value.is_array() || value.size() != 3) {
     reader.error(path, "must be an array of 3 numbers (x, y, z)");
     return std::nullopt;
   }
   std::array<double, 3> out{};
   for (int a = 0; a < 3; ++a)
-    if (auto number = reader.number(value[a], index_path(path, a))) out[a] = *number;
-    else return std::nullopt;
+    if (auto number = reader.number(value[a], index_path(path, a)))
+      out[a] = *number;
+    else
+      return std::nullopt;
   return out;
 }
 
@@ -192,8 +209,10 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
     const json& entry = list[o];
     if (!reader.object(entry, path, {"id", "box", "polytope", "vertices", "velocity", "path"})) continue;
     Obstacle obstacle;
-    if (!entry.contains("id")) reader.error(member_path(path, "id"), "required field is missing");
-    else if (auto id = reader.string(entry["id"], member_path(path, "id"))) obstacle.id = *id;
+    if (!entry.contains("id"))
+      reader.error(member_path(path, "id"), "required field is missing");
+    else if (auto id = reader.string(entry["id"], member_path(path, "id")))
+      obstacle.id = *id;
     const int shapes = entry.contains("box") + entry.contains("polytope") + entry.contains("vertices");
     if (shapes != 1) {
       reader.error(path, "needs exactly one shape: box, polytope or vertices");
@@ -210,8 +229,10 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
             const auto high = read_vector3(reader, entry["box"]["max"], member_path(where, "max"));
             if (low && high) {
               const geometry::AxisAlignedBox box{Eigen::Vector3d(low->data()), Eigen::Vector3d(high->data())};
-              if (!((box.min.array() < box.max.array()).all())) reader.error(where, "min must be below max on every axis");
-              else obstacle.shape = geometry::ConvexPolytope::from_box(box);
+              if (!((box.min.array() < box.max.array()).all()))
+                reader.error(where, "min must be below max on every axis");
+              else
+                obstacle.shape = geometry::ConvexPolytope::from_box(box);
             }
           }
         }
@@ -221,7 +242,8 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
         if (reader.object(polytope, where, {"A", "b"})) {
           if (!polytope.contains("A") || !polytope.contains("b")) {
             reader.error(where, "needs A (rows of 3 numbers) and b");
-          } else if (reader.array(polytope["A"], member_path(where, "A")) && reader.array(polytope["b"], member_path(where, "b"))) {
+          } else if (reader.array(polytope["A"], member_path(where, "A")) &&
+                     reader.array(polytope["b"], member_path(where, "b"))) {
             if (polytope["A"].size() != polytope["b"].size() || polytope["A"].empty()) {
               reader.error(where, "A and b need the same, non-zero number of rows");
             } else {
@@ -229,10 +251,13 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
               Eigen::VectorXd b(polytope["b"].size());
               bool ok = true;
               for (size_t r = 0; r < polytope["A"].size(); ++r) {
-                const auto row = read_vector3(reader, polytope["A"][r], index_path(member_path(where, "A"), r));
+                const auto row =
+                    read_vector3(reader, polytope["A"][r], index_path(member_path(where, "A"), r));
                 const auto value = reader.number(polytope["b"][r], index_path(member_path(where, "b"), r));
-                if (row && value) a.row(r) = Eigen::RowVector3d(row->data()), b[r] = *value;
-                else ok = false;
+                if (row && value)
+                  a.row(r) = Eigen::RowVector3d(row->data()), b[r] = *value;
+                else
+                  ok = false;
               }
               if (ok) obstacle.shape = geometry::ConvexPolytope::from_half_spaces(a, b);
             }
@@ -244,8 +269,10 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
           std::vector<Eigen::Vector3d> vertices;
           bool ok = true;
           for (size_t i = 0; i < entry["vertices"].size(); ++i)
-            if (auto v = read_vector3(reader, entry["vertices"][i], index_path(where, i))) vertices.emplace_back(v->data());
-            else ok = false;
+            if (auto v = read_vector3(reader, entry["vertices"][i], index_path(where, i)))
+              vertices.emplace_back(v->data());
+            else
+              ok = false;
           if (ok) obstacle.shape = geometry::ConvexPolytope::from_vertices(vertices);
         }
       }
@@ -253,7 +280,8 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
       reader.error(path, e.what());
     }
     if (entry.contains("velocity"))
-      if (auto v = read_vector3(reader, entry["velocity"], member_path(path, "velocity"))) obstacle.velocity = *v;
+      if (auto v = read_vector3(reader, entry["velocity"], member_path(path, "velocity")))
+        obstacle.velocity = *v;
     if (entry.contains("path") && reader.array(entry["path"], member_path(path, "path"))) {
       for (size_t i = 0; i < entry["path"].size(); ++i) {
         const std::string where = index_path(member_path(path, "path"), i);
@@ -274,25 +302,27 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
 
 void read_collision(Reader& reader, const json& value, CollisionOptions& collision) {
   if (!reader.object(value, "collision",
-                     {"steps_per_segment", "overlap", "margin", "time_limit_s", "node_limit", "relative_gap", "shape",
-                      "check_resolution"}))
+                     {"steps_per_segment", "overlap", "margin", "time_limit_s", "node_limit", "relative_gap",
+                      "shape", "check_resolution"}))
     return;
   if (value.contains("shape"))
     if (auto shape = reader.string(value["shape"], "collision.shape")) {
-      if (*shape != "box" && *shape != "cylinder") reader.error("collision.shape", "must be \"box\" or \"cylinder\"");
+      if (*shape != "box" && *shape != "cylinder")
+        reader.error("collision.shape", "must be \"box\" or \"cylinder\"");
       collision.cylinder = *shape == "cylinder";
     }
-  if (auto steps = optional_integer(reader, value, "collision", "steps_per_segment", collision.steps_per_segment))
+  if (auto steps =
+          optional_integer(reader, value, "collision", "steps_per_segment", collision.steps_per_segment))
     collision.steps_per_segment = *steps;
   if (value.contains("overlap"))
     if (auto overlap = reader.boolean(value["overlap"], "collision.overlap")) collision.overlap = *overlap;
-  if (auto nodes = optional_integer(reader, value, "collision", "node_limit", static_cast<int>(collision.node_limit)))
+  if (auto nodes =
+          optional_integer(reader, value, "collision", "node_limit", static_cast<int>(collision.node_limit)))
     collision.node_limit = *nodes;
-  const std::pair<const char*, double*> numbers[] = {
-      {"margin", &collision.margin},
-      {"time_limit_s", &collision.time_limit_s},
-      {"relative_gap", &collision.relative_gap},
-      {"check_resolution", &collision.check_resolution}};
+  const std::pair<const char*, double*> numbers[] = {{"margin", &collision.margin},
+                                                     {"time_limit_s", &collision.time_limit_s},
+                                                     {"relative_gap", &collision.relative_gap},
+                                                     {"check_resolution", &collision.check_resolution}};
   for (const auto& [name, target] : numbers)
     if (value.contains(name))
       if (auto number = reader.number(value[name], member_path("collision", name))) *target = *number;
@@ -301,8 +331,10 @@ void read_collision(Reader& reader, const json& value, CollisionOptions& collisi
 // §6.3.3 thresholds: {"velocity": …, "acceleration": …, "jerk": …, "snap": …}, each optional.
 void read_safety(Reader& reader, const json& value, const std::string& path, SafetyThresholds& safety) {
   if (!reader.object(value, path, {"velocity", "acceleration", "jerk", "snap"})) return;
-  const std::pair<const char*, std::optional<double>*> thresholds[] = {
-      {"velocity", &safety.velocity}, {"acceleration", &safety.acceleration}, {"jerk", &safety.jerk}, {"snap", &safety.snap}};
+  const std::pair<const char*, std::optional<double>*> thresholds[] = {{"velocity", &safety.velocity},
+                                                                       {"acceleration", &safety.acceleration},
+                                                                       {"jerk", &safety.jerk},
+                                                                       {"snap", &safety.snap}};
   for (const auto& [name, target] : thresholds)
     if (value.contains(name))
       if (auto number = reader.number(value[name], member_path(path, name))) *target = *number;
@@ -315,7 +347,8 @@ void read_time(Reader& reader, const json& value, TimeOptimization& time) {
   if (value.contains("total"))
     if (auto total = reader.number(value["total"], "time.total")) time.total = *total;
   if (value.contains("time_penalty"))
-    if (auto penalty = reader.number(value["time_penalty"], "time.time_penalty")) time.time_penalty = *penalty;
+    if (auto penalty = reader.number(value["time_penalty"], "time.time_penalty"))
+      time.time_penalty = *penalty;
   if (value.contains("method")) {
     const auto name = reader.string(value["method"], "time.method");
     if (!name) return;
@@ -335,7 +368,8 @@ ProblemReadResult read_problem_text(std::string_view text) {
   const auto document = json_fields::parse_strict(text, result.errors);
   if (!document) return result;
   Reader reader(result.errors);
-  if (!reader.object(*document, "", {"format", "description", "basis", "time", "obstacles", "collision", "vehicles"}))
+  if (!reader.object(*document, "",
+                     {"format", "description", "basis", "time", "obstacles", "collision", "vehicles"}))
     return result;
   const json& root = *document;
 
@@ -360,14 +394,19 @@ ProblemReadResult read_problem_text(std::string_view text) {
       const std::string path = index_path("vehicles", v);
       const json& entry = vehicles[v];
       Vehicle vehicle;
-      if (reader.object(entry, path,
-                        {"id", "model", "parameters", "safety", "keyframes", "corridors", "polytopes", "bounds"})) {
+      if (reader.object(
+              entry, path,
+              {"id", "model", "parameters", "safety", "keyframes", "corridors", "polytopes", "bounds"})) {
         if (entry.contains("parameters"))
-          json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"), vehicle.parameters);
-        if (entry.contains("safety")) read_safety(reader, entry["safety"], member_path(path, "safety"), vehicle.safety);
+          json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"),
+                                               vehicle.parameters);
+        if (entry.contains("safety"))
+          read_safety(reader, entry["safety"], member_path(path, "safety"), vehicle.safety);
         read_inequalities(reader, entry, path, vehicle);
-        if (!entry.contains("id")) reader.error(member_path(path, "id"), "required field is missing");
-        else if (auto id = reader.string(entry["id"], member_path(path, "id"))) vehicle.id = *id;
+        if (!entry.contains("id"))
+          reader.error(member_path(path, "id"), "required field is missing");
+        else if (auto id = reader.string(entry["id"], member_path(path, "id")))
+          vehicle.id = *id;
         if (entry.contains("model"))
           if (auto model = reader.string(entry["model"], member_path(path, "model"))) vehicle.model = *model;
         const std::string keyframes_path = member_path(path, "keyframes");

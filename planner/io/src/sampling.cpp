@@ -7,7 +7,8 @@
 namespace snapplan::planner {
 
 std::vector<double> sample_times(double start, double end, double rate_hz) {
-  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) throw std::invalid_argument("sample rate must be positive and finite");
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
+    throw std::invalid_argument("sample rate must be positive and finite");
   if (!(end >= start)) throw std::invalid_argument("sample_times: end before start");
   std::vector<double> times;
   const double count = std::floor((end - start) * rate_hz + 1e-9);

@@ -11,24 +11,36 @@ namespace snapplan::planner {
 
 std::string_view to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::kNotRun: return "not_run";
-    case PlanStatus::kOptimal: return "optimal";
-    case PlanStatus::kInvalid: return "invalid";
-    case PlanStatus::kSolverFailed: return "solver_failed";
-    case PlanStatus::kInfeasible: return "infeasible";
-    case PlanStatus::kUnsafe: return "unsafe";
-    case PlanStatus::kFeasible: return "feasible";
-    case PlanStatus::kTimeout: return "timeout";
-    case PlanStatus::kCollision: return "collision";
+    case PlanStatus::kNotRun:
+      return "not_run";
+    case PlanStatus::kOptimal:
+      return "optimal";
+    case PlanStatus::kInvalid:
+      return "invalid";
+    case PlanStatus::kSolverFailed:
+      return "solver_failed";
+    case PlanStatus::kInfeasible:
+      return "infeasible";
+    case PlanStatus::kUnsafe:
+      return "unsafe";
+    case PlanStatus::kFeasible:
+      return "feasible";
+    case PlanStatus::kTimeout:
+      return "timeout";
+    case PlanStatus::kCollision:
+      return "collision";
   }
   return "unknown";
 }
 
 std::string_view to_string(Verdict verdict) {
   switch (verdict) {
-    case Verdict::kFeasible: return "feasible";
-    case Verdict::kInfeasible: return "infeasible";
-    case Verdict::kUndetermined: return "undetermined";
+    case Verdict::kFeasible:
+      return "feasible";
+    case Verdict::kInfeasible:
+      return "infeasible";
+    case Verdict::kUndetermined:
+      return "undetermined";
   }
   return "unknown";
 }
@@ -42,18 +54,21 @@ std::optional<Verdict> verdict_from_string(std::string_view name) {
 namespace {
 
 void write_feasibility(std::ostream& out, const FeasibilityReport& report) {
-  out << "    feasibility: " << to_string(report.verdict) << " (" << report.samples << " flatness-map samples";
+  out << "    feasibility: " << to_string(report.verdict) << " (" << report.samples
+      << " flatness-map samples";
   if (report.free_fall_samples) out << ", " << report.free_fall_samples << " in free fall";
   if (report.yaw_singular_samples) out << ", " << report.yaw_singular_samples << " at the yaw singularity";
   out << ")";
   if (const Peak* worst = report.worst()) out << ", nearest limit: " << worst->quantity;
   out << "\n";
-  if (report.applied_time_scale != 1.0) out << "      slowed by alpha = " << report.applied_time_scale << " to fit the limits\n";
+  if (report.applied_time_scale != 1.0)
+    out << "      slowed by alpha = " << report.applied_time_scale << " to fit the limits\n";
   if (report.minimum_time_scale)
     out << "      minimal feasible time scale alpha* = " << *report.minimum_time_scale
         << (*report.minimum_time_scale < 1.0 ? " (it could fly faster)" : "") << "\n";
   for (const Peak& peak : report.peaks) {
-    out << "      " << peak.quantity << " " << peak.value << " " << peak.unit << " at t = " << peak.time << " s";
+    out << "      " << peak.quantity << " " << peak.value << " " << peak.unit << " at t = " << peak.time
+        << " s";
     if (peak.limit) {
       out << ", limit " << (peak.minimum ? ">= " : "<= ") << *peak.limit << ": " << to_string(*peak.verdict);
       if (peak.verdict == Verdict::kInfeasible) out << " by " << peak.excess() << " " << peak.unit;
@@ -84,8 +99,8 @@ std::string Plan::report() const {
   for (const VehiclePlan& vehicle : vehicles) {
     const PiecewisePolynomial& x = vehicle.axis(Axis::kX);
     out << "  " << vehicle.id << " (" << vehicle.model << "): " << x.segment_count()
-        << " segment(s), t = " << vehicle.start_time() << " .. " << vehicle.end_time()
-        << " s, cost " << vehicle.cost << ", yaw cost " << vehicle.yaw_cost << "\n";
+        << " segment(s), t = " << vehicle.start_time() << " .. " << vehicle.end_time() << " s, cost "
+        << vehicle.cost << ", yaw cost " << vehicle.yaw_cost << "\n";
     const ConstraintViolations& v = vehicle.constraint_violation;
     const std::pair<const char*, const std::optional<double>*> kinds[] = {
         {"corridor", &v.corridor}, {"polytope", &v.polytope}, {"derivative bound", &v.derivative_bound}};
@@ -95,8 +110,8 @@ std::string Plan::report() const {
       out << "    segment times (" << to_string(times->method) << "): cost " << times->initial_cost << " -> "
           << times->cost;
       if (times->time_penalty > 0.0)
-        out << ", objective with time penalty " << times->time_penalty << ": " << times->initial_objective << " -> "
-            << times->objective;
+        out << ", objective with time penalty " << times->time_penalty << ": " << times->initial_objective
+            << " -> " << times->objective;
       out << " in " << times->iterations << " iteration(s), " << times->solves << " QP solves"
           << (times->converged ? "" : " (iteration limit: not converged)") << "\n      T =";
       for (double T : times->durations) out << " " << T;
@@ -107,24 +122,30 @@ std::string Plan::report() const {
     if (const auto& safety = vehicle.safety) {
       const SafetyCheck& chosen = safety->fallback_used ? *safety->fallback : safety->planned;
       out << "    safety (6.3.3): " << (chosen.safe() ? "within the thresholds" : "UNSAFE")
-          << (safety->fallback_used ? " with the final velocity free (the keyframes' plan exceeded them)" : "") << "\n";
+          << (safety->fallback_used ? " with the final velocity free (the keyframes' plan exceeded them)"
+                                    : "")
+          << "\n";
       for (const SafetyCheck* check : {&safety->planned, safety->fallback ? &*safety->fallback : nullptr})
         if (check)
           for (const std::string& reason : check->exceeded)
             out << "      " << (check == &safety->planned ? "planned: " : "fallback: ") << reason << "\n";
     }
     if (const auto& s = vehicle.obstacle_search) {
-      out << "    obstacles: " << s->status << ", cost " << s->cost << ", bound " << s->bound << ", gap " << 100 * s->gap
-          << " %; " << s->nodes << " nodes, " << s->qp_iterations << " QP iterations, pairs added " << s->rounds << " time(s), "
-          << s->disjunctions_used << " of " << s->disjunctions << " (obstacle, step) disjunctions used\n"
-          << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3 << " ms, total "
-          << s->time_s * 1e3 << " ms; n_c = " << s->n_c << " (7.9), n_b = " << s->n_b << " (7.10), "
-          << s->face_binaries << " big-M binaries (7.5)\n";
+      out << "    obstacles: " << s->status << ", cost " << s->cost << ", bound " << s->bound << ", gap "
+          << 100 * s->gap << " %; " << s->nodes << " nodes, " << s->qp_iterations
+          << " QP iterations, pairs added " << s->rounds << " time(s), " << s->disjunctions_used << " of "
+          << s->disjunctions << " (obstacle, step) disjunctions used\n"
+          << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3
+          << " ms, total " << s->time_s * 1e3 << " ms; n_c = " << s->n_c << " (7.9), n_b = " << s->n_b
+          << " (7.10), " << s->face_binaries << " big-M binaries (7.5)\n";
     }
     if (const auto& c = vehicle.clearance) {
       out << "    clearance (FCL, vehicle " << c->shape << "): ";
-      if (c->collision) out << "COLLISION with \"" << c->collision_obstacle << "\" at t = " << c->collision_time << " s";
-      else out << c->clearance << " m from \"" << c->obstacle << "\" at t = " << c->time << " s, at least " << c->lower_bound << " m everywhere";
+      if (c->collision)
+        out << "COLLISION with \"" << c->collision_obstacle << "\" at t = " << c->collision_time << " s";
+      else
+        out << c->clearance << " m from \"" << c->obstacle << "\" at t = " << c->time << " s, at least "
+            << c->lower_bound << " m everywhere";
       out << " (" << c->samples << " samples every " << c->spacing * 1e3 << " ms)\n";
     }
     if (const auto& report = vehicle.feasibility) write_feasibility(out, *report);

@@ -13,17 +13,22 @@ const char* axis_name(int axis) {
 
 const char* to_string(SegmentTimeMethod method) {
   switch (method) {
-    case SegmentTimeMethod::kFiniteDifference: return "finite_difference";
-    case SegmentTimeMethod::kGradient: return "gradient";
-    case SegmentTimeMethod::kLbfgs: return "lbfgs";
-    case SegmentTimeMethod::kNlopt: return "nlopt";
+    case SegmentTimeMethod::kFiniteDifference:
+      return "finite_difference";
+    case SegmentTimeMethod::kGradient:
+      return "gradient";
+    case SegmentTimeMethod::kLbfgs:
+      return "lbfgs";
+    case SegmentTimeMethod::kNlopt:
+      return "nlopt";
   }
   return "unknown";
 }
 
 std::optional<SegmentTimeMethod> segment_time_method(std::string_view name, std::string* known) {
-  constexpr SegmentTimeMethod kMethods[] = {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
-                                            SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt};
+  constexpr SegmentTimeMethod kMethods[] = {SegmentTimeMethod::kFiniteDifference,
+                                            SegmentTimeMethod::kGradient, SegmentTimeMethod::kLbfgs,
+                                            SegmentTimeMethod::kNlopt};
   if (known) known->clear();
   for (SegmentTimeMethod method : kMethods) {
     if (name == to_string(method)) return method;
@@ -51,7 +56,8 @@ Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time) {
   for (size_t a = 0; a + 1 < anchors.size(); ++a) {
     const int i0 = anchors[a], i1 = anchors[a + 1];
     const double scale = (keyframes[i1].time - keyframes[i0].time) / (original[i1] - original[i0]);
-    for (int i = i0 + 1; i < i1; ++i) keyframes[i].time = keyframes[i0].time + scale * (original[i] - original[i0]);
+    for (int i = i0 + 1; i < i1; ++i)
+      keyframes[i].time = keyframes[i0].time + scale * (original[i] - original[i0]);
   }
   return scaled;
 }
@@ -62,10 +68,14 @@ std::string to_string(const ValidationError& error) {
 
 const std::optional<double>& SafetyThresholds::of_order(int derivative) const {
   switch (derivative) {
-    case 1: return velocity;
-    case 2: return acceleration;
-    case 3: return jerk;
-    case 4: return snap;
+    case 1:
+      return velocity;
+    case 2:
+      return acceleration;
+    case 3:
+      return jerk;
+    case 4:
+      return snap;
   }
   throw std::invalid_argument("safety thresholds exist for derivative orders 1 to 4");
 }

@@ -58,8 +58,11 @@ int fixed_count(const FixedValues& values) {
   return count;
 }
 
-void validate_inequalities(const Vehicle& vehicle, const std::string& path, std::vector<ValidationError>& errors) {
-  auto error = [&errors](std::string where, std::string reason) { errors.push_back({std::move(where), std::move(reason)}); };
+void validate_inequalities(const Vehicle& vehicle, const std::string& path,
+                           std::vector<ValidationError>& errors) {
+  auto error = [&errors](std::string where, std::string reason) {
+    errors.push_back({std::move(where), std::move(reason)});
+  };
   const int segments = static_cast<int>(vehicle.keyframes.size()) - 1;
   auto check_segment = [&](const std::string& where, int segment) {
     if (segment < 0 || segment >= segments) {
@@ -88,8 +91,10 @@ void validate_inequalities(const Vehicle& vehicle, const std::string& path, std:
       fixed = fixed && start && end;
       if (start && end) distance = std::max(distance, std::abs(*end - *start));
     }
-    if (!fixed) error(where, "a corridor needs the positions of both its keyframes fixed in x, y and z");
-    else if (distance < 1e-9) error(where, "a corridor needs distinct keyframe positions (it follows the line between them)");
+    if (!fixed)
+      error(where, "a corridor needs the positions of both its keyframes fixed in x, y and z");
+    else if (distance < 1e-9)
+      error(where, "a corridor needs distinct keyframe positions (it follows the line between them)");
   }
   for (size_t q = 0; q < vehicle.polytopes.size(); ++q) {
     const PolytopeCorridor& polytope = vehicle.polytopes[q];
@@ -106,7 +111,8 @@ void validate_inequalities(const Vehicle& vehicle, const std::string& path, std:
         norm += value * value;
         finite = finite && std::abs(value) <= kMaxMagnitude;
       }
-      if (!finite || !(norm > 0.0)) error(where + ".A[" + std::to_string(r) + "]", "must be a finite, nonzero normal");
+      if (!finite || !(norm > 0.0))
+        error(where + ".A[" + std::to_string(r) + "]", "must be a finite, nonzero normal");
       if (r < polytope.offsets.size() && !(std::abs(polytope.offsets[r]) <= kMaxMagnitude))
         error(where + ".b[" + std::to_string(r) + "]", "must be finite (within ±1e9)");
     }
@@ -132,20 +138,24 @@ void validate_inequalities(const Vehicle& vehicle, const std::string& path, std:
   }
 }
 
-
 void validate_obstacles(const Problem& problem, std::vector<ValidationError>& errors) {
   std::set<std::string> ids;
   for (size_t o = 0; o < problem.obstacles.size(); ++o) {
     const Obstacle& obstacle = problem.obstacles[o];
     const std::string path = "obstacles[" + std::to_string(o) + "]";
-    if (obstacle.id.empty()) errors.push_back({path + ".id", "must be a non-empty string"});
-    else if (!ids.insert(obstacle.id).second) errors.push_back({path + ".id", "\"" + obstacle.id + "\" is used twice"});
-    if (obstacle.shape.faces() == 0 || !obstacle.shape.normals.allFinite() || !obstacle.shape.offsets.allFinite())
+    if (obstacle.id.empty())
+      errors.push_back({path + ".id", "must be a non-empty string"});
+    else if (!ids.insert(obstacle.id).second)
+      errors.push_back({path + ".id", "\"" + obstacle.id + "\" is used twice"});
+    if (obstacle.shape.faces() == 0 || !obstacle.shape.normals.allFinite() ||
+        !obstacle.shape.offsets.allFinite())
       errors.push_back({path, "needs a shape with finite faces (box, polytope or vertices)"});
     else if (geometry::polytope_vertices(obstacle.shape).empty())
-      errors.push_back({path, "must be a bounded polytope with volume (the clearance check needs its vertices)"});
+      errors.push_back(
+          {path, "must be a bounded polytope with volume (the clearance check needs its vertices)"});
     for (double v : obstacle.velocity)
-      if (!std::isfinite(v) || std::abs(v) > kMaxMagnitude) errors.push_back({path + ".velocity", "must be finite"});
+      if (!std::isfinite(v) || std::abs(v) > kMaxMagnitude)
+        errors.push_back({path + ".velocity", "must be finite"});
     if (!obstacle.path.empty() && obstacle.velocity != std::array<double, 3>{})
       errors.push_back({path + ".path", "give a velocity or a path, not both"});
     for (size_t i = 0; i < obstacle.path.size(); ++i) {
@@ -160,7 +170,8 @@ void validate_obstacles(const Problem& problem, std::vector<ValidationError>& er
   const CollisionOptions& c = problem.collision;
   if (c.steps_per_segment < 1 || c.steps_per_segment > 200)
     errors.push_back({"collision.steps_per_segment", "must be an integer from 1 to 200"});
-  if (!(c.margin >= 0.0) || !std::isfinite(c.margin)) errors.push_back({"collision.margin", "must be a finite number >= 0"});
+  if (!(c.margin >= 0.0) || !std::isfinite(c.margin))
+    errors.push_back({"collision.margin", "must be a finite number >= 0"});
   if (!(c.time_limit_s > 0.0)) errors.push_back({"collision.time_limit_s", "must be positive"});
   if (c.node_limit < 1) errors.push_back({"collision.node_limit", "must be at least 1"});
   if (!(c.check_resolution > 0.0) || !std::isfinite(c.check_resolution))
@@ -204,22 +215,26 @@ std::vector<ValidationError> validate(const Problem& problem) {
   bool basis_ok = true;
   if (basis.minimize_derivative < 2 || basis.minimize_derivative > kMaxFixedOrder + 1) {
     error("basis.minimize_derivative",
-          "must be an integer from 2 to 5 (4 = snap; rest at the ends fixes orders 1..k_r-1, at most snap), got " + std::to_string(basis.minimize_derivative));
+          "must be an integer from 2 to 5 (4 = snap; rest at the ends fixes orders 1..k_r-1, at most snap), "
+          "got " +
+              std::to_string(basis.minimize_derivative));
     basis_ok = false;
   }
   if (basis.yaw_minimize_derivative < 1 || basis.yaw_minimize_derivative > 3) {
     error("basis.yaw_minimize_derivative",
-          "must be an integer from 1 to 3 (2 = yaw acceleration; files fix yaw up to its second derivative), got " +
+          "must be an integer from 1 to 3 (2 = yaw acceleration; files fix yaw up to its second derivative), "
+          "got " +
               std::to_string(basis.yaw_minimize_derivative));
     basis_ok = false;
   }
   if (basis_ok) {
     const int k = std::max(basis.minimize_derivative, basis.yaw_minimize_derivative);
     if (basis.coefficients < 2 * k || basis.coefficients > kMaxCoefficients) {
-      error("basis.coefficients",
-            "must be from " + std::to_string(2 * k) + " (2·k_r, the fewest that meet rest-to-rest "
-            "conditions on one segment) to " + std::to_string(kMaxCoefficients) + ", got " +
-                std::to_string(basis.coefficients));
+      error("basis.coefficients", "must be from " + std::to_string(2 * k) +
+                                      " (2·k_r, the fewest that meet rest-to-rest "
+                                      "conditions on one segment) to " +
+                                      std::to_string(kMaxCoefficients) + ", got " +
+                                      std::to_string(basis.coefficients));
       basis_ok = false;
     }
   }
@@ -230,14 +245,16 @@ std::vector<ValidationError> validate(const Problem& problem) {
   if (!(time.time_penalty >= 0.0 && time.time_penalty <= kMaxMagnitude))
     error("time.time_penalty", "must be a non-negative number up to 1e9");
   if (!time.optimize && time.total) error("time.total", "has effect only with \"optimize\": true");
-  if (!time.optimize && time.time_penalty > 0.0) error("time.time_penalty", "has effect only with \"optimize\": true");
+  if (!time.optimize && time.time_penalty > 0.0)
+    error("time.time_penalty", "has effect only with \"optimize\": true");
 
   if (problem.vehicles.empty()) error("vehicles", "must list at least one vehicle");
   std::set<std::string> ids;
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
     const Vehicle& vehicle = problem.vehicles[v];
     const std::string path = "vehicles[" + std::to_string(v) + "]";
-    if (vehicle.id.empty()) error(path + ".id", "must be a non-empty string");
+    if (vehicle.id.empty())
+      error(path + ".id", "must be a non-empty string");
     else if (!ids.insert(vehicle.id).second)
       error(path + ".id", "duplicate vehicle id \"" + vehicle.id + "\"");
     if (!is_known_vehicle_model(vehicle.model)) {
@@ -267,8 +284,7 @@ std::vector<ValidationError> validate(const Problem& problem) {
         const double gap = keyframe.time - keyframes[i - 1].time;
         if (gap <= 0.0) {
           std::ostringstream reason;
-          reason << "times must increase strictly: " << keyframe.time << " follows "
-                 << keyframes[i - 1].time;
+          reason << "times must increase strictly: " << keyframe.time << " follows " << keyframes[i - 1].time;
           error(kpath + ".t", reason.str());
           times_ok = false;
         } else if (gap < kMinSegmentDuration || !std::isfinite(gap)) {
@@ -293,10 +309,12 @@ std::vector<ValidationError> validate(const Problem& problem) {
       for (size_t i = 1; i < keyframes.size(); ++i) {
         if (!keyframes[i].time_fixed) continue;
         const bool last = i + 1 == keyframes.size();
-        if (last ? std::abs(keyframes[i].time - end) > 1e-12 * std::max(1.0, std::abs(end)) : keyframes[i].time >= end) {
+        if (last ? std::abs(keyframes[i].time - end) > 1e-12 * std::max(1.0, std::abs(end))
+                 : keyframes[i].time >= end) {
           std::ostringstream reason;
-          reason << "the pinned time " << keyframes[i].time << " s " << (last ? "differs from" : "is not before")
-                 << " the end t_0 + time.total = " << end << " s";
+          reason << "the pinned time " << keyframes[i].time << " s "
+                 << (last ? "differs from" : "is not before") << " the end t_0 + time.total = " << end
+                 << " s";
           error(keyframe_path(v, i) + ".t_fixed", reason.str());
           times_ok = false;
         }
@@ -305,10 +323,11 @@ std::vector<ValidationError> validate(const Problem& problem) {
     if (times_ok && time.optimize && time.total) {
       const Vehicle scaled = initial_timing(vehicle, time);
       for (size_t i = 1; i < keyframes.size(); ++i)
-        if (const double gap = scaled.keyframes[i].time - scaled.keyframes[i - 1].time; !(gap >= kMinSegmentDuration)) {
+        if (const double gap = scaled.keyframes[i].time - scaled.keyframes[i - 1].time;
+            !(gap >= kMinSegmentDuration)) {
           std::ostringstream reason;
-          reason << "scaled to time.total, segment " << i - 1 << " would last " << gap << " s, less than the minimum "
-                 << kMinSegmentDuration << " s";
+          reason << "scaled to time.total, segment " << i - 1 << " would last " << gap
+                 << " s, less than the minimum " << kMinSegmentDuration << " s";
           error("time.total", reason.str());
           times_ok = false;
           break;
@@ -323,9 +342,8 @@ std::vector<ValidationError> validate(const Problem& problem) {
           error(keyframe_path(v, i + 1),
                 "segment " + std::to_string(i) + " (keyframes " + std::to_string(i) + " to " +
                     std::to_string(i + 1) + ") has " + std::to_string(count) + " fixed values of axis " +
-                    axis_name(axis) + " at its ends, more than its " +
-                    std::to_string(basis.coefficients) + " coefficients: basis.coefficients must be at least " +
-                    std::to_string(count));
+                    axis_name(axis) + " at its ends, more than its " + std::to_string(basis.coefficients) +
+                    " coefficients: basis.coefficients must be at least " + std::to_string(count));
       }
     validate_inequalities(vehicle, path, errors);
     if (!problem.obstacles.empty()) validate_against_obstacles(problem, v, path, errors);
@@ -333,10 +351,12 @@ std::vector<ValidationError> validate(const Problem& problem) {
       const int k = basis.minimized_derivative(axis);
       if (axis_is_underdetermined(keyframes, axis, k))
         error(path + ".keyframes",
-              std::string("axis ") + axis_name(axis) + " is underdetermined: its fixed values admit a "
-              "nonzero polynomial of degree < " + std::to_string(k) +
-              " with zero cost, so the optimum is not unique; fix the value at more keyframes or "
-              "derivatives at the ends");
+              std::string("axis ") + axis_name(axis) +
+                  " is underdetermined: its fixed values admit a "
+                  "nonzero polynomial of degree < " +
+                  std::to_string(k) +
+                  " with zero cost, so the optimum is not unique; fix the value at more keyframes or "
+                  "derivatives at the ends");
     }
   }
   validate_obstacles(problem, errors);

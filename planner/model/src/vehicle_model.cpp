@@ -44,24 +44,27 @@ VehicleModel scaled_from_hummingbird(std::string name, double mass, double tip_t
   // Same hover speed as a fraction of the range: m g / (4 k_F) = ω_h², ω_h as the Hummingbird's.
   const double hover = reference.hover_rotor_speed();
   model.thrust_coefficient = mass * kGravity / (4.0 * hover * hover);
-  model.moment_coefficient = reference.moment_coefficient / reference.thrust_coefficient * model.thrust_coefficient;
+  model.moment_coefficient =
+      reference.moment_coefficient / reference.thrust_coefficient * model.thrust_coefficient;
   model.collision_box = {tip_to_tip, tip_to_tip, reference.collision_box[2] * tip_to_tip / 0.55};
-  model.estimated = {"inertia", "arm_length", "thrust_coefficient", "moment_coefficient", "motor_gain",
-                     "min_rotor_speed", "max_rotor_speed", "collision_box.z", "max_tilt", "max_body_rate_xy",
-                     "max_yaw_rate"};
+  model.estimated = {"inertia",    "arm_length",       "thrust_coefficient", "moment_coefficient",
+                     "motor_gain", "min_rotor_speed",  "max_rotor_speed",    "collision_box.z",
+                     "max_tilt",   "max_body_rate_xy", "max_yaw_rate"};
   return model;
 }
 
 }  // namespace
 
-double VehicleModel::hover_rotor_speed() const { return std::sqrt(mass * kGravity / (4.0 * thrust_coefficient)); }
+double VehicleModel::hover_rotor_speed() const {
+  return std::sqrt(mass * kGravity / (4.0 * thrust_coefficient));
+}
 
 Eigen::Matrix4d VehicleModel::mixer() const {
   const double f = thrust_coefficient, m = moment_coefficient, fl = thrust_coefficient * arm_length;
   Eigen::Matrix4d mix;
-  mix << f, f, f, f,    //
-      0, fl, 0, -fl,    //
-      -fl, 0, fl, 0,    //
+  mix << f, f, f, f,  //
+      0, fl, 0, -fl,  //
+      -fl, 0, fl, 0,  //
       m, -m, m, -m;
   return mix;
 }
@@ -70,7 +73,8 @@ std::vector<ValidationError> VehicleModel::validate(const std::string& path) con
   std::vector<ValidationError> errors;
   auto positive = [&](const char* field, double value) {
     if (!(value > 0.0 && std::isfinite(value)))
-      errors.push_back({path + "." + field, "must be a positive finite number, got " + std::to_string(value)});
+      errors.push_back(
+          {path + "." + field, "must be a positive finite number, got " + std::to_string(value)});
   };
   positive("mass", mass);
   positive("arm_length", arm_length);
@@ -80,9 +84,12 @@ std::vector<ValidationError> VehicleModel::validate(const std::string& path) con
   positive("max_tilt", max_tilt);
   positive("max_body_rate_xy", max_body_rate_xy);
   positive("max_yaw_rate", max_yaw_rate);
-  for (int a = 0; a < 3; ++a) positive(("collision_box[" + std::to_string(a) + "]").c_str(), collision_box[a]);
+  for (int a = 0; a < 3; ++a)
+    positive(("collision_box[" + std::to_string(a) + "]").c_str(), collision_box[a]);
   if (!inertia.allFinite() || (inertia - inertia.transpose()).norm() > 1e-12 * inertia.norm() ||
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() <= 0.0)
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly)
+              .eigenvalues()
+              .minCoeff() <= 0.0)
     errors.push_back({path + ".inertia", "must be symmetric positive definite"});
   if (!(min_rotor_speed >= 0.0 && min_rotor_speed < max_rotor_speed && std::isfinite(max_rotor_speed)))
     errors.push_back({path + ".min_rotor_speed", "the rotor speed range must satisfy 0 <= min < max"});
@@ -104,7 +111,9 @@ VehicleModel vehicle_model(std::string_view name) {
   throw std::invalid_argument("unknown vehicle model \"" + std::string(name) + "\"");
 }
 
-VehicleModel vehicle_model(const Vehicle& vehicle) { return vehicle_model(vehicle.model, vehicle.parameters); }
+VehicleModel vehicle_model(const Vehicle& vehicle) {
+  return vehicle_model(vehicle.model, vehicle.parameters);
+}
 
 VehicleModel vehicle_model(std::string_view name, const VehicleParameters& given) {
   VehicleModel model = vehicle_model(name);

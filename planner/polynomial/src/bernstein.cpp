@@ -52,7 +52,8 @@ const Eigen::MatrixXd& legendre_to_bernstein(int n) {
       for (int p = 0; p < size; ++p)
         for (int k = 0; k <= degree; ++k) {
           for (int j = std::max(0, k - (degree - p)); j <= std::min(p, k); ++j)
-            m(k, p) += ((p + j) % 2 ? -1.0 : 1.0) * binomial(p, j) * binomial(p, j) * binomial(degree - p, k - j);
+            m(k, p) +=
+                ((p + j) % 2 ? -1.0 : 1.0) * binomial(p, j) * binomial(p, j) * binomial(degree - p, k - j);
           m(k, p) /= binomial(degree, k);
         }
     }
@@ -64,7 +65,8 @@ const Eigen::MatrixXd& legendre_to_bernstein(int n) {
 
 }  // namespace
 
-BernsteinPolynomial::BernsteinPolynomial(Eigen::VectorXd coefficients) : coefficients_(std::move(coefficients)) {
+BernsteinPolynomial::BernsteinPolynomial(Eigen::VectorXd coefficients)
+    : coefficients_(std::move(coefficients)) {
   if (coefficients_.size() == 0) throw std::invalid_argument("a Bernstein polynomial needs a coefficient");
 }
 
@@ -103,7 +105,8 @@ BernsteinPolynomial BernsteinPolynomial::operator*(const BernsteinPolynomial& ot
   const int m = degree(), n = other.degree();
   Eigen::VectorXd b = Eigen::VectorXd::Zero(m + n + 1);
   for (int i = 0; i <= m; ++i)
-    for (int j = 0; j <= n; ++j) b[i + j] += binomial(m, i) * binomial(n, j) * coefficients_[i] * other.coefficients_[j];
+    for (int j = 0; j <= n; ++j)
+      b[i + j] += binomial(m, i) * binomial(n, j) * coefficients_[i] * other.coefficients_[j];
   for (int k = 0; k <= m + n; ++k) b[k] /= binomial(m + n, k);
   return BernsteinPolynomial(std::move(b));
 }

@@ -84,9 +84,9 @@ LegendreBasis::LegendreBasis(int coefficients, int minimized_derivative)
 
 std::shared_ptr<const LegendreBasis> LegendreBasis::get(int coefficients, int minimized_derivative) {
   if (minimized_derivative < 1 || coefficients <= minimized_derivative || coefficients > 32)
-    throw std::invalid_argument("LegendreBasis: need 1 <= k < n <= 32, got n = " +
-                                std::to_string(coefficients) +
-                                ", k = " + std::to_string(minimized_derivative));
+    throw std::invalid_argument(
+        "LegendreBasis: need 1 <= k < n <= 32, got n = " + std::to_string(coefficients) +
+        ", k = " + std::to_string(minimized_derivative));
   static std::mutex mutex;
   static std::map<std::pair<int, int>, std::shared_ptr<const LegendreBasis>> cache;
   std::lock_guard lock(mutex);
@@ -95,8 +95,7 @@ std::shared_ptr<const LegendreBasis> LegendreBasis::get(int coefficients, int mi
   return entry;
 }
 
-void LegendreBasis::evaluate(double local_time, double duration, int derivative,
-                             double* values) const {
+void LegendreBasis::evaluate(double local_time, double duration, int derivative, double* values) const {
   const int n = coefficients_;
   const int k = minimized_derivative_;
   if (derivative >= n) {
@@ -130,7 +129,8 @@ void LegendreBasis::evaluate_at_boundary(bool at_end, double duration, int deriv
   monomial_derivatives(k, at_end ? duration : 0.0, derivative, values + (n - k));
 }
 
-void LegendreBasis::boundary_duration_derivative(bool at_end, double duration, int derivative, double* values) const {
+void LegendreBasis::boundary_duration_derivative(bool at_end, double duration, int derivative,
+                                                 double* values) const {
   const int n = coefficients_;
   const int k = minimized_derivative_;
   if (derivative >= n) {

@@ -9,8 +9,7 @@
 namespace snapplan::planner {
 
 PiecewisePolynomial::PiecewisePolynomial(std::shared_ptr<const LegendreBasis> basis,
-                                         std::vector<double> knots,
-                                         std::vector<Eigen::VectorXd> coefficients)
+                                         std::vector<double> knots, std::vector<Eigen::VectorXd> coefficients)
     : basis_(std::move(basis)), knots_(std::move(knots)), coefficients_(std::move(coefficients)) {
   if (!basis_) throw std::invalid_argument("PiecewisePolynomial: no basis");
   if (knots_.size() < 2 || coefficients_.size() + 1 != knots_.size())
@@ -23,17 +22,15 @@ PiecewisePolynomial::PiecewisePolynomial(std::shared_ptr<const LegendreBasis> ba
   for (const auto& c : coefficients_) {
     if (c.size() != basis_->coefficients())
       throw std::invalid_argument("PiecewisePolynomial: segment has " + std::to_string(c.size()) +
-                                  " coefficients, basis needs " +
-                                  std::to_string(basis_->coefficients()));
+                                  " coefficients, basis needs " + std::to_string(basis_->coefficients()));
     if (!c.allFinite()) throw std::invalid_argument("PiecewisePolynomial: non-finite coefficient");
   }
 }
 
 int PiecewisePolynomial::segment_at(double time) const {
   if (!(time >= knots_.front() && time <= knots_.back()))
-    throw std::out_of_range("PiecewisePolynomial: time " + std::to_string(time) +
-                            " outside [" + std::to_string(knots_.front()) + ", " +
-                            std::to_string(knots_.back()) + "]");
+    throw std::out_of_range("PiecewisePolynomial: time " + std::to_string(time) + " outside [" +
+                            std::to_string(knots_.front()) + ", " + std::to_string(knots_.back()) + "]");
   const auto it = std::upper_bound(knots_.begin(), knots_.end(), time);
   const int segment = static_cast<int>(it - knots_.begin()) - 1;
   return std::min(segment, segment_count() - 1);
@@ -128,8 +125,7 @@ Eigen::VectorXd PiecewisePolynomial::from_monomial(const LegendreBasis& basis, d
   const int k = basis.minimized_derivative();
   if (monomial.size() > n)
     throw std::invalid_argument("from_monomial: " + std::to_string(monomial.size()) +
-                                " power-basis coefficients exceed the basis size " +
-                                std::to_string(n));
+                                " power-basis coefficients exceed the basis size " + std::to_string(n));
   Eigen::VectorXd a = Eigen::VectorXd::Zero(n);
   a.head(monomial.size()) = monomial;
   Eigen::VectorXd c = Eigen::VectorXd::Zero(n);

@@ -24,7 +24,8 @@ PiecewisePolynomial time_scaled(const PiecewisePolynomial& polynomial, double al
   for (double& t : knots) t = origin + alpha * (t - origin);
   std::vector<Eigen::VectorXd> coefficients;
   for (int w = 0; w < polynomial.segment_count(); ++w)
-    coefficients.push_back(scaled_coefficients(polynomial.basis(), polynomial.coefficients(w), alpha, 1.0, 0.0));
+    coefficients.push_back(
+        scaled_coefficients(polynomial.basis(), polynomial.coefficients(w), alpha, 1.0, 0.0));
   return PiecewisePolynomial(polynomial.shared_basis(), std::move(knots), std::move(coefficients));
 }
 
@@ -33,7 +34,8 @@ PiecewisePolynomial space_mapped(const PiecewisePolynomial& polynomial, double s
     throw std::invalid_argument("space_mapped: scale and shift must be finite");
   std::vector<Eigen::VectorXd> coefficients;
   for (int w = 0; w < polynomial.segment_count(); ++w)
-    coefficients.push_back(scaled_coefficients(polynomial.basis(), polynomial.coefficients(w), 1.0, scale, shift));
+    coefficients.push_back(
+        scaled_coefficients(polynomial.basis(), polynomial.coefficients(w), 1.0, scale, shift));
   return PiecewisePolynomial(polynomial.shared_basis(), polynomial.knots(), std::move(coefficients));
 }
 

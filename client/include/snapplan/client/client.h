@@ -30,16 +30,16 @@
 namespace snapplan::client {
 
 struct CallOptions {
-  std::chrono::milliseconds timeout{30000};   // for the final reply, retries included
-  std::chrono::milliseconds resend{1000};     // send the request again after this long
+  std::chrono::milliseconds timeout{30000};         // for the final reply, retries included
+  std::chrono::milliseconds resend{1000};           // send the request again after this long
   std::chrono::milliseconds attempt_timeout{5000};  // then try another server
-  double deadline_s = 0.0;                    // for the server; 0: its default
+  double deadline_s = 0.0;                          // for the server; 0: its default
   int priority = 0;
-  std::string request_id = {};                // empty: a fresh one; a call's id again: a retry
-  std::string server_id = {};                 // empty: the least loaded live server
-  bool stream = false;                        // intermediate replies, one per better incumbent
-  bool include_plan_file = false;             // the final reply carries the whole plan file
-  bool skip_feasibility = false;              // no feasibility report: the fastest reply
+  std::string request_id = {};     // empty: a fresh one; a call's id again: a retry
+  std::string server_id = {};      // empty: the least loaded live server
+  bool stream = false;             // intermediate replies, one per better incumbent
+  bool include_plan_file = false;  // the final reply carries the whole plan file
+  bool skip_feasibility = false;   // no feasibility report: the fastest reply
 };
 
 // One reply: intermediate (is_final false: a better incumbent of one vehicle's obstacle
@@ -47,16 +47,16 @@ struct CallOptions {
 struct CallResult {
   std::string request_id;
   bool is_final = true;
-  bool replied = false;        // false: no final reply within the timeout (is_final is true)
-  int status = 0;              // the reply's status (planner::PlanStatus, or 100 overloaded, 101 cancelled)
-  int incumbent = 0;           // intermediate: its number; final: how many came before it
+  bool replied = false;  // false: no final reply within the timeout (is_final is true)
+  int status = 0;        // the reply's status (planner::PlanStatus, or 100 overloaded, 101 cancelled)
+  int incumbent = 0;     // intermediate: its number; final: how many came before it
   double bound = 0.0, gap = 0.0;  // the obstacle search's lower bound on the cost, and its gap
   std::string server_id;
   // The reply's trajectories, status, message and reasons (status timeout: vehicles empty when
   // the deadline passed before any plan).
   std::optional<planner::Plan> plan;
-  std::string plan_file;       // with include_plan_file: the plan file `snapplan plan` writes
-  std::string error;           // why there is no plan
+  std::string plan_file;  // with include_plan_file: the plan file `snapplan plan` writes
+  std::string error;      // why there is no plan
 };
 
 using ReplyCallback = std::function<void(const CallResult&)>;

@@ -25,7 +25,8 @@ enum class VehicleShape { kBox, kCylinder };
 class ClearanceQuery {
  public:
   // Throws std::invalid_argument for an unbounded obstacle or a non-positive size.
-  ClearanceQuery(VehicleShape shape, const Eigen::Vector3d& size, const std::vector<ConvexPolytope>& obstacles);
+  ClearanceQuery(VehicleShape shape, const Eigen::Vector3d& size,
+                 const std::vector<ConvexPolytope>& obstacles);
   ~ClearanceQuery();
   ClearanceQuery(ClearanceQuery&&) noexcept;
   ClearanceQuery& operator=(ClearanceQuery&&) noexcept;
@@ -38,7 +39,8 @@ class ClearanceQuery {
   Answer query(int obstacle, const Eigen::Vector3d& position, const Eigen::Vector3d& offset) const;
   // A lower bound on that distance, without FCL: the distance between the two shapes'
   // axis-aligned bounding boxes (0 when they overlap).
-  double bounding_distance(int obstacle, const Eigen::Vector3d& position, const Eigen::Vector3d& offset) const;
+  double bounding_distance(int obstacle, const Eigen::Vector3d& position,
+                           const Eigen::Vector3d& offset) const;
   int obstacles() const;
 
  private:

@@ -18,7 +18,8 @@ struct ConvexPolytope {
   int faces() const { return static_cast<int>(normals.rows()); }
   // Faces normalised to unit normals; throws std::invalid_argument on a zero or non-finite
   // row, or mismatched sizes.
-  static ConvexPolytope from_half_spaces(const Eigen::Matrix<double, Eigen::Dynamic, 3>& a, const Eigen::VectorXd& b);
+  static ConvexPolytope from_half_spaces(const Eigen::Matrix<double, Eigen::Dynamic, 3>& a,
+                                         const Eigen::VectorXd& b);
   static ConvexPolytope from_box(const AxisAlignedBox& box);
   // The convex hull of at least 4 affinely independent points (every plane through three of
   // them with all points on one side is a face; O(v⁴), for the few vertices an obstacle has).

@@ -58,8 +58,10 @@ struct ServiceTopics {
   explicit ServiceTopics(const Participant& participant);
   Entity request, reply, cancel, status;
 };
-dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth = 256, bool durable = false);
-dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth = 256, bool durable = false);
+dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth = 256,
+                           bool durable = false);
+dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth = 256,
+                           bool durable = false);
 
 // What a participant knows of the live servers, from ServerStatus: a server counts as live
 // while its status is younger than kServerLiveness (it publishes every second).

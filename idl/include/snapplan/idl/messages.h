@@ -43,7 +43,7 @@ class Sample {
 void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& request);
 
 struct RequestReadResult {
-  std::optional<planner::Problem> problem;    // set when `errors` is empty
+  std::optional<planner::Problem> problem;  // set when `errors` is empty
   std::vector<planner::ValidationError> errors;
 };
 RequestReadResult read_request(const snapplan_msg_PlanRequest& request);

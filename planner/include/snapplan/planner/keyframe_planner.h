@@ -45,8 +45,8 @@ class KeyframePlanner {
  private:
   // One vehicle at its keyframes (after segment-time optimisation when asked); its
   // statistics and any failure message go to `plan`.
-  PlanStatus plan_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle, VehiclePlan& vehicle_plan,
-                          Plan& plan);
+  PlanStatus plan_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
+                          VehiclePlan& vehicle_plan, Plan& plan);
 
   PlanOptions options_;
   std::vector<CachedSolution> cache_;

@@ -15,10 +15,10 @@ namespace snapplan::planner {
 // A trajectory the obstacle search found, better than the ones before it: it keeps out of
 // every obstacle at every time step (the final FCL clearance check has not run on it).
 struct IncumbentPlan {
-  size_t vehicle = 0;        // index in the problem
-  int number = 0;            // 1, 2, … per vehicle
-  VehiclePlan plan;          // trajectories and costs, no reports
-  double bound = 0.0;        // a lower bound on the vehicle's optimal cost at that moment
+  size_t vehicle = 0;  // index in the problem
+  int number = 0;      // 1, 2, … per vehicle
+  VehiclePlan plan;    // trajectories and costs, no reports
+  double bound = 0.0;  // a lower bound on the vehicle's optimal cost at that moment
 };
 
 struct PlanOptions {

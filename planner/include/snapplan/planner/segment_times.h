@@ -30,7 +30,8 @@
 //  - kLbfgs — L-BFGS (memory 8, Armijo) on T = T_min + F_g softmax(z_g) per fixed-sum group
 //    (F_g its time above the minima) and T = T_min + exp(z) on free segments, which keeps
 //    the bounds and sums by construction; ∂f/∂z by the chain rule from the exact gradient.
-//  - kNlopt — NLopt's SLSQP (solvers/slsqp.h) on T scaled to order one, with the group sums as equality constraints and
+//  - kNlopt — NLopt's SLSQP (solvers/slsqp.h) on T scaled to order one, with the group sums as equality
+//  constraints and
 //    T ≥ T_min as bounds, exact gradient; the best point it evaluated is the result.
 #include "snapplan/planner/formulation/qp_backend.h"
 #include "snapplan/planner/model/plan.h"
@@ -57,7 +58,8 @@ struct DurationGradient {
 // returns cost and gradient. Keeps the solvers' analyses between calls.
 class SegmentCostFunction {
  public:
-  SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis, QpBackend backend = QpBackend::kAuto);
+  SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis,
+                      QpBackend backend = QpBackend::kAuto);
   DurationGradient evaluate(const std::vector<double>& durations);
   int solves() const { return solves_; }
 

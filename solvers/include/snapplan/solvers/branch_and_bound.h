@@ -76,7 +76,7 @@ struct Incumbent {
   std::vector<int> choices;  // per disjunction: an alternative that holds at primal
   long nodes = 0;            // when it was found
   double time_s = 0.0;
-  double bound = 0.0;        // the lower bound at that moment
+  double bound = 0.0;  // the lower bound at that moment
 };
 
 struct BranchAndBoundOptions {
@@ -85,7 +85,7 @@ struct BranchAndBoundOptions {
   double relative_gap = 1e-9;  // stop when incumbent − bound ≤ max(absolute, relative·|incumbent|)
   double absolute_gap = 1e-9;
   BranchingRule branching = BranchingRule::kMostViolated;
-  bool warm_start = true;      // node QPs from the parent's active set (false: from scratch)
+  bool warm_start = true;  // node QPs from the parent's active set (false: from scratch)
   bool root_heuristic = true;
   // An alternative holds when (a x − b) / ‖a‖ ≤ this.
   double feasibility_tolerance = 1e-9;
@@ -95,7 +95,7 @@ struct BranchAndBoundOptions {
   std::function<bool()> interrupted = nullptr;
   // Lazy disjunctions (see the top): those the solution violates and the search lacks.
   std::function<std::vector<Disjunction>(const Eigen::VectorXd& solution)> separate = nullptr;
-  std::ostream* log = nullptr;                          // progress lines, MIP-solver style
+  std::ostream* log = nullptr;  // progress lines, MIP-solver style
   double log_interval_s = 1.0;
 };
 
@@ -107,17 +107,17 @@ struct BranchAndBoundResult {
   double bound = -std::numeric_limits<double>::infinity();  // valid lower bound on the optimum
   double gap = std::numeric_limits<double>::infinity();     // (objective − bound) / max(|objective|, 1e-10)
   std::vector<int> choices;
-  long nodes = 0;             // node QPs solved (the root included)
-  long qp_iterations = 0;     // active-set changes over all node QPs
-  long pruned_by_limit = 0;   // node QPs stopped early by the incumbent's objective limit
-  long failed_nodes = 0;      // node QPs that failed numerically (pruned, counted here)
+  long nodes = 0;            // node QPs solved (the root included)
+  long qp_iterations = 0;    // active-set changes over all node QPs
+  long pruned_by_limit = 0;  // node QPs stopped early by the incumbent's objective limit
+  long failed_nodes = 0;     // node QPs that failed numerically (pruned, counted here)
   int incumbents = 0;
   double time_to_first_s = -1.0;    // T1: the first incumbent
   double time_to_optimal_s = -1.0;  // the last incumbent (optimal when the search closed)
   double time_s = 0.0;
   SearchStop stopped_by = SearchStop::kNone;  // the limit that ended the search, if any
-  int separations = 0;        // calls of `separate` that added disjunctions
-  int disjunctions = 0;       // the problem's, and those added
+  int separations = 0;                        // calls of `separate` that added disjunctions
+  int disjunctions = 0;                       // the problem's, and those added
 
   bool has_solution() const { return status == SearchStatus::kOptimal || status == SearchStatus::kFeasible; }
 };

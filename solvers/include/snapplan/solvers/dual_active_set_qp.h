@@ -37,12 +37,12 @@
 namespace snapplan::solvers {
 
 struct DenseQp {
-  Eigen::MatrixXd hessian;                // n × n
-  Eigen::VectorXd linear_cost;            // n
-  Eigen::MatrixXd equality_matrix;        // m_e × n (may have 0 rows)
-  Eigen::VectorXd equality_values;        // m_e
-  Eigen::MatrixXd inequality_matrix;      // m_i × n (may have 0 rows)
-  Eigen::VectorXd inequality_values;      // m_i
+  Eigen::MatrixXd hessian;            // n × n
+  Eigen::VectorXd linear_cost;        // n
+  Eigen::MatrixXd equality_matrix;    // m_e × n (may have 0 rows)
+  Eigen::VectorXd equality_values;    // m_e
+  Eigen::MatrixXd inequality_matrix;  // m_i × n (may have 0 rows)
+  Eigen::VectorXd inequality_values;  // m_i
 
   int variables() const { return static_cast<int>(hessian.rows()); }
   // Empty when the dimensions agree and every number is finite; otherwise the reason.
@@ -76,17 +76,17 @@ struct DualActiveSetOptions {
 struct QpResult {
   QpStatus status = QpStatus::kNotRun;
   std::string message = "solve was not called";
-  Eigen::VectorXd primal;                   // x
-  Eigen::VectorXd equality_multipliers;     // λ
-  Eigen::VectorXd inequality_multipliers;   // μ ≥ 0, zero off the active set
-  std::vector<int> active_set;              // indices into the inequalities, in order of addition
-  int iterations = 0;                       // active-set changes in this call
-  double objective = 0.0;                   // ½ xᵀHx + gᵀx
-  double stationarity_residual = 0.0;       // ‖H x + g + A_eqᵀ λ + A_inᵀ μ‖∞
-  double primal_residual = 0.0;             // max(‖A_eq x − b_eq‖∞, max(A_in x − b_in)⁺)
-  double complementarity_residual = 0.0;    // max |μᵢ (A_in x − b_in)ᵢ|
-  int infeasible_constraint = -1;           // kInfeasible: the inequality that proved it
-                                            // (-1: the equalities themselves conflict)
+  Eigen::VectorXd primal;                  // x
+  Eigen::VectorXd equality_multipliers;    // λ
+  Eigen::VectorXd inequality_multipliers;  // μ ≥ 0, zero off the active set
+  std::vector<int> active_set;             // indices into the inequalities, in order of addition
+  int iterations = 0;                      // active-set changes in this call
+  double objective = 0.0;                  // ½ xᵀHx + gᵀx
+  double stationarity_residual = 0.0;      // ‖H x + g + A_eqᵀ λ + A_inᵀ μ‖∞
+  double primal_residual = 0.0;            // max(‖A_eq x − b_eq‖∞, max(A_in x − b_in)⁺)
+  double complementarity_residual = 0.0;   // max |μᵢ (A_in x − b_in)ᵢ|
+  int infeasible_constraint = -1;          // kInfeasible: the inequality that proved it
+                                           // (-1: the equalities themselves conflict)
 
   bool optimal() const { return status == QpStatus::kOptimal; }
   std::string brief() const;
@@ -134,28 +134,28 @@ class DualActiveSetQp {
   DualActiveSetOptions options_;
   DenseQp problem_;
   // Reduced problem in y (see 1–2 above).
-  Eigen::MatrixXd null_basis_;          // Q₂, n × n_y
-  Eigen::VectorXd particular_;          // x₀
-  Eigen::MatrixXd range_basis_;         // Q₁, n × rank(A_eq)
-  Eigen::MatrixXd equality_r_;          // R₁₁, rank × rank (upper triangular)
-  std::vector<int> equality_order_;     // column pivoting of A_eqᵀ: basic constraints first
-  Eigen::MatrixXd normals_;             // N, rows scaled to unit norm (m_i × n_y)
-  Eigen::VectorXd offsets_;             // c, scaled alike
-  Eigen::VectorXd row_scales_;          // the scale of each inequality row
-  Eigen::VectorXd reduced_linear_;      // Q₂ᵀ(H x₀ + g)
-  Eigen::MatrixXd cholesky_;            // L, G = L Lᵀ
+  Eigen::MatrixXd null_basis_;       // Q₂, n × n_y
+  Eigen::VectorXd particular_;       // x₀
+  Eigen::MatrixXd range_basis_;      // Q₁, n × rank(A_eq)
+  Eigen::MatrixXd equality_r_;       // R₁₁, rank × rank (upper triangular)
+  std::vector<int> equality_order_;  // column pivoting of A_eqᵀ: basic constraints first
+  Eigen::MatrixXd normals_;          // N, rows scaled to unit norm (m_i × n_y)
+  Eigen::VectorXd offsets_;          // c, scaled alike
+  Eigen::VectorXd row_scales_;       // the scale of each inequality row
+  Eigen::VectorXd reduced_linear_;   // Q₂ᵀ(H x₀ + g)
+  Eigen::MatrixXd cholesky_;         // L, G = L Lᵀ
   // Active-set factorisation and iterate.
-  Eigen::MatrixXd j_;                   // J = L⁻ᵀ Q, n_y × n_y
-  Eigen::MatrixXd r_;                   // R (upper triangular, first q columns used)
-  std::vector<int> active_;             // active constraints, in order
-  Eigen::VectorXd multipliers_;         // u, one per active constraint
+  Eigen::MatrixXd j_;            // J = L⁻ᵀ Q, n_y × n_y
+  Eigen::MatrixXd r_;            // R (upper triangular, first q columns used)
+  std::vector<int> active_;      // active constraints, in order
+  Eigen::VectorXd multipliers_;  // u, one per active constraint
   Eigen::VectorXd y_;
-  Eigen::MatrixXd initial_j_;          // L⁻ᵀ, to restart without a triangular solve
-  Eigen::VectorXd initial_y_;          // the unconstrained minimum
-  double objective_constant_ = 0.0;    // ½ x₀ᵀ H x₀ + gᵀ x₀: objective = this + ½‖Lᵀy‖² + dᵀy
-  int base_inequalities_ = 0;          // rows given to solve()
+  Eigen::MatrixXd initial_j_;        // L⁻ᵀ, to restart without a triangular solve
+  Eigen::VectorXd initial_y_;        // the unconstrained minimum
+  double objective_constant_ = 0.0;  // ½ x₀ᵀ H x₀ + gᵀ x₀: objective = this + ½‖Lᵀy‖² + dᵀy
+  int base_inequalities_ = 0;        // rows given to solve()
   int iterations_ = 0;
-  bool ready_ = false;                  // a problem has been set up
+  bool ready_ = false;                          // a problem has been set up
   QpStatus setup_status_ = QpStatus::kOptimal;  // kInfeasible / kNumericalFailure from set-up
   std::string setup_message_;
 };

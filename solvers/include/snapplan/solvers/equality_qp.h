@@ -90,8 +90,8 @@ struct EqualityQpOptions {
 struct EqualityQpResult {
   EqualityQpStatus status = EqualityQpStatus::kNotRun;
   std::string message = "solve was not called";
-  Eigen::MatrixXd primal;       // n × r, one column per right-hand side
-  Eigen::MatrixXd multipliers;  // m × r, with H x + g + Aᵀ λ = 0
+  Eigen::MatrixXd primal;              // n × r, one column per right-hand side
+  Eigen::MatrixXd multipliers;         // m × r, with H x + g + Aᵀ λ = 0
   double stationarity_residual = 0.0;  // max over columns of ‖H x + g + Aᵀ λ‖∞
   double feasibility_residual = 0.0;   // max over columns of ‖A x − b‖∞
   int refinement_steps = 0;            // the most any column needed
@@ -114,8 +114,7 @@ class EqualityQpSolver {
   // linear_costs: n × r (g per column); constraint_values: m × r (b per column).
   // Throws std::invalid_argument on inconsistent dimensions.
   EqualityQpResult solve(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
-                         const Eigen::MatrixXd& linear_costs,
-                         const Eigen::MatrixXd& constraint_values);
+                         const Eigen::MatrixXd& linear_costs, const Eigen::MatrixXd& constraint_values);
 
  private:
   struct Analysis {
@@ -126,15 +125,15 @@ class EqualityQpSolver {
   };
   // The method on an equilibrated problem (see the header's step 0).
   EqualityQpResult solve_equilibrated(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
-                                      const Eigen::MatrixXd& linear_costs, const Eigen::MatrixXd& constraint_values,
-                                      double delta, double epsilon);
+                                      const Eigen::MatrixXd& linear_costs,
+                                      const Eigen::MatrixXd& constraint_values, double delta, double epsilon);
   // Orders (AMD when permutation is empty) and runs the symbolic LDL on analysis_'s pattern.
   void analyse(int size, std::vector<int> permutation);
   // The steps of solve_equilibrated (the header's steps 1–4), each on workspace_; `kept`
   // counts the variables R that stay in the reduced matrix.
   int split_variables(const SparseMatrix& hessian);
-  void assemble_reduced(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix, int kept, double delta,
-                        double epsilon);
+  void assemble_reduced(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix, int kept,
+                        double delta, double epsilon);
   void assemble_constraint_columns(const SparseMatrix& constraint_matrix, int kept, double epsilon);
   bool reuse_or_analyse(const SparseMatrix& constraint_matrix, int kept);
   int factorize(int size);
@@ -147,12 +146,12 @@ class EqualityQpSolver {
     double hessian, constraints;  // ‖H‖∞, ‖A‖∞
   };
   struct Refinement {
-    int steps = 0;                // the solve and the refinement steps after it
+    int steps = 0;  // the solve and the refinement steps after it
     double scaled_residual = 0.0;
   };
   Refinement refine(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
-                    const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& b, int kept,
-                    const Norms& norms);
+                    const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& b,
+                    int kept, const Norms& norms);
 
   // Buffers of one solve, kept so that repeated solves of similar size do not allocate.
   struct Workspace {

@@ -19,9 +19,9 @@ struct IpoptQpOptions {
 // The QP of dual_active_set_qp.h with sparse matrices: what large problems (hundreds of
 // segments) are built as, since their dense form would not fit (n² entries).
 struct SparseQp {
-  SparseMatrix hessian;            // n × n, both triangles
-  Eigen::VectorXd linear_cost;     // n
-  SparseMatrix equality_matrix;    // m_e × n
+  SparseMatrix hessian;          // n × n, both triangles
+  Eigen::VectorXd linear_cost;   // n
+  SparseMatrix equality_matrix;  // m_e × n
   Eigen::VectorXd equality_values;
   SparseMatrix inequality_matrix;  // m_i × n
   Eigen::VectorXd inequality_values;

@@ -44,14 +44,14 @@ struct FlatOutputs {
 FlatOutputs flat_outputs(const VehiclePlan& plan, double t);
 
 struct FlatState {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // body to world, [x_B y_B z_B]
-  Eigen::Vector3d body_rate = Eigen::Vector3d::Zero();       // ω = (p, q, r), body frame
-  Eigen::Vector3d body_acceleration = Eigen::Vector3d::Zero();  // ω̇, body frame
-  double thrust = 0.0;                                       // u₁, N
-  Eigen::Vector3d moments = Eigen::Vector3d::Zero();         // u₂, u₃, u₄, N m
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();         // body to world, [x_B y_B z_B]
+  Eigen::Vector3d body_rate = Eigen::Vector3d::Zero();            // ω = (p, q, r), body frame
+  Eigen::Vector3d body_acceleration = Eigen::Vector3d::Zero();    // ω̇, body frame
+  double thrust = 0.0;                                            // u₁, N
+  Eigen::Vector3d moments = Eigen::Vector3d::Zero();              // u₂, u₃, u₄, N m
   Eigen::Vector4d rotor_speed_squared = Eigen::Vector4d::Zero();  // rpm²; negative: no real speed
-  bool free_fall = false;        // ‖t‖ ≈ 0: attitude undetermined (see above)
-  bool yaw_singular = false;     // z_B ∥ x_C: y_B taken from the previous sample
+  bool free_fall = false;     // ‖t‖ ≈ 0: attitude undetermined (see above)
+  bool yaw_singular = false;  // z_B ∥ x_C: y_B taken from the previous sample
 
   // √ of the squared speeds (0 where negative).
   Eigen::Vector4d rotor_speeds() const { return rotor_speed_squared.cwiseMax(0.0).cwiseSqrt(); }

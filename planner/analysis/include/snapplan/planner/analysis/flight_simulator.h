@@ -30,13 +30,13 @@
 namespace snapplan::planner {
 
 struct FlightOptions {
-  double rate_hz = 1000.0;              // control and integration rate (≥ 500 Hz)
-  double position_frequency = 4.0;      // ω_p, rad/s
-  double attitude_frequency = 16.0;     // ω_R, rad/s
-  double damping = 0.9;                 // ζ
-  bool motor_dynamics = true;           // false: rotors reach their command at once
-  bool rotor_limits = true;             // false: commands are not clamped to the rotor range
-  bool record = false;                  // keep every step in FlightResult::samples
+  double rate_hz = 1000.0;           // control and integration rate (≥ 500 Hz)
+  double position_frequency = 4.0;   // ω_p, rad/s
+  double attitude_frequency = 16.0;  // ω_R, rad/s
+  double damping = 0.9;              // ζ
+  bool motor_dynamics = true;        // false: rotors reach their command at once
+  bool rotor_limits = true;          // false: commands are not clamped to the rotor range
+  bool record = false;               // keep every step in FlightResult::samples
 };
 
 struct FlightSample {
@@ -47,13 +47,13 @@ struct FlightSample {
 };
 
 struct FlightResult {
-  double rmse = 0.0;                  // position error, root mean square over the steps, m
-  double max_error = 0.0;             // m
-  double max_error_time = 0.0;        // s
-  double final_error = 0.0;           // at the plan's end, m
-  Eigen::Vector4d peak_command = Eigen::Vector4d::Zero();     // largest commanded speed per rotor, rpm
-  Eigen::Vector4d lowest_command = Eigen::Vector4d::Zero();   // smallest (negative: thrust < 0 asked), rpm
-  double saturation_time = 0.0;       // s during which some command was clamped to the range
+  double rmse = 0.0;            // position error, root mean square over the steps, m
+  double max_error = 0.0;       // m
+  double max_error_time = 0.0;  // s
+  double final_error = 0.0;     // at the plan's end, m
+  Eigen::Vector4d peak_command = Eigen::Vector4d::Zero();    // largest commanded speed per rotor, rpm
+  Eigen::Vector4d lowest_command = Eigen::Vector4d::Zero();  // smallest (negative: thrust < 0 asked), rpm
+  double saturation_time = 0.0;  // s during which some command was clamped to the range
   int steps = 0;
   std::vector<FlightSample> samples;  // with FlightOptions::record
 
@@ -63,7 +63,8 @@ struct FlightResult {
 // Flies `plan` from its initial state (position, velocity, attitude, rates and rotor speeds
 // of the flatness map at t_0). Throws std::invalid_argument for a rate below 500 Hz or
 // non-positive gains.
-FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model, const FlightOptions& options = {});
+FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
+                             const FlightOptions& options = {});
 
 // The recorded steps of each flight as CSV, one header
 //   vehicle,t,x,y,z,x_ref,y_ref,z_ref,error,w1,w2,w3,w4,cmd1,cmd2,cmd3,cmd4,tilt

@@ -40,7 +40,8 @@ class JointPositionQp {
     double bound = 0.0;
     Eigen::RowVectorXd dense(int variables) const;
   };
-  Row point_row(int segment, double time, int derivative, const std::array<double, 3>& weights, double bound) const;
+  Row point_row(int segment, double time, int derivative, const std::array<double, 3>& weights,
+                double bound) const;
   int block() const { return block_; }  // variables per axis
   const std::string& description(int inequality) const { return descriptions_[inequality]; }
   // Σ_a ½ x̃_aᵀ H x̃_a.

@@ -13,8 +13,8 @@
 //
 // The matrices depend only on the durations and on *which* orders are fixed (the pattern),
 // so axes that share a pattern share one factorisation, with one right-hand side each.
-#include "snapplan/planner/polynomial/legendre_basis.h"
 #include "snapplan/planner/model/problem.h"
+#include "snapplan/planner/polynomial/legendre_basis.h"
 #include "snapplan/solvers/equality_qp.h"
 
 #include <memory>
@@ -49,7 +49,8 @@ class MinSnapProblem {
   // ∂/∂T̃_w of the Lagrangian ½xᵀHx + λᵀ(Ax − b) at a primal-dual optimum (x, λ) with
   // H x + Aᵀλ = 0: by the envelope theorem, the derivative of the optimal cost with respect
   // to each segment's (nondimensional) duration. b does not depend on the durations.
-  Eigen::VectorXd duration_gradient(const Eigen::VectorXd& solution, const Eigen::VectorXd& multipliers) const;
+  Eigen::VectorXd duration_gradient(const Eigen::VectorXd& solution,
+                                    const Eigen::VectorXd& multipliers) const;
 
  private:
   struct Row {

@@ -11,8 +11,8 @@
 // The map back is exact (legendre_basis.h): for w(t) = β₁ + β₂ w̃((t − t₀)/α),
 //   c_p = β₂ α⁻ᵏ c̃_p (Legendre part),  c_{n−k+j} = β₂ α⁻ʲ c̃_{n−k+j} (+ β₁ for j = 0),
 // and the cost is β₂² α^{1−2k} times the nondimensional cost (α⁻⁷ for snap, (6.5)).
-#include "snapplan/planner/polynomial/legendre_basis.h"
 #include "snapplan/planner/model/problem.h"
+#include "snapplan/planner/polynomial/legendre_basis.h"
 
 #include <Eigen/Dense>
 
@@ -32,8 +32,8 @@ using AxisCoefficients = std::vector<Eigen::VectorXd>;  // real units, per segme
 
 // One vehicle in nondimensional time (§6.2.1): t = t₀ + α τ, and each axis's spatial map.
 struct NondimensionalFrame {
-  double time_unit = 1.0;          // α
-  std::vector<double> durations;   // T̃_w
+  double time_unit = 1.0;         // α
+  std::vector<double> durations;  // T̃_w
   std::array<AxisScaling, kAxisCount> axes;
 
   explicit NondimensionalFrame(const std::vector<Keyframe>& keyframes);

@@ -1,8 +1,8 @@
 #pragma once
 // The planner's answer: per vehicle, one piecewise polynomial per axis (x, y, z, yaw) on
 // the keyframe times, in real time (s) and space (m, rad).
-#include "snapplan/planner/polynomial/piecewise_polynomial.h"
 #include "snapplan/planner/model/problem.h"
+#include "snapplan/planner/polynomial/piecewise_polynomial.h"
 
 #include <array>
 #include <optional>
@@ -41,12 +41,12 @@ struct SegmentTimeResult {
   SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
   double time_penalty = 0.0;
   std::vector<double> initial_durations, durations, minimum_durations;  // s, per segment
-  double initial_cost = 0.0, cost = 0.0;            // position cost before and after
+  double initial_cost = 0.0, cost = 0.0;                                // position cost before and after
   double initial_objective = 0.0, objective = 0.0;
-  std::vector<double> objective_history;            // at every accepted iterate, never increasing
+  std::vector<double> objective_history;  // at every accepted iterate, never increasing
   int iterations = 0;
-  int solves = 0;                                   // QP solves (one per durations tried)
-  bool converged = false;                           // the tolerance was met, not an iteration limit
+  int solves = 0;          // QP solves (one per durations tried)
+  bool converged = false;  // the tolerance was met, not an iteration limit
 };
 
 // Feasibility of a plan for its vehicle (feasibility.h says how peaks and bounds are found).
@@ -63,7 +63,7 @@ struct Peak {
   double value = 0.0;    // attained at `time`
   double time = 0.0;
   int segment = 0;
-  double bound = 0.0;    // the true extremum is within [value, bound] (max) or [bound, value] (min)
+  double bound = 0.0;  // the true extremum is within [value, bound] (max) or [bound, value] (min)
   bool certified = false;
   std::optional<double> limit;
   std::optional<Verdict> verdict;  // with a limit
@@ -75,9 +75,9 @@ struct Peak {
 struct FeasibilityReport {
   Verdict verdict = Verdict::kFeasible;
   std::vector<Peak> peaks;
-  int samples = 0;                // flatness-map evaluations (grid and refinement)
-  int free_fall_samples = 0;      // thrust ≈ 0: attitude undetermined there
-  int yaw_singular_samples = 0;   // z_B ∥ x_C
+  int samples = 0;               // flatness-map evaluations (grid and refinement)
+  int free_fall_samples = 0;     // thrust ≈ 0: attitude undetermined there
+  int yaw_singular_samples = 0;  // z_B ∥ x_C
   // The smallest time scale α that makes every verdict feasible (time_scaled(plan, α)),
   // when it was asked for; see minimum_time_scale().
   std::optional<double> minimum_time_scale;
@@ -105,13 +105,13 @@ struct SafetyReport {
 // What the obstacle search (obstacle_avoidance.h, thesis §7.2.3–7.2.4, §7.3.3) did for one
 // vehicle. Costs and the bound are in the plan's units (the position cost).
 struct ObstacleSearch {
-  std::string status;          // the branch and bound's: optimal, feasible, infeasible, no_solution
-  int n_c = 0;                 // (7.9) continuous variables, 3 n_w n_p
-  double n_b = 0.0;            // (7.10) as printed in the thesis, n_w n_k Π_o n_f(o) (n_q = 1)
-  long face_binaries = 0;      // the big-M form's binaries (7.5): n_w n_k Σ_o n_f(o) — we branch on disjunctions
-  int disjunctions = 0;        // (obstacle, time) pairs: n_k per segment and the keyframes
-  int disjunctions_used = 0;   // given to the branch and bound: those some solution violated (lazy)
-  int rounds = 0;              // times pairs were added: at the start, then by node solutions (lazy)
+  std::string status;      // the branch and bound's: optimal, feasible, infeasible, no_solution
+  int n_c = 0;             // (7.9) continuous variables, 3 n_w n_p
+  double n_b = 0.0;        // (7.10) as printed in the thesis, n_w n_k Π_o n_f(o) (n_q = 1)
+  long face_binaries = 0;  // the big-M form's binaries (7.5): n_w n_k Σ_o n_f(o) — we branch on disjunctions
+  int disjunctions = 0;    // (obstacle, time) pairs: n_k per segment and the keyframes
+  int disjunctions_used = 0;  // given to the branch and bound: those some solution violated (lazy)
+  int rounds = 0;             // times pairs were added: at the start, then by node solutions (lazy)
   long nodes = 0;
   long qp_iterations = 0;
   int incumbents = 0;
@@ -126,24 +126,24 @@ struct ObstacleSearch {
 // at most (peak speed + obstacle speed) · spacing / 2, so no point of the trajectory is
 // closer than `lower_bound`.
 struct ClearanceReport {
-  std::string shape;           // "box" or "cylinder"
-  double clearance = 0.0;      // smallest sampled distance to any obstacle, m (0 in collision)
-  double lower_bound = 0.0;    // clearance − the motion between samples: certified
-  double time = 0.0;           // where the smallest clearance is
+  std::string shape;         // "box" or "cylinder"
+  double clearance = 0.0;    // smallest sampled distance to any obstacle, m (0 in collision)
+  double lower_bound = 0.0;  // clearance − the motion between samples: certified
+  double time = 0.0;         // where the smallest clearance is
   std::string obstacle;
   bool collision = false;
   double collision_time = 0.0;  // the first sampled collision
   std::string collision_obstacle;
   int samples = 0;
-  double spacing = 0.0;        // s
+  double spacing = 0.0;  // s
 };
 
 struct VehiclePlan {
   std::string id;
   std::string model;
   std::vector<PiecewisePolynomial> axes;  // x, y, z, yaw (index = Axis)
-  double cost = 0.0;      // Σ over x, y, z of ∫(d^{k_r}/dt^{k_r})², SI units
-  double yaw_cost = 0.0;  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
+  double cost = 0.0;                      // Σ over x, y, z of ∫(d^{k_r}/dt^{k_r})², SI units
+  double yaw_cost = 0.0;                  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
   ConstraintViolations constraint_violation;
   std::optional<SegmentTimeResult> segment_times;  // when the problem asked for it
   VehicleParameters parameters;                    // the problem's inline vehicle parameters
@@ -158,16 +158,16 @@ struct VehiclePlan {
 };
 
 struct SolveStatistics {
-  int variables = 0;          // over all vehicles and axes
+  int variables = 0;  // over all vehicles and axes
   int constraints = 0;
-  int factorizations = 0;     // KKT factorisations (axes sharing a pattern share one)
-  int refinement_steps = 0;   // the most any right-hand side needed
-  double kkt_residual = 0.0;  // worst ‖residual‖∞ in nondimensional units
-  int inequalities = 0;       // sampled inequality rows given to the QP solver
-  int active_constraints = 0; // of them, active at the optimum
-  int qp_iterations = 0;      // active-set changes (or interior-point iterations)
-  int reused_solutions = 0;   // axes mapped from a cached nondimensional solution (§6.2.2)
-  std::string qp_solver;      // "active_set" or "ipopt" when inequalities were solved
+  int factorizations = 0;      // KKT factorisations (axes sharing a pattern share one)
+  int refinement_steps = 0;    // the most any right-hand side needed
+  double kkt_residual = 0.0;   // worst ‖residual‖∞ in nondimensional units
+  int inequalities = 0;        // sampled inequality rows given to the QP solver
+  int active_constraints = 0;  // of them, active at the optimum
+  int qp_iterations = 0;       // active-set changes (or interior-point iterations)
+  int reused_solutions = 0;    // axes mapped from a cached nondimensional solution (§6.2.2)
+  std::string qp_solver;       // "active_set" or "ipopt" when inequalities were solved
 
   // Adds the counts of another solve (the worst residual and refinement count; its solver
   // name when it has one).
@@ -180,14 +180,15 @@ struct Plan {
   std::vector<ValidationError> errors;  // when kInvalid
   Basis basis;
   std::vector<VehiclePlan> vehicles;
-  double cost = 0.0;       // Σ over vehicles
+  double cost = 0.0;  // Σ over vehicles
   double yaw_cost = 0.0;
   double solve_time_s = 0.0;  // validation, construction, solve and mapping back
   SolveStatistics statistics;
 
   // A trajectory for every vehicle that meets every constraint (optimal, or with a gap).
   bool ok() const {
-    return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible || status == PlanStatus::kTimeout;
+    return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible ||
+           status == PlanStatus::kTimeout;
   }
   std::string brief() const;   // one line
   std::string report() const;  // a few lines per vehicle, for `snapplan plan`

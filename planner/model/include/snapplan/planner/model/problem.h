@@ -138,11 +138,13 @@ struct TimeOptimization {
 struct Obstacle {
   std::string id;
   geometry::ConvexPolytope shape;
-  std::array<double, 3> velocity{};  // m/s
+  std::array<double, 3> velocity{};                            // m/s
   std::vector<std::pair<double, std::array<double, 3>>> path;  // (t, offset m), times increasing
 
   std::array<double, 3> offset(double time) const;
-  geometry::ConvexPolytope at(double time) const { return shape.translated(Eigen::Vector3d(offset(time).data())); }
+  geometry::ConvexPolytope at(double time) const {
+    return shape.translated(Eigen::Vector3d(offset(time).data()));
+  }
 };
 
 // How obstacles are imposed (§7.2.4): the vehicle's position keeps out of every obstacle,
@@ -152,7 +154,7 @@ struct Obstacle {
 struct CollisionOptions {
   int steps_per_segment = 16;  // n_k
   bool overlap = true;
-  double margin = 0.05;        // m
+  double margin = 0.05;  // m
   // The clearance check (FCL) of the real shape: the vehicle's collision box, or the
   // tip-to-tip cylinder; samples close enough that the motion between them is at most
   // `check_resolution`.

@@ -30,19 +30,19 @@ inline constexpr double kGravity = 9.81;  // m/s², the thesis's g
 
 struct VehicleModel {
   std::string name;
-  double mass = 0.0;                      // kg
+  double mass = 0.0;                                  // kg
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // kg m², body axes x_B, y_B, z_B (2.2)
-  double arm_length = 0.0;                // L, m: rotor axis to centre
-  double thrust_coefficient = 0.0;        // k_F, N/rpm² (2.3)
-  double moment_coefficient = 0.0;        // k_M, N m/rpm² (2.4)
-  double motor_gain = 0.0;                // k_m, 1/s
-  double min_rotor_speed = 0.0;           // rpm
-  double max_rotor_speed = 0.0;           // rpm
-  std::array<double, 3> collision_box{};  // l_x, l_y, l_z, m (full lengths)
-  double max_tilt = 0.0;                  // rad, angle between z_B and z_W
-  double max_body_rate_xy = 0.0;          // rad/s, |(p, q)|
-  double max_yaw_rate = 0.0;              // rad/s, |r|
-  std::vector<std::string> estimated;     // names of the fields above that are estimates
+  double arm_length = 0.0;                            // L, m: rotor axis to centre
+  double thrust_coefficient = 0.0;                    // k_F, N/rpm² (2.3)
+  double moment_coefficient = 0.0;                    // k_M, N m/rpm² (2.4)
+  double motor_gain = 0.0;                            // k_m, 1/s
+  double min_rotor_speed = 0.0;                       // rpm
+  double max_rotor_speed = 0.0;                       // rpm
+  std::array<double, 3> collision_box{};              // l_x, l_y, l_z, m (full lengths)
+  double max_tilt = 0.0;                              // rad, angle between z_B and z_W
+  double max_body_rate_xy = 0.0;                      // rad/s, |(p, q)|
+  double max_yaw_rate = 0.0;                          // rad/s, |r|
+  std::vector<std::string> estimated;                 // names of the fields above that are estimates
 
   // Per-rotor thrust range from the rotor speed range: k_F ω² (2.3).
   double min_rotor_thrust() const { return thrust_coefficient * min_rotor_speed * min_rotor_speed; }

@@ -29,7 +29,9 @@ class BernsteinPolynomial {
 
   // dᵈx/dtᵈ of one segment as a function of u = (t − t_w)/T_w, degree n − 1.
   static BernsteinPolynomial from_segment(const PiecewisePolynomial& polynomial, int segment, int derivative);
-  static BernsteinPolynomial constant(double value) { return BernsteinPolynomial(Eigen::VectorXd::Constant(1, value)); }
+  static BernsteinPolynomial constant(double value) {
+    return BernsteinPolynomial(Eigen::VectorXd::Constant(1, value));
+  }
 
   int degree() const { return static_cast<int>(coefficients_.size()) - 1; }
   const Eigen::VectorXd& coefficients() const { return coefficients_; }

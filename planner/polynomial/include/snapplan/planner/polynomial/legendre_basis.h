@@ -55,7 +55,10 @@ class LegendreBasis {
 
   // e_i such that the d-th derivative of basis function i at a fixed τ is a constant times
   // T^{e_i − d}: k for the Legendre functions ((T/2)ᵏ Jᵏ L_p), j for the monomial sʲ.
-  int duration_power(int i) const { return i < coefficients_ - minimized_derivative_ ? minimized_derivative_ : i - (coefficients_ - minimized_derivative_); }
+  int duration_power(int i) const {
+    return i < coefficients_ - minimized_derivative_ ? minimized_derivative_
+                                                     : i - (coefficients_ - minimized_derivative_);
+  }
 
   // The diagonal of the cost Hessian of one segment: ∫(dᵏx/dtᵏ)² = cᵀ diag(w) c, with
   // w_p = T/(2p+1) for the Legendre functions and 0 for the k monomials.
