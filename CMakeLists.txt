@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-# C is enabled for the C99 code that Cyclone DDS's idlc generates (see DEPENDENCIES.md).
+# C is enabled for the C99 code that Cyclone DDS's idlc generates (docs/dependencies.md).
 project(snapplan VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -28,6 +28,9 @@ add_subdirectory(idl)
 add_subdirectory(server)
 add_subdirectory(client)
 
+if(SNAPPLAN_BUILD_TESTS OR SNAPPLAN_BUILD_BENCHMARKS)
+  add_subdirectory(tests/support)
+endif()
 if(SNAPPLAN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

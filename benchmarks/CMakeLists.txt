@@ -3,8 +3,7 @@ find_package(benchmark REQUIRED)
 # snapplan_add_benchmark(name source...) — a Google Benchmark executable.
 function(snapplan_add_benchmark name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE snapplan_planner benchmark::benchmark)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE snapplan_test_support benchmark::benchmark)
   snapplan_set_warnings(${name})
 endfunction()
 

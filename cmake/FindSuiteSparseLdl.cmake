@@ -1,5 +1,5 @@
 # SuiteSparse 5.12 on Debian ships neither a CMake config nor a .pc file
-# (DEPENDENCIES.md): find the headers and the libraries we use (LDL, AMD) by hand.
+# (docs/dependencies.md): find the headers and the libraries we use (LDL, AMD) by hand.
 find_path(SuiteSparseLdl_INCLUDE_DIR ldl.h PATH_SUFFIXES suitesparse)
 find_library(SuiteSparseLdl_LDL_LIBRARY ldl)
 find_library(SuiteSparseLdl_AMD_LIBRARY amd)

@@ -1,53 +1,71 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Where a test goes: tests/<folder>/test_<file>.cpp tests <folder>/…/<file>.{h,cpp} (e.g.
+# tests/planner/model/test_validation.cpp tests planner/model/src/validation.cpp); a
+# program's end-to-end tests are named after the program (tests/server/test_snapplan_server.cpp);
+# problems, references and helpers that several tests share live in tests/support/.
+
 # snapplan_add_test(name source...) — one GoogleTest executable, its cases registered in CTest.
 function(snapplan_add_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE snapplan_planner GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/benchmarks)
+  target_link_libraries(${name} PRIVATE snapplan_test_support GTest::gtest_main)
   snapplan_set_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-snapplan_add_test(test_legendre_basis test_legendre_basis.cpp)
-snapplan_add_test(test_equality_qp test_equality_qp.cpp)
-snapplan_add_test(test_dual_active_set_qp test_dual_active_set_qp.cpp)
-snapplan_add_test(test_branch_and_bound test_branch_and_bound.cpp)
-snapplan_add_test(test_ipopt_qp test_ipopt_qp.cpp)
-snapplan_add_test(test_slsqp test_slsqp.cpp)
-snapplan_add_test(test_flatness test_flatness.cpp)
-snapplan_add_test(test_feasibility test_feasibility.cpp)
-snapplan_add_test(test_flight_simulator test_flight_simulator.cpp)
-snapplan_add_test(test_min_snap test_min_snap.cpp reference_min_snap.cpp)
-snapplan_add_test(test_corridors test_corridors.cpp)
-snapplan_add_test(test_obstacles test_obstacles.cpp reference_obstacles.cpp reference_min_snap.cpp)
+snapplan_add_test(test_equality_qp solvers/test_equality_qp.cpp)
+snapplan_add_test(test_dual_active_set_qp solvers/test_dual_active_set_qp.cpp)
+snapplan_add_test(test_branch_and_bound solvers/test_branch_and_bound.cpp)
+snapplan_add_test(test_ipopt_qp solvers/test_ipopt_qp.cpp)
+snapplan_add_test(test_slsqp solvers/test_slsqp.cpp)
+snapplan_add_test(test_convex_polytope geometry/test_convex_polytope.cpp)
+snapplan_add_test(test_clearance geometry/test_clearance.cpp)
+snapplan_add_test(test_legendre_basis planner/polynomial/test_legendre_basis.cpp)
+snapplan_add_test(test_polynomial_scaling planner/polynomial/test_polynomial_scaling.cpp)
+snapplan_add_test(test_validation planner/model/test_validation.cpp)
+snapplan_add_test(test_vehicle_model planner/model/test_vehicle_model.cpp)
+snapplan_add_test(test_nondimensional planner/formulation/test_nondimensional.cpp)
+snapplan_add_test(test_inequality_constraints planner/formulation/test_inequality_constraints.cpp)
+snapplan_add_test(test_flatness planner/analysis/test_flatness.cpp)
+snapplan_add_test(test_feasibility planner/analysis/test_feasibility.cpp)
+snapplan_add_test(test_flight_simulator planner/analysis/test_flight_simulator.cpp)
+snapplan_add_test(test_problem_file planner/io/test_problem_file.cpp)
+snapplan_add_test(test_plan_file planner/io/test_plan_file.cpp)
+target_compile_definitions(test_plan_file PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+snapplan_add_test(test_sampling planner/io/test_sampling.cpp)
+# json_fields is internal to planner/io: its test reads the private header.
+snapplan_add_test(test_json_fields planner/io/test_json_fields.cpp)
+target_include_directories(test_json_fields PRIVATE ${PROJECT_SOURCE_DIR}/planner/io/src)
+target_link_libraries(test_json_fields PRIVATE nlohmann_json::nlohmann_json)
+snapplan_add_test(test_keyframe_planner planner/test_keyframe_planner.cpp)
+snapplan_add_test(test_segment_times planner/test_segment_times.cpp)
+snapplan_add_test(test_obstacle_avoidance planner/test_obstacle_avoidance.cpp)
 # Bonmin (COIN-OR MINLP) is a reference in this test only, never a dependency of the product.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BONMIN REQUIRED IMPORTED_TARGET bonmin)
-snapplan_add_test(test_obstacles_bonmin test_obstacles_bonmin.cpp reference_obstacles.cpp reference_min_snap.cpp)
-target_link_libraries(test_obstacles_bonmin PRIVATE PkgConfig::BONMIN)
-snapplan_add_test(test_segment_times test_segment_times.cpp)
-snapplan_add_test(test_problem_file test_problem_file.cpp)
-snapplan_add_test(test_plan_file test_plan_file.cpp)
-target_compile_definitions(test_plan_file PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
-snapplan_add_test(test_geometry test_geometry.cpp)
-snapplan_add_test(test_messages test_messages.cpp)
+snapplan_add_test(test_obstacle_avoidance_bonmin planner/test_obstacle_avoidance_bonmin.cpp)
+target_link_libraries(test_obstacle_avoidance_bonmin PRIVATE PkgConfig::BONMIN)
+snapplan_add_test(test_messages idl/test_messages.cpp)
+target_link_libraries(test_messages PRIVATE snapplan_messages)
+target_compile_definitions(test_messages PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
+# The layering of the code: includes run one way (scripts/check-includes.py).
+add_test(NAME layout.includes_run_one_way COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-includes.py)
+
 # The service, with a real snapplan-server process (loopback-only DDS). Its cases share one
 # server: they run in one CTest test, in order.
-add_executable(test_service test_service.cpp)
+add_executable(test_service server/test_snapplan_server.cpp)
 target_link_libraries(test_service PRIVATE snapplan_client nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
-target_include_directories(test_service PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
+target_link_libraries(test_service PRIVATE snapplan_test_support)
 snapplan_set_warnings(test_service)
 target_compile_definitions(test_service PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
-                                                SNAPPLAN_PROBLEMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/problems"
+                                                SNAPPLAN_PROBLEMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/support/problems"
                                                 SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>"
                                                 SNAPPLAN_CLI_PATH="$<TARGET_FILE:snapplan>")
 add_dependencies(test_service snapplan-server snapplan)
 add_test(NAME service.real_processes COMMAND test_service)
 set_tests_properties(service.real_processes PROPERTIES TIMEOUT 300)
-target_link_libraries(test_messages PRIVATE snapplan_messages)
-target_compile_definitions(test_messages PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
 # Every example problem plans from the command line (the README's examples included).
 file(GLOB example_problems CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
@@ -76,7 +94,7 @@ foreach(problem ${example_problems})
   list(APPEND example_plans ${CMAKE_CURRENT_BINARY_DIR}/${stem}.plan.json)
 endforeach()
 add_test(NAME schemas.match_examples_and_plans
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_schemas.py ${PROJECT_SOURCE_DIR}/schema
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/client/cli/check_schemas.py ${PROJECT_SOURCE_DIR}/schema
                  ${example_problems} --plans ${example_plans})
 foreach(problem ${example_problems})
   get_filename_component(stem ${problem} NAME_WE)
@@ -87,14 +105,14 @@ endforeach()
 function(snapplan_add_rejection_test name expect)
   add_test(NAME cli.rejects.${name}
            COMMAND ${CMAKE_COMMAND} -DSNAPPLAN=$<TARGET_FILE:snapplan> "-DARGS=${ARGN}" "-DEXPECT=${expect}"
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_rejection.cmake)
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/client/cli/expect_rejection.cmake)
 endfunction()
 snapplan_add_rejection_test(decreasing_times "vehicles[0].keyframes[2].t"
-                            plan ${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/decreasing_times.json -o -)
+                            plan ${CMAKE_CURRENT_SOURCE_DIR}/support/bad_problems/decreasing_times.json -o -)
 snapplan_add_rejection_test(unknown_model "vehicles[0].model"
-                            plan ${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/unknown_model.json -o -)
+                            plan ${CMAKE_CURRENT_SOURCE_DIR}/support/bad_problems/unknown_model.json -o -)
 snapplan_add_rejection_test(invalid_on_validate "vehicles[0].model"
-                            validate ${CMAKE_CURRENT_SOURCE_DIR}/bad_problems/unknown_model.json)
+                            validate ${CMAKE_CURRENT_SOURCE_DIR}/support/bad_problems/unknown_model.json)
 snapplan_add_rejection_test(problem_as_plan "unknown field"
                             sample ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
 snapplan_add_rejection_test(absurd_sample_rate "--rate"
@@ -126,11 +144,11 @@ add_test(NAME cli.fly.example
 set_tests_properties(cli.fly.example PROPERTIES DEPENDS example.three_hoops.plan
                      PASS_REGULAR_EXPRESSION "position error: RMSE [0-9.e-]+ cm")
 snapplan_add_rejection_test(fly_negative_mass "parameters.mass"
-                            fly ${CMAKE_CURRENT_SOURCE_DIR}/bad_plans/negative_mass.plan.json)
+                            fly ${CMAKE_CURRENT_SOURCE_DIR}/support/bad_plans/negative_mass.plan.json)
 
 # A plan that clips an obstacle between its steps is reported, never returned as a plan.
 add_test(NAME cli.plan.collision
-         COMMAND snapplan plan ${CMAKE_CURRENT_SOURCE_DIR}/problems/clipped_wall.json
+         COMMAND snapplan plan ${CMAKE_CURRENT_SOURCE_DIR}/support/problems/clipped_wall.json
                  -o ${CMAKE_CURRENT_BINARY_DIR}/clipped_wall.plan.json)
 set_tests_properties(cli.plan.collision PROPERTIES
                      PASS_REGULAR_EXPRESSION "collision: vehicle \"quad\" collides with obstacle \"wall\" at t = ")

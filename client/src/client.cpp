@@ -161,7 +161,7 @@ bool Client::drive(Call& call, Clock::time_point now, CallResult& ended) {
     if (!next.empty()) call.tried.push_back(next);
     call.attempt_end = now + call.options.attempt_timeout;
   }
-  // Both directions matched before a send (DEPENDENCIES.md: an early reply is lost).
+  // Both directions matched before a send (docs/dependencies.md: an early reply is lost).
   const bool matched = idl::wait_for_readers(requests_.get(), 1, std::chrono::milliseconds(0)) &&
                        idl::wait_for_writers(replies_.get(), 1, std::chrono::milliseconds(0));
   if (matched && now >= call.next_send) {

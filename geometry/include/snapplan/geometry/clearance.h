@@ -8,7 +8,7 @@
 // Obstacles are bounded convex polytopes (FCL boxes when they are boxes, FCL convex hulls
 // otherwise), translated for moving obstacles.
 //
-// FCL use (DEPENDENCIES.md): collide() first; distance() only for separated pairs and with
+// FCL use (docs/dependencies.md): collide() first; distance() only for separated pairs and with
 // the GST_INDEP solver (the default GJK gives wrong box distances; signed distance on
 // penetrating shapes aborts in Debian's build).
 #include "snapplan/geometry/convex_polytope.h"

@@ -2,7 +2,7 @@
 // Small RAII types over Cyclone DDS 0.10's C API (Debian ships no C++ binding), shared by
 // the server and the client, and the service's topics.
 //
-// Loopback only, always (DEPENDENCIES.md): unless the user set CYCLONEDDS_URI, every
+// Loopback only, always (docs/dependencies.md): unless the user set CYCLONEDDS_URI, every
 // participant we open lives in a domain created with kLoopbackConfig — the `lo` interface,
 // no multicast, 127.0.0.1 as the only peer.
 #include "snapplan.h"  // generated
@@ -74,7 +74,7 @@ struct ServerView {
 };
 
 // Waits until `writer` has at least `readers` matched readers (a reply written before the
-// peer's reader matched can be lost, DEPENDENCIES.md); false on timeout.
+// peer's reader matched can be lost, docs/dependencies.md); false on timeout.
 bool wait_for_readers(dds_entity_t writer, uint32_t readers, std::chrono::milliseconds timeout);
 bool wait_for_writers(dds_entity_t reader, uint32_t writers, std::chrono::milliseconds timeout);
 

@@ -4,7 +4,7 @@
 // selectable with `snapplan plan --solver ipopt`.
 //
 // Debian's Ipopt 3.11 uses sequential MUMPS, which is not thread-safe: every call takes one
-// process-wide mutex (DEPENDENCIES.md).
+// process-wide mutex (docs/dependencies.md).
 #include "snapplan/solvers/dual_active_set_qp.h"
 #include "snapplan/solvers/equality_qp.h"
 

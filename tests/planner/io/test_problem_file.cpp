@@ -1,10 +1,7 @@
 // Problem files: defaults, and every class of bad input rejected with its JSON path.
 #include "snapplan/planner/io/problem_file.h"
-#include "snapplan/planner/model/validation.h"
 
 #include <gtest/gtest.h>
-
-#include <cmath>
 
 namespace snapplan::planner {
 namespace {
@@ -162,26 +159,6 @@ INSTANTIATE_TEST_SUITE_P(
                 R"([{"id": "a", "keyframes": [{"t": 0, "position": [0,0,1], "velocity": [null,null,null], "acceleration": [null,null,null], "jerk": [null,null,null]}, {"t": 2, "position": [1,0,1], "velocity": [null,null,null], "acceleration": [null,null,null], "jerk": [null,null,null]}]}])"),
             "vehicles[0].keyframes", "underdetermined"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
-
-// In-memory problems get the same semantic checks, including non-finite numbers.
-TEST(ProblemValidation, NonFiniteValuesInCode) {
-  ProblemReadResult read = read_problem_text(kGood);
-  ASSERT_TRUE(read.problem);
-  Problem problem = *read.problem;
-  problem.vehicles[0].keyframes[1].fixed[2][1] = std::nan("");
-  problem.vehicles[0].keyframes[2].time = INFINITY;
-  const auto errors = validate(problem);
-  ASSERT_EQ(errors.size(), 2u);
-  EXPECT_EQ(errors[0].path, "vehicles[0].keyframes[1]");
-  EXPECT_NE(errors[0].reason.find("not finite"), std::string::npos) << errors[0].reason;
-  EXPECT_EQ(errors[1].path, "vehicles[0].keyframes[2].t");
-}
-
-TEST(ProblemValidation, ReportsEveryErrorNotJustTheFirst) {
-  const auto read = read_problem_text(with_vehicles(
-      R"([{"id": "", "model": "nope", "keyframes": [{"t": 0, "position": [0,0,1]}]}, {"id": "b", "keyframes": []}])"));
-  EXPECT_GE(read.errors.size(), 4u);
-}
 
 }  // namespace
 }  // namespace snapplan::planner

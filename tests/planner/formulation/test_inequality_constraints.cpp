@@ -102,7 +102,7 @@ TEST(Corridors, ViolationReportSurvivesFilesAndScaling) {
   EXPECT_NE(slower.message.find("derivative bounds were not re-checked"), std::string::npos);
 }
 
-// Three hoops (benchmarks/scenarios.h).
+// Three hoops (tests/support/scenarios.h).
 TEST(Corridors, ThreeHoopsAgreesWithIpopt) {
   const Problem problem = three_hoops();
   const Plan ours = plan_keyframes(problem);

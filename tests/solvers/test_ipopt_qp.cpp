@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 namespace snapplan::solvers {
@@ -31,8 +32,18 @@ TEST(IpoptQp, AgreesWithDualActiveSetOnRandomProblems) {
   EXPECT_GT(active, 40);  // the family binds constraints: more than one active per problem
 }
 
+// x₀ ≤ −1 and x₀ ≥ 1: both solvers say infeasible, and no point Ipopt ends at can violate
+// the bounds by less than 1 (the best compromise, x₀ = 0, misses each by exactly 1).
 TEST(IpoptQp, ReportsInfeasibility) {
-  EXPECT_EQ(solve_with_ipopt(testing::contradictory_bounds_qp()).status, QpStatus::kInfeasible);
+  const DenseQp qp = testing::contradictory_bounds_qp();
+  const QpResult ipopt = solve_with_ipopt(qp);
+  EXPECT_EQ(ipopt.status, QpStatus::kInfeasible);
+  EXPECT_FALSE(ipopt.optimal());
+  EXPECT_EQ(ipopt.message, "Ipopt detected local infeasibility");
+  ASSERT_EQ(ipopt.primal.size(), 2);
+  EXPECT_GE(std::max(ipopt.primal[0] + 1.0, 1.0 - ipopt.primal[0]), 1.0 - 1e-9);
+  DualActiveSetQp ours;
+  EXPECT_EQ(ours.solve(qp).status, QpStatus::kInfeasible);
 }
 
 }  // namespace

@@ -474,7 +474,7 @@ TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
     EXPECT_EQ(last.axes[axis].coefficients(0), final_reply.plan->vehicles[0].axes[axis].coefficients(0));
 }
 
-// A long obstacle search (tests/problems/forest.json: 300 pillars, many seconds to prove)
+// A long obstacle search (tests/support/problems/forest.json: 300 pillars, many seconds to prove)
 // with a 1 s deadline replies with its best plan by the deadline plus a stated slack of
 // 0.75 s (release builds): a node QP takes milliseconds, the setup 50 ms and
 // the FCL check and feasibility report after the search 80 ms; the rest covers the reply and
@@ -600,7 +600,7 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
   EXPECT_EQ(std::count_if(results.begin(), results.end(), planned), 1600);
   EXPECT_NE(read_text(dir + "/b.log").find("request pair-"), std::string::npos);  // b joined and served
 
-  // kill -9 mid-request: a-server is planning tests/problems/pillars.json (about 0.5 s of
+  // kill -9 mid-request: a-server is planning tests/support/problems/pillars.json (about 0.5 s of
   // search; its first incumbent came) when it dies; the call addressed to it reports a timeout, and the retry
   // with the same request id, to any server, is planned by b-server.
   const planner::Problem pillars =

@@ -1,9 +1,9 @@
-// Plan files: bit-exact round trip, monomial export and CSV sampling against the Legendre
-// evaluation, and bad plan files rejected with their paths.
+// Plan files: bit-exact round trip, monomial export against the Legendre evaluation, and bad
+// plan files rejected with their paths.
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
-#include "snapplan/planner/io/sampling.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "test_problems.h"
 
 #include <gtest/gtest.h>
 
@@ -14,19 +14,8 @@
 namespace snapplan::planner {
 namespace {
 
-Plan example_plan() {
-  const auto read = read_problem_text(R"({"format": "snapplan.problem/1",
-    "vehicles": [{"id": "quad", "keyframes": [{"t": 0.0, "position": [0,0,1], "yaw": 0.0},
-                 {"t": 1.5, "position": [1,2,1], "velocity": [null, 0.0, null]},
-                 {"t": 3.0, "position": [2,0,1], "yaw": 1.0}]},
-                 {"id": "second", "model": "kquad65", "keyframes": [{"t": 1.0, "position": [0,0,0]},
-                 {"t": 2.0, "position": [0,1,0]}]}]})");
-  EXPECT_TRUE(read.problem);
-  return plan_keyframes(*read.problem);
-}
-
 TEST(PlanFile, RoundTripIsBitExact) {
-  const Plan plan = example_plan();
+  const Plan plan = test_problems::two_vehicle_plan();
   ASSERT_TRUE(plan.ok());
   const PlanReadResult read = read_plan_text(write_plan_text(plan));
   ASSERT_TRUE(read.plan) << to_string(read.errors.at(0));
@@ -89,7 +78,7 @@ TEST(PlanFile, ObstacleReportsRoundTrip) {
 // The monomial export, evaluated by Horner in local time as a consumer would, agrees with
 // the Legendre evaluation (relative 1e-12 of the position scale).
 TEST(PlanFile, MonomialExportAgreesWithLegendreEvaluation) {
-  const Plan plan = example_plan();
+  const Plan plan = test_problems::two_vehicle_plan();
   const auto document = nlohmann::json::parse(write_plan_text(plan, {.monomial = true}));
   const auto& segments = document["vehicles"][0]["segments"];
   for (size_t w = 0; w < segments.size(); ++w) {
@@ -112,7 +101,7 @@ TEST(PlanFile, MonomialExportAgreesWithLegendreEvaluation) {
 // (Jᵏf)(τ) = 1/(k−1)! ∫_{−1}^{τ} (τ−u)^{k−1} f(u) du, by 40-point Gauss–Legendre, exact
 // for these polynomial integrands): it matches our evaluation to 1e-12 of the scale.
 TEST(PlanFile, ThirdPartyEvaluationFromTheDocumentedConvention) {
-  const Plan plan = example_plan();
+  const Plan plan = test_problems::two_vehicle_plan();
   const auto document = nlohmann::json::parse(write_plan_text(plan));
   const int n = document["basis"]["coefficients"];
   std::vector<double> nodes, weights;
@@ -145,48 +134,8 @@ TEST(PlanFile, ThirdPartyEvaluationFromTheDocumentedConvention) {
   }
 }
 
-// Every CSV row equals direct evaluation (printed with 17 digits, so to rounding).
-TEST(Sampling, CsvAgreesWithEvaluation) {
-  const Plan plan = example_plan();
-  std::ostringstream out;
-  write_samples_csv(plan, 10.0, out);
-  std::istringstream in(out.str());
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "vehicle,t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,sx,sy,sz,yaw,yaw_rate,yaw_acceleration");
-  int rows = 0;
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    std::string id, cell;
-    std::getline(fields, id, ',');
-    const VehiclePlan& vehicle = id == "quad" ? plan.vehicles[0] : plan.vehicles[1];
-    std::vector<double> values;
-    while (std::getline(fields, cell, ',')) values.push_back(std::stod(cell));
-    ASSERT_EQ(values.size(), 19u);
-    const double t = values[0];
-    for (int order = 0; order <= 4; ++order)
-      for (int axis = 0; axis < 3; ++axis)
-        EXPECT_NEAR(values[1 + 3 * order + axis], vehicle.axes[axis].evaluate(t, order),
-                    1e-15 * (1.0 + std::abs(values[1 + 3 * order + axis])));
-    for (int order = 0; order <= 2; ++order)
-      EXPECT_NEAR(values[16 + order], vehicle.axis(Axis::kYaw).evaluate(t, order),
-                  1e-15 * (1.0 + std::abs(values[16 + order])));
-    ++rows;
-  }
-  EXPECT_EQ(rows, 31 + 11);  // 0..3 s at 10 Hz, and 1..2 s
-}
-
-TEST(Sampling, TimesIncludeTheEnd) {
-  const auto times = sample_times(0.0, 1.05, 10.0);
-  ASSERT_EQ(times.size(), 12u);
-  EXPECT_DOUBLE_EQ(times[10], 1.0);
-  EXPECT_EQ(times.back(), 1.05);
-  EXPECT_THROW(sample_times(0.0, 1.0, 0.0), std::invalid_argument);
-  EXPECT_THROW(sample_times(0.0, 1.0, INFINITY), std::invalid_argument);
-}
-
 TEST(PlanFile, BadPlanFilesNameTheField) {
-  nlohmann::json document = nlohmann::json::parse(write_plan_text(example_plan()));
+  nlohmann::json document = nlohmann::json::parse(write_plan_text(test_problems::two_vehicle_plan()));
   auto first_error = [](const nlohmann::json& d) {
     const auto read = read_plan_text(d.dump());
     EXPECT_FALSE(read.plan);

@@ -1,0 +1,58 @@
+// Validation of in-memory problems (model/validation.h): the semantic rules, with every
+// error named by its JSON path, as for a file.
+#include "snapplan/planner/model/validation.h"
+
+#include "snapplan/planner/io/problem_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace snapplan::planner {
+namespace {
+
+const char* kGood = R"({"format": "snapplan.problem/1",
+ "basis": {"coefficients": 10, "minimize_derivative": 4},
+ "vehicles": [{"id": "quad", "model": "hummingbird",
+   "keyframes": [{"t": 0.0, "position": [0,0,1], "yaw": 0.0},
+                 {"t": 1.5, "position": [1,2,1], "velocity": [null, 0.0, null]},
+                 {"t": 3.0, "position": [2,0,1], "yaw": 1.0}]}]})";
+
+std::string with_vehicles(const std::string& vehicles) {
+  return R"({"format": "snapplan.problem/1", "vehicles": )" + vehicles + "}";
+}
+
+// In-memory problems get the same semantic checks, including non-finite numbers.
+TEST(ProblemValidation, NonFiniteValuesInCode) {
+  ProblemReadResult read = read_problem_text(kGood);
+  ASSERT_TRUE(read.problem);
+  Problem problem = *read.problem;
+  problem.vehicles[0].keyframes[1].fixed[2][1] = std::nan("");
+  problem.vehicles[0].keyframes[2].time = INFINITY;
+  const auto errors = validate(problem);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_EQ(errors[0].path, "vehicles[0].keyframes[1]");
+  EXPECT_NE(errors[0].reason.find("not finite"), std::string::npos) << errors[0].reason;
+  EXPECT_EQ(errors[1].path, "vehicles[0].keyframes[2].t");
+}
+
+TEST(ProblemValidation, ReportsEveryErrorNotJustTheFirst) {
+  const auto read = read_problem_text(with_vehicles(
+      R"([{"id": "", "model": "nope", "keyframes": [{"t": 0, "position": [0,0,1]}]}, {"id": "b", "keyframes": []}])"));
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"vehicles[0].id", "must be a non-empty string"},
+      {"vehicles[0].model", "unknown vehicle model \"nope\" (known: hummingbird, kquad65, kquad1000)"},
+      {"vehicles[0].keyframes", "needs at least two keyframes, got 1"},
+      {"vehicles[1].keyframes", "needs at least two keyframes, got 0"}};
+  ASSERT_EQ(read.errors.size(), expected.size());
+  for (size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(read.errors[i].path, expected[i].first);
+    EXPECT_EQ(read.errors[i].reason, expected[i].second);
+  }
+}
+
+}  // namespace
+}  // namespace snapplan::planner
