@@ -26,6 +26,7 @@
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/server/request_book.h"
 
 #include <CLI/CLI.hpp>
 
@@ -52,58 +53,26 @@
 namespace {
 
 using namespace snapplan;
-using Clock = std::chrono::steady_clock;
+using server::Clock;
+using server::FinalReply;
 
 std::atomic<bool> stop_requested{false};
 extern "C" void on_signal(int) { stop_requested = true; }
-
-struct Job {
-  std::string key;  // client id + '\n' + request id
-  std::string request_id, client_id;
-  planner::Problem problem;
-  std::string size;  // for the log
-  int priority = 0;
-  bool stream = false, include_plan_file = false, skip_feasibility = false;
-  Clock::time_point received, deadline;
-  long sequence = 0;
-};
-
-// Higher priority first, then the earlier deadline, then arrival order.
-bool runs_before(const Job& a, const Job& b) {
-  if (a.priority != b.priority) return a.priority > b.priority;
-  if (a.deadline != b.deadline) return a.deadline < b.deadline;
-  return a.sequence < b.sequence;
-}
 
 struct Options {
   uint32_t domain = 0;
   std::string server_id;
   int workers = 2;
-  int queue = 64;
-  double default_deadline_s = 10.0;
-  double max_deadline_s = 60.0;
-  int max_keyframes = 100000;  // over all vehicles
-  int max_obstacles = 1000;
-  // Final replies kept for repeated request ids: the newest this many (a client repeats an id
-  // within its call's timeout; the bound keeps memory flat however long the server runs).
-  int remember = 1000;
+  server::ServiceLimits limits;
 };
 
-// What a final reply is made of (kept for repeated request ids).
-struct Stored {
-  std::string client_id, request_id, size;
-  int status = 0;
-  planner::Plan plan;
-  double queue_time_s = 0.0;
-  int incumbents = 0;  // intermediate replies sent before it
-  bool include_plan_file = false;
-  double run_time_s = 0.0;  // in a worker
-};
-
+// The DDS side of the service: readers and writers, the intake loop, the workers and the
+// status. Every decision about requests is the RequestBook's (server/request_book.h).
 class Server {
  public:
   explicit Server(Options options)
       : options_(std::move(options)),
+        book_(options_.limits),
         participant_(options_.domain),
         topics_(participant_),
         requests_(idl::create_reader(participant_, topics_.request.get())),
@@ -115,7 +84,7 @@ class Server {
   int run() {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
     std::cerr << "snapplan-server " << options_.server_id << ": domain " << options_.domain << ", "
-              << options_.workers << " workers, queue " << options_.queue << "\n";
+              << options_.workers << " workers, queue " << options_.limits.queue << "\n";
     // Woken by data on the request or cancel reader (or every 20 ms, for the status and the
     // stop flag): no polling delay on a request. The status goes out every second, and
     // within 20 ms of a change of load or queue length (clients choose by it).
@@ -127,13 +96,15 @@ class Server {
     while (!stop_requested) {
       take_requests();
       take_cancels();
-      if (Clock::now() >= next_status || load_changed()) {
+      if (Clock::now() >= next_status || book_.load_changed()) {
         publish_status();
         next_status = Clock::now() + std::chrono::seconds(1);
       }
       dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(20));
     }
-    shut_down();
+    book_.stop();  // workers drain the queue with `cancelled` replies, then stop
+    for (std::thread& worker : workers_) worker.join();
+    std::cerr << "snapplan-server " << options_.server_id << ": stopped\n";
     return 0;
   }
 
@@ -154,177 +125,120 @@ class Server {
       try {
         accept(request);
       } catch (const std::exception& e) {  // a defect in intake: answer it, log it, serve the next request
-        planner::Plan failed;
-        failed.status = planner::PlanStatus::kSolverFailed;
-        failed.message = std::string("internal error (please report): ") + e.what();
-        const std::string client_id = request.client_id ? request.client_id : "";
-        const std::string request_id = request.request_id ? request.request_id : "";
-        finish(client_id + '\n' + request_id, {client_id, request_id, "intake failed",
-                                               static_cast<int>(failed.status), failed, 0.0, 0, false});
+        FinalReply failed =
+            server::reply_to(text(request.client_id), text(request.request_id), "intake failed");
+        failed.plan.status = planner::PlanStatus::kSolverFailed;
+        failed.plan.message = std::string("internal error (please report): ") + e.what();
+        failed.status = idl::reply_status(failed.plan.status);
+        finish(failed.client_id + '\n' + failed.request_id, std::move(failed));
       }
     });
   }
 
+  static std::string text(const char* value) { return value ? value : ""; }
+
   void accept(const snapplan_msg_PlanRequest& request) {
     const auto received = Clock::now();
-    const std::string request_id = request.request_id ? request.request_id : "";
-    const std::string client_id = request.client_id ? request.client_id : "";
-    const std::string key = client_id + '\n' + request_id;
-    {
-      std::lock_guard lock(mutex_);
-      if (const auto done = finished_.find(key);
-          done != finished_.end()) {  // idempotent: the same final reply
-        send(done->second);
-        return;
-      }
-      if (pending_.count(key)) return;  // queued or running: its final reply is coming
-    }
-    size_t keyframes = 0;
+    server::RequestSummary summary{text(request.request_id), request.deadline_s, request.vehicles._length, 0,
+                                   request.obstacles._length};
     for (uint32_t v = 0; v < request.vehicles._length; ++v)
-      keyframes += request.vehicles._buffer[v].keyframes._length;
-    const std::string size = std::to_string(request.vehicles._length) + " vehicle(s), " +
-                             std::to_string(keyframes) + " keyframe(s), " +
-                             std::to_string(request.obstacles._length) + " obstacle(s)";
-    auto refuse = [&](const std::string& message, std::vector<planner::ValidationError> errors) {
-      planner::Plan plan;
-      plan.status = planner::PlanStatus::kInvalid;
-      plan.message = message;
-      plan.errors = std::move(errors);
-      finish(key, {client_id, request_id, size, static_cast<int>(plan.status), plan, 0.0, 0,
-                   request.include_plan_file});
+      summary.keyframes += request.vehicles._buffer[v].keyframes._length;
+    const std::string client_id = text(request.client_id);
+    const std::string key = client_id + '\n' + summary.request_id;
+    std::optional<FinalReply> stored;
+    switch (book_.admit(key, &stored)) {
+      case server::RequestBook::Admission::kRepeat:
+        return send(*stored);
+      case server::RequestBook::Admission::kInProgress:
+        return;  // its final reply is coming
+      case server::RequestBook::Admission::kNew:
+        break;
+    }
+    FinalReply reply = server::reply_to(client_id, summary.request_id, summary.size());
+    reply.include_plan_file = request.include_plan_file;
+    auto refuse = [&](std::string message, std::vector<planner::ValidationError> errors) {
+      reply.plan.status = planner::PlanStatus::kInvalid;
+      reply.plan.message = std::move(message);
+      reply.plan.errors = std::move(errors);
+      reply.status = idl::reply_status(reply.plan.status);
+      finish(key, std::move(reply));
     };
-    if (request_id.empty())
-      return refuse("a request needs a request_id", {{"request_id", "must not be empty"}});
-    if (!(request.deadline_s >= 0.0) || request.deadline_s > options_.max_deadline_s)
-      return refuse("bad deadline", {{"deadline_s", "must be from 0 (the server's default) to " +
-                                                        std::to_string(options_.max_deadline_s) + " s, got " +
-                                                        std::to_string(request.deadline_s)}});
-    if (keyframes > static_cast<size_t>(options_.max_keyframes) ||
-        request.obstacles._length > static_cast<uint32_t>(options_.max_obstacles))
-      return refuse("request too large", {{"vehicles", std::to_string(keyframes) + " keyframes and " +
-                                                           std::to_string(request.obstacles._length) +
-                                                           " obstacles; this server takes at most " +
-                                                           std::to_string(options_.max_keyframes) + " and " +
-                                                           std::to_string(options_.max_obstacles)}});
+    if (std::optional<server::Refusal> refused = server::refusal(summary, options_.limits))
+      return refuse(std::move(refused->message), std::move(refused->errors));
     idl::RequestReadResult read = idl::read_request(request);
     if (!read.problem)
       return refuse(std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
-    Job job{key,
-            request_id,
-            client_id,
-            std::move(*read.problem),
-            size,
-            request.priority,
-            request.stream,
-            request.include_plan_file,
-            request.skip_feasibility,
-            received,
-            received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                           request.deadline_s > 0 ? request.deadline_s : options_.default_deadline_s)),
-            sequence_++};
-    std::unique_lock lock(mutex_);
-    if (static_cast<int>(queue_.size()) >= options_.queue) {
-      planner::Plan plan;
-      plan.message =
-          "the server's queue is full (" + std::to_string(options_.queue) + "): try again or another server";
-      const Stored refused{client_id, request_id, size, idl::kStatusOverloaded, plan, 0.0, 0, false};
-      log(refused);
-      lock.unlock();
-      return send(refused);  // not stored: a repeat later may find room
+    server::Job job{key,
+                    summary.request_id,
+                    client_id,
+                    std::move(*read.problem),
+                    reply.size,
+                    request.priority,
+                    request.stream,
+                    request.include_plan_file,
+                    request.skip_feasibility,
+                    received,
+                    server::deadline(received, request.deadline_s, options_.limits)};
+    if (!book_.enqueue(std::move(job))) {  // not stored: a repeat later may find room
+      FinalReply overloaded = server::reply_to(client_id, summary.request_id, reply.size);
+      overloaded.status = idl::ReplyStatus::kOverloaded;
+      overloaded.plan.message = "the server's queue is full (" + std::to_string(options_.limits.queue) +
+                                "): try again or another server";
+      book_.answer(overloaded, log, [this](const FinalReply& r) { send(r); });
     }
-    pending_.insert(key);
-    queue_.push_back(std::move(job));
-    std::push_heap(queue_.begin(), queue_.end(),
-                   [](const Job& a, const Job& b) { return runs_before(b, a); });
-    ready_.notify_one();
   }
 
-  // A running request is interrupted (its flag); a queued one is marked and answered when a
-  // worker takes it. A cancel of a request not seen yet is marked too (it may be on its way).
   void take_cancels() {
     idl::take_each<snapplan_msg_CancelRequest>(
         cancels_.get(), [this](const snapplan_msg_CancelRequest& cancel) {
-          const std::string key = std::string(cancel.client_id ? cancel.client_id : "") + '\n' +
-                                  (cancel.request_id ? cancel.request_id : "");
-          std::lock_guard lock(mutex_);
-          if (finished_.count(key)) return;
-          cancelled_.insert(key);
-          if (const auto running = running_.find(key); running != running_.end()) *running->second = true;
+          book_.cancel(text(cancel.client_id) + '\n' + text(cancel.request_id));
         });
   }
 
   void work() {
     planner::KeyframePlanner planner;
-    for (;;) {
-      std::unique_lock lock(mutex_);
-      ready_.wait(lock, [this] { return !queue_.empty() || stopping_; });
-      if (queue_.empty()) return;
-      std::pop_heap(queue_.begin(), queue_.end(),
-                    [](const Job& a, const Job& b) { return runs_before(b, a); });
-      Job job = std::move(queue_.back());
-      queue_.pop_back();
-      ++busy_;
-      const bool cancelled = cancelled_.count(job.key) > 0 || stopping_;
-      const auto interrupt = std::make_shared<std::atomic<bool>>(false);
-      running_[job.key] = interrupt;
-      lock.unlock();
+    while (std::optional<server::Work> work = book_.next()) {
       const auto start = Clock::now();
-      Stored reply{job.client_id,
-                   job.request_id,
-                   job.size,
-                   0,
-                   {},
-                   std::chrono::duration<double>(start - job.received).count(),
-                   0,
-                   job.include_plan_file};
-      if (cancelled) {
-        reply.plan.message = "cancelled before it ran";
-        reply.status = idl::kStatusCancelled;
-      } else if (start >= job.deadline) {
-        reply.plan.status = planner::PlanStatus::kTimeout;
-        reply.plan.message = "the deadline passed while the request was queued";
-        reply.status = static_cast<int>(reply.plan.status);
-      } else {
-        job.problem.collision.time_limit_s = std::min(
-            job.problem.collision.time_limit_s, std::chrono::duration<double>(job.deadline - start).count());
-        planner::PlanOptions options;
-        options.feasibility = !job.skip_feasibility;
-        options.interrupted = [&] { return interrupt->load() || stop_requested.load(); };
-        if (job.stream)
-          options.on_incumbent = [&](const planner::IncumbentPlan& incumbent) {
-            send_incumbent(job, incumbent, ++reply.incumbents);
-          };
-        try {
-          planner.set_options(std::move(options));
-          reply.plan = planner.plan(job.problem);
-          planner.set_options({});           // the callbacks refer to this request
-        } catch (const std::exception& e) {  // a defect, never bad input (validated): answer it and serve on
-          reply.plan = planner::Plan{};
-          reply.plan.status = planner::PlanStatus::kSolverFailed;
-          reply.plan.message = std::string("internal error (please report): ") + e.what();
-          planner = planner::KeyframePlanner();  // its caches may be inconsistent now
-        }
-        reply.status = static_cast<int>(reply.plan.status);
-        if (reply.plan.vehicles.empty() && reply.plan.status != planner::PlanStatus::kInvalid &&
-            Clock::now() >= job.deadline) {
-          // The search's time limit was the deadline: it ran out before any plan.
-          reply.status = static_cast<int>(planner::PlanStatus::kTimeout);
-          reply.plan.message = "the deadline passed before any plan was found: " + reply.plan.message;
-        }
-        if (*interrupt || stop_requested)
-          reply.status = idl::kStatusCancelled, reply.plan.message = "cancelled while it ran";
-      }
+      std::optional<FinalReply> unplanned = server::answer_without_running(*work, start);
+      FinalReply reply = unplanned ? std::move(*unplanned) : run(planner, *work, start);
       reply.run_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-      finish(job.key, std::move(reply));
-      std::lock_guard done(mutex_);
-      running_.erase(job.key);
-      --busy_;
+      finish(work->job.key, std::move(reply));
+      book_.release(work->job.key);
     }
+  }
+
+  // Plans one job with the time left as its search limit, streaming incumbents when asked.
+  FinalReply run(planner::KeyframePlanner& planner, server::Work& work, Clock::time_point start) {
+    server::Job& job = work.job;
+    FinalReply reply = server::reply_to(job.client_id, job.request_id, job.size);
+    reply.queue_time_s = std::chrono::duration<double>(start - job.received).count();
+    reply.include_plan_file = job.include_plan_file;
+    job.problem.collision.time_limit_s = server::search_time_limit(job, start);
+    planner::PlanOptions options;
+    options.feasibility = !job.skip_feasibility;
+    const std::shared_ptr<std::atomic<bool>> interrupt = work.interrupt;
+    options.interrupted = [interrupt] { return interrupt->load() || stop_requested.load(); };
+    if (job.stream)
+      options.on_incumbent = [&](const planner::IncumbentPlan& incumbent) {
+        send_incumbent(job, incumbent, ++reply.incumbents);
+      };
+    try {
+      planner.set_options(std::move(options));
+      reply.plan = planner.plan(job.problem);
+      planner.set_options({});           // the callbacks refer to this request
+    } catch (const std::exception& e) {  // a defect, never bad input (validated): answer it and serve on
+      reply.plan = planner::Plan{};
+      reply.plan.status = planner::PlanStatus::kSolverFailed;
+      reply.plan.message = std::string("internal error (please report): ") + e.what();
+      planner = planner::KeyframePlanner();  // its caches may be inconsistent now
+    }
+    server::settle_status(reply, Clock::now() >= job.deadline, *interrupt || stop_requested);
+    return reply;
   }
 
   // An intermediate reply: the vehicle's better trajectory, status feasible, the search's
   // bound and gap at that moment.
-  void send_incumbent(const Job& job, const planner::IncumbentPlan& incumbent, int number) {
+  void send_incumbent(const server::Job& job, const planner::IncumbentPlan& incumbent, int number) {
     planner::Plan plan;
     plan.status = planner::PlanStatus::kFeasible;
     plan.basis = job.problem.basis;
@@ -335,109 +249,57 @@ class Server {
     idl::fill_reply(plan, *sample);
     sample->bound = incumbent.bound;
     sample->gap = (incumbent.plan.cost - incumbent.bound) / std::max(std::abs(incumbent.plan.cost), 1e-10);
-    address(*sample, job.client_id, job.request_id, static_cast<int>(plan.status), number, false);
+    address(*sample, job.client_id, job.request_id, idl::reply_status(plan.status), number, false);
     dds_write(replies_.get(), sample.get());
   }
 
-  // Logs the request, sends its final reply and records it (for repeats). Logged first, so
-  // that whoever has the reply finds the line.
-  void finish(const std::string& key, Stored stored) {
-    {
-      std::lock_guard lock(mutex_);
-      log(stored);
-    }
-    send(stored);
-    std::lock_guard lock(mutex_);
-    pending_.erase(key);
-    cancelled_.erase(key);
-    finished_.emplace(key, std::move(stored));
-    finished_order_.push_back(key);
-    while (finished_order_.size() > static_cast<size_t>(options_.remember)) {
-      finished_.erase(finished_order_.front());
-      finished_order_.pop_front();
-    }
-    if (cancelled_.size() > static_cast<size_t>(options_.remember))
-      cancelled_.clear();  // cancels of requests never seen
-  }
+  // One line per request on stderr, written at once (workers log concurrently).
+  static void log(const std::string& line) { std::cerr << line + "\n" << std::flush; }
 
-  // One line per request on stderr, written at once (workers log concurrently); the caller
-  // holds mutex_.
-  static void log(const Stored& s) {
-    std::ostringstream line;
-    line << "request " << s.request_id << " from " << s.client_id << ": " << s.size << ", status " << s.status
-         << ", queued " << s.queue_time_s * 1e3 << " ms, ran " << s.run_time_s * 1e3 << " ms";
-    if (s.incumbents > 0) line << ", " << s.incumbents << " incumbent(s) streamed";
-    line << "\n";
-    std::cerr << line.str() << std::flush;
+  void finish(const std::string& key, FinalReply reply) {
+    book_.finish(key, std::move(reply), log, [this](const FinalReply& r) { send(r); });
   }
 
   void address(snapplan_msg_PlanReply& reply, const std::string& client_id, const std::string& request_id,
-               int status, int incumbent, bool is_final) const {
+               idl::ReplyStatus status, int incumbent, bool is_final) const {
     reply.request_id = dds_string_dup(request_id.c_str());
     reply.client_id = dds_string_dup(client_id.c_str());
     reply.server_id = dds_string_dup(options_.server_id.c_str());
-    reply.status = status;
+    reply.status = static_cast<int32_t>(status);
     reply.incumbent = incumbent;
     reply.is_final = is_final;
   }
 
   // A final reply (with the plan file when asked for).
-  void send(const Stored& s) {
+  void send(const FinalReply& reply) {
     idl::Sample<snapplan_msg_PlanReply> sample(&snapplan_msg_PlanReply_desc);
-    idl::fill_reply(s.plan, *sample);
-    address(*sample, s.client_id, s.request_id, s.status, s.incumbents, true);
-    sample->queue_time_s = s.queue_time_s;
-    if (s.include_plan_file && !s.plan.vehicles.empty()) {
+    idl::fill_reply(reply.plan, *sample);
+    address(*sample, reply.client_id, reply.request_id, reply.status, reply.incumbents, true);
+    sample->queue_time_s = reply.queue_time_s;
+    if (reply.include_plan_file && !reply.plan.vehicles.empty()) {
       dds_string_free(sample->plan_file);
-      sample->plan_file = dds_string_dup(planner::write_plan_text(s.plan).c_str());
+      sample->plan_file = dds_string_dup(planner::write_plan_text(reply.plan).c_str());
     }
     dds_write(replies_.get(), sample.get());
-  }
-
-  bool load_changed() {
-    std::lock_guard lock(mutex_);
-    return published_ != std::pair(busy_, queue_.size());
   }
 
   void publish_status() {
     idl::Sample<snapplan_msg_ServerStatus> sample(&snapplan_msg_ServerStatus_desc);
     sample->server_id = dds_string_dup(options_.server_id.c_str());
     sample->version = dds_string_dup("0.1.0");
-    std::lock_guard lock(mutex_);
-    published_ = {busy_, queue_.size()};
-    sample->load = static_cast<double>(busy_) / options_.workers;
-    sample->queue_length = static_cast<int32_t>(queue_.size());
-    sample->capacity = options_.queue;
+    const server::RequestBook::Load load = book_.published_load();
+    sample->load = static_cast<double>(load.busy) / options_.workers;
+    sample->queue_length = static_cast<int32_t>(load.queued);
+    sample->capacity = options_.limits.queue;
     dds_write(status_.get(), sample.get());
   }
 
-  void shut_down() {
-    {
-      std::lock_guard lock(mutex_);
-      stopping_ = true;
-      for (auto& [key, interrupt] : running_) *interrupt = true;
-    }
-    ready_.notify_all();  // workers drain the queue with `cancelled` replies, then stop
-    for (std::thread& worker : workers_) worker.join();
-    std::cerr << "snapplan-server " << options_.server_id << ": stopped\n";
-  }
-
   Options options_;
+  server::RequestBook book_;
   idl::Participant participant_;
   idl::ServiceTopics topics_;
   idl::Entity requests_, cancels_, replies_, status_, peers_;
   std::map<std::string, Clock::time_point> peers_seen_;  // other servers' last ServerStatus
-  std::mutex mutex_;
-  std::condition_variable ready_;
-  std::vector<Job> queue_;  // a heap on runs_before
-  std::set<std::string> pending_, cancelled_;
-  std::map<std::string, std::shared_ptr<std::atomic<bool>>> running_;  // interrupt flags
-  std::map<std::string, Stored> finished_;
-  std::deque<std::string> finished_order_;
-  long sequence_ = 0;
-  int busy_ = 0;
-  std::pair<int, size_t> published_{-1, 0};  // busy_ and queue length in the last ServerStatus
-  bool stopping_ = false;
   std::vector<std::thread> workers_;
 };
 
@@ -456,22 +318,22 @@ int main(int argc, char** argv) {
   app.add_option("-w,--workers", options.workers, "planning threads")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  app.add_option("-q,--queue", options.queue, "queued requests before `overloaded`")
+  app.add_option("-q,--queue", options.limits.queue, "queued requests before `overloaded`")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
-  app.add_option("--default-deadline", options.default_deadline_s, "s, for requests without one")
+  app.add_option("--default-deadline", options.limits.default_deadline_s, "s, for requests without one")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--max-deadline", options.max_deadline_s, "s, the longest deadline accepted")
+  app.add_option("--max-deadline", options.limits.max_deadline_s, "s, the longest deadline accepted")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--max-keyframes", options.max_keyframes, "keyframes per request, over all vehicles")
+  app.add_option("--max-keyframes", options.limits.max_keyframes, "keyframes per request, over all vehicles")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--max-obstacles", options.max_obstacles, "obstacles per request")
+  app.add_option("--max-obstacles", options.limits.max_obstacles, "obstacles per request")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--remember", options.remember, "final replies kept for repeated request ids")
+  app.add_option("--remember", options.limits.remember, "final replies kept for repeated request ids")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   std::string dds_config;

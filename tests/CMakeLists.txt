@@ -50,6 +50,9 @@ snapplan_add_test(test_messages idl/test_messages.cpp)
 target_link_libraries(test_messages PRIVATE snapplan_messages)
 target_compile_definitions(test_messages PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
+snapplan_add_test(test_request_book server/test_request_book.cpp)
+target_link_libraries(test_request_book PRIVATE snapplan_service_policy)
+
 # The layering of the code: includes run one way (scripts/check-includes.py).
 add_test(NAME layout.includes_run_one_way COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-includes.py)
 

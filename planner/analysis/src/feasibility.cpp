@@ -341,29 +341,4 @@ Vehicle with_final_velocity_free(const Vehicle& vehicle) {
   return relaxed;
 }
 
-double Peak::excess() const {
-  if (!limit) return 0.0;
-  return minimum ? *limit - value : value - *limit;
-}
-
-const Peak* FeasibilityReport::find(std::string_view quantity) const {
-  for (const Peak& peak : peaks)
-    if (peak.quantity == quantity) return &peak;
-  return nullptr;
-}
-
-const Peak* FeasibilityReport::worst() const {
-  const Peak* worst = nullptr;
-  double worst_ratio = -std::numeric_limits<double>::infinity();
-  for (const Peak& peak : peaks) {
-    if (!peak.limit) continue;
-    const double ratio = peak.excess() / std::max(std::abs(*peak.limit), 1e-12);
-    if (ratio > worst_ratio) {
-      worst_ratio = ratio;
-      worst = &peak;
-    }
-  }
-  return worst;
-}
-
 }  // namespace snapplan::planner

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -49,6 +50,31 @@ std::optional<Verdict> verdict_from_string(std::string_view name) {
   for (Verdict v : {Verdict::kFeasible, Verdict::kInfeasible, Verdict::kUndetermined})
     if (to_string(v) == name) return v;
   return std::nullopt;
+}
+
+double Peak::excess() const {
+  if (!limit) return 0.0;
+  return minimum ? *limit - value : value - *limit;
+}
+
+const Peak* FeasibilityReport::find(std::string_view quantity) const {
+  for (const Peak& peak : peaks)
+    if (peak.quantity == quantity) return &peak;
+  return nullptr;
+}
+
+const Peak* FeasibilityReport::worst() const {
+  const Peak* worst = nullptr;
+  double worst_ratio = -std::numeric_limits<double>::infinity();
+  for (const Peak& peak : peaks) {
+    if (!peak.limit) continue;
+    const double ratio = peak.excess() / std::max(std::abs(*peak.limit), 1e-12);
+    if (ratio > worst_ratio) {
+      worst_ratio = ratio;
+      worst = &peak;
+    }
+  }
+  return worst;
 }
 
 namespace {

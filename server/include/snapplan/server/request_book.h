@@ -1,0 +1,160 @@
+#pragma once
+// The planning service's policy, apart from its DDS plumbing (snapplan_server.cpp), so that
+// it is tested without processes (tests/server/test_request_book.cpp):
+//  * which requests are refused before they are queued, and why (limits, deadlines, ids);
+//  * the queue: higher priority first, then the earlier deadline, then arrival; bounded;
+//  * repeated request ids: the stored final reply (the newest `remember` ones), or nothing
+//    while the request is queued or running (its one final reply is coming);
+//  * cancels: a running request's interrupt flag is set, a queued one is answered
+//    `cancelled` when a worker takes it, a cancel of a request not seen yet is kept;
+//  * deadlines: a request still queued at its deadline is answered `timeout` unplanned;
+//    a running one gets the time left as its search limit, and a search that ran out of it
+//    before any plan is answered `timeout` (a plan with another status keeps it).
+// docs/service.md says the same from a client's side.
+#include "snapplan/idl/reply_status.h"
+#include "snapplan/planner/model/plan.h"
+#include "snapplan/planner/model/problem.h"
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace snapplan::server {
+
+using Clock = std::chrono::steady_clock;
+
+struct ServiceLimits {
+  int queue = 64;  // queued requests before `overloaded`
+  double default_deadline_s = 10.0;
+  double max_deadline_s = 60.0;
+  int max_keyframes = 100000;  // over all vehicles
+  int max_obstacles = 1000;
+  // Final replies kept for repeated request ids: the newest this many (a client repeats an id
+  // within its call's timeout; the bound keeps memory flat however long the server runs).
+  int remember = 1000;
+};
+
+// What a request asks before its problem is read.
+struct RequestSummary {
+  std::string request_id;
+  double deadline_s = 0.0;  // 0: the server's default
+  size_t vehicles = 0, keyframes = 0, obstacles = 0;
+  std::string size() const;  // "2 vehicle(s), 6 keyframe(s), 1 obstacle(s)", for the log
+};
+
+// Why a request is refused as `invalid` before it is read further.
+struct Refusal {
+  std::string message;
+  std::vector<planner::ValidationError> errors;
+};
+std::optional<Refusal> refusal(const RequestSummary& request, const ServiceLimits& limits);
+
+// The moment a request received at `received` must be answered by.
+Clock::time_point deadline(Clock::time_point received, double deadline_s, const ServiceLimits& limits);
+
+struct Job {
+  std::string key;  // client id + '\n' + request id
+  std::string request_id, client_id;
+  planner::Problem problem;
+  std::string size;  // for the log
+  int priority = 0;
+  bool stream = false, include_plan_file = false, skip_feasibility = false;
+  Clock::time_point received, deadline;
+  long sequence = 0;  // set by RequestBook::enqueue
+};
+// Higher priority first, then the earlier deadline, then arrival order.
+bool runs_before(const Job& a, const Job& b);
+
+// What a final reply is made of (kept for repeated request ids).
+struct FinalReply {
+  std::string client_id, request_id, size;
+  idl::ReplyStatus status = idl::ReplyStatus::kNotRun;
+  planner::Plan plan;
+  double queue_time_s = 0.0;
+  int incumbents = 0;  // intermediate replies sent before it
+  bool include_plan_file = false;
+  double run_time_s = 0.0;  // in a worker
+};
+// An empty reply to one request (status not_run until set).
+FinalReply reply_to(std::string client_id, std::string request_id, std::string size);
+// The request's log line (one per request, without the newline).
+std::string log_line(const FinalReply& reply);
+
+// A queued job a worker took: answer it unplanned when `cancelled`; `interrupt` is set by a
+// cancel or the shutdown while it runs.
+struct Work {
+  Job job;
+  bool cancelled = false;
+  std::shared_ptr<std::atomic<bool>> interrupt;
+};
+
+// The answer to a taken job that must not run (cancelled, or queued past its deadline).
+std::optional<FinalReply> answer_without_running(const Work& work, Clock::time_point now);
+// The search's time limit for a job starting at `now`: its own, or the time left.
+double search_time_limit(const Job& job, Clock::time_point now);
+// The final status of a planned job: `timeout` when the deadline passed before any plan was
+// found (a plan keeps its own status, a collision included); `cancelled` when interrupted.
+void settle_status(FinalReply& reply, bool deadline_passed, bool interrupted);
+
+// The server's book of requests: queue, running, finished, cancels. Thread-safe: intake,
+// cancels and workers call it concurrently.
+class RequestBook {
+ public:
+  explicit RequestBook(ServiceLimits limits) : limits_(limits) {}
+
+  enum class Admission { kNew, kRepeat, kInProgress };
+  // Whether a request id was seen: kRepeat with its stored final reply.
+  Admission admit(const std::string& key, std::optional<FinalReply>* stored);
+  // Queues a job; false when the queue is full (nothing recorded: a repeat may find room).
+  bool enqueue(Job job);
+  // The next job by runs_before; blocks until there is one; nullopt once stopped and drained.
+  std::optional<Work> next();
+  // The worker let go of the job (after finish()).
+  void release(const std::string& key);
+  void cancel(const std::string& key);
+  using Log = std::function<void(const std::string& line)>;
+  using Send = std::function<void(const FinalReply& reply)>;
+  // Logs the reply (`log`, under the book's lock so that lines never interleave) and sends it
+  // (`send`, outside the lock): logged first, so that whoever has the reply finds the line.
+  void answer(const FinalReply& reply, const Log& log, const Send& send);
+  // answer(), then the reply is kept for repeats and the request is no longer pending.
+  void finish(const std::string& key, FinalReply reply, const Log& log, const Send& send);
+  // Interrupts every running job and makes next() drain the queue as cancelled.
+  void stop();
+
+  struct Load {
+    int busy = 0;
+    size_t queued = 0;
+    bool operator==(const Load&) const = default;
+  };
+  Load load() const;
+  // True when the load differs from the last one taken with published_load().
+  bool load_changed() const;
+  Load published_load();
+
+ private:
+  ServiceLimits limits_;
+  mutable std::mutex mutex_;
+  std::condition_variable ready_;
+  std::vector<Job> queue_;  // a heap on runs_before
+  std::set<std::string> pending_, cancelled_;
+  std::map<std::string, std::shared_ptr<std::atomic<bool>>> running_;  // interrupt flags
+  std::map<std::string, FinalReply> finished_;
+  std::deque<std::string> finished_order_;
+  long sequence_ = 0;
+  int busy_ = 0;
+  Load published_{-1, 0};
+  bool stopping_ = false;
+};
+
+}  // namespace snapplan::server

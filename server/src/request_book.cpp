@@ -1,0 +1,188 @@
+#include "snapplan/server/request_book.h"
+
+#include <algorithm>
+#include <sstream>
+
+namespace snapplan::server {
+
+std::string RequestSummary::size() const {
+  return std::to_string(vehicles) + " vehicle(s), " + std::to_string(keyframes) + " keyframe(s), " +
+         std::to_string(obstacles) + " obstacle(s)";
+}
+
+std::optional<Refusal> refusal(const RequestSummary& request, const ServiceLimits& limits) {
+  if (request.request_id.empty())
+    return Refusal{"a request needs a request_id", {{"request_id", "must not be empty"}}};
+  if (!(request.deadline_s >= 0.0) || request.deadline_s > limits.max_deadline_s)
+    return Refusal{
+        "bad deadline",
+        {{"deadline_s", "must be from 0 (the server's default) to " + std::to_string(limits.max_deadline_s) +
+                            " s, got " + std::to_string(request.deadline_s)}}};
+  if (request.keyframes > static_cast<size_t>(limits.max_keyframes) ||
+      request.obstacles > static_cast<size_t>(limits.max_obstacles))
+    return Refusal{
+        "request too large",
+        {{"vehicles", std::to_string(request.keyframes) + " keyframes and " +
+                          std::to_string(request.obstacles) + " obstacles; this server takes at most " +
+                          std::to_string(limits.max_keyframes) + " and " +
+                          std::to_string(limits.max_obstacles)}}};
+  return std::nullopt;
+}
+
+Clock::time_point deadline(Clock::time_point received, double deadline_s, const ServiceLimits& limits) {
+  return received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                        deadline_s > 0 ? deadline_s : limits.default_deadline_s));
+}
+
+bool runs_before(const Job& a, const Job& b) {
+  if (a.priority != b.priority) return a.priority > b.priority;
+  if (a.deadline != b.deadline) return a.deadline < b.deadline;
+  return a.sequence < b.sequence;
+}
+
+FinalReply reply_to(std::string client_id, std::string request_id, std::string size) {
+  FinalReply reply;
+  reply.client_id = std::move(client_id);
+  reply.request_id = std::move(request_id);
+  reply.size = std::move(size);
+  return reply;
+}
+
+std::string log_line(const FinalReply& reply) {
+  std::ostringstream line;
+  line << "request " << reply.request_id << " from " << reply.client_id << ": " << reply.size << ", status "
+       << static_cast<int32_t>(reply.status) << ", queued " << reply.queue_time_s * 1e3 << " ms, ran "
+       << reply.run_time_s * 1e3 << " ms";
+  if (reply.incumbents > 0) line << ", " << reply.incumbents << " incumbent(s) streamed";
+  return line.str();
+}
+
+std::optional<FinalReply> answer_without_running(const Work& work, Clock::time_point now) {
+  if (!work.cancelled && now < work.job.deadline) return std::nullopt;
+  FinalReply reply = reply_to(work.job.client_id, work.job.request_id, work.job.size);
+  reply.queue_time_s = std::chrono::duration<double>(now - work.job.received).count();
+  reply.include_plan_file = work.job.include_plan_file;
+  if (work.cancelled) {
+    reply.plan.message = "cancelled before it ran";
+    reply.status = idl::ReplyStatus::kCancelled;
+  } else {
+    reply.plan.status = planner::PlanStatus::kTimeout;
+    reply.plan.message = "the deadline passed while the request was queued";
+    reply.status = idl::reply_status(reply.plan.status);
+  }
+  return reply;
+}
+
+double search_time_limit(const Job& job, Clock::time_point now) {
+  return std::min(job.problem.collision.time_limit_s,
+                  std::chrono::duration<double>(job.deadline - now).count());
+}
+
+void settle_status(FinalReply& reply, bool deadline_passed, bool interrupted) {
+  reply.status = idl::reply_status(reply.plan.status);
+  if (reply.plan.vehicles.empty() && reply.plan.status != planner::PlanStatus::kInvalid && deadline_passed) {
+    // The search's time limit was the deadline: it ran out before any plan.
+    reply.status = idl::ReplyStatus::kTimeout;
+    reply.plan.message = "the deadline passed before any plan was found: " + reply.plan.message;
+  }
+  if (interrupted) {
+    reply.status = idl::ReplyStatus::kCancelled;
+    reply.plan.message = "cancelled while it ran";
+  }
+}
+
+RequestBook::Admission RequestBook::admit(const std::string& key, std::optional<FinalReply>* stored) {
+  std::lock_guard lock(mutex_);
+  if (const auto done = finished_.find(key); done != finished_.end()) {  // idempotent: the same final reply
+    if (stored) *stored = done->second;
+    return Admission::kRepeat;
+  }
+  return pending_.count(key) ? Admission::kInProgress : Admission::kNew;
+}
+
+bool RequestBook::enqueue(Job job) {
+  std::lock_guard lock(mutex_);
+  if (static_cast<int>(queue_.size()) >= limits_.queue) return false;
+  job.sequence = sequence_++;
+  pending_.insert(job.key);
+  queue_.push_back(std::move(job));
+  std::push_heap(queue_.begin(), queue_.end(), [](const Job& a, const Job& b) { return runs_before(b, a); });
+  ready_.notify_one();
+  return true;
+}
+
+std::optional<Work> RequestBook::next() {
+  std::unique_lock lock(mutex_);
+  ready_.wait(lock, [this] { return !queue_.empty() || stopping_; });
+  if (queue_.empty()) return std::nullopt;
+  std::pop_heap(queue_.begin(), queue_.end(), [](const Job& a, const Job& b) { return runs_before(b, a); });
+  Work work{std::move(queue_.back()), false, std::make_shared<std::atomic<bool>>(false)};
+  queue_.pop_back();
+  ++busy_;
+  work.cancelled = cancelled_.count(work.job.key) > 0 || stopping_;
+  running_[work.job.key] = work.interrupt;
+  return work;
+}
+
+void RequestBook::release(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  running_.erase(key);
+  --busy_;
+}
+
+void RequestBook::cancel(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  if (finished_.count(key)) return;
+  cancelled_.insert(key);
+  if (const auto running = running_.find(key); running != running_.end()) *running->second = true;
+}
+
+void RequestBook::answer(const FinalReply& reply, const Log& log, const Send& send) {
+  {
+    std::lock_guard lock(mutex_);
+    log(log_line(reply));
+  }
+  send(reply);
+}
+
+void RequestBook::finish(const std::string& key, FinalReply reply, const Log& log, const Send& send) {
+  answer(reply, log, send);
+  std::lock_guard lock(mutex_);
+  pending_.erase(key);
+  cancelled_.erase(key);
+  finished_.emplace(key, std::move(reply));
+  finished_order_.push_back(key);
+  while (finished_order_.size() > static_cast<size_t>(limits_.remember)) {
+    finished_.erase(finished_order_.front());
+    finished_order_.pop_front();
+  }
+  if (cancelled_.size() > static_cast<size_t>(limits_.remember))
+    cancelled_.clear();  // cancels of requests never seen
+}
+
+void RequestBook::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+    for (auto& [key, interrupt] : running_) *interrupt = true;
+  }
+  ready_.notify_all();
+}
+
+RequestBook::Load RequestBook::load() const {
+  std::lock_guard lock(mutex_);
+  return {busy_, queue_.size()};
+}
+
+bool RequestBook::load_changed() const {
+  std::lock_guard lock(mutex_);
+  return !(published_ == Load{busy_, queue_.size()});
+}
+
+RequestBook::Load RequestBook::published_load() {
+  std::lock_guard lock(mutex_);
+  published_ = {busy_, queue_.size()};
+  return published_;
+}
+
+}  // namespace snapplan::server
