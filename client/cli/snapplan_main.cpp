@@ -162,12 +162,12 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
     return kExitSolveFailed;
   }
   if (!result.plan) {
-    std::cerr << problem_path << ": server " << result.server_id << " replied status " << result.status
-              << ": " << result.error << "\n";
+    std::cerr << problem_path << ": server " << result.server_id << " replied status "
+              << snapplan::idl::to_string(result.status) << ": " << result.error << "\n";
     return kExitSolveFailed;
   }
   const Plan& plan = *result.plan;
-  if (plan.vehicles.empty() && plan.ok()) {  // `timeout` before any plan
+  if (plan.vehicles.empty() && plan.status == PlanStatus::kTimeout) {  // before any plan
     std::cerr << problem_path << ": " << to_string(plan.status) << ": " << plan.message << " (server "
               << result.server_id << ")\n";
     return kExitSolveFailed;

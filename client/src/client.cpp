@@ -29,12 +29,12 @@ CallResult result_of(const snapplan_msg_PlanReply& reply) {
   result.request_id = reply.request_id;
   result.is_final = reply.is_final;
   result.replied = true;
-  result.status = reply.status;
+  result.status = static_cast<idl::ReplyStatus>(reply.status);
   result.incumbent = reply.incumbent;
   result.bound = reply.bound;
   result.gap = reply.gap;
   result.server_id = reply.server_id ? reply.server_id : "";
-  if (reply.status <= static_cast<int>(planner::PlanStatus::kCollision))
+  if (idl::plan_status(result.status))
     result.plan = idl::read_reply(reply, result.error);
   else
     result.error = reply.message ? reply.message : "";

@@ -14,6 +14,10 @@
 
 namespace snapplan::geometry {
 
+std::string_view to_string(VehicleShape shape) {
+  return shape == VehicleShape::kCylinder ? "cylinder" : "box";
+}
+
 std::vector<Eigen::Vector3d> polytope_vertices(const ConvexPolytope& polytope) {
   const int f = polytope.faces();
   std::vector<Eigen::Vector3d> vertices;

@@ -5,4 +5,4 @@ snapplan_add_library(snapplan_model
     src/validation.cpp
     src/vehicle_model.cpp
     src/plan.cpp
-  PUBLIC_DEPENDS snapplan_polynomial snapplan_geometry)
+  PUBLIC_DEPENDS snapplan_polynomial snapplan_geometry snapplan_solvers)

@@ -155,7 +155,7 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
   } else {
     const bool use_ipopt = joint.uses_ipopt(options.backend);
     const solvers::QpResult result = joint.solve(options.backend);
-    statistics.qp_solver = use_ipopt ? "ipopt" : "active_set";
+    statistics.qp_solver = use_ipopt ? QpSolverKind::kIpopt : QpSolverKind::kActiveSet;
     statistics.variables += 3 * joint.block();
     statistics.constraints += static_cast<int>(joint.qp().equality_values.size());
     statistics.inequalities += static_cast<int>(joint.qp().inequality_values.size());

@@ -216,7 +216,7 @@ ObstacleSearchOutcome ObstacleAvoidance::solve(const ObstacleIncumbent& on_incum
     outcome.message = "vehicle \"" + vehicle_.id + "\": " + std::to_string(variables_) +
                       " variables are more than the branch and bound's dense QP takes (" +
                       std::to_string(kDenseVariableLimit) + "): use fewer segments or coefficients";
-    search.status = "not_run";
+    search.status = solvers::SearchStatus::kNotRun;
     outcome.status = PlanStatus::kSolverFailed;
     return outcome;
   }
@@ -232,7 +232,8 @@ ObstacleSearchOutcome ObstacleAvoidance::solve(const ObstacleIncumbent& on_incum
   outcome.statistics.qp_iterations += root.iterations;
   if (!root.optimal()) {
     const bool infeasible = root.status == solvers::QpStatus::kInfeasible;
-    search.status = infeasible ? "infeasible" : "numerical_failure";
+    search.status =
+        infeasible ? solvers::SearchStatus::kInfeasible : solvers::SearchStatus::kNumericalFailure;
     outcome.message = infeasible_root_message(root);
     outcome.status = infeasible ? PlanStatus::kInfeasible : PlanStatus::kSolverFailed;
     return outcome;
@@ -258,7 +259,7 @@ ObstacleSearchOutcome ObstacleAvoidance::solve(const ObstacleIncumbent& on_incum
   }
   const double time_before_search = elapsed() - result.time_s;
   search.disjunctions_used = static_cast<int>(std::count(used_.begin(), used_.end(), 1));
-  search.status = std::string(solvers::to_string(result.status));
+  search.status = result.status;
   search.time_s = elapsed();
   search.time_to_first_s =
       result.time_to_first_s >= 0 ? time_before_search + result.time_to_first_s : search.time_s;
@@ -268,7 +269,7 @@ ObstacleSearchOutcome ObstacleAvoidance::solve(const ObstacleIncumbent& on_incum
   search.bound = result.bound;
   search.gap = result.gap;
   SolveStatistics& statistics = outcome.statistics;
-  statistics.qp_solver = "branch_and_bound";
+  statistics.qp_solver = QpSolverKind::kBranchAndBound;
   statistics.variables = variables_;
   statistics.constraints = static_cast<int>(convex_.equality_values.size());
   statistics.inequalities = static_cast<int>(convex_.inequality_values.size());

@@ -160,8 +160,7 @@ class RunningSearch {
 // that plan clips a pillar between two of its 150 steps over 28 m (the FCL check says so).
 bool best_plan_at_deadline(const client::CallResult& result) {
   return result.replied && result.plan && !result.plan->vehicles.empty() &&
-         (result.status == static_cast<int>(planner::PlanStatus::kTimeout) ||
-          result.status == static_cast<int>(planner::PlanStatus::kCollision));
+         (result.status == idl::ReplyStatus::kTimeout || result.status == idl::ReplyStatus::kCollision);
 }
 
 // Sanitizer builds run the planner 10–100 times slower (the FCL check most): time slacks
@@ -459,14 +458,14 @@ TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
   for (size_t i = 0; i < offline.size(); ++i) {
     ASSERT_FALSE(replies[i].is_final);
     EXPECT_EQ(replies[i].incumbent, static_cast<int>(i) + 1);
-    EXPECT_EQ(replies[i].status, static_cast<int>(planner::PlanStatus::kFeasible));
+    EXPECT_EQ(replies[i].status, idl::ReplyStatus::kFeasible);
     ASSERT_TRUE(replies[i].plan && replies[i].plan->vehicles.size() == 1u);
     EXPECT_EQ(replies[i].plan->vehicles[0].cost, offline[i]) << i;
     EXPECT_LE(replies[i].bound, plan.vehicles[0].cost * (1 + 1e-9));
   }
   const client::CallResult& final_reply = replies.back();
   ASSERT_TRUE(final_reply.is_final && final_reply.plan);
-  EXPECT_EQ(final_reply.status, static_cast<int>(planner::PlanStatus::kOptimal));
+  EXPECT_EQ(final_reply.status, idl::ReplyStatus::kOptimal);
   EXPECT_EQ(final_reply.incumbent, static_cast<int>(offline.size()));
   expect_same_trajectories(plan, *final_reply.plan, "streamed");
   const planner::VehiclePlan& last = replies[offline.size() - 1].plan->vehicles[0];
@@ -494,7 +493,7 @@ TEST_F(Service, ATightDeadlineIsMet) {
     EXPECT_LE(elapsed, 1.0 + 0.75);
   }
   // With its best plan so far, the search's bound below its cost.
-  EXPECT_TRUE(best_plan_at_deadline(result)) << result.status << ": " << result.plan->message;
+  EXPECT_TRUE(best_plan_at_deadline(result)) << idl::to_string(result.status) << ": " << result.plan->message;
   ASSERT_EQ(result.plan->vehicles.size(), 1u);
   EXPECT_GT(result.gap, 0.0);
   EXPECT_LT(result.bound, result.plan->vehicles[0].cost);
@@ -510,7 +509,7 @@ TEST_F(Service, CancelInterruptsARunningSearch) {
   EXPECT_TRUE(client.cancel(search.id));
   const client::CallResult result = search.final_reply();
   ASSERT_TRUE(result.replied) << result.error;
-  EXPECT_EQ(result.status, 101);
+  EXPECT_EQ(result.status, idl::ReplyStatus::kCancelled);
   EXPECT_FALSE(client.cancel(search.id));  // ended
 }
 
@@ -526,7 +525,7 @@ TEST(SmallServer, FullQueueAnswersOverloaded) {
   const auto results = call_concurrently(small_domain(), "small", 8, 5, problem);
   const auto plans = std::count_if(results.begin(), results.end(), planned);
   const auto overloaded = std::count_if(results.begin(), results.end(), [](const client::CallResult& result) {
-    return result.replied && result.status == 100;
+    return result.replied && result.status == idl::ReplyStatus::kOverloaded;
   });
   const auto other = static_cast<long>(results.size()) - plans - overloaded;
   EXPECT_EQ(plans + overloaded, 40);
@@ -567,7 +566,7 @@ TEST(OneWorker, QueueRunsByPriorityThenDeadlineAndCancelsQueuedRequests) {
   EXPECT_TRUE(client.cancel("doomed"));
   all_done.get_future().wait();
   EXPECT_TRUE(best_plan_at_deadline(busy.final_reply()));
-  EXPECT_EQ(finals["doomed"].status, 101);
+  EXPECT_EQ(finals["doomed"].status, idl::ReplyStatus::kCancelled);
   for (const char* id : {"low-late", "low-early", "high"}) EXPECT_TRUE(planned(finals[id])) << id;
   const std::string text = read_text(log);
   const size_t busy_line = text.find("request busy "), high = text.find("request high "),
@@ -652,7 +651,7 @@ TEST(StoppingServer, SigtermCancelsTheRequestInFlightAndExitsCleanly) {
   kill(server, SIGTERM);
   const client::CallResult result = search.final_reply();
   ASSERT_TRUE(result.replied) << result.error;
-  EXPECT_EQ(result.status, 101);
+  EXPECT_EQ(result.status, idl::ReplyStatus::kCancelled);
   EXPECT_EQ(stop_server(server), 0) << read_text(log);
 }
 

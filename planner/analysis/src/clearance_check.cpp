@@ -37,7 +37,7 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
       std::clamp(static_cast<int>(std::ceil(duration * relative_speed / (2.0 * options.check_resolution))), 1,
                  kMaxSamples);
   ClearanceReport report;
-  report.shape = options.cylinder ? "cylinder" : "box";
+  report.shape = options.cylinder ? geometry::VehicleShape::kCylinder : geometry::VehicleShape::kBox;
   report.spacing = duration / intervals;
   report.clearance = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= intervals; ++i) {

@@ -88,8 +88,7 @@ std::optional<json> parse_strict(std::string_view text, std::vector<ValidationEr
   }
 }
 
-bool Reader::object(const json& value, const std::string& path,
-                    std::initializer_list<std::string_view> known) {
+bool Reader::object(const json& value, const std::string& path, std::span<const std::string_view> known) {
   if (!value.is_object()) {
     error(path, std::string("must be an object, got ") + value.type_name());
     return false;

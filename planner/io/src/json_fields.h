@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -36,7 +37,10 @@ class Reader {
   size_t error_count() const { return errors_.size(); }
 
   // Object with only the given keys; false (and an error) otherwise.
-  bool object(const json& value, const std::string& path, std::initializer_list<std::string_view> known);
+  bool object(const json& value, const std::string& path, std::span<const std::string_view> known);
+  bool object(const json& value, const std::string& path, std::initializer_list<std::string_view> known) {
+    return object(value, path, std::span<const std::string_view>(known.begin(), known.size()));
+  }
   bool array(const json& value, const std::string& path);
   // A finite number; nullopt (and an error) otherwise.
   std::optional<double> number(const json& value, const std::string& path);

@@ -106,6 +106,20 @@ void write_feasibility(std::ostream& out, const FeasibilityReport& report) {
 
 }  // namespace
 
+std::string_view to_string(QpSolverKind kind) {
+  switch (kind) {
+    case QpSolverKind::kNone:
+      return "none";
+    case QpSolverKind::kActiveSet:
+      return "active_set";
+    case QpSolverKind::kIpopt:
+      return "ipopt";
+    case QpSolverKind::kBranchAndBound:
+      return "branch_and_bound";
+  }
+  return "unknown";
+}
+
 std::string Plan::brief() const {
   std::ostringstream out;
   out << to_string(status);
@@ -157,8 +171,8 @@ std::string Plan::report() const {
             out << "      " << (check == &safety->planned ? "planned: " : "fallback: ") << reason << "\n";
     }
     if (const auto& s = vehicle.obstacle_search) {
-      out << "    obstacles: " << s->status << ", cost " << s->cost << ", bound " << s->bound << ", gap "
-          << 100 * s->gap << " %; " << s->nodes << " nodes, " << s->qp_iterations
+      out << "    obstacles: " << solvers::to_string(s->status) << ", cost " << s->cost << ", bound "
+          << s->bound << ", gap " << 100 * s->gap << " %; " << s->nodes << " nodes, " << s->qp_iterations
           << " QP iterations, pairs added " << s->rounds << " time(s), " << s->disjunctions_used << " of "
           << s->disjunctions << " (obstacle, step) disjunctions used\n"
           << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3
@@ -166,7 +180,7 @@ std::string Plan::report() const {
           << " (7.10), " << s->face_binaries << " big-M binaries (7.5)\n";
     }
     if (const auto& c = vehicle.clearance) {
-      out << "    clearance (FCL, vehicle " << c->shape << "): ";
+      out << "    clearance (FCL, vehicle " << geometry::to_string(c->shape) << "): ";
       if (c->collision)
         out << "COLLISION with \"" << c->collision_obstacle << "\" at t = " << c->collision_time << " s";
       else
@@ -215,7 +229,7 @@ void SolveStatistics::add(const SolveStatistics& part) {
   active_constraints += part.active_constraints;
   qp_iterations += part.qp_iterations;
   reused_solutions += part.reused_solutions;
-  if (!part.qp_solver.empty()) qp_solver = part.qp_solver;
+  if (part.qp_solver != QpSolverKind::kNone) qp_solver = part.qp_solver;
 }
 
 }  // namespace snapplan::planner

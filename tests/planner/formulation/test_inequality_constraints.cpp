@@ -221,8 +221,8 @@ TEST(Corridors, LongProblemsGoToTheSparseInteriorPoint) {
   const Plan dense = plan_keyframes(problem, {.backend = QpBackend::kActiveSet});
   ASSERT_TRUE(automatic.ok()) << automatic.report();
   ASSERT_TRUE(dense.ok()) << dense.report();
-  EXPECT_EQ(automatic.statistics.qp_solver, "ipopt");
-  EXPECT_EQ(dense.statistics.qp_solver, "active_set");
+  EXPECT_EQ(automatic.statistics.qp_solver, QpSolverKind::kIpopt);
+  EXPECT_EQ(dense.statistics.qp_solver, QpSolverKind::kActiveSet);
   EXPECT_GT(dense.statistics.active_constraints, 0);
   EXPECT_NEAR(automatic.cost, dense.cost, 1e-6 * dense.cost);
 }

@@ -13,6 +13,7 @@
 // failovers; callbacks run on it (they may call cancel(), not plan()). plan() and
 // plan_async() may be called from any number of threads.
 #include "snapplan/idl/dds.h"
+#include "snapplan/idl/reply_status.h"
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/model/problem.h"
 
@@ -48,8 +49,8 @@ struct CallResult {
   std::string request_id;
   bool is_final = true;
   bool replied = false;  // false: no final reply within the timeout (is_final is true)
-  int status = 0;        // the reply's status (planner::PlanStatus, or 100 overloaded, 101 cancelled)
-  int incumbent = 0;     // intermediate: its number; final: how many came before it
+  idl::ReplyStatus status = idl::ReplyStatus::kNotRun;  // a plan status, or overloaded, cancelled
+  int incumbent = 0;              // intermediate: its number; final: how many came before it
   double bound = 0.0, gap = 0.0;  // the obstacle search's lower bound on the cost, and its gap
   std::string server_id;
   // The reply's trajectories, status, message and reasons (status timeout: vehicles empty when

@@ -16,11 +16,13 @@
 #include <Eigen/Dense>
 
 #include <memory>
+#include <string_view>
 #include <vector>
 
 namespace snapplan::geometry {
 
 enum class VehicleShape { kBox, kCylinder };
+std::string_view to_string(VehicleShape shape);  // "box", "cylinder"
 
 class ClearanceQuery {
  public:

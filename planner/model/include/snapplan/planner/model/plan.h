@@ -1,8 +1,10 @@
 #pragma once
 // The planner's answer: per vehicle, one piecewise polynomial per axis (x, y, z, yaw) on
 // the keyframe times, in real time (s) and space (m, rad).
+#include "snapplan/geometry/clearance.h"
 #include "snapplan/planner/model/problem.h"
 #include "snapplan/planner/polynomial/piecewise_polynomial.h"
+#include "snapplan/solvers/branch_and_bound.h"
 
 #include <array>
 #include <optional>
@@ -105,8 +107,8 @@ struct SafetyReport {
 // What the obstacle search (obstacle_avoidance.h, thesis §7.2.3–7.2.4, §7.3.3) did for one
 // vehicle. Costs and the bound are in the plan's units (the position cost).
 struct ObstacleSearch {
-  std::string status;      // the branch and bound's: optimal, feasible, infeasible, no_solution
-  int n_c = 0;             // (7.9) continuous variables, 3 n_w n_p
+  solvers::SearchStatus status = solvers::SearchStatus::kNotRun;  // the branch and bound's
+  int n_c = 0;                                                    // (7.9) continuous variables, 3 n_w n_p
   double n_b = 0.0;        // (7.10) as printed in the thesis, n_w n_k Π_o n_f(o) (n_q = 1)
   long face_binaries = 0;  // the big-M form's binaries (7.5): n_w n_k Σ_o n_f(o) — we branch on disjunctions
   int disjunctions = 0;    // (obstacle, time) pairs: n_k per segment and the keyframes
@@ -126,7 +128,7 @@ struct ObstacleSearch {
 // at most (peak speed + obstacle speed) · spacing / 2, so no point of the trajectory is
 // closer than `lower_bound`.
 struct ClearanceReport {
-  std::string shape;         // "box" or "cylinder"
+  geometry::VehicleShape shape = geometry::VehicleShape::kBox;
   double clearance = 0.0;    // smallest sampled distance to any obstacle, m (0 in collision)
   double lower_bound = 0.0;  // clearance − the motion between samples: certified
   double time = 0.0;         // where the smallest clearance is
@@ -157,6 +159,11 @@ struct VehiclePlan {
   double end_time() const { return axes.front().end_time(); }
 };
 
+// Which solver took a plan's inequalities (kNone: there were none, the KKT solve alone).
+// Values travel in files: they only grow at the end.
+enum class QpSolverKind { kNone, kActiveSet, kIpopt, kBranchAndBound };
+std::string_view to_string(QpSolverKind kind);  // "none", "active_set", "ipopt", "branch_and_bound"
+
 struct SolveStatistics {
   int variables = 0;  // over all vehicles and axes
   int constraints = 0;
@@ -167,7 +174,7 @@ struct SolveStatistics {
   int active_constraints = 0;  // of them, active at the optimum
   int qp_iterations = 0;       // active-set changes (or interior-point iterations)
   int reused_solutions = 0;    // axes mapped from a cached nondimensional solution (§6.2.2)
-  std::string qp_solver;       // "active_set" or "ipopt" when inequalities were solved
+  QpSolverKind qp_solver = QpSolverKind::kNone;  // which solver took the inequalities
 
   // Adds the counts of another solve (the worst residual and refinement count; its solver
   // name when it has one).
@@ -185,10 +192,12 @@ struct Plan {
   double solve_time_s = 0.0;  // validation, construction, solve and mapping back
   SolveStatistics statistics;
 
-  // A trajectory for every vehicle that meets every constraint (optimal, or with a gap).
+  // A trajectory for every vehicle that meets every constraint (optimal, or with a gap). A
+  // timeout before any plan was found (no vehicles) is not ok.
   bool ok() const {
-    return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible ||
-           status == PlanStatus::kTimeout;
+    return (status == PlanStatus::kOptimal || status == PlanStatus::kFeasible ||
+            status == PlanStatus::kTimeout) &&
+           !vehicles.empty();
   }
   std::string brief() const;   // one line
   std::string report() const;  // a few lines per vehicle, for `snapplan plan`
