@@ -28,7 +28,7 @@ void allocate(Sequence& sequence, size_t count) {
 }
 
 snapplan_msg_OptionalNumber number(const std::optional<double>& value) {
-  return {value.has_value(), value.value_or(0.0)};
+  return {.set = value.has_value(), .number = value.value_or(0.0)};
 }
 std::optional<double> number(const snapplan_msg_OptionalNumber& value) {
   return value.set ? std::optional<double>(value.number) : std::nullopt;
@@ -61,11 +61,59 @@ bool read_half_spaces(const dds_sequence_double& a, const dds_sequence_double& b
   return true;
 }
 
+// Every struct below is written with designated initialisers, member by member in both
+// directions, so that a swapped or forgotten member does not compile (the compiler checks
+// names and order) — tests/idl/test_messages.cpp sets every field to a non-default value.
 snapplan_msg_Basis basis_message(const planner::Basis& b) {
-  return {b.coefficients, b.minimize_derivative, b.yaw_minimize_derivative};
+  return {.coefficients = b.coefficients,
+          .minimize_derivative = b.minimize_derivative,
+          .yaw_minimize_derivative = b.yaw_minimize_derivative};
 }
 planner::Basis basis_of(const snapplan_msg_Basis& b) {
-  return {b.coefficients, b.minimize_derivative, b.yaw_minimize_derivative};
+  return {.coefficients = b.coefficients,
+          .minimize_derivative = b.minimize_derivative,
+          .yaw_minimize_derivative = b.yaw_minimize_derivative};
+}
+
+snapplan_msg_Collision collision_message(const planner::CollisionOptions& c) {
+  return {.steps_per_segment = c.steps_per_segment,
+          .overlap = c.overlap,
+          .margin = c.margin,
+          .time_limit_s = c.time_limit_s,
+          .node_limit = c.node_limit,
+          .relative_gap = c.relative_gap,
+          .cylinder = c.cylinder,
+          .check_resolution = c.check_resolution};
+}
+planner::CollisionOptions collision_of(const snapplan_msg_Collision& c) {
+  return {.steps_per_segment = c.steps_per_segment,
+          .overlap = c.overlap,
+          .margin = c.margin,
+          .cylinder = c.cylinder,
+          .check_resolution = c.check_resolution,
+          .time_limit_s = c.time_limit_s,
+          .node_limit = static_cast<long>(c.node_limit),
+          .relative_gap = c.relative_gap};
+}
+
+snapplan_msg_Safety safety_message(const planner::SafetyThresholds& s) {
+  return {.velocity = number(s.velocity),
+          .acceleration = number(s.acceleration),
+          .jerk = number(s.jerk),
+          .snap = number(s.snap)};
+}
+planner::SafetyThresholds safety_of(const snapplan_msg_Safety& s) {
+  return {.velocity = number(s.velocity),
+          .acceleration = number(s.acceleration),
+          .jerk = number(s.jerk),
+          .snap = number(s.snap)};
+}
+
+snapplan_msg_Corridor corridor_message(const planner::Corridor& c) {
+  return {.segment = c.segment, .half_width = c.half_width, .samples = c.samples};
+}
+planner::Corridor corridor_of(const snapplan_msg_Corridor& c) {
+  return {.segment = c.segment, .half_width = c.half_width, .samples = c.samples};
 }
 
 // The optional scalar vehicle parameters, member for member.
@@ -88,8 +136,10 @@ constexpr std::array<ParameterPair, 10> kParameters = {{
 
 void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& request) {
   request.basis = basis_message(problem.basis);
-  request.time = {problem.time.optimize, number(problem.time.total), problem.time.time_penalty,
-                  static_cast<int32_t>(problem.time.method)};
+  request.time = {.optimize = problem.time.optimize,
+                  .total = number(problem.time.total),
+                  .time_penalty = problem.time.time_penalty,
+                  .method = static_cast<int32_t>(problem.time.method)};
   allocate(request.vehicles, problem.vehicles.size());
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
     const planner::Vehicle& vehicle = problem.vehicles[v];
@@ -103,8 +153,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     if (p.inertia) std::copy(p.inertia->begin(), p.inertia->end(), out.parameters.inertia);
     if (p.collision_box)
       std::copy(p.collision_box->begin(), p.collision_box->end(), out.parameters.collision_box);
-    out.safety = {number(vehicle.safety.velocity), number(vehicle.safety.acceleration),
-                  number(vehicle.safety.jerk), number(vehicle.safety.snap)};
+    out.safety = safety_message(vehicle.safety);
     allocate(out.keyframes, vehicle.keyframes.size());
     for (size_t k = 0; k < vehicle.keyframes.size(); ++k) {
       const planner::Keyframe& keyframe = vehicle.keyframes[k];
@@ -117,8 +166,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     }
     allocate(out.corridors, vehicle.corridors.size());
     for (size_t c = 0; c < vehicle.corridors.size(); ++c)
-      out.corridors._buffer[c] = {vehicle.corridors[c].segment, vehicle.corridors[c].half_width,
-                                  vehicle.corridors[c].samples};
+      out.corridors._buffer[c] = corridor_message(vehicle.corridors[c]);
     allocate(out.polytopes, vehicle.polytopes.size());
     for (size_t q = 0; q < vehicle.polytopes.size(); ++q) {
       const planner::PolytopeCorridor& polytope = vehicle.polytopes[q];
@@ -158,9 +206,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
       std::copy(obstacle.path[i].second.begin(), obstacle.path[i].second.end(), to.path._buffer[i].offset);
     }
   }
-  const planner::CollisionOptions& c = problem.collision;
-  request.collision = {c.steps_per_segment, c.overlap,      c.margin,   c.time_limit_s,
-                       c.node_limit,        c.relative_gap, c.cylinder, c.check_resolution};
+  request.collision = collision_message(problem.collision);
 }
 
 RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
@@ -189,8 +235,7 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     if (p.inertia_set) to.inertia.emplace(), std::copy(p.inertia, p.inertia + 9, to.inertia->begin());
     if (p.collision_box_set)
       to.collision_box.emplace(), std::copy(p.collision_box, p.collision_box + 3, to.collision_box->begin());
-    vehicle.safety = {number(in.safety.velocity), number(in.safety.acceleration), number(in.safety.jerk),
-                      number(in.safety.snap)};
+    vehicle.safety = safety_of(in.safety);
     for (uint32_t k = 0; k < in.keyframes._length; ++k) {
       const snapplan_msg_Keyframe& from = in.keyframes._buffer[k];
       planner::Keyframe keyframe;
@@ -201,10 +246,8 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
           keyframe.fixed[axis][order] = number(from.conditions[axis * 5 + order]);
       vehicle.keyframes.push_back(keyframe);
     }
-    for (uint32_t c = 0; c < in.corridors._length; ++c) {
-      const snapplan_msg_Corridor& from = in.corridors._buffer[c];
-      vehicle.corridors.push_back({from.segment, from.half_width, from.samples});
-    }
+    for (uint32_t c = 0; c < in.corridors._length; ++c)
+      vehicle.corridors.push_back(corridor_of(in.corridors._buffer[c]));
     for (uint32_t q = 0; q < in.polytopes._length; ++q) {
       const snapplan_msg_Polytope& from = in.polytopes._buffer[q];
       planner::PolytopeCorridor polytope;
@@ -251,9 +294,7 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     }
     problem.obstacles.push_back(std::move(obstacle));
   }
-  const snapplan_msg_Collision& c = request.collision;
-  problem.collision = {c.steps_per_segment, c.overlap,      c.margin,     c.cylinder,
-                       c.check_resolution,  c.time_limit_s, c.node_limit, c.relative_gap};
+  problem.collision = collision_of(request.collision);
   if (errors.empty()) errors = planner::validate(problem);
   if (errors.empty()) result.problem = std::move(problem);
   return result;
@@ -264,7 +305,8 @@ void fill_reply(const planner::Plan& plan, snapplan_msg_PlanReply& reply) {
   reply.message = copy_string(plan.message);
   allocate(reply.reasons, plan.errors.size());
   for (size_t e = 0; e < plan.errors.size(); ++e)
-    reply.reasons._buffer[e] = {copy_string(plan.errors[e].path), copy_string(plan.errors[e].reason)};
+    reply.reasons._buffer[e] = {.path = copy_string(plan.errors[e].path),
+                                .reason = copy_string(plan.errors[e].reason)};
   reply.cost = plan.cost;
   reply.solve_time_s = plan.solve_time_s;
   reply.basis = basis_message(plan.basis);
