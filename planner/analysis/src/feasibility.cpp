@@ -131,98 +131,71 @@ void set_verdict(Peak& peak) {
     peak.verdict = Verdict::kUndetermined;
 }
 
-}  // namespace
-
-FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
-                                      const FeasibilityOptions& options) {
-  FeasibilityReport report;
-  const double tol = options.relative_tolerance;
+// The certified peaks: speed, acceleration, jerk, snap, and the total thrust m‖r̈ + g z_W‖
+// against four rotors' range (2.3).
+std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& model, double tol) {
   const double m = model.mass;
-  report.peaks.push_back(certified_norm(plan, 1, 0.0, false, tol, "speed", "m/s", 1.0));
-  report.peaks.push_back(certified_norm(plan, 2, 0.0, false, tol, "acceleration", "m/s^2", 1.0));
-  report.peaks.push_back(certified_norm(plan, 3, 0.0, false, tol, "jerk", "m/s^3", 1.0));
-  report.peaks.push_back(certified_norm(plan, 4, 0.0, false, tol, "snap", "m/s^4", 1.0));
-  report.peaks.push_back(certified_norm(plan, 2, kGravity, false, tol, "thrust_max", "N", m));
-  report.peaks.back().limit = 4.0 * model.max_rotor_thrust();
-  report.peaks.push_back(certified_norm(plan, 2, kGravity, true, tol, "thrust_min", "N", m));
-  report.peaks.back().limit = 4.0 * model.min_rotor_thrust();
+  std::vector<Peak> peaks;
+  peaks.push_back(certified_norm(plan, 1, 0.0, false, tol, "speed", "m/s", 1.0));
+  peaks.push_back(certified_norm(plan, 2, 0.0, false, tol, "acceleration", "m/s^2", 1.0));
+  peaks.push_back(certified_norm(plan, 3, 0.0, false, tol, "jerk", "m/s^3", 1.0));
+  peaks.push_back(certified_norm(plan, 4, 0.0, false, tol, "snap", "m/s^4", 1.0));
+  peaks.push_back(certified_norm(plan, 2, kGravity, false, tol, "thrust_max", "N", m));
+  peaks.back().limit = 4.0 * model.max_rotor_thrust();
+  peaks.push_back(certified_norm(plan, 2, kGravity, true, tol, "thrust_min", "N", m));
+  peaks.back().limit = 4.0 * model.min_rotor_thrust();
+  return peaks;
+}
 
-  // The flatness-map quantities on the grid, in time order (for the continuous choices),
-  // then per quantity a best-first refinement of the intervals whose bound can beat the
-  // best value found (the estimated M̂₂ of their segment).
-  const FlatnessMap map(model);
-  const std::vector<SampledQuantity> quantities = sampled_quantities(model);
-  const PiecewisePolynomial& x = plan.axis(Axis::kX);
-  struct Grid {
-    double h = 0.0;
-    std::vector<FlatState> states;
-  };
-  std::vector<Grid> grids(x.segment_count());
-  std::vector<SegmentOutputs> outputs;
-  FlatState previous;
-  for (int w = 0; w < x.segment_count(); ++w) {
-    outputs.emplace_back(plan, w);
-    const double T = x.duration(w);
-    const int intervals =
-        std::max(options.min_samples_per_segment, static_cast<int>(std::ceil(T * options.sample_rate_hz)));
-    grids[w].h = T / intervals;
-    grids[w].states.reserve(intervals + 1);
-    for (int i = 0; i <= intervals; ++i) {
-      const double s = i == intervals ? T : i * grids[w].h;
-      previous = map(outputs[w](s), w > 0 || i > 0 ? &previous : nullptr);
-      report.free_fall_samples += previous.free_fall;
-      report.yaw_singular_samples += previous.yaw_singular;
-      grids[w].states.push_back(previous);
-    }
-    report.samples += intervals + 1;
+// The flatness-map quantities: every segment's states on a grid, in time order (for the
+// continuous choices of the map), then per quantity a best-first refinement of the intervals
+// whose bound can beat the best value found (the estimated M̂₂ of their segment).
+class SampledPeaks {
+ public:
+  SampledPeaks(const VehiclePlan& plan, const VehicleModel& model)
+      : map_(model), x_(plan.axis(Axis::kX)), grids_(x_.segment_count()) {
+    for (int w = 0; w < x_.segment_count(); ++w) outputs_.emplace_back(plan, w);
   }
-  std::vector<std::vector<double>> values(x.segment_count());
-  for (const SampledQuantity& quantity : quantities) {
+
+  // The grid states, counted in the report.
+  void sample(const FeasibilityOptions& options, FeasibilityReport& report) {
+    FlatState previous;
+    for (int w = 0; w < x_.segment_count(); ++w) {
+      const double T = x_.duration(w);
+      const int intervals =
+          std::max(options.min_samples_per_segment, static_cast<int>(std::ceil(T * options.sample_rate_hz)));
+      grids_[w].h = T / intervals;
+      grids_[w].states.reserve(intervals + 1);
+      for (int i = 0; i <= intervals; ++i) {
+        const double s = i == intervals ? T : i * grids_[w].h;
+        previous = map_(outputs_[w](s), w > 0 || i > 0 ? &previous : nullptr);
+        report.free_fall_samples += previous.free_fall;
+        report.yaw_singular_samples += previous.yaw_singular;
+        grids_[w].states.push_back(previous);
+      }
+      report.samples += intervals + 1;
+    }
+  }
+
+  // The quantity's extreme over the plan, with an upper bound from the refinement; the
+  // refinement's evaluations are added to `samples`.
+  Peak peak(const SampledQuantity& quantity, int& samples) {
     const double sign = quantity.minimum ? -1.0 : 1.0;  // refine minima as maxima of −g
     auto g = [&](const FlatState& state) { return sign * quantity.value(state); };
-    struct Interval {
-      double upper;
-      int segment, left;  // left: the grid state that seeds the continuous choices
-      double a, b, ga, gb, curvature;
-      bool operator<(const Interval& other) const { return upper < other.upper; }
-    };
-    double best = -std::numeric_limits<double>::infinity(), best_s = 0.0;
-    int best_segment = 0;
-    for (int w = 0; w < x.segment_count(); ++w) {
-      const Grid& grid = grids[w];
-      values[w].resize(grid.states.size());
-      for (size_t i = 0; i < grid.states.size(); ++i) {
-        values[w][i] = g(grid.states[i]);
-        if (values[w][i] > best)
-          best = values[w][i], best_s = std::min(i * grid.h, x.duration(w)), best_segment = w;
-      }
-    }
+    Best best = best_on_grid(g);
     // Only the intervals whose bound beats the best sample need refining.
-    const double tolerance = kSampledRelativeTolerance * std::max(std::abs(best), 1e-12);
-    std::priority_queue<Interval> open;
-    for (int w = 0; w < x.segment_count(); ++w) {
-      const std::vector<double>& v = values[w];
-      const int n = static_cast<int>(v.size()) - 1;
-      const double h = grids[w].h;
-      double second = 0.0;  // largest |second difference|
-      for (int i = 1; i < n; ++i) second = std::max(second, std::abs(v[i + 1] - 2.0 * v[i] + v[i - 1]));
-      const double curvature = 2.0 * second / (h * h);  // M̂₂, with a factor 2 of margin
-      for (int i = 0; i < n; ++i) {
-        const double a = i * h, b = i + 1 == n ? x.duration(w) : (i + 1) * h;
-        const double upper = std::max(v[i], v[i + 1]) + curvature * (b - a) * (b - a) / 8.0;
-        if (upper > best + tolerance) open.push({upper, w, i, a, b, v[i], v[i + 1], curvature});
-      }
-    }
+    const double tolerance = kSampledRelativeTolerance * std::max(std::abs(best.value), 1e-12);
+    std::priority_queue<Interval> open = intervals_above(best.value + tolerance);
     for (int evaluations = 0;
-         !open.empty() && open.top().upper > best + tolerance && evaluations < kMaxRefinements;
+         !open.empty() && open.top().upper > best.value + tolerance && evaluations < kMaxRefinements;
          ++evaluations) {
       const Interval interval = open.top();
       open.pop();
       const double middle = 0.5 * (interval.a + interval.b);
       const double gm =
-          g(map(outputs[interval.segment](middle), &grids[interval.segment].states[interval.left]));
-      ++report.samples;
-      if (gm > best) best = gm, best_s = middle, best_segment = interval.segment;
+          g(map_(outputs_[interval.segment](middle), &grids_[interval.segment].states[interval.left]));
+      ++samples;
+      if (gm > best.value) best = {gm, middle, interval.segment};
       const double half = 0.5 * (interval.b - interval.a), slack = interval.curvature * half * half / 8.0;
       open.push({std::max(interval.ga, gm) + slack, interval.segment, interval.left, interval.a, middle,
                  interval.ga, gm, interval.curvature});
@@ -233,15 +206,83 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
     peak.quantity = quantity.name;
     peak.unit = quantity.unit;
     peak.minimum = quantity.minimum;
-    peak.value = sign * best;
-    peak.bound = sign * (open.empty() ? best : std::max(best, open.top().upper));
-    peak.time = x.knots()[best_segment] + best_s;
-    peak.segment = best_segment;
+    peak.value = sign * best.value;
+    peak.bound = sign * (open.empty() ? best.value : std::max(best.value, open.top().upper));
+    peak.time = x_.knots()[best.segment] + best.local_time;
+    peak.segment = best.segment;
     peak.certified = false;
     peak.limit = quantity.limit;
-    report.peaks.push_back(std::move(peak));
+    return peak;
   }
 
+ private:
+  struct Grid {
+    double h = 0.0;
+    std::vector<FlatState> states;
+  };
+  struct Best {
+    double value = -std::numeric_limits<double>::infinity(), local_time = 0.0;
+    int segment = 0;
+  };
+  struct Interval {
+    double upper;
+    int segment, left;  // left: the grid state that seeds the continuous choices
+    double a, b, ga, gb, curvature;
+    bool operator<(const Interval& other) const { return upper < other.upper; }
+  };
+
+  // g at every grid state (kept in values_), and the best of them.
+  template <class G>
+  Best best_on_grid(const G& g) {
+    Best best;
+    values_.resize(x_.segment_count());
+    for (int w = 0; w < x_.segment_count(); ++w) {
+      const Grid& grid = grids_[w];
+      values_[w].resize(grid.states.size());
+      for (size_t i = 0; i < grid.states.size(); ++i) {
+        values_[w][i] = g(grid.states[i]);
+        if (values_[w][i] > best.value) best = {values_[w][i], std::min(i * grid.h, x_.duration(w)), w};
+      }
+    }
+    return best;
+  }
+
+  // The grid intervals whose bound, max of the ends + M̂₂ (b − a)²/8, exceeds `threshold`.
+  std::priority_queue<Interval> intervals_above(double threshold) const {
+    std::priority_queue<Interval> open;
+    for (int w = 0; w < x_.segment_count(); ++w) {
+      const std::vector<double>& v = values_[w];
+      const int n = static_cast<int>(v.size()) - 1;
+      const double h = grids_[w].h;
+      double second = 0.0;  // largest |second difference|
+      for (int i = 1; i < n; ++i) second = std::max(second, std::abs(v[i + 1] - 2.0 * v[i] + v[i - 1]));
+      const double curvature = 2.0 * second / (h * h);  // M̂₂, with a factor 2 of margin
+      for (int i = 0; i < n; ++i) {
+        const double a = i * h, b = i + 1 == n ? x_.duration(w) : (i + 1) * h;
+        const double upper = std::max(v[i], v[i + 1]) + curvature * (b - a) * (b - a) / 8.0;
+        if (upper > threshold) open.push({upper, w, i, a, b, v[i], v[i + 1], curvature});
+      }
+    }
+    return open;
+  }
+
+  const FlatnessMap map_;
+  const PiecewisePolynomial& x_;
+  std::vector<Grid> grids_;
+  std::vector<SegmentOutputs> outputs_;
+  std::vector<std::vector<double>> values_;  // g on the grid, per segment
+};
+
+}  // namespace
+
+FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
+                                      const FeasibilityOptions& options) {
+  FeasibilityReport report;
+  report.peaks = certified_peaks(plan, model, options.relative_tolerance);
+  SampledPeaks sampled(plan, model);
+  sampled.sample(options, report);
+  for (const SampledQuantity& quantity : sampled_quantities(model))
+    report.peaks.push_back(sampled.peak(quantity, report.samples));
   for (Peak& peak : report.peaks) {
     set_verdict(peak);
     if (peak.verdict == Verdict::kInfeasible)

@@ -205,159 +205,200 @@ void validate_against_obstacles(const Problem& problem, size_t v, const std::str
 
 }  // namespace
 
-std::vector<ValidationError> validate(const Problem& problem) {
-  std::vector<ValidationError> errors;
-  auto error = [&errors](std::string path, std::string reason) {
-    errors.push_back({std::move(path), std::move(reason)});
-  };
+namespace {
 
-  const Basis& basis = problem.basis;
+using Errors = std::vector<ValidationError>;
+
+void add(Errors& errors, std::string path, std::string reason) {
+  errors.push_back({std::move(path), std::move(reason)});
+}
+
+// The orders k_r and the coefficient count n_p; false when the basis cannot be built.
+bool validate_basis(const Basis& basis, Errors& errors) {
   bool basis_ok = true;
   if (basis.minimize_derivative < 2 || basis.minimize_derivative > kMaxFixedOrder + 1) {
-    error("basis.minimize_derivative",
-          "must be an integer from 2 to 5 (4 = snap; rest at the ends fixes orders 1..k_r-1, at most snap), "
-          "got " +
-              std::to_string(basis.minimize_derivative));
+    add(errors, "basis.minimize_derivative",
+        "must be an integer from 2 to 5 (4 = snap; rest at the ends fixes orders 1..k_r-1, at most snap), "
+        "got " +
+            std::to_string(basis.minimize_derivative));
     basis_ok = false;
   }
   if (basis.yaw_minimize_derivative < 1 || basis.yaw_minimize_derivative > 3) {
-    error("basis.yaw_minimize_derivative",
-          "must be an integer from 1 to 3 (2 = yaw acceleration; files fix yaw up to its second derivative), "
-          "got " +
-              std::to_string(basis.yaw_minimize_derivative));
+    add(errors, "basis.yaw_minimize_derivative",
+        "must be an integer from 1 to 3 (2 = yaw acceleration; files fix yaw up to its second derivative), "
+        "got " +
+            std::to_string(basis.yaw_minimize_derivative));
     basis_ok = false;
   }
   if (basis_ok) {
     const int k = std::max(basis.minimize_derivative, basis.yaw_minimize_derivative);
     if (basis.coefficients < 2 * k || basis.coefficients > kMaxCoefficients) {
-      error("basis.coefficients", "must be from " + std::to_string(2 * k) +
-                                      " (2·k_r, the fewest that meet rest-to-rest "
-                                      "conditions on one segment) to " +
-                                      std::to_string(kMaxCoefficients) + ", got " +
-                                      std::to_string(basis.coefficients));
+      add(errors, "basis.coefficients",
+          "must be from " + std::to_string(2 * k) +
+              " (2·k_r, the fewest that meet rest-to-rest conditions on one segment) to " +
+              std::to_string(kMaxCoefficients) + ", got " + std::to_string(basis.coefficients));
       basis_ok = false;
     }
   }
+  return basis_ok;
+}
 
-  const TimeOptimization& time = problem.time;
+void validate_time(const TimeOptimization& time, Errors& errors) {
   if (time.total && !(*time.total > 0.0 && *time.total <= kMaxMagnitude))
-    error("time.total", "must be a positive number of seconds up to 1e9");
+    add(errors, "time.total", "must be a positive number of seconds up to 1e9");
   if (!(time.time_penalty >= 0.0 && time.time_penalty <= kMaxMagnitude))
-    error("time.time_penalty", "must be a non-negative number up to 1e9");
-  if (!time.optimize && time.total) error("time.total", "has effect only with \"optimize\": true");
+    add(errors, "time.time_penalty", "must be a non-negative number up to 1e9");
+  if (!time.optimize && time.total) add(errors, "time.total", "has effect only with \"optimize\": true");
   if (!time.optimize && time.time_penalty > 0.0)
-    error("time.time_penalty", "has effect only with \"optimize\": true");
+    add(errors, "time.time_penalty", "has effect only with \"optimize\": true");
+}
 
-  if (problem.vehicles.empty()) error("vehicles", "must list at least one vehicle");
+// Id, model (a preset, with its inline parameters) and safety thresholds.
+void validate_identity(const Vehicle& vehicle, const std::string& path, std::set<std::string>& ids,
+                       Errors& errors) {
+  if (vehicle.id.empty())
+    add(errors, path + ".id", "must be a non-empty string");
+  else if (!ids.insert(vehicle.id).second)
+    add(errors, path + ".id", "duplicate vehicle id \"" + vehicle.id + "\"");
+  if (!is_known_vehicle_model(vehicle.model)) {
+    std::string known;
+    for (auto name : vehicle_model_names()) known += (known.empty() ? "" : ", ") + std::string(name);
+    add(errors, path + ".model", "unknown vehicle model \"" + vehicle.model + "\" (known: " + known + ")");
+  } else {
+    for (auto& e : vehicle_model(vehicle).validate(path + ".parameters")) errors.push_back(std::move(e));
+  }
+  const char* threshold_names[] = {"velocity", "acceleration", "jerk", "snap"};
+  for (int d = 1; d <= 4; ++d)
+    if (const auto& threshold = vehicle.safety.of_order(d); threshold && !(*threshold > 0.0))
+      add(errors, path + ".safety." + threshold_names[d - 1], "a safety threshold must be positive");
+}
+
+// Keyframe times finite and increasing by at least the minimum duration, fixed values
+// finite; false when the times are unusable.
+bool validate_keyframes(size_t v, const std::vector<Keyframe>& keyframes, Errors& errors) {
+  bool times_ok = true;
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    const Keyframe& keyframe = keyframes[i];
+    const std::string kpath = keyframe_path(v, i);
+    if (!std::isfinite(keyframe.time) || std::abs(keyframe.time) > kMaxMagnitude) {
+      add(errors, kpath + ".t", "must be a finite number within ±1e9 s");
+      times_ok = false;
+    } else if (i > 0 && std::isfinite(keyframes[i - 1].time)) {
+      const double gap = keyframe.time - keyframes[i - 1].time;
+      if (gap <= 0.0) {
+        std::ostringstream reason;
+        reason << "times must increase strictly: " << keyframe.time << " follows " << keyframes[i - 1].time;
+        add(errors, kpath + ".t", reason.str());
+        times_ok = false;
+      } else if (gap < kMinSegmentDuration || !std::isfinite(gap)) {
+        std::ostringstream reason;
+        reason << "segment " << i - 1 << " lasts " << gap << " s, less than the minimum "
+               << kMinSegmentDuration << " s";
+        add(errors, kpath + ".t", reason.str());
+        times_ok = false;
+      }
+    }
+    for (int axis = 0; axis < kAxisCount; ++axis)
+      for (int order = 0; order <= kMaxFixedOrder; ++order) {
+        const auto& value = keyframe.fixed[axis][order];
+        if (value && !(std::abs(*value) <= kMaxMagnitude))
+          add(errors, kpath,
+              std::string("fixed value of axis ") + axis_name(axis) + ", derivative " +
+                  std::to_string(order) + " is not finite or exceeds ±1e9");
+      }
+  }
+  return times_ok;
+}
+
+// With a total time: pinned keyframes inside the new span, and no segment scaled below the
+// minimum duration; false otherwise.
+bool validate_total_time(size_t v, const Vehicle& vehicle, const TimeOptimization& time, Errors& errors) {
+  const auto& keyframes = vehicle.keyframes;
+  // Pinned keyframes keep their times: they must fall inside the new span.
+  const double end = keyframes.front().time + *time.total;
+  bool ok = true;
+  for (size_t i = 1; i < keyframes.size(); ++i) {
+    if (!keyframes[i].time_fixed) continue;
+    const bool last = i + 1 == keyframes.size();
+    if (last ? std::abs(keyframes[i].time - end) > 1e-12 * std::max(1.0, std::abs(end))
+             : keyframes[i].time >= end) {
+      std::ostringstream reason;
+      reason << "the pinned time " << keyframes[i].time << " s " << (last ? "differs from" : "is not before")
+             << " the end t_0 + time.total = " << end << " s";
+      add(errors, keyframe_path(v, i) + ".t_fixed", reason.str());
+      ok = false;
+    }
+  }
+  if (!ok) return false;
+  const Vehicle scaled = initial_timing(vehicle, time);
+  for (size_t i = 1; i < keyframes.size(); ++i)
+    if (const double gap = scaled.keyframes[i].time - scaled.keyframes[i - 1].time;
+        !(gap >= kMinSegmentDuration)) {
+      std::ostringstream reason;
+      reason << "scaled to time.total, segment " << i - 1 << " would last " << gap
+             << " s, less than the minimum " << kMinSegmentDuration << " s";
+      add(errors, "time.total", reason.str());
+      return false;
+    }
+  return true;
+}
+
+// A unique optimum: no segment has more fixed values at its ends than coefficients, and no
+// axis admits a zero-cost polynomial through its fixed values (see axis_is_underdetermined).
+void validate_uniqueness(size_t v, const std::vector<Keyframe>& keyframes, const Basis& basis,
+                         Errors& errors) {
+  // Fixed values at both ends of a segment constrain its n_p coefficients alone.
+  for (size_t i = 0; i + 1 < keyframes.size(); ++i)
+    for (int axis = 0; axis < kAxisCount; ++axis) {
+      const int count = fixed_count(keyframes[i].fixed[axis]) + fixed_count(keyframes[i + 1].fixed[axis]);
+      if (count > basis.coefficients)
+        add(errors, keyframe_path(v, i + 1),
+            "segment " + std::to_string(i) + " (keyframes " + std::to_string(i) + " to " +
+                std::to_string(i + 1) + ") has " + std::to_string(count) + " fixed values of axis " +
+                axis_name(axis) + " at its ends, more than its " + std::to_string(basis.coefficients) +
+                " coefficients: basis.coefficients must be at least " + std::to_string(count));
+    }
+}
+
+void validate_determinacy(const std::string& path, const std::vector<Keyframe>& keyframes, const Basis& basis,
+                          Errors& errors) {
+  for (int axis = 0; axis < kAxisCount; ++axis) {
+    const int k = basis.minimized_derivative(axis);
+    if (axis_is_underdetermined(keyframes, axis, k))
+      add(errors, path + ".keyframes",
+          std::string("axis ") + axis_name(axis) +
+              " is underdetermined: its fixed values admit a nonzero polynomial of degree < " +
+              std::to_string(k) +
+              " with zero cost, so the optimum is not unique; fix the value at more keyframes or "
+              "derivatives at the ends");
+  }
+}
+
+}  // namespace
+
+std::vector<ValidationError> validate(const Problem& problem) {
+  Errors errors;
+  const bool basis_ok = validate_basis(problem.basis, errors);
+  validate_time(problem.time, errors);
+  if (problem.vehicles.empty()) add(errors, "vehicles", "must list at least one vehicle");
   std::set<std::string> ids;
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
     const Vehicle& vehicle = problem.vehicles[v];
     const std::string path = "vehicles[" + std::to_string(v) + "]";
-    if (vehicle.id.empty())
-      error(path + ".id", "must be a non-empty string");
-    else if (!ids.insert(vehicle.id).second)
-      error(path + ".id", "duplicate vehicle id \"" + vehicle.id + "\"");
-    if (!is_known_vehicle_model(vehicle.model)) {
-      std::string known;
-      for (auto name : vehicle_model_names()) known += (known.empty() ? "" : ", ") + std::string(name);
-      error(path + ".model", "unknown vehicle model \"" + vehicle.model + "\" (known: " + known + ")");
-    } else {
-      for (auto& e : vehicle_model(vehicle).validate(path + ".parameters")) errors.push_back(std::move(e));
-    }
-    const char* threshold_names[] = {"velocity", "acceleration", "jerk", "snap"};
-    for (int d = 1; d <= 4; ++d)
-      if (const auto& threshold = vehicle.safety.of_order(d); threshold && !(*threshold > 0.0))
-        error(path + ".safety." + threshold_names[d - 1], "a safety threshold must be positive");
-    const auto& keyframes = vehicle.keyframes;
-    if (keyframes.size() < 2) {
-      error(path + ".keyframes", "needs at least two keyframes, got " + std::to_string(keyframes.size()));
+    validate_identity(vehicle, path, ids, errors);
+    if (vehicle.keyframes.size() < 2) {
+      add(errors, path + ".keyframes",
+          "needs at least two keyframes, got " + std::to_string(vehicle.keyframes.size()));
       continue;
     }
-    bool times_ok = true;
-    for (size_t i = 0; i < keyframes.size(); ++i) {
-      const Keyframe& keyframe = keyframes[i];
-      const std::string kpath = keyframe_path(v, i);
-      if (!std::isfinite(keyframe.time) || std::abs(keyframe.time) > kMaxMagnitude) {
-        error(kpath + ".t", "must be a finite number within ±1e9 s");
-        times_ok = false;
-      } else if (i > 0 && std::isfinite(keyframes[i - 1].time)) {
-        const double gap = keyframe.time - keyframes[i - 1].time;
-        if (gap <= 0.0) {
-          std::ostringstream reason;
-          reason << "times must increase strictly: " << keyframe.time << " follows " << keyframes[i - 1].time;
-          error(kpath + ".t", reason.str());
-          times_ok = false;
-        } else if (gap < kMinSegmentDuration || !std::isfinite(gap)) {
-          std::ostringstream reason;
-          reason << "segment " << i - 1 << " lasts " << gap << " s, less than the minimum "
-                 << kMinSegmentDuration << " s";
-          error(kpath + ".t", reason.str());
-          times_ok = false;
-        }
-      }
-      for (int axis = 0; axis < kAxisCount; ++axis)
-        for (int order = 0; order <= kMaxFixedOrder; ++order) {
-          const auto& value = keyframe.fixed[axis][order];
-          if (value && !(std::abs(*value) <= kMaxMagnitude))
-            error(kpath, std::string("fixed value of axis ") + axis_name(axis) + ", derivative " +
-                             std::to_string(order) + " is not finite or exceeds ±1e9");
-        }
-    }
-    if (times_ok && time.optimize && time.total) {
-      // Pinned keyframes keep their times: they must fall inside the new span.
-      const double end = keyframes.front().time + *time.total;
-      for (size_t i = 1; i < keyframes.size(); ++i) {
-        if (!keyframes[i].time_fixed) continue;
-        const bool last = i + 1 == keyframes.size();
-        if (last ? std::abs(keyframes[i].time - end) > 1e-12 * std::max(1.0, std::abs(end))
-                 : keyframes[i].time >= end) {
-          std::ostringstream reason;
-          reason << "the pinned time " << keyframes[i].time << " s "
-                 << (last ? "differs from" : "is not before") << " the end t_0 + time.total = " << end
-                 << " s";
-          error(keyframe_path(v, i) + ".t_fixed", reason.str());
-          times_ok = false;
-        }
-      }
-    }
-    if (times_ok && time.optimize && time.total) {
-      const Vehicle scaled = initial_timing(vehicle, time);
-      for (size_t i = 1; i < keyframes.size(); ++i)
-        if (const double gap = scaled.keyframes[i].time - scaled.keyframes[i - 1].time;
-            !(gap >= kMinSegmentDuration)) {
-          std::ostringstream reason;
-          reason << "scaled to time.total, segment " << i - 1 << " would last " << gap
-                 << " s, less than the minimum " << kMinSegmentDuration << " s";
-          error("time.total", reason.str());
-          times_ok = false;
-          break;
-        }
-    }
+    bool times_ok = validate_keyframes(v, vehicle.keyframes, errors);
+    if (times_ok && problem.time.optimize && problem.time.total)
+      times_ok = validate_total_time(v, vehicle, problem.time, errors);
     if (!basis_ok || !times_ok) continue;
-    // Fixed values at both ends of a segment constrain its n_p coefficients alone.
-    for (size_t i = 0; i + 1 < keyframes.size(); ++i)
-      for (int axis = 0; axis < kAxisCount; ++axis) {
-        const int count = fixed_count(keyframes[i].fixed[axis]) + fixed_count(keyframes[i + 1].fixed[axis]);
-        if (count > basis.coefficients)
-          error(keyframe_path(v, i + 1),
-                "segment " + std::to_string(i) + " (keyframes " + std::to_string(i) + " to " +
-                    std::to_string(i + 1) + ") has " + std::to_string(count) + " fixed values of axis " +
-                    axis_name(axis) + " at its ends, more than its " + std::to_string(basis.coefficients) +
-                    " coefficients: basis.coefficients must be at least " + std::to_string(count));
-      }
+    validate_uniqueness(v, vehicle.keyframes, problem.basis, errors);
     validate_inequalities(vehicle, path, errors);
     if (!problem.obstacles.empty()) validate_against_obstacles(problem, v, path, errors);
-    for (int axis = 0; axis < kAxisCount; ++axis) {
-      const int k = basis.minimized_derivative(axis);
-      if (axis_is_underdetermined(keyframes, axis, k))
-        error(path + ".keyframes",
-              std::string("axis ") + axis_name(axis) +
-                  " is underdetermined: its fixed values admit a "
-                  "nonzero polynomial of degree < " +
-                  std::to_string(k) +
-                  " with zero cost, so the optimum is not unique; fix the value at more keyframes or "
-                  "derivatives at the ends");
-    }
+    validate_determinacy(path, vehicle.keyframes, problem.basis, errors);
   }
   validate_obstacles(problem, errors);
   return errors;
