@@ -268,6 +268,89 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   return status;
 }
 
+namespace {
+
+std::string collision_reason(const Vehicle& vehicle, const ClearanceReport& c) {
+  std::ostringstream reason;
+  reason << "vehicle \"" << vehicle.id << "\" collides with obstacle \"" << c.collision_obstacle
+         << "\" at t = " << c.collision_time
+         << " s between the collision time steps: use more collision.steps_per_segment or "
+         << "a larger collision.margin";
+  return reason.str();
+}
+
+bool has_trajectory(PlanStatus status) {
+  return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible || status == PlanStatus::kTimeout;
+}
+
+// The status and message of a plan whose every vehicle has a trajectory: a collision first
+// (never returned as a plan: the file keeps it for diagnosis), then unsafe, then a search
+// stopped by a limit, else the optimum.
+void conclude(const Problem& problem, const std::string& collision, bool unsafe, PlanStatus searched,
+              Plan& plan) {
+  if (!collision.empty()) {
+    plan.status = PlanStatus::kCollision;
+    plan.message = collision;
+    return;
+  }
+  if (unsafe) {
+    plan.status = PlanStatus::kUnsafe;
+    plan.message =
+        "the plan exceeds the safety thresholds, and so does its fallback with the final velocity free "
+        "(thesis 6.3.3): keep the current plan";
+    return;
+  }
+  plan.status = searched;
+  if (searched != PlanStatus::kOptimal) {
+    plan.message = searched == PlanStatus::kTimeout
+                       ? "the obstacle search ran out of time: the best plan found, with its gap"
+                       : "the obstacle search stopped at its node limit: the best plan found, with its gap";
+    return;
+  }
+  plan.message = !problem.obstacles.empty()
+                     ? "optimum around the obstacles (branch and bound, within its gap)"
+                 : plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
+                                                    : "unique optimum of the equality-constrained problem";
+  if (plan.statistics.reused_solutions > 0)
+    plan.message += "; " + std::to_string(plan.statistics.reused_solutions) +
+                    " axis solution(s) mapped from an earlier nondimensional solve (spatial scaling, §6.2.2)";
+}
+
+}  // namespace
+
+bool KeyframePlanner::apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
+                                         VehiclePlan& vehicle_plan, Plan& plan) {
+  // §6.3.3: an unsafe plan is tried again with the final velocity free (a lower cost,
+  // possibly safe); if that is unsafe too the vehicle keeps its current plan.
+  SafetyReport safety{check_safety(vehicle_plan, vehicle.safety), std::nullopt, false};
+  const Vehicle relaxed = with_final_velocity_free(vehicle);
+  if (!safety.planned.safe() && relaxed.keyframes.back().fixed != vehicle.keyframes.back().fixed) {
+    VehiclePlan fallback;
+    if (has_trajectory(plan_vehicle(problem, index, relaxed, fallback, plan))) {
+      safety.fallback = check_safety(fallback, vehicle.safety);
+      if (safety.fallback->safe()) {
+        vehicle_plan = std::move(fallback);
+        safety.fallback_used = true;
+      }
+    }
+  }
+  const bool unsafe = !(safety.fallback_used || safety.planned.safe());
+  vehicle_plan.safety = std::move(safety);
+  return unsafe;
+}
+
+std::string KeyframePlanner::fit_limits(const Problem& problem, const Vehicle& vehicle,
+                                        VehiclePlan& vehicle_plan) {
+  const bool checked = vehicle_plan.clearance.has_value();
+  fit_to_limits(vehicle_plan, vehicle_model(vehicle));
+  if (!checked || vehicle_plan.clearance) return {};
+  // Slowed: check again where the obstacles are then.
+  vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
+  if (!vehicle_plan.clearance->collision) return {};
+  return "vehicle \"" + vehicle.id + "\" slowed to fit its limits collides with obstacle \"" +
+         vehicle_plan.clearance->collision_obstacle + "\" (moving obstacles are elsewhere then)";
+}
+
 Plan KeyframePlanner::plan(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
   Plan plan;
@@ -296,81 +379,23 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     if (status == PlanStatus::kFeasible || status == PlanStatus::kTimeout) {
       if (searched != PlanStatus::kTimeout) searched = status;
     } else if (status == PlanStatus::kCollision) {
-      if (collision.empty()) {
-        const ClearanceReport& c = *vehicle_plan.clearance;
-        std::ostringstream reason;
-        reason << "vehicle \"" << vehicle.id << "\" collides with obstacle \"" << c.collision_obstacle
-               << "\" at t = " << c.collision_time
-               << " s between the collision time steps: use more collision.steps_per_segment or "
-               << "a larger collision.margin";
-        collision = reason.str();
-      }
+      if (collision.empty()) collision = collision_reason(vehicle, *vehicle_plan.clearance);
     } else if (status != PlanStatus::kOptimal) {
       plan.status = status;
       plan.vehicles.clear();
       return plan;
     }
-    if (vehicle.safety.any()) {
-      // §6.3.3: an unsafe plan is tried again with the final velocity free (a lower cost,
-      // possibly safe); if that is unsafe too the vehicle keeps its current plan.
-      SafetyReport safety{check_safety(vehicle_plan, vehicle.safety), std::nullopt, false};
-      const Vehicle relaxed = with_final_velocity_free(vehicle);
-      if (!safety.planned.safe() && relaxed.keyframes.back().fixed != vehicle.keyframes.back().fixed) {
-        VehiclePlan fallback;
-        if (const PlanStatus again = plan_vehicle(problem, index, relaxed, fallback, plan);
-            again == PlanStatus::kOptimal || again == PlanStatus::kFeasible ||
-            again == PlanStatus::kTimeout) {
-          safety.fallback = check_safety(fallback, vehicle.safety);
-          if (safety.fallback->safe()) {
-            vehicle_plan = std::move(fallback);
-            safety.fallback_used = true;
-          }
-        }
-      }
-      unsafe |= !(safety.fallback_used || safety.planned.safe());
-      vehicle_plan.safety = std::move(safety);
-    }
-    if (options_.fit_limits) {
-      const bool checked = vehicle_plan.clearance.has_value();
-      fit_to_limits(vehicle_plan, vehicle_model(vehicle));
-      if (checked && !vehicle_plan.clearance) {  // slowed: check again where obstacles are then
-        vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
-        if (vehicle_plan.clearance->collision && collision.empty())
-          collision = "vehicle \"" + vehicle.id + "\" slowed to fit its limits collides with obstacle \"" +
-                      vehicle_plan.clearance->collision_obstacle + "\" (moving obstacles are elsewhere then)";
-      }
-    }
+    if (vehicle.safety.any()) unsafe |= apply_safety_check(problem, index, vehicle, vehicle_plan, plan);
+    if (options_.fit_limits)
+      if (std::string slowed = fit_limits(problem, vehicle, vehicle_plan);
+          !slowed.empty() && collision.empty())
+        collision = std::move(slowed);
     plan.cost += vehicle_plan.cost;
     plan.yaw_cost += vehicle_plan.yaw_cost;
     plan.vehicles.push_back(std::move(vehicle_plan));
   }
   plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!collision.empty()) {  // never returned as a plan: the file keeps it for diagnosis
-    plan.status = PlanStatus::kCollision;
-    plan.message = collision;
-    return plan;
-  }
-  if (unsafe) {
-    plan.status = PlanStatus::kUnsafe;
-    plan.message =
-        "the plan exceeds the safety thresholds, and so does its fallback with the final velocity free "
-        "(thesis 6.3.3): keep the current plan";
-    return plan;
-  }
-  plan.status = searched;
-  if (searched != PlanStatus::kOptimal) {
-    plan.message = searched == PlanStatus::kTimeout
-                       ? "the obstacle search ran out of time: the best plan found, with its gap"
-                       : "the obstacle search stopped at its node limit: the best plan found, with its gap";
-    return plan;
-  }
-  plan.message = !problem.obstacles.empty()
-                     ? "optimum around the obstacles (branch and bound, within its gap)"
-                 : plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
-                                                    : "unique optimum of the equality-constrained problem";
-  if (plan.statistics.reused_solutions > 0)
-    plan.message += "; " + std::to_string(plan.statistics.reused_solutions) +
-                    " axis solution(s) mapped from an earlier nondimensional solve (spatial scaling, §6.2.2)";
+  conclude(problem, collision, unsafe, searched, plan);
   return plan;
 }
 

@@ -191,6 +191,113 @@ struct Point {
   Eigen::VectorXd gradient;  // of the objective in T
 };
 
+// The L-BFGS chart of the feasible durations (the header's kLbfgs): T = T_min + F_g
+// softmax(z_g) on each fixed-sum group of several segments (F_g its time above the minima),
+// T = T_min + exp(z) on free segments; a fixed-sum group of one segment cannot move.
+class SoftmaxChart {
+ public:
+  SoftmaxChart(const TimeGroups& groups, const std::vector<double>& durations)
+      : groups_(groups), variable_(durations.size(), -1) {
+    for (const auto& g : groups_.groups)
+      if (movable(g))
+        for (int w = g.begin; w < g.end; ++w) variable_[w] = count_++;
+    start_.resize(count_);
+    for (const auto& g : groups_.groups)
+      for (int w = g.begin; w < g.end; ++w)
+        if (variable_[w] >= 0)
+          start_[variable_[w]] = std::log(std::max(durations[w] - groups_.minimum[w], 1e-6 * spare(g)));
+  }
+  int count() const { return count_; }
+  const Eigen::VectorXd& start() const { return start_; }
+
+  // T(z); segments that cannot move keep their value in `base`.
+  std::vector<double> durations(const Eigen::VectorXd& z, const std::vector<double>& base) const {
+    std::vector<double> T = base;
+    for (const auto& g : groups_.groups) {
+      if (!movable(g)) continue;
+      if (!g.fixed_sum) {
+        for (int w = g.begin; w < g.end; ++w) T[w] = groups_.minimum[w] + std::exp(z[variable_[w]]);
+        continue;
+      }
+      double top = -std::numeric_limits<double>::infinity(), sum = 0.0;
+      for (int w = g.begin; w < g.end; ++w) top = std::max(top, z[variable_[w]]);
+      for (int w = g.begin; w < g.end; ++w) sum += std::exp(z[variable_[w]] - top);
+      for (int w = g.begin; w < g.end; ++w)
+        T[w] = groups_.minimum[w] + spare(g) * std::exp(z[variable_[w]] - top) / sum;
+    }
+    groups_.restore(T);
+    return T;
+  }
+
+  // ∂objective/∂z from ∂objective/∂T at durations T (the chain rule through the chart).
+  Eigen::VectorXd gradient(const std::vector<double>& T, const Eigen::VectorXd& dT) const {
+    Eigen::VectorXd gz(count_);
+    for (const auto& g : groups_.groups) {
+      if (!movable(g)) continue;
+      if (!g.fixed_sum) {
+        for (int w = g.begin; w < g.end; ++w) gz[variable_[w]] = (T[w] - groups_.minimum[w]) * dT[w];
+        continue;
+      }
+      const double free_time = spare(g);
+      double mean = 0.0;  // Σ u_i ĝ_i, u_i = (T_i − T_min,i)/F_g
+      for (int w = g.begin; w < g.end; ++w) mean += (T[w] - groups_.minimum[w]) / free_time * dT[w];
+      for (int w = g.begin; w < g.end; ++w) gz[variable_[w]] = (T[w] - groups_.minimum[w]) * (dT[w] - mean);
+    }
+    return gz;
+  }
+
+ private:
+  static bool movable(const TimeGroups::Group& g) { return !g.fixed_sum || g.end - g.begin > 1; }
+  double spare(const TimeGroups::Group& g) const {
+    double s = g.sum;
+    for (int w = g.begin; w < g.end; ++w) s -= groups_.minimum[w];
+    return s;
+  }
+
+  const TimeGroups& groups_;
+  std::vector<int> variable_;  // z index of each segment, −1 when it cannot move
+  int count_ = 0;
+  Eigen::VectorXd start_;
+};
+
+// The L-BFGS memory (the last 8 pairs s_k = Δz, y_k = Δ∇) and its two-loop recursion.
+class LbfgsMemory {
+ public:
+  // −H∇ for the current inverse-Hessian estimate; the first step is scaled to |Δz| ≤ 0.5.
+  Eigen::VectorXd direction(const Eigen::VectorXd& gradient) const {
+    Eigen::VectorXd q = gradient;
+    std::vector<double> alphas(steps_.size());
+    for (size_t i = steps_.size(); i-- > 0;) {
+      alphas[i] = steps_[i].dot(q) / changes_[i].dot(steps_[i]);
+      q -= alphas[i] * changes_[i];
+    }
+    if (!steps_.empty())
+      q *= steps_.back().dot(changes_.back()) / changes_.back().squaredNorm();
+    else
+      q *= 0.5 / std::max(q.lpNorm<Eigen::Infinity>(), 1e-300);
+    for (size_t i = 0; i < steps_.size(); ++i)
+      q += steps_[i] * (alphas[i] - changes_[i].dot(q) / changes_[i].dot(steps_[i]));
+    return -q;
+  }
+  // Keeps the pair when it keeps the update positive definite.
+  void update(const Eigen::VectorXd& s, const Eigen::VectorXd& y) {
+    if (!(s.dot(y) > 1e-12 * s.norm() * y.norm())) return;
+    steps_.push_back(s);
+    changes_.push_back(y);
+    if (steps_.size() > 8) {
+      steps_.erase(steps_.begin());
+      changes_.erase(changes_.begin());
+    }
+  }
+  void clear() {
+    steps_.clear();
+    changes_.clear();
+  }
+
+ private:
+  std::vector<Eigen::VectorXd> steps_, changes_;
+};
+
 class Optimizer {
  public:
   Optimizer(SegmentCostFunction& f, const TimeGroups& groups, const SegmentTimeOptions& options)
@@ -244,83 +351,18 @@ class Optimizer {
     return current;
   }
 
-  // kLbfgs on the softmax/exp reparametrisation (see the header).
+  // kLbfgs on the softmax/exp reparametrisation (see the header), Armijo backtracking.
   Point lbfgs(Point current, SegmentTimeResult& result) const {
-    const int m = static_cast<int>(current.durations.size());
-    // z index of each segment (−1: a group of one with a fixed sum, which cannot move).
-    std::vector<int> variable(m, -1);
-    int count = 0;
-    for (const auto& g : groups_.groups)
-      if (!g.fixed_sum || g.end - g.begin > 1)
-        for (int w = g.begin; w < g.end; ++w) variable[w] = count++;
-    if (count == 0) return converged(current, result);
-    auto spare = [&](const TimeGroups::Group& g) {
-      double s = g.sum;
-      for (int w = g.begin; w < g.end; ++w) s -= groups_.minimum[w];
-      return s;
-    };
-    Eigen::VectorXd z(count);
-    for (const auto& g : groups_.groups)
-      for (int w = g.begin; w < g.end; ++w)
-        if (variable[w] >= 0)
-          z[variable[w]] = std::log(std::max(current.durations[w] - groups_.minimum[w], 1e-6 * spare(g)));
-    // T(z), and ∂objective/∂z from ∂objective/∂T.
-    auto durations_of = [&](const Eigen::VectorXd& zz) {
-      std::vector<double> T = current.durations;
-      for (const auto& g : groups_.groups) {
-        if (g.fixed_sum && g.end - g.begin == 1) continue;
-        if (!g.fixed_sum) {
-          for (int w = g.begin; w < g.end; ++w) T[w] = groups_.minimum[w] + std::exp(zz[variable[w]]);
-          continue;
-        }
-        double top = -std::numeric_limits<double>::infinity(), sum = 0.0;
-        for (int w = g.begin; w < g.end; ++w) top = std::max(top, zz[variable[w]]);
-        for (int w = g.begin; w < g.end; ++w) sum += std::exp(zz[variable[w]] - top);
-        for (int w = g.begin; w < g.end; ++w)
-          T[w] = groups_.minimum[w] + spare(g) * std::exp(zz[variable[w]] - top) / sum;
-      }
-      groups_.restore(T);
-      return T;
-    };
-    auto z_gradient = [&](const Point& p) {
-      Eigen::VectorXd gz(count);
-      for (const auto& g : groups_.groups) {
-        if (g.fixed_sum && g.end - g.begin == 1) continue;
-        if (!g.fixed_sum) {
-          for (int w = g.begin; w < g.end; ++w)
-            gz[variable[w]] = (p.durations[w] - groups_.minimum[w]) * p.gradient[w];
-          continue;
-        }
-        const double free_time = spare(g);
-        double mean = 0.0;  // Σ u_i ĝ_i, u_i = (T_i − T_min,i)/F_g
-        for (int w = g.begin; w < g.end; ++w)
-          mean += (p.durations[w] - groups_.minimum[w]) / free_time * p.gradient[w];
-        for (int w = g.begin; w < g.end; ++w)
-          gz[variable[w]] = (p.durations[w] - groups_.minimum[w]) * (p.gradient[w] - mean);
-      }
-      return gz;
-    };
-    Eigen::VectorXd gradient = z_gradient(current);
-    std::vector<Eigen::VectorXd> steps, changes;  // s_k = Δz, y_k = Δ∇
+    const SoftmaxChart chart(groups_, current.durations);
+    if (chart.count() == 0) return converged(current, result);
+    Eigen::VectorXd z = chart.start();
+    Eigen::VectorXd gradient = chart.gradient(current.durations, current.gradient);
+    LbfgsMemory memory;
     for (; result.iterations < options_.max_iterations; ++result.iterations) {
-      // Two-loop recursion for −H∇.
-      Eigen::VectorXd q = gradient;
-      std::vector<double> alphas(steps.size());
-      for (size_t i = steps.size(); i-- > 0;) {
-        alphas[i] = steps[i].dot(q) / changes[i].dot(steps[i]);
-        q -= alphas[i] * changes[i];
-      }
-      if (!steps.empty())
-        q *= steps.back().dot(changes.back()) / changes.back().squaredNorm();
-      else
-        q *= 0.5 / std::max(q.lpNorm<Eigen::Infinity>(), 1e-300);  // first step: |Δz| ≤ 0.5
-      for (size_t i = 0; i < steps.size(); ++i)
-        q += steps[i] * (alphas[i] - changes[i].dot(q) / changes[i].dot(steps[i]));
-      Eigen::VectorXd direction = -q;
+      Eigen::VectorXd direction = memory.direction(gradient);
       double slope = gradient.dot(direction);
       if (!(slope < 0.0)) {  // not a descent direction: restart from the gradient
-        steps.clear();
-        changes.clear();
+        memory.clear();
         direction = -gradient / std::max(1.0, gradient.norm());
         slope = gradient.dot(direction);
         if (!(slope < 0.0)) return converged(current, result);
@@ -329,23 +371,16 @@ class Optimizer {
       bool accepted = false;
       Point trial;
       for (int halving = 0; halving < 60; ++halving, step *= 0.5) {
-        trial = evaluate(durations_of(z + step * direction));
+        trial = evaluate(chart.durations(z + step * direction, current.durations));
         if (trial.objective <= current.objective + 1e-4 * step * slope) {
           accepted = true;
           break;
         }
       }
       if (!accepted) return converged(current, result);
-      const Eigen::VectorXd trial_gradient = z_gradient(trial);
-      const Eigen::VectorXd s_k = step * direction, y_k = trial_gradient - gradient;
-      if (s_k.dot(y_k) > 1e-12 * s_k.norm() * y_k.norm()) {  // keep the update positive definite
-        steps.push_back(s_k);
-        changes.push_back(y_k);
-        if (steps.size() > 8) {
-          steps.erase(steps.begin());
-          changes.erase(changes.begin());
-        }
-      }
+      const Eigen::VectorXd trial_gradient = chart.gradient(trial.durations, trial.gradient);
+      const Eigen::VectorXd s_k = step * direction;
+      memory.update(s_k, trial_gradient - gradient);
       z += s_k;
       gradient = trial_gradient;
       if (accept(current, std::move(trial), result)) return converged(current, result, true);

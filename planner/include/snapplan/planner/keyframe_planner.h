@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -47,6 +48,14 @@ class KeyframePlanner {
   // statistics and any failure message go to `plan`.
   PlanStatus plan_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
                           VehiclePlan& vehicle_plan, Plan& plan);
+
+  // §6.3.3 on a planned vehicle: its safety report, the fallback with the final velocity
+  // free when it is unsafe; true when neither is safe.
+  bool apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
+                          VehiclePlan& vehicle_plan, Plan& plan);
+  // PlanOptions::fit_limits on a planned vehicle (clearance checked again when slowed); the
+  // collision it then has, if any.
+  std::string fit_limits(const Problem& problem, const Vehicle& vehicle, VehiclePlan& vehicle_plan);
 
   PlanOptions options_;
   std::vector<CachedSolution> cache_;
