@@ -42,6 +42,17 @@ class Quadrotor {
         motor_dynamics_(motor_dynamics) {}
 
   // d/dt of the state under rotor commands (rpm), (2.1)–(2.4) and the motor model.
+  // RK4 over one step with the command held; the rotation kept orthonormal.
+  State step(const State& state, const Eigen::Vector4d& command, double dt) const {
+    const State k1 = derivative(state, command);
+    const State k2 = derivative(state + k1 * (dt / 2), command);
+    const State k3 = derivative(state + k2 * (dt / 2), command);
+    const State k4 = derivative(state + k3 * dt, command);
+    State next = state + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+    next.rotation = orthonormalized(next.rotation);
+    return next;
+  }
+
   State derivative(const State& s, const Eigen::Vector4d& command) const {
     const Eigen::Vector4d speed = motor_dynamics_ ? s.rotor_speed : command;
     const Eigen::Vector4d u = mixer_ * speed.cwiseAbs2();
@@ -62,6 +73,56 @@ class Quadrotor {
   bool motor_dynamics_;
 };
 
+// The controller of §2.3.3 with the flatness map's feed-forward: position and velocity
+// errors to a desired force, its direction and the reference yaw to a desired attitude, the
+// attitude and rate errors to moments, and (2.7) inverted to rotor speeds (signed: a
+// negative square is kept as a negative speed, for the limits to see).
+class Controller {
+ public:
+  Controller(const VehicleModel& model, const FlightOptions& options)
+      : mass_(model.mass),
+        inertia_(model.inertia),
+        kp_(mass_ * options.position_frequency * options.position_frequency),
+        kv_(2.0 * options.damping * mass_ * options.position_frequency),
+        kr_(model.inertia * options.attitude_frequency * options.attitude_frequency),
+        kw_(model.inertia * 2.0 * options.damping * options.attitude_frequency),
+        inverse_mixer_(model.mixer().inverse()) {}
+
+  Eigen::Vector4d rotor_speeds(const State& state, const FlatOutputs& sigma, const FlatState& reference) const {
+    const Eigen::Vector3d force = -kp_ * (state.position - sigma.position) - kv_ * (state.velocity - sigma.velocity) +
+                                  mass_ * (sigma.acceleration + Eigen::Vector3d(0, 0, kGravity));
+    const Eigen::Matrix3d& r = state.rotation;
+    const double thrust = force.dot(r.col(2));
+    Eigen::Matrix3d desired = reference.rotation;
+    if (force.norm() > 1e-9) {
+      const Eigen::Vector3d z = force.normalized();
+      const Eigen::Vector3d xc(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0);
+      Eigen::Vector3d y = z.cross(xc);
+      if (y.norm() > 1e-9) {
+        y.normalize();
+        if (y.dot(r.col(1)) < 0.0) y = -y;  // of ±x_B, ±y_B the nearer one (§2.3.3)
+        desired << y.cross(z), y, z;
+      }
+    }
+    const Eigen::Vector3d rotation_error = 0.5 * vee(desired.transpose() * r - r.transpose() * desired);
+    const Eigen::Vector3d rate_error = state.body_rate - reference.body_rate;
+    const Eigen::Vector3d moments = -kr_ * rotation_error - kw_ * rate_error +
+                                    inertia_ * reference.body_acceleration +
+                                    state.body_rate.cross(inertia_ * state.body_rate);
+    Eigen::Vector4d u;
+    u << thrust, moments;
+    const Eigen::Vector4d squared = inverse_mixer_ * u;
+    return squared.cwiseAbs().cwiseSqrt().cwiseProduct(squared.cwiseSign());
+  }
+
+ private:
+  double mass_;
+  Eigen::Matrix3d inertia_;
+  double kp_, kv_;
+  Eigen::Matrix3d kr_, kw_;
+  Eigen::Matrix4d inverse_mixer_;
+};
+
 }  // namespace
 
 FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
@@ -70,12 +131,7 @@ FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
     throw std::invalid_argument("simulate_flight: the rate must be at least 500 Hz");
   if (!(options.position_frequency > 0.0 && options.attitude_frequency > 0.0 && options.damping > 0.0))
     throw std::invalid_argument("simulate_flight: gains must be positive");
-  const double m = model.mass, zeta = options.damping;
-  const double kp = m * options.position_frequency * options.position_frequency;
-  const double kv = 2.0 * zeta * m * options.position_frequency;
-  const Eigen::Matrix3d kr = model.inertia * options.attitude_frequency * options.attitude_frequency;
-  const Eigen::Matrix3d kw = model.inertia * 2.0 * zeta * options.attitude_frequency;
-  const Eigen::Matrix4d inverse_mixer = model.mixer().inverse();
+  const Controller controller(model, options);
   const FlatnessMap map(model);
   const Quadrotor quadrotor(model, options.motor_dynamics);
 
@@ -108,32 +164,7 @@ FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
       break;
     }
 
-    // The controller of §2.3.3 with the flatness map's feed-forward.
-    const Eigen::Vector3d force = -kp * (state.position - sigma.position) -
-                                  kv * (state.velocity - sigma.velocity) +
-                                  m * (sigma.acceleration + Eigen::Vector3d(0, 0, kGravity));
-    const Eigen::Matrix3d& r = state.rotation;
-    const double thrust = force.dot(r.col(2));
-    Eigen::Matrix3d desired = reference.rotation;
-    if (force.norm() > 1e-9) {
-      const Eigen::Vector3d z = force.normalized();
-      const Eigen::Vector3d xc(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0);
-      Eigen::Vector3d y = z.cross(xc);
-      if (y.norm() > 1e-9) {
-        y.normalize();
-        if (y.dot(r.col(1)) < 0.0) y = -y;  // of ±x_B, ±y_B the nearer one (§2.3.3)
-        desired << y.cross(z), y, z;
-      }
-    }
-    const Eigen::Vector3d rotation_error = 0.5 * vee(desired.transpose() * r - r.transpose() * desired);
-    const Eigen::Vector3d rate_error = state.body_rate - reference.body_rate;
-    const Eigen::Vector3d moments = -kr * rotation_error - kw * rate_error +
-                                    model.inertia * reference.body_acceleration +
-                                    state.body_rate.cross(model.inertia * state.body_rate);
-    Eigen::Vector4d u;
-    u << thrust, moments;
-    const Eigen::Vector4d squared = inverse_mixer * u;
-    Eigen::Vector4d command = squared.cwiseAbs().cwiseSqrt().cwiseProduct(squared.cwiseSign());
+    Eigen::Vector4d command = controller.rotor_speeds(state, sigma, reference);
     result.peak_command = result.peak_command.cwiseMax(command);
     result.lowest_command = result.lowest_command.cwiseMin(command);
     if (options.rotor_limits) {
@@ -145,15 +176,9 @@ FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
     }
     if (options.record)
       result.samples.push_back({t, state.position, sigma.position, state.rotor_speed, command,
-                                std::acos(std::clamp(r(2, 2), -1.0, 1.0))});
+                                std::acos(std::clamp(state.rotation(2, 2), -1.0, 1.0))});
 
-    // RK4 over one step with the command held.
-    const State k1 = quadrotor.derivative(state, command);
-    const State k2 = quadrotor.derivative(state + k1 * (dt / 2), command);
-    const State k3 = quadrotor.derivative(state + k2 * (dt / 2), command);
-    const State k4 = quadrotor.derivative(state + k3 * dt, command);
-    state = state + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
-    state.rotation = orthonormalized(state.rotation);
+    state = quadrotor.step(state, command, dt);
     if (!options.motor_dynamics) state.rotor_speed = command;
   }
   result.steps = steps + 1;
