@@ -55,6 +55,11 @@ target_link_libraries(test_request_book PRIVATE snapplan_service_policy)
 
 # The layering of the code: includes run one way (scripts/check-includes.py).
 add_test(NAME layout.includes_run_one_way COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-includes.py)
+# No function over 80 lines without a reason written next to it (scripts/check-function-length.py).
+add_test(NAME layout.functions_within_80_lines
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-function-length.py planner solvers server idl
+                 client geometry
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The service, with a real snapplan-server process (loopback-only DDS). Its cases share one
 # server: they run in one CTest test, in order.

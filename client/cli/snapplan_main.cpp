@@ -224,103 +224,132 @@ int run_fly(const std::string& plan_path, double rate, const std::string& csv_pa
   return write_text(csv_path, csv.str()) ? 0 : kExitOutputFailed;
 }
 
+// Every option of every subcommand (CLI11 writes into these).
+struct Arguments {
+  std::string problem_path, output = "-", plan_path;
+  bool monomial = false, quiet = false, fit_limits = false, stream = false;
+  double rate = 100.0;
+  std::string solver = "auto";
+  double log_interval = 1.0;
+  double alpha = 1.0;
+  std::string csv_path;
+  double fly_rate = 1000.0;
+  uint32_t domain = 0;
+  double deadline = 0.0, timeout = 30.0;
+
+  PlanOptions plan_options() const {
+    return {.backend = solver == "ipopt"        ? QpBackend::kIpopt
+                       : solver == "active-set" ? QpBackend::kActiveSet
+                                                : QpBackend::kAuto,
+            .fit_limits = fit_limits,
+            .search_log = quiet ? nullptr : &std::cerr,
+            .search_log_interval_s = log_interval};
+  }
+};
+
+CLI::App* add_plan_command(CLI::App& app, Arguments& a) {
+  CLI::App* plan = app.add_subcommand("plan", "Solve a problem file (snapplan.problem/1) and write the plan");
+  plan->add_option("problem", a.problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  plan->add_option("-o,--output", a.output, "plan file to write (snapplan.plan/1); - for stdout")
+      ->capture_default_str();
+  plan->add_flag("--monomial", a.monomial, "also write power-basis coefficients per segment");
+  plan->add_flag("-q,--quiet", a.quiet, "print nothing on success");
+  plan->add_option(
+          "--solver", a.solver,
+          "QP solver for problems with inequalities: auto (active-set up to 1200 variables, then ipopt), "
+          "active-set, ipopt")
+      ->check(CLI::IsMember({"auto", "active-set", "ipopt"}))
+      ->capture_default_str();
+  plan->add_option(
+          "--log-interval", a.log_interval,
+          "seconds between the obstacle search's progress lines on stderr (and one per new incumbent)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  plan->add_flag(
+      "--fit-limits", a.fit_limits,
+      "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
+      "scaling; a feasible plan is not sped up)");
+  return plan;
+}
+
+CLI::App* add_validate_command(CLI::App& app, Arguments& a) {
+  CLI::App* validate =
+      app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
+  validate->add_option("problem", a.problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  return validate;
+}
+
+CLI::App* add_sample_command(CLI::App& app, Arguments& a) {
+  CLI::App* sample = app.add_subcommand("sample", "Sample a plan file at a fixed rate into CSV");
+  sample->add_option("plan", a.plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  sample->add_option("-r,--rate", a.rate, "samples per second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sample->add_option("-o,--output", a.output, "CSV file to write; - for stdout")->capture_default_str();
+  return sample;
+}
+
+CLI::App* add_scale_command(CLI::App& app, Arguments& a) {
+  CLI::App* scale = app.add_subcommand(
+      "scale", "Time-scale a plan exactly (t -> alpha t, no re-solve; cost x alpha^(1-2k))");
+  scale->add_option("plan", a.plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  scale->add_option("-t,--time", a.alpha, "time scale alpha > 0 (2 = twice as slow)")->required();
+  scale->add_option("-o,--output", a.output, "plan file to write; - for stdout")->capture_default_str();
+  return scale;
+}
+
+CLI::App* add_fly_command(CLI::App& app, Arguments& a) {
+  CLI::App* fly = app.add_subcommand("fly",
+                                     "Fly a plan file in closed loop (thesis model 2.1-2.2 with motor lag "
+                                     "and rotor limits, controller 2.3.3)");
+  fly->add_option("plan", a.plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  fly->add_option("-r,--rate", a.fly_rate, "control and integration rate, Hz")
+      ->check(CLI::Range(500.0, 1e6))
+      ->capture_default_str();
+  fly->add_option("--csv", a.csv_path, "write the flown trajectory as CSV to this file (- for stdout)");
+  return fly;
+}
+
+CLI::App* add_call_command(CLI::App& app, Arguments& a) {
+  CLI::App* call = app.add_subcommand(
+      "call",
+      "Plan a problem file through a snapplan-server on DDS (loopback-only unless CYCLONEDDS_URI is set)");
+  call->add_option("problem", a.problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  call->add_option("-o,--output", a.output, "plan file to write; - for stdout")->capture_default_str();
+  call->add_option("-d,--domain", a.domain, "DDS domain id")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  call->add_option("--deadline", a.deadline, "seconds the server may take (0: its default)")
+      ->check(CLI::NonNegativeNumber);
+  call->add_option("--timeout", a.timeout, "seconds to wait for the final reply, retries included")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  call->add_flag("--stream", a.stream, "report each better incumbent of the obstacle search as it arrives");
+  return call;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"snapplan: minimum-snap trajectory planning for quadrotors (Legendre-basis plans)"};
   app.require_subcommand(1);
-
-  std::string problem_path, output = "-", plan_path;
-  bool monomial = false, quiet = false;
-  double rate = 100.0;
-
-  CLI::App* plan = app.add_subcommand("plan", "Solve a problem file (snapplan.problem/1) and write the plan");
-  plan->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
-  plan->add_option("-o,--output", output, "plan file to write (snapplan.plan/1); - for stdout")
-      ->capture_default_str();
-  plan->add_flag("--monomial", monomial, "also write power-basis coefficients per segment");
-  plan->add_flag("-q,--quiet", quiet, "print nothing on success");
-  std::string solver = "auto";
-  plan->add_option(
-          "--solver", solver,
-          "QP solver for problems with inequalities: auto (active-set up to 1200 variables, then ipopt), "
-          "active-set, ipopt")
-      ->check(CLI::IsMember({"auto", "active-set", "ipopt"}))
-      ->capture_default_str();
-  double log_interval = 1.0;
-  plan->add_option(
-          "--log-interval", log_interval,
-          "seconds between the obstacle search's progress lines on stderr (and one per new incumbent)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  bool fit_limits = false;
-  plan->add_flag(
-      "--fit-limits", fit_limits,
-      "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
-      "scaling; a feasible plan is not sped up)");
-
-  CLI::App* validate =
-      app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
-  validate->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
-
-  CLI::App* sample = app.add_subcommand("sample", "Sample a plan file at a fixed rate into CSV");
-  sample->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
-  sample->add_option("-r,--rate", rate, "samples per second")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  sample->add_option("-o,--output", output, "CSV file to write; - for stdout")->capture_default_str();
-
-  double alpha = 1.0;
-  CLI::App* scale = app.add_subcommand(
-      "scale", "Time-scale a plan exactly (t -> alpha t, no re-solve; cost x alpha^(1-2k))");
-  scale->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
-  scale->add_option("-t,--time", alpha, "time scale alpha > 0 (2 = twice as slow)")->required();
-  scale->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
-
-  std::string csv_path;
-  double fly_rate = 1000.0;
-  CLI::App* fly = app.add_subcommand("fly",
-                                     "Fly a plan file in closed loop (thesis model 2.1-2.2 with motor lag "
-                                     "and rotor limits, controller 2.3.3)");
-  fly->add_option("plan", plan_path, "plan file")->required()->check(CLI::ExistingFile);
-  fly->add_option("-r,--rate", fly_rate, "control and integration rate, Hz")
-      ->check(CLI::Range(500.0, 1e6))
-      ->capture_default_str();
-  fly->add_option("--csv", csv_path, "write the flown trajectory as CSV to this file (- for stdout)");
-
-  uint32_t domain = 0;
-  double deadline = 0.0, timeout = 30.0;
-  CLI::App* call = app.add_subcommand(
-      "call",
-      "Plan a problem file through a snapplan-server on DDS (loopback-only unless CYCLONEDDS_URI is set)");
-  call->add_option("problem", problem_path, "problem file")->required()->check(CLI::ExistingFile);
-  call->add_option("-o,--output", output, "plan file to write; - for stdout")->capture_default_str();
-  call->add_option("-d,--domain", domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
-  call->add_option("--deadline", deadline, "seconds the server may take (0: its default)")
-      ->check(CLI::NonNegativeNumber);
-  call->add_option("--timeout", timeout, "seconds to wait for the final reply, retries included")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  bool stream = false;
-  call->add_flag("--stream", stream, "report each better incumbent of the obstacle search as it arrives");
-
+  Arguments a;
+  CLI::App* plan = add_plan_command(app, a);
+  CLI::App* validate = add_validate_command(app, a);
+  add_sample_command(app, a);
+  CLI::App* scale = add_scale_command(app, a);
+  CLI::App* fly = add_fly_command(app, a);
+  CLI::App* call = add_call_command(app, a);
   CLI11_PARSE(app, argc, argv);
   // Bad input never reaches here as an exception (it is validated); anything that does is a
   // defect, reported as such rather than as a crash.
   try {
-    if (scale->parsed()) return run_scale(plan_path, alpha, output);
-    if (plan->parsed())
-      return run_plan(problem_path, output, monomial, quiet,
-                      {.backend = solver == "ipopt"        ? QpBackend::kIpopt
-                                  : solver == "active-set" ? QpBackend::kActiveSet
-                                                           : QpBackend::kAuto,
-                       .fit_limits = fit_limits,
-                       .search_log = quiet ? nullptr : &std::cerr,
-                       .search_log_interval_s = log_interval});
-    if (validate->parsed()) return run_validate(problem_path);
-    if (fly->parsed()) return run_fly(plan_path, fly_rate, csv_path);
-    if (call->parsed()) return run_call(problem_path, output, domain, deadline, timeout, stream);
-    return run_sample(plan_path, rate, output);
+    if (scale->parsed()) return run_scale(a.plan_path, a.alpha, a.output);
+    if (plan->parsed()) return run_plan(a.problem_path, a.output, a.monomial, a.quiet, a.plan_options());
+    if (validate->parsed()) return run_validate(a.problem_path);
+    if (fly->parsed()) return run_fly(a.plan_path, a.fly_rate, a.csv_path);
+    if (call->parsed()) return run_call(a.problem_path, a.output, a.domain, a.deadline, a.timeout, a.stream);
+    return run_sample(a.plan_path, a.rate, a.output);
   } catch (const std::exception& e) {
     std::cerr << "snapplan: internal error (please report): " << e.what() << "\n";
     return kExitInternalError;

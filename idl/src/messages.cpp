@@ -209,6 +209,84 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
   request.collision = collision_message(problem.collision);
 }
 
+namespace {
+
+// One vehicle of a request; errors with the file's paths under `path`.
+planner::Vehicle read_vehicle(const snapplan_msg_Vehicle& in, const std::string& path,
+                              std::vector<ValidationError>& errors) {
+  planner::Vehicle vehicle;
+  vehicle.id = text_of(in.id);
+  vehicle.model = text_of(in.model);
+  const snapplan_msg_VehicleParameters& p = in.parameters;
+  planner::VehicleParameters& to = vehicle.parameters;
+  for (const auto& [ours, theirs] : kParameters) to.*ours = number(p.*theirs);
+  if (p.inertia_set) to.inertia.emplace(), std::copy(p.inertia, p.inertia + 9, to.inertia->begin());
+  if (p.collision_box_set)
+    to.collision_box.emplace(), std::copy(p.collision_box, p.collision_box + 3, to.collision_box->begin());
+  vehicle.safety = safety_of(in.safety);
+  for (uint32_t k = 0; k < in.keyframes._length; ++k) {
+    const snapplan_msg_Keyframe& from = in.keyframes._buffer[k];
+    planner::Keyframe keyframe;
+    keyframe.time = from.t;
+    keyframe.time_fixed = from.t_fixed;
+    for (int axis = 0; axis < planner::kAxisCount; ++axis)
+      for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
+        keyframe.fixed[axis][order] = number(from.conditions[axis * 5 + order]);
+    vehicle.keyframes.push_back(keyframe);
+  }
+  for (uint32_t c = 0; c < in.corridors._length; ++c)
+    vehicle.corridors.push_back(corridor_of(in.corridors._buffer[c]));
+  for (uint32_t q = 0; q < in.polytopes._length; ++q) {
+    const snapplan_msg_Polytope& from = in.polytopes._buffer[q];
+    planner::PolytopeCorridor polytope;
+    polytope.segment = from.segment;
+    polytope.samples = from.samples;
+    if (read_half_spaces(from.normals, from.offsets, at(path + ".polytopes", q), polytope.normals,
+                         polytope.offsets, errors))
+      vehicle.polytopes.push_back(std::move(polytope));
+  }
+  for (uint32_t b = 0; b < in.bounds._length; ++b) {
+    const snapplan_msg_DerivativeBound& from = in.bounds._buffer[b];
+    planner::DerivativeBound bound;
+    bound.derivative = from.derivative;
+    bound.samples = from.samples;
+    for (int a = 0; a < 3; ++a) bound.min[a] = number(from.min[a]), bound.max[a] = number(from.max[a]);
+    bound.segments.assign(from.segments._buffer, from.segments._buffer + from.segments._length);
+    vehicle.bounds.push_back(std::move(bound));
+  }
+  return vehicle;
+}
+
+// One obstacle of a request; nullopt (with an error) when its half-spaces are malformed.
+std::optional<planner::Obstacle> read_obstacle(const snapplan_msg_Obstacle& from, const std::string& path,
+                                               std::vector<ValidationError>& errors) {
+  planner::Obstacle obstacle;
+  obstacle.id = text_of(from.id);
+  std::vector<std::array<double, 3>> normals;
+  std::vector<double> offsets;
+  if (!read_half_spaces(from.normals, from.offsets, path + ".polytope", normals, offsets, errors))
+    return std::nullopt;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> a(static_cast<Eigen::Index>(normals.size()), 3);
+  for (size_t r = 0; r < normals.size(); ++r)
+    a.row(static_cast<Eigen::Index>(r)) = Eigen::RowVector3d(normals[r].data());
+  try {
+    obstacle.shape = geometry::ConvexPolytope::from_half_spaces(
+        a, Eigen::Map<const Eigen::VectorXd>(offsets.data(), static_cast<Eigen::Index>(offsets.size())));
+  } catch (const std::invalid_argument& e) {
+    errors.push_back({path + ".polytope", e.what()});
+    return std::nullopt;
+  }
+  std::copy(from.velocity, from.velocity + 3, obstacle.velocity.begin());
+  for (uint32_t i = 0; i < from.path._length; ++i) {
+    std::array<double, 3> offset{};
+    std::copy(from.path._buffer[i].offset, from.path._buffer[i].offset + 3, offset.begin());
+    obstacle.path.emplace_back(from.path._buffer[i].t, offset);
+  }
+  return obstacle;
+}
+
+}  // namespace
+
 RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
   RequestReadResult result;
   std::vector<ValidationError>& errors = result.errors;
@@ -223,77 +301,11 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
                                          " (this server knows 0 to 3: a newer client?)"});
   else
     problem.time.method = static_cast<planner::SegmentTimeMethod>(request.time.method);
-  for (uint32_t v = 0; v < request.vehicles._length; ++v) {
-    const snapplan_msg_Vehicle& in = request.vehicles._buffer[v];
-    const std::string path = at("vehicles", v);
-    planner::Vehicle vehicle;
-    vehicle.id = text_of(in.id);
-    vehicle.model = text_of(in.model);
-    const snapplan_msg_VehicleParameters& p = in.parameters;
-    planner::VehicleParameters& to = vehicle.parameters;
-    for (const auto& [ours, theirs] : kParameters) to.*ours = number(p.*theirs);
-    if (p.inertia_set) to.inertia.emplace(), std::copy(p.inertia, p.inertia + 9, to.inertia->begin());
-    if (p.collision_box_set)
-      to.collision_box.emplace(), std::copy(p.collision_box, p.collision_box + 3, to.collision_box->begin());
-    vehicle.safety = safety_of(in.safety);
-    for (uint32_t k = 0; k < in.keyframes._length; ++k) {
-      const snapplan_msg_Keyframe& from = in.keyframes._buffer[k];
-      planner::Keyframe keyframe;
-      keyframe.time = from.t;
-      keyframe.time_fixed = from.t_fixed;
-      for (int axis = 0; axis < planner::kAxisCount; ++axis)
-        for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
-          keyframe.fixed[axis][order] = number(from.conditions[axis * 5 + order]);
-      vehicle.keyframes.push_back(keyframe);
-    }
-    for (uint32_t c = 0; c < in.corridors._length; ++c)
-      vehicle.corridors.push_back(corridor_of(in.corridors._buffer[c]));
-    for (uint32_t q = 0; q < in.polytopes._length; ++q) {
-      const snapplan_msg_Polytope& from = in.polytopes._buffer[q];
-      planner::PolytopeCorridor polytope;
-      polytope.segment = from.segment;
-      polytope.samples = from.samples;
-      if (read_half_spaces(from.normals, from.offsets, at(path + ".polytopes", q), polytope.normals,
-                           polytope.offsets, errors))
-        vehicle.polytopes.push_back(std::move(polytope));
-    }
-    for (uint32_t b = 0; b < in.bounds._length; ++b) {
-      const snapplan_msg_DerivativeBound& from = in.bounds._buffer[b];
-      planner::DerivativeBound bound;
-      bound.derivative = from.derivative;
-      bound.samples = from.samples;
-      for (int a = 0; a < 3; ++a) bound.min[a] = number(from.min[a]), bound.max[a] = number(from.max[a]);
-      bound.segments.assign(from.segments._buffer, from.segments._buffer + from.segments._length);
-      vehicle.bounds.push_back(std::move(bound));
-    }
-    problem.vehicles.push_back(std::move(vehicle));
-  }
-  for (uint32_t o = 0; o < request.obstacles._length; ++o) {
-    const snapplan_msg_Obstacle& from = request.obstacles._buffer[o];
-    const std::string path = at("obstacles", o);
-    planner::Obstacle obstacle;
-    obstacle.id = text_of(from.id);
-    std::vector<std::array<double, 3>> normals;
-    std::vector<double> offsets;
-    if (!read_half_spaces(from.normals, from.offsets, path + ".polytope", normals, offsets, errors)) continue;
-    Eigen::Matrix<double, Eigen::Dynamic, 3> a(static_cast<Eigen::Index>(normals.size()), 3);
-    for (size_t r = 0; r < normals.size(); ++r)
-      a.row(static_cast<Eigen::Index>(r)) = Eigen::RowVector3d(normals[r].data());
-    try {
-      obstacle.shape = geometry::ConvexPolytope::from_half_spaces(
-          a, Eigen::Map<const Eigen::VectorXd>(offsets.data(), static_cast<Eigen::Index>(offsets.size())));
-    } catch (const std::invalid_argument& e) {
-      errors.push_back({path + ".polytope", e.what()});
-      continue;
-    }
-    std::copy(from.velocity, from.velocity + 3, obstacle.velocity.begin());
-    for (uint32_t i = 0; i < from.path._length; ++i) {
-      std::array<double, 3> offset{};
-      std::copy(from.path._buffer[i].offset, from.path._buffer[i].offset + 3, offset.begin());
-      obstacle.path.emplace_back(from.path._buffer[i].t, offset);
-    }
-    problem.obstacles.push_back(std::move(obstacle));
-  }
+  for (uint32_t v = 0; v < request.vehicles._length; ++v)
+    problem.vehicles.push_back(read_vehicle(request.vehicles._buffer[v], at("vehicles", v), errors));
+  for (uint32_t o = 0; o < request.obstacles._length; ++o)
+    if (auto obstacle = read_obstacle(request.obstacles._buffer[o], at("obstacles", o), errors))
+      problem.obstacles.push_back(std::move(*obstacle));
   problem.collision = collision_of(request.collision);
   if (errors.empty()) errors = planner::validate(problem);
   if (errors.empty()) result.problem = std::move(problem);

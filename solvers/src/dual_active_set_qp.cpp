@@ -304,91 +304,99 @@ QpResult DualActiveSetQp::resume() {
 }
 
 QpResult DualActiveSetQp::iterate() {
-  const int ny = static_cast<int>(j_.rows());
-  const int count = static_cast<int>(normals_.rows());
-  std::vector<char> is_active(count, 0);
+  std::vector<char> is_active(normals_.rows(), 0);
   for (;;) {
     std::fill(is_active.begin(), is_active.end(), 0);
     for (int a : active_) is_active[a] = 1;
-    // Step 1: the most violated constraint (scaled slack), or optimality.
-    int p = -1;
-    double worst = 0.0;
-    for (int i = 0; i < count; ++i) {
-      if (is_active[i]) continue;
-      const double slack = normals_.row(i).dot(y_) - offsets_[i];
-      const double threshold = -options_.feasibility_tolerance * (1.0 + std::abs(offsets_[i]));
-      if (row_scales_[i] == 0.0) {
-        if (slack < threshold) {  // 0 ≥ c with c > 0: no x satisfies this row
-          QpResult result = finish(QpStatus::kInfeasible, "inequality " + std::to_string(i) +
-                                                              " has no variables left and cannot hold");
-          result.infeasible_constraint = i;
-          return result;
-        }
-        continue;
-      }
-      if (slack < threshold && slack / (1.0 + std::abs(offsets_[i])) < worst) {
-        worst = slack / (1.0 + std::abs(offsets_[i]));
-        p = i;
-      }
+    int empty_row = -1;
+    const int p = most_violated(is_active, empty_row);
+    if (empty_row >= 0) {  // 0 ≥ c with c > 0: no x satisfies this row
+      QpResult result = finish(QpStatus::kInfeasible, "inequality " + std::to_string(empty_row) +
+                                                          " has no variables left and cannot hold");
+      result.infeasible_constraint = empty_row;
+      return result;
     }
     if (p < 0) return finish(QpStatus::kOptimal, "no constraint violated; multipliers non-negative");
+    if (std::optional<QpResult> ended = add_violated(p)) return std::move(*ended);
+  }
+}
 
-    Eigen::VectorXd u(multipliers_.size() + 1);
-    u << multipliers_, 0.0;
-    double slack = normals_.row(p).dot(y_) - offsets_[p];
-    for (;;) {  // Step 2: move towards satisfying p.
-      if (iterations_ >= options_.max_iterations)
-        return finish(QpStatus::kIterationLimit,
-                      "stopped after " + std::to_string(iterations_) + " active-set changes");
-      const int q = static_cast<int>(active_.size());
-      const Eigen::VectorXd d = j_.transpose() * normals_.row(p).transpose();
-      const Eigen::VectorXd z = j_.rightCols(ny - q) * d.tail(ny - q);  // primal direction
-      const Eigen::VectorXd r = r_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solve(d.head(q));
-      double partial = kInfinity;  // t₁: the largest step keeping u ≥ 0
-      int blocking = -1;
-      for (int j = 0; j < q; ++j)
-        if (r[j] > 1e3 * kEpsilon * (1.0 + r.lpNorm<Eigen::Infinity>()) && u[j] / r[j] < partial) {
-          partial = u[j] / r[j];
-          blocking = j;
-        }
-      const double curvature = d.tail(ny - q).squaredNorm();  // zᵀ n_p
-      const double full =
-          curvature > 1e3 * kEpsilon * d.squaredNorm() ? -slack / curvature : kInfinity;  // t₂
-      const double step = std::min(partial, full);
-      if (step == kInfinity) {
-        QpResult result = finish(QpStatus::kInfeasible, "inequality " + std::to_string(p) +
-                                                            " cannot hold together with the active set");
-        result.infeasible_constraint = p;
-        return result;
+int DualActiveSetQp::most_violated(const std::vector<char>& is_active, int& empty_row) const {
+  int p = -1;
+  double worst = 0.0;
+  for (int i = 0; i < static_cast<int>(normals_.rows()); ++i) {
+    if (is_active[i]) continue;
+    const double slack = normals_.row(i).dot(y_) - offsets_[i];
+    const double threshold = -options_.feasibility_tolerance * (1.0 + std::abs(offsets_[i]));
+    if (row_scales_[i] == 0.0) {
+      if (slack < threshold) {
+        empty_row = i;
+        return -1;
       }
-      u.head(q) -= step * r;
-      u[q] += step;
-      ++iterations_;
-      if (full == kInfinity) {  // a step in the dual space only
-        u = (Eigen::VectorXd(q) << u.head(blocking), u.segment(blocking + 1, q - blocking)).finished();
-        drop_from_active_set(blocking);
-        continue;
+      continue;
+    }
+    if (slack < threshold && slack / (1.0 + std::abs(offsets_[i])) < worst) {
+      worst = slack / (1.0 + std::abs(offsets_[i]));
+      p = i;
+    }
+  }
+  return p;
+}
+
+std::optional<QpResult> DualActiveSetQp::add_violated(int p) {
+  const int ny = static_cast<int>(j_.rows());
+  Eigen::VectorXd u(multipliers_.size() + 1);
+  u << multipliers_, 0.0;
+  double slack = normals_.row(p).dot(y_) - offsets_[p];
+  for (;;) {
+    if (iterations_ >= options_.max_iterations)
+      return finish(QpStatus::kIterationLimit,
+                    "stopped after " + std::to_string(iterations_) + " active-set changes");
+    const int q = static_cast<int>(active_.size());
+    const Eigen::VectorXd d = j_.transpose() * normals_.row(p).transpose();
+    const Eigen::VectorXd z = j_.rightCols(ny - q) * d.tail(ny - q);  // primal direction
+    const Eigen::VectorXd r = r_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solve(d.head(q));
+    double partial = kInfinity;  // t₁: the largest step keeping u ≥ 0
+    int blocking = -1;
+    for (int j = 0; j < q; ++j)
+      if (r[j] > 1e3 * kEpsilon * (1.0 + r.lpNorm<Eigen::Infinity>()) && u[j] / r[j] < partial) {
+        partial = u[j] / r[j];
+        blocking = j;
       }
-      y_ += step * z;
-      if (full <= partial) {  // full step: p becomes active
-        if (!add_to_active_set(p))
-          return finish(QpStatus::kNumericalFailure, "inequality " + std::to_string(p) + " became dependent");
-        multipliers_ = u;
-        if (options_.objective_limit < kInfinity) {
-          const double bound =
-              objective_constant_ +
-              0.5 * (cholesky_.transpose().triangularView<Eigen::Upper>() * y_).squaredNorm() +
-              reduced_linear_.dot(y_);
-          if (bound > options_.objective_limit)
-            return finish(QpStatus::kObjectiveLimit,
-                          "a lower bound on the optimum passed the objective limit");
-        }
-        break;
-      }
+    const double curvature = d.tail(ny - q).squaredNorm();  // zᵀ n_p
+    const double full = curvature > 1e3 * kEpsilon * d.squaredNorm() ? -slack / curvature : kInfinity;  // t₂
+    const double step = std::min(partial, full);
+    if (step == kInfinity) {
+      QpResult result = finish(QpStatus::kInfeasible, "inequality " + std::to_string(p) +
+                                                          " cannot hold together with the active set");
+      result.infeasible_constraint = p;
+      return result;
+    }
+    u.head(q) -= step * r;
+    u[q] += step;
+    ++iterations_;
+    if (full == kInfinity) {  // a step in the dual space only
       u = (Eigen::VectorXd(q) << u.head(blocking), u.segment(blocking + 1, q - blocking)).finished();
       drop_from_active_set(blocking);
-      slack = normals_.row(p).dot(y_) - offsets_[p];
+      continue;
     }
+    y_ += step * z;
+    if (full <= partial) {  // full step: p becomes active
+      if (!add_to_active_set(p))
+        return finish(QpStatus::kNumericalFailure, "inequality " + std::to_string(p) + " became dependent");
+      multipliers_ = u;
+      if (options_.objective_limit < kInfinity) {
+        const double bound = objective_constant_ +
+                             0.5 * (cholesky_.transpose().triangularView<Eigen::Upper>() * y_).squaredNorm() +
+                             reduced_linear_.dot(y_);
+        if (bound > options_.objective_limit)
+          return finish(QpStatus::kObjectiveLimit, "a lower bound on the optimum passed the objective limit");
+      }
+      return std::nullopt;
+    }
+    u = (Eigen::VectorXd(q) << u.head(blocking), u.segment(blocking + 1, q - blocking)).finished();
+    drop_from_active_set(blocking);
+    slack = normals_.row(p).dot(y_) - offsets_[p];
   }
 }
 

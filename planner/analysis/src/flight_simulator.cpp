@@ -88,8 +88,10 @@ class Controller {
         kw_(model.inertia * 2.0 * options.damping * options.attitude_frequency),
         inverse_mixer_(model.mixer().inverse()) {}
 
-  Eigen::Vector4d rotor_speeds(const State& state, const FlatOutputs& sigma, const FlatState& reference) const {
-    const Eigen::Vector3d force = -kp_ * (state.position - sigma.position) - kv_ * (state.velocity - sigma.velocity) +
+  Eigen::Vector4d rotor_speeds(const State& state, const FlatOutputs& sigma,
+                               const FlatState& reference) const {
+    const Eigen::Vector3d force = -kp_ * (state.position - sigma.position) -
+                                  kv_ * (state.velocity - sigma.velocity) +
                                   mass_ * (sigma.acceleration + Eigen::Vector3d(0, 0, kGravity));
     const Eigen::Matrix3d& r = state.rotation;
     const double thrust = force.dot(r.col(2));

@@ -100,88 +100,97 @@ bool read_limits(Reader& reader, const json& value, const std::string& path,
   return ok;
 }
 
-void read_inequalities(Reader& reader, const json& entry, const std::string& path, Vehicle& vehicle) {
-  if (entry.contains("corridors") && reader.array(entry["corridors"], member_path(path, "corridors"))) {
-    const json& list = entry["corridors"];
-    for (size_t c = 0; c < list.size(); ++c) {
-      const std::string where = index_path(member_path(path, "corridors"), c);
-      if (!reader.object(list[c], where, {"segment", "half_width", "samples"})) continue;
-      Corridor corridor;
-      if (auto segment = optional_integer(reader, list[c], where, "segment", std::nullopt))
-        corridor.segment = *segment;
-      if (auto samples = optional_integer(reader, list[c], where, "samples", kDefaultSamples))
-        corridor.samples = *samples;
-      if (!list[c].contains("half_width"))
-        reader.error(member_path(where, "half_width"), "required field is missing");
-      else if (auto width = reader.number(list[c]["half_width"], member_path(where, "half_width")))
-        corridor.half_width = *width;
-      vehicle.corridors.push_back(corridor);
-    }
+// "corridors": [{segment, half_width, samples}…] (§6.2.1 tubes around the keyframe line).
+void read_corridors(Reader& reader, const json& list, const std::string& path, Vehicle& vehicle) {
+  for (size_t c = 0; c < list.size(); ++c) {
+    const std::string where = index_path(path, c);
+    if (!reader.object(list[c], where, {"segment", "half_width", "samples"})) continue;
+    Corridor corridor;
+    if (auto segment = optional_integer(reader, list[c], where, "segment", std::nullopt))
+      corridor.segment = *segment;
+    if (auto samples = optional_integer(reader, list[c], where, "samples", kDefaultSamples))
+      corridor.samples = *samples;
+    if (!list[c].contains("half_width"))
+      reader.error(member_path(where, "half_width"), "required field is missing");
+    else if (auto width = reader.number(list[c]["half_width"], member_path(where, "half_width")))
+      corridor.half_width = *width;
+    vehicle.corridors.push_back(corridor);
   }
-  if (entry.contains("polytopes") && reader.array(entry["polytopes"], member_path(path, "polytopes"))) {
-    const json& list = entry["polytopes"];
-    for (size_t q = 0; q < list.size(); ++q) {
-      const std::string where = index_path(member_path(path, "polytopes"), q);
-      if (!reader.object(list[q], where, {"segment", "A", "b", "samples"})) continue;
-      PolytopeCorridor polytope;
-      if (auto segment = optional_integer(reader, list[q], where, "segment", std::nullopt))
-        polytope.segment = *segment;
-      if (auto samples = optional_integer(reader, list[q], where, "samples", kDefaultSamples))
-        polytope.samples = *samples;
-      if (!list[q].contains("A") || !list[q].contains("b")) {
-        reader.error(where, "needs both A (rows of 3 numbers) and b");
-      } else if (reader.array(list[q]["A"], member_path(where, "A")) &&
-                 reader.array(list[q]["b"], member_path(where, "b"))) {
-        const json& rows = list[q]["A"];
-        for (size_t r = 0; r < rows.size(); ++r) {
-          const std::string row_path = index_path(member_path(where, "A"), r);
-          std::array<double, 3> normal{};
-          if (!rows[r].is_array() || rows[r].size() != 3) {
-            reader.error(row_path, "must be an array of 3 numbers");
-            continue;
-          }
-          for (int a = 0; a < 3; ++a)
-            if (auto value = reader.number(rows[r][a], index_path(row_path, a))) normal[a] = *value;
-          polytope.normals.push_back(normal);
+}
+
+// "polytopes": [{segment, A, b, samples}…], {p : A p ≤ b} on a segment.
+void read_polytope_corridors(Reader& reader, const json& list, const std::string& path, Vehicle& vehicle) {
+  for (size_t q = 0; q < list.size(); ++q) {
+    const std::string where = index_path(path, q);
+    if (!reader.object(list[q], where, {"segment", "A", "b", "samples"})) continue;
+    PolytopeCorridor polytope;
+    if (auto segment = optional_integer(reader, list[q], where, "segment", std::nullopt))
+      polytope.segment = *segment;
+    if (auto samples = optional_integer(reader, list[q], where, "samples", kDefaultSamples))
+      polytope.samples = *samples;
+    if (!list[q].contains("A") || !list[q].contains("b")) {
+      reader.error(where, "needs both A (rows of 3 numbers) and b");
+    } else if (reader.array(list[q]["A"], member_path(where, "A")) &&
+               reader.array(list[q]["b"], member_path(where, "b"))) {
+      const json& rows = list[q]["A"];
+      for (size_t r = 0; r < rows.size(); ++r) {
+        const std::string row_path = index_path(member_path(where, "A"), r);
+        std::array<double, 3> normal{};
+        if (!rows[r].is_array() || rows[r].size() != 3) {
+          reader.error(row_path, "must be an array of 3 numbers");
+          continue;
         }
-        const json& offsets = list[q]["b"];
-        for (size_t r = 0; r < offsets.size(); ++r)
-          if (auto value = reader.number(offsets[r], index_path(member_path(where, "b"), r)))
-            polytope.offsets.push_back(*value);
+        for (int a = 0; a < 3; ++a)
+          if (auto value = reader.number(rows[r][a], index_path(row_path, a))) normal[a] = *value;
+        polytope.normals.push_back(normal);
       }
-      vehicle.polytopes.push_back(std::move(polytope));
+      const json& offsets = list[q]["b"];
+      for (size_t r = 0; r < offsets.size(); ++r)
+        if (auto value = reader.number(offsets[r], index_path(member_path(where, "b"), r)))
+          polytope.offsets.push_back(*value);
     }
+    vehicle.polytopes.push_back(std::move(polytope));
   }
-  if (entry.contains("bounds") && reader.array(entry["bounds"], member_path(path, "bounds"))) {
-    const json& list = entry["bounds"];
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string where = index_path(member_path(path, "bounds"), i);
-      if (!reader.object(list[i], where, {"derivative", "min", "max", "segments", "samples"})) continue;
-      DerivativeBound bound;
-      if (!list[i].contains("derivative")) {
-        reader.error(member_path(where, "derivative"), "required field is missing");
-      } else if (auto name = reader.string(list[i]["derivative"], member_path(where, "derivative"))) {
-        const std::string_view names[] = {"velocity", "acceleration", "jerk"};
-        bound.derivative = 0;
-        for (int d = 0; d < 3; ++d)
-          if (*name == names[d]) bound.derivative = d + 1;
-        if (bound.derivative == 0)
-          reader.error(member_path(where, "derivative"),
-                       "must be velocity, acceleration or jerk, got \"" + *name + "\"");
-      }
-      if (list[i].contains("min")) read_limits(reader, list[i]["min"], member_path(where, "min"), bound.min);
-      if (list[i].contains("max")) read_limits(reader, list[i]["max"], member_path(where, "max"), bound.max);
-      if (auto samples = optional_integer(reader, list[i], where, "samples", kDefaultSamples))
-        bound.samples = *samples;
-      if (list[i].contains("segments") && reader.array(list[i]["segments"], member_path(where, "segments"))) {
-        const json& segments = list[i]["segments"];
-        for (size_t j = 0; j < segments.size(); ++j)
-          if (auto segment = reader.integer(segments[j], index_path(member_path(where, "segments"), j)))
-            bound.segments.push_back(*segment);
-      }
-      vehicle.bounds.push_back(std::move(bound));
+}
+
+// "bounds": [{derivative, min, max, segments, samples}…].
+void read_bounds(Reader& reader, const json& list, const std::string& path, Vehicle& vehicle) {
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string where = index_path(path, i);
+    if (!reader.object(list[i], where, {"derivative", "min", "max", "segments", "samples"})) continue;
+    DerivativeBound bound;
+    if (!list[i].contains("derivative")) {
+      reader.error(member_path(where, "derivative"), "required field is missing");
+    } else if (auto name = reader.string(list[i]["derivative"], member_path(where, "derivative"))) {
+      const std::string_view names[] = {"velocity", "acceleration", "jerk"};
+      bound.derivative = 0;
+      for (int d = 0; d < 3; ++d)
+        if (*name == names[d]) bound.derivative = d + 1;
+      if (bound.derivative == 0)
+        reader.error(member_path(where, "derivative"),
+                     "must be velocity, acceleration or jerk, got \"" + *name + "\"");
     }
+    if (list[i].contains("min")) read_limits(reader, list[i]["min"], member_path(where, "min"), bound.min);
+    if (list[i].contains("max")) read_limits(reader, list[i]["max"], member_path(where, "max"), bound.max);
+    if (auto samples = optional_integer(reader, list[i], where, "samples", kDefaultSamples))
+      bound.samples = *samples;
+    if (list[i].contains("segments") && reader.array(list[i]["segments"], member_path(where, "segments"))) {
+      const json& segments = list[i]["segments"];
+      for (size_t j = 0; j < segments.size(); ++j)
+        if (auto segment = reader.integer(segments[j], index_path(member_path(where, "segments"), j)))
+          bound.segments.push_back(*segment);
+    }
+    vehicle.bounds.push_back(std::move(bound));
   }
+}
+
+void read_inequalities(Reader& reader, const json& entry, const std::string& path, Vehicle& vehicle) {
+  if (entry.contains("corridors") && reader.array(entry["corridors"], member_path(path, "corridors")))
+    read_corridors(reader, entry["corridors"], member_path(path, "corridors"), vehicle);
+  if (entry.contains("polytopes") && reader.array(entry["polytopes"], member_path(path, "polytopes")))
+    read_polytope_corridors(reader, entry["polytopes"], member_path(path, "polytopes"), vehicle);
+  if (entry.contains("bounds") && reader.array(entry["bounds"], member_path(path, "bounds")))
+    read_bounds(reader, entry["bounds"], member_path(path, "bounds"), vehicle);
 }
 
 // [x, y, z], each a finite number.
@@ -198,6 +207,88 @@ std::optional<std::array<double, 3>> read_vector3(Reader& reader, const json& va
     else
       return std::nullopt;
   return out;
+}
+
+// "box": {min, max}; nullopt (with an error) when malformed.
+std::optional<geometry::ConvexPolytope> read_box(Reader& reader, const json& value,
+                                                 const std::string& where) {
+  if (!reader.object(value, where, {"min", "max"})) return std::nullopt;
+  if (!value.contains("min") || !value.contains("max")) {
+    reader.error(where, "needs min and max");
+    return std::nullopt;
+  }
+  const auto low = read_vector3(reader, value["min"], member_path(where, "min"));
+  const auto high = read_vector3(reader, value["max"], member_path(where, "max"));
+  if (!low || !high) return std::nullopt;
+  const geometry::AxisAlignedBox box{Eigen::Vector3d(low->data()), Eigen::Vector3d(high->data())};
+  if (!((box.min.array() < box.max.array()).all())) {
+    reader.error(where, "min must be below max on every axis");
+    return std::nullopt;
+  }
+  return geometry::ConvexPolytope::from_box(box);
+}
+
+// "polytope": {A (rows of 3 numbers), b}: {p : A p ≤ b}.
+std::optional<geometry::ConvexPolytope> read_polytope(Reader& reader, const json& polytope,
+                                                      const std::string& where) {
+  if (!reader.object(polytope, where, {"A", "b"})) return std::nullopt;
+  if (!polytope.contains("A") || !polytope.contains("b")) {
+    reader.error(where, "needs A (rows of 3 numbers) and b");
+    return std::nullopt;
+  }
+  if (!reader.array(polytope["A"], member_path(where, "A")) ||
+      !reader.array(polytope["b"], member_path(where, "b")))
+    return std::nullopt;
+  if (polytope["A"].size() != polytope["b"].size() || polytope["A"].empty()) {
+    reader.error(where, "A and b need the same, non-zero number of rows");
+    return std::nullopt;
+  }
+  Eigen::Matrix<double, Eigen::Dynamic, 3> a(polytope["A"].size(), 3);
+  Eigen::VectorXd b(polytope["b"].size());
+  bool ok = true;
+  for (size_t r = 0; r < polytope["A"].size(); ++r) {
+    const auto row = read_vector3(reader, polytope["A"][r], index_path(member_path(where, "A"), r));
+    const auto value = reader.number(polytope["b"][r], index_path(member_path(where, "b"), r));
+    if (row && value)
+      a.row(r) = Eigen::RowVector3d(row->data()), b[r] = *value;
+    else
+      ok = false;
+  }
+  if (!ok) return std::nullopt;
+  return geometry::ConvexPolytope::from_half_spaces(a, b);
+}
+
+// "vertices": [[x, y, z]…], their convex hull.
+std::optional<geometry::ConvexPolytope> read_vertices(Reader& reader, const json& value,
+                                                      const std::string& where) {
+  if (!reader.array(value, where)) return std::nullopt;
+  std::vector<Eigen::Vector3d> vertices;
+  bool ok = true;
+  for (size_t i = 0; i < value.size(); ++i)
+    if (auto v = read_vector3(reader, value[i], index_path(where, i)))
+      vertices.emplace_back(v->data());
+    else
+      ok = false;
+  if (!ok) return std::nullopt;
+  return geometry::ConvexPolytope::from_vertices(vertices);
+}
+
+// "path": [{"t", "offset"}…].
+void read_path(Reader& reader, const json& list, const std::string& path,
+               std::vector<std::pair<double, std::array<double, 3>>>& poses) {
+  if (!reader.array(list, path)) return;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string where = index_path(path, i);
+    const json& pose = list[i];
+    if (!reader.object(pose, where, {"t", "offset"})) continue;
+    if (!pose.contains("t") || !pose.contains("offset")) {
+      reader.error(where, "needs t and offset");
+      continue;
+    }
+    const auto time = reader.number(pose["t"], member_path(where, "t"));
+    const auto offset = read_vector3(reader, pose["offset"], member_path(where, "offset"));
+    if (time && offset) poses.emplace_back(*time, *offset);
+  }
 }
 
 // {"id", one of "box" {min, max} / "polytope" {A, b} / "vertices" [[x,y,z]…], optional
@@ -219,83 +310,19 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
       continue;
     }
     try {
-      if (entry.contains("box")) {
-        const std::string where = member_path(path, "box");
-        if (reader.object(entry["box"], where, {"min", "max"})) {
-          if (!entry["box"].contains("min") || !entry["box"].contains("max")) {
-            reader.error(where, "needs min and max");
-          } else {
-            const auto low = read_vector3(reader, entry["box"]["min"], member_path(where, "min"));
-            const auto high = read_vector3(reader, entry["box"]["max"], member_path(where, "max"));
-            if (low && high) {
-              const geometry::AxisAlignedBox box{Eigen::Vector3d(low->data()), Eigen::Vector3d(high->data())};
-              if (!((box.min.array() < box.max.array()).all()))
-                reader.error(where, "min must be below max on every axis");
-              else
-                obstacle.shape = geometry::ConvexPolytope::from_box(box);
-            }
-          }
-        }
-      } else if (entry.contains("polytope")) {
-        const std::string where = member_path(path, "polytope");
-        const json& polytope = entry["polytope"];
-        if (reader.object(polytope, where, {"A", "b"})) {
-          if (!polytope.contains("A") || !polytope.contains("b")) {
-            reader.error(where, "needs A (rows of 3 numbers) and b");
-          } else if (reader.array(polytope["A"], member_path(where, "A")) &&
-                     reader.array(polytope["b"], member_path(where, "b"))) {
-            if (polytope["A"].size() != polytope["b"].size() || polytope["A"].empty()) {
-              reader.error(where, "A and b need the same, non-zero number of rows");
-            } else {
-              Eigen::Matrix<double, Eigen::Dynamic, 3> a(polytope["A"].size(), 3);
-              Eigen::VectorXd b(polytope["b"].size());
-              bool ok = true;
-              for (size_t r = 0; r < polytope["A"].size(); ++r) {
-                const auto row =
-                    read_vector3(reader, polytope["A"][r], index_path(member_path(where, "A"), r));
-                const auto value = reader.number(polytope["b"][r], index_path(member_path(where, "b"), r));
-                if (row && value)
-                  a.row(r) = Eigen::RowVector3d(row->data()), b[r] = *value;
-                else
-                  ok = false;
-              }
-              if (ok) obstacle.shape = geometry::ConvexPolytope::from_half_spaces(a, b);
-            }
-          }
-        }
-      } else {
-        const std::string where = member_path(path, "vertices");
-        if (reader.array(entry["vertices"], where)) {
-          std::vector<Eigen::Vector3d> vertices;
-          bool ok = true;
-          for (size_t i = 0; i < entry["vertices"].size(); ++i)
-            if (auto v = read_vector3(reader, entry["vertices"][i], index_path(where, i)))
-              vertices.emplace_back(v->data());
-            else
-              ok = false;
-          if (ok) obstacle.shape = geometry::ConvexPolytope::from_vertices(vertices);
-        }
-      }
+      std::optional<geometry::ConvexPolytope> shape =
+          entry.contains("box") ? read_box(reader, entry["box"], member_path(path, "box"))
+          : entry.contains("polytope")
+              ? read_polytope(reader, entry["polytope"], member_path(path, "polytope"))
+              : read_vertices(reader, entry["vertices"], member_path(path, "vertices"));
+      if (shape) obstacle.shape = std::move(*shape);
     } catch (const std::invalid_argument& e) {
       reader.error(path, e.what());
     }
     if (entry.contains("velocity"))
       if (auto v = read_vector3(reader, entry["velocity"], member_path(path, "velocity")))
         obstacle.velocity = *v;
-    if (entry.contains("path") && reader.array(entry["path"], member_path(path, "path"))) {
-      for (size_t i = 0; i < entry["path"].size(); ++i) {
-        const std::string where = index_path(member_path(path, "path"), i);
-        const json& pose = entry["path"][i];
-        if (!reader.object(pose, where, {"t", "offset"})) continue;
-        if (!pose.contains("t") || !pose.contains("offset")) {
-          reader.error(where, "needs t and offset");
-          continue;
-        }
-        const auto time = reader.number(pose["t"], member_path(where, "t"));
-        const auto offset = read_vector3(reader, pose["offset"], member_path(where, "offset"));
-        if (time && offset) obstacle.path.emplace_back(*time, *offset);
-      }
-    }
+    if (entry.contains("path")) read_path(reader, entry["path"], member_path(path, "path"), obstacle.path);
     obstacles.push_back(std::move(obstacle));
   }
 }

@@ -30,6 +30,7 @@
 #include <Eigen/Dense>
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -129,6 +130,12 @@ class DualActiveSetQp {
   bool add_to_active_set(int constraint);
   void drop_from_active_set(int position);
   QpResult iterate();
+  // Step 1: the inactive constraint violated most (by slack relative to 1 + |offset|), −1 when
+  // none is; `empty_row` gets a violated row that has no variables left (−1 when none).
+  int most_violated(const std::vector<char>& is_active, int& empty_row) const;
+  // Step 2: partial (dual) and full steps towards satisfying p; nullopt once p is active, or
+  // the result that ends the solve (infeasible, iteration or objective limit, failure).
+  std::optional<QpResult> add_violated(int p);
   QpResult finish(QpStatus status, std::string message);
 
   DualActiveSetOptions options_;
