@@ -358,7 +358,6 @@ void fit_to_limits(VehiclePlan& plan, const VehicleModel& model, const Feasibili
 }
 
 SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresholds) {
-  static const char* const names[] = {"velocity", "acceleration", "jerk", "snap"};
   static const char* const axes[] = {"x", "y", "z"};
   SafetyCheck check;
   for (int d = 1; d <= 4; ++d)
@@ -368,8 +367,8 @@ SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresh
       peak = certified_axis_peak(plan, static_cast<Axis>(a), d, 1e-9, &time);
       if (const auto& threshold = thresholds.of_order(d); threshold && peak > *threshold) {
         std::ostringstream reason;
-        reason << names[d - 1] << " " << axes[a] << " " << peak << " > " << *threshold << " at t = " << time
-               << " s";
+        reason << derivative_name(d) << " " << axes[a] << " " << peak << " > " << *threshold
+               << " at t = " << time << " s";
         check.exceeded.push_back(reason.str());
       }
     }

@@ -136,10 +136,7 @@ void describe(Table& t, R& r) {
 template <class Table, class Orders>
 requires Of < Orders, std::array < std::array<double, 3>,
 4 >> void describe(Table& t, Orders& orders) {
-  t.required("velocity", orders[0]);
-  t.required("acceleration", orders[1]);
-  t.required("jerk", orders[2]);
-  t.required("snap", orders[3]);
+  for (int d = 1; d <= 4; ++d) t.required(derivative_name(d), orders[d - 1]);
 }
 
 template <class Table, Of<SafetyCheck> C>

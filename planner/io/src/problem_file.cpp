@@ -14,9 +14,6 @@ using json_fields::Reader;
 
 namespace {
 
-constexpr std::string_view kVectorFields[] = {"position", "velocity", "acceleration", "jerk", "snap"};
-constexpr std::string_view kYawFields[] = {"yaw", "yaw_rate", "yaw_acceleration"};
-
 void read_basis(Reader& reader, const json& value, Basis& basis) {
   if (!reader.object(value, "basis", {"coefficients", "minimize_derivative", "yaw_minimize_derivative"}))
     return;
@@ -33,10 +30,10 @@ void read_basis(Reader& reader, const json& value, Basis& basis) {
 Keyframe read_keyframe(Reader& reader, const json& value, const std::string& path, bool at_end,
                        const Basis& basis) {
   Keyframe keyframe;
-  if (!reader.object(value, path,
-                     {"t", "t_fixed", "position", "velocity", "acceleration", "jerk", "snap", "yaw",
-                      "yaw_rate", "yaw_acceleration"}))
-    return keyframe;
+  std::vector<std::string_view> known = {"t", "t_fixed"};
+  for (int order = 0; order <= kMaxFixedOrder; ++order) known.push_back(derivative_name(order));
+  for (int order = 0; order <= 2; ++order) known.push_back(yaw_derivative_name(order));
+  if (!reader.object(value, path, known)) return keyframe;
   if (!value.contains("t"))
     reader.error(member_path(path, "t"), "required field is missing");
   else if (auto t = reader.number(value["t"], member_path(path, "t")))
@@ -47,7 +44,7 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
   if (!value.contains("position")) reader.error(member_path(path, "position"), "required field is missing");
 
   for (int order = 0; order <= kMaxFixedOrder; ++order) {
-    const std::string_view name = kVectorFields[order];
+    const std::string_view name = derivative_name(order);
     const std::string field_path = member_path(path, name);
     if (!value.contains(name)) {
       const bool rest = at_end && order >= 1 && order < basis.minimize_derivative;
@@ -67,7 +64,7 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
   }
   constexpr int yaw = static_cast<int>(Axis::kYaw);
   for (int order = 0; order < 3; ++order) {
-    const std::string_view name = kYawFields[order];
+    const std::string_view name = yaw_derivative_name(order);
     if (!value.contains(name)) {
       const bool rest = at_end && order < basis.yaw_minimize_derivative;  // yaw itself: 0
       if (rest) keyframe.fixed[yaw][order] = 0.0;
@@ -162,10 +159,9 @@ void read_bounds(Reader& reader, const json& list, const std::string& path, Vehi
     if (!list[i].contains("derivative")) {
       reader.error(member_path(where, "derivative"), "required field is missing");
     } else if (auto name = reader.string(list[i]["derivative"], member_path(where, "derivative"))) {
-      const std::string_view names[] = {"velocity", "acceleration", "jerk"};
       bound.derivative = 0;
-      for (int d = 0; d < 3; ++d)
-        if (*name == names[d]) bound.derivative = d + 1;
+      for (int d = 1; d <= 3; ++d)
+        if (*name == derivative_name(d)) bound.derivative = d;
       if (bound.derivative == 0)
         reader.error(member_path(where, "derivative"),
                      "must be velocity, acceleration or jerk, got \"" + *name + "\"");
@@ -357,14 +353,13 @@ void read_collision(Reader& reader, const json& value, CollisionOptions& collisi
 
 // §6.3.3 thresholds: {"velocity": …, "acceleration": …, "jerk": …, "snap": …}, each optional.
 void read_safety(Reader& reader, const json& value, const std::string& path, SafetyThresholds& safety) {
-  if (!reader.object(value, path, {"velocity", "acceleration", "jerk", "snap"})) return;
-  const std::pair<const char*, std::optional<double>*> thresholds[] = {{"velocity", &safety.velocity},
-                                                                       {"acceleration", &safety.acceleration},
-                                                                       {"jerk", &safety.jerk},
-                                                                       {"snap", &safety.snap}};
-  for (const auto& [name, target] : thresholds)
-    if (value.contains(name))
-      if (auto number = reader.number(value[name], member_path(path, name))) *target = *number;
+  const std::string_view known[] = {derivative_name(1), derivative_name(2), derivative_name(3),
+                                    derivative_name(4)};
+  if (!reader.object(value, path, known)) return;
+  std::optional<double>* thresholds[] = {&safety.velocity, &safety.acceleration, &safety.jerk, &safety.snap};
+  for (int d = 1; d <= 4; ++d)
+    if (const char* name = derivative_name(d); value.contains(name))
+      if (auto number = reader.number(value[name], member_path(path, name))) *thresholds[d - 1] = *number;
 }
 
 void read_time(Reader& reader, const json& value, TimeOptimization& time) {

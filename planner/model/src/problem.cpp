@@ -6,6 +6,16 @@
 
 namespace snapplan::planner {
 
+const char* derivative_name(int order) {
+  static const char* const names[] = {"position", "velocity", "acceleration", "jerk", "snap"};
+  return order >= 0 && order <= 4 ? names[order] : "?";
+}
+
+const char* yaw_derivative_name(int order) {
+  static const char* const names[] = {"yaw", "yaw_rate", "yaw_acceleration"};
+  return order >= 0 && order <= 2 ? names[order] : "?";
+}
+
 const char* axis_name(int axis) {
   static constexpr const char* kNames[kAxisCount] = {"x", "y", "z", "yaw"};
   return kNames[axis];

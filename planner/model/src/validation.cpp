@@ -267,10 +267,9 @@ void validate_identity(const Vehicle& vehicle, const std::string& path, std::set
   } else {
     for (auto& e : vehicle_model(vehicle).validate(path + ".parameters")) errors.push_back(std::move(e));
   }
-  const char* threshold_names[] = {"velocity", "acceleration", "jerk", "snap"};
   for (int d = 1; d <= 4; ++d)
     if (const auto& threshold = vehicle.safety.of_order(d); threshold && !(*threshold > 0.0))
-      add(errors, path + ".safety." + threshold_names[d - 1], "a safety threshold must be positive");
+      add(errors, path + ".safety." + derivative_name(d), "a safety threshold must be positive");
 }
 
 // Keyframe times finite and increasing by at least the minimum duration, fixed values

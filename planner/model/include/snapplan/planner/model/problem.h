@@ -20,6 +20,11 @@ namespace snapplan::planner {
 inline constexpr int kAxisCount = 4;  // x, y, z, yaw
 enum class Axis { kX = 0, kY = 1, kZ = 2, kYaw = 3 };
 const char* axis_name(int axis);  // "x", "y", "z", "yaw"
+// The file names of a position's derivatives, order 0..4 ("position", "velocity",
+// "acceleration", "jerk", "snap"), and of yaw's, order 0..2 ("yaw", "yaw_rate",
+// "yaw_acceleration"): keyframes, bounds, safety thresholds and reports all use these.
+const char* derivative_name(int order);
+const char* yaw_derivative_name(int order);
 
 // Highest derivative order a keyframe can fix (snap). Yaw uses orders 0..2 in files.
 inline constexpr int kMaxFixedOrder = 4;
