@@ -113,13 +113,26 @@ VehiclePlan trajectory_plan(const Vehicle& vehicle, const Basis& basis,
   return plan;
 }
 
+// What the joint solve of a vehicle's position gives back besides its axes: the status, the
+// reason when it failed, the obstacle search's report, and this solve's statistics.
+struct JointSolution {
+  PlanStatus status = PlanStatus::kOptimal;
+  std::string message;  // set when the status is a failure
+  std::optional<ObstacleSearch> search;
+  SolveStatistics statistics;
+};
+
 // x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h), or with
 // obstacles as our branch and bound over it (obstacle_avoidance.h). `solutions` holds yaw
-// already: the search's incumbents go to options.on_incumbent as whole trajectories.
-PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle, size_t index,
-                                  const NondimensionalFrame& frame, const PlanOptions& options,
-                                  std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics,
-                                  std::string& message, std::optional<ObstacleSearch>& search) {
+// already and gets x, y, z: the search's incumbents go to options.on_incumbent as whole
+// trajectories.
+JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehicle, size_t index,
+                                     const NondimensionalFrame& frame, const PlanOptions& options,
+                                     std::vector<AxisCoefficients>& solutions) {
+  JointSolution out;
+  SolveStatistics& statistics = out.statistics;
+  std::string& message = out.message;
+  std::optional<ObstacleSearch>& search = out.search;
   const Basis& basis = problem.basis;
   const JointPositionQp joint(vehicle, index, basis, frame);
   auto map_back = [&](const Eigen::VectorXd& primal, std::vector<AxisCoefficients>& axes) {
@@ -130,7 +143,6 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
     return -1;
   };
   Eigen::VectorXd primal;
-  PlanStatus status = PlanStatus::kOptimal;
   if (!problem.obstacles.empty()) {
     ObstacleIncumbent stream;
     if (options.on_incumbent)
@@ -146,10 +158,10 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
     ObstacleSearchOutcome outcome = ObstacleAvoidance(problem, vehicle, joint, options).solve(stream);
     statistics.add(outcome.statistics);
     search = std::move(outcome.search);
-    status = outcome.status;
+    out.status = outcome.status;
     if (outcome.primal.size() == 0) {
       message = std::move(outcome.message);
-      return status;
+      return out;
     }
     primal = std::move(outcome.primal);
   } else {
@@ -169,17 +181,20 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
                      ? "the conflict was proved at " + joint.description(result.infeasible_constraint)
                      : std::string("the keyframe conditions themselves conflict");
       if (use_ipopt) message += " (Ipopt: local infeasibility, no single culprit)";
-      return PlanStatus::kInfeasible;
+      out.status = PlanStatus::kInfeasible;
+      return out;
     }
     if (!result.optimal()) {
       message = "vehicle \"" + vehicle.id + "\": " + result.brief();
-      return PlanStatus::kSolverFailed;
+      out.status = PlanStatus::kSolverFailed;
+      return out;
     }
     primal = result.primal;
   }
   if (const int axis = map_back(primal, solutions); axis >= 0) {
     message = overflow_message(vehicle, axis);
-    return PlanStatus::kSolverFailed;
+    out.status = PlanStatus::kSolverFailed;
+    return out;
   }
   if (search) {  // nondimensional cost and bound to the plan's units: the same positive factor
     const double nondimensional = joint.nondimensional_cost(primal);
@@ -188,7 +203,7 @@ PlanStatus solve_position_jointly(const Problem& problem, const Vehicle& vehicle
     search->cost = real;
     search->bound *= factor;
   }
-  return status;
+  return out;
 }
 
 }  // namespace
@@ -247,8 +262,11 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   std::optional<ObstacleSearch> search;
   PlanStatus status = PlanStatus::kOptimal;
   if (joint) {
-    status = solve_position_jointly(problem, vehicle, index, frame, options_, solutions, plan.statistics,
-                                    plan.message, search);
+    JointSolution solved = solve_position_jointly(problem, vehicle, index, frame, options_, solutions);
+    plan.statistics.add(solved.statistics);
+    if (!solved.message.empty()) plan.message = std::move(solved.message);
+    search = std::move(solved.search);
+    status = solved.status;
     if (status != PlanStatus::kOptimal && status != PlanStatus::kFeasible && status != PlanStatus::kTimeout)
       return status;
     if (options_.interrupted && options_.interrupted()) return PlanStatus::kSolverFailed;  // plan() says why

@@ -1,17 +1,15 @@
 // Problem files: defaults, and every class of bad input rejected with its JSON path.
 #include "snapplan/planner/io/problem_file.h"
 
+#include "test_problems.h"
+
 #include <gtest/gtest.h>
 
 namespace snapplan::planner {
 namespace {
 
-const char* kGood = R"({"format": "snapplan.problem/1",
- "basis": {"coefficients": 10, "minimize_derivative": 4},
- "vehicles": [{"id": "quad", "model": "hummingbird",
-   "keyframes": [{"t": 0.0, "position": [0,0,1], "yaw": 0.0},
-                 {"t": 1.5, "position": [1,2,1], "velocity": [null, 0.0, null]},
-                 {"t": 3.0, "position": [2,0,1], "yaw": 1.0}]}]})";
+using test_problems::kGood;
+using test_problems::with_vehicles;
 
 TEST(ProblemFile, ReadsTheIssueExampleWithDefaults) {
   const ProblemReadResult read = read_problem_text(kGood);
@@ -53,9 +51,6 @@ struct BadCase {
   friend void PrintTo(const BadCase& c, std::ostream* out) { *out << c.name; }
 };
 
-std::string with_vehicles(const std::string& vehicles, const std::string& extra = "") {
-  return R"({"format": "snapplan.problem/1", )" + extra + R"("vehicles": )" + vehicles + "}";
-}
 const std::string kTwoKeyframes = R"([{"t": 0, "position": [0,0,1]}, {"t": 2, "position": [1,0,1]}])";
 const std::string kOneVehicle = R"([{"id": "a", "keyframes": )" + kTwoKeyframes + "}]";
 

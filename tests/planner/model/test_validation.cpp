@@ -4,6 +4,8 @@
 
 #include "snapplan/planner/io/problem_file.h"
 
+#include "test_problems.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,16 +16,8 @@
 namespace snapplan::planner {
 namespace {
 
-const char* kGood = R"({"format": "snapplan.problem/1",
- "basis": {"coefficients": 10, "minimize_derivative": 4},
- "vehicles": [{"id": "quad", "model": "hummingbird",
-   "keyframes": [{"t": 0.0, "position": [0,0,1], "yaw": 0.0},
-                 {"t": 1.5, "position": [1,2,1], "velocity": [null, 0.0, null]},
-                 {"t": 3.0, "position": [2,0,1], "yaw": 1.0}]}]})";
-
-std::string with_vehicles(const std::string& vehicles) {
-  return R"({"format": "snapplan.problem/1", "vehicles": )" + vehicles + "}";
-}
+using test_problems::kGood;
+using test_problems::with_vehicles;
 
 // In-memory problems get the same semantic checks, including non-finite numbers.
 TEST(ProblemValidation, NonFiniteValuesInCode) {
