@@ -22,6 +22,7 @@
 // unaddressed ones only while it is alone. One log line per request on stderr, written
 // before its final reply. Options from flags and an optional --config file; DDS loopback-
 // only unless CYCLONEDDS_URI (or --dds-config) is set (idl/dds.h). docs/service.md.
+// The rules above are the RequestBook's (server/request_book.h); this file is the DDS side.
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/io/plan_file.h"
