@@ -134,6 +134,112 @@ TEST(PlanFile, ThirdPartyEvaluationFromTheDocumentedConvention) {
   }
 }
 
+// Every report field set to its own distinct value: the file holds each under its documented
+// name (docs/file-formats.md) — which a write-then-read round trip alone cannot show, since a
+// name given to the wrong member reads back into that member — and reads back to the same
+// text.
+TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
+  Plan plan = test_problems::two_vehicle_plan();
+  ASSERT_TRUE(plan.ok());
+  plan.status = PlanStatus::kFeasible;
+  plan.message = "m";
+  plan.errors = {{"p", "r"}};
+  plan.cost = 1.5;
+  plan.yaw_cost = 2.5;
+  plan.solve_time_s = 3.5;
+  SolveStatistics& st = plan.statistics;
+  st = {.variables = 11,
+        .constraints = 12,
+        .factorizations = 13,
+        .refinement_steps = 14,
+        .kkt_residual = 15.5,
+        .inequalities = 16,
+        .active_constraints = 17,
+        .qp_iterations = 18,
+        .reused_solutions = 19,
+        .qp_solver = QpSolverKind::kBranchAndBound};
+  VehiclePlan& v = plan.vehicles[0];
+  v.cost = 21.5;
+  v.yaw_cost = 22.5;
+  v.constraint_violation = {.corridor = 23.5, .polytope = 24.5, .derivative_bound = 25.5};
+  v.obstacle_search = ObstacleSearch{.status = solvers::SearchStatus::kFeasible,
+                                     .n_c = 31,
+                                     .n_b = 32.5,
+                                     .face_binaries = 33,
+                                     .disjunctions = 34,
+                                     .disjunctions_used = 35,
+                                     .rounds = 36,
+                                     .nodes = 37,
+                                     .qp_iterations = 38,
+                                     .incumbents = 39,
+                                     .time_to_first_s = 40.5,
+                                     .time_to_optimal_s = 41.5,
+                                     .time_s = 42.5,
+                                     .cost = 43.5,
+                                     .bound = 44.5,
+                                     .gap = 45.5};
+  v.clearance = ClearanceReport{.shape = geometry::VehicleShape::kCylinder,
+                                .clearance = 51.5,
+                                .lower_bound = 52.5,
+                                .time = 53.5,
+                                .obstacle = "o",
+                                .collision = true,
+                                .collision_time = 54.5,
+                                .collision_obstacle = "c",
+                                .samples = 55,
+                                .spacing = 56.5};
+  const nlohmann::json file = nlohmann::json::parse(write_plan_text(plan));
+  EXPECT_EQ(file["status"], "feasible");
+  EXPECT_EQ(file["message"], "m");
+  EXPECT_EQ(file["errors"][0]["path"], "p");
+  EXPECT_EQ(file["errors"][0]["reason"], "r");
+  EXPECT_EQ(file["cost"], 1.5);
+  EXPECT_EQ(file["yaw_cost"], 2.5);
+  EXPECT_EQ(file["solve_time_s"], 3.5);
+  const nlohmann::json expected_statistics = {{"variables", 11},          {"constraints", 12},
+                                              {"factorizations", 13},     {"refinement_steps", 14},
+                                              {"kkt_residual", 15.5},     {"inequalities", 16},
+                                              {"active_constraints", 17}, {"qp_iterations", 18},
+                                              {"reused_solutions", 19},   {"qp_solver", "branch_and_bound"}};
+  EXPECT_EQ(file["statistics"], expected_statistics);
+  const nlohmann::json& vehicle = file["vehicles"][0];
+  EXPECT_EQ(vehicle["cost"], 21.5);
+  EXPECT_EQ(vehicle["yaw_cost"], 22.5);
+  const nlohmann::json expected_violation = {
+      {"corridor", 23.5}, {"polytope", 24.5}, {"derivative_bound", 25.5}};
+  EXPECT_EQ(vehicle["constraint_violation"], expected_violation);
+  const nlohmann::json expected_search = {{"status", "feasible"},
+                                          {"n_c", 31},
+                                          {"n_b", 32.5},
+                                          {"face_binaries", 33},
+                                          {"disjunctions", 34},
+                                          {"disjunctions_used", 35},
+                                          {"rounds", 36},
+                                          {"nodes", 37},
+                                          {"qp_iterations", 38},
+                                          {"incumbents", 39},
+                                          {"time_to_first_s", 40.5},
+                                          {"time_to_optimal_s", 41.5},
+                                          {"time_s", 42.5},
+                                          {"cost", 43.5},
+                                          {"bound", 44.5},
+                                          {"gap", 45.5}};
+  EXPECT_EQ(vehicle["obstacle_search"], expected_search);
+  const nlohmann::json expected_clearance = {
+      {"shape", "cylinder"}, {"clearance", 51.5}, {"lower_bound", 52.5},    {"t", 53.5},
+      {"obstacle", "o"},     {"collision", true}, {"collision_time", 54.5}, {"collision_obstacle", "c"},
+      {"samples", 55},       {"spacing", 56.5}};
+  EXPECT_EQ(vehicle["clearance"], expected_clearance);
+  // And back: the same text, so every value above reads into the member it came from.
+  const std::string text = write_plan_text(plan);
+  const PlanReadResult read = read_plan_text(text);
+  ASSERT_TRUE(read.plan) << to_string(read.errors.at(0));
+  EXPECT_EQ(write_plan_text(*read.plan), text);
+  EXPECT_EQ(read.plan->vehicles[0].obstacle_search->bound, 44.5);
+  EXPECT_EQ(read.plan->vehicles[0].clearance->lower_bound, 52.5);
+  EXPECT_EQ(read.plan->statistics.qp_solver, QpSolverKind::kBranchAndBound);
+}
+
 TEST(PlanFile, BadPlanFilesNameTheField) {
   nlohmann::json document = nlohmann::json::parse(write_plan_text(test_problems::two_vehicle_plan()));
   auto first_error = [](const nlohmann::json& d) {
