@@ -15,11 +15,16 @@
 //   optional(name, opt)       a std::optional: written when set; read when present
 //   written_if(c, name, v)    written when c holds; read when present
 //   required_if(c, name, v)   written when c holds; required on read when c holds (c read before)
+//   choice(name, flag, a, b)  a flag written as the name a (true) or b (false), required
+// A FieldReader in Presence::kDefaults mode reads every field as lenient: problem files,
+// whose every field has a default, share the tables of the types that plan files require.
 // Values: numbers, integers, booleans, strings, vectors of them, enums (EnumNames below),
 // and any type with a describe() (written as a nested object, read with its own known keys).
 #include "json_fields.h"
 
 #include <array>
+#include <cmath>
+#include <concepts>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -43,6 +48,10 @@ template <class E>
 concept FileEnum = std::is_enum_v<E> && requires {
   EnumNames<E>::values;
 };
+
+// `S` is T or const T: describe() functions take both (the writer walks const values).
+template <class S, class T>
+concept Of = std::same_as<std::remove_const_t<S>, T>;
 
 // Collects the names a describe() walk visits: the type's known keys.
 class KeyList {
@@ -141,25 +150,32 @@ json to_json(const T& value) {
   return Writer::to_json(value);
 }
 
+enum class Presence {
+  kAsDescribed,  // required fields must be there
+  kDefaults,     // every field may be absent and keeps its default (problem files)
+};
+
 // Reads the fields of a JSON object that has been checked for unknown keys.
 class FieldReader {
  public:
-  FieldReader(Reader& reader, const json& object, std::string path)
-      : reader_(reader), object_(object), path_(std::move(path)) {}
+  FieldReader(Reader& reader, const json& object, std::string path,
+              Presence presence = Presence::kAsDescribed)
+      : reader_(reader), object_(object), path_(std::move(path)), presence_(presence) {}
   template <class T>
   void required(std::string_view name, T& target) {
     if (const json* value = member(name))
-      read(reader_, *value, member_path(path_, name), target);
-    else
+      read(reader_, *value, member_path(path_, name), target, presence_);
+    else if (presence_ == Presence::kAsDescribed)
       reader_.error(member_path(path_, name), "required field is missing");
   }
   template <class T>
   void lenient(std::string_view name, T& target) {
-    if (const json* value = member(name)) read(reader_, *value, member_path(path_, name), target);
+    if (const json* value = member(name)) read(reader_, *value, member_path(path_, name), target, presence_);
   }
   template <class T>
   void optional(std::string_view name, std::optional<T>& target) {
-    if (const json* value = member(name)) read(reader_, *value, member_path(path_, name), target.emplace());
+    if (const json* value = member(name))
+      read(reader_, *value, member_path(path_, name), target.emplace(), presence_);
   }
   template <class T>
   void written_if(bool, std::string_view name, T& target) {
@@ -172,6 +188,7 @@ class FieldReader {
   void choice(std::string_view name, bool& flag, std::string_view if_true, std::string_view if_false) {
     std::string text;
     required(name, text);
+    if (text.empty() && !member(name)) return;  // absent: an error already, or the default
     if (text == if_true || text == if_false)
       flag = text == if_true;
     else if (!text.empty())
@@ -179,11 +196,12 @@ class FieldReader {
                     "must be \"" + std::string(if_false) + "\" or \"" + std::string(if_true) + "\"");
   }
 
-  static void read(Reader& reader, const json& value, const std::string& path, double& target) {
+  static void read(Reader& reader, const json& value, const std::string& path, double& target,
+                   Presence = {}) {
     if (auto number = reader.number(value, path)) target = *number;
   }
-  static void read(Reader& reader, const json& value, const std::string& path,
-                   std::array<double, 3>& target) {
+  static void read(Reader& reader, const json& value, const std::string& path, std::array<double, 3>& target,
+                   Presence = {}) {
     if (!value.is_array() || value.size() != 3) {
       reader.error(path, "must be an array of 3 numbers (x, y, z)");
       return;
@@ -191,20 +209,26 @@ class FieldReader {
     for (int a = 0; a < 3; ++a)
       if (auto number = reader.number(value[a], index_path(path, a))) target[a] = *number;
   }
-  static void read(Reader& reader, const json& value, const std::string& path, int& target) {
+  static void read(Reader& reader, const json& value, const std::string& path, int& target, Presence = {}) {
     if (auto number = reader.integer(value, path)) target = *number;
   }
-  static void read(Reader& reader, const json& value, const std::string& path, long& target) {
-    if (auto number = reader.number(value, path)) target = static_cast<long>(*number);
+  static void read(Reader& reader, const json& value, const std::string& path, long& target, Presence = {}) {
+    const auto number = reader.number(value, path);
+    if (!number) return;
+    if (std::floor(*number) != *number || std::abs(*number) > 9e15)
+      reader.error(path, "must be an integer");
+    else
+      target = static_cast<long>(*number);
   }
-  static void read(Reader& reader, const json& value, const std::string& path, bool& target) {
+  static void read(Reader& reader, const json& value, const std::string& path, bool& target, Presence = {}) {
     if (auto flag = reader.boolean(value, path)) target = *flag;
   }
-  static void read(Reader& reader, const json& value, const std::string& path, std::string& target) {
+  static void read(Reader& reader, const json& value, const std::string& path, std::string& target,
+                   Presence = {}) {
     if (auto text = reader.string(value, path)) target = *text;
   }
   template <FileEnum E>
-  static void read(Reader& reader, const json& value, const std::string& path, E& target) {
+  static void read(Reader& reader, const json& value, const std::string& path, E& target, Presence = {}) {
     const auto text = reader.string(value, path);
     if (!text) return;
     for (E candidate : EnumNames<E>::values)
@@ -219,18 +243,19 @@ class FieldReader {
                  "unknown " + std::string(EnumNames<E>::what) + " \"" + *text + "\" (known: " + known + ")");
   }
   template <class T>
-  static void read(Reader& reader, const json& value, const std::string& path, std::vector<T>& target) {
+  static void read(Reader& reader, const json& value, const std::string& path, std::vector<T>& target,
+                   Presence presence = {}) {
     if (!reader.array(value, path)) return;
     for (size_t i = 0; i < value.size(); ++i)
-      read(reader, value[i], index_path(path, i), target.emplace_back());
+      read(reader, value[i], index_path(path, i), target.emplace_back(), presence);
   }
   template <class T>
-  requires(!std::is_arithmetic_v<T> && !std::is_enum_v<T>) static void read(Reader& reader, const json& value,
-                                                                            const std::string& path,
-                                                                            T& target) {
+  requires(!std::is_arithmetic_v<T> &&
+           !std::is_enum_v<T>) static void read(Reader& reader, const json& value, const std::string& path,
+                                                T& target, Presence presence = {}) {
     static const std::vector<std::string_view> keys = known_keys<T>();
     if (!reader.object(value, path, keys)) return;
-    FieldReader fields(reader, value, path);
+    FieldReader fields(reader, value, path, presence);
     describe(fields, target);
   }
 
@@ -243,11 +268,13 @@ class FieldReader {
   Reader& reader_;
   const json& object_;
   std::string path_;
+  Presence presence_;
 };
 
 template <class T>
-void read(Reader& reader, const json& value, const std::string& path, T& target) {
-  FieldReader::read(reader, value, path, target);
+void read(Reader& reader, const json& value, const std::string& path, T& target,
+          Presence presence = Presence::kAsDescribed) {
+  FieldReader::read(reader, value, path, target, presence);
 }
 
 }  // namespace snapplan::planner::field_table

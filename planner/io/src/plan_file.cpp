@@ -1,6 +1,6 @@
 #include "snapplan/planner/io/plan_file.h"
 
-#include "field_table.h"
+#include "model_fields.h"
 
 #include <cmath>
 #include <concepts>
@@ -11,51 +11,10 @@ namespace snapplan::planner {
 
 namespace field_table {
 
-template <>
-struct EnumNames<PlanStatus> {
-  static constexpr std::array values = {
-      PlanStatus::kNotRun,       PlanStatus::kOptimal,    PlanStatus::kInvalid,
-      PlanStatus::kSolverFailed, PlanStatus::kInfeasible, PlanStatus::kUnsafe,
-      PlanStatus::kFeasible,     PlanStatus::kTimeout,    PlanStatus::kCollision};
-  static constexpr const char* what = "status";
-};
-template <>
-struct EnumNames<Verdict> {
-  static constexpr std::array values = {Verdict::kFeasible, Verdict::kInfeasible, Verdict::kUndetermined};
-  static constexpr const char* what = "verdict";
-};
-template <>
-struct EnumNames<SegmentTimeMethod> {
-  static constexpr std::array values = {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
-                                        SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt};
-  static constexpr const char* what = "method";
-};
-template <>
-struct EnumNames<QpSolverKind> {
-  static constexpr std::array values = {QpSolverKind::kNone, QpSolverKind::kActiveSet, QpSolverKind::kIpopt,
-                                        QpSolverKind::kBranchAndBound};
-  static constexpr const char* what = "QP solver";
-};
-template <>
-struct EnumNames<solvers::SearchStatus> {
-  using S = solvers::SearchStatus;
-  static constexpr std::array values = {S::kNotRun,     S::kOptimal,    S::kFeasible,
-                                        S::kInfeasible, S::kNoSolution, S::kNumericalFailure};
-  static constexpr const char* what = "search status";
-};
-template <>
-struct EnumNames<geometry::VehicleShape> {
-  static constexpr std::array values = {geometry::VehicleShape::kBox, geometry::VehicleShape::kCylinder};
-  static constexpr const char* what = "shape";
-};
-
 // The field tables of the plan file (docs/file-formats.md): every field of every report named
 // once, for the writer and the reader alike (planner/io/src/field_table.h). `S` is the type
 // or its const version (the writer walks const values). In field_table's namespace, where
 // argument-dependent lookup finds them from the table's type (also for std::array fields).
-template <class S, class T>
-concept Of = std::same_as<std::remove_const_t<S>, T>;
-
 template <class Table, Of<ObstacleSearch> S>
 void describe(Table& t, S& s) {
   t.required("status", s.status);
@@ -178,13 +137,6 @@ template <class Table, Of<ValidationError> E>
 void describe(Table& t, E& e) {
   t.required("path", e.path);
   t.required("reason", e.reason);
-}
-
-template <class Table, Of<Basis> B>
-void describe(Table& t, B& b) {
-  t.required("coefficients", b.coefficients);
-  t.required("minimize_derivative", b.minimize_derivative);
-  t.required("yaw_minimize_derivative", b.yaw_minimize_derivative);
 }
 
 }  // namespace field_table

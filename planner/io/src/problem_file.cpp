@@ -2,6 +2,7 @@
 #include "snapplan/planner/model/validation.h"
 
 #include "json_fields.h"
+#include "model_fields.h"
 
 #include <array>
 
@@ -14,17 +15,8 @@ using json_fields::Reader;
 
 namespace {
 
-void read_basis(Reader& reader, const json& value, Basis& basis) {
-  if (!reader.object(value, "basis", {"coefficients", "minimize_derivative", "yaw_minimize_derivative"}))
-    return;
-  auto field = [&](const char* name, int& target) {
-    if (!value.contains(name)) return;
-    if (auto number = reader.integer(value[name], member_path("basis", name))) target = *number;
-  };
-  field("coefficients", basis.coefficients);
-  field("minimize_derivative", basis.minimize_derivative);
-  field("yaw_minimize_derivative", basis.yaw_minimize_derivative);
-}
+// Every field of a problem file has a default.
+constexpr field_table::Presence kDefaults = field_table::Presence::kDefaults;
 
 // One keyframe; `at_end` applies the rest defaults of the first and last keyframe.
 Keyframe read_keyframe(Reader& reader, const json& value, const std::string& path, bool at_end,
@@ -323,66 +315,6 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
   }
 }
 
-void read_collision(Reader& reader, const json& value, CollisionOptions& collision) {
-  if (!reader.object(value, "collision",
-                     {"steps_per_segment", "overlap", "margin", "time_limit_s", "node_limit", "relative_gap",
-                      "shape", "check_resolution"}))
-    return;
-  if (value.contains("shape"))
-    if (auto shape = reader.string(value["shape"], "collision.shape")) {
-      if (*shape != "box" && *shape != "cylinder")
-        reader.error("collision.shape", "must be \"box\" or \"cylinder\"");
-      collision.cylinder = *shape == "cylinder";
-    }
-  if (auto steps =
-          optional_integer(reader, value, "collision", "steps_per_segment", collision.steps_per_segment))
-    collision.steps_per_segment = *steps;
-  if (value.contains("overlap"))
-    if (auto overlap = reader.boolean(value["overlap"], "collision.overlap")) collision.overlap = *overlap;
-  if (auto nodes =
-          optional_integer(reader, value, "collision", "node_limit", static_cast<int>(collision.node_limit)))
-    collision.node_limit = *nodes;
-  const std::pair<const char*, double*> numbers[] = {{"margin", &collision.margin},
-                                                     {"time_limit_s", &collision.time_limit_s},
-                                                     {"relative_gap", &collision.relative_gap},
-                                                     {"check_resolution", &collision.check_resolution}};
-  for (const auto& [name, target] : numbers)
-    if (value.contains(name))
-      if (auto number = reader.number(value[name], member_path("collision", name))) *target = *number;
-}
-
-// §6.3.3 thresholds: {"velocity": …, "acceleration": …, "jerk": …, "snap": …}, each optional.
-void read_safety(Reader& reader, const json& value, const std::string& path, SafetyThresholds& safety) {
-  const std::string_view known[] = {derivative_name(1), derivative_name(2), derivative_name(3),
-                                    derivative_name(4)};
-  if (!reader.object(value, path, known)) return;
-  std::optional<double>* thresholds[] = {&safety.velocity, &safety.acceleration, &safety.jerk, &safety.snap};
-  for (int d = 1; d <= 4; ++d)
-    if (const char* name = derivative_name(d); value.contains(name))
-      if (auto number = reader.number(value[name], member_path(path, name))) *thresholds[d - 1] = *number;
-}
-
-void read_time(Reader& reader, const json& value, TimeOptimization& time) {
-  if (!reader.object(value, "time", {"optimize", "total", "time_penalty", "method"})) return;
-  if (value.contains("optimize"))
-    if (auto optimize = reader.boolean(value["optimize"], "time.optimize")) time.optimize = *optimize;
-  if (value.contains("total"))
-    if (auto total = reader.number(value["total"], "time.total")) time.total = *total;
-  if (value.contains("time_penalty"))
-    if (auto penalty = reader.number(value["time_penalty"], "time.time_penalty"))
-      time.time_penalty = *penalty;
-  if (value.contains("method")) {
-    const auto name = reader.string(value["method"], "time.method");
-    if (!name) return;
-    std::string known;
-    if (const auto method = segment_time_method(*name, &known)) {
-      time.method = *method;
-      return;
-    }
-    reader.error("time.method", "unknown method \"" + *name + "\" (known: " + known + ")");
-  }
-}
-
 }  // namespace
 
 ProblemReadResult read_problem_text(std::string_view text) {
@@ -404,10 +336,11 @@ ProblemReadResult read_problem_text(std::string_view text) {
   if (root.contains("description")) reader.string(root["description"], "description");
 
   Problem problem;
-  if (root.contains("basis")) read_basis(reader, root["basis"], problem.basis);
-  if (root.contains("time")) read_time(reader, root["time"], problem.time);
+  if (root.contains("basis")) field_table::read(reader, root["basis"], "basis", problem.basis, kDefaults);
+  if (root.contains("time")) field_table::read(reader, root["time"], "time", problem.time, kDefaults);
   if (root.contains("obstacles")) read_obstacles(reader, root["obstacles"], problem.obstacles);
-  if (root.contains("collision")) read_collision(reader, root["collision"], problem.collision);
+  if (root.contains("collision"))
+    field_table::read(reader, root["collision"], "collision", problem.collision, kDefaults);
   if (!root.contains("vehicles")) {
     reader.error("vehicles", "required field is missing");
   } else if (reader.array(root["vehicles"], "vehicles")) {
@@ -423,7 +356,7 @@ ProblemReadResult read_problem_text(std::string_view text) {
           json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"),
                                                vehicle.parameters);
         if (entry.contains("safety"))
-          read_safety(reader, entry["safety"], member_path(path, "safety"), vehicle.safety);
+          field_table::read(reader, entry["safety"], member_path(path, "safety"), vehicle.safety, kDefaults);
         read_inequalities(reader, entry, path, vehicle);
         if (!entry.contains("id"))
           reader.error(member_path(path, "id"), "required field is missing");

@@ -35,18 +35,6 @@ const char* to_string(SegmentTimeMethod method) {
   return "unknown";
 }
 
-std::optional<SegmentTimeMethod> segment_time_method(std::string_view name, std::string* known) {
-  constexpr SegmentTimeMethod kMethods[] = {SegmentTimeMethod::kFiniteDifference,
-                                            SegmentTimeMethod::kGradient, SegmentTimeMethod::kLbfgs,
-                                            SegmentTimeMethod::kNlopt};
-  if (known) known->clear();
-  for (SegmentTimeMethod method : kMethods) {
-    if (name == to_string(method)) return method;
-    if (known) *known += (known->empty() ? "" : ", ") + std::string(to_string(method));
-  }
-  return std::nullopt;
-}
-
 Vehicle initial_timing(const Vehicle& vehicle, const TimeOptimization& time) {
   if (!time.total) return vehicle;
   Vehicle scaled = vehicle;

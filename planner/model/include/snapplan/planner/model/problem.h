@@ -123,8 +123,6 @@ struct Vehicle {
 // Methods in segment_times.h. Enum values travel in files: they only grow at the end.
 enum class SegmentTimeMethod { kFiniteDifference = 0, kGradient = 1, kLbfgs = 2, kNlopt = 3 };
 const char* to_string(SegmentTimeMethod method);  // "finite_difference", "gradient", "lbfgs", "nlopt"
-// The method of that name (as to_string gives), or nullopt; `known` lists the names.
-std::optional<SegmentTimeMethod> segment_time_method(std::string_view name, std::string* known = nullptr);
 
 struct TimeOptimization {
   bool optimize = false;
