@@ -82,14 +82,14 @@ snapplan_msg_Collision collision_message(const planner::CollisionOptions& c) {
           .time_limit_s = c.time_limit_s,
           .node_limit = c.node_limit,
           .relative_gap = c.relative_gap,
-          .cylinder = c.cylinder,
+          .cylinder = c.shape == geometry::VehicleShape::kCylinder,
           .check_resolution = c.check_resolution};
 }
 planner::CollisionOptions collision_of(const snapplan_msg_Collision& c) {
   return {.steps_per_segment = c.steps_per_segment,
           .overlap = c.overlap,
           .margin = c.margin,
-          .cylinder = c.cylinder,
+          .shape = c.cylinder ? geometry::VehicleShape::kCylinder : geometry::VehicleShape::kBox,
           .check_resolution = c.check_resolution,
           .time_limit_s = c.time_limit_s,
           .node_limit = static_cast<long>(c.node_limit),

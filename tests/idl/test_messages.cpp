@@ -63,7 +63,7 @@ TEST(Messages, RequestRoundTripPlansBitForBitForEveryExample) {
 
 // A problem in which every field the request carries differs from its default and from the
 // fields it could be swapped with (margin, check resolution, time limit and gap are four
-// different numbers; overlap and cylinder opposite flags), so that a member mapped to the
+// different numbers; overlap false and the shape a cylinder), so that a member mapped to the
 // wrong place, or not at all, fails the comparison below.
 planner::Problem every_field_problem() {
   planner::Problem problem;
@@ -124,7 +124,7 @@ planner::Problem every_field_problem() {
   problem.collision = {.steps_per_segment = 20,
                        .overlap = false,
                        .margin = 0.1,
-                       .cylinder = true,
+                       .shape = geometry::VehicleShape::kCylinder,
                        .check_resolution = 2e-3,
                        .time_limit_s = 3.5,
                        .node_limit = 1234,
@@ -203,7 +203,7 @@ void expect_same_problem(const planner::Problem& a, const planner::Problem& b) {
   EXPECT_EQ(c.steps_per_segment, d.steps_per_segment);
   EXPECT_EQ(c.overlap, d.overlap);
   EXPECT_EQ(c.margin, d.margin);
-  EXPECT_EQ(c.cylinder, d.cylinder);
+  EXPECT_EQ(c.shape, d.shape);
   EXPECT_EQ(c.check_resolution, d.check_resolution);
   EXPECT_EQ(c.time_limit_s, d.time_limit_s);
   EXPECT_EQ(c.node_limit, d.node_limit);

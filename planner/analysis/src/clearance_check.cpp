@@ -25,8 +25,7 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
           std::max(obstacle_speed, step.norm() / (obstacle.path[i].first - obstacle.path[i - 1].first));
     }
   }
-  const geometry::ClearanceQuery query(
-      options.cylinder ? geometry::VehicleShape::kCylinder : geometry::VehicleShape::kBox, size, shapes);
+  const geometry::ClearanceQuery query(options.shape, size, shapes);
   // ‖ṙ‖ ≤ ‖(max|ẋ|, max|ẏ|, max|ż|)‖ with certified per-axis peaks.
   double speed = 0.0;
   for (int a = 0; a < 3; ++a) speed += std::pow(certified_axis_peak(plan, static_cast<Axis>(a), 1), 2);
@@ -37,7 +36,7 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
       std::clamp(static_cast<int>(std::ceil(duration * relative_speed / (2.0 * options.check_resolution))), 1,
                  kMaxSamples);
   ClearanceReport report;
-  report.shape = options.cylinder ? geometry::VehicleShape::kCylinder : geometry::VehicleShape::kBox;
+  report.shape = options.shape;
   report.spacing = duration / intervals;
   report.clearance = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= intervals; ++i) {

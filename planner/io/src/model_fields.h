@@ -69,7 +69,7 @@ void describe(Table& t, C& c) {
   t.required("time_limit_s", c.time_limit_s);
   t.required("node_limit", c.node_limit);
   t.required("relative_gap", c.relative_gap);
-  t.choice("shape", c.cylinder, "cylinder", "box");  // the shape FCL checks
+  t.required("shape", c.shape);  // the shape FCL checks
   t.required("check_resolution", c.check_resolution);
 }
 

@@ -6,6 +6,7 @@
 // This is the in-memory model. Files (snapplan.problem/1) are read by problem_file.h,
 // which also applies the file's defaults (ends at rest); a Problem built in code states
 // every fixed value explicitly.
+#include "snapplan/geometry/clearance.h"
 #include "snapplan/geometry/convex_polytope.h"
 
 #include <array>
@@ -161,7 +162,7 @@ struct CollisionOptions {
   // The clearance check (FCL) of the real shape: the vehicle's collision box, or the
   // tip-to-tip cylinder; samples close enough that the motion between them is at most
   // `check_resolution`.
-  bool cylinder = false;
+  geometry::VehicleShape shape = geometry::VehicleShape::kBox;
   double check_resolution = 1e-3;  // m
   double time_limit_s = 10.0;
   long node_limit = 200000;
