@@ -11,6 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -233,6 +236,29 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   EXPECT_EQ(interrupted.message, "interrupted");
   EXPECT_TRUE(interrupted.vehicles.empty());
   EXPECT_EQ(first.size(), 1u);
+}
+
+// The time limit, not the node limit, makes a plan `timeout`: the first incumbent's callback
+// outlasts the 0.5 s limit, so the search stops at its next node with that incumbent and an
+// open gap. (The sleep forces the limit; no time is asserted.)
+TEST(Obstacles, ATimeLimitGivesTimeoutWithTheBestPlan) {
+  Problem problem = scenarios::four_obstacles(24);
+  problem.collision.time_limit_s = 0.5;
+  std::vector<IncumbentPlan> incumbents;
+  const Plan plan =
+      plan_keyframes(problem, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) {
+                                 incumbents.push_back(i);
+                                 if (incumbents.size() == 1)
+                                   std::this_thread::sleep_for(std::chrono::milliseconds(600));
+                               }});
+  ASSERT_EQ(plan.status, PlanStatus::kTimeout) << plan.report();
+  ASSERT_EQ(incumbents.size(), 1u);
+  ASSERT_EQ(plan.vehicles.size(), 1u);
+  EXPECT_EQ(plan.vehicles[0].cost, incumbents[0].plan.cost);
+  EXPECT_EQ(plan.vehicles[0].obstacle_search->status, solvers::SearchStatus::kFeasible);
+  EXPECT_GT(plan.vehicles[0].obstacle_search->gap, 0.0);
+  EXPECT_FALSE(plan.vehicles[0].clearance->collision);
+  EXPECT_TRUE(plan.ok());
 }
 
 // Bad obstacle input is named: overlapping shapes in one entry, an empty box, a keyframe

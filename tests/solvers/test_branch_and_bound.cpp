@@ -172,6 +172,36 @@ TEST(BranchAndBound, LimitsGiveHonestGapsAndIncumbentsImprove) {
   EXPECT_GT(limited, 0);  // some searches really were cut short
 }
 
+// The search says which limit ended it: none when it closed, the node limit, the time limit
+// (zero: before the first node), or an interruption; the status agrees with it.
+TEST(BranchAndBound, ReportsWhichLimitStoppedIt) {
+  std::mt19937 rng(7);
+  int cut = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const DisjunctiveQp problem = random_problem(8, 8, rng);
+    const BranchAndBoundResult full = BranchAndBound().solve(problem);
+    EXPECT_EQ(full.stopped_by, SearchStop::kNone);
+    EXPECT_TRUE(full.status == SearchStatus::kOptimal || full.status == SearchStatus::kInfeasible);
+    const BranchAndBoundResult nodes = BranchAndBound({.node_limit = 12}).solve(problem);
+    if (nodes.status == SearchStatus::kFeasible || nodes.status == SearchStatus::kNoSolution) {
+      EXPECT_EQ(nodes.stopped_by, SearchStop::kNodeLimit);
+      ++cut;
+    }
+    if (full.nodes <= 2) continue;  // closed at the root: no loop to stop
+    const BranchAndBoundResult timed = BranchAndBound({.time_limit_s = 0.0}).solve(problem);
+    EXPECT_EQ(timed.stopped_by, SearchStop::kTimeLimit);
+    const BranchAndBoundResult interrupted =
+        BranchAndBound({.interrupted = [] { return true; }}).solve(problem);
+    EXPECT_EQ(interrupted.stopped_by, SearchStop::kInterrupted);
+    EXPECT_NE(interrupted.status, SearchStatus::kOptimal);
+  }
+  EXPECT_GT(cut, 0);
+  EXPECT_EQ(to_string(SearchStop::kNone), "none");
+  EXPECT_EQ(to_string(SearchStop::kTimeLimit), "time_limit");
+  EXPECT_EQ(to_string(SearchStop::kNodeLimit), "node_limit");
+  EXPECT_EQ(to_string(SearchStop::kInterrupted), "interrupted");
+}
+
 // Every alternative contradicts an equality: infeasible, proved; the progress log prints.
 TEST(BranchAndBound, InfeasibleDisjunctionIsProvedAndLogged) {
   DisjunctiveQp problem;
