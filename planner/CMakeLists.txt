@@ -12,6 +12,6 @@ add_subdirectory(io)
 snapplan_add_library(snapplan_planner
   SOURCES
     src/keyframe_planner.cpp
-    src/obstacle_avoidance.cpp
+    src/collision_avoidance.cpp
     src/segment_times.cpp
   PUBLIC_DEPENDS snapplan_formulation snapplan_analysis snapplan_io snapplan_solvers)

@@ -237,19 +237,24 @@ class Server {
     return reply;
   }
 
-  // An intermediate reply: the vehicle's better trajectory, status feasible, the search's
-  // bound and gap at that moment.
+  // An intermediate reply: the better trajectories of a vehicle or of the whole team, status
+  // feasible, the search's bound and gap at that moment (on Σ μ_q J_q).
   void send_incumbent(const server::Job& job, const planner::IncumbentPlan& incumbent, int number) {
     planner::Plan plan;
     plan.status = planner::PlanStatus::kFeasible;
     plan.basis = job.problem.basis;
-    plan.cost = incumbent.plan.cost;
-    plan.message = "incumbent " + std::to_string(number) + " of vehicle \"" + incumbent.plan.id + "\"";
-    plan.vehicles.push_back(incumbent.plan);
+    std::string ids;
+    for (const planner::VehiclePlan& vehicle : incumbent.plans) {
+      plan.cost += vehicle.cost;
+      ids += (ids.empty() ? "\"" : ", \"") + vehicle.id + "\"";
+    }
+    plan.message = "incumbent " + std::to_string(number) +
+                   (incumbent.plans.size() > 1 ? " of the team " : " of vehicle ") + ids;
+    plan.vehicles = incumbent.plans;
     idl::Sample<snapplan_msg_PlanReply> sample(&snapplan_msg_PlanReply_desc);
     idl::fill_reply(plan, *sample);
     sample->bound = incumbent.bound;
-    sample->gap = (incumbent.plan.cost - incumbent.bound) / std::max(std::abs(incumbent.plan.cost), 1e-10);
+    sample->gap = (incumbent.cost - incumbent.bound) / std::max(std::abs(incumbent.cost), 1e-10);
     address(*sample, job.client_id, job.request_id, idl::reply_status(plan.status), number, false);
     dds_write(replies_.get(), sample.get());
   }

@@ -7,4 +7,5 @@ snapplan_add_library(snapplan_analysis
     src/flight_simulator.cpp
     src/clearance_check.cpp
     src/plan_scaling.cpp
+    src/separation_check.cpp
   PUBLIC_DEPENDS snapplan_model)

@@ -5,4 +5,5 @@ snapplan_add_library(snapplan_model
     src/validation.cpp
     src/vehicle_model.cpp
     src/plan.cpp
+    src/team.cpp
   PUBLIC_DEPENDS snapplan_polynomial snapplan_geometry snapplan_solvers)

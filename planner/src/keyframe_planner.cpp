@@ -1,8 +1,9 @@
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/model/validation.h"
 
-#include "obstacle_avoidance.h"
+#include "collision_avoidance.h"
 #include "snapplan/planner/analysis/clearance_check.h"
+#include "snapplan/planner/analysis/separation_check.h"
 #include "snapplan/planner/formulation/joint_position_qp.h"
 
 #include "snapplan/planner/analysis/feasibility.h"
@@ -144,26 +145,25 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
   };
   Eigen::VectorXd primal;
   if (!problem.obstacles.empty()) {
-    ObstacleIncumbent stream;
+    const SearchVehicle member{&vehicle, index, &joint, frame.cost_factor(0, basis.minimize_derivative)};
+    CollisionIncumbent stream;
     if (options.on_incumbent)
-      stream = [&, number = 0](const Eigen::VectorXd& candidate, double, double bound) mutable {
+      stream = [&, number = 0](const std::vector<Eigen::VectorXd>& candidate, double objective,
+                               double bound) mutable {
         std::vector<AxisCoefficients> axes = solutions;
-        if (map_back(candidate, axes) >= 0) return;
-        IncumbentPlan incumbent{index, ++number, trajectory_plan(vehicle, basis, std::move(axes)), bound};
-        const double nondimensional =
-            joint.nondimensional_cost(candidate);  // the plan's units: a positive factor
-        if (nondimensional > 0.0) incumbent.bound *= incumbent.plan.cost / nondimensional;
-        options.on_incumbent(incumbent);
+        if (map_back(candidate.front(), axes) >= 0) return;
+        options.on_incumbent(
+            {{index}, ++number, {trajectory_plan(vehicle, basis, std::move(axes))}, objective, bound});
       };
-    ObstacleSearchOutcome outcome = ObstacleAvoidance(problem, vehicle, joint, options).solve(stream);
+    CollisionSearchOutcome outcome = CollisionAvoidance(problem, {member}, options).solve(stream);
     statistics.add(outcome.statistics);
     search = std::move(outcome.search);
     out.status = outcome.status;
-    if (outcome.primal.size() == 0) {
+    if (outcome.primals.empty()) {
       message = std::move(outcome.message);
       return out;
     }
-    primal = std::move(outcome.primal);
+    primal = std::move(outcome.primals.front());
   } else {
     const bool use_ipopt = joint.uses_ipopt(options.backend);
     const solvers::QpResult result = joint.solve(options.backend);
@@ -196,18 +196,12 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
     out.status = PlanStatus::kSolverFailed;
     return out;
   }
-  if (search) {  // nondimensional cost and bound to the plan's units: the same positive factor
-    const double nondimensional = joint.nondimensional_cost(primal);
-    const double real = trajectory_plan(vehicle, basis, solutions).cost;
-    const double factor = nondimensional > 0.0 ? real / nondimensional : 1.0;
-    search->cost = real;
-    search->bound *= factor;
-  }
   return out;
 }
 
 }  // namespace
 
+// Variables are segment-major and constraints join neighbouring segments: a chain.
 // Variables are segment-major and constraints join neighbouring segments: a chain.
 KeyframePlanner::KeyframePlanner(PlanOptions options)
     : options_(options),
@@ -219,12 +213,12 @@ Plan plan_keyframes(const Problem& problem, const PlanOptions& options) {
 }
 
 PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, const Vehicle& given,
-                                         VehiclePlan& vehicle_plan, Plan& plan) {
+                                         VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan) {
   // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
   std::optional<SegmentTimeResult> segment_times;
-  Vehicle timed;
+  planned = given;
   if (problem.time.optimize) {
-    timed = initial_timing(given, problem.time);
+    const Vehicle timed = initial_timing(given, problem.time);
     SegmentTimeOptions time_options = segment_time_options(problem.time);
     time_options.backend = options_.backend;
     SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
@@ -232,10 +226,10 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
       plan.message = outcome.message;
       return outcome.status;
     }
-    timed = with_durations(timed, outcome.result.durations, problem.time.time_penalty == 0.0);
+    planned = with_durations(timed, outcome.result.durations, problem.time.time_penalty == 0.0);
     segment_times = std::move(outcome.result);
   }
-  const Vehicle& vehicle = problem.time.optimize ? timed : given;
+  const Vehicle& vehicle = planned;
   const auto& keyframes = vehicle.keyframes;
   NondimensionalFrame frame(keyframes);
   const bool joint = vehicle.has_inequalities() || !problem.obstacles.empty();
@@ -273,17 +267,126 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   }
   vehicle_plan = trajectory_plan(vehicle, problem.basis, std::move(solutions));
   vehicle_plan.segment_times = std::move(segment_times);
+  vehicle_plan.obstacle_search = std::move(search);
+  check_vehicle(problem, index, vehicle, vehicle_plan);
+  return status;
+}
+
+void KeyframePlanner::check_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
+                                    VehiclePlan& vehicle_plan) const {
   if (vehicle.has_inequalities())
     vehicle_plan.constraint_violation =
         dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
-  vehicle_plan.obstacle_search = std::move(search);
-  if (!problem.obstacles.empty()) {
-    vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
-    if (vehicle_plan.clearance->collision) status = PlanStatus::kCollision;
-  }
+  if (!problem.obstacles.empty()) vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
   if (options_.feasibility)
     vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
-  return status;
+}
+
+namespace {
+
+bool has_trajectory(PlanStatus status) {
+  return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible || status == PlanStatus::kTimeout;
+}
+
+// The worse of two search outcomes that both have plans: a timeout, a limit, the optimum.
+PlanStatus worse(PlanStatus a, PlanStatus b) {
+  if (a == PlanStatus::kTimeout || b == PlanStatus::kTimeout) return PlanStatus::kTimeout;
+  if (a == PlanStatus::kFeasible || b == PlanStatus::kFeasible) return PlanStatus::kFeasible;
+  return PlanStatus::kOptimal;
+}
+
+// Whether the vehicles' own plans break some pair's rule at an enforced time (team.h): then
+// they are not the team's optimum and the team is planned together.
+bool pairs_conflict(const Problem& problem, const std::vector<Vehicle>& planned,
+                    const std::vector<VehiclePlan>& plans) {
+  for (size_t a = 0; a < plans.size(); ++a)
+    for (size_t b = a + 1; b < plans.size(); ++b) {
+      const Separation rule = separation(problem, a, b);
+      for (const EnforcedTime& e : separation_times(
+               planned[a], planned[b], problem.collision.steps_per_segment, problem.team.refine_points))
+        if (separation_slack(rule, plans[a].position(e.time) - plans[b].position(e.time)) < -1e-9)
+          return true;
+    }
+  return false;
+}
+
+// x, y and z of a vehicle from its joint QP's variables (yaw kept); false on overflow.
+bool replace_position(const Basis& basis, const NondimensionalFrame& frame, int block,
+                      const Eigen::VectorXd& primal, VehiclePlan& plan) {
+  const auto legendre = LegendreBasis::get(basis.coefficients, basis.minimize_derivative);
+  std::vector<double> knots = plan.axes.front().knots();
+  plan.cost = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    AxisCoefficients coefficients;
+    if (!frame.map_back(*legendre, primal.segment(a * block, block), a, coefficients)) return false;
+    plan.axes[a] = PiecewisePolynomial(legendre, knots, std::move(coefficients));
+    plan.cost += plan.axes[a].cost();
+  }
+  return true;
+}
+
+}  // namespace
+
+PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<Vehicle>& planned,
+                                      Plan& plan) {
+  TeamReport& team = plan.team.emplace();
+  if (!pairs_conflict(problem, planned, plan.vehicles)) return PlanStatus::kOptimal;
+  team.joint = true;
+  const size_t count = planned.size();
+  std::vector<NondimensionalFrame> frames;
+  std::vector<JointPositionQp> joints;
+  frames.reserve(count);
+  joints.reserve(count);
+  std::vector<SearchVehicle> members;
+  for (size_t q = 0; q < count; ++q) {
+    frames.emplace_back(planned[q].keyframes);
+    frames.back().share_position_scale();
+    joints.emplace_back(planned[q], q, problem.basis, frames.back());
+    members.push_back(
+        {&planned[q], q, &joints.back(), frames.back().cost_factor(0, problem.basis.minimize_derivative)});
+  }
+  std::vector<size_t> indices(count);
+  for (size_t q = 0; q < count; ++q) indices[q] = q;
+  CollisionIncumbent stream;
+  if (options_.on_incumbent)
+    stream = [&, number = 0](const std::vector<Eigen::VectorXd>& candidate, double objective,
+                             double bound) mutable {
+      IncumbentPlan incumbent{indices, ++number, {}, objective, bound};
+      for (size_t q = 0; q < count; ++q) {
+        VehiclePlan trajectory = plan.vehicles[q];
+        if (!replace_position(problem.basis, frames[q], joints[q].block(), candidate[q], trajectory)) return;
+        trajectory.constraint_violation = {};
+        trajectory.feasibility.reset();
+        trajectory.safety.reset();
+        trajectory.obstacle_search.reset();
+        trajectory.clearance.reset();
+        incumbent.plans.push_back(std::move(trajectory));
+      }
+      options_.on_incumbent(incumbent);
+    };
+  CollisionSearchOutcome outcome = CollisionAvoidance(problem, members, options_).solve(stream);
+  plan.statistics.add(outcome.statistics);
+  team.search = outcome.search;
+  team.n_b_obstacles = outcome.n_b_obstacles;
+  team.n_b_vehicles = outcome.n_b_vehicles;
+  team.pair_steps = outcome.pair_steps;
+  team.refined_steps = outcome.refined_steps;
+  if (outcome.primals.empty()) {
+    plan.message = std::move(outcome.message);
+    return outcome.status;
+  }
+  for (size_t q = 0; q < count; ++q) {
+    VehiclePlan& vehicle_plan = plan.vehicles[q];
+    if (!replace_position(problem.basis, frames[q], joints[q].block(), outcome.primals[q], vehicle_plan)) {
+      plan.message = overflow_message(planned[q], 0);
+      return PlanStatus::kSolverFailed;
+    }
+    vehicle_plan.obstacle_search.reset();  // the team's search replaced this vehicle's own
+    check_vehicle(problem, q, planned[q], vehicle_plan);
+    if (planned[q].safety.any())
+      vehicle_plan.safety = SafetyReport{check_safety(vehicle_plan, planned[q].safety), std::nullopt, false};
+  }
+  return outcome.status;
 }
 
 namespace {
@@ -297,8 +400,17 @@ std::string collision_reason(const Vehicle& vehicle, const ClearanceReport& c) {
   return reason.str();
 }
 
-bool has_trajectory(PlanStatus status) {
-  return status == PlanStatus::kOptimal || status == PlanStatus::kFeasible || status == PlanStatus::kTimeout;
+std::string separation_reason(const PairSeparation& pair) {
+  std::ostringstream reason;
+  if (pair.distance_bound <= 0.0)
+    reason << "vehicles \"" << pair.a << "\" and \"" << pair.b
+           << "\" may touch near t = " << pair.distance_time << " s (distance " << pair.distance
+           << " m, certified bound " << pair.distance_bound << " m)";
+  else
+    reason << "vehicles \"" << pair.a << "\" and \"" << pair.b << "\" break their separation rule by "
+           << -pair.slack << " m at t = " << pair.slack_time << " s, more than collision.margin";
+  reason << ": use more collision.steps_per_segment or team.refine_points";
+  return reason.str();
 }
 
 // The status and message of a plan whose every vehicle has a trajectory: a collision first
@@ -319,16 +431,21 @@ void conclude(const Problem& problem, const std::string& collision, bool unsafe,
     return;
   }
   plan.status = searched;
+  const bool joint_team = plan.team && plan.team->joint;
+  const std::string searcher = joint_team ? "the team search" : "the obstacle search";
   if (searched != PlanStatus::kOptimal) {
     plan.message = searched == PlanStatus::kTimeout
-                       ? "the obstacle search ran out of time: the best plan found, with its gap"
-                       : "the obstacle search stopped at its node limit: the best plan found, with its gap";
+                       ? searcher + " ran out of time: the best plan found, with its gap"
+                       : searcher + " stopped at its node limit: the best plan found, with its gap";
     return;
   }
-  plan.message = !problem.obstacles.empty()
+  plan.message = joint_team ? "team optimum: every pair separated at its enforced times (branch and bound, "
+                              "within its gap)"
+                 : !problem.obstacles.empty()
                      ? "optimum around the obstacles (branch and bound, within its gap)"
                  : plan.statistics.inequalities > 0 ? "unique optimum of the inequality-constrained problem"
                                                     : "unique optimum of the equality-constrained problem";
+  if (plan.team && !joint_team) plan.message += "; planned on their own, the vehicles keep every separation";
   if (plan.statistics.reused_solutions > 0)
     plan.message += "; " + std::to_string(plan.statistics.reused_solutions) +
                     " axis solution(s) mapped from an earlier nondimensional solve (spatial scaling, §6.2.2)";
@@ -337,17 +454,19 @@ void conclude(const Problem& problem, const std::string& collision, bool unsafe,
 }  // namespace
 
 bool KeyframePlanner::apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
-                                         VehiclePlan& vehicle_plan, Plan& plan) {
+                                         VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan) {
   // §6.3.3: an unsafe plan is tried again with the final velocity free (a lower cost,
   // possibly safe); if that is unsafe too the vehicle keeps its current plan.
   SafetyReport safety{check_safety(vehicle_plan, vehicle.safety), std::nullopt, false};
   const Vehicle relaxed = with_final_velocity_free(vehicle);
   if (!safety.planned.safe() && relaxed.keyframes.back().fixed != vehicle.keyframes.back().fixed) {
     VehiclePlan fallback;
-    if (has_trajectory(plan_vehicle(problem, index, relaxed, fallback, plan))) {
+    Vehicle fallback_planned;
+    if (has_trajectory(plan_vehicle(problem, index, relaxed, fallback, fallback_planned, plan))) {
       safety.fallback = check_safety(fallback, vehicle.safety);
       if (safety.fallback->safe()) {
         vehicle_plan = std::move(fallback);
+        planned = std::move(fallback_planned);
         safety.fallback_used = true;
       }
     }
@@ -379,41 +498,59 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     plan.message = std::to_string(plan.errors.size()) + " validation error(s)";
     return plan;
   }
-  bool unsafe = false;
-  std::string collision;                       // the first vehicle whose shape hits an obstacle
-  PlanStatus searched = PlanStatus::kOptimal;  // kFeasible or kTimeout when a search limit stopped a proof
   auto interrupted = [&] { return options_.interrupted && options_.interrupted(); };
+  auto abandon = [&](PlanStatus status) {
+    plan.status = status;
+    if (interrupted()) plan.message = "interrupted";
+    plan.vehicles.clear();
+    return plan;
+  };
+  PlanStatus searched = PlanStatus::kOptimal;  // kFeasible or kTimeout when a search limit stopped a proof
+  std::vector<Vehicle> planned(problem.vehicles.size());  // as planned: optimised times, safety fallback
+  std::vector<char> unsafe(problem.vehicles.size(), 0);
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
     const Vehicle& vehicle = problem.vehicles[index];
     VehiclePlan vehicle_plan;
-    const PlanStatus status =
-        interrupted() ? PlanStatus::kSolverFailed : plan_vehicle(problem, index, vehicle, vehicle_plan, plan);
-    if (interrupted()) {
-      plan.status = PlanStatus::kSolverFailed;
-      plan.message = "interrupted";
-      plan.vehicles.clear();
-      return plan;
-    }
-    if (status == PlanStatus::kFeasible || status == PlanStatus::kTimeout) {
-      if (searched != PlanStatus::kTimeout) searched = status;
-    } else if (status == PlanStatus::kCollision) {
-      if (collision.empty()) collision = collision_reason(vehicle, *vehicle_plan.clearance);
-    } else if (status != PlanStatus::kOptimal) {
-      plan.status = status;
-      plan.vehicles.clear();
-      return plan;
-    }
-    if (vehicle.safety.any()) unsafe |= apply_safety_check(problem, index, vehicle, vehicle_plan, plan);
+    const PlanStatus status = interrupted()
+                                  ? PlanStatus::kSolverFailed
+                                  : plan_vehicle(problem, index, vehicle, vehicle_plan, planned[index], plan);
+    if (interrupted()) return abandon(PlanStatus::kSolverFailed);
+    if (!has_trajectory(status)) return abandon(status);
+    searched = worse(searched, status);
+    if (vehicle.safety.any())
+      unsafe[index] = apply_safety_check(problem, index, vehicle, vehicle_plan, planned[index], plan);
+    plan.vehicles.push_back(std::move(vehicle_plan));
+  }
+  if (plans_as_team(problem)) {
+    const PlanStatus status = plan_team(problem, planned, plan);
+    if (interrupted()) return abandon(PlanStatus::kSolverFailed);
+    if (!has_trajectory(status)) return abandon(status);
+    searched = worse(searched, status);
+    if (plan.team->joint)
+      for (size_t q = 0; q < planned.size(); ++q)
+        unsafe[q] = plan.vehicles[q].safety && !plan.vehicles[q].safety->planned.safe();
+  }
+  std::string collision;  // the first vehicle whose shape hits an obstacle, or pair too close
+  for (size_t index = 0; index < plan.vehicles.size(); ++index) {
+    VehiclePlan& vehicle_plan = plan.vehicles[index];
+    if (vehicle_plan.clearance && vehicle_plan.clearance->collision && collision.empty())
+      collision = collision_reason(planned[index], *vehicle_plan.clearance);
     if (options_.fit_limits)
-      if (std::string slowed = fit_limits(problem, vehicle, vehicle_plan);
+      if (std::string slowed = fit_limits(problem, planned[index], vehicle_plan);
           !slowed.empty() && collision.empty())
         collision = std::move(slowed);
     plan.cost += vehicle_plan.cost;
     plan.yaw_cost += vehicle_plan.yaw_cost;
-    plan.vehicles.push_back(std::move(vehicle_plan));
+  }
+  if (plan.team) {
+    plan.team->pairs = check_separations(problem, plan.vehicles);
+    for (size_t q = 0; q < plan.vehicles.size(); ++q)
+      plan.team->weighted_cost += problem.vehicles[q].weight * plan.vehicles[q].cost;
+    for (const PairSeparation& pair : plan.team->pairs)
+      if (pair.collision && collision.empty()) collision = separation_reason(pair);
   }
   plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  conclude(problem, collision, unsafe, searched, plan);
+  conclude(problem, collision, std::count(unsafe.begin(), unsafe.end(), 1) > 0, searched, plan);
   return plan;
 }
 

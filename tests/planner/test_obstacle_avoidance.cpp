@@ -200,16 +200,16 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   ASSERT_GE(incumbents.size(), 2u);
   const VehiclePlan& final_plan = plan.vehicles[0];
   for (size_t i = 0; i < incumbents.size(); ++i) {
-    EXPECT_EQ(incumbents[i].vehicle, 0u);
+    EXPECT_EQ(incumbents[i].vehicles, std::vector<size_t>{0});
     EXPECT_EQ(incumbents[i].number, static_cast<int>(i) + 1);
     EXPECT_LE(incumbents[i].bound, final_plan.cost * (1 + 1e-9)) << i;
     if (i > 0) {
-      EXPECT_LT(incumbents[i].plan.cost, incumbents[i - 1].plan.cost) << i;
+      EXPECT_LT(incumbents[i].cost, incumbents[i - 1].cost) << i;
     }
   }
   for (int a = 0; a < kAxisCount; ++a)
     for (int w = 0; w < final_plan.axes[a].segment_count(); ++w)
-      EXPECT_EQ(incumbents.back().plan.axes[a].coefficients(w), final_plan.axes[a].coefficients(w));
+      EXPECT_EQ(incumbents.back().plans.front().axes[a].coefficients(w), final_plan.axes[a].coefficients(w));
 
   // A node limit (50) keeps the best plan so far: the last incumbent of that search.
   Problem limited = problem;
@@ -219,7 +219,7 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
       limited, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) { early.push_back(i); }});
   ASSERT_EQ(kept.status, PlanStatus::kFeasible) << kept.report();
   ASSERT_FALSE(early.empty());
-  EXPECT_EQ(kept.vehicles[0].cost, early.back().plan.cost);
+  EXPECT_EQ(kept.vehicles[0].cost, early.back().cost);
   EXPECT_GT(kept.vehicles[0].cost, final_plan.cost * (1 + 1e-9));
   EXPECT_GT(kept.vehicles[0].obstacle_search->gap, 0.0);
   EXPECT_LE(kept.vehicles[0].obstacle_search->nodes, 50);
@@ -254,7 +254,7 @@ TEST(Obstacles, ATimeLimitGivesTimeoutWithTheBestPlan) {
   ASSERT_EQ(plan.status, PlanStatus::kTimeout) << plan.report();
   ASSERT_EQ(incumbents.size(), 1u);
   ASSERT_EQ(plan.vehicles.size(), 1u);
-  EXPECT_EQ(plan.vehicles[0].cost, incumbents[0].plan.cost);
+  EXPECT_EQ(plan.vehicles[0].cost, incumbents[0].cost);
   EXPECT_EQ(plan.vehicles[0].obstacle_search->status, solvers::SearchStatus::kFeasible);
   EXPECT_GT(plan.vehicles[0].obstacle_search->gap, 0.0);
   EXPECT_FALSE(plan.vehicles[0].clearance->collision);

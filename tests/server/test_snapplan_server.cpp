@@ -444,7 +444,8 @@ TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
   const planner::Problem problem = scenarios::four_obstacles(24);
   std::vector<double> offline;
   const planner::Plan plan = planner::plan_keyframes(
-      problem, {.on_incumbent = [&](const planner::IncumbentPlan& i) { offline.push_back(i.plan.cost); }});
+      problem,
+      {.on_incumbent = [&](const planner::IncumbentPlan& i) { offline.push_back(i.plans.front().cost); }});
   ASSERT_GE(offline.size(), 2u);
   client::Client client(test_domain(), "stream");
   std::vector<client::CallResult> replies;

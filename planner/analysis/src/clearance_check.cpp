@@ -41,8 +41,7 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
   report.clearance = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= intervals; ++i) {
     const double t = i == intervals ? plan.end_time() : plan.start_time() + i * report.spacing;
-    const Eigen::Vector3d p(plan.axis(Axis::kX).evaluate(t), plan.axis(Axis::kY).evaluate(t),
-                            plan.axis(Axis::kZ).evaluate(t));
+    const Eigen::Vector3d p = plan.position(t);
     ++report.samples;
     for (int o = 0; o < query.obstacles(); ++o) {
       const Eigen::Vector3d offset(problem.obstacles[o].offset(t).data());

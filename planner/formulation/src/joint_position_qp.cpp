@@ -77,6 +77,35 @@ JointPositionQp::Row JointPositionQp::point_row(int segment, double time, int de
   return row;
 }
 
+JointPositionQp::PositionRow JointPositionQp::position_row(int segment, double time) const {
+  const int n = legendre_->coefficients();
+  PositionRow row;
+  row.basis = legendre_->row((time - knots_[segment]) / frame_.time_unit, frame_.durations[segment], 0);
+  for (int a = 0; a < 3; ++a) {
+    row.first[a] = a * block_ + segment * n;
+    row.scale[a] = frame_.axes[a].scale;
+    row.shift[a] = frame_.axes[a].shift;
+  }
+  return row;
+}
+
+Eigen::Vector3d JointPositionQp::PositionRow::at(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  Eigen::Vector3d p;
+  for (int a = 0; a < 3; ++a) p[a] = scale[a] * basis.dot(x.segment(first[a], basis.size())) + shift[a];
+  return p;
+}
+
+double JointPositionQp::PositionRow::add_to(Eigen::Ref<Eigen::RowVectorXd> row, int offset,
+                                            const Eigen::Vector3d& direction, double weight) const {
+  double constant = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    if (direction[a] == 0.0) continue;
+    row.segment(offset + first[a], basis.size()) += weight * direction[a] * scale[a] * basis;
+    constant += weight * direction[a] * shift[a];
+  }
+  return constant;
+}
+
 Eigen::RowVectorXd JointPositionQp::Row::dense(int variables) const {
   Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables);
   for (const auto& [column, value] : entries) row[column] += value;

@@ -73,6 +73,24 @@ void describe(Table& t, C& c) {
   t.required("check_resolution", c.check_resolution);
 }
 
+// A per-pair override of the separation rule (team.h): each distance optional.
+template <class Table, Of<SeparationRule> R>
+void describe(Table& t, R& r) {
+  t.required("vehicles", r.vehicles);
+  t.optional("horizontal", r.horizontal);
+  t.optional("a_below_b", r.a_below_b);
+  t.optional("b_below_a", r.b_below_a);
+}
+
+template <class Table, Of<TeamOptions> T>
+void describe(Table& t, T& team) {
+  t.required("joint", team.joint);
+  t.required("downwash", team.downwash);
+  t.required("separations", team.separations);
+  t.required("refine_points", team.refine_points);
+  t.required("max_pair_steps", team.max_pair_steps);
+}
+
 // §6.3.3 thresholds by derivative name, each optional.
 template <class Table, Of<SafetyThresholds> S>
 void describe(Table& t, S& s) {

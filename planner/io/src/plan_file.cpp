@@ -49,6 +49,41 @@ void describe(Table& t, C& c) {
   t.required_if(c.collision, "collision_obstacle", c.collision_obstacle);
 }
 
+template <class Table, Of<Separation> S>
+void describe(Table& t, S& s) {
+  t.required("horizontal", s.horizontal);
+  t.required("a_below_b", s.a_below_b);
+  t.required("b_below_a", s.b_below_a);
+}
+
+template <class Table, Of<PairSeparation> P>
+void describe(Table& t, P& p) {
+  t.required("a", p.a);
+  t.required("b", p.b);
+  t.required("rule", p.rule);
+  t.required("distance", p.distance);
+  t.required("distance_t", p.distance_time);
+  t.required("distance_bound", p.distance_bound);
+  t.required("slack", p.slack);
+  t.required("slack_t", p.slack_time);
+  t.required("slack_bound", p.slack_bound);
+  t.required("collision", p.collision);
+  t.required("samples", p.samples);
+  t.required("spacing", p.spacing);
+}
+
+template <class Table, Of<TeamReport> R>
+void describe(Table& t, R& r) {
+  t.required("joint", r.joint);
+  t.optional("search", r.search);
+  t.required("n_b_obstacles", r.n_b_obstacles);
+  t.required("n_b_vehicles", r.n_b_vehicles);
+  t.required("pair_steps", r.pair_steps);
+  t.required("refined_steps", r.refined_steps);
+  t.required("weighted_cost", r.weighted_cost);
+  t.required("pairs", r.pairs);
+}
+
 template <class Table, Of<SegmentTimeResult> R>
 void describe(Table& t, R& r) {
   t.required("method", r.method);
@@ -180,6 +215,7 @@ void describe_plan(Table& t, P& p) {
   t.lenient("yaw_cost", p.yaw_cost);
   t.lenient("solve_time_s", p.solve_time_s);
   t.lenient("statistics", p.statistics);
+  t.optional("team", p.team);
 }
 
 json segments_json(const VehiclePlan& vehicle, const PlanFileOptions& options) {

@@ -322,8 +322,9 @@ ProblemReadResult read_problem_text(std::string_view text) {
   const auto document = json_fields::parse_strict(text, result.errors);
   if (!document) return result;
   Reader reader(result.errors);
-  if (!reader.object(*document, "",
-                     {"format", "description", "basis", "time", "obstacles", "collision", "vehicles"}))
+  if (!reader.object(
+          *document, "",
+          {"format", "description", "basis", "time", "obstacles", "collision", "team", "vehicles"}))
     return result;
   const json& root = *document;
 
@@ -341,6 +342,7 @@ ProblemReadResult read_problem_text(std::string_view text) {
   if (root.contains("obstacles")) read_obstacles(reader, root["obstacles"], problem.obstacles);
   if (root.contains("collision"))
     field_table::read(reader, root["collision"], "collision", problem.collision, kDefaults);
+  if (root.contains("team")) field_table::read(reader, root["team"], "team", problem.team, kDefaults);
   if (!root.contains("vehicles")) {
     reader.error("vehicles", "required field is missing");
   } else if (reader.array(root["vehicles"], "vehicles")) {
@@ -349,9 +351,9 @@ ProblemReadResult read_problem_text(std::string_view text) {
       const std::string path = index_path("vehicles", v);
       const json& entry = vehicles[v];
       Vehicle vehicle;
-      if (reader.object(
-              entry, path,
-              {"id", "model", "parameters", "safety", "keyframes", "corridors", "polytopes", "bounds"})) {
+      if (reader.object(entry, path,
+                        {"id", "model", "weight", "parameters", "safety", "keyframes", "corridors",
+                         "polytopes", "bounds"})) {
         if (entry.contains("parameters"))
           json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"),
                                                vehicle.parameters);
@@ -364,6 +366,9 @@ ProblemReadResult read_problem_text(std::string_view text) {
           vehicle.id = *id;
         if (entry.contains("model"))
           if (auto model = reader.string(entry["model"], member_path(path, "model"))) vehicle.model = *model;
+        if (entry.contains("weight"))
+          if (auto weight = reader.number(entry["weight"], member_path(path, "weight")))
+            vehicle.weight = *weight;
         const std::string keyframes_path = member_path(path, "keyframes");
         if (!entry.contains("keyframes")) {
           reader.error(keyframes_path, "required field is missing");

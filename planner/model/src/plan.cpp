@@ -132,6 +132,20 @@ std::string Plan::brief() const {
   return out.str();
 }
 
+namespace {
+
+void write_search(std::ostream& out, const char* label, const ObstacleSearch& s) {
+  out << label << solvers::to_string(s.status) << ", cost " << s.cost << ", bound " << s.bound << ", gap "
+      << 100 * s.gap << " %; " << s.nodes << " nodes, " << s.qp_iterations
+      << " QP iterations, disjunctions added " << s.rounds << " time(s), " << s.disjunctions_used << " of "
+      << s.disjunctions << " step disjunctions used\n"
+      << "      T1 " << s.time_to_first_s * 1e3 << " ms, T_opt " << s.time_to_optimal_s * 1e3 << " ms, total "
+      << s.time_s * 1e3 << " ms; n_c = " << s.n_c << " (7.9), n_b = " << s.n_b << " (7.10), "
+      << s.face_binaries << " big-M binaries (7.5)\n";
+}
+
+}  // namespace
+
 std::string Plan::report() const {
   std::ostringstream out;
   out << brief() << "\n";
@@ -170,15 +184,7 @@ std::string Plan::report() const {
           for (const std::string& reason : check->exceeded)
             out << "      " << (check == &safety->planned ? "planned: " : "fallback: ") << reason << "\n";
     }
-    if (const auto& s = vehicle.obstacle_search) {
-      out << "    obstacles: " << solvers::to_string(s->status) << ", cost " << s->cost << ", bound "
-          << s->bound << ", gap " << 100 * s->gap << " %; " << s->nodes << " nodes, " << s->qp_iterations
-          << " QP iterations, pairs added " << s->rounds << " time(s), " << s->disjunctions_used << " of "
-          << s->disjunctions << " (obstacle, step) disjunctions used\n"
-          << "      T1 " << s->time_to_first_s * 1e3 << " ms, T_opt " << s->time_to_optimal_s * 1e3
-          << " ms, total " << s->time_s * 1e3 << " ms; n_c = " << s->n_c << " (7.9), n_b = " << s->n_b
-          << " (7.10), " << s->face_binaries << " big-M binaries (7.5)\n";
-    }
+    if (const auto& s = vehicle.obstacle_search) write_search(out, "    obstacles: ", *s);
     if (const auto& c = vehicle.clearance) {
       out << "    clearance (FCL, vehicle " << geometry::to_string(c->shape) << "): ";
       if (c->collision)
@@ -190,6 +196,22 @@ std::string Plan::report() const {
     }
     if (const auto& report = vehicle.feasibility) write_feasibility(out, *report);
   }
+  if (team) {
+    out << "  team: "
+        << (team->joint ? "planned as one problem" : "each vehicle's own optimum keeps every rule")
+        << ", weighted cost (7.7) " << team->weighted_cost << "\n";
+    if (team->search) write_search(out, "    search: ", *team->search);
+    if (team->joint)
+      out << "      n_b = " << team->n_b_obstacles << " (obstacles) + " << team->n_b_vehicles << " (pairs); "
+          << team->pair_steps << " (pair, step) disjunctions, " << team->refined_steps
+          << " refinement time(s) added\n";
+    for (const PairSeparation& p : team->pairs)
+      out << "    " << p.a << " / " << p.b << ": " << (p.collision ? "COLLISION, " : "") << "distance "
+          << p.distance << " m at t = " << p.distance_time << " s (at least " << p.distance_bound
+          << " m), rule slack " << p.slack << " m at t = " << p.slack_time << " s (rule: side by side "
+          << p.rule.horizontal << ", " << p.a << " below " << p.rule.a_below_b << ", " << p.b << " below "
+          << p.rule.b_below_a << " m)\n";
+  }
   if (ok()) {
     out << "  " << statistics.variables << " variables, " << statistics.constraints
         << " equality constraints, " << statistics.factorizations << " factorisation(s), KKT residual "
@@ -199,6 +221,10 @@ std::string Plan::report() const {
           << " active, " << statistics.qp_iterations << " QP iterations\n";
   }
   return out.str();
+}
+
+Eigen::Vector3d VehiclePlan::position(double t) const {
+  return {axis(Axis::kX).evaluate(t), axis(Axis::kY).evaluate(t), axis(Axis::kZ).evaluate(t)};
 }
 
 VehiclePlan time_scaled(const VehiclePlan& plan, double alpha) {

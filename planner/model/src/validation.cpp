@@ -1,6 +1,7 @@
 #include "snapplan/planner/model/validation.h"
 
 #include "snapplan/geometry/clearance.h"
+#include "snapplan/planner/model/team.h"
 #include "snapplan/planner/model/vehicle_model.h"
 
 #include <Eigen/Dense>
@@ -373,6 +374,84 @@ void validate_determinacy(const std::string& path, const std::vector<Keyframe>& 
   }
 }
 
+// The team's options and separation rules (§7.3): known vehicles, each pair once, distances
+// non-negative; the work bounded before it starts.
+void validate_team_options(const Problem& problem, Errors& errors) {
+  const TeamOptions& team = problem.team;
+  if (!(team.downwash >= 0.0 && team.downwash <= 100.0))
+    add(errors, "team.downwash", "must be from 0 to 100 rotor spans");
+  if (team.refine_points < 0 || team.refine_points > 64)
+    add(errors, "team.refine_points", "must be an integer from 0 to 64");
+  if (team.max_pair_steps < 1) add(errors, "team.max_pair_steps", "must be at least 1");
+  std::set<std::string> ids;
+  for (const Vehicle& vehicle : problem.vehicles) ids.insert(vehicle.id);
+  std::set<std::pair<std::string, std::string>> pairs;
+  for (size_t r = 0; r < team.separations.size(); ++r) {
+    const SeparationRule& rule = team.separations[r];
+    const std::string path = "team.separations[" + std::to_string(r) + "]";
+    if (rule.vehicles.size() != 2 || rule.vehicles[0] == rule.vehicles[1]) {
+      add(errors, path + ".vehicles", "must name two different vehicles");
+      continue;
+    }
+    for (size_t i = 0; i < 2; ++i)
+      if (!ids.count(rule.vehicles[i]))
+        add(errors, path + ".vehicles[" + std::to_string(i) + "]",
+            "unknown vehicle \"" + rule.vehicles[i] + "\"");
+    if (!pairs.insert(std::minmax(rule.vehicles[0], rule.vehicles[1])).second)
+      add(errors, path + ".vehicles", "a second rule for the same pair");
+    const std::pair<const char*, const std::optional<double>*> distances[] = {
+        {"horizontal", &rule.horizontal}, {"a_below_b", &rule.a_below_b}, {"b_below_a", &rule.b_below_a}};
+    for (const auto& [name, value] : distances)
+      if (*value && !(**value >= 0.0 && **value <= kMaxMagnitude))
+        add(errors, path + "." + name, "must be a distance from 0 to 1e9 m");
+  }
+}
+
+// The position of a keyframe when all of x, y and z are fixed.
+std::optional<Eigen::Vector3d> fixed_position(const Keyframe& keyframe) {
+  if (!keyframe.fixed[0][0] || !keyframe.fixed[1][0] || !keyframe.fixed[2][0]) return std::nullopt;
+  return Eigen::Vector3d(*keyframe.fixed[0][0], *keyframe.fixed[1][0], *keyframe.fixed[2][0]);
+}
+
+// Pairs whose keyframes already break their rule at a common fixed time, and the number of
+// (pair, step) disjunctions against team.max_pair_steps. Needs valid vehicles.
+void validate_team_pairs(const Problem& problem, Errors& errors) {
+  const auto& vehicles = problem.vehicles;
+  long pair_steps = 0;
+  auto steps = [&](const Vehicle& v) {
+    return static_cast<long>(v.keyframes.size() - 1) * (problem.collision.steps_per_segment + 1) + 1;
+  };
+  for (size_t a = 0; a < vehicles.size(); ++a)
+    for (size_t b = a + 1; b < vehicles.size(); ++b) {
+      pair_steps += steps(vehicles[a]) + steps(vehicles[b]);
+      const Separation rule = separation(problem, a, b);
+      const auto& later = vehicles[b].keyframes;
+      for (size_t k = 0; k < vehicles[a].keyframes.size(); ++k) {
+        const Keyframe& keyframe = vehicles[a].keyframes[k];
+        const auto same_time = std::lower_bound(
+            later.begin(), later.end(), keyframe.time - 1e-9 * std::max(1.0, std::abs(keyframe.time)),
+            [](const Keyframe& other, double t) { return other.time < t; });
+        if (same_time == later.end() ||
+            std::abs(same_time->time - keyframe.time) > 1e-9 * std::max(1.0, std::abs(keyframe.time)))
+          continue;
+        const auto p = fixed_position(keyframe), q = fixed_position(*same_time);
+        if (!p || !q || separation_slack(rule, *p - *q) >= 0.0) continue;
+        std::ostringstream reason;
+        reason << "at t = " << keyframe.time << " s vehicles \"" << vehicles[a].id << "\" and \""
+               << vehicles[b].id << "\" are closer than their separation rule allows (side by side "
+               << rule.horizontal << " m, \"" << vehicles[a].id << "\" below \"" << vehicles[b].id << "\" "
+               << rule.a_below_b << " m, the reverse " << rule.b_below_a
+               << " m): no team plan can meet it (team.separations can change the rule)";
+        add(errors, keyframe_path(a, k) + ".position", reason.str());
+      }
+    }
+  if (pair_steps > problem.team.max_pair_steps)
+    add(errors, "team.max_pair_steps",
+        "the team has " + std::to_string(pair_steps) + " (vehicle pair, time step) combinations, more than " +
+            std::to_string(problem.team.max_pair_steps) +
+            ": fewer vehicles, segments or collision.steps_per_segment, or raise the limit");
+}
+
 }  // namespace
 
 std::vector<ValidationError> validate(const Problem& problem) {
@@ -385,6 +464,9 @@ std::vector<ValidationError> validate(const Problem& problem) {
     const Vehicle& vehicle = problem.vehicles[v];
     const std::string path = "vehicles[" + std::to_string(v) + "]";
     validate_identity(vehicle, path, ids, errors);
+    if (!(vehicle.weight > 0.0 && vehicle.weight <= kMaxMagnitude))
+      add(errors, path + ".weight",
+          "must be a positive relative cost weight (μ of thesis 7.3.1), at most 1e9");
     if (vehicle.keyframes.size() < 2) {
       add(errors, path + ".keyframes",
           "needs at least two keyframes, got " + std::to_string(vehicle.keyframes.size()));
@@ -400,6 +482,8 @@ std::vector<ValidationError> validate(const Problem& problem) {
     validate_determinacy(path, vehicle.keyframes, problem.basis, errors);
   }
   validate_obstacles(problem, errors);
+  validate_team_options(problem, errors);
+  if (errors.empty() && plans_as_team(problem)) validate_team_pairs(problem, errors);
   return errors;
 }
 

@@ -44,15 +44,24 @@ class KeyframePlanner {
   };
 
  private:
-  // One vehicle at its keyframes (after segment-time optimisation when asked); its
-  // statistics and any failure message go to `plan`.
+  // One vehicle at its keyframes (after segment-time optimisation when asked: `planned` is
+  // the vehicle at the times it was planned at), with its checks; its statistics and any
+  // failure message go to `plan`.
   PlanStatus plan_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
-                          VehiclePlan& vehicle_plan, Plan& plan);
+                          VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan);
+  // The checks of a trajectory: inequalities densely, FCL clearance, feasibility.
+  void check_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
+                     VehiclePlan& vehicle_plan) const;
+  // §7.3 on vehicles planned on their own (plan.vehicles): when some pair breaks its rule,
+  // the team as one mixed-integer problem (collision_avoidance.h), its trajectories and
+  // checks replacing theirs. Sets plan.team; the search's status.
+  PlanStatus plan_team(const Problem& problem, const std::vector<Vehicle>& planned, Plan& plan);
 
   // §6.3.3 on a planned vehicle: its safety report, the fallback with the final velocity
-  // free when it is unsafe; true when neither is safe.
+  // free when it is unsafe (then `planned` is the fallback's vehicle); true when neither is
+  // safe.
   bool apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
-                          VehiclePlan& vehicle_plan, Plan& plan);
+                          VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan);
   // PlanOptions::fit_limits on a planned vehicle (clearance checked again when slowed); the
   // collision it then has, if any.
   std::string fit_limits(const Problem& problem, const Vehicle& vehicle, VehiclePlan& vehicle_plan);

@@ -9,16 +9,19 @@
 #include <cstddef>
 #include <functional>
 #include <ostream>
+#include <vector>
 
 namespace snapplan::planner {
 
-// A trajectory the obstacle search found, better than the ones before it: it keeps out of
-// every obstacle at every time step (the final FCL clearance check has not run on it).
+// Trajectories the collision search found, better than the ones before: one vehicle's, or
+// a whole team's. They keep out of every obstacle at every time step, and a team's keep every
+// pair separated at its enforced times (the final FCL checks have not run on them).
 struct IncumbentPlan {
-  size_t vehicle = 0;  // index in the problem
-  int number = 0;      // 1, 2, … per vehicle
-  VehiclePlan plan;    // trajectories and costs, no reports
-  double bound = 0.0;  // a lower bound on the vehicle's optimal cost at that moment
+  std::vector<size_t> vehicles;    // indices in the problem
+  int number = 0;                  // 1, 2, … per search
+  std::vector<VehiclePlan> plans;  // trajectories and costs, no reports
+  double cost = 0.0;               // Σ μ_q J_q over those vehicles (7.7)
+  double bound = 0.0;              // a lower bound on its optimum at that moment
 };
 
 struct PlanOptions {

@@ -42,6 +42,20 @@ class JointPositionQp {
   };
   Row point_row(int segment, double time, int derivative, const std::array<double, 3>& weights,
                 double bound) const;
+  // The position at real time t on segment w as a map of the QP's variables: axis a is
+  // scale[a] · basis · x[first[a] .. first[a] + n) + shift[a]. A position needs only one
+  // segment's coefficients, so this is n numbers where point_row's dense form has 3 n_w n.
+  struct PositionRow {
+    Eigen::RowVectorXd basis;
+    std::array<int, 3> first{};
+    std::array<double, 3> scale{}, shift{};
+    Eigen::Vector3d at(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+    // Adds weight · direction · r(t)'s variable part to `row` at column offset `offset` and
+    // returns the constant part weight · direction · shift.
+    double add_to(Eigen::Ref<Eigen::RowVectorXd> row, int offset, const Eigen::Vector3d& direction,
+                  double weight) const;
+  };
+  PositionRow position_row(int segment, double time) const;
   int block() const { return block_; }  // variables per axis
   const std::string& description(int inequality) const { return descriptions_[inequality]; }
   // Σ_a ½ x̃_aᵀ H x̃_a.

@@ -3,6 +3,7 @@
 // the keyframe times, in real time (s) and space (m, rad).
 #include "snapplan/geometry/clearance.h"
 #include "snapplan/planner/model/problem.h"
+#include "snapplan/planner/model/team.h"
 #include "snapplan/planner/polynomial/piecewise_polynomial.h"
 #include "snapplan/solvers/branch_and_bound.h"
 
@@ -104,8 +105,9 @@ struct SafetyReport {
   bool fallback_used = false;           // the returned trajectory is the fallback
 };
 
-// What the obstacle search (obstacle_avoidance.h, thesis §7.2.3–7.2.4, §7.3.3) did for one
-// vehicle. Costs and the bound are in the plan's units (the position cost).
+// What the collision search (collision_avoidance.h, thesis §7.2.3–7.2.4, §7.3.3) did for one
+// vehicle or a team. Cost and bound are the objective Σ_q μ_q J_q in the plan's units (one
+// vehicle of weight 1: its position cost).
 struct ObstacleSearch {
   solvers::SearchStatus status = solvers::SearchStatus::kNotRun;  // the branch and bound's
   int n_c = 0;                                                    // (7.9) continuous variables, 3 n_w n_p
@@ -123,7 +125,7 @@ struct ObstacleSearch {
   double cost = 0.0, bound = 0.0, gap = 0.0;
 };
 
-// The FCL check of the real vehicle shape along the whole trajectory (obstacle_avoidance.h):
+// The FCL check of the real vehicle shape along the whole trajectory (clearance_check.h):
 // positions every `spacing` s; between samples the vehicle moves relative to any obstacle by
 // at most (peak speed + obstacle speed) · spacing / 2, so no point of the trajectory is
 // closer than `lower_bound`.
@@ -138,6 +140,37 @@ struct ClearanceReport {
   std::string collision_obstacle;
   int samples = 0;
   double spacing = 0.0;  // s
+};
+
+// The separation of one pair of vehicles along the whole plan (separation_check.h), over
+// the time both fly, sampled every `spacing` s: between samples the pair's relative
+// position moves by at most (peak speed of a + of b) · spacing / 2, so the bounds hold at
+// every instant.
+struct PairSeparation {
+  std::string a, b;  // vehicle ids
+  Separation rule;   // the distances enforced (team.h)
+  // The real shapes (collision.shape for a, the collision box for b) by FCL, m.
+  double distance = 0.0, distance_time = 0.0, distance_bound = 0.0;
+  // separation_slack of the centres: ≥ 0 where the rule holds, m.
+  double slack = 0.0, slack_time = 0.0, slack_bound = 0.0;
+  // The shapes may touch (distance_bound ≤ 0) or the rule is broken by more than
+  // collision.margin at a sample: the plan is a collision.
+  bool collision = false;
+  int samples = 0;
+  double spacing = 0.0;  // s
+};
+
+// How a team was planned (thesis §7.3) and how far apart its vehicles stay.
+struct TeamReport {
+  // Planned as one mixed-integer problem: some pair broke its rule when each vehicle was
+  // planned on its own. Otherwise those plans keep every rule and are the team's optimum.
+  bool joint = false;
+  std::optional<ObstacleSearch> search;            // the team's branch and bound, when joint (n_b: (7.10))
+  double n_b_obstacles = 0.0, n_b_vehicles = 0.0;  // the two terms of (7.10)
+  int pair_steps = 0;                              // (pair, step) disjunctions at the collision time steps
+  int refined_steps = 0;                           // (pair, time) disjunctions added between the steps
+  double weighted_cost = 0.0;                      // Σ_q μ_q J_q, the objective (7.7)
+  std::vector<PairSeparation> pairs;
 };
 
 struct VehiclePlan {
@@ -155,6 +188,7 @@ struct VehiclePlan {
   std::optional<ClearanceReport> clearance;        // when the problem has obstacles
 
   const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
+  Eigen::Vector3d position(double t) const;
   double start_time() const { return axes.front().start_time(); }
   double end_time() const { return axes.front().end_time(); }
 };
@@ -191,6 +225,7 @@ struct Plan {
   double yaw_cost = 0.0;
   double solve_time_s = 0.0;  // validation, construction, solve and mapping back
   SolveStatistics statistics;
+  std::optional<TeamReport> team;  // with two or more vehicles planned as a team
 
   // A trajectory for every vehicle that meets every constraint (optimal, or with a gap). A
   // timeout before any plan was found (no vehicles) is not ok.

@@ -109,6 +109,9 @@ struct SafetyThresholds {
 struct Vehicle {
   std::string id;
   std::string model = "hummingbird";
+  // μ_q of §7.3.1 (7.7): the vehicle's cost counts μ_q times in a team's joint objective,
+  // so a heavier weight gets the more direct path and the others yield. > 0.
+  double weight = 1.0;
   VehicleParameters parameters;
   SafetyThresholds safety;
   std::vector<Keyframe> keyframes;
@@ -169,12 +172,40 @@ struct CollisionOptions {
   double relative_gap = 1e-6;
 };
 
+// A per-pair override of the separation between two vehicles (thesis §7.3.2, (7.8)): at
+// every enforced time, |x_a − x_b| ≥ horizontal, or |y_a − y_b| ≥ horizontal, or a is at
+// least `a_below_b` below b, or b at least `b_below_a` below a (centre to centre, m). A
+// distance left out keeps its default (team.h).
+struct SeparationRule {
+  std::vector<std::string> vehicles;  // the ids of a and b
+  std::optional<double> horizontal, a_below_b, b_below_a;
+};
+
+// Team planning (thesis §7.3). With two or more vehicles and `joint`, every pair keeps its
+// separation: the vehicles are planned on their own first and, if some pair comes closer
+// than its rule at an enforced time, planned again together as one mixed-integer problem
+// (team_avoidance.h). Enforced times: the union of both vehicles' collision time steps
+// while both fly, plus `refine_points` equally spaced times between consecutive ones,
+// added where a candidate plan breaks the rule there.
+struct TeamOptions {
+  bool joint = true;
+  // The extra vertical distance kept below a vehicle of similar or larger size (the
+  // downwash rule of §7.3.2), in rotor spans of the upper vehicle.
+  double downwash = 1.0;
+  std::vector<SeparationRule> separations;
+  int refine_points = 8;
+  // The most (pair, enforced step) combinations a problem may have: each is a disjunction
+  // of six half-spaces in the search.
+  long max_pair_steps = 20000;
+};
+
 struct Problem {
   Basis basis;
   std::vector<Vehicle> vehicles;
   TimeOptimization time;
   std::vector<Obstacle> obstacles;
   CollisionOptions collision;
+  TeamOptions team;
 };
 
 // One reason a problem cannot be planned, with the JSON path of the field at fault

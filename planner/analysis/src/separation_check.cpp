@@ -1,0 +1,84 @@
+#include "snapplan/planner/analysis/separation_check.h"
+
+#include "snapplan/geometry/box.h"
+#include "snapplan/geometry/clearance.h"
+#include "snapplan/planner/analysis/feasibility.h"
+#include "snapplan/planner/model/vehicle_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace snapplan::planner {
+
+namespace {
+
+// ‖ṙ‖ ≤ ‖(max|ẋ|, max|ẏ|, max|ż|)‖ with certified per-axis peaks.
+double peak_speed(const VehiclePlan& plan) {
+  double squares = 0.0;
+  for (int a = 0; a < 3; ++a) squares += std::pow(certified_axis_peak(plan, static_cast<Axis>(a), 1), 2);
+  return std::sqrt(squares);
+}
+
+Eigen::Vector3d collision_box(const Vehicle& vehicle) {
+  return Eigen::Vector3d(vehicle_model(vehicle).collision_box.data());
+}
+
+PairSeparation check_pair(const Problem& problem, size_t a, size_t b, const VehiclePlan& plan_a,
+                          const VehiclePlan& plan_b, double start, double end) {
+  const CollisionOptions& options = problem.collision;
+  const Eigen::Vector3d size_b = collision_box(problem.vehicles[b]);
+  const geometry::ConvexPolytope box_b = geometry::ConvexPolytope::from_box({-0.5 * size_b, 0.5 * size_b});
+  const geometry::ClearanceQuery query(options.shape, collision_box(problem.vehicles[a]), {box_b});
+  const double relative_speed = peak_speed(plan_a) + peak_speed(plan_b);
+  // As the obstacle check: samples close enough that the pair moves by at most the check
+  // resolution between them, saturated (not overflowed) at the most samples.
+  constexpr double kMaxSamples = 200000;
+  const double wanted = std::ceil((end - start) * relative_speed / (2.0 * options.check_resolution));
+  const int intervals =
+      static_cast<int>(std::clamp(std::isfinite(wanted) ? wanted : kMaxSamples, 1.0, kMaxSamples));
+  PairSeparation pair;
+  pair.a = problem.vehicles[a].id;
+  pair.b = problem.vehicles[b].id;
+  pair.rule = separation(problem, a, b);
+  pair.spacing = (end - start) / intervals;
+  pair.distance = pair.slack = std::numeric_limits<double>::infinity();
+  bool touched = false;
+  for (int i = 0; i <= intervals; ++i) {
+    const double t = i == intervals ? end : start + i * pair.spacing;
+    const Eigen::Vector3d p = plan_a.position(t), q = plan_b.position(t);
+    ++pair.samples;
+    if (const double slack = separation_slack(pair.rule, p - q); slack < pair.slack) {
+      pair.slack = slack;
+      pair.slack_time = t;
+    }
+    // Bounding boxes farther apart than the closest so far: no new minimum, no FCL query.
+    if (const double far = query.bounding_distance(0, p, q); far > 0.0 && far >= pair.distance) continue;
+    const geometry::ClearanceQuery::Answer answer = query.query(0, p, q);
+    touched |= answer.collides;
+    if (answer.distance < pair.distance) {
+      pair.distance = answer.distance;
+      pair.distance_time = t;
+    }
+  }
+  const double motion = relative_speed * pair.spacing / 2.0;
+  pair.distance_bound = pair.distance - motion;
+  pair.slack_bound = pair.slack - motion;
+  pair.collision = touched || pair.distance_bound <= 0.0 || pair.slack < -options.margin;
+  return pair;
+}
+
+}  // namespace
+
+std::vector<PairSeparation> check_separations(const Problem& problem, const std::vector<VehiclePlan>& plans) {
+  std::vector<PairSeparation> pairs;
+  for (size_t a = 0; a < plans.size(); ++a)
+    for (size_t b = a + 1; b < plans.size(); ++b) {
+      const double start = std::max(plans[a].start_time(), plans[b].start_time());
+      const double end = std::min(plans[a].end_time(), plans[b].end_time());
+      if (end > start) pairs.push_back(check_pair(problem, a, b, plans[a], plans[b], start, end));
+    }
+  return pairs;
+}
+
+}  // namespace snapplan::planner
