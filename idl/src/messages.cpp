@@ -83,11 +83,15 @@ snapplan_msg_Collision collision_message(const planner::CollisionOptions& c) {
           .node_limit = c.node_limit,
           .relative_gap = c.relative_gap,
           .cylinder = c.shape == geometry::VehicleShape::kCylinder,
-          .check_resolution = c.check_resolution};
+          .check_resolution = c.check_resolution,
+          .refine_points = c.refine_points,
+          .per_interval = c.per_interval};
 }
 planner::CollisionOptions collision_of(const snapplan_msg_Collision& c) {
   return {.steps_per_segment = c.steps_per_segment,
           .overlap = c.overlap,
+          .refine_points = c.refine_points,
+          .per_interval = c.per_interval,
           .margin = c.margin,
           .shape = c.cylinder ? geometry::VehicleShape::kCylinder : geometry::VehicleShape::kBox,
           .check_resolution = c.check_resolution,
@@ -134,6 +138,27 @@ constexpr std::array<ParameterPair, 10> kParameters = {{
 
 }  // namespace
 
+namespace {
+
+void fill_team(const planner::TeamOptions& team, snapplan_msg_Team& to) {
+  to.given = true;
+  to.joint = team.joint;
+  to.downwash = team.downwash;
+  to.max_pair_steps = team.max_pair_steps;
+  allocate(to.separations, team.separations.size());
+  for (size_t r = 0; r < team.separations.size(); ++r) {
+    const planner::SeparationRule& rule = team.separations[r];
+    // A rule must name two vehicles (validated): an empty id stands for a missing one.
+    to.separations._buffer[r] = {.a = copy_string(rule.vehicles.size() > 0 ? rule.vehicles[0] : ""),
+                                 .b = copy_string(rule.vehicles.size() > 1 ? rule.vehicles[1] : ""),
+                                 .horizontal = number(rule.horizontal),
+                                 .a_below_b = number(rule.a_below_b),
+                                 .b_below_a = number(rule.b_below_a)};
+  }
+}
+
+}  // namespace
+
 void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& request) {
   request.basis = basis_message(problem.basis);
   request.time = {.optimize = problem.time.optimize,
@@ -146,6 +171,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     snapplan_msg_Vehicle& out = request.vehicles._buffer[v];
     out.id = copy_string(vehicle.id);
     out.model = copy_string(vehicle.model);
+    out.weight = vehicle.weight;
     const planner::VehicleParameters& p = vehicle.parameters;
     for (const auto& [ours, theirs] : kParameters) out.parameters.*theirs = number(p.*ours);
     out.parameters.inertia_set = p.inertia.has_value();
@@ -207,6 +233,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     }
   }
   request.collision = collision_message(problem.collision);
+  fill_team(problem.team, request.team);
 }
 
 namespace {
@@ -217,6 +244,7 @@ planner::Vehicle read_vehicle(const snapplan_msg_Vehicle& in, const std::string&
   planner::Vehicle vehicle;
   vehicle.id = text_of(in.id);
   vehicle.model = text_of(in.model);
+  if (in.weight != 0.0) vehicle.weight = in.weight;
   const snapplan_msg_VehicleParameters& p = in.parameters;
   planner::VehicleParameters& to = vehicle.parameters;
   for (const auto& [ours, theirs] : kParameters) to.*ours = number(p.*theirs);
@@ -307,6 +335,18 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     if (auto obstacle = read_obstacle(request.obstacles._buffer[o], at("obstacles", o), errors))
       problem.obstacles.push_back(std::move(*obstacle));
   problem.collision = collision_of(request.collision);
+  if (const snapplan_msg_Team& team = request.team; team.given) {
+    problem.team.joint = team.joint;
+    problem.team.downwash = team.downwash;
+    problem.team.max_pair_steps = static_cast<long>(team.max_pair_steps);
+    for (uint32_t r = 0; r < team.separations._length; ++r) {
+      const snapplan_msg_SeparationRule& rule = team.separations._buffer[r];
+      problem.team.separations.push_back({{text_of(rule.a), text_of(rule.b)},
+                                          number(rule.horizontal),
+                                          number(rule.a_below_b),
+                                          number(rule.b_below_a)});
+    }
+  }
   if (errors.empty()) errors = planner::validate(problem);
   if (errors.empty()) result.problem = std::move(problem);
   return result;
@@ -358,6 +398,18 @@ void fill_reply(const planner::Plan& plan, snapplan_msg_PlanReply& reply) {
       reply.bound += vehicle.cost;
     }
   }
+  if (!plan.team) return;
+  if (const auto& search = plan.team->search) reply.gap = search->gap, reply.bound = search->bound;
+  allocate(reply.pairs, plan.team->pairs.size());
+  for (size_t p = 0; p < plan.team->pairs.size(); ++p) {
+    const planner::PairSeparation& pair = plan.team->pairs[p];
+    reply.pairs._buffer[p] = {.a = copy_string(pair.a),
+                              .b = copy_string(pair.b),
+                              .distance = pair.distance,
+                              .distance_bound = pair.distance_bound,
+                              .slack = pair.slack,
+                              .collision = pair.collision};
+  }
 }
 
 std::optional<planner::Plan> read_reply(const snapplan_msg_PlanReply& reply, std::string& error) {
@@ -373,6 +425,19 @@ std::optional<planner::Plan> read_reply(const snapplan_msg_PlanReply& reply, std
   plan.cost = reply.cost;
   plan.solve_time_s = reply.solve_time_s;
   plan.basis = basis_of(reply.basis);
+  if (reply.pairs._length > 0) {
+    plan.team.emplace();
+    for (uint32_t p = 0; p < reply.pairs._length; ++p) {
+      const snapplan_msg_PairResult& from = reply.pairs._buffer[p];
+      planner::PairSeparation& pair = plan.team->pairs.emplace_back();
+      pair.a = text_of(from.a);
+      pair.b = text_of(from.b);
+      pair.distance = from.distance;
+      pair.distance_bound = from.distance_bound;
+      pair.slack = from.slack;
+      pair.collision = from.collision;
+    }
+  }
   const int n = plan.basis.coefficients;
   try {
     for (uint32_t v = 0; v < reply.vehicles._length; ++v) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace snapplan::planner {
 
@@ -13,7 +14,7 @@ namespace {
 // An alternative's violation tolerance (m), as for the branch and bound's own rows.
 constexpr double kTolerance = 1e-9;
 
-// Index of the segment of `knots` that holds t (the last one at the end).
+// Index of the segment that holds t (the last one at the end).
 int segment_at(const std::vector<Keyframe>& keyframes, double t) {
   const auto after = std::upper_bound(keyframes.begin() + 1, keyframes.end() - 1, t,
                                       [](double time, const Keyframe& k) { return time < k.time; });
@@ -32,6 +33,10 @@ void append_rows(solvers::DenseQp& qp, const std::vector<Eigen::RowVectorXd>& ro
   }
 }
 
+bool moves(const Obstacle& obstacle) {
+  return obstacle.velocity != std::array<double, 3>{} || !obstacle.path.empty();
+}
+
 }  // namespace
 
 CollisionAvoidance::CollisionAvoidance(const Problem& problem, std::vector<SearchVehicle> vehicles,
@@ -42,20 +47,9 @@ CollisionAvoidance::CollisionAvoidance(const Problem& problem, std::vector<Searc
   for (const Member& m : members_) largest = std::max(largest, m.given.vehicle->weight * m.given.cost_factor);
   objective_unit_ = largest > 0.0 ? largest : 1.0;
   for (Member& m : members_) m.weight = m.given.vehicle->weight * m.given.cost_factor / objective_unit_;
-  for (size_t m = 0; m < members_.size(); ++m)
-    for (const Obstacle& obstacle : problem.obstacles)
-      for (size_t k = 0; k < members_[m].steps.size(); ++k) {
-        const geometry::ConvexPolytope inflated =
-            obstacle.at(members_[m].step_times[k]).inflated(members_[m].size, problem.collision.margin);
-        obstacle_pairs_.push_back(
-            {m, static_cast<size_t>(&obstacle - problem.obstacles.data()), k, face_offsets_.size()});
-        face_offsets_.insert(face_offsets_.end(), inflated.offsets.data(),
-                             inflated.offsets.data() + inflated.faces());
-      }
   for (size_t a = 0; a < members_.size(); ++a)
-    for (size_t b = a + 1; b < members_.size(); ++b) add_pair_times(a, b);
-  obstacle_used_.assign(obstacle_pairs_.size(), 0);
-  pair_used_.assign(pair_times_.size(), 0);
+    for (size_t b = a + 1; b < members_.size(); ++b) add_pair(a, b);
+  add_items();
 }
 
 void CollisionAvoidance::add_member(const SearchVehicle& vehicle) {
@@ -66,21 +60,65 @@ void CollisionAvoidance::add_member(const SearchVehicle& vehicle) {
   variables_ += m.variables;
   m.size = Eigen::Vector3d(vehicle_model(*vehicle.vehicle).collision_box.data());
   const auto& keyframes = vehicle.vehicle->keyframes;
-  m.step_times = collision_steps(*vehicle.vehicle, problem_.collision.steps_per_segment);
-  for (double t : m.step_times) m.steps.push_back(vehicle.joint->position_row(segment_at(keyframes, t), t));
+  for (const EnforcedTime& e :
+       with_refinement(collision_steps(*vehicle.vehicle, problem_.collision.steps_per_segment),
+                       problem_.collision.refine_points)) {
+    m.grid.times.push_back(e.time);
+    m.grid.at_step.push_back(e.at_step);
+    m.grid.a.push_back(vehicle.joint->position_row(segment_at(keyframes, e.time), e.time));
+  }
   members_.push_back(std::move(m));
 }
 
-void CollisionAvoidance::add_pair_times(size_t a, size_t b) {
+void CollisionAvoidance::add_pair(size_t a, size_t b) {
   const Member &ma = members_[a], &mb = members_[b];
-  const Separation rule = separation(problem_, ma.given.index, mb.given.index);
+  Pair pair{a, b, separation(problem_, ma.given.index, mb.given.index), {}};
   const auto& ka = ma.given.vehicle->keyframes;
   const auto& kb = mb.given.vehicle->keyframes;
   for (const EnforcedTime& e :
        separation_times(*ma.given.vehicle, *mb.given.vehicle, problem_.collision.steps_per_segment,
-                        problem_.team.refine_points))
-    pair_times_.push_back({a, b, rule, e.time, ma.given.joint->position_row(segment_at(ka, e.time), e.time),
-                           mb.given.joint->position_row(segment_at(kb, e.time), e.time), e.at_step});
+                        problem_.collision.refine_points)) {
+    pair.grid.times.push_back(e.time);
+    pair.grid.at_step.push_back(e.at_step);
+    pair.grid.a.push_back(ma.given.joint->position_row(segment_at(ka, e.time), e.time));
+    pair.grid.b.push_back(mb.given.joint->position_row(segment_at(kb, e.time), e.time));
+  }
+  if (!pair.grid.times.empty()) pairs_.push_back(std::move(pair));
+}
+
+// Per interval between consecutive steps (per_interval), else per step, for every obstacle
+// of every vehicle and for every pair.
+void CollisionAvoidance::add_items() {
+  const bool per_interval = problem_.collision.per_interval;
+  auto for_each_span = [&](const Grid& grid, const auto& add) {
+    std::vector<size_t> steps;
+    for (size_t i = 0; i < grid.times.size(); ++i)
+      if (grid.at_step[i]) steps.push_back(i);
+    if (!per_interval)
+      for (size_t step : steps) add(step, size_t{1});
+    else
+      for (size_t k = 0; k + 1 < steps.size(); ++k) add(steps[k], steps[k + 1] - steps[k] + 1);
+  };
+  for (size_t m = 0; m < members_.size(); ++m)
+    for (size_t o = 0; o < problem_.obstacles.size(); ++o) {
+      const size_t table = face_offsets_.size();
+      const Obstacle& obstacle = problem_.obstacles[o];
+      const size_t faces = static_cast<size_t>(obstacle.shape.faces());
+      // Inflated face offsets at every grid time of the vehicle (once for a static obstacle).
+      for (double t : moves(obstacle) ? members_[m].grid.times : std::vector<double>{0.0}) {
+        const geometry::ConvexPolytope inflated =
+            obstacle.at(t).inflated(members_[m].size, problem_.collision.margin);
+        face_offsets_.insert(face_offsets_.end(), inflated.offsets.data(), inflated.offsets.data() + faces);
+      }
+      for_each_span(members_[m].grid, [&](size_t first, size_t count) {
+        items_.push_back({false, m, o, first, count, table, moves(obstacle) ? faces : 0, false});
+      });
+    }
+  for (size_t p = 0; p < pairs_.size(); ++p)
+    for_each_span(pairs_[p].grid, [&](size_t first, size_t count) {
+      items_.push_back({true, p, 0, first, count, 0, 0, false});
+    });
+  used_.assign(items_.size(), 0);
 }
 
 void CollisionAvoidance::count_variables(CollisionSearchOutcome& outcome) const {
@@ -101,10 +139,12 @@ void CollisionAvoidance::count_variables(CollisionSearchOutcome& outcome) const 
     const auto& keyframes = m.given.vehicle->keyframes;
     return std::any_of(keyframes.begin(), keyframes.end(), [t](const Keyframe& k) { return k.time == t; });
   };
-  for (const PairTime& p : pair_times_)
-    if (p.at_step) {
+  for (const Pair& pair : pairs_)
+    for (size_t i = 0; i < pair.grid.times.size(); ++i) {
+      if (!pair.grid.at_step[i]) continue;
       ++outcome.pair_steps;
-      if (!(at_keyframe(members_[p.a], p.time) && at_keyframe(members_[p.b], p.time))) {
+      if (!(at_keyframe(members_[pair.a], pair.grid.times[i]) &&
+            at_keyframe(members_[pair.b], pair.grid.times[i]))) {
         outcome.n_b_vehicles += 6;
         search.face_binaries += 6;
       }
@@ -112,8 +152,9 @@ void CollisionAvoidance::count_variables(CollisionSearchOutcome& outcome) const 
   search.n_b = outcome.n_b_obstacles + outcome.n_b_vehicles;
 }
 
-// Each vehicle's QP in its own columns, its cost weighted (7.7); then the time-step overlap
-// (7.6): |r_a(t_k) − r_a(t_{k+1})| ≤ l_a between consecutive steps of a vehicle.
+// Each vehicle's QP in its own columns, its cost weighted (7.7); then, with obstacles, the
+// time-step overlap (7.6): |r_a(t_k) − r_a(t_{k+1})| ≤ l_a between consecutive steps of a
+// vehicle.
 void CollisionAvoidance::build_convex() {
   int equalities = 0, inequalities = 0;
   std::vector<solvers::DenseQp> parts;
@@ -141,20 +182,27 @@ void CollisionAvoidance::build_convex() {
     e += static_cast<int>(me);
     i += static_cast<int>(mi);
   }
-  if (!problem_.collision.overlap) return;
+  // (7.6) keeps a vehicle from jumping over a thin obstacle between steps: without
+  // obstacles it has nothing to do.
+  if (!problem_.collision.overlap || problem_.obstacles.empty()) return;
   std::vector<Eigen::RowVectorXd> rows;
   std::vector<double> values;
-  for (const Member& m : members_)
-    for (size_t s = 0; s + 1 < m.steps.size(); ++s)
+  for (const Member& m : members_) {
+    const Grid& g = m.grid;
+    for (size_t s = 0, next = 0; s < g.times.size(); s = next) {
+      for (next = s + 1; next < g.times.size() && !g.at_step[next];) ++next;
+      if (next >= g.times.size()) break;
       for (int a = 0; a < 3; ++a) {
         Eigen::RowVectorXd difference = Eigen::RowVectorXd::Zero(variables_);
-        const double constant = m.steps[s].add_to(difference, m.offset, Eigen::Vector3d::Unit(a), 1.0) +
-                                m.steps[s + 1].add_to(difference, m.offset, Eigen::Vector3d::Unit(a), -1.0);
+        const double constant = g.a[s].add_to(difference, m.offset, Eigen::Vector3d::Unit(a), 1.0) +
+                                g.a[next].add_to(difference, m.offset, Eigen::Vector3d::Unit(a), -1.0);
         rows.push_back(difference);
         values.push_back(m.size[a] - constant);
         rows.push_back(-difference);
         values.push_back(m.size[a] + constant);
       }
+    }
+  }
   append_rows(convex_, rows, values);
 }
 
@@ -162,98 +210,119 @@ Eigen::VectorXd CollisionAvoidance::member_primal(const Eigen::VectorXd& x, size
   return x.segment(members_[m].offset, members_[m].variables);
 }
 
-// Inside every face (by more than the tolerance): a collision at the step.
-bool CollisionAvoidance::violated(const Eigen::VectorXd& x, const ObstaclePair& pair) const {
-  const Member& m = members_[pair.member];
-  const Eigen::MatrixXd& normals = problem_.obstacles[pair.obstacle].shape.normals;
-  const Eigen::Vector3d p = m.steps[pair.step].at(x.segment(m.offset, m.variables));
-  for (Eigen::Index f = 0; f < normals.rows(); ++f)
-    if (normals.row(f).dot(p) - face_offsets_[pair.offsets + f] >= -kTolerance) return false;
-  return true;
+int CollisionAvoidance::alternatives(const Item& item) const {
+  return item.pair ? 6 : problem_.obstacles[item.obstacle].shape.faces();
 }
 
-double CollisionAvoidance::slack(const Eigen::VectorXd& x, const PairTime& pair) const {
-  const Member &a = members_[pair.a], &b = members_[pair.b];
-  return separation_slack(pair.rule, pair.row_a.at(x.segment(a.offset, a.variables)) -
-                                         pair.row_b.at(x.segment(b.offset, b.variables)));
-}
-
-// −n_f · r(t_k) ≤ −s_f(t_k) for each face f: the vehicle outside that face.
-solvers::Disjunction CollisionAvoidance::disjunction(const ObstaclePair& pair) const {
-  const Member& m = members_[pair.member];
-  const Eigen::MatrixXd& normals = problem_.obstacles[pair.obstacle].shape.normals;
-  solvers::Disjunction d;
-  d.rows = Eigen::MatrixXd::Zero(normals.rows(), variables_);
-  d.values.resize(normals.rows());
-  for (Eigen::Index f = 0; f < normals.rows(); ++f) {
-    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables_);
-    const double constant = m.steps[pair.step].add_to(row, m.offset, -normals.row(f).transpose(), 1.0);
-    d.rows.row(f) = row;
-    d.values[f] = -face_offsets_[pair.offsets + f] - constant;
+std::pair<Eigen::Vector3d, double> CollisionAvoidance::side(const Item& item, int alternative,
+                                                            size_t i) const {
+  if (!item.pair) {  // outside face f: n_f · r ≥ s_f
+    const Eigen::MatrixXd& normals = problem_.obstacles[item.obstacle].shape.normals;
+    return {normals.row(alternative).transpose(),
+            face_offsets_[item.offsets + (item.first + i) * item.offset_stride + alternative]};
   }
-  return d;
+  const Separation& rule = pairs_[item.owner].rule;
+  static const std::array<Eigen::Vector3d, 6> directions = {
+      Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+      -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitZ()};
+  const double distances[6] = {rule.horizontal, rule.horizontal, rule.horizontal,
+                               rule.horizontal, rule.b_below_a,  rule.a_below_b};
+  return {directions[alternative], distances[alternative]};
 }
 
-// The six half-spaces of (7.8) on p = r_a − r_b, each as −d · p ≤ −distance.
-solvers::Disjunction CollisionAvoidance::disjunction(const PairTime& pair) const {
-  const Member &a = members_[pair.a], &b = members_[pair.b];
-  const std::array<std::pair<Eigen::Vector3d, double>, 6> sides = {{
-      {Eigen::Vector3d::UnitX(), pair.rule.horizontal},
-      {-Eigen::Vector3d::UnitX(), pair.rule.horizontal},
-      {Eigen::Vector3d::UnitY(), pair.rule.horizontal},
-      {-Eigen::Vector3d::UnitY(), pair.rule.horizontal},
-      {Eigen::Vector3d::UnitZ(), pair.rule.b_below_a},
-      {-Eigen::Vector3d::UnitZ(), pair.rule.a_below_b},
-  }};
-  solvers::Disjunction d;
-  d.rows = Eigen::MatrixXd::Zero(6, variables_);
-  d.values.resize(6);
-  for (int s = 0; s < 6; ++s) {
-    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables_);
-    const double constant = pair.row_a.add_to(row, a.offset, -sides[s].first, 1.0) +
-                            pair.row_b.add_to(row, b.offset, -sides[s].first, -1.0);
-    d.rows.row(s) = row;
-    d.values[s] = -sides[s].second - constant;
+CollisionAvoidance::Positions CollisionAvoidance::positions(const Eigen::VectorXd& x) const {
+  Positions at;
+  for (const Member& m : members_) {
+    auto& p = at.emplace_back();
+    if (problem_.obstacles.empty()) continue;
+    for (const PositionRow& row : m.grid.a) p.push_back(row.at(x.segment(m.offset, m.variables)));
   }
+  for (const Pair& pair : pairs_) {
+    auto& p = at.emplace_back();
+    const Member &a = members_[pair.a], &b = members_[pair.b];
+    for (size_t i = 0; i < pair.grid.times.size(); ++i)
+      p.push_back(pair.grid.a[i].at(x.segment(a.offset, a.variables)) -
+                  pair.grid.b[i].at(x.segment(b.offset, b.variables)));
+  }
+  return at;
+}
+
+double CollisionAvoidance::violation(const Positions& at, const Item& item) const {
+  const std::vector<Eigen::Vector3d>& relative = at[item.pair ? members_.size() + item.owner : item.owner];
+  double best = std::numeric_limits<double>::infinity();
+  for (int alternative = 0; alternative < alternatives(item); ++alternative) {
+    double worst = -std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < item.count && worst < best; ++i) {
+      const auto [direction, value] = side(item, alternative, i);
+      worst = std::max(worst, value - direction.dot(relative[item.first + i]));
+    }
+    best = std::min(best, worst);
+  }
+  return best;
+}
+
+// Alternative s: d_s · (r_a − r_b) ≥ v_s at every point, as −d_s · (r_a − r_b) ≤ −v_s.
+solvers::Disjunction CollisionAvoidance::disjunction(const Item& item) const {
+  const int count = static_cast<int>(item.count);
+  solvers::Disjunction d;
+  d.rows_per_alternative = count;
+  d.rows = Eigen::MatrixXd::Zero(alternatives(item) * count, variables_);
+  d.values.resize(d.rows.rows());
+  for (int alternative = 0; alternative < alternatives(item); ++alternative)
+    for (int i = 0; i < count; ++i) {
+      const auto [direction, value] = side(item, alternative, i);
+      const Eigen::Index r = alternative * count + i;
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables_);
+      double constant = 0.0;
+      if (item.pair) {
+        const Pair& pair = pairs_[item.owner];
+        constant = pair.grid.a[item.first + i].add_to(row, members_[pair.a].offset, -direction, 1.0) +
+                   pair.grid.b[item.first + i].add_to(row, members_[pair.b].offset, -direction, -1.0);
+      } else {
+        const Member& m = members_[item.owner];
+        constant = m.grid.a[item.first + i].add_to(row, m.offset, -direction, 1.0);
+      }
+      d.rows.row(r) = row;
+      d.values[r] = -value - constant;
+    }
   return d;
 }
 
 std::vector<solvers::Disjunction> CollisionAvoidance::take_violated(const Eigen::VectorXd& x) {
   std::vector<solvers::Disjunction> more;
-  const bool lazy = options_.lazy_obstacle_pairs;
-  for (size_t k = 0; k < obstacle_pairs_.size(); ++k)
-    if (!obstacle_used_[k] && (!lazy || violated(x, obstacle_pairs_[k]))) {
-      obstacle_used_[k] = 1;
-      more.push_back(disjunction(obstacle_pairs_[k]));
+  const Positions at = positions(x);
+  for (size_t k = 0; k < items_.size(); ++k)
+    if (!used_[k] && (!options_.lazy_obstacle_pairs || violation(at, items_[k]) > kTolerance)) {
+      used_[k] = 1;
+      more.push_back(disjunction(items_[k]));
     }
-  for (size_t k = 0; k < pair_times_.size(); ++k)
-    if (pair_times_[k].at_step && !pair_used_[k] && (!lazy || slack(x, pair_times_[k]) < -kTolerance)) {
-      pair_used_[k] = 1;
-      more.push_back(disjunction(pair_times_[k]));
-    }
-  if (!more.empty()) return more;
-  // Every step kept: the worst violated refinement time of each interval (a run of
-  // refinement times between two steps) joins.
-  const size_t count = pair_times_.size();
-  for (size_t k = 0; k < count;) {
-    if (pair_times_[k].at_step) {
-      ++k;
-      continue;
-    }
-    size_t worst = count;
-    double worst_slack = -kTolerance;
-    for (; k < count && !pair_times_[k].at_step; ++k)
-      if (!pair_used_[k])
-        if (const double s = slack(x, pair_times_[k]); s < worst_slack) {
-          worst_slack = s;
-          worst = k;
-        }
-    if (worst < count) {
-      pair_used_[worst] = 1;
-      more.push_back(disjunction(pair_times_[worst]));
-    }
-  }
+  if (more.empty() && !problem_.collision.per_interval && problem_.collision.refine_points > 0)
+    refine(at, more);
   return more;
+}
+
+// Per step, every step kept: in each interval between two steps, the refinement time where
+// x breaks an obstacle (each one) or a pair's rule worst joins the search.
+void CollisionAvoidance::refine(const Positions& at, std::vector<solvers::Disjunction>& more) {
+  const size_t base_items = items_.size();
+  for (size_t k = 0; k < base_items; ++k) {
+    const Item& step = items_[k];
+    if (step.refinement) continue;
+    const Grid& grid = step.pair ? pairs_[step.owner].grid : members_[step.owner].grid;
+    Item candidate = step;
+    candidate.refinement = true;
+    size_t worst = 0;
+    double worst_violation = kTolerance;
+    for (size_t i = step.first + 1; i < grid.times.size() && !grid.at_step[i]; ++i) {
+      candidate.first = i;
+      if (const double v = violation(at, candidate); v > worst_violation) worst_violation = v, worst = i;
+    }
+    if (worst == 0) continue;
+    candidate.first = worst;
+    items_.push_back(candidate);
+    used_.push_back(1);
+    more.push_back(disjunction(candidate));
+  }
 }
 
 std::string CollisionAvoidance::who() const {
@@ -268,9 +337,8 @@ solvers::BranchAndBoundResult CollisionAvoidance::run_branch_and_bound(const sol
                                                                        double time_limit_s) {
   std::ostream* log = options_.search_log;
   if (log)
-    *log << who() << ": " << relaxed.disjunctions.size() << " of "
-         << obstacle_pairs_.size() + pair_times_.size()
-         << " (obstacle, step) and (pair, time) disjunctions to start; costs below in the QP's units\n";
+    *log << who() << ": " << relaxed.disjunctions.size() << " of " << items_.size()
+         << " disjunctions (obstacles and pairs) to start; costs below in the QP's units\n";
   // The disjunctions a node solution violates join the search (BranchAndBoundOptions::separate).
   auto separate = [&](const Eigen::VectorXd& x) {
     std::vector<solvers::Disjunction> more = take_violated(x);
@@ -285,8 +353,8 @@ solvers::BranchAndBoundResult CollisionAvoidance::run_branch_and_bound(const sol
     on_incumbent(primals, objective_unit_ * incumbent.objective, objective_unit_ * incumbent.bound);
   };
   // Refinement times are separated lazily even when the steps are given at once.
-  const bool separates =
-      options_.lazy_obstacle_pairs || (problem_.team.refine_points > 0 && !pair_times_.empty());
+  const bool separates = options_.lazy_obstacle_pairs ||
+                         (!problem_.collision.per_interval && problem_.collision.refine_points > 0);
   const CollisionOptions& collision = problem_.collision;
   using Separation = std::function<std::vector<solvers::Disjunction>(const Eigen::VectorXd&)>;
   return solvers::BranchAndBound({.time_limit_s = time_limit_s,
@@ -338,7 +406,7 @@ CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_in
     return outcome;
   }
   build_convex();
-  search.disjunctions = static_cast<int>(obstacle_pairs_.size()) + outcome.pair_steps;
+  search.disjunctions = static_cast<int>(items_.size());
 
   // The optimum without disjunctions: infeasible there means infeasible with them too.
   const solvers::QpResult root = solvers::DualActiveSetQp().solve(convex_);
@@ -375,10 +443,9 @@ CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_in
     search.incumbents = result.incumbents;
   }
   const double time_before_search = elapsed() - result.time_s;
-  search.disjunctions_used = static_cast<int>(std::count(obstacle_used_.begin(), obstacle_used_.end(), 1) +
-                                              std::count(pair_used_.begin(), pair_used_.end(), 1));
-  for (size_t k = 0; k < pair_times_.size(); ++k)
-    outcome.refined_steps += pair_used_[k] && !pair_times_[k].at_step;
+  search.disjunctions_used = static_cast<int>(std::count(used_.begin(), used_.end(), 1));
+  for (const Item& item : items_)
+    if (item.refinement) (item.pair ? outcome.refined_steps : search.refined) += 1;
   search.status = result.status;
   search.time_s = elapsed();
   search.time_to_first_s =

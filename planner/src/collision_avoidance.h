@@ -3,21 +3,27 @@
 // §7.3 for a team): the joint x/y/z QP of each vehicle (joint_position_qp.h) side by side,
 // the cost Σ_q μ_q J_q (7.7), the time-step overlap rows (7.6) as ordinary inequalities,
 // and two kinds of disjunction, solved by our branch and bound:
-//   (obstacle, step) of one vehicle: outside at least one face of the obstacle inflated by
-//     that vehicle's box, −n_f · r_q(t_k) ≤ −s_f(t_k);
-//   (pair, time) of two vehicles: one of the six half-spaces of their separation rule
-//     (7.8, team.h) on r_a(t) − r_b(t), at the union of both vehicles' steps while both fly
-//     and team.refine_points times between consecutive ones.
+//   (obstacle, times) of one vehicle: outside one face of the obstacle inflated by that
+//     vehicle's box, −n_f · r_q(t) ≤ −s_f(t);
+//   (pair, times) of two vehicles: on one of the six sides of their separation rule (7.8,
+//     team.h), a half-space on r_a(t) − r_b(t).
+// The times: a vehicle's collision steps (for a pair, the union of both vehicles' steps while
+// both fly) and collision.refine_points equally spaced times between consecutive ones.
+// With collision.per_interval, one disjunction per interval between consecutive steps whose
+// alternative holds at all of its times (Disjunction::rows_per_alternative): the chosen face
+// cannot change between two steps, so the path between them cannot cut across an obstacle's
+// corner or edge (only the curve's bulge between neighbouring times remains, which shrinks
+// with their square spacing). Without it, the thesis's one disjunction per step, and the
+// refinement times join only where a candidate plan breaks them.
 //
 // Disjunctions that cannot matter are left out without losing exactness, lazily: the branch
 // and bound starts with those the unconstrained optimum violates, and every node solution
 // that satisfies the ones known so far is checked against all of them; those it violates
-// join the search (BranchAndBoundOptions::separate) and the node branches on them. The
-// refinement times are checked only once a solution keeps every step: the worst violated one
-// of each interval joins. Every node QP is a relaxation of the full problem, so bounds stay
-// valid, and an incumbent satisfies every disjunction: the search's optimum is the full
-// problem's, in one tree. (A cheaper a priori proof — a pair no trajectory can reach — needs
-// bounds on where the vehicles can be, which a problem does not give in general.)
+// join the search (BranchAndBoundOptions::separate) and the node branches on them. Every node
+// QP is a relaxation of the full problem, so bounds stay valid, and an incumbent satisfies
+// every disjunction: the search's optimum is the full problem's, in one tree. (A cheaper a
+// priori proof — a pair no trajectory can reach — needs bounds on where the vehicles can be,
+// which a problem does not give in general.)
 #include "snapplan/planner/formulation/joint_position_qp.h"
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/plan_options.h"
@@ -56,7 +62,7 @@ struct CollisionSearchOutcome {
   ObstacleSearch search;
   SolveStatistics statistics;
   double n_b_obstacles = 0.0, n_b_vehicles = 0.0;  // the two terms of (7.10)
-  int pair_steps = 0, refined_steps = 0;
+  int pair_steps = 0, refined_steps = 0;           // pair disjunctions at steps, added refinement times
 };
 
 class CollisionAvoidance {
@@ -69,38 +75,59 @@ class CollisionAvoidance {
 
  private:
   using PositionRow = JointPositionQp::PositionRow;
-  // A vehicle with its place in the variables, its steps and the positions there.
+  // Times at which something is imposed, with the positions there: a vehicle's steps and the
+  // refinement times between them, or a pair's (rows of both vehicles).
+  struct Grid {
+    std::vector<double> times;
+    std::vector<char> at_step;
+    std::vector<PositionRow> a, b;  // b: a pair's second vehicle
+  };
   struct Member {
     SearchVehicle given;
     int offset = 0, variables = 0;
     double weight = 1.0;  // μ_q · cost factor, relative to the largest
     Eigen::Vector3d size;
-    std::vector<double> step_times;
-    std::vector<PositionRow> steps;
+    Grid grid;
   };
-  struct ObstaclePair {
-    size_t member, obstacle, step, offsets;  // offsets: where its inflated offsets start in face_offsets_
-  };
-  struct PairTime {
+  struct Pair {
     size_t a, b;  // members
     Separation rule;
-    double time;
-    PositionRow row_a, row_b;
-    bool at_step;  // a collision time step (else a refinement time)
+    Grid grid;
+  };
+  // One disjunction: an obstacle (or a pair) at points first … first + count − 1 of its
+  // member's (pair's) grid, one alternative for all of them.
+  struct Item {
+    bool pair = false;
+    size_t owner = 0;  // member, or pair
+    size_t obstacle = 0;
+    size_t first = 0, count = 1;
+    size_t offsets = 0, offset_stride = 0;  // inflated face offsets of point i at offsets + i · stride
+    bool refinement = false;                // a single refinement time, added lazily (per step)
   };
 
+  static Grid grid(const std::vector<double>& steps, int refine);
   void add_member(const SearchVehicle& vehicle);
-  void add_pair_times(size_t a, size_t b);
+  void add_pair(size_t a, size_t b);
+  void add_items();
+  void add_obstacle_item(size_t member, size_t obstacle, size_t first, size_t count, bool refinement);
   void count_variables(CollisionSearchOutcome& outcome) const;  // n_c (7.9), n_b (7.10)
   void build_convex();                                          // the QPs side by side, (7.6)
   Eigen::VectorXd member_primal(const Eigen::VectorXd& x, size_t m) const;
-  bool violated(const Eigen::VectorXd& x, const ObstaclePair& pair) const;
-  double slack(const Eigen::VectorXd& x, const PairTime& pair) const;
-  solvers::Disjunction disjunction(const ObstaclePair& pair) const;
-  solvers::Disjunction disjunction(const PairTime& pair) const;
-  // The disjunctions x violates that the search has not been given yet (every step one when
-  // not lazy).
+  // The half-spaces of alternative `alternative` at point i of an item: direction d and value
+  // v of d · (r_a − r_b) ≥ v (obstacles: d = −n_f, v = −s_f, r_b = 0).
+  std::pair<Eigen::Vector3d, double> side(const Item& item, int alternative, size_t i) const;
+  int alternatives(const Item& item) const;
+  // The positions at x on every grid point: per member, then per pair r_a − r_b.
+  using Positions = std::vector<std::vector<Eigen::Vector3d>>;
+  Positions positions(const Eigen::VectorXd& x) const;
+  // min over alternatives of max over the item's points of how far the alternative fails
+  // there (> 0: the item is violated).
+  double violation(const Positions& at, const Item& item) const;
+  solvers::Disjunction disjunction(const Item& item) const;
+  // The disjunctions x violates that the search has not been given yet (every one when not
+  // lazy); per step, the refinement times once x keeps every step.
   std::vector<solvers::Disjunction> take_violated(const Eigen::VectorXd& x);
+  void refine(const Positions& at, std::vector<solvers::Disjunction>& more);
   solvers::BranchAndBoundResult run_branch_and_bound(const solvers::DisjunctiveQp& relaxed,
                                                      const CollisionIncumbent& on_incumbent,
                                                      double time_limit_s);
@@ -110,13 +137,13 @@ class CollisionAvoidance {
   const Problem& problem_;
   const PlanOptions& options_;
   std::vector<Member> members_;
+  std::vector<Pair> pairs_;
   int variables_ = 0;
   double objective_unit_ = 1.0;  // real Σ μ_q J_q per unit of the QP's objective
   solvers::DenseQp convex_;      // keyframes, inequalities, overlap rows
-  std::vector<ObstaclePair> obstacle_pairs_;
+  std::vector<Item> items_;
+  std::vector<char> used_;  // per item: given to the search
   std::vector<double> face_offsets_;
-  std::vector<PairTime> pair_times_;
-  std::vector<char> obstacle_used_, pair_used_;  // given to the search
 };
 
 }  // namespace snapplan::planner

@@ -303,7 +303,7 @@ bool pairs_conflict(const Problem& problem, const std::vector<Vehicle>& planned,
     for (size_t b = a + 1; b < plans.size(); ++b) {
       const Separation rule = separation(problem, a, b);
       for (const EnforcedTime& e : separation_times(
-               planned[a], planned[b], problem.collision.steps_per_segment, problem.team.refine_points))
+               planned[a], planned[b], problem.collision.steps_per_segment, problem.collision.refine_points))
         if (separation_slack(rule, plans[a].position(e.time) - plans[b].position(e.time)) < -1e-9)
           return true;
     }
@@ -409,7 +409,7 @@ std::string separation_reason(const PairSeparation& pair) {
   else
     reason << "vehicles \"" << pair.a << "\" and \"" << pair.b << "\" break their separation rule by "
            << -pair.slack << " m at t = " << pair.slack_time << " s, more than collision.margin";
-  reason << ": use more collision.steps_per_segment or team.refine_points";
+  reason << ": use more collision.steps_per_segment or collision.refine_points";
   return reason.str();
 }
 

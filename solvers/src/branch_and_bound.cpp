@@ -22,10 +22,15 @@ struct Node {
   long id = 0;
 };
 
-// Signed distance of x past alternative i of d (≤ 0: it holds).
+// Signed distance of x past alternative i of d, the largest over its half-spaces (≤ 0: it
+// holds).
 double violation(const Disjunction& d, int i, const Eigen::VectorXd& x) {
-  const double norm = d.rows.row(i).norm();
-  return (d.rows.row(i).dot(x) - d.values[i]) / (norm > 0.0 ? norm : 1.0);
+  double worst = -kInfinity;
+  for (int r = i * d.rows_per_alternative; r < (i + 1) * d.rows_per_alternative; ++r) {
+    const double norm = d.rows.row(r).norm();
+    worst = std::max(worst, (d.rows.row(r).dot(x) - d.values[r]) / (norm > 0.0 ? norm : 1.0));
+  }
+  return worst;
 }
 
 // The least-violated alternative of d at x, and its violation.
@@ -62,7 +67,7 @@ std::string DisjunctiveQp::invalid_reason() const {
   for (size_t k = 0; k < disjunctions.size(); ++k) {
     const Disjunction& d = disjunctions[k];
     if (d.alternatives() == 0) return "disjunction " + std::to_string(k) + " has no alternative";
-    if (d.rows.cols() != qp.variables() || d.values.size() != d.rows.rows())
+    if (!d.well_formed(qp.variables()))
       return "disjunction " + std::to_string(k) + " has the wrong dimensions";
     if (!d.rows.allFinite() || !d.values.allFinite())
       return "disjunction " + std::to_string(k) + " is not finite";
@@ -139,14 +144,21 @@ class Search {
     return false;
   }
 
-  // Node rows: the fixed alternatives, stacked in order of fixing.
+  // Node rows: the fixed alternatives' half-spaces, stacked in order of fixing (a child's
+  // rows extend its parent's, so the parent's active set indices stay valid).
   void node_rows(const std::vector<std::pair<int, int>>& fixed, Eigen::MatrixXd& rows,
                  Eigen::VectorXd& values) const {
-    rows.resize(static_cast<Eigen::Index>(fixed.size()), n_);
-    values.resize(static_cast<Eigen::Index>(fixed.size()));
-    for (size_t r = 0; r < fixed.size(); ++r) {
-      rows.row(r) = disjunctions_[fixed[r].first].rows.row(fixed[r].second);
-      values[r] = disjunctions_[fixed[r].first].values[fixed[r].second];
+    Eigen::Index count = 0;
+    for (const auto& [k, alternative] : fixed) count += disjunctions_[k].rows_per_alternative;
+    rows.resize(count, n_);
+    values.resize(count);
+    Eigen::Index r = 0;
+    for (const auto& [k, alternative] : fixed) {
+      const Disjunction& d = disjunctions_[k];
+      const int first = alternative * d.rows_per_alternative;
+      rows.middleRows(r, d.rows_per_alternative) = d.rows.middleRows(first, d.rows_per_alternative);
+      values.segment(r, d.rows_per_alternative) = d.values.segment(first, d.rows_per_alternative);
+      r += d.rows_per_alternative;
     }
   }
 
@@ -163,7 +175,7 @@ class Search {
     if (!options_.separate) return false;
     std::vector<Disjunction> more = options_.separate(solution);
     for (Disjunction& d : more) {
-      if (d.alternatives() == 0 || d.rows.cols() != n_ || d.values.size() != d.rows.rows())
+      if (!d.well_formed(n_))
         throw std::invalid_argument("BranchAndBound: a separated disjunction is malformed");
       disjunctions_.push_back(std::move(d));
     }

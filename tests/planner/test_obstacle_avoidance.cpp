@@ -36,6 +36,8 @@ Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap
   problem.basis.coefficients = 10;
   problem.collision.steps_per_segment = steps;
   problem.collision.overlap = overlap;
+  problem.collision.refine_points = 0;  // the reference imposes the steps only, a face per step
+  problem.collision.per_interval = false;
   const double inflation =
       0.5 * 0.55 + problem.collision.margin + 0.05;  // half the vehicle box, margin, room
   for (int o = 0; o < obstacles; ++o) {
@@ -103,16 +105,20 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
   EXPECT_GT(feasible, 80);
 }
 
-// A planted collision: a thin wall across the straight path, checked at only 4 steps, is
-// passed between steps; the FCL check catches it (status collision, the wall, a time at
-// which the analytic box overlap confirms it). With 40 steps the plan goes around, and the
-// clearance reported is positive and matches the analytic box distance at its time (1e-9).
+// A planted collision: a thin wall across the straight path, checked at only 4 steps and
+// no refinement times (the thesis's method), is passed between steps; the FCL check catches
+// it (status collision, the wall, a time at which the analytic box overlap confirms it).
+// The same 4 steps go around with refinement times added where a candidate cuts the wall,
+// and with the default one face per interval; so do 40 steps, and the clearance reported is
+// positive and matches the analytic box distance at its time (1e-9).
 TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
   Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 4, 0, 1)});
   const geometry::AxisAlignedBox wall{{1.9, -0.6, 0.0}, {2.1, 0.6, 2.0}};
   problem.obstacles.push_back({"wall", geometry::ConvexPolytope::from_box(wall), {}, {}});
   problem.collision.steps_per_segment = 4;
   problem.collision.overlap = false;
+  problem.collision.refine_points = 0;
+  problem.collision.per_interval = false;
   const Plan clipped = plan_keyframes(problem, {.feasibility = false});
   ASSERT_EQ(clipped.status, PlanStatus::kCollision) << clipped.report();
   const ClearanceReport& hit = *clipped.vehicles[0].clearance;
@@ -127,6 +133,17 @@ TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
                (0.5 * (wall.max - wall.min) + 0.5 * size).array())
                   .all());
   EXPECT_NE(clipped.message.find("steps_per_segment"), std::string::npos);
+
+  problem.collision.refine_points = CollisionOptions{}.refine_points;
+  const Plan refined = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(refined.status, PlanStatus::kOptimal) << refined.report();
+  EXPECT_GT(refined.vehicles[0].obstacle_search->refined, 0);
+  EXPECT_GT(refined.vehicles[0].clearance->lower_bound, 0.0);
+  problem.collision.per_interval = true;
+  const Plan per_interval = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(per_interval.status, PlanStatus::kOptimal) << per_interval.report();
+  EXPECT_EQ(per_interval.vehicles[0].obstacle_search->refined, 0);
+  EXPECT_GT(per_interval.vehicles[0].clearance->lower_bound, 0.0);
 
   problem.collision.steps_per_segment = 40;
   const Plan around = plan_keyframes(problem, {.feasibility = false});
@@ -211,18 +228,19 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
     for (int w = 0; w < final_plan.axes[a].segment_count(); ++w)
       EXPECT_EQ(incumbents.back().plans.front().axes[a].coefficients(w), final_plan.axes[a].coefficients(w));
 
-  // A node limit (50) keeps the best plan so far: the last incumbent of that search.
+  // A node limit (half the nodes the proof took) keeps the best plan so far: the last
+  // incumbent of that search.
   Problem limited = problem;
-  limited.collision.node_limit = 50;
+  limited.collision.node_limit = final_plan.obstacle_search->nodes / 2;
   std::vector<IncumbentPlan> early;
   const Plan kept = plan_keyframes(
       limited, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) { early.push_back(i); }});
   ASSERT_EQ(kept.status, PlanStatus::kFeasible) << kept.report();
   ASSERT_FALSE(early.empty());
-  EXPECT_EQ(kept.vehicles[0].cost, early.back().cost);
+  EXPECT_EQ(kept.vehicles[0].cost, early.back().plans.front().cost);
   EXPECT_GT(kept.vehicles[0].cost, final_plan.cost * (1 + 1e-9));
   EXPECT_GT(kept.vehicles[0].obstacle_search->gap, 0.0);
-  EXPECT_LE(kept.vehicles[0].obstacle_search->nodes, 50);
+  EXPECT_LE(kept.vehicles[0].obstacle_search->nodes, limited.collision.node_limit);
   EXPECT_FALSE(kept.vehicles[0].clearance->collision);
 
   // An interruption after the first incumbent abandons the plan at once: no further
@@ -254,7 +272,7 @@ TEST(Obstacles, ATimeLimitGivesTimeoutWithTheBestPlan) {
   ASSERT_EQ(plan.status, PlanStatus::kTimeout) << plan.report();
   ASSERT_EQ(incumbents.size(), 1u);
   ASSERT_EQ(plan.vehicles.size(), 1u);
-  EXPECT_EQ(plan.vehicles[0].cost, incumbents[0].cost);
+  EXPECT_EQ(plan.vehicles[0].cost, incumbents[0].plans.front().cost);
   EXPECT_EQ(plan.vehicles[0].obstacle_search->status, solvers::SearchStatus::kFeasible);
   EXPECT_GT(plan.vehicles[0].obstacle_search->gap, 0.0);
   EXPECT_FALSE(plan.vehicles[0].clearance->collision);

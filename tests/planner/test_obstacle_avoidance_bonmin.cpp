@@ -205,6 +205,8 @@ TEST(ObstaclesBonmin, BranchAndBoundMatchesBonmin) {
     problem.basis.coefficients = 10;
     problem.collision.steps_per_segment = 6;
     problem.collision.overlap = false;
+    problem.collision.refine_points = 0;  // the reference imposes the steps only, a face per step
+    problem.collision.per_interval = false;
     for (int o = 0; o < 2; ++o) {
       const Eigen::Vector3d centre(1.3 + 1.4 * o + 0.2 * unit(rng), 0.4 * unit(rng) - 0.2,
                                    1.0 + 0.2 * (unit(rng) - 0.5));

@@ -65,6 +65,8 @@ template <class Table, Of<CollisionOptions> C>
 void describe(Table& t, C& c) {
   t.required("steps_per_segment", c.steps_per_segment);
   t.required("overlap", c.overlap);
+  t.required("refine_points", c.refine_points);
+  t.required("per_interval", c.per_interval);
   t.required("margin", c.margin);
   t.required("time_limit_s", c.time_limit_s);
   t.required("node_limit", c.node_limit);
@@ -87,7 +89,6 @@ void describe(Table& t, T& team) {
   t.required("joint", team.joint);
   t.required("downwash", team.downwash);
   t.required("separations", team.separations);
-  t.required("refine_points", team.refine_points);
   t.required("max_pair_steps", team.max_pair_steps);
 }
 

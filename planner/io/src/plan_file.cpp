@@ -24,6 +24,7 @@ void describe(Table& t, S& s) {
   t.required("disjunctions", s.disjunctions);
   t.required("disjunctions_used", s.disjunctions_used);
   t.required("rounds", s.rounds);
+  t.lenient("refined", s.refined);
   t.required("nodes", s.nodes);
   t.required("qp_iterations", s.qp_iterations);
   t.required("incumbents", s.incumbents);

@@ -49,8 +49,12 @@ std::vector<EnforcedTime> separation_times(const Vehicle& a, const Vehicle& b, i
       std::unique(steps.begin(), steps.end(),
                   [](double s, double t) { return std::abs(s - t) <= 1e-12 * std::max(1.0, std::abs(t)); }),
       steps.end());
+  if (!(end > start)) return {};
+  return with_refinement(steps, refine_points);
+}
+
+std::vector<EnforcedTime> with_refinement(const std::vector<double>& steps, int refine_points) {
   std::vector<EnforcedTime> times;
-  if (!(end > start)) return times;
   for (size_t i = 0; i < steps.size(); ++i) {
     times.push_back({steps[i], true});
     if (i + 1 == steps.size()) break;

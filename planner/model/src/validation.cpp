@@ -380,8 +380,8 @@ void validate_team_options(const Problem& problem, Errors& errors) {
   const TeamOptions& team = problem.team;
   if (!(team.downwash >= 0.0 && team.downwash <= 100.0))
     add(errors, "team.downwash", "must be from 0 to 100 rotor spans");
-  if (team.refine_points < 0 || team.refine_points > 64)
-    add(errors, "team.refine_points", "must be an integer from 0 to 64");
+  if (problem.collision.refine_points < 0 || problem.collision.refine_points > 64)
+    add(errors, "collision.refine_points", "must be an integer from 0 to 64");
   if (team.max_pair_steps < 1) add(errors, "team.max_pair_steps", "must be at least 1");
   std::set<std::string> ids;
   for (const Vehicle& vehicle : problem.vehicles) ids.insert(vehicle.id);

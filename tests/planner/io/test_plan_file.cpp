@@ -65,6 +65,8 @@ TEST(PlanFile, ObstacleReportsRoundTrip) {
     auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
     ASSERT_TRUE(read.problem) << to_string(read.errors.at(0));
     read.problem->collision.steps_per_segment = steps;
+    read.problem->collision.refine_points = 0;  // the thesis's face per step: 12 clip the wall
+    read.problem->collision.per_interval = false;
     const Plan plan = plan_keyframes(*read.problem);
     ASSERT_EQ(plan.status, steps == 60 ? PlanStatus::kOptimal : PlanStatus::kCollision) << plan.report();
     ASSERT_TRUE(plan.vehicles[0].obstacle_search && plan.vehicles[0].clearance);
@@ -169,6 +171,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
                                      .disjunctions = 34,
                                      .disjunctions_used = 35,
                                      .rounds = 36,
+                                     .refined = 57,
                                      .nodes = 37,
                                      .qp_iterations = 38,
                                      .incumbents = 39,
@@ -188,7 +191,47 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
                                 .collision_obstacle = "c",
                                 .samples = 55,
                                 .spacing = 56.5};
+  plan.team =
+      TeamReport{.joint = true,
+                 .search = v.obstacle_search,
+                 .n_b_obstacles = 61.5,
+                 .n_b_vehicles = 62.5,
+                 .pair_steps = 63,
+                 .refined_steps = 64,
+                 .weighted_cost = 65.5,
+                 .pairs = {PairSeparation{.a = "a",
+                                          .b = "b",
+                                          .rule = {.horizontal = 66.5, .a_below_b = 67.5, .b_below_a = 68.5},
+                                          .distance = 69.5,
+                                          .distance_time = 70.5,
+                                          .distance_bound = 71.5,
+                                          .slack = 72.5,
+                                          .slack_time = 73.5,
+                                          .slack_bound = 74.5,
+                                          .collision = true,
+                                          .samples = 75,
+                                          .spacing = 76.5}}};
   const nlohmann::json file = nlohmann::json::parse(write_plan_text(plan));
+  const nlohmann::json expected_pair = {
+      {"a", "a"},
+      {"b", "b"},
+      {"rule", {{"horizontal", 66.5}, {"a_below_b", 67.5}, {"b_below_a", 68.5}}},
+      {"distance", 69.5},
+      {"distance_t", 70.5},
+      {"distance_bound", 71.5},
+      {"slack", 72.5},
+      {"slack_t", 73.5},
+      {"slack_bound", 74.5},
+      {"collision", true},
+      {"samples", 75},
+      {"spacing", 76.5}};
+  EXPECT_EQ(file["team"]["pairs"][0], expected_pair);
+  EXPECT_EQ(file["team"]["search"], file["vehicles"][0]["obstacle_search"]);
+  const nlohmann::json expected_team = {{"joint", true},         {"search", file["team"]["search"]},
+                                        {"n_b_obstacles", 61.5}, {"n_b_vehicles", 62.5},
+                                        {"pair_steps", 63},      {"refined_steps", 64},
+                                        {"weighted_cost", 65.5}, {"pairs", {expected_pair}}};
+  EXPECT_EQ(file["team"], expected_team);
   EXPECT_EQ(file["status"], "feasible");
   EXPECT_EQ(file["message"], "m");
   EXPECT_EQ(file["errors"][0]["path"], "p");
@@ -215,6 +258,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
                                           {"disjunctions", 34},
                                           {"disjunctions_used", 35},
                                           {"rounds", 36},
+                                          {"refined", 57},
                                           {"nodes", 37},
                                           {"qp_iterations", 38},
                                           {"incumbents", 39},

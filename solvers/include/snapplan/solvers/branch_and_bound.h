@@ -40,11 +40,20 @@
 
 namespace snapplan::solvers {
 
-// Alternative i is the half-space rows.row(i) x ≤ values[i].
+// Alternative i is the intersection of `rows_per_alternative` half-spaces, rows
+// i·k … i·k + k − 1 of `rows` x ≤ `values` (k = 1: one half-space per alternative, as in
+// the thesis's (7.5); more: e.g. one face held at several times).
 struct Disjunction {
   Eigen::MatrixXd rows;
   Eigen::VectorXd values;
-  int alternatives() const { return static_cast<int>(rows.rows()); }
+  int rows_per_alternative = 1;
+  int alternatives() const {
+    return rows_per_alternative > 0 ? static_cast<int>(rows.rows()) / rows_per_alternative : 0;
+  }
+  bool well_formed(Eigen::Index variables) const {
+    return rows_per_alternative > 0 && alternatives() > 0 && rows.rows() % rows_per_alternative == 0 &&
+           rows.cols() == variables && values.size() == rows.rows();
+  }
 };
 
 struct DisjunctiveQp {

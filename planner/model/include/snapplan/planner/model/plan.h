@@ -116,6 +116,7 @@ struct ObstacleSearch {
   int disjunctions = 0;    // (obstacle, time) pairs: n_k per segment and the keyframes
   int disjunctions_used = 0;  // given to the branch and bound: those some solution violated (lazy)
   int rounds = 0;             // times pairs were added: at the start, then by node solutions (lazy)
+  int refined = 0;  // (obstacle, time) disjunctions added at refinement times (collision.refine_points)
   long nodes = 0;
   long qp_iterations = 0;
   int incumbents = 0;

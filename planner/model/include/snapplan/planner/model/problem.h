@@ -157,10 +157,18 @@ struct Obstacle {
 // How obstacles are imposed (§7.2.4): the vehicle's position keeps out of every obstacle,
 // inflated by the vehicle's collision box and `margin`, at `steps_per_segment` times inside
 // each segment (t_w + k/(n_k+1) T_w) and at the keyframes; with `overlap`, consecutive steps
-// stay within the box size of each other (7.6). Search limits of the branch and bound.
+// stay within the box size of each other (7.6). Between consecutive steps, `refine_points`
+// equally spaced times more. With `per_interval`, the disjunction is one per interval
+// between consecutive steps: the face chosen (for a pair of vehicles, the side) holds at both
+// steps and every refinement time between, so no corner is cut where the choice changes;
+// without it, one face per step as the thesis's (7.5), and refinement times are imposed only
+// where a candidate plan cuts a corner there (refine_points = 0: the thesis's method).
+// collision_avoidance.h says how. Search limits of the branch and bound.
 struct CollisionOptions {
   int steps_per_segment = 16;  // n_k
   bool overlap = true;
+  int refine_points = 2;
+  bool per_interval = true;
   double margin = 0.05;  // m
   // The clearance check (FCL) of the real shape: the vehicle's collision box, or the
   // tip-to-tip cylinder; samples close enough that the motion between them is at most
@@ -184,16 +192,15 @@ struct SeparationRule {
 // Team planning (thesis §7.3). With two or more vehicles and `joint`, every pair keeps its
 // separation: the vehicles are planned on their own first and, if some pair comes closer
 // than its rule at an enforced time, planned again together as one mixed-integer problem
-// (team_avoidance.h). Enforced times: the union of both vehicles' collision time steps
-// while both fly, plus `refine_points` equally spaced times between consecutive ones,
-// added where a candidate plan breaks the rule there.
+// (collision_avoidance.h). Enforced times: the union of both vehicles' collision time steps
+// while both fly, plus collision.refine_points equally spaced times between consecutive
+// ones, added where a candidate plan breaks the rule there.
 struct TeamOptions {
   bool joint = true;
   // The extra vertical distance kept below a vehicle of similar or larger size (the
   // downwash rule of §7.3.2), in rotor spans of the upper vehicle.
   double downwash = 1.0;
   std::vector<SeparationRule> separations;
-  int refine_points = 8;
   // The most (pair, enforced step) combinations a problem may have: each is a disjunction
   // of six half-spaces in the search.
   long max_pair_steps = 20000;

@@ -40,6 +40,8 @@ struct EnforcedTime {
 };
 std::vector<EnforcedTime> separation_times(const Vehicle& a, const Vehicle& b, int steps_per_segment,
                                            int refine_points);
+// Steps (increasing) with `refine_points` equally spaced times between consecutive ones.
+std::vector<EnforcedTime> with_refinement(const std::vector<double>& steps, int refine_points);
 
 // Whether the problem's team has pairs to separate: two or more vehicles and team.joint.
 bool plans_as_team(const Problem& problem);
