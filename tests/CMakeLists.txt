@@ -42,6 +42,8 @@ target_link_libraries(test_json_fields PRIVATE nlohmann_json::nlohmann_json)
 snapplan_add_test(test_keyframe_planner planner/test_keyframe_planner.cpp)
 snapplan_add_test(test_segment_times planner/test_segment_times.cpp)
 snapplan_add_test(test_obstacle_avoidance planner/test_obstacle_avoidance.cpp)
+snapplan_add_test(test_team planner/test_team.cpp)
+target_compile_definitions(test_team PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 # Bonmin (COIN-OR MINLP) is a reference in this test only, never a dependency of the product.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BONMIN REQUIRED IMPORTED_TARGET bonmin)

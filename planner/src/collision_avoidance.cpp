@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace snapplan::planner {
 
@@ -37,6 +38,14 @@ bool moves(const Obstacle& obstacle) {
   return obstacle.velocity != std::array<double, 3>{} || !obstacle.path.empty();
 }
 
+// The position a keyframe at exactly time t fixes in x, y and z, if any.
+std::optional<Eigen::Vector3d> fixed_position(const std::vector<Keyframe>& keyframes, double t) {
+  for (const Keyframe& k : keyframes)
+    if (k.time == t && k.fixed[0][0] && k.fixed[1][0] && k.fixed[2][0])
+      return Eigen::Vector3d(*k.fixed[0][0], *k.fixed[1][0], *k.fixed[2][0]);
+  return std::nullopt;
+}
+
 }  // namespace
 
 CollisionAvoidance::CollisionAvoidance(const Problem& problem, std::vector<SearchVehicle> vehicles,
@@ -66,6 +75,7 @@ void CollisionAvoidance::add_member(const SearchVehicle& vehicle) {
     m.grid.times.push_back(e.time);
     m.grid.at_step.push_back(e.at_step);
     m.grid.a.push_back(vehicle.joint->position_row(segment_at(keyframes, e.time), e.time));
+    m.grid.fixed.push_back(fixed_position(keyframes, e.time));
   }
   members_.push_back(std::move(m));
 }
@@ -82,6 +92,8 @@ void CollisionAvoidance::add_pair(size_t a, size_t b) {
     pair.grid.at_step.push_back(e.at_step);
     pair.grid.a.push_back(ma.given.joint->position_row(segment_at(ka, e.time), e.time));
     pair.grid.b.push_back(mb.given.joint->position_row(segment_at(kb, e.time), e.time));
+    const auto pa = fixed_position(ka, e.time), pb = fixed_position(kb, e.time);
+    pair.grid.fixed.push_back(pa && pb ? std::optional<Eigen::Vector3d>(*pa - *pb) : std::nullopt);
   }
   if (!pair.grid.times.empty()) pairs_.push_back(std::move(pair));
 }
@@ -94,8 +106,10 @@ void CollisionAvoidance::add_items() {
     std::vector<size_t> steps;
     for (size_t i = 0; i < grid.times.size(); ++i)
       if (grid.at_step[i]) steps.push_back(i);
-    if (!per_interval)
-      for (size_t step : steps) add(step, size_t{1});
+    if (!per_interval)  // a step where the keyframes fix the position is decided by validation
+      for (size_t step : steps) {
+        if (!grid.fixed[step]) add(step, size_t{1});
+      }
     else
       for (size_t k = 0; k + 1 < steps.size(); ++k) add(steps[k], steps[k + 1] - steps[k] + 1);
   };
@@ -261,17 +275,37 @@ double CollisionAvoidance::violation(const Positions& at, const Item& item) cons
   return best;
 }
 
-// Alternative s: d_s · (r_a − r_b) ≥ v_s at every point, as −d_s · (r_a − r_b) ≤ −v_s.
+// Alternative s: d_s · (r_a − r_b) ≥ v_s at every point, as −d_s · (r_a − r_b) ≤ −v_s. At a
+// point the keyframes fix, no row: an alternative that fails there is left out (one that
+// holds there always exists: validation keeps keyframes out of obstacles and rules).
 solvers::Disjunction CollisionAvoidance::disjunction(const Item& item) const {
-  const int count = static_cast<int>(item.count);
+  const Grid& grid = item.pair ? pairs_[item.owner].grid : members_[item.owner].grid;
+  std::vector<size_t> free_points;
+  for (size_t i = 0; i < item.count; ++i)
+    if (!grid.fixed[item.first + i]) free_points.push_back(i);
+  std::vector<int> kept;
+  for (int alternative = 0; alternative < alternatives(item); ++alternative) {
+    bool holds = true;
+    for (size_t i = 0; i < item.count && holds; ++i)
+      if (const auto& p = grid.fixed[item.first + i]) {
+        const auto [direction, value] = side(item, alternative, i);
+        holds = direction.dot(*p) - value >= -kTolerance;
+      }
+    if (holds) kept.push_back(alternative);
+  }
+  if (kept.empty())  // both ends fixed and no common alternative: impose the free points only
+    for (int alternative = 0; alternative < alternatives(item); ++alternative) kept.push_back(alternative);
+  const int count = static_cast<int>(free_points.size());
   solvers::Disjunction d;
   d.rows_per_alternative = count;
-  d.rows = Eigen::MatrixXd::Zero(alternatives(item) * count, variables_);
+  d.rows = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(kept.size()) * count, variables_);
   d.values.resize(d.rows.rows());
-  for (int alternative = 0; alternative < alternatives(item); ++alternative)
-    for (int i = 0; i < count; ++i) {
+  for (size_t k = 0; k < kept.size(); ++k)
+    for (int j = 0; j < count; ++j) {
+      const int alternative = kept[k];
+      const size_t i = free_points[j];
       const auto [direction, value] = side(item, alternative, i);
-      const Eigen::Index r = alternative * count + i;
+      const Eigen::Index r = static_cast<Eigen::Index>(k) * count + j;
       Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(variables_);
       double constant = 0.0;
       if (item.pair) {

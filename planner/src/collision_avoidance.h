@@ -32,6 +32,7 @@
 #include <Eigen/Dense>
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,10 @@ class CollisionAvoidance {
     std::vector<double> times;
     std::vector<char> at_step;
     std::vector<PositionRow> a, b;  // b: a pair's second vehicle
+    // Where the keyframes fix the position (of both vehicles of a pair): then the position
+    // (r_a − r_b) is this constant, and a row there would be a combination of the equality
+    // rows — degenerate for the QP — so it is decided here instead (disjunction()).
+    std::vector<std::optional<Eigen::Vector3d>> fixed;
   };
   struct Member {
     SearchVehicle given;

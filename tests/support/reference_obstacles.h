@@ -1,9 +1,13 @@
 #pragma once
-// An independent formulation of a one-segment obstacle problem, for tests only: x, y, z in
-// the power basis of reference_min_snap.h, the time-step overlap rows (7.6) between
-// consecutive steps, and for every interior step and obstacle the disjunction "outside one
-// face of the inflated obstacle". (The keyframes' own disjunctions hold for any plan: their
-// positions are fixed.) Its cost ½ xᵀHx is the plan's position cost.
+// An independent formulation of a one-segment obstacle problem, for tests only: every
+// vehicle's x, y, z in the power basis of reference_min_snap.h (all vehicles on the same
+// keyframe times), the time-step overlap rows (7.6) between consecutive steps when there are
+// obstacles, and the disjunctions "outside one face of the inflated obstacle" per vehicle and
+// "one side of the separation rule (7.8)" per pair of vehicles (when team.joint) — at every
+// interior step (collision.per_interval false; refinement times are not modelled), or per
+// interval between consecutive steps, keyframes included, holding at both ends and the
+// refinement times between. (A face per step needs none at the keyframes: their positions
+// are fixed and validated.) Its cost ½ xᵀHx is Σ_q μ_q J_q.
 #include "snapplan/planner/model/problem.h"
 #include "snapplan/solvers/branch_and_bound.h"
 

@@ -3,6 +3,7 @@
 // as a test): each says where it comes from in the thesis.
 #include "snapplan/planner/model/problem.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,21 @@ inline Problem with_rest_ends(std::vector<Keyframe> keyframes) {
   vehicle.id = "quad";
   vehicle.keyframes = std::move(keyframes);
   problem.vehicles.push_back(std::move(vehicle));
+  return problem;
+}
+
+// Thesis §7.3: a team, vehicle q of model models[q] from starts[q] to goals[q] in
+// `duration` s, at rest at both ends, ids "v0", "v1", ….
+inline Problem team(const std::vector<std::string>& models, const std::vector<std::array<double, 3>>& starts,
+                    const std::vector<std::array<double, 3>>& goals, double duration) {
+  Problem problem;
+  for (size_t q = 0; q < models.size(); ++q) {
+    Problem one = with_rest_ends({point(0, starts[q][0], starts[q][1], starts[q][2]),
+                                  point(duration, goals[q][0], goals[q][1], goals[q][2])});
+    one.vehicles[0].id = "v" + std::to_string(q);
+    one.vehicles[0].model = models[q];
+    problem.vehicles.push_back(std::move(one.vehicles[0]));
+  }
   return problem;
 }
 

@@ -1,0 +1,205 @@
+// Teams (thesis §7.3): the joint mixed-integer problem against an independent enumeration,
+// the downwash rule, the relative cost weights (7.7), the separation checks of every returned
+// plan, and bad team input.
+#include "reference_obstacles.h"
+#include "scenarios.h"
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+namespace snapplan::planner {
+namespace {
+
+// Two Hummingbirds swapping along x in 3 s with random lateral and vertical offsets (small:
+// their straight paths meet), weights in [0.5, 3], and optionally one box between them.
+Problem random_swap(std::mt19937& rng, int steps, bool per_interval, bool obstacle) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double dy = 0.3 * (2 * unit(rng) - 1), dz = 0.3 * (2 * unit(rng) - 1);
+  Problem problem = scenarios::team({"hummingbird", "hummingbird"}, {{{0, 0, 1}}, {{3, dy, 1 + dz}}},
+                                    {{{3, 0, 1}}, {{0, dy, 1 + dz}}}, 3.0);
+  problem.basis.coefficients = 10;
+  problem.collision.steps_per_segment = steps;
+  problem.collision.overlap = false;
+  problem.collision.per_interval = per_interval;
+  problem.collision.refine_points = per_interval ? 1 : 0;
+  problem.collision.relative_gap = 1e-12;
+  for (Vehicle& vehicle : problem.vehicles) vehicle.weight = 0.5 + 2.5 * unit(rng);
+  if (obstacle) {
+    const Eigen::Vector3d centre(1.5, 1.2 + 0.4 * unit(rng), 1.0 + 0.4 * (2 * unit(rng) - 1)),
+        half(0.3, 0.3, 0.3);
+    problem.obstacles.push_back(
+        {"box", geometry::ConvexPolytope::from_box({centre - half, centre + half}), {}, {}});
+  }
+  return problem;
+}
+
+// 60 seeded tiny teams — a face per step with 1–3 steps (up to 6³ pair assignments), with a
+// box and 1 step (6 pair sides × 6 faces per vehicle), or a face per interval with 2–3 steps
+// and one refinement time (up to 6⁴; with 1 step a swap is infeasible: the side taken at
+// each end holds over a whole half) — against the enumeration of every assignment of the
+// independent power-basis formulation (reference_obstacles.h): the plan's Σ μ_q J_q equals the
+// enumerated optimum to 1e-8 relative (both are exact QP optima in different bases; rounding
+// is ~1e-12), and so does the search's bound.
+TEST(Team, JointOptimumMatchesExhaustiveEnumeration) {
+  std::mt19937 rng(2026);
+  int joint = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int kind = trial % 3;
+    const Problem problem = random_swap(rng,
+                                        kind == 0   ? 1 + trial % 4 % 3
+                                        : kind == 1 ? 1
+                                                    : 2 + trial % 2,
+                                        kind == 2, kind == 1);
+    const Plan plan = plan_keyframes(problem, {.feasibility = false});
+    const double reference = testing::enumerate_assignments(testing::reference_obstacle_miqp(problem));
+    if (!std::isfinite(reference)) {
+      EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
+      continue;
+    }
+    ASSERT_TRUE(plan.ok() || plan.status == PlanStatus::kCollision) << trial << ": " << plan.report();
+    ASSERT_TRUE(plan.team);
+    EXPECT_NEAR(plan.team->weighted_cost, reference, 1e-8 * reference) << trial << ": " << plan.report();
+    if (plan.team->search) {
+      ++joint;
+      EXPECT_NEAR(plan.team->search->bound, reference, 1e-8 * reference) << trial;
+    }
+  }
+  EXPECT_GT(joint, 45);  // most cases really had to resolve the conflict
+}
+
+// A kQuad1000 and a Hummingbird swap along x at one height: the larger one may pass 0.16 m
+// beneath the smaller (the reverse needs 0.83 m, side by side 0.66 m), so the optimum stacks
+// them with the kQuad1000 below — whichever end it starts from. Two Hummingbirds (0.70 m
+// one above the other, 0.60 m side by side) pass side by side instead: out of each other's
+// column at every sample where they overlap horizontally.
+TEST(Team, TheDownwashRuleDecidesWhoPassesBeneath) {
+  for (const bool big_first : {true, false}) {
+    Problem problem =
+        scenarios::team({big_first ? "kquad1000" : "hummingbird", big_first ? "hummingbird" : "kquad1000"},
+                        {{{0, 0, 1.5}}, {{3, 0.05, 1.5}}}, {{{3, 0, 1.5}}, {{0, 0.05, 1.5}}}, 3.0);
+    const Plan plan = plan_keyframes(problem, {.feasibility = false});
+    ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.report();
+    const size_t big = big_first ? 0 : 1, small = 1 - big;
+    const Eigen::Vector3d p_big = plan.vehicles[big].position(1.5),
+                          p_small = plan.vehicles[small].position(1.5);
+    EXPECT_LT(p_big.z() + 0.15, p_small.z()) << "the larger vehicle passes beneath the smaller";
+    EXPECT_LT(std::abs(p_big.y() - p_small.y()), 0.66);
+  }
+  Problem equal = scenarios::team({"hummingbird", "hummingbird"}, {{{0, 0, 1.5}}, {{3, 0.05, 1.5}}},
+                                  {{{3, 0, 1.5}}, {{0, 0.05, 1.5}}}, 3.0);
+  const Plan plan = plan_keyframes(equal, {.feasibility = false});
+  ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.report();
+  for (double t = 0.0; t <= 3.0; t += 1e-3) {
+    const Eigen::Vector3d d = plan.vehicles[0].position(t) - plan.vehicles[1].position(t);
+    if (std::max(std::abs(d.x()), std::abs(d.y())) < 0.6 - 1e-3) {
+      EXPECT_GT(std::abs(d.z()), 0.7 - 1e-3) << t;
+    }
+  }
+  EXPECT_LT(std::abs(plan.vehicles[0].position(1.5).z() - plan.vehicles[1].position(1.5).z()), 0.3);
+}
+
+// §7.3.1 on 10 seeded swaps: raising μ of vehicle 0 (1, 2, 4, 8) never increases its own
+// cost and never decreases the other's (an exchange argument on two global optima; 1e-9
+// relative for the optimality gap and rounding).
+TEST(Team, AHeavierWeightNeverCostsTheVehicleMore) {
+  std::mt19937 rng(7);
+  int moved = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    Problem problem = random_swap(rng, 3, true, false);
+    double own = INFINITY, other = 0.0;
+    for (const double weight : {1.0, 2.0, 4.0, 8.0}) {
+      problem.vehicles[0].weight = weight;
+      problem.vehicles[1].weight = 1.0;
+      const Plan plan = plan_keyframes(problem, {.feasibility = false});
+      ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.report();
+      const double j0 = plan.vehicles[0].cost, j1 = plan.vehicles[1].cost;
+      EXPECT_LE(j0, own * (1 + 1e-9)) << trial << " at weight " << weight;
+      EXPECT_GE(j1, other * (1 - 1e-9)) << trial << " at weight " << weight;
+      moved += j0 < own * (1 - 1e-6);
+      own = j0;
+      other = j1;
+    }
+  }
+  EXPECT_GT(moved, 10);  // the weight really shifted the burden
+}
+
+// Every team example returns a plan whose every pair keeps its rule along the whole flight:
+// resampled here every millisecond (not trusting the report), the rule's slack stays above
+// −1 mm and matches the report's smallest slack within 1 mm; the FCL distance is certified
+// positive.
+TEST(Team, EveryTeamExampleKeepsItsSeparationsEverywhere) {
+  for (const char* name :
+       {"team_swap", "team_fig_7_3_three_through_a_gap", "team_fig_7_5_large_beneath_small",
+        "team_fig_7_7a_line_reconfiguration", "team_fig_7_7b_heterogeneous_line"}) {
+    const auto read = read_problem_file(std::string(SNAPPLAN_EXAMPLES_DIR) + "/" + name + ".json");
+    ASSERT_TRUE(read.problem) << name;
+    const Problem& problem = *read.problem;
+    const Plan plan = plan_keyframes(problem, {.feasibility = false});
+    ASSERT_EQ(plan.status, PlanStatus::kOptimal) << name << ": " << plan.report();
+    ASSERT_TRUE(plan.team && plan.team->joint) << name;
+    size_t p = 0;
+    for (size_t a = 0; a < problem.vehicles.size(); ++a)
+      for (size_t b = a + 1; b < problem.vehicles.size(); ++b, ++p) {
+        const PairSeparation& pair = plan.team->pairs.at(p);
+        EXPECT_FALSE(pair.collision) << name;
+        EXPECT_GT(pair.distance_bound, 0.0) << name << " " << pair.a << "/" << pair.b;
+        const Separation rule = separation(problem, a, b);
+        double smallest = INFINITY;
+        for (double t = 0.0; t <= plan.vehicles[a].end_time(); t += 1e-3)
+          smallest = std::min(
+              smallest, separation_slack(rule, plan.vehicles[a].position(t) - plan.vehicles[b].position(t)));
+        EXPECT_GT(smallest, -1e-3) << name << " " << pair.a << "/" << pair.b;
+        EXPECT_NEAR(smallest, pair.slack, 1e-3) << name;
+      }
+  }
+}
+
+// Bad team input is named with its path: a non-positive weight, a rule naming an unknown
+// vehicle or one twice, keyframes that break a rule at a common fixed time (which pair and
+// when), and more (pair, step) combinations than team.max_pair_steps.
+TEST(Team, BadTeamInputIsNamed) {
+  const std::string vehicles = R"("vehicles": [
+    {"id": "a", "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 3, "position": [3, 0, 1]}]},
+    {"id": "b", "keyframes": [{"t": 0, "position": [3, 0, 1]}, {"t": 3, "position": [0, 0, 1]}]}])";
+  auto errors = [&](const std::string& extra, const std::string& own_vehicles = "") {
+    const auto read = read_problem_text(R"({"format": "snapplan.problem/1", )" + extra +
+                                        (own_vehicles.empty() ? vehicles : own_vehicles) + "}");
+    EXPECT_FALSE(read.problem);
+    std::string all;
+    for (const ValidationError& e : read.errors) all += to_string(e) + "\n";
+    return all;
+  };
+  EXPECT_NE(errors("", R"("vehicles": [{"id": "a", "weight": 0, "keyframes": [{"t": 0, "position": [0, 0, 1]},
+              {"t": 3, "position": [3, 0, 1]}]}])")
+                .find("vehicles[0].weight"),
+            std::string::npos);
+  EXPECT_NE(errors(R"("team": {"separations": [{"vehicles": ["a", "c"], "horizontal": 1}]}, )")
+                .find("team.separations[0].vehicles[1]: unknown vehicle \"c\""),
+            std::string::npos);
+  EXPECT_NE(
+      errors(R"("team": {"separations": [{"vehicles": ["a", "a"]}]}, )").find("team.separations[0].vehicles"),
+      std::string::npos);
+  const std::string close = errors("", R"("vehicles": [
+    {"id": "a", "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 3, "position": [3, 0, 1]}]},
+    {"id": "b", "keyframes": [{"t": 0, "position": [0.3, 0, 1]}, {"t": 3, "position": [0, 0, 1]}]}])");
+  EXPECT_NE(close.find("vehicles[0].keyframes[0].position: at t = 0 s vehicles \"a\" and \"b\" are closer"),
+            std::string::npos)
+      << close;
+  EXPECT_NE(errors(R"("team": {"max_pair_steps": 10}, )").find("team.max_pair_steps"), std::string::npos);
+  EXPECT_NE(errors(R"("team": {"downwash": -1}, )").find("team.downwash"), std::string::npos);
+  // Planned on their own, the same swap with team.joint false meets at the middle: allowed.
+  const auto independent =
+      read_problem_text(R"({"format": "snapplan.problem/1", "team": {"joint": false}, )" + vehicles + "}");
+  ASSERT_TRUE(independent.problem);
+  const Plan plan = plan_keyframes(*independent.problem, {.feasibility = false});
+  EXPECT_EQ(plan.status, PlanStatus::kOptimal);
+  EXPECT_FALSE(plan.team);
+}
+
+}  // namespace
+}  // namespace snapplan::planner
