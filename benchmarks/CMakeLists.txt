@@ -13,6 +13,10 @@ snapplan_add_benchmark(bench_qp bench_qp.cpp)
 snapplan_add_benchmark(bench_segment_times bench_segment_times.cpp)
 snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
 snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
+snapplan_add_benchmark(bench_team bench_team.cpp)
+target_compile_definitions(bench_team PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+# GCC 12's -Wrestrict misfires on inlined std::string concatenation at -O2 (GCC bug 105329).
+target_compile_options(bench_team PRIVATE -Wno-restrict)
 # The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
 # drives a real server process).
 add_executable(bench_service bench_service.cpp)
@@ -32,5 +36,6 @@ add_test(NAME benchmark.qp.smallest
 add_test(NAME benchmark.segment_times.smallest
          COMMAND bench_segment_times --benchmark_filter=/5$|/10$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.flatness.smallest COMMAND bench_flatness --benchmark_filter=Only|AndFlatness|/2$ --benchmark_min_time=0.001)
+add_test(NAME benchmark.team.smallest COMMAND bench_team --benchmark_filter=PerInterval/3$|RandomSwaps/2$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.obstacles.smallest COMMAND bench_obstacles --benchmark_filter=/24$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.service.smallest COMMAND bench_service 5)
