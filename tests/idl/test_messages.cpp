@@ -110,7 +110,18 @@ planner::Problem every_field_problem() {
                      .max = {40.0, std::nullopt, 50.0},
                      .segments = {1},
                      .samples = 11}};
+  vehicle.weight = 3.5;
   problem.vehicles.push_back(vehicle);
+  // A second vehicle, 100 m away in y, so that the team's rule has a pair to name.
+  vehicle.id = "second";
+  vehicle.weight = 0.25;
+  for (planner::Keyframe& keyframe : vehicle.keyframes)
+    if (keyframe.fixed[1][0]) *keyframe.fixed[1][0] += 100.0;
+  problem.vehicles.push_back(vehicle);
+  problem.team = {.joint = true,
+                  .downwash = 2.5,
+                  .separations = {{{"first", "second"}, 1.25, std::nullopt, 0.75}},
+                  .max_pair_steps = 99999};
   planner::Obstacle wall;
   wall.id = "wall";
   wall.shape = geometry::ConvexPolytope::from_box({{10, -1, 0}, {10.5, 1, 3}});
@@ -123,6 +134,8 @@ planner::Problem every_field_problem() {
   problem.obstacles.push_back(drifting);
   problem.collision = {.steps_per_segment = 20,
                        .overlap = false,
+                       .refine_points = 5,
+                       .per_interval = false,
                        .margin = 0.1,
                        .shape = geometry::VehicleShape::kCylinder,
                        .check_resolution = 2e-3,
@@ -145,6 +158,7 @@ void expect_same_problem(const planner::Problem& a, const planner::Problem& b) {
     const planner::Vehicle &p = a.vehicles[v], &q = b.vehicles[v];
     EXPECT_EQ(p.id, q.id);
     EXPECT_EQ(p.model, q.model);
+    EXPECT_EQ(p.weight, q.weight);
     const planner::VehicleParameters &x = p.parameters, &y = q.parameters;
     EXPECT_EQ(x.mass, y.mass);
     EXPECT_EQ(x.arm_length, y.arm_length);
@@ -202,12 +216,25 @@ void expect_same_problem(const planner::Problem& a, const planner::Problem& b) {
   const planner::CollisionOptions &c = a.collision, &d = b.collision;
   EXPECT_EQ(c.steps_per_segment, d.steps_per_segment);
   EXPECT_EQ(c.overlap, d.overlap);
+  EXPECT_EQ(c.refine_points, d.refine_points);
+  EXPECT_EQ(c.per_interval, d.per_interval);
   EXPECT_EQ(c.margin, d.margin);
   EXPECT_EQ(c.shape, d.shape);
   EXPECT_EQ(c.check_resolution, d.check_resolution);
   EXPECT_EQ(c.time_limit_s, d.time_limit_s);
   EXPECT_EQ(c.node_limit, d.node_limit);
   EXPECT_EQ(c.relative_gap, d.relative_gap);
+  EXPECT_EQ(a.team.joint, b.team.joint);
+  EXPECT_EQ(a.team.downwash, b.team.downwash);
+  EXPECT_EQ(a.team.max_pair_steps, b.team.max_pair_steps);
+  ASSERT_EQ(a.team.separations.size(), b.team.separations.size());
+  for (size_t r = 0; r < a.team.separations.size(); ++r) {
+    const planner::SeparationRule &x = a.team.separations[r], &y = b.team.separations[r];
+    EXPECT_EQ(x.vehicles, y.vehicles);
+    EXPECT_EQ(x.horizontal, y.horizontal);
+    EXPECT_EQ(x.a_below_b, y.a_below_b);
+    EXPECT_EQ(x.b_below_a, y.b_below_a);
+  }
 }
 
 // Problem → request → problem is the identity, field by field, with every field set. (Twice:
@@ -225,6 +252,31 @@ TEST(Messages, EveryProblemFieldSurvivesTheRequest) {
     ASSERT_TRUE(back.problem);
     expect_same_problem(problem, *back.problem);
   }
+}
+
+// A request from a client older than teams (its new members zero-filled: no team, weight 0,
+// no refinement, a face per step) is read with the defaults for what it lacks — weight 1 and
+// the default team — and the refinement it asked for by omission: the servers before these
+// members imposed the steps only, one face per step.
+TEST(Messages, AnOlderClientsRequestGetsTheDefaults) {
+  planner::Problem problem = every_field_problem();
+  problem.time = {};
+  Request request(&snapplan_msg_PlanRequest_desc);
+  fill_request(problem, *request);
+  request->team.given = false;
+  request->team.max_pair_steps = 0;
+  request->team.downwash = 0.0;
+  for (uint32_t v = 0; v < request->vehicles._length; ++v) request->vehicles._buffer[v].weight = 0.0;
+  request->collision.refine_points = 0;
+  request->collision.per_interval = false;
+  const RequestReadResult back = read_request(*request);
+  ASSERT_TRUE(back.problem) << planner::to_string(back.errors.at(0));
+  for (const planner::Vehicle& vehicle : back.problem->vehicles) EXPECT_EQ(vehicle.weight, 1.0);
+  EXPECT_EQ(back.problem->team.downwash, planner::TeamOptions{}.downwash);
+  EXPECT_EQ(back.problem->team.max_pair_steps, planner::TeamOptions{}.max_pair_steps);
+  EXPECT_TRUE(back.problem->team.separations.empty());
+  EXPECT_EQ(back.problem->collision.refine_points, 0);
+  EXPECT_FALSE(back.problem->collision.per_interval);
 }
 
 // Plan → reply → plan keeps everything the reply carries (docs/service.md): status, message,
