@@ -15,8 +15,6 @@ snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
 snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
 snapplan_add_benchmark(bench_team bench_team.cpp)
 target_compile_definitions(bench_team PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
-# GCC 12's -Wrestrict misfires on inlined std::string concatenation at -O2 (GCC bug 105329).
-target_compile_options(bench_team PRIVATE -Wno-restrict)
 # The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
 # drives a real server process).
 add_executable(bench_service bench_service.cpp)

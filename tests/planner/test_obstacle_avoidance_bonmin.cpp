@@ -239,5 +239,44 @@ TEST(ObstaclesBonmin, BranchAndBoundMatchesBonmin) {
   EXPECT_EQ(compared, 4);
 }
 
+// Teams (thesis §7.3) too large to enumerate, a face per step: two weighted Hummingbirds
+// swapping past a box (5 steps: 5 pair and 10 obstacle disjunctions, 6¹⁵ assignments) and
+// three swapping around a point (3 steps: 9 pair disjunctions, 6⁹). The planner's Σ μ_q J_q,
+// our branch and bound on the reference MIQP and Bonmin's big-M optimum agree to 1e-6.
+TEST(ObstaclesBonmin, TeamOptimumMatchesBonmin) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 2; ++trial) {
+    const bool three = trial == 1;
+    planner::Problem problem =
+        three ? scenarios::team({"hummingbird", "hummingbird", "hummingbird"},
+                                {{{0, 0, 1}}, {{3, 0.1, 1}}, {{1.5, 2.5, 1.1}}},
+                                {{{3, 0, 1}}, {{0, 0.1, 1}}, {{1.5, -2.5, 1.1}}}, 4.0)
+              : scenarios::team({"hummingbird", "hummingbird"}, {{{0, 0, 1}}, {{3, 0.2 * unit(rng), 1}}},
+                                {{{3, 0, 1}}, {{0, 0.2 * unit(rng), 1}}}, 4.0);
+    problem.basis.coefficients = 10;
+    problem.collision.steps_per_segment = three ? 3 : 5;  // odd: the crossing at t = 2 s is a step
+    problem.collision.overlap = false;
+    problem.collision.refine_points = 0;  // the reference imposes the steps only, a face per step
+    problem.collision.per_interval = false;
+    problem.collision.relative_gap = 1e-9;
+    for (planner::Vehicle& vehicle : problem.vehicles) vehicle.weight = 0.5 + unit(rng);
+    if (!three) {
+      const Eigen::Vector3d centre(1.5, 0.9 + 0.3 * unit(rng), 1.0), half(0.25, 0.25, 0.6);
+      problem.obstacles.push_back(
+          {"box", geometry::ConvexPolytope::from_box({centre - half, centre + half}), {}, {}});
+    }
+    const ReferenceMiqp miqp = reference_obstacle_miqp(problem);
+    const planner::Plan plan = planner::plan_keyframes(problem, {.feasibility = false});
+    ASSERT_TRUE(plan.ok() || plan.status == planner::PlanStatus::kCollision) << plan.report();
+    ASSERT_TRUE(plan.team && plan.team->joint) << trial;
+    const solvers::BranchAndBoundResult ours = solvers::BranchAndBound().solve({miqp.qp, miqp.disjunctions});
+    ASSERT_EQ(ours.status, solvers::SearchStatus::kOptimal);
+    const double bonmin = bonmin_optimum(miqp);
+    EXPECT_NEAR(ours.objective, bonmin, 1e-6 * bonmin) << trial;
+    EXPECT_NEAR(plan.team->weighted_cost, bonmin, 1e-6 * bonmin) << trial;
+  }
+}
+
 }  // namespace
 }  // namespace snapplan::testing

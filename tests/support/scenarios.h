@@ -4,6 +4,7 @@
 #include "snapplan/planner/model/problem.h"
 
 #include <array>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -47,7 +48,9 @@ inline Problem team(const std::vector<std::string>& models, const std::vector<st
   for (size_t q = 0; q < models.size(); ++q) {
     Problem one = with_rest_ends({point(0, starts[q][0], starts[q][1], starts[q][2]),
                                   point(duration, goals[q][0], goals[q][1], goals[q][2])});
-    one.vehicles[0].id = "v" + std::to_string(q);
+    char id[24];  // (not "v" + std::to_string(q): GCC 12's -Wrestrict misfires on it, bug 105329)
+    std::snprintf(id, sizeof id, "v%zu", q);
+    one.vehicles[0].id = id;
     one.vehicles[0].model = models[q];
     problem.vehicles.push_back(std::move(one.vehicles[0]));
   }
