@@ -159,6 +159,33 @@ TEST(Team, EveryTeamExampleKeepsItsSeparationsEverywhere) {
   }
 }
 
+// Vehicles with different keyframe times and segment counts: a Hummingbird with two
+// segments over 0..3 s and one with one segment over 0.5..4 s cross; the rule holds at the
+// union of their steps while both fly (0.5..3 s) and is checked there: the pair's report
+// spans exactly that overlap, and resampled every millisecond the rule keeps within 1 mm.
+TEST(Team, VehiclesWithDifferentTimesAreSeparatedWhileBothFly) {
+  Problem problem = scenarios::with_rest_ends(
+      {scenarios::point(0, 0, 0, 1), scenarios::point(1.5, 1.5, 0.2, 1), scenarios::point(3, 3, 0, 1)});
+  Problem other =
+      scenarios::with_rest_ends({scenarios::point(0.5, 3, 0.1, 1), scenarios::point(4, 0, 0.1, 1)});
+  other.vehicles[0].id = "other";
+  problem.vehicles.push_back(other.vehicles[0]);
+  problem.collision.steps_per_segment = 6;
+  const Plan plan = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.report();
+  ASSERT_TRUE(plan.team && plan.team->joint) << plan.report();
+  ASSERT_EQ(plan.team->pairs.size(), 1u);
+  const PairSeparation& pair = plan.team->pairs[0];
+  EXPECT_EQ(pair.samples - 1, static_cast<int>(std::lround(2.5 / pair.spacing)));
+  const Separation rule = separation(problem, 0, 1);
+  double smallest = INFINITY;
+  for (double t = 0.5; t <= 3.0; t += 1e-3)
+    smallest = std::min(smallest,
+                        separation_slack(rule, plan.vehicles[0].position(t) - plan.vehicles[1].position(t)));
+  EXPECT_GT(smallest, -1e-3);
+  EXPECT_NEAR(smallest, pair.slack, 1e-3);
+}
+
 // Bad team input is named with its path: a non-positive weight, a rule naming an unknown
 // vehicle or one twice, keyframes that break a rule at a common fixed time (which pair and
 // when), and more (pair, step) combinations than team.max_pair_steps.

@@ -390,6 +390,16 @@ TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
        [](planner::Problem& p) { p.obstacles[1].id = p.obstacles[0].id; }, nullptr},
       {"negative collision margin", "collision.margin",
        [](planner::Problem& p) { p.collision.margin = -1.0; }, nullptr},
+      {"a team rule naming an unknown vehicle", "team.separations[0].vehicles[1]",
+       [](planner::Problem& p) {
+         p.vehicles.push_back(p.vehicles[0]);
+         p.vehicles[1].id = "second";
+         for (planner::Keyframe& k : p.vehicles[1].keyframes) *k.fixed[1][0] += 5.0;
+         p.team.separations = {{{"quad", "nobody"}, 1.0, std::nullopt, std::nullopt}};
+       },
+       nullptr},
+      {"a zero weight", "vehicles[0].weight", nullptr,
+       [](snapplan_msg_PlanRequest& r) { r.vehicles._buffer[0].weight = -1.0; }},
       {"too large", "vehicles",
        [](planner::Problem& p) {
          auto& keyframes = p.vehicles[0].keyframes;
