@@ -476,16 +476,30 @@ bool KeyframePlanner::apply_safety_check(const Problem& problem, size_t index, c
   return unsafe;
 }
 
-std::string KeyframePlanner::fit_limits(const Problem& problem, const Vehicle& vehicle,
-                                        VehiclePlan& vehicle_plan) {
-  const bool checked = vehicle_plan.clearance.has_value();
-  fit_to_limits(vehicle_plan, vehicle_model(vehicle));
-  if (!checked || vehicle_plan.clearance) return {};
-  // Slowed: check again where the obstacles are then.
-  vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
-  if (!vehicle_plan.clearance->collision) return {};
-  return "vehicle \"" + vehicle.id + "\" slowed to fit its limits collides with obstacle \"" +
-         vehicle_plan.clearance->collision_obstacle + "\" (moving obstacles are elsewhere then)";
+std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vector<Vehicle>& planned,
+                                        Plan& plan) {
+  std::vector<char> checked;
+  std::vector<VehicleModel> models;
+  for (size_t q = 0; q < planned.size(); ++q) {
+    checked.push_back(plan.vehicles[q].clearance.has_value());
+    models.push_back(vehicle_model(planned[q]));
+  }
+  if (plan.team) {
+    fit_team_to_limits(plan.vehicles, models);
+  } else {
+    for (size_t q = 0; q < planned.size(); ++q) fit_to_limits(plan.vehicles[q], models[q]);
+  }
+  std::string collision;
+  for (size_t q = 0; q < planned.size(); ++q) {
+    VehiclePlan& vehicle_plan = plan.vehicles[q];
+    if (!checked[q] || vehicle_plan.clearance) continue;
+    // Slowed: check again where the obstacles are then.
+    vehicle_plan.clearance = check_clearance(problem, planned[q], vehicle_plan);
+    if (vehicle_plan.clearance->collision && collision.empty())
+      collision = "vehicle \"" + planned[q].id + "\" slowed to fit its limits collides with obstacle \"" +
+                  vehicle_plan.clearance->collision_obstacle + "\" (moving obstacles are elsewhere then)";
+  }
+  return collision;
 }
 
 Plan KeyframePlanner::plan(const Problem& problem) {
@@ -535,10 +549,11 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     VehiclePlan& vehicle_plan = plan.vehicles[index];
     if (vehicle_plan.clearance && vehicle_plan.clearance->collision && collision.empty())
       collision = collision_reason(planned[index], *vehicle_plan.clearance);
-    if (options_.fit_limits)
-      if (std::string slowed = fit_limits(problem, planned[index], vehicle_plan);
-          !slowed.empty() && collision.empty())
-        collision = std::move(slowed);
+  }
+  if (options_.fit_limits)
+    if (std::string slowed = fit_limits(problem, planned, plan); !slowed.empty() && collision.empty())
+      collision = std::move(slowed);
+  for (const VehiclePlan& vehicle_plan : plan.vehicles) {
     plan.cost += vehicle_plan.cost;
     plan.yaw_cost += vehicle_plan.yaw_cost;
   }

@@ -186,6 +186,30 @@ TEST(Team, VehiclesWithDifferentTimesAreSeparatedWhileBothFly) {
   EXPECT_NEAR(smallest, pair.slack, 1e-3);
 }
 
+// Fitting a team to its limits slows every vehicle by the same factor, the team's largest,
+// about the common start: a swap in 1 s (too fast for a Hummingbird) comes back feasible,
+// every vehicle with the same applied time scale, the pair still separated (its smallest
+// slack, a distance, is the same at the scaled times to 1e-9 m).
+TEST(Team, FittingATeamToItsLimitsSlowsItTogether) {
+  auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/team_swap.json");
+  ASSERT_TRUE(read.problem);
+  Problem problem = *read.problem;
+  for (Vehicle& vehicle : problem.vehicles) vehicle.keyframes.back().time = 1.0;
+  const Plan fast = plan_keyframes(problem, {.feasibility = false});
+  const Plan fitted = plan_keyframes(problem, {.fit_limits = true});
+  ASSERT_EQ(fast.status, PlanStatus::kOptimal) << fast.report();
+  ASSERT_EQ(fitted.status, PlanStatus::kOptimal) << fitted.report();
+  const double alpha = fitted.vehicles[0].feasibility->applied_time_scale;
+  EXPECT_GT(alpha, 1.0);
+  for (const VehiclePlan& vehicle : fitted.vehicles) {
+    EXPECT_EQ(vehicle.feasibility->applied_time_scale, alpha);
+    EXPECT_EQ(vehicle.feasibility->verdict, Verdict::kFeasible);
+    EXPECT_NEAR(vehicle.end_time(), alpha, 1e-12);
+  }
+  EXPECT_FALSE(fitted.team->pairs[0].collision);
+  EXPECT_NEAR(fitted.team->pairs[0].slack, fast.team->pairs[0].slack, 1e-9);
+}
+
 // Bad team input is named with its path: a non-positive weight, a rule naming an unknown
 // vehicle or one twice, keyframes that break a rule at a common fixed time (which pair and
 // when), and more (pair, step) combinations than team.max_pair_steps.

@@ -398,7 +398,7 @@ TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
          p.team.separations = {{{"quad", "nobody"}, 1.0, std::nullopt, std::nullopt}};
        },
        nullptr},
-      {"a zero weight", "vehicles[0].weight", nullptr,
+      {"a negative weight", "vehicles[0].weight", nullptr,
        [](snapplan_msg_PlanRequest& r) { r.vehicles._buffer[0].weight = -1.0; }},
       {"too large", "vehicles",
        [](planner::Problem& p) {

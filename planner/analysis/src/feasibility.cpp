@@ -357,6 +357,29 @@ void fit_to_limits(VehiclePlan& plan, const VehicleModel& model, const Feasibili
   plan.feasibility->minimum_time_scale = alpha;
 }
 
+void fit_team_to_limits(std::vector<VehiclePlan>& plans, const std::vector<VehicleModel>& models,
+                        const FeasibilityOptions& options) {
+  double alpha = 1.0, origin = std::numeric_limits<double>::infinity();
+  std::vector<std::optional<double>> own;
+  for (size_t q = 0; q < plans.size(); ++q) {
+    own.push_back(minimum_time_scale(plans[q], models[q], options));
+    if (own.back()) alpha = std::max(alpha, *own.back());
+    origin = std::min(origin, plans[q].start_time());
+  }
+  for (size_t q = 0; q < plans.size(); ++q) {
+    VehiclePlan& plan = plans[q];
+    if (alpha > 1.0) {
+      std::optional<SafetyReport> safety = std::move(plan.safety);
+      plan = time_scaled(plan, alpha, origin);
+      plan.safety = std::move(safety);
+      plan.feasibility.reset();
+    }
+    if (!plan.feasibility) plan.feasibility = analyze_feasibility(plan, models[q], options);
+    plan.feasibility->applied_time_scale = alpha;
+    plan.feasibility->minimum_time_scale = own[q];
+  }
+}
+
 SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresholds) {
   static const char* const axes[] = {"x", "y", "z"};
   SafetyCheck check;

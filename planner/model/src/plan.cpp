@@ -227,11 +227,11 @@ Eigen::Vector3d VehiclePlan::position(double t) const {
   return {axis(Axis::kX).evaluate(t), axis(Axis::kY).evaluate(t), axis(Axis::kZ).evaluate(t)};
 }
 
-VehiclePlan time_scaled(const VehiclePlan& plan, double alpha) {
+VehiclePlan time_scaled(const VehiclePlan& plan, double alpha, std::optional<double> about) {
   if (!(alpha > 0.0) || !std::isfinite(alpha))
     throw std::invalid_argument("time_scaled: the time scale must be positive and finite");
   VehiclePlan scaled = plan;
-  const double origin = plan.start_time();
+  const double origin = about.value_or(plan.start_time());
   for (PiecewisePolynomial& axis : scaled.axes) axis = time_scaled(axis, alpha, origin);
   scaled.cost = 0.0;
   for (int axis = 0; axis < 3; ++axis) scaled.cost += scaled.axes[axis].cost();

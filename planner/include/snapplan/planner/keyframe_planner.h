@@ -62,9 +62,10 @@ class KeyframePlanner {
   // safe.
   bool apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
                           VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan);
-  // PlanOptions::fit_limits on a planned vehicle (clearance checked again when slowed); the
-  // collision it then has, if any.
-  std::string fit_limits(const Problem& problem, const Vehicle& vehicle, VehiclePlan& vehicle_plan);
+  // PlanOptions::fit_limits on the planned vehicles — each on its own, or a team together
+  // (fit_team_to_limits) — with the clearance checked again where they were slowed; the first
+  // collision they then have, if any.
+  std::string fit_limits(const Problem& problem, const std::vector<Vehicle>& planned, Plan& plan);
 
   PlanOptions options_;
   std::vector<CachedSolution> cache_;

@@ -55,6 +55,11 @@ std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleM
 // A plan that is already feasible is never sped up (α* < 1 is only reported): its times
 // are the user's. The safety report is kept: slowing lowers every per-axis peak.
 void fit_to_limits(VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options = {});
+// A team slowed together (thesis §7.3): every vehicle by the largest α* > 1 of the team, about
+// the earliest start, so that the vehicles' relative positions recur at the scaled times and
+// every pair stays as separated as it was. Each report keeps its own minimum_time_scale.
+void fit_team_to_limits(std::vector<VehiclePlan>& plans, const std::vector<VehicleModel>& models,
+                        const FeasibilityOptions& options = {});
 
 // The §6.3.3 check of a plan against per-axis thresholds (SafetyCheck in plan.h).
 SafetyCheck check_safety(const VehiclePlan& plan, const SafetyThresholds& thresholds);

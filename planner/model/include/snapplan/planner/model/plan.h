@@ -240,10 +240,10 @@ struct Plan {
 };
 
 // Time scaling of a plan (polynomial_scaling.h is the exact map of each axis).
-// One vehicle's plan time-scaled by α about its start time; costs recomputed. Its
-// feasibility and safety reports are dropped (they do not scale), so are the clearance
-// check (obstacles may move) and the derivative-bound check (bounds scale by α⁻ᵈ);
-// corridor and polytope checks carry over.
-VehiclePlan time_scaled(const VehiclePlan& plan, double alpha);
+// One vehicle's plan time-scaled by α about `origin` (by default its start time): t → origin
+// + α (t − origin); costs recomputed. Its feasibility and safety reports are dropped (they do
+// not scale), so are the clearance check (obstacles may move) and the derivative-bound check
+// (bounds scale by α⁻ᵈ); corridor and polytope checks carry over.
+VehiclePlan time_scaled(const VehiclePlan& plan, double alpha, std::optional<double> origin = std::nullopt);
 
 }  // namespace snapplan::planner
