@@ -3,6 +3,7 @@
 // plan, and bad team input.
 #include "reference_obstacles.h"
 #include "scenarios.h"
+#include "snapplan/planner/analysis/plan_scaling.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/keyframe_planner.h"
 
@@ -184,6 +185,16 @@ TEST(Team, VehiclesWithDifferentTimesAreSeparatedWhileBothFly) {
                         separation_slack(rule, plan.vehicles[0].position(t) - plan.vehicles[1].position(t)));
   EXPECT_GT(smallest, -1e-3);
   EXPECT_NEAR(smallest, pair.slack, 1e-3);
+  // Time-scaled by 2 about the earliest start (0 s): the later vehicle starts at 1 s, and the
+  // pair's relative position at 2t is its old one at t (1e-12 m), its report's times doubled.
+  const Plan slow = time_scaled(plan, 2.0);
+  EXPECT_NEAR(slow.vehicles[1].start_time(), 1.0, 1e-12);
+  for (double t = 0.5; t <= 3.0; t += 0.25)
+    EXPECT_LT(((slow.vehicles[0].position(2 * t) - slow.vehicles[1].position(2 * t)) -
+               (plan.vehicles[0].position(t) - plan.vehicles[1].position(t)))
+                  .norm(),
+              1e-12);
+  EXPECT_EQ(slow.team->pairs[0].slack_time, 2 * pair.slack_time);
 }
 
 // Fitting a team to its limits slows every vehicle by the same factor, the team's largest,

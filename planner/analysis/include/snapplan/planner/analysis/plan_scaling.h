@@ -6,7 +6,9 @@
 
 namespace snapplan::planner {
 
-// Every vehicle of an optimal plan time-scaled by α about its own start time; costs follow
+// Every vehicle of an optimal plan time-scaled by α about the earliest start (one vehicle:
+// its own start; a team: the same origin, so its pairs stay separated and their reports map
+// to the scaled times); costs follow
 // exactly (recomputed from the coefficients). The corridor and polytope checks carry over
 // (time scaling keeps the path); the derivative-bound check is dropped, and the message says
 // so, since bounds scale by α⁻ᵈ and are not part of a plan. Feasibility reports are
