@@ -413,10 +413,16 @@ PlanStatus CollisionAvoidance::plan_status(const solvers::BranchAndBoundResult& 
       return result.stopped_by == solvers::SearchStop::kTimeLimit ? PlanStatus::kTimeout
                                                                   : PlanStatus::kFeasible;
     case solvers::SearchStatus::kInfeasible:
-      message = who() + ": no trajectory keeps out of the obstacles" +
-                (members_.size() > 1 ? std::string(" and keeps every pair separated") : std::string()) +
-                " at the " + std::to_string(problem_.collision.steps_per_segment) +
-                " time steps per segment with these keyframes (and the time-step overlap)";
+      message =
+          who() + ": no trajectory keeps out of the obstacles" +
+          (members_.size() > 1 ? std::string(" and keeps every pair separated") : std::string()) +
+          " at the " + std::to_string(problem_.collision.steps_per_segment) +
+          " time steps per segment with these keyframes" +
+          (problem_.collision.overlap && !problem_.obstacles.empty() ? " (and the time-step overlap)" : "");
+      if (problem_.collision.per_interval)
+        message +=
+            "; one face per interval between steps: a face can change only at a step, so with few "
+            "steps there may be no way round (more collision.steps_per_segment)";
       return PlanStatus::kInfeasible;
     default:
       message = who() + ": the collision search found no plan within its limits (" + result.message + ")";
