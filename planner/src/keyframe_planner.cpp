@@ -124,7 +124,7 @@ struct JointSolution {
 };
 
 // x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h), or with
-// obstacles as our branch and bound over it (obstacle_avoidance.h). `solutions` holds yaw
+// obstacles as our branch and bound over it (collision_avoidance.h). `solutions` holds yaw
 // already and gets x, y, z: the search's incumbents go to options.on_incumbent as whole
 // trajectories.
 JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehicle, size_t index,

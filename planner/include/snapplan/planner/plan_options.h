@@ -36,10 +36,11 @@ struct PlanOptions {
   // Attach a feasibility report (feasibility.h) to every vehicle's plan.
   bool feasibility = true;
   // Slow each vehicle's plan to its minimal feasible time scale when it is above 1
-  // (fit_to_limits in feasibility.h); implies `feasibility`.
+  // (fit_to_limits in feasibility.h; a team together, by its largest: fit_team_to_limits);
+  // implies `feasibility`.
   bool fit_limits = false;
-  // The obstacle search (obstacle_avoidance): branching rule, node QPs warm-started from
-  // their parent, and lazily added (obstacle, step) pairs — defaults are the fastest
+  // The collision search (collision_avoidance): branching rule, node QPs warm-started from
+  // their parent, and lazily added disjunctions (obstacles and pairs) — defaults are the fastest
   // measured; the others exist to measure them (bench_obstacles).
   solvers::BranchingRule branching = solvers::BranchingRule::kMostViolated;
   bool warm_start_nodes = true;
