@@ -133,6 +133,13 @@ TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
                (0.5 * (wall.max - wall.min) + 0.5 * size).array())
                   .all());
   EXPECT_NE(clipped.message.find("steps_per_segment"), std::string::npos);
+  // A finer check never checks less: a resolution of 1e-12 m saturates at the most samples
+  // (it once overflowed into a single interval and passed the clipped plan).
+  Problem finer = problem;
+  finer.collision.check_resolution = 1e-12;
+  const Plan finer_plan = plan_keyframes(finer, {.feasibility = false});
+  ASSERT_EQ(finer_plan.status, PlanStatus::kCollision) << finer_plan.report();
+  EXPECT_EQ(finer_plan.vehicles[0].clearance->samples, 200001);
 
   problem.collision.refine_points = CollisionOptions{}.refine_points;
   const Plan refined = plan_keyframes(problem, {.feasibility = false});

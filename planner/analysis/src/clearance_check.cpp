@@ -10,6 +10,12 @@
 
 namespace snapplan::planner {
 
+int clearance_intervals(double duration, double relative_speed, double resolution) {
+  constexpr double kMaxIntervals = 200000;
+  const double wanted = std::ceil(duration * relative_speed / (2.0 * resolution));
+  return static_cast<int>(std::isnan(wanted) ? kMaxIntervals : std::clamp(wanted, 1.0, kMaxIntervals));
+}
+
 ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, const VehiclePlan& plan) {
   const CollisionOptions& options = problem.collision;
   const Eigen::Vector3d size(vehicle_model(vehicle).collision_box.data());
@@ -31,10 +37,7 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
   for (int a = 0; a < 3; ++a) speed += std::pow(certified_axis_peak(plan, static_cast<Axis>(a), 1), 2);
   const double relative_speed = std::sqrt(speed) + obstacle_speed;
   const double duration = plan.end_time() - plan.start_time();
-  constexpr int kMaxSamples = 200000;
-  const int intervals =
-      std::clamp(static_cast<int>(std::ceil(duration * relative_speed / (2.0 * options.check_resolution))), 1,
-                 kMaxSamples);
+  const int intervals = clearance_intervals(duration, relative_speed, options.check_resolution);
   ClearanceReport report;
   report.shape = options.shape;
   report.spacing = duration / intervals;

@@ -2,6 +2,7 @@
 
 #include "snapplan/geometry/box.h"
 #include "snapplan/geometry/clearance.h"
+#include "snapplan/planner/analysis/clearance_check.h"
 #include "snapplan/planner/analysis/feasibility.h"
 #include "snapplan/planner/model/vehicle_model.h"
 
@@ -31,12 +32,7 @@ PairSeparation check_pair(const Problem& problem, size_t a, size_t b, const Vehi
   const geometry::ConvexPolytope box_b = geometry::ConvexPolytope::from_box({-0.5 * size_b, 0.5 * size_b});
   const geometry::ClearanceQuery query(options.shape, collision_box(problem.vehicles[a]), {box_b});
   const double relative_speed = peak_speed(plan_a) + peak_speed(plan_b);
-  // As the obstacle check: samples close enough that the pair moves by at most the check
-  // resolution between them, saturated (not overflowed) at the most samples.
-  constexpr double kMaxSamples = 200000;
-  const double wanted = std::ceil((end - start) * relative_speed / (2.0 * options.check_resolution));
-  const int intervals =
-      static_cast<int>(std::clamp(std::isfinite(wanted) ? wanted : kMaxSamples, 1.0, kMaxSamples));
+  const int intervals = clearance_intervals(end - start, relative_speed, options.check_resolution);
   PairSeparation pair;
   pair.a = problem.vehicles[a].id;
   pair.b = problem.vehicles[b].id;

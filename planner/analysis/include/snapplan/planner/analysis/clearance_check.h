@@ -9,4 +9,10 @@ namespace snapplan::planner {
 
 ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, const VehiclePlan& plan);
 
+// Sample intervals over `duration` s such that shapes moving apart at `relative_speed` move
+// by at most `resolution` (m) between samples, ceil(duration · speed / (2 resolution)),
+// saturated to 1 … 200000 in floating point (a tiny resolution or a huge speed never
+// overflows into fewer samples).
+int clearance_intervals(double duration, double relative_speed, double resolution);
+
 }  // namespace snapplan::planner
