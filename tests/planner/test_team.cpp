@@ -73,6 +73,67 @@ TEST(Team, JointOptimumMatchesExhaustiveEnumeration) {
   EXPECT_GT(joint, 45);  // most cases really had to resolve the conflict
 }
 
+// The default rule in closed form (team.h, docs/file-formats.md): boxes 0.55 × 0.55 × 0.10 m
+// (Hummingbird) and 0.67 × 0.67 × 0.67·0.10/0.55 m (kQuad1000), margin 0.05 m, one span of
+// downwash below a vehicle of similar or larger size; per-pair overrides replace only the
+// distances they give, in either order of the pair (1e-15: sums of a few numbers).
+TEST(Team, TheDefaultRuleIsTheDocumentedClosedForm) {
+  Problem problem =
+      scenarios::team({"hummingbird", "hummingbird", "kquad1000"}, {{{0, 0, 1}}, {{3, 0, 1}}, {{0, 3, 1}}},
+                      {{{3, 0, 1}}, {{0, 0, 1}}, {{3, 3, 1}}}, 3.0);
+  const double hz = 0.10, kz = 0.67 * 0.10 / 0.55, m = 0.05;
+  const Separation equal = separation(problem, 0, 1);
+  EXPECT_NEAR(equal.horizontal, 0.55 + m, 1e-15);
+  EXPECT_NEAR(equal.a_below_b, hz + m + 0.55, 1e-15);
+  EXPECT_NEAR(equal.b_below_a, hz + m + 0.55, 1e-15);
+  const Separation mixed = separation(problem, 0, 2);  // a Hummingbird, b the kQuad1000
+  EXPECT_NEAR(mixed.horizontal, 0.5 * (0.55 + 0.67) + m, 1e-15);
+  EXPECT_NEAR(mixed.a_below_b, 0.5 * (hz + kz) + m + 0.67, 1e-15);  // in the kQuad1000's downwash
+  EXPECT_NEAR(mixed.b_below_a, 0.5 * (hz + kz) + m, 1e-15);         // larger beneath smaller
+  problem.team.separations = {{{"v2", "v0"}, std::nullopt, 0.3, std::nullopt}};
+  const Separation overridden = separation(problem, 0, 2);
+  EXPECT_EQ(overridden.b_below_a, 0.3);  // "v2 below v0" is b below a for the pair (v0, v2)
+  EXPECT_EQ(overridden.a_below_b, mixed.a_below_b);
+  EXPECT_EQ(overridden.horizontal, mixed.horizontal);
+}
+
+// The pair check's FCL distance against the analytic distance of two world-aligned boxes at
+// the reported time (1e-9 m), and (7.10)'s pair term on Fig. 7.7(a): 6 pairs × 9 steps × 6
+// sides = 324, Table 7.1's n_b.
+TEST(Team, ThePairCheckMatchesTheBoxDistanceAndTable71) {
+  const auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/team_fig_7_7a_line_reconfiguration.json");
+  ASSERT_TRUE(read.problem);
+  const Plan plan = plan_keyframes(*read.problem, {.feasibility = false});
+  ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.report();
+  EXPECT_EQ(plan.team->n_b_vehicles, 324.0);
+  EXPECT_EQ(plan.team->search->n_b, 324.0);
+  const Eigen::Vector3d size(0.55, 0.55, 0.10);
+  for (const PairSeparation& pair : plan.team->pairs) {
+    const size_t a = std::stoul(pair.a.substr(11)) - 1, b = std::stoul(pair.b.substr(11)) - 1;
+    const Eigen::Vector3d d =
+        plan.vehicles[a].position(pair.distance_time) - plan.vehicles[b].position(pair.distance_time);
+    const Eigen::Vector3d gap = (d.cwiseAbs() - size).cwiseMax(0.0);
+    EXPECT_NEAR(pair.distance, gap.norm(), 1e-9) << pair.a << "/" << pair.b;
+  }
+}
+
+// The thesis's face per step on the same Fig. 7.7(a) team lets two Hummingbirds pass through
+// each other between the steps: the status says collision and names both and the time —
+// never optimal.
+TEST(Team, APairThatMeetsBetweenTheStepsIsACollision) {
+  auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/team_fig_7_7a_line_reconfiguration.json");
+  ASSERT_TRUE(read.problem);
+  read.problem->collision.per_interval = false;
+  read.problem->collision.refine_points = 0;
+  const Plan plan = plan_keyframes(*read.problem, {.feasibility = false});
+  ASSERT_EQ(plan.status, PlanStatus::kCollision) << plan.report();
+  EXPECT_NE(plan.message.find("vehicles \"hummingbird"), std::string::npos) << plan.message;
+  EXPECT_NE(plan.message.find("t = "), std::string::npos) << plan.message;
+  bool flagged = false;
+  for (const PairSeparation& pair : plan.team->pairs) flagged |= pair.collision;
+  EXPECT_TRUE(flagged);
+}
+
 // A kQuad1000 and a Hummingbird swap along x at one height: the larger one may pass 0.16 m
 // beneath the smaller (the reverse needs 0.83 m, side by side 0.66 m), so the optimum stacks
 // them with the kQuad1000 below — whichever end it starts from. Two Hummingbirds (0.70 m
