@@ -27,6 +27,9 @@ add_subdirectory(planner)
 add_subdirectory(idl)
 add_subdirectory(server)
 add_subdirectory(client)
+# The benchmark runner is one of the product's three uses (docs/benchmarks.md); the Google
+# Benchmark micro-benchmarks below are for developers.
+add_subdirectory(benchmarks/runner)
 
 if(SNAPPLAN_BUILD_TESTS OR SNAPPLAN_BUILD_BENCHMARKS)
   add_subdirectory(tests/support)

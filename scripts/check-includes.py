@@ -36,6 +36,10 @@ LAYERS = {
                "planner/formulation", "geometry", "solvers"],
 }
 LAYERS["client/cli"] = LAYERS["client"] + ["client"]
+# The benchmark runner (snapplan-bench) may use everything the command line does.
+LAYERS["benchmarks/runner"] = LAYERS["client/cli"]
+# The micro-benchmarks may use everything (and tests/support, outside this check).
+LAYERS["benchmarks"] = LAYERS["benchmarks/runner"] + ["benchmarks/runner", "server"]
 SOURCE_FOLDERS = list(LAYERS)
 
 

@@ -163,3 +163,14 @@ add_test(NAME cli.plan.collision
                  -o ${CMAKE_CURRENT_BINARY_DIR}/clipped_wall.plan.json)
 set_tests_properties(cli.plan.collision PROPERTIES
                      PASS_REGULAR_EXPRESSION "collision: vehicle \"quad\" collides with obstacle \"wall\" at t = ")
+
+# The benchmark runner (docs/benchmarks.md): its library, then snapplan-bench end to end with
+# real processes (a snapplan-server for --service).
+snapplan_add_test(test_bench_report benchmarks/runner/test_report.cpp)
+target_link_libraries(test_bench_report PRIVATE snapplan_bench_runner)
+snapplan_add_test(test_bench_suite benchmarks/runner/test_suite.cpp)
+target_link_libraries(test_bench_suite PRIVATE snapplan_bench_runner)
+add_test(NAME bench.snapplan_bench_end_to_end
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/test_snapplan_bench.py
+                 $<TARGET_FILE:snapplan-bench> $<TARGET_FILE:snapplan-server> $<TARGET_FILE:snapplan> ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench.snapplan_bench_end_to_end PROPERTIES TIMEOUT 600)

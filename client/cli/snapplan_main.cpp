@@ -7,6 +7,7 @@
 #include "snapplan/client/client.h"
 #include "snapplan/planner/analysis/flight_simulator.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/io/output_file.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/io/sampling.h"
@@ -39,18 +40,6 @@ void print_errors(const std::string& file, const std::vector<ValidationError>& e
   for (const ValidationError& error : errors) std::cerr << "  " << to_string(error) << "\n";
 }
 
-bool write_text(const std::string& path, const std::string& text) {
-  if (path == "-") {
-    std::cout << text;
-    return true;
-  }
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) std::cerr << "cannot write " << path << "\n";
-  return static_cast<bool>(out);
-}
-
 int run_plan(const std::string& problem_path, const std::string& output, bool monomial, bool quiet,
              const PlanOptions& options) {
   const ProblemReadResult read = read_problem_file(problem_path);
@@ -63,14 +52,14 @@ int run_plan(const std::string& problem_path, const std::string& output, bool mo
     // §6.3.3: the caller keeps its current plan; the file holds both safety checks. A
     // collision: the file holds the plan and where its shape hits, for diagnosis.
     std::cerr << problem_path << ": " << plan.report();
-    return write_text(output, write_plan_text(plan, {.monomial = monomial})) ? kExitSolveFailed
-                                                                             : kExitOutputFailed;
+    return write_output(output, write_plan_text(plan, {.monomial = monomial})) ? kExitSolveFailed
+                                                                               : kExitOutputFailed;
   }
   if (!plan.ok()) {
     std::cerr << problem_path << ": " << plan.report();
     return plan.status == PlanStatus::kInvalid ? kExitInvalidInput : kExitSolveFailed;  // incl. infeasible
   }
-  if (!write_text(output, write_plan_text(plan, {.monomial = monomial}))) return kExitOutputFailed;
+  if (!write_output(output, write_plan_text(plan, {.monomial = monomial}))) return kExitOutputFailed;
   if (!quiet) {
     std::ostream& log = output == "-" ? std::cerr : std::cout;
     log << plan.report();
@@ -117,7 +106,7 @@ int run_sample(const std::string& plan_path, double rate, const std::string& out
     std::cerr << "--rate " << rate << ": " << e.what() << "\n";
     return kExitInvalidInput;
   }
-  return write_text(output, csv.str()) ? 0 : kExitOutputFailed;
+  return write_output(output, csv.str()) ? 0 : kExitOutputFailed;
 }
 
 int run_scale(const std::string& plan_path, double alpha, const std::string& output) {
@@ -128,7 +117,7 @@ int run_scale(const std::string& plan_path, double alpha, const std::string& out
     return kExitInvalidInput;
   }
   const Plan scaled = time_scaled(*plan, alpha);
-  if (!write_text(output, write_plan_text(scaled))) return kExitOutputFailed;
+  if (!write_output(output, write_plan_text(scaled))) return kExitOutputFailed;
   std::cerr << scaled.message << ": cost " << plan->cost << " -> " << scaled.cost << "\n";
   return 0;
 }
@@ -180,7 +169,7 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
     std::cerr << problem_path << ": " << plan.brief() << " (server " << result.server_id << ")\n";
     return kExitSolveFailed;
   }
-  if (!write_text(output, result.plan_file)) return kExitOutputFailed;
+  if (!write_output(output, result.plan_file)) return kExitOutputFailed;
   // The summary `snapplan plan` prints, from the file the server wrote.
   const PlanReadResult written = read_plan_text(result.plan_file);
   const bool ok = plan.ok();  // unsafe and collision plans are written for diagnosis, exit 3
@@ -221,7 +210,7 @@ int run_fly(const std::string& plan_path, double rate, const std::string& csv_pa
   if (csv_path.empty()) return 0;
   std::ostringstream csv;
   write_flight_csv(ids, flights, csv);
-  return write_text(csv_path, csv.str()) ? 0 : kExitOutputFailed;
+  return write_output(csv_path, csv.str()) ? 0 : kExitOutputFailed;
 }
 
 // Every option of every subcommand (CLI11 writes into these).

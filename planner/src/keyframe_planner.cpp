@@ -268,18 +268,42 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   vehicle_plan = trajectory_plan(vehicle, problem.basis, std::move(solutions));
   vehicle_plan.segment_times = std::move(segment_times);
   vehicle_plan.obstacle_search = std::move(search);
-  check_vehicle(problem, index, vehicle, vehicle_plan);
+  check_vehicle(problem, index, vehicle, vehicle_plan, plan.phases);
   return status;
 }
 
+namespace {
+
+// Adds the wall-clock time of its scope to `total` (a PhaseTimes field).
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
 void KeyframePlanner::check_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
-                                    VehiclePlan& vehicle_plan) const {
-  if (vehicle.has_inequalities())
-    vehicle_plan.constraint_violation =
-        dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
-  if (!problem.obstacles.empty()) vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
-  if (options_.feasibility)
+                                    VehiclePlan& vehicle_plan, PhaseTimes& phases) const {
+  {
+    PhaseTimer timer(phases.clearance_s);
+    if (vehicle.has_inequalities())
+      vehicle_plan.constraint_violation =
+          dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
+    if (!problem.obstacles.empty()) vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
+  }
+  if (options_.feasibility) {
+    PhaseTimer timer(phases.feasibility_s);
     vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
+  }
 }
 
 namespace {
@@ -382,7 +406,7 @@ PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<
       return PlanStatus::kSolverFailed;
     }
     vehicle_plan.obstacle_search.reset();  // the team's search replaced this vehicle's own
-    check_vehicle(problem, q, planned[q], vehicle_plan);
+    check_vehicle(problem, q, planned[q], vehicle_plan, plan.phases);
     if (planned[q].safety.any())
       vehicle_plan.safety = SafetyReport{check_safety(vehicle_plan, planned[q].safety), std::nullopt, false};
   }
@@ -484,11 +508,15 @@ std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vecto
     checked.push_back(plan.vehicles[q].clearance.has_value());
     models.push_back(vehicle_model(planned[q]));
   }
-  if (plan.team) {
-    fit_team_to_limits(plan.vehicles, models);
-  } else {
-    for (size_t q = 0; q < planned.size(); ++q) fit_to_limits(plan.vehicles[q], models[q]);
+  {
+    PhaseTimer timer(plan.phases.feasibility_s);
+    if (plan.team) {
+      fit_team_to_limits(plan.vehicles, models);
+    } else {
+      for (size_t q = 0; q < planned.size(); ++q) fit_to_limits(plan.vehicles[q], models[q]);
+    }
   }
+  PhaseTimer timer(plan.phases.clearance_s);
   std::string collision;
   for (size_t q = 0; q < planned.size(); ++q) {
     VehiclePlan& vehicle_plan = plan.vehicles[q];
@@ -506,7 +534,10 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
   Plan plan;
   plan.basis = problem.basis;
-  plan.errors = validate(problem);
+  {
+    PhaseTimer timer(plan.phases.validation_s);
+    plan.errors = validate(problem);
+  }
   if (!plan.errors.empty()) {
     plan.status = PlanStatus::kInvalid;
     plan.message = std::to_string(plan.errors.size()) + " validation error(s)";
@@ -558,6 +589,7 @@ Plan KeyframePlanner::plan(const Problem& problem) {
     plan.yaw_cost += vehicle_plan.yaw_cost;
   }
   if (plan.team) {
+    PhaseTimer timer(plan.phases.clearance_s);
     plan.team->pairs = check_separations(problem, plan.vehicles);
     for (size_t q = 0; q < plan.vehicles.size(); ++q)
       plan.team->weighted_cost += problem.vehicles[q].weight * plan.vehicles[q].cost;
@@ -565,6 +597,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
       if (pair.collision && collision.empty()) collision = separation_reason(pair);
   }
   plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  plan.phases.solve_s =
+      plan.solve_time_s - plan.phases.validation_s - plan.phases.feasibility_s - plan.phases.clearance_s;
   conclude(problem, collision, std::count(unsafe.begin(), unsafe.end(), 1) > 0, searched, plan);
   return plan;
 }

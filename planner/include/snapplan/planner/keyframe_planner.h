@@ -49,9 +49,10 @@ class KeyframePlanner {
   // failure message go to `plan`.
   PlanStatus plan_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
                           VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan);
-  // The checks of a trajectory: inequalities densely, FCL clearance, feasibility.
-  void check_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
-                     VehiclePlan& vehicle_plan) const;
+  // The checks of a trajectory: inequalities densely, FCL clearance, feasibility (their
+  // times added to `phases`).
+  void check_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle, VehiclePlan& vehicle_plan,
+                     PhaseTimes& phases) const;
   // §7.3 on vehicles planned on their own (plan.vehicles): when some pair breaks its rule,
   // the team as one mixed-integer problem (collision_avoidance.h), its trajectories and
   // checks replacing theirs. Sets plan.team; the search's status.

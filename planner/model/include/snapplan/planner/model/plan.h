@@ -216,6 +216,17 @@ struct SolveStatistics {
   void add(const SolveStatistics& part);
 };
 
+// Where a plan's wall-clock time went, s. `solve_s` is the rest of solve_time_s: building and
+// solving the QPs, segment-time optimisation, the collision searches, the §6.3.3 safety
+// checks. Kept in memory for benchmarks (the runner, `snapplan plan`'s summary); files keep
+// only solve_time_s.
+struct PhaseTimes {
+  double validation_s = 0.0;
+  double solve_s = 0.0;
+  double feasibility_s = 0.0;  // the feasibility reports, and fitting to the limits
+  double clearance_s = 0.0;    // the dense checks: inequalities, FCL clearance and pair separations
+};
+
 struct Plan {
   PlanStatus status = PlanStatus::kNotRun;
   std::string message = "the planner was not run";
@@ -225,6 +236,7 @@ struct Plan {
   double cost = 0.0;  // Σ over vehicles
   double yaw_cost = 0.0;
   double solve_time_s = 0.0;  // validation, construction, solve and mapping back
+  PhaseTimes phases;
   SolveStatistics statistics;
   std::optional<TeamReport> team;  // with two or more vehicles planned as a team
 
