@@ -61,7 +61,7 @@ add_test(NAME layout.includes_run_one_way COMMAND /usr/bin/python3 ${PROJECT_SOU
 # No function over 80 lines without a reason written next to it (scripts/check-function-length.py).
 add_test(NAME layout.functions_within_80_lines
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-function-length.py planner solvers server idl
-                 client geometry
+                 client geometry benchmarks/runner
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The service, with a real snapplan-server process (loopback-only DDS). Its cases share one

@@ -26,6 +26,28 @@ namespace snapplan::planner {
 
 namespace {
 
+// Adds the wall-clock time of its scope to `total` (a PhaseTimes field).
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// f() with its wall-clock time added to `total`: a constructed object timed where it is declared.
+template <typename F>
+auto timed(double& total, F f) {
+  PhaseTimer timer(total);
+  return f();
+}
+
 std::string overflow_message(const Vehicle& vehicle, int axis) {
   return "vehicle \"" + vehicle.id + "\", axis " + axis_name(axis) +
          ": coefficients overflowed when mapped back to real units";
@@ -39,7 +61,7 @@ constexpr size_t kCachedSolutions = 64;
 bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, const Basis& basis,
                       const NondimensionalFrame& frame, solvers::EqualityQpSolver& solver,
                       std::vector<KeyframePlanner::CachedSolution>* cache,
-                      std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics,
+                      std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics, double& build_s,
                       std::string& message) {
   const auto& keyframes = vehicle.keyframes;
   const int k = basis.minimized_derivative(axes.front());
@@ -67,7 +89,8 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
     statistics.reused_solutions += count;
     return true;
   }
-  const MinSnapProblem problem(legendre, frame.durations, keys.front().pattern);
+  const MinSnapProblem problem =
+      timed(build_s, [&] { return MinSnapProblem(legendre, frame.durations, keys.front().pattern); });
   Eigen::MatrixXd values(problem.constraint_count(), count);
   for (int a = 0; a < count; ++a) values.col(a) = problem.constraint_values(keys[a].values);
   const Eigen::MatrixXd linear_costs = Eigen::MatrixXd::Zero(problem.variable_count(), count);
@@ -121,6 +144,7 @@ struct JointSolution {
   std::string message;  // set when the status is a failure
   std::optional<ObstacleSearch> search;
   SolveStatistics statistics;
+  double build_s = 0.0;  // constructing the joint QP
 };
 
 // x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h), or with
@@ -135,7 +159,8 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
   std::string& message = out.message;
   std::optional<ObstacleSearch>& search = out.search;
   const Basis& basis = problem.basis;
-  const JointPositionQp joint(vehicle, index, basis, frame);
+  const JointPositionQp joint =
+      timed(out.build_s, [&] { return JointPositionQp(vehicle, index, basis, frame); });
   auto map_back = [&](const Eigen::VectorXd& primal, std::vector<AxisCoefficients>& axes) {
     for (int a = 0; a < 3; ++a)
       if (!frame.map_back(*LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
@@ -250,7 +275,7 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
         group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
     if (!solve_axis_group(vehicle, group, problem.basis, frame, solver,
                           options_.reuse_solutions ? &cache_ : nullptr, solutions, plan.statistics,
-                          plan.message))
+                          plan.phases.build_s, plan.message))
       return PlanStatus::kSolverFailed;
   }
   std::optional<ObstacleSearch> search;
@@ -258,6 +283,7 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   if (joint) {
     JointSolution solved = solve_position_jointly(problem, vehicle, index, frame, options_, solutions);
     plan.statistics.add(solved.statistics);
+    plan.phases.build_s += solved.build_s;
     if (!solved.message.empty()) plan.message = std::move(solved.message);
     search = std::move(solved.search);
     status = solved.status;
@@ -271,25 +297,6 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   check_vehicle(problem, index, vehicle, vehicle_plan, plan.phases);
   return status;
 }
-
-namespace {
-
-// Adds the wall-clock time of its scope to `total` (a PhaseTimes field).
-class PhaseTimer {
- public:
-  explicit PhaseTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~PhaseTimer() {
-    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-  PhaseTimer(const PhaseTimer&) = delete;
-  PhaseTimer& operator=(const PhaseTimer&) = delete;
-
- private:
-  double& total_;
-  std::chrono::steady_clock::time_point start_;
-};
-
-}  // namespace
 
 void KeyframePlanner::check_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
                                     VehiclePlan& vehicle_plan, PhaseTimes& phases) const {
@@ -362,12 +369,15 @@ PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<
   frames.reserve(count);
   joints.reserve(count);
   std::vector<SearchVehicle> members;
-  for (size_t q = 0; q < count; ++q) {
-    frames.emplace_back(planned[q].keyframes);
-    frames.back().share_position_scale();
-    joints.emplace_back(planned[q], q, problem.basis, frames.back());
-    members.push_back(
-        {&planned[q], q, &joints.back(), frames.back().cost_factor(0, problem.basis.minimize_derivative)});
+  {
+    PhaseTimer build_timer(plan.phases.build_s);
+    for (size_t q = 0; q < count; ++q) {
+      frames.emplace_back(planned[q].keyframes);
+      frames.back().share_position_scale();
+      joints.emplace_back(planned[q], q, problem.basis, frames.back());
+      members.push_back(
+          {&planned[q], q, &joints.back(), frames.back().cost_factor(0, problem.basis.minimize_derivative)});
+    }
   }
   std::vector<size_t> indices(count);
   for (size_t q = 0; q < count; ++q) indices[q] = q;
@@ -597,8 +607,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
       if (pair.collision && collision.empty()) collision = separation_reason(pair);
   }
   plan.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  plan.phases.solve_s =
-      plan.solve_time_s - plan.phases.validation_s - plan.phases.feasibility_s - plan.phases.clearance_s;
+  plan.phases.solve_s = plan.solve_time_s - plan.phases.validation_s - plan.phases.build_s -
+                        plan.phases.feasibility_s - plan.phases.clearance_s;
   conclude(problem, collision, std::count(unsafe.begin(), unsafe.end(), 1) > 0, searched, plan);
   return plan;
 }

@@ -47,7 +47,7 @@ class ThesisSuite(unittest.TestCase):
         for thesis_number in ["(208)", "(270)", "(300)", "(324)", "(420)", "(3.5e+04)", "(3.6)", "(60)"]:
             self.assertIn(thesis_number, table)
         header = next(line for line in table.splitlines() if line.startswith("case"))
-        for column in ["n_b", "T1 ms", "T_opt ms", "QP it", "nodes", "gap", "peak MB", "solve/feas/clear ms"]:
+        for column in ["n_b", "T1 ms", "T_opt ms", "QP it", "nodes", "gap", "peak MB", "valid/build/solve/feas/check ms"]:
             self.assertIn(column, header)
 
     def test_a_run_reports_what_the_planner_reports(self):
@@ -60,7 +60,7 @@ class ThesisSuite(unittest.TestCase):
             run = case["runs"][0]
             expected = plan["team"]["weighted_cost"] if "team" in plan else plan["cost"]
             self.assertAlmostEqual(run["cost"], expected, delta=1e-9 * abs(expected), msg=case["name"])
-            phases = run["validation_s"] + run["solve_s"] + run["feasibility_s"] + run["clearance_s"]
+            phases = run["validation_s"] + run["build_s"] + run["solve_s"] + run["feasibility_s"] + run["clearance_s"]
             self.assertAlmostEqual(phases, run["total_s"], delta=1e-9)
             self.assertGreater(run["peak_rss_kb"], 1000)
             if "t1_s" in run:

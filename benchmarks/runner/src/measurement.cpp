@@ -170,11 +170,12 @@ RunRecord run_once(const BenchCase& bench_case, const MeasureOptions& options) {
 void summarise(CaseResult& result) {
   if (result.runs.empty()) return;
   result.status = result.runs.front().status;
-  std::vector<double> totals, validation, solve, feasibility, clearance;
+  std::vector<double> totals, validation, build, solve, feasibility, clearance;
   for (const RunRecord& run : result.runs) {
     if (run.status != result.status) result.status = "mixed";
     totals.push_back(run.total_s);
     validation.push_back(run.validation_s);
+    build.push_back(run.build_s);
     solve.push_back(run.solve_s);
     feasibility.push_back(run.feasibility_s);
     clearance.push_back(run.clearance_s);
@@ -183,6 +184,7 @@ void summarise(CaseResult& result) {
   if (!has_trajectory(result.runs.front().status)) result.error = result.runs.front().message;
   result.total_s = Spread::of(totals);
   result.median_validation_s = Spread::of(validation).median;
+  result.median_build_s = Spread::of(build).median;
   result.median_solve_s = Spread::of(solve).median;
   result.median_feasibility_s = Spread::of(feasibility).median;
   result.median_clearance_s = Spread::of(clearance).median;
@@ -221,6 +223,7 @@ RunRecord record_of(const Plan& plan, const planner::Problem& problem) {
   record.message = plan.message;
   record.total_s = plan.solve_time_s;
   record.validation_s = plan.phases.validation_s;
+  record.build_s = plan.phases.build_s;
   record.solve_s = plan.phases.solve_s;
   record.feasibility_s = plan.phases.feasibility_s;
   record.clearance_s = plan.phases.clearance_s;

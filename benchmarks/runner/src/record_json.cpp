@@ -27,8 +27,9 @@ auto optional_fields(Record& r) {
 
 template <typename Record>
 auto time_fields(Record& r) {
-  return std::array<std::pair<const char*, decltype(&r.total_s)>, 5>{{{"total_s", &r.total_s},
+  return std::array<std::pair<const char*, decltype(&r.total_s)>, 6>{{{"total_s", &r.total_s},
                                                                       {"validation_s", &r.validation_s},
+                                                                      {"build_s", &r.build_s},
                                                                       {"solve_s", &r.solve_s},
                                                                       {"feasibility_s", &r.feasibility_s},
                                                                       {"clearance_s", &r.clearance_s}}};

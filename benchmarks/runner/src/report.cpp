@@ -81,8 +81,9 @@ std::vector<std::string> table_row(const CaseResult& c) {
           field([](const RunRecord& x) { return number(x.cost, "%.6g"); }),
           c.runs.empty() ? "" : spread_ms(c.total_s),
           c.runs.empty() ? ""
-                         : number(c.median_solve_s * 1e3) + "/" + number(c.median_feasibility_s * 1e3) + "/" +
-                               number(c.median_clearance_s * 1e3),
+                         : number(c.median_validation_s * 1e3) + "/" + number(c.median_build_s * 1e3) + "/" +
+                               number(c.median_solve_s * 1e3) + "/" + number(c.median_feasibility_s * 1e3) +
+                               "/" + number(c.median_clearance_s * 1e3),
           field([](const RunRecord& x) { return std::to_string(x.qp_iterations); }),
           field([](const RunRecord& x) { return x.nodes ? std::to_string(*x.nodes) : ""; }),
           beside(field([](const RunRecord& x) { return number(x.n_q); }), c.thesis.n_q),
@@ -116,9 +117,13 @@ json case_json(const CaseResult& c) {
   json out = {
       {"name", c.name},     {"figure", c.figure}, {"family", c.family}, {"size", c.size},
       {"source", c.source}, {"status", c.status}, {"error", c.error},   {"thesis", thesis_json(c.thesis)}};
-  out["summary"] = {{"total_s", spread_json(c.total_s)},   {"validation_s", c.median_validation_s},
-                    {"solve_s", c.median_solve_s},         {"feasibility_s", c.median_feasibility_s},
-                    {"clearance_s", c.median_clearance_s}, {"peak_rss_kb", c.peak_rss_kb}};
+  out["summary"] = {{"total_s", spread_json(c.total_s)},
+                    {"validation_s", c.median_validation_s},
+                    {"build_s", c.median_build_s},
+                    {"solve_s", c.median_solve_s},
+                    {"feasibility_s", c.median_feasibility_s},
+                    {"clearance_s", c.median_clearance_s},
+                    {"peak_rss_kb", c.peak_rss_kb}};
   out["runs"] = json::array();
   for (const RunRecord& run : c.runs) out["runs"].push_back(record_json(run));
   if (c.service_run)
@@ -206,10 +211,11 @@ void print_table(const SuiteReport& report, std::ostream& out) {
   out << "\n"
       << report.runs << " run(s) per case, each a one-off plan in a fresh process; times in ms as median "
       << "(min-max); (thesis) beside ours where the thesis reports a number; " << report.settings << "\n\n";
-  Table table({"case",     "figure",  "status",   "cost",         "time ms",     "solve/feas/clear ms",
-               "QP it",    "nodes",   "n_q",      "n_p",          "n_k",         "n_c",
-               "n_b",      "T1 ms",   "T_opt ms", "gap",          "feasibility", "speed m/s",
-               "tilt deg", "peak MB", "service",  "round trip ms"});
+  Table table(
+      {"case",     "figure",  "status",   "cost",         "time ms",     "valid/build/solve/feas/check ms",
+       "QP it",    "nodes",   "n_q",      "n_p",          "n_k",         "n_c",
+       "n_b",      "T1 ms",   "T_opt ms", "gap",          "feasibility", "speed m/s",
+       "tilt deg", "peak MB", "service",  "round trip ms"});
   for (const CaseResult& c : report.cases) table.add(table_row(c));
   table.print(out);
   for (const CaseResult& c : report.cases)
@@ -234,55 +240,94 @@ std::string json_text(const SuiteReport& report) {
   return out.dump(2) + "\n";
 }
 
-std::string csv_text(const SuiteReport& report) {
-  std::ostringstream out;
-  out << "name,figure,family,size,status,cost,total_ms_min,total_ms_median,total_ms_max,validation_ms,solve_"
-         "ms,"
-         "feasibility_ms,clearance_ms,qp_iterations,nodes,n_q,n_p,n_k,n_c,n_b,thesis_n_b,t1_ms,thesis_t1_ms,"
-         "t_opt_ms,thesis_t_opt_ms,gap,verdict,peak_speed,thesis_peak_speed,peak_tilt_deg,thesis_peak_tilt_"
-         "deg,"
-         "peak_rss_kb,service_status,round_trip_ms_median,error\n";
+// One case's CSV fields, in the order of csv_text's columns.
+std::vector<std::string> csv_row(const CaseResult& c) {
   auto g = [](const std::optional<double>& v) { return number(v, "%.10g"); };
   auto g_ms = [](const std::optional<double>& v) { return v ? number(*v * 1e3, "%.10g") : std::string(); };
+  const RunRecord none;
+  const RunRecord& r = c.first() ? *c.first() : none;
+  const bool runs = c.first() != nullptr;
+  std::vector<std::string> fields = {c.name,
+                                     c.figure,
+                                     c.family,
+                                     c.size ? std::to_string(c.size) : "",
+                                     c.status,
+                                     g(r.cost),
+                                     runs ? g(c.total_s.min * 1e3) : "",
+                                     runs ? g(c.total_s.median * 1e3) : "",
+                                     runs ? g(c.total_s.max * 1e3) : "",
+                                     runs ? g(c.median_validation_s * 1e3) : "",
+                                     runs ? g(c.median_build_s * 1e3) : "",
+                                     runs ? g(c.median_solve_s * 1e3) : "",
+                                     runs ? g(c.median_feasibility_s * 1e3) : "",
+                                     runs ? g(c.median_clearance_s * 1e3) : "",
+                                     runs ? std::to_string(r.qp_iterations) : "",
+                                     r.nodes ? std::to_string(*r.nodes) : "",
+                                     g(r.n_q),
+                                     g(r.n_p),
+                                     g(r.n_k),
+                                     g(r.n_c),
+                                     g(r.n_b),
+                                     g(c.thesis.n_b),
+                                     g_ms(r.t1_s),
+                                     g_ms(c.thesis.t1_s),
+                                     g_ms(r.t_opt_s),
+                                     g_ms(c.thesis.t_opt_s),
+                                     g(r.gap),
+                                     r.verdict.value_or(""),
+                                     g(r.peak_speed),
+                                     g(c.thesis.peak_speed),
+                                     g(r.peak_tilt_deg),
+                                     g(c.thesis.peak_tilt_deg),
+                                     runs ? std::to_string(c.peak_rss_kb) : "",
+                                     c.service_status,
+                                     c.service_run ? g(c.round_trip_s.median * 1e3) : "",
+                                     c.error};
+  return fields;
+}
+
+std::string csv_text(const SuiteReport& report) {
+  std::ostringstream out;
+  const char* columns[] = {"name",
+                           "figure",
+                           "family",
+                           "size",
+                           "status",
+                           "cost",
+                           "total_ms_min",
+                           "total_ms_median",
+                           "total_ms_max",
+                           "validation_ms",
+                           "build_ms",
+                           "solve_ms",
+                           "feasibility_ms",
+                           "clearance_ms",
+                           "qp_iterations",
+                           "nodes",
+                           "n_q",
+                           "n_p",
+                           "n_k",
+                           "n_c",
+                           "n_b",
+                           "thesis_n_b",
+                           "t1_ms",
+                           "thesis_t1_ms",
+                           "t_opt_ms",
+                           "thesis_t_opt_ms",
+                           "gap",
+                           "verdict",
+                           "peak_speed",
+                           "thesis_peak_speed",
+                           "peak_tilt_deg",
+                           "thesis_peak_tilt_deg",
+                           "peak_rss_kb",
+                           "service_status",
+                           "round_trip_ms_median",
+                           "error"};
+  for (size_t c = 0; c < std::size(columns); ++c) out << (c ? "," : "") << columns[c];
+  out << "\n";
   for (const CaseResult& c : report.cases) {
-    const RunRecord none;
-    const RunRecord& r = c.first() ? *c.first() : none;
-    const bool runs = c.first() != nullptr;
-    std::vector<std::string> fields = {c.name,
-                                       c.figure,
-                                       c.family,
-                                       c.size ? std::to_string(c.size) : "",
-                                       c.status,
-                                       g(r.cost),
-                                       runs ? g(c.total_s.min * 1e3) : "",
-                                       runs ? g(c.total_s.median * 1e3) : "",
-                                       runs ? g(c.total_s.max * 1e3) : "",
-                                       runs ? g(c.median_validation_s * 1e3) : "",
-                                       runs ? g(c.median_solve_s * 1e3) : "",
-                                       runs ? g(c.median_feasibility_s * 1e3) : "",
-                                       runs ? g(c.median_clearance_s * 1e3) : "",
-                                       runs ? std::to_string(r.qp_iterations) : "",
-                                       r.nodes ? std::to_string(*r.nodes) : "",
-                                       g(r.n_q),
-                                       g(r.n_p),
-                                       g(r.n_k),
-                                       g(r.n_c),
-                                       g(r.n_b),
-                                       g(c.thesis.n_b),
-                                       g_ms(r.t1_s),
-                                       g_ms(c.thesis.t1_s),
-                                       g_ms(r.t_opt_s),
-                                       g_ms(c.thesis.t_opt_s),
-                                       g(r.gap),
-                                       r.verdict.value_or(""),
-                                       g(r.peak_speed),
-                                       g(c.thesis.peak_speed),
-                                       g(r.peak_tilt_deg),
-                                       g(c.thesis.peak_tilt_deg),
-                                       runs ? std::to_string(c.peak_rss_kb) : "",
-                                       c.service_status,
-                                       c.service_run ? g(c.round_trip_s.median * 1e3) : "",
-                                       c.error};
+    const std::vector<std::string> fields = csv_row(c);
     for (size_t f = 0; f < fields.size(); ++f) out << (f ? "," : "") << csv_field(fields[f]);
     out << "\n";
   }

@@ -131,7 +131,7 @@ TEST(CsvText, QuotesFieldsWithCommasAndQuotes) {
   const std::string header = csv.substr(0, end_of_header);
   const std::string row =
       csv.substr(end_of_header + 1, csv.find('\n', end_of_header + 1) - end_of_header - 1);
-  EXPECT_EQ(fields(header), 35u);
+  EXPECT_EQ(fields(header), 36u);
   EXPECT_EQ(fields(row), fields(header)) << row;
 }
 

@@ -33,7 +33,7 @@ struct CaseResult {
   std::string error;
   std::vector<RunRecord> runs;
   Spread total_s;  // over the runs
-  double median_validation_s = 0.0, median_solve_s = 0.0, median_feasibility_s = 0.0,
+  double median_validation_s = 0.0, median_build_s = 0.0, median_solve_s = 0.0, median_feasibility_s = 0.0,
          median_clearance_s = 0.0;
   long peak_rss_kb = 0;  // the largest over the runs
 

@@ -12,7 +12,7 @@ struct RunRecord {
   std::string message;
   std::optional<double> cost;  // the objective: Σ μ_q J_q for a team, J for one vehicle
   double total_s = 0.0;        // Plan::solve_time_s
-  double validation_s = 0.0, solve_s = 0.0, feasibility_s = 0.0, clearance_s = 0.0;
+  double validation_s = 0.0, build_s = 0.0, solve_s = 0.0, feasibility_s = 0.0, clearance_s = 0.0;
   long qp_iterations = 0;
   std::optional<long> nodes;  // the collision search's, when there was one
   std::optional<double> n_q, n_p, n_k, n_c, n_b;

@@ -216,12 +216,13 @@ struct SolveStatistics {
   void add(const SolveStatistics& part);
 };
 
-// Where a plan's wall-clock time went, s. `solve_s` is the rest of solve_time_s: building and
-// solving the QPs, segment-time optimisation, the collision searches, the §6.3.3 safety
-// checks. Kept in memory for benchmarks (the runner, `snapplan plan`'s summary); files keep
-// only solve_time_s.
+// Where a plan's wall-clock time went, s. `solve_s` is the rest of solve_time_s: the KKT and
+// QP solves, segment-time optimisation (its own problems included), the collision searches
+// (their node rows included), the §6.3.3 safety checks. Kept in memory for the benchmark
+// runner (docs/benchmarks.md); files keep only solve_time_s.
 struct PhaseTimes {
   double validation_s = 0.0;
+  double build_s = 0.0;  // constructing each MinSnapProblem and JointPositionQp
   double solve_s = 0.0;
   double feasibility_s = 0.0;  // the feasibility reports, and fitting to the limits
   double clearance_s = 0.0;    // the dense checks: inequalities, FCL clearance and pair separations
