@@ -14,7 +14,7 @@ snapplan_add_benchmark(bench_segment_times bench_segment_times.cpp)
 snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
 snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
 snapplan_add_benchmark(bench_team bench_team.cpp)
-target_compile_definitions(bench_team PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+target_link_libraries(bench_team PRIVATE snapplan_bench_runner)
 # The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
 # drives a real server process).
 add_executable(bench_service bench_service.cpp)

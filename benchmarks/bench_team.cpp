@@ -1,41 +1,34 @@
-// Teams (thesis §7.3, Table 7.1): our branch and bound on the thesis's team experiments as
-// reconstructed in examples/ (Fig. 7.3, 7.5, 7.7(a), 7.7(b)) and on the single-vehicle
-// Fig. 7.2(b) scene of scenarios.h (n_p = 15, n_k = 16), each with our default formulation
+// Teams (thesis §7.3, Table 7.1): our branch and bound on the Table 7.1 rows of the thesis
+// suite (benchmarks/suites/thesis: Fig. 7.2(b), 7.5, 7.3, 7.7(a), 7.7(b)), each with our default formulation
 // (one face per interval between steps, 2 refinement times) and with the thesis's (one face
 // per step): T1, T_opt, nodes and n_b beside the CPLEX figures of Table 7.1 (a 2012 laptop).
-// Then random swaps of 2–6 Hummingbirds through a box in the middle, to show how T1 and
+// Then random swaps of 2–6 Hummingbirds past a pillar in the middle (the scaling suite's team
+// family, benchmarks/runner/include/snapplan/bench/scaling.h), to show how T1 and
 // T_opt grow with n_q. Every run is checked to have a plan (optimal, or its gap reported;
 // counter collision = 1 where the FCL check found it clipping between the steps).
-#include "scenarios.h"
+#include "snapplan/bench/scaling.h"
+#include "snapplan/bench/suite.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/keyframe_planner.h"
 
 #include <benchmark/benchmark.h>
 
-#include <cmath>
-#include <filesystem>
-#include <random>
-#include <string>
+#include <vector>
 
 namespace {
 
 using namespace snapplan::planner;
 
-struct Experiment {
-  const char* name;           // an example file, or "" for Fig. 7.2(b) from scenarios.h
-  double n_b, t1_s, t_opt_s;  // Table 7.1
-};
-constexpr Experiment kTable71[] = {{"", 208, 0.42, 35},
-                                   {"team_fig_7_5_large_beneath_small", 270, 0.62, 1230},
-                                   {"team_fig_7_3_three_through_a_gap", 300, 0.21, 553},
-                                   {"team_fig_7_7a_line_reconfiguration", 324, 0.11, 39},
-                                   {"team_fig_7_7b_heterogeneous_line", 324, 0.45, 540}};
-
-Problem experiment_problem(const Experiment& e) {
-  if (*e.name == '\0') return snapplan::scenarios::four_obstacles(16);
-  std::string name = e.name;
-  name += ".json";
-  return read_problem_file(std::filesystem::path(SNAPPLAN_EXAMPLES_DIR) / name).problem.value();
+// The Table 7.1 rows of the shipped thesis suite (benchmarks/suites/thesis): the cases with
+// the thesis's T_opt, with its numbers.
+const std::vector<snapplan::bench::BenchCase>& table_7_1() {
+  static const std::vector<snapplan::bench::BenchCase> rows = [] {
+    std::vector<snapplan::bench::BenchCase> cases;
+    for (snapplan::bench::BenchCase& c : snapplan::bench::load_suite({"thesis"}).cases)
+      if (c.thesis.t_opt_s && c.problem) cases.push_back(std::move(c));
+    return cases;
+  }();
+  return rows;
 }
 
 void report(benchmark::State& state, const Plan& plan) {
@@ -67,44 +60,26 @@ void run(benchmark::State& state, const Problem& problem) {
 }
 
 void BM_Table71(benchmark::State& state, bool per_interval) {
-  const Experiment& e = kTable71[state.range(0)];
-  Problem problem = experiment_problem(e);
+  const snapplan::bench::BenchCase& row = table_7_1().at(static_cast<size_t>(state.range(0)));
+  Problem problem = *row.problem;
   if (!per_interval) {
     problem.collision.per_interval = false;
     problem.collision.refine_points = 0;
   }
-  state.SetLabel(*e.name ? e.name : "fig_7_2b_four_obstacles");
+  state.SetLabel(row.name);
   run(state, problem);
-  state.counters["thesis_n_b"] = e.n_b;
-  state.counters["thesis_T1_ms"] = 1e3 * e.t1_s;
-  state.counters["thesis_Topt_ms"] = 1e3 * e.t_opt_s;
+  state.counters["thesis_n_b"] = row.thesis.n_b.value_or(0.0);
+  state.counters["thesis_T1_ms"] = 1e3 * row.thesis.t1_s.value_or(0.0);
+  state.counters["thesis_Topt_ms"] = 1e3 * row.thesis.t_opt_s.value_or(0.0);
 }
 void BM_Table71PerInterval(benchmark::State& state) { BM_Table71(state, true); }
 void BM_Table71PerStep(benchmark::State& state) { BM_Table71(state, false); }
 
 // n_q Hummingbirds on a 2 m circle (seeded jitter) fly to the opposite point in 6 s, past a
 // 0.4 m box at the centre: every pair conflicts.
-Problem random_swap(int vehicles, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
-  std::vector<std::array<double, 3>> starts, goals;
-  for (int q = 0; q < vehicles; ++q) {
-    const double angle = 2 * M_PI * q / vehicles + jitter(rng);
-    starts.push_back({2 * std::cos(angle), 2 * std::sin(angle), 1.5 + jitter(rng)});
-    goals.push_back({-2 * std::cos(angle), -2 * std::sin(angle), 1.5 + jitter(rng)});
-  }
-  Problem problem =
-      snapplan::scenarios::team(std::vector<std::string>(vehicles, "hummingbird"), starts, goals, 6.0);
-  problem.basis.coefficients = 9;
-  problem.collision.steps_per_segment = 9;
-  problem.collision.overlap = false;  // a face per interval keeps the box out between steps
-  problem.obstacles.push_back(
-      {"box", snapplan::geometry::ConvexPolytope::from_box({{-0.2, -0.2, 0.0}, {0.2, 0.2, 3.0}}), {}, {}});
-  return problem;
-}
-
 void BM_RandomSwaps(benchmark::State& state) {
-  run(state, random_swap(static_cast<int>(state.range(0)), 11));
+  run(state, read_problem_text(snapplan::bench::team_swap_text(static_cast<int>(state.range(0)), 11))
+                 .problem.value());
 }
 
 }  // namespace
