@@ -182,7 +182,7 @@ class Scaling(unittest.TestCase):
             svg = pathlib.Path(folder) / "growth.svg"
             run = bench("--suite", "scaling", "--max-size", 10, "--runs", 1, "--svg", svg)
             self.assertEqual(run.returncode, 0, run.stderr)
-            self.assertIn("growth of the median solve time", run.stdout)
+            self.assertIn("growth of the median build + solve time", run.stdout)
             for family in ["chain", "corridor", "boxes", "team"]:
                 self.assertIn('data-family="%s"' % family, svg.read_text())
                 self.assertTrue(any(line.startswith(family + " ") for line in run.stdout.split("growth")[1].splitlines()),

@@ -155,8 +155,8 @@ std::map<std::string, std::vector<std::pair<double, double>>> growth_points(
     const std::vector<CaseResult>& cases) {
   std::map<std::string, std::vector<std::pair<double, double>>> points;
   for (const CaseResult& c : cases)
-    if (!c.family.empty() && c.status == "optimal" && c.size > 0 && c.median_solve_s > 0.0)
-      points[c.family].push_back({static_cast<double>(c.size), c.median_solve_s});
+    if (!c.family.empty() && c.status == "optimal" && c.size > 0 && c.median_build_s + c.median_solve_s > 0.0)
+      points[c.family].push_back({static_cast<double>(c.size), c.median_build_s + c.median_solve_s});
   return points;
 }
 
@@ -350,7 +350,7 @@ std::vector<GrowthFit> fit_growth(const std::vector<CaseResult>& cases) {
 
 void print_growth(const std::vector<GrowthFit>& fits, std::ostream& out) {
   if (fits.empty()) return;
-  out << "\ngrowth of the median solve time (least squares on logarithms):\n";
+  out << "\ngrowth of the median build + solve time (least squares on logarithms):\n";
   Table table(
       {"family", "sizes", "exponent", "between the two largest", "largest", "ms per unit at largest"});
   for (const GrowthFit& fit : fits)
@@ -391,6 +391,8 @@ std::string growth_svg(const std::vector<CaseResult>& cases, const std::vector<G
         << py(std::pow(10, e)) + 4 << "\" text-anchor=\"end\">1e" << e << " s</text>\n";
   svg << "<text x=\"" << (left + width - right) / 2 << "\" y=\"" << height - 10
       << "\" text-anchor=\"middle\">size (segments, boxes or vehicles)</text>\n";
+  svg << "<text transform=\"translate(14," << (top + height - bottom) / 2
+      << ") rotate(-90)\" text-anchor=\"middle\">median build + solve time</text>\n";
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
   int index = 0;
   for (const auto& [family, family_points] : points) {

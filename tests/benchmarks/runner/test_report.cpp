@@ -18,7 +18,7 @@ CaseResult optimal_case(const std::string& name, long nodes, double cost, double
   run.cost = cost;
   run.nodes = nodes;
   run.qp_iterations = 10 * nodes;
-  run.total_s = run.solve_s = seconds;
+  run.total_s = run.solve_s = seconds;  // no build time: the fit sees `seconds`
   c.runs.push_back(run);
   c.total_s = Spread::of({seconds});
   c.median_solve_s = seconds;

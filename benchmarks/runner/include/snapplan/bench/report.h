@@ -22,7 +22,8 @@ void print_table(const SuiteReport& report, std::ostream& out);
 std::string json_text(const SuiteReport& report);
 std::string csv_text(const SuiteReport& report);
 
-// The fitted growth of a scaling family: median solve time ∝ size^exponent, by least
+// The fitted growth of a scaling family: the median time to build and solve (the phases
+// that grow with the problem; validation and the reports apart) ∝ size^exponent, by least
 // squares on logarithms over the sizes solved to optimality (a run stopped by a limit
 // measures the limit); fixed costs flatten it at small sizes, so the exponent between the
 // two largest sizes is given too, with the time per unit (segment, box, vehicle) at the largest.
@@ -36,7 +37,7 @@ struct GrowthFit {
 };
 std::vector<GrowthFit> fit_growth(const std::vector<CaseResult>& cases);
 void print_growth(const std::vector<GrowthFit>& fits, std::ostream& out);
-// Log-log plot of median solve time against size, one line per family.
+// Log-log plot of the median build + solve time against size, one line per family.
 std::string growth_svg(const std::vector<CaseResult>& cases, const std::vector<GrowthFit>& fits);
 
 struct CompareOptions {
