@@ -13,6 +13,8 @@ snapplan_add_benchmark(bench_qp bench_qp.cpp)
 snapplan_add_benchmark(bench_segment_times bench_segment_times.cpp)
 snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
 snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
+snapplan_add_benchmark(bench_continuous bench_continuous.cpp)
+target_link_libraries(bench_continuous PRIVATE snapplan_bench_runner)
 snapplan_add_benchmark(bench_team bench_team.cpp)
 target_link_libraries(bench_team PRIVATE snapplan_bench_runner)
 # The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
@@ -34,6 +36,7 @@ add_test(NAME benchmark.qp.smallest
 add_test(NAME benchmark.segment_times.smallest
          COMMAND bench_segment_times --benchmark_filter=/5$|/10$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.flatness.smallest COMMAND bench_flatness --benchmark_filter=Only|AndFlatness|/2$ --benchmark_min_time=0.001)
+add_test(NAME benchmark.continuous.smallest COMMAND bench_continuous --benchmark_filter=/0$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.team.smallest COMMAND bench_team --benchmark_filter=PerInterval/3$|RandomSwaps/2$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.obstacles.smallest COMMAND bench_obstacles --benchmark_filter=/24$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.service.smallest COMMAND bench_service 5)

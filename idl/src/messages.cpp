@@ -113,11 +113,29 @@ planner::SafetyThresholds safety_of(const snapplan_msg_Safety& s) {
           .snap = number(s.snap)};
 }
 
-snapplan_msg_Corridor corridor_message(const planner::Corridor& c) {
-  return {.segment = c.segment, .half_width = c.half_width, .samples = c.samples};
+// Guarantee travels as its enum value (0 continuous, 1 samples); anything else is an error
+// at `path`, and the default stands.
+planner::Guarantee guarantee_of(int32_t value, const std::string& path,
+                                std::vector<ValidationError>& errors) {
+  if (value == static_cast<int32_t>(planner::Guarantee::kSamples)) return planner::Guarantee::kSamples;
+  if (value != static_cast<int32_t>(planner::Guarantee::kContinuous))
+    errors.push_back(
+        {path + ".guarantee", "must be 0 (continuous) or 1 (samples), got " + std::to_string(value)});
+  return planner::Guarantee::kContinuous;
 }
-planner::Corridor corridor_of(const snapplan_msg_Corridor& c) {
-  return {.segment = c.segment, .half_width = c.half_width, .samples = c.samples};
+
+snapplan_msg_Corridor corridor_message(const planner::Corridor& c) {
+  return {.segment = c.segment,
+          .half_width = c.half_width,
+          .samples = c.samples,
+          .guarantee = static_cast<int32_t>(c.guarantee)};
+}
+planner::Corridor corridor_of(const snapplan_msg_Corridor& c, const std::string& path,
+                              std::vector<ValidationError>& errors) {
+  return {.segment = c.segment,
+          .half_width = c.half_width,
+          .samples = c.samples,
+          .guarantee = guarantee_of(c.guarantee, path, errors)};
 }
 
 // The optional scalar vehicle parameters, member for member.
@@ -199,6 +217,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
       snapplan_msg_Polytope& to = out.polytopes._buffer[q];
       to.segment = polytope.segment;
       to.samples = polytope.samples;
+      to.guarantee = static_cast<int32_t>(polytope.guarantee);
       fill_half_spaces(polytope.normals, polytope.offsets, to.normals, to.offsets);
     }
     allocate(out.bounds, vehicle.bounds.size());
@@ -207,6 +226,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
       snapplan_msg_DerivativeBound& to = out.bounds._buffer[b];
       to.derivative = bound.derivative;
       to.samples = bound.samples;
+      to.guarantee = static_cast<int32_t>(bound.guarantee);
       for (int a = 0; a < 3; ++a) to.min[a] = number(bound.min[a]), to.max[a] = number(bound.max[a]);
       allocate(to.segments, bound.segments.size());
       for (size_t s = 0; s < bound.segments.size(); ++s) to.segments._buffer[s] = bound.segments[s];
@@ -263,12 +283,13 @@ planner::Vehicle read_vehicle(const snapplan_msg_Vehicle& in, const std::string&
     vehicle.keyframes.push_back(keyframe);
   }
   for (uint32_t c = 0; c < in.corridors._length; ++c)
-    vehicle.corridors.push_back(corridor_of(in.corridors._buffer[c]));
+    vehicle.corridors.push_back(corridor_of(in.corridors._buffer[c], at(path + ".corridors", c), errors));
   for (uint32_t q = 0; q < in.polytopes._length; ++q) {
     const snapplan_msg_Polytope& from = in.polytopes._buffer[q];
     planner::PolytopeCorridor polytope;
     polytope.segment = from.segment;
     polytope.samples = from.samples;
+    polytope.guarantee = guarantee_of(from.guarantee, at(path + ".polytopes", q), errors);
     if (read_half_spaces(from.normals, from.offsets, at(path + ".polytopes", q), polytope.normals,
                          polytope.offsets, errors))
       vehicle.polytopes.push_back(std::move(polytope));
@@ -278,6 +299,7 @@ planner::Vehicle read_vehicle(const snapplan_msg_Vehicle& in, const std::string&
     planner::DerivativeBound bound;
     bound.derivative = from.derivative;
     bound.samples = from.samples;
+    bound.guarantee = guarantee_of(from.guarantee, at(path + ".bounds", b), errors);
     for (int a = 0; a < 3; ++a) bound.min[a] = number(from.min[a]), bound.max[a] = number(from.max[a]);
     bound.segments.assign(from.segments._buffer, from.segments._buffer + from.segments._length);
     vehicle.bounds.push_back(std::move(bound));

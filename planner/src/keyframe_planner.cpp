@@ -144,8 +144,53 @@ struct JointSolution {
   std::string message;  // set when the status is a failure
   std::optional<ObstacleSearch> search;
   SolveStatistics statistics;
-  double build_s = 0.0;  // constructing the joint QP
+  double build_s = 0.0;                           // constructing the joint QP
+  std::optional<ContinuousGuarantee> continuous;  // with continuous families
 };
+
+// The statistics, the continuous guarantee and the status of a vehicle's inequality QP
+// solved with refinement (solve_refined); `joint` is its last QP. False, with out's status and
+// message, when it gives no trajectory.
+bool accept_refined(const Vehicle& vehicle, const PlanOptions& options, const RefinedSolve& refined,
+                    const JointPositionQp& joint, JointSolution& out, Eigen::VectorXd& primal) {
+  SolveStatistics& statistics = out.statistics;
+  const solvers::QpResult& result = refined.result;
+  const bool use_ipopt = joint.uses_ipopt(options.backend);
+  out.build_s += refined.build_s;
+  statistics.qp_iterations += static_cast<int>(refined.iterations);
+  statistics.qp_solver = use_ipopt ? QpSolverKind::kIpopt : QpSolverKind::kActiveSet;
+  statistics.variables += 3 * joint.block();
+  statistics.constraints += static_cast<int>(joint.qp().equality_values.size());
+  statistics.inequalities += static_cast<int>(joint.qp().inequality_values.size());
+  statistics.active_constraints += static_cast<int>(result.active_set.size());
+  statistics.kkt_residual =
+      std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
+  if (!joint.interval_rows().empty()) {
+    ContinuousGuarantee& continuous = out.continuous.emplace();
+    continuous.rounds = refined.rounds;
+    continuous.intervals = static_cast<int>(joint.interval_rows().size());
+    if (result.optimal()) continuous.certified_excess = joint.certified_excess(result.primal).value_or(0.0);
+  }
+  if (result.status == solvers::QpStatus::kInfeasible) {
+    out.message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
+    out.message += result.infeasible_constraint >= 0
+                       ? "the conflict was proved at " + joint.description(result.infeasible_constraint)
+                       : std::string("the keyframe conditions themselves conflict");
+    if (use_ipopt) out.message += " (Ipopt: local infeasibility, no single culprit)";
+    if (out.continuous)
+      out.message += "; with the continuous guarantee after " + std::to_string(out.continuous->rounds) +
+                     " refinement(s) (guarantee \"samples\" enforces only sample times)";
+    out.status = PlanStatus::kInfeasible;
+    return false;
+  }
+  if (!result.optimal()) {
+    out.message = "vehicle \"" + vehicle.id + "\": " + result.brief();
+    out.status = PlanStatus::kSolverFailed;
+    return false;
+  }
+  primal = result.primal;
+  return true;
+}
 
 // x, y and z of a vehicle with inequalities, as one QP (joint_position_qp.h), or with
 // obstacles as our branch and bound over it (collision_avoidance.h). `solutions` holds yaw
@@ -159,8 +204,13 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
   std::string& message = out.message;
   std::optional<ObstacleSearch>& search = out.search;
   const Basis& basis = problem.basis;
-  const JointPositionQp joint =
-      timed(out.build_s, [&] { return JointPositionQp(vehicle, index, basis, frame); });
+  std::optional<RefinedSolve> refined;
+  if (problem.obstacles.empty())
+    refined = solve_refined(vehicle, index, basis, frame, options.backend,
+                            {options.continuous_tolerance, options.continuous_rounds});
+  JointPositionQp joint =
+      refined ? std::move(refined->qp)
+              : timed(out.build_s, [&] { return JointPositionQp(vehicle, index, basis, frame); });
   auto map_back = [&](const Eigen::VectorXd& primal, std::vector<AxisCoefficients>& axes) {
     for (int a = 0; a < 3; ++a)
       if (!frame.map_back(*LegendreBasis::get(basis.coefficients, basis.minimize_derivative),
@@ -169,7 +219,7 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
     return -1;
   };
   Eigen::VectorXd primal;
-  if (!problem.obstacles.empty()) {
+  if (!refined) {
     const SearchVehicle member{&vehicle, index, &joint, frame.cost_factor(0, basis.minimize_derivative)};
     CollisionIncumbent stream;
     if (options.on_incumbent)
@@ -189,32 +239,11 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
       return out;
     }
     primal = std::move(outcome.primals.front());
-  } else {
-    const bool use_ipopt = joint.uses_ipopt(options.backend);
-    const solvers::QpResult result = joint.solve(options.backend);
-    statistics.qp_solver = use_ipopt ? QpSolverKind::kIpopt : QpSolverKind::kActiveSet;
-    statistics.variables += 3 * joint.block();
-    statistics.constraints += static_cast<int>(joint.qp().equality_values.size());
-    statistics.inequalities += static_cast<int>(joint.qp().inequality_values.size());
-    statistics.active_constraints += static_cast<int>(result.active_set.size());
-    statistics.qp_iterations += result.iterations;
-    statistics.kkt_residual =
-        std::max({statistics.kkt_residual, result.stationarity_residual, result.primal_residual});
-    if (result.status == solvers::QpStatus::kInfeasible) {
-      message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
-      message += result.infeasible_constraint >= 0
-                     ? "the conflict was proved at " + joint.description(result.infeasible_constraint)
-                     : std::string("the keyframe conditions themselves conflict");
-      if (use_ipopt) message += " (Ipopt: local infeasibility, no single culprit)";
-      out.status = PlanStatus::kInfeasible;
-      return out;
-    }
-    if (!result.optimal()) {
-      message = "vehicle \"" + vehicle.id + "\": " + result.brief();
-      out.status = PlanStatus::kSolverFailed;
-      return out;
-    }
-    primal = result.primal;
+    // The search keeps the continuous rows as built (one interval per segment): sound, not refined.
+    if (const auto excess = joint.certified_excess(primal))
+      out.continuous = ContinuousGuarantee{0, static_cast<int>(joint.interval_rows().size()), *excess};
+  } else if (!accept_refined(vehicle, options, *refined, joint, out, primal)) {
+    return out;
   }
   if (const int axis = map_back(primal, solutions); axis >= 0) {
     message = overflow_message(vehicle, axis);
@@ -246,6 +275,7 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     const Vehicle timed = initial_timing(given, problem.time);
     SegmentTimeOptions time_options = segment_time_options(problem.time);
     time_options.backend = options_.backend;
+    time_options.refinement = {options_.continuous_tolerance, options_.continuous_rounds};
     SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
     if (!outcome.ok()) {
       plan.message = outcome.message;
@@ -279,11 +309,13 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
       return PlanStatus::kSolverFailed;
   }
   std::optional<ObstacleSearch> search;
+  std::optional<ContinuousGuarantee> continuous;
   PlanStatus status = PlanStatus::kOptimal;
   if (joint) {
     JointSolution solved = solve_position_jointly(problem, vehicle, index, frame, options_, solutions);
     plan.statistics.add(solved.statistics);
     plan.phases.build_s += solved.build_s;
+    continuous = std::move(solved.continuous);
     if (!solved.message.empty()) plan.message = std::move(solved.message);
     search = std::move(solved.search);
     status = solved.status;
@@ -294,6 +326,7 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
   vehicle_plan = trajectory_plan(vehicle, problem.basis, std::move(solutions));
   vehicle_plan.segment_times = std::move(segment_times);
   vehicle_plan.obstacle_search = std::move(search);
+  vehicle_plan.continuous = std::move(continuous);
   check_vehicle(problem, index, vehicle, vehicle_plan, plan.phases);
   return status;
 }

@@ -15,11 +15,12 @@
 namespace snapplan::planner {
 
 SegmentCostFunction::SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis,
-                                         QpBackend backend)
+                                         QpBackend backend, RefinementOptions refinement)
     : vehicle_(vehicle),
       index_(index),
       basis_(basis),
       backend_(backend),
+      refinement_(refinement),
       solver_({.ordering = solvers::KktOrdering::kBanded}) {}
 
 DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durations) {
@@ -40,8 +41,12 @@ DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durati
   };
   if (vehicle_.has_inequalities()) {
     frame.share_position_scale();
-    const JointPositionQp joint(moved, index_, basis_, frame);
-    const solvers::QpResult solved = joint.solve(backend_, active_set_);
+    // Refined as the planner refines (solve_refined): f is the cost the plan will have.
+    const RefinedSolve refined = solve_refined(moved, index_, basis_, frame, backend_, refinement_,
+                                               refined_before_ ? std::vector<int>{} : active_set_);
+    const JointPositionQp& joint = refined.qp;
+    const solvers::QpResult& solved = refined.result;
+    refined_before_ = refined.rounds > 0;
     if (solved.status == solvers::QpStatus::kInfeasible)
       return fail(PlanStatus::kInfeasible, "the constraints cannot all hold at these segment times");
     if (!solved.optimal()) return fail(PlanStatus::kSolverFailed, solved.brief());
@@ -482,7 +487,7 @@ SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, 
   const auto& keyframes = vehicle.keyframes;
   const bool free_end = options.time_penalty > 0.0 && !keyframes.back().time_fixed;
   const TimeGroups groups(keyframes, free_end, options.minimum_duration_fraction);
-  SegmentCostFunction f(vehicle, index, basis, options.backend);
+  SegmentCostFunction f(vehicle, index, basis, options.backend, options.refinement);
   const Optimizer optimizer(f, groups, options);
 
   SegmentTimeOutcome outcome;

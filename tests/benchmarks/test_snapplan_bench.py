@@ -7,7 +7,6 @@ server at all).
 Run by CTest: test_snapplan_bench.py BENCH SERVER CLI SOURCE_DIR
 """
 import json
-import os
 import pathlib
 import signal
 import subprocess
@@ -19,8 +18,9 @@ import unittest
 BENCH, SERVER, CLI, SOURCE = sys.argv[1:5]
 SOURCE = pathlib.Path(SOURCE).resolve()
 THESIS = SOURCE / "benchmarks" / "suites" / "thesis"
-# Domains 220-231: the service tests use 1-219, so concurrent CTest runs never meet.
-DOMAIN = 220 + os.getpid() % 12
+# Domain 232, the last: the service tests use 1-219 and bench_service 220-231, so tests that
+# CTest runs at the same time never meet (and no server of theirs answers here).
+DOMAIN = 232
 
 
 def bench(*args, timeout=300):

@@ -102,14 +102,16 @@ planner::Problem every_field_problem() {
     }
     vehicle.keyframes.push_back(keyframe);
   }
-  vehicle.corridors = {{.segment = 1, .half_width = 0.35, .samples = 7}};
+  vehicle.corridors = {
+      {.segment = 1, .half_width = 0.35, .samples = 7, .guarantee = planner::Guarantee::kSamples}};
   vehicle.polytopes = {
-      {.segment = 0, .normals = {{0, 0, 1}, {0, 0, -1}}, .offsets = {5.0, 5.0}, .samples = 9}};
+      {.segment = 0, .normals = {{0, 0, 1}, {0, 0, -1}}, .offsets = {5.0, 5.0}, .samples = 9}};  // continuous
   vehicle.bounds = {{.derivative = 2,
                      .min = {std::nullopt, -30.0, std::nullopt},
                      .max = {40.0, std::nullopt, 50.0},
                      .segments = {1},
-                     .samples = 11}};
+                     .samples = 11,
+                     .guarantee = planner::Guarantee::kSamples}};
   vehicle.weight = 3.5;
   problem.vehicles.push_back(vehicle);
   // A second vehicle, 100 m away in y, so that the team's rule has a pair to name.
@@ -187,6 +189,7 @@ void expect_same_problem(const planner::Problem& a, const planner::Problem& b) {
       EXPECT_EQ(p.corridors[c].segment, q.corridors[c].segment);
       EXPECT_EQ(p.corridors[c].half_width, q.corridors[c].half_width);
       EXPECT_EQ(p.corridors[c].samples, q.corridors[c].samples);
+      EXPECT_EQ(p.corridors[c].guarantee, q.corridors[c].guarantee);
     }
     ASSERT_EQ(p.polytopes.size(), q.polytopes.size());
     for (size_t c = 0; c < p.polytopes.size(); ++c) {
@@ -194,6 +197,7 @@ void expect_same_problem(const planner::Problem& a, const planner::Problem& b) {
       EXPECT_EQ(p.polytopes[c].normals, q.polytopes[c].normals);
       EXPECT_EQ(p.polytopes[c].offsets, q.polytopes[c].offsets);
       EXPECT_EQ(p.polytopes[c].samples, q.polytopes[c].samples);
+      EXPECT_EQ(p.polytopes[c].guarantee, q.polytopes[c].guarantee);
     }
     ASSERT_EQ(p.bounds.size(), q.bounds.size());
     for (size_t c = 0; c < p.bounds.size(); ++c) {
@@ -201,6 +205,7 @@ void expect_same_problem(const planner::Problem& a, const planner::Problem& b) {
       EXPECT_EQ(p.bounds[c].min, q.bounds[c].min);
       EXPECT_EQ(p.bounds[c].max, q.bounds[c].max);
       EXPECT_EQ(p.bounds[c].segments, q.bounds[c].segments);
+      EXPECT_EQ(p.bounds[c].guarantee, q.bounds[c].guarantee);
       EXPECT_EQ(p.bounds[c].samples, q.bounds[c].samples);
     }
   }
@@ -318,8 +323,9 @@ TEST(Messages, EveryPlanFieldTheReplyCarriesSurvives) {
   expect_same_trajectories(plan, *back, "reply");
 }
 
-// A newer client's enumerated value, a ragged polytope and a semantic error (a keyframe
-// time going backwards) are each named with the path a problem file would get.
+// A newer client's enumerated value, a ragged polytope, a semantic error (a keyframe time
+// going backwards) and an unknown guarantee are each named with the path a problem file
+// would get.
 TEST(Messages, BadRequestsAreNamedWithFilePaths) {
   const planner::ProblemReadResult read =
       planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
@@ -348,6 +354,15 @@ TEST(Messages, BadRequestsAreNamedWithFilePaths) {
     bool named = false;
     for (const auto& e : result.errors) named |= e.path == "vehicles[0].keyframes[1].t";
     EXPECT_TRUE(named) << planner::to_string(result.errors.front());
+  }
+  {  // a guarantee that is neither continuous (0) nor samples (1)
+    const planner::ProblemReadResult hoops =
+        planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json");
+    ASSERT_TRUE(hoops.problem);
+    Request request(&snapplan_msg_PlanRequest_desc);
+    fill_request(*hoops.problem, *request);
+    request->vehicles._buffer[0].corridors._buffer[2].guarantee = 5;
+    EXPECT_EQ(first_path(read_request(*request)), "vehicles[0].corridors[2].guarantee");
   }
 }
 

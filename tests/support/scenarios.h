@@ -3,6 +3,7 @@
 // as a test): each says where it comes from in the thesis.
 #include "snapplan/planner/model/problem.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <string>
@@ -55,6 +56,26 @@ inline Problem team(const std::vector<std::string>& models, const std::vector<st
     problem.vehicles.push_back(std::move(one.vehicles[0]));
   }
   return problem;
+}
+
+// The axis-aligned box around a segment's keyframes, `margin` beyond them on every side, as
+// the polytope {p : A p ≤ b} the position must stay in on that segment.
+inline planner::PolytopeCorridor box_around_segment(const std::vector<Keyframe>& keyframes, int segment,
+                                                    double margin, planner::Guarantee guarantee) {
+  planner::PolytopeCorridor box;
+  box.segment = segment;
+  box.guarantee = guarantee;
+  for (int a = 0; a < 3; ++a) {
+    const double from = *keyframes[segment].fixed[a][0], to = *keyframes[segment + 1].fixed[a][0];
+    std::array<double, 3> normal{};
+    normal[a] = 1.0;
+    box.normals.push_back(normal);
+    box.offsets.push_back(std::max(from, to) + margin);
+    normal[a] = -1.0;
+    box.normals.push_back(normal);
+    box.offsets.push_back(-(std::min(from, to) - margin));
+  }
+  return box;
 }
 
 // Thesis §6.3.2, flying through a thrown hoop: from rest at (0, 0, 1), reach

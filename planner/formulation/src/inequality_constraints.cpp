@@ -47,7 +47,8 @@ std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t in
             0,
             {},
             0.0,
-            corridor.samples};
+            corridor.samples,
+            corridor.guarantee};
         for (int b = 0; b < 3; ++b) p.weights[b] = sign * projector(a, b);
         p.bound = corridor.half_width + sign * projector.row(a).dot(start);
         result.push_back(p);
@@ -58,7 +59,7 @@ std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t in
     for (size_t r = 0; r < polytope.normals.size(); ++r)
       result.push_back({ConstraintKind::kPolytope, path + ".polytopes[" + std::to_string(q) + "]",
                         "face " + std::to_string(r), polytope.segment, 0, polytope.normals[r],
-                        polytope.offsets[r], polytope.samples});
+                        polytope.offsets[r], polytope.samples, polytope.guarantee});
   }
   for (size_t i = 0; i < vehicle.bounds.size(); ++i) {
     const DerivativeBound& bound = vehicle.bounds[i];
@@ -78,7 +79,8 @@ std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t in
               bound.derivative,
               {},
               upper ? *limit : -*limit,
-              bound.samples};
+              bound.samples,
+              bound.guarantee};
           p.weights[a] = upper ? 1.0 : -1.0;
           result.push_back(p);
         }

@@ -1,13 +1,28 @@
 #include "snapplan/planner/formulation/joint_position_qp.h"
 
 #include "snapplan/planner/formulation/inequality_constraints.h"
+#include "snapplan/planner/polynomial/bernstein.h"
 
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <map>
 #include <sstream>
 
 namespace snapplan::planner {
 
+namespace {
+
+// The breakpoints of family f: its list, or the whole segment.
+std::vector<double> breakpoints_of(const ConstraintIntervals& intervals, size_t family) {
+  if (family < intervals.size() && intervals[family].size() >= 2) return intervals[family];
+  return {0.0, 1.0};
+}
+
+}  // namespace
+
 JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Basis& basis,
-                                 const NondimensionalFrame& frame)
+                                 const NondimensionalFrame& frame, const ConstraintIntervals& intervals)
     : legendre_(LegendreBasis::get(basis.coefficients, basis.minimize_derivative)), frame_(frame) {
   const auto& keyframes = vehicle.keyframes;
   for (const Keyframe& keyframe : keyframes) knots_.push_back(keyframe.time);
@@ -33,18 +48,44 @@ JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Bas
     equalities += axis.constraint_count();
   }
   std::vector<double> values;
-  for (const PointConstraint& family : point_constraints(vehicle, index)) {
+  auto add_row = [&](const Row& row, int segment, int derivative, std::string description) {
+    const int number = static_cast<int>(values.size());
+    for (const auto& [column, value] : row.entries) inequality_entries.emplace_back(number, column, value);
+    descriptions_.push_back(std::move(description));
+    rows_.push_back({segment, derivative});
+    values.push_back(row.bound);
+  };
+  const std::vector<PointConstraint> families = point_constraints(vehicle, index);
+  intervals_.assign(families.size(), {});
+  for (size_t f = 0; f < families.size(); ++f) {
+    const PointConstraint& family = families[f];
     const int w = family.segment;
-    for (double t : constraint_sample_times(keyframes[w].time, keyframes[w + 1].time, family.samples)) {
-      const int row = static_cast<int>(values.size());
-      const Row sample = point_row(w, t, family.derivative, family.weights, family.bound);
-      for (const auto& [column, value] : sample.entries) inequality_entries.emplace_back(row, column, value);
-      const double bound = sample.bound;
+    const double t0 = keyframes[w].time, t1 = keyframes[w + 1].time;
+    if (family.guarantee == Guarantee::kSamples) {
+      int sample = 0;
+      for (double t : constraint_sample_times(t0, t1, family.samples)) {
+        row_keys_.emplace_back(static_cast<int>(f), sample++, -1.0, 0);
+        std::ostringstream description;
+        description << family.source << " (" << family.side << ") at t = " << t << " s";
+        add_row(point_row(w, t, family.derivative, family.weights, family.bound), w, family.derivative,
+                description.str());
+      }
+      continue;
+    }
+    intervals_[f] = breakpoints_of(intervals, f);
+    for (size_t i = 0; i + 1 < intervals_[f].size(); ++i) {
+      const double u0 = intervals_[f][i], u1 = intervals_[f][i + 1];
+      const std::vector<Row> control =
+          control_point_rows(w, u0, u1, family.derivative, family.weights, family.bound);
+      interval_rows_.push_back({static_cast<int>(f), w, u0, u1, static_cast<int>(values.size()),
+                                static_cast<int>(control.size())});
       std::ostringstream description;
-      description << family.source << " (" << family.side << ") at t = " << t << " s";
-      descriptions_.push_back(description.str());
-      rows_.push_back({w, family.derivative});
-      values.push_back(bound);
+      description << family.source << " (" << family.side << ") on t in [" << t0 + u0 * (t1 - t0) << ", "
+                  << t0 + u1 * (t1 - t0) << "] s";
+      for (size_t k = 0; k < control.size(); ++k) {
+        row_keys_.emplace_back(static_cast<int>(f), u0, u1, static_cast<int>(k));
+        add_row(control[k], w, family.derivative, description.str());
+      }
     }
   }
   qp_.hessian.resize(3 * block_, 3 * block_);
@@ -75,6 +116,95 @@ JointPositionQp::Row JointPositionQp::point_row(int segment, double time, int de
     if (derivative == 0) row.bound -= weights[a] * scaling.shift;
   }
   return row;
+}
+
+std::vector<JointPositionQp::Row> JointPositionQp::control_point_rows(int segment, double u0, double u1,
+                                                                      int derivative,
+                                                                      const std::array<double, 3>& weights,
+                                                                      double bound) const {
+  const int n = legendre_->coefficients();
+  const int degree = n - 1 - derivative;
+  if (degree < 0) return {};  // the quantity is identically zero: nothing to bound
+  const std::vector<double>& nodes = interpolation_nodes(degree);
+  const Eigen::MatrixXd& to_bernstein = values_to_bernstein(degree);
+  const double t0 = knots_[segment], span = knots_[segment + 1] - knots_[segment];
+  // Dense over the segment's 3 n columns: the point rows leave out zero basis values.
+  Eigen::MatrixXd values(degree + 1, 3 * n);
+  double shifted_bound = bound;
+  for (int j = 0; j <= degree; ++j) {
+    const Row row = point_row(segment, t0 + span * (u0 + (u1 - u0) * nodes[j]), derivative, weights, bound);
+    values.row(j).setZero();
+    for (const auto& [column, value] : row.entries) {
+      const int axis = column / block_, local = column % block_ - segment * n;
+      values(j, axis * n + local) += value;
+    }
+    shifted_bound = row.bound;  // the same at every node: the shift is constant
+  }
+  const Eigen::MatrixXd control = to_bernstein * values;
+  std::vector<Row> rows(degree + 1);
+  for (int k = 0; k <= degree; ++k) {
+    rows[k].bound = shifted_bound;
+    for (int c = 0; c < 3 * n; ++c)
+      if (control(k, c) != 0.0)
+        rows[k].entries.emplace_back((c / n) * block_ + segment * n + c % n, control(k, c));
+  }
+  return rows;
+}
+
+bool JointPositionQp::refine(const Eigen::VectorXd& primal, double tolerance,
+                             ConstraintIntervals& intervals) const {
+  const Eigen::VectorXd excess = qp_.inequality_matrix * primal - qp_.inequality_values;
+  intervals = intervals_;
+  std::vector<std::vector<double>> middles(intervals_.size());
+  for (const IntervalRows& rows : interval_rows_) {
+    const Eigen::VectorXd control = excess.segment(rows.first, rows.count);
+    const double scale = 1.0 + qp_.inequality_values.segment(rows.first, rows.count).cwiseAbs().maxCoeff();
+    if (control.maxCoeff() < -1e-9 * scale) continue;  // the hull does not bind here
+    // A binding interior control point k whose curve, at its Greville point k/N, is more
+    // than `tolerance` below the bound: the hull, not the constraint, holds the plan there.
+    // (End control points are the curve's own values: binding there is the constraint.)
+    const BernsteinPolynomial curve(control);
+    const int degree = curve.degree();
+    for (int k = 1; k < degree; ++k)
+      if (control[k] >= -1e-9 * scale && curve(static_cast<double>(k) / degree) < -tolerance) {
+        middles[rows.family].push_back(0.5 * (rows.u0 + rows.u1));
+        break;
+      }
+  }
+  bool split = false;
+  for (size_t f = 0; f < intervals.size(); ++f) {
+    if (middles[f].empty()) continue;
+    split = true;
+    intervals[f].insert(intervals[f].end(), middles[f].begin(), middles[f].end());
+    std::sort(intervals[f].begin(), intervals[f].end());
+  }
+  return split;
+}
+
+std::vector<int> JointPositionQp::carried_rows(const JointPositionQp& earlier,
+                                               const std::vector<int>& active) const {
+  std::map<std::tuple<int, double, double, int>, int> index;
+  for (size_t r = 0; r < row_keys_.size(); ++r) index.emplace(row_keys_[r], static_cast<int>(r));
+  std::vector<int> carried;
+  for (int row : active)
+    if (const auto found = index.find(earlier.row_keys_.at(row)); found != index.end())
+      carried.push_back(found->second);
+  return carried;
+}
+
+void JointPositionQp::split_all(ConstraintIntervals& intervals) const {
+  intervals = intervals_;
+  for (const IntervalRows& rows : interval_rows_) intervals[rows.family].push_back(0.5 * (rows.u0 + rows.u1));
+  for (std::vector<double>& breakpoints : intervals) std::sort(breakpoints.begin(), breakpoints.end());
+}
+
+std::optional<double> JointPositionQp::certified_excess(const Eigen::VectorXd& primal) const {
+  if (interval_rows_.empty()) return std::nullopt;
+  const Eigen::VectorXd excess = qp_.inequality_matrix * primal - qp_.inequality_values;
+  double worst = -std::numeric_limits<double>::infinity();
+  for (const IntervalRows& rows : interval_rows_)
+    worst = std::max(worst, excess.segment(rows.first, rows.count).maxCoeff());
+  return worst;
 }
 
 JointPositionQp::PositionRow JointPositionQp::position_row(int segment, double time) const {
@@ -148,6 +278,48 @@ Eigen::VectorXd JointPositionQp::duration_gradient(const solvers::QpResult& opti
       gradient[row.segment] += multiplier * it.value() * x[col] * power / durations[row.segment];
     }
   return gradient;
+}
+
+RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& basis,
+                           const NondimensionalFrame& frame, QpBackend backend,
+                           const RefinementOptions& options, const std::vector<int>& active_set_guess) {
+  const auto start = std::chrono::steady_clock::now();
+  RefinedSolve solved{JointPositionQp(vehicle, index, basis, frame), {}, 0, 0, 0.0};
+  solved.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // Every round has the same Hessian and equalities: our dense solver keeps their set-up and
+  // takes each round's rows anew (solve_with), warm-started from the rows carried over.
+  const bool dense = !solved.qp.uses_ipopt(backend);
+  solvers::DualActiveSetQp solver;
+  if (dense) {
+    solvers::DenseQp base = solved.qp.qp().dense();
+    base.inequality_matrix.resize(0, base.variables());
+    base.inequality_values.resize(0);
+    solver.solve(base);
+  }
+  auto solve = [&](const std::vector<int>& guess) {
+    const solvers::SparseQp& qp = solved.qp.qp();
+    return dense ? solver.solve_with(Eigen::MatrixXd(qp.inequality_matrix), qp.inequality_values, guess)
+                 : solved.qp.solve(backend, guess);
+  };
+  solved.result = solve(active_set_guess);
+  solved.iterations = solved.result.iterations;
+  for (; solved.rounds < options.rounds && !solved.qp.interval_rows().empty(); ++solved.rounds) {
+    ConstraintIntervals next;
+    if (solved.result.status == solvers::QpStatus::kInfeasible)
+      solved.qp.split_all(next);
+    else if (!solved.result.optimal() || !solved.qp.refine(solved.result.primal, options.tolerance, next))
+      break;
+    const auto built = std::chrono::steady_clock::now();
+    JointPositionQp refined(vehicle, index, basis, frame, next);
+    solved.build_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count();
+    const std::vector<int> guess = solved.result.optimal()
+                                       ? refined.carried_rows(solved.qp, solved.result.active_set)
+                                       : std::vector<int>{};
+    solved.qp = std::move(refined);
+    solved.result = solve(guess);
+    solved.iterations += solved.result.iterations;
+  }
+  return solved;
 }
 
 }  // namespace snapplan::planner

@@ -169,6 +169,13 @@ void describe(Table& t, V& v) {
   t.optional("derivative_bound", v.derivative_bound);
 }
 
+template <class Table, Of<ContinuousGuarantee> C>
+void describe(Table& t, C& c) {
+  t.required("rounds", c.rounds);
+  t.required("intervals", c.intervals);
+  t.required("certified_excess", c.certified_excess);
+}
+
 template <class Table, Of<ValidationError> E>
 void describe(Table& t, E& e) {
   t.required("path", e.path);
@@ -199,6 +206,7 @@ void describe_vehicle(Table& t, V& v) {
   t.lenient("cost", v.cost);
   t.lenient("yaw_cost", v.yaw_cost);
   t.written_if(any(v.constraint_violation), "constraint_violation", v.constraint_violation);
+  t.optional("continuous", v.continuous);
   t.optional("segment_times", v.segment_times);
   t.optional("obstacle_search", v.obstacle_search);
   t.optional("clearance", v.clearance);

@@ -89,12 +89,27 @@ bool read_limits(Reader& reader, const json& value, const std::string& path,
   return ok;
 }
 
-// "corridors": [{segment, half_width, samples}…] (§6.2.1 tubes around the keyframe line).
+// "guarantee": "continuous" (the default) or "samples" (problem.h, Guarantee).
+void read_guarantee(Reader& reader, const json& object, const std::string& where, Guarantee& guarantee) {
+  if (!object.contains("guarantee")) return;
+  const std::string path = member_path(where, "guarantee");
+  const auto name = reader.string(object["guarantee"], path);
+  if (!name) return;
+  if (*name == to_string(Guarantee::kContinuous))
+    guarantee = Guarantee::kContinuous;
+  else if (*name == to_string(Guarantee::kSamples))
+    guarantee = Guarantee::kSamples;
+  else
+    reader.error(path, "must be \"continuous\" or \"samples\", got \"" + *name + "\"");
+}
+
+// "corridors": [{segment, half_width, samples, guarantee}…] (§6.2.1 tubes around the keyframe line).
 void read_corridors(Reader& reader, const json& list, const std::string& path, Vehicle& vehicle) {
   for (size_t c = 0; c < list.size(); ++c) {
     const std::string where = index_path(path, c);
-    if (!reader.object(list[c], where, {"segment", "half_width", "samples"})) continue;
+    if (!reader.object(list[c], where, {"segment", "half_width", "samples", "guarantee"})) continue;
     Corridor corridor;
+    read_guarantee(reader, list[c], where, corridor.guarantee);
     if (auto segment = optional_integer(reader, list[c], where, "segment", std::nullopt))
       corridor.segment = *segment;
     if (auto samples = optional_integer(reader, list[c], where, "samples", kDefaultSamples))
@@ -107,12 +122,13 @@ void read_corridors(Reader& reader, const json& list, const std::string& path, V
   }
 }
 
-// "polytopes": [{segment, A, b, samples}…], {p : A p ≤ b} on a segment.
+// "polytopes": [{segment, A, b, samples, guarantee}…], {p : A p ≤ b} on a segment.
 void read_polytope_corridors(Reader& reader, const json& list, const std::string& path, Vehicle& vehicle) {
   for (size_t q = 0; q < list.size(); ++q) {
     const std::string where = index_path(path, q);
-    if (!reader.object(list[q], where, {"segment", "A", "b", "samples"})) continue;
+    if (!reader.object(list[q], where, {"segment", "A", "b", "samples", "guarantee"})) continue;
     PolytopeCorridor polytope;
+    read_guarantee(reader, list[q], where, polytope.guarantee);
     if (auto segment = optional_integer(reader, list[q], where, "segment", std::nullopt))
       polytope.segment = *segment;
     if (auto samples = optional_integer(reader, list[q], where, "samples", kDefaultSamples))
@@ -142,12 +158,14 @@ void read_polytope_corridors(Reader& reader, const json& list, const std::string
   }
 }
 
-// "bounds": [{derivative, min, max, segments, samples}…].
+// "bounds": [{derivative, min, max, segments, samples, guarantee}…].
 void read_bounds(Reader& reader, const json& list, const std::string& path, Vehicle& vehicle) {
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string where = index_path(path, i);
-    if (!reader.object(list[i], where, {"derivative", "min", "max", "segments", "samples"})) continue;
+    if (!reader.object(list[i], where, {"derivative", "min", "max", "segments", "samples", "guarantee"}))
+      continue;
     DerivativeBound bound;
+    read_guarantee(reader, list[i], where, bound.guarantee);
     if (!list[i].contains("derivative")) {
       reader.error(member_path(where, "derivative"), "required field is missing");
     } else if (auto name = reader.string(list[i]["derivative"], member_path(where, "derivative"))) {

@@ -21,6 +21,10 @@ const char* axis_name(int axis) {
   return kNames[axis];
 }
 
+std::string_view to_string(Guarantee guarantee) {
+  return guarantee == Guarantee::kContinuous ? "continuous" : "samples";
+}
+
 const char* to_string(SegmentTimeMethod method) {
   switch (method) {
     case SegmentTimeMethod::kFiniteDifference:

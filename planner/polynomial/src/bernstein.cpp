@@ -24,8 +24,8 @@ double binomial(int n, int k) {
   return k < 0 || k > n ? 0.0 : table[n][k];
 }
 
-// Coefficients on [0, ½] and [½, 1] (de Casteljau at ½).
-void split(const Eigen::VectorXd& b, Eigen::VectorXd& left, Eigen::VectorXd& right) {
+// Coefficients on [0, u] and [u, 1] (de Casteljau at u).
+void split(const Eigen::VectorXd& b, Eigen::VectorXd& left, Eigen::VectorXd& right, double u = 0.5) {
   const int n = static_cast<int>(b.size()) - 1;
   Eigen::VectorXd work = b;
   left.resize(n + 1);
@@ -33,11 +33,13 @@ void split(const Eigen::VectorXd& b, Eigen::VectorXd& left, Eigen::VectorXd& rig
   left[0] = work[0];
   right[n] = work[n];
   for (int level = 1; level <= n; ++level) {
-    for (int k = 0; k <= n - level; ++k) work[k] = 0.5 * (work[k] + work[k + 1]);
+    for (int k = 0; k <= n - level; ++k) work[k] = (1.0 - u) * work[k] + u * work[k + 1];
     left[level] = work[0];
     right[n - level] = work[n - level];
   }
 }
+
+constexpr int kLargestInterpolationDegree = 31;
 
 // Column p: the degree-(n−1) Bernstein coefficients of L_p(2u − 1), which in degree p are
 // (−1)^{p+j} C(p, j), raised by degree elevation. One table per n, built once.
@@ -94,6 +96,45 @@ BernsteinPolynomial BernsteinPolynomial::elevated(int target) const {
     b[k] /= binomial(target, k);
   }
   return BernsteinPolynomial(std::move(b));
+}
+
+BernsteinPolynomial BernsteinPolynomial::restricted(double u0, double u1) const {
+  if (!(0.0 <= u0 && u0 < u1 && u1 <= 1.0)) throw std::invalid_argument("restricted needs 0 <= u0 < u1 <= 1");
+  Eigen::VectorXd left, right, unused;
+  split(coefficients_, left, unused, u1);  // [0, u1]
+  split(left, unused, right, u0 / u1);     // [u0, u1]
+  return BernsteinPolynomial(std::move(right));
+}
+
+const std::vector<double>& interpolation_nodes(int degree) {
+  static const std::vector<std::vector<double>> nodes = [] {
+    std::vector<std::vector<double>> all(kLargestInterpolationDegree + 1);
+    all[0] = {0.5};
+    for (int n = 1; n <= kLargestInterpolationDegree; ++n)
+      for (int j = 0; j <= n; ++j) all[n].push_back(0.5 * (1.0 - std::cos(M_PI * j / n)));
+    return all;
+  }();
+  if (degree < 0 || degree > kLargestInterpolationDegree)
+    throw std::invalid_argument("interpolation degree above 31");
+  return nodes[degree];
+}
+
+const Eigen::MatrixXd& values_to_bernstein(int degree) {
+  static const std::vector<Eigen::MatrixXd> maps = [] {
+    std::vector<Eigen::MatrixXd> all(kLargestInterpolationDegree + 1);
+    for (int n = 0; n <= kLargestInterpolationDegree; ++n) {
+      const std::vector<double>& s = interpolation_nodes(n);
+      Eigen::MatrixXd vandermonde(n + 1, n + 1);
+      for (int j = 0; j <= n; ++j)
+        for (int k = 0; k <= n; ++k)
+          vandermonde(j, k) = binomial(n, k) * std::pow(s[j], k) * std::pow(1.0 - s[j], n - k);
+      all[n] = vandermonde.fullPivLu().inverse();
+    }
+    return all;
+  }();
+  if (degree < 0 || degree > kLargestInterpolationDegree)
+    throw std::invalid_argument("interpolation degree above 31");
+  return maps[degree];
 }
 
 BernsteinPolynomial BernsteinPolynomial::operator+(const BernsteinPolynomial& other) const {

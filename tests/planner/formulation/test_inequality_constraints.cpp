@@ -126,31 +126,19 @@ TEST(Corridors, RandomProblemsAgreeWithIpopt) {
       keyframes.push_back(point(1.2 * i, position(rng), position(rng), 1 + 0.3 * position(rng)));
     Problem problem = vehicle_problem(keyframes);
     Vehicle& vehicle = problem.vehicles[0];
-    vehicle.corridors.push_back({trial % segments, width(rng), 6});
-    if (trial % 2 == 0) {  // a box around the last segment, 0.3 m beyond its keyframes
-      PolytopeCorridor box;
-      box.segment = segments - 1;
-      for (int a = 0; a < 3; ++a) {
-        const double lo =
-            std::min(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) - 0.3;
-        const double hi =
-            std::max(*keyframes[segments - 1].fixed[a][0], *keyframes[segments].fixed[a][0]) + 0.3;
-        std::array<double, 3> normal{};
-        normal[a] = 1.0;
-        box.normals.push_back(normal);
-        box.offsets.push_back(hi);
-        normal[a] = -1.0;
-        box.normals.push_back(normal);
-        box.offsets.push_back(-lo);
-      }
-      vehicle.polytopes.push_back(box);
-    }
+    // The two solvers on the same rows: at samples (continuous refinement decides its rows
+    // from each solver's own optimum; tests/planner/formulation/test_joint_position_qp.cpp checks those).
+    vehicle.corridors.push_back({trial % segments, width(rng), 6, Guarantee::kSamples});
+    if (trial % 2 == 0)  // a box around the last segment, 0.3 m beyond its keyframes
+      vehicle.polytopes.push_back(
+          scenarios::box_around_segment(keyframes, segments - 1, 0.3, Guarantee::kSamples));
     const Plan free_plan = plan_keyframes(problem);
     ASSERT_TRUE(free_plan.ok());
     double peak = 0.0;
     for (double t = 0.0; t <= keyframes.back().time; t += 0.01)
       peak = std::max(peak, std::abs(free_plan.vehicles[0].axes[0].evaluate(t, 1)));
     DerivativeBound bound;
+    bound.guarantee = Guarantee::kSamples;
     bound.max[0] = 0.8 * peak;
     bound.min[0] = -0.8 * peak;
     vehicle.bounds.push_back(bound);
@@ -189,6 +177,10 @@ TEST(Corridors, OptimalCostIsInvariantUnderRotation) {
       PolytopeCorridor slab;  // below the chords y = 0.05 x and y = 1 − 0.05 x, above y = −0.05
       slab.segment = w;
       slab.samples = 8;
+      // At the samples: each continuous refinement is rotation invariant too, but the roof
+      // the two chords make at the middle keyframe forces a stop there that refinement only
+      // approaches, so refined costs differ by where it stopped.
+      slab.guarantee = Guarantee::kSamples;
       const auto n = rotate(w == 0 ? -0.05 : 0.05, 1.0);
       slab.normals.push_back({n[0], n[1], 0.0});
       slab.offsets.push_back(w == 0 ? 0.0 : 1.0);

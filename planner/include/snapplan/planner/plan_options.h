@@ -28,6 +28,11 @@ struct PlanOptions {
   QpBackend backend = QpBackend::kAuto;
   // Times per segment at which the inequalities are re-checked after the solve.
   int check_points_per_segment = 400;
+  // Continuous-time inequalities (Guarantee::kContinuous): sub-intervals are split while
+  // the control-point hull binds with the constraint more than `continuous_tolerance` (its SI
+  // units: m, m/s, …) below its bound there, at most `continuous_rounds` times.
+  double continuous_tolerance = 1e-4;
+  int continuous_rounds = 8;
   // Keep nondimensional solutions (equality-only axes) and map them to later problems that
   // reduce to the same nondimensional problem instead of solving again — the thesis's
   // spatial scaling (§6.2.2): e.g. every rest-to-rest move of one duration pattern, any

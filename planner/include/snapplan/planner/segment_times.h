@@ -33,6 +33,7 @@
 //  - kNlopt — NLopt's SLSQP (solvers/slsqp.h) on T scaled to order one, with the group sums as equality
 //  constraints and
 //    T ≥ T_min as bounds, exact gradient; the best point it evaluated is the result.
+#include "snapplan/planner/formulation/joint_position_qp.h"
 #include "snapplan/planner/formulation/qp_backend.h"
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/model/problem.h"
@@ -54,12 +55,13 @@ struct DurationGradient {
 };
 
 // f(T) of one vehicle of a valid problem: solves its position QP at given durations
-// (directly, or with its inequalities as one QP warm-started from the last active set) and
-// returns cost and gradient. Keeps the solvers' analyses between calls.
+// (directly, or with its inequalities as one QP warm-started from the last active set and
+// its continuous families refined as the planner refines them, solve_refined) and returns
+// cost and gradient. Keeps the solvers' analyses between calls.
 class SegmentCostFunction {
  public:
   SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis,
-                      QpBackend backend = QpBackend::kAuto);
+                      QpBackend backend = QpBackend::kAuto, RefinementOptions refinement = {});
   DurationGradient evaluate(const std::vector<double>& durations);
   int solves() const { return solves_; }
 
@@ -68,8 +70,10 @@ class SegmentCostFunction {
   size_t index_;
   Basis basis_;
   QpBackend backend_;
+  RefinementOptions refinement_;
   solvers::EqualityQpSolver solver_;
-  std::vector<int> active_set_;
+  std::vector<int> active_set_;  // of the last QP solved
+  bool refined_before_ = false;  // that QP was refined: its rows are not the first QP's
   int solves_ = 0;
 };
 
@@ -81,6 +85,7 @@ struct SegmentTimeOptions {
   double relative_tolerance = 1e-10;        // stop when the objective decreases by less, relatively
   double finite_difference_step = 1e-6;     // × the group's mean duration, for kFiniteDifference
   QpBackend backend = QpBackend::kAuto;
+  RefinementOptions refinement = {};  // of continuous inequality families (joint_position_qp.h)
   bool valid(std::string* why) const;
 };
 

@@ -4,7 +4,8 @@
 //
 //     Σ_a w_a · dᵈr_a/dtᵈ(t) ≤ bound        for t on the family's segment,          (P)
 //
-// enforced by the QP at the family's sample times and checked densely afterwards. A
+// enforced by the QP on the whole segment (Guarantee::kContinuous: control points on
+// sub-intervals) or at the family's sample times (kSamples), and checked densely afterwards. A
 // Mellinger corridor gives six such families per segment: ±(I − t tᵀ)_a · (r − r_i) ≤ d_i for
 // each world axis a, with t the unit vector from keyframe i to i+1.
 #include "snapplan/planner/model/plan.h"
@@ -28,6 +29,7 @@ struct PointConstraint {
   std::array<double, 3> weights{};
   double bound = 0.0;
   int samples = kDefaultSamples;
+  Guarantee guarantee = Guarantee::kContinuous;
 };
 
 // Every family (P) of vehicle `index` of a validated problem.

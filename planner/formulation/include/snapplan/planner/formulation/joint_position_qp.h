@@ -16,15 +16,27 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
 namespace snapplan::planner {
 
+// Where the continuous families (Guarantee::kContinuous) of a vehicle are split: for family f
+// of point_constraints(), its breakpoints 0 = u_0 < u_1 < … < u_m = 1 as fractions of its
+// segment. A family beyond the list, or with an empty list, is one interval (the segment).
+using ConstraintIntervals = std::vector<std::vector<double>>;
+
 class JointPositionQp {
  public:
-  JointPositionQp(const Vehicle& vehicle, size_t index, const Basis& basis, const NondimensionalFrame& frame);
+  // A continuous family gives, per sub-interval [u_i, u_{i+1}], one row per Bernstein
+  // control point of its constrained quantity Σ_a w_a r_a⁽ᵈ⁾ there (degree n − 1 − d): the
+  // quantity lies in their hull, so the rows hold it below its bound at every instant of
+  // the sub-interval. A sampled family gives one row per sample time.
+  JointPositionQp(const Vehicle& vehicle, size_t index, const Basis& basis, const NondimensionalFrame& frame,
+                  const ConstraintIntervals& intervals = {});
 
   // Our dense dual active-set method up to kDenseVariableLimit variables (its O(n³) set-up
   // costs ~0.7 s at 1200), warm-started from `active_set_guess`; beyond, unless forced, the
@@ -42,6 +54,35 @@ class JointPositionQp {
   };
   Row point_row(int segment, double time, int derivative, const std::array<double, 3>& weights,
                 double bound) const;
+  // The control points of Σ_a w_a r_a⁽ᵈ⁾ − bound on the sub-interval [u0, u1] of segment w
+  // (fractions of it) as rows ≤ 0: the values at the nodes of interpolation_nodes() mapped by
+  // values_to_bernstein() (bernstein.h). Each is a combination of point rows at fixed
+  // fractions of the segment, so duration_gradient's scaling law holds for them too.
+  std::vector<Row> control_point_rows(int segment, double u0, double u1, int derivative,
+                                      const std::array<double, 3>& weights, double bound) const;
+  // The rows of one continuous family on one sub-interval: [first, first + count).
+  struct IntervalRows {
+    int family = 0, segment = 0;
+    double u0 = 0.0, u1 = 1.0;
+    int first = 0, count = 0;
+  };
+  const std::vector<IntervalRows>& interval_rows() const { return interval_rows_; }
+  // Splits, at its middle, every sub-interval where the control-point hull rather than the
+  // constraint limits the plan at `primal`: an interior control point k binds (within 1e-9
+  // of the bound, relative) while the quantity at its Greville point k/N is more than
+  // `tolerance` (the constraint's SI units) below the bound. Control points approach the
+  // curve there as O(h²) in the interval's length h, so splitting converges. True when some
+  // interval was split.
+  bool refine(const Eigen::VectorXd& primal, double tolerance, ConstraintIntervals& intervals) const;
+  // The rows of `active` (indices in `earlier`, a QP of the same vehicle, frame and families)
+  // that this QP has too, as its indices: an active-set guess after refinement.
+  std::vector<int> carried_rows(const JointPositionQp& earlier, const std::vector<int>& active) const;
+  // Splits every sub-interval (the restriction was infeasible: it may be too tight anywhere).
+  void split_all(ConstraintIntervals& intervals) const;
+  // The largest control point of Σ w r⁽ᵈ⁾ − bound over the continuous rows at `primal`: a
+  // bound on the excess of those constraints anywhere (≤ 0: they hold everywhere); nullopt
+  // without continuous families.
+  std::optional<double> certified_excess(const Eigen::VectorXd& primal) const;
   // The position at real time t on segment w as a map of the QP's variables: axis a is
   // scale[a] · basis · x[first[a] .. first[a] + n) + shift[a]. A position needs only one
   // segment's coefficients, so this is n numbers where point_row's dense form has 3 n_w n.
@@ -77,8 +118,35 @@ class JointPositionQp {
   std::vector<MinSnapProblem> axes_;
   std::vector<SampleRow> rows_;
   std::vector<std::string> descriptions_;
+  std::vector<IntervalRows> interval_rows_;
+  // Per row: its family, the sub-interval [u0, u1] (a sample: its number as u0, u1 = −1) and
+  // its control point: what carried_rows matches.
+  std::vector<std::tuple<int, double, double, int>> row_keys_;
+  ConstraintIntervals intervals_;  // as built, one list per family (continuous ones filled)
   solvers::SparseQp qp_;
   int block_ = 0;
 };
+
+// How far the continuous families are refined (PlanOptions carries the caller's choice).
+struct RefinementOptions {
+  double tolerance = 1e-4;  // SI units of each constraint (m, m/s, …): see JointPositionQp::refine
+  int rounds = 8;           // at most this many re-solves
+};
+
+// A vehicle's joint QP solved, then solved again with its continuous families' sub-intervals
+// split where the hull binds loosely (JointPositionQp::refine) until none does or the rounds
+// run out; a restriction found infeasible is split everywhere and tried again (the hull, not
+// the constraints, may be what conflicts). Always from one interval per family, so the
+// result is a function of the problem alone (segment-time optimisation differentiates it).
+struct RefinedSolve {
+  JointPositionQp qp;  // the last QP solved
+  solvers::QpResult result;
+  int rounds = 0;
+  long iterations = 0;   // over every solve
+  double build_s = 0.0;  // constructing the QPs
+};
+RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& basis,
+                           const NondimensionalFrame& frame, QpBackend backend,
+                           const RefinementOptions& options, const std::vector<int>& active_set_guess = {});
 
 }  // namespace snapplan::planner

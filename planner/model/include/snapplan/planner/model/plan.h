@@ -38,6 +38,17 @@ struct ConstraintViolations {
   std::optional<double> derivative_bound;
 };
 
+// How the continuous-time inequality rows of one vehicle ended (Guarantee::kContinuous,
+// problem.h): the refinement rounds, the sub-intervals over all its continuous families, and
+// the largest control-point excess Σ w r⁽ᵈ⁾ − bound at the returned plan — an upper bound on
+// the excess anywhere on those constraints (≤ 0 up to the QP's tolerance: they hold at every
+// instant, not only at samples).
+struct ContinuousGuarantee {
+  int rounds = 0;
+  int intervals = 0;
+  double certified_excess = 0.0;
+};
+
 // What segment-time optimisation (segment_times.h) did for one vehicle. The objective is
 // the position cost plus time_penalty × Σ T (the cost alone when the penalty is zero).
 struct SegmentTimeResult {
@@ -181,6 +192,7 @@ struct VehiclePlan {
   double cost = 0.0;                      // Σ over x, y, z of ∫(d^{k_r}/dt^{k_r})², SI units
   double yaw_cost = 0.0;                  // ∫(d^{k_ψ}ψ/dt^{k_ψ})²
   ConstraintViolations constraint_violation;
+  std::optional<ContinuousGuarantee> continuous;   // with continuous inequality constraints
   std::optional<SegmentTimeResult> segment_times;  // when the problem asked for it
   VehicleParameters parameters;                    // the problem's inline vehicle parameters
   std::optional<FeasibilityReport> feasibility;    // PlanOptions::feasibility

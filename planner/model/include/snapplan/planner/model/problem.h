@@ -57,9 +57,18 @@ struct Keyframe {
   bool time_fixed = false;
 };
 
-// Inequality constraints, each enforced at `samples` points strictly inside its segment,
-// t = t_w + j/(samples+1)·T_w, j = 1..samples (§6.2.1), and checked densely after solving.
-inline constexpr int kDefaultSamples = 8;
+// How an inequality constraint holds. kContinuous (the default): at every instant of its
+// segment — the constrained quantity is a polynomial, so it lies in the hull of its
+// Bernstein control points on each sub-interval, and the QP bounds those control points
+// (joint_position_qp.h); sub-intervals are split where that hull is loose at the optimum
+// (keyframe_planner.cpp, refine_intervals). kSamples: the thesis's §6.2.1 method, at
+// `samples` points strictly inside the segment, t = t_w + j/(samples+1)·T_w, j = 1..samples;
+// between them the plan may exceed the constraint (the dense check reports by how much).
+// Enum values travel in files: they only grow at the end.
+enum class Guarantee { kContinuous, kSamples };
+std::string_view to_string(Guarantee guarantee);  // "continuous", "samples"
+
+inline constexpr int kDefaultSamples = 8;  // with Guarantee::kSamples
 inline constexpr int kMaxSamples = 1000;
 
 // Mellinger corridor (§6.2.1): ‖δ(t)‖∞ ≤ half_width, δ the perpendicular distance from the
@@ -68,6 +77,7 @@ struct Corridor {
   int segment = 0;
   double half_width = 0.0;
   int samples = kDefaultSamples;
+  Guarantee guarantee = Guarantee::kContinuous;
 };
 
 // Convex polytope {p : A p ≤ b} that the position stays in on one segment (as safe-flight-
@@ -77,6 +87,7 @@ struct PolytopeCorridor {
   std::vector<std::array<double, 3>> normals;  // rows of A
   std::vector<double> offsets;                 // b
   int samples = kDefaultSamples;
+  Guarantee guarantee = Guarantee::kContinuous;
 };
 
 // Box limits min ≤ dᵈr_a/dtᵈ ≤ max per axis on the listed segments (all when empty), for
@@ -86,6 +97,7 @@ struct DerivativeBound {
   std::array<std::optional<double>, 3> min, max;
   std::vector<int> segments;
   int samples = kDefaultSamples;
+  Guarantee guarantee = Guarantee::kContinuous;
 };
 
 // Vehicle parameters given inline (problem file "parameters"): each replaces the value of

@@ -20,6 +20,8 @@
 
 #include <Eigen/Dense>
 
+#include <vector>
+
 namespace snapplan::planner {
 
 class BernsteinPolynomial {
@@ -38,6 +40,9 @@ class BernsteinPolynomial {
   double operator()(double u) const;  // de Casteljau
 
   BernsteinPolynomial elevated(int degree) const;  // the same polynomial, higher degree
+  // The same polynomial on [u0, u1] ⊂ [0, 1], reparametrised to [0, 1] (de Casteljau at u1,
+  // then at u0/u1): the coefficients whose hull holds f on that sub-interval.
+  BernsteinPolynomial restricted(double u0, double u1) const;
   BernsteinPolynomial operator+(const BernsteinPolynomial& other) const;
   BernsteinPolynomial operator*(const BernsteinPolynomial& other) const;
   BernsteinPolynomial operator*(double scale) const;
@@ -45,6 +50,16 @@ class BernsteinPolynomial {
  private:
   Eigen::VectorXd coefficients_;
 };
+
+// Interpolation in Bernstein form, for constraint rows on sub-intervals (joint_position_qp.h):
+// a polynomial of degree N is fixed by its values f_j at the N + 1 nodes s_j of
+// interpolation_nodes(N) — Chebyshev–Lobatto points of [0, 1], ends included, so that
+// b_0 = f(0) and b_N = f(1) — and its coefficients are b = values_to_bernstein(N) · f, the
+// inverse of the Bernstein–Vandermonde matrix B_jk = C(N, k) s_jᵏ (1 − s_j)^{N−k}. At these
+// nodes the map is well conditioned for the degrees a plan has (≈ 4e3 at N = 14; tested
+// against the exact route of from_segment and restricted()). Built once per degree, N ≤ 31.
+const std::vector<double>& interpolation_nodes(int degree);
+const Eigen::MatrixXd& values_to_bernstein(int degree);
 
 struct CertifiedExtremum {
   double value = 0.0;  // f(u), attained

@@ -1,0 +1,68 @@
+// Continuous-time inequality rows (Guarantee::kContinuous) against the thesis's samples
+// (kSamples) on the corridor scenes: Fig. 6.1, the three hoops (fixed and optimised times)
+// and a 20-segment random corridor chain (the scaling suite's). Each pair runs interleaved
+// in one binary; counters: the cost, the worst excess found densely (400 points per
+// segment: 0 means none found), refinement rounds and sub-intervals.
+#include "scenarios.h"
+#include "snapplan/bench/scaling.h"
+#include "snapplan/planner/io/problem_file.h"
+#include "snapplan/planner/keyframe_planner.h"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using namespace snapplan::planner;
+
+Problem scene(int index) {
+  switch (index) {
+    case 0:
+      return snapplan::scenarios::figure_6_1();
+    case 1:
+      return snapplan::scenarios::three_hoops();
+    case 2: {
+      Problem problem = snapplan::scenarios::three_hoops();
+      problem.time.optimize = true;
+      return problem;
+    }
+    default:
+      return read_problem_text(snapplan::bench::corridor_chain_text(20, 1)).problem.value();
+  }
+}
+
+void BM_Corridors(benchmark::State& state, Guarantee guarantee) {
+  Problem problem = scene(static_cast<int>(state.range(0)));
+  for (Corridor& c : problem.vehicles[0].corridors) c.guarantee = guarantee;
+  Plan plan;
+  for (auto _ : state) {
+    plan = plan_keyframes(problem, {.feasibility = false});
+    if (!plan.ok()) {
+      state.SkipWithError(plan.message.c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(&plan);
+  }
+  const VehiclePlan& vehicle = plan.vehicles[0];
+  state.counters["cost"] = plan.cost;
+  state.counters["excess_m"] = vehicle.constraint_violation.corridor.value_or(0.0);
+  state.counters["rows"] = plan.statistics.inequalities;
+  if (vehicle.continuous) {
+    state.counters["rounds"] = vehicle.continuous->rounds;
+    state.counters["intervals"] = vehicle.continuous->intervals;
+  }
+}
+void BM_Samples(benchmark::State& state) { BM_Corridors(state, Guarantee::kSamples); }
+void BM_Continuous(benchmark::State& state) { BM_Corridors(state, Guarantee::kContinuous); }
+
+}  // namespace
+
+// Interleaved: each scene's two guarantees run one after the other.
+BENCHMARK(BM_Samples)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Continuous)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Samples)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Continuous)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Samples)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Continuous)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Samples)->Arg(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Continuous)->Arg(3)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
