@@ -160,6 +160,9 @@ std::string Plan::report() const {
         {"corridor", &v.corridor}, {"polytope", &v.polytope}, {"derivative bound", &v.derivative_bound}};
     for (const auto& [name, worst] : kinds)
       if (*worst) out << "    worst " << name << " violation (dense check): " << **worst << "\n";
+    if (const auto& c = vehicle.continuous)
+      out << "    continuous constraints: certified excess " << c->certified_excess << " (control points, "
+          << c->intervals << " sub-interval(s), " << c->rounds << " refinement round(s))\n";
     if (const auto& times = vehicle.segment_times) {
       out << "    segment times (" << to_string(times->method) << "): cost " << times->initial_cost << " -> "
           << times->cost;

@@ -139,6 +139,69 @@ void validate_inequalities(const Vehicle& vehicle, const std::string& path,
   }
 }
 
+// With Guarantee::kContinuous a constraint holds on its whole segment, its ends included:
+// a keyframe that fixes a position outside a polytope, or a derivative outside a bound, makes
+// the problem infeasible. Said here with the keyframe (the samples lie strictly inside the
+// segment, so guarantee "samples" never sees the ends). Run on constraints that passed the
+// checks above.
+void validate_continuous_ends(const Vehicle& vehicle, const std::string& path,
+                              std::vector<ValidationError>& errors) {
+  const int segments = static_cast<int>(vehicle.keyframes.size()) - 1;
+  auto fixed_vector = [&](int keyframe, int order) -> std::optional<std::array<double, 3>> {
+    std::array<double, 3> value{};
+    for (int a = 0; a < 3; ++a) {
+      const auto& fixed = vehicle.keyframes[keyframe].fixed[a][order];
+      if (!fixed) return std::nullopt;
+      value[a] = *fixed;
+    }
+    return value;
+  };
+  for (size_t q = 0; q < vehicle.polytopes.size(); ++q) {
+    const PolytopeCorridor& polytope = vehicle.polytopes[q];
+    if (polytope.guarantee != Guarantee::kContinuous || polytope.segment < 0 ||
+        polytope.segment >= segments || polytope.normals.size() != polytope.offsets.size())
+      continue;
+    for (int k : {polytope.segment, polytope.segment + 1}) {
+      const auto p = fixed_vector(k, 0);
+      if (!p) continue;
+      for (size_t r = 0; r < polytope.normals.size(); ++r) {
+        const auto& n = polytope.normals[r];
+        const double excess = n[0] * (*p)[0] + n[1] * (*p)[1] + n[2] * (*p)[2] - polytope.offsets[r];
+        if (excess > 1e-9 * (1.0 + std::abs(polytope.offsets[r]))) {
+          errors.push_back(
+              {path + ".polytopes[" + std::to_string(q) + "]",
+               "keyframe " + std::to_string(k) + " lies outside face " + std::to_string(r) + " by " +
+                   std::to_string(excess) +
+                   "; with guarantee \"continuous\" the position stays inside at every instant of "
+                   "the segment, its keyframes included"});
+          break;
+        }
+      }
+    }
+  }
+  for (size_t i = 0; i < vehicle.bounds.size(); ++i) {
+    const DerivativeBound& bound = vehicle.bounds[i];
+    if (bound.guarantee != Guarantee::kContinuous || bound.derivative < 1 || bound.derivative > 3) continue;
+    std::set<int> keyframes;
+    for (int w = 0; w < segments; ++w)
+      if (bound.segments.empty() || std::count(bound.segments.begin(), bound.segments.end(), w) > 0)
+        keyframes.insert(w), keyframes.insert(w + 1);
+    for (int k : keyframes)
+      for (int a = 0; a < 3; ++a) {
+        const auto& fixed = vehicle.keyframes[k].fixed[a][bound.derivative];
+        if (!fixed) continue;
+        const bool above = bound.max[a] && *fixed > *bound.max[a],
+                   below = bound.min[a] && *fixed < *bound.min[a];
+        if (above || below)
+          errors.push_back({path + ".bounds[" + std::to_string(i) + "]",
+                            "keyframe " + std::to_string(k) + " fixes " + derivative_name(bound.derivative) +
+                                " " + axis_name(a) + " = " + std::to_string(*fixed) +
+                                ", outside the bound; with " +
+                                "guarantee \"continuous\" the bound holds at the keyframes too"});
+      }
+  }
+}
+
 void validate_obstacles(const Problem& problem, std::vector<ValidationError>& errors) {
   std::set<std::string> ids;
   for (size_t o = 0; o < problem.obstacles.size(); ++o) {
@@ -477,7 +540,9 @@ std::vector<ValidationError> validate(const Problem& problem) {
       times_ok = validate_total_time(v, vehicle, problem.time, errors);
     if (!basis_ok || !times_ok) continue;
     validate_uniqueness(v, vehicle.keyframes, problem.basis, errors);
+    const size_t before = errors.size();
     validate_inequalities(vehicle, path, errors);
+    if (errors.size() == before) validate_continuous_ends(vehicle, path, errors);
     if (!problem.obstacles.empty()) validate_against_obstacles(problem, v, path, errors);
     validate_determinacy(path, vehicle.keyframes, problem.basis, errors);
   }

@@ -241,6 +241,9 @@ TEST(Corridors, InfeasibleProblemNamesTheConstraint) {
   problem.vehicles[0].keyframes[1].fixed[0][1] = 1.0;
   DerivativeBound bound;
   bound.max[0] = 0.5;
+  // At samples the QP proves it infeasible; continuous, validation names the keyframe first
+  // (test_validation.cpp, ContinuousConstraintsExcludingTheirOwnKeyframes).
+  bound.guarantee = Guarantee::kSamples;
   problem.vehicles[0].bounds.push_back(bound);
   const Plan plan = plan_keyframes(problem);
   EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << plan.report();

@@ -48,5 +48,34 @@ TEST(ProblemValidation, ReportsEveryErrorNotJustTheFirst) {
   }
 }
 
+// A continuous constraint holds at the segment's keyframes too: a keyframe fixed outside its
+// polytope, or fixing a velocity outside its bound, is named; with "samples" (strictly inside
+// the segment) the same problem is valid.
+TEST(ProblemValidation, ContinuousConstraintsExcludingTheirOwnKeyframes) {
+  const std::string vehicle = R"([{"id": "q", "keyframes": [
+      {"t": 0, "position": [0, 0, 1]},
+      {"t": 1, "position": [1, 0, 1], "velocity": [2.5, null, null]},
+      {"t": 2, "position": [2, 0, 1]}],
+    "polytopes": [{"segment": 1, "A": [[1, 0, 0]], "b": [1.5], "guarantee": "GUARANTEE"}],
+    "bounds": [{"derivative": "velocity", "max": [2, null, null], "segments": [0], "guarantee": "GUARANTEE"}]}])";
+  auto with_guarantee = [&](const std::string& guarantee) {
+    std::string text = vehicle;
+    for (size_t at; (at = text.find("GUARANTEE")) != std::string::npos;) text.replace(at, 9, guarantee);
+    return read_problem_text(with_vehicles(text));
+  };
+  const auto continuous = with_guarantee("continuous");
+  ASSERT_EQ(continuous.errors.size(), 2u) << to_string(continuous.errors.front());
+  EXPECT_EQ(continuous.errors[0].path, "vehicles[0].polytopes[0]");
+  EXPECT_NE(continuous.errors[0].reason.find("keyframe 2 lies outside face 0 by 0.5"), std::string::npos)
+      << continuous.errors[0].reason;
+  EXPECT_EQ(continuous.errors[1].path, "vehicles[0].bounds[0]");
+  EXPECT_NE(continuous.errors[1].reason.find("keyframe 1 fixes velocity x = 2.5"), std::string::npos)
+      << continuous.errors[1].reason;
+  EXPECT_TRUE(with_guarantee("samples").problem);
+  const auto unknown = with_guarantee("always");
+  ASSERT_FALSE(unknown.errors.empty());
+  EXPECT_EQ(unknown.errors[0].path, "vehicles[0].polytopes[0].guarantee");
+}
+
 }  // namespace
 }  // namespace snapplan::planner
