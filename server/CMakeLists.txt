@@ -8,3 +8,4 @@ snapplan_add_library(snapplan_service_policy
 add_executable(snapplan-server snapplan_server.cpp)
 target_link_libraries(snapplan-server PRIVATE snapplan_service_policy snapplan_messages CLI11::CLI11 Threads::Threads)
 snapplan_set_warnings(snapplan-server)
+target_compile_definitions(snapplan-server PRIVATE SNAPPLAN_VERSION="${PROJECT_VERSION}")

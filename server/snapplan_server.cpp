@@ -314,6 +314,7 @@ class Server {
 int main(int argc, char** argv) {
   CLI::App app{
       "snapplan-server: the snapplan planning service on DDS (loopback-only unless CYCLONEDDS_URI is set)"};
+  app.set_version_flag("--version", "snapplan-server " SNAPPLAN_VERSION);
   Options options;
   options.server_id = "server-" + std::to_string(getpid());
   app.add_option("-d,--domain", options.domain, "DDS domain id")

@@ -126,8 +126,23 @@ snapplan_add_rejection_test(unknown_model "vehicles[0].model"
                             plan ${CMAKE_CURRENT_SOURCE_DIR}/support/bad_problems/unknown_model.json -o -)
 snapplan_add_rejection_test(invalid_on_validate "vehicles[0].model"
                             validate ${CMAKE_CURRENT_SOURCE_DIR}/support/bad_problems/unknown_model.json)
-snapplan_add_rejection_test(problem_as_plan "unknown field"
+snapplan_add_rejection_test(problem_as_plan "this is a problem file"
                             sample ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
+snapplan_add_rejection_test(plan_as_problem "this is a plan file"
+                            validate ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json)
+set_tests_properties(cli.rejects.plan_as_problem PROPERTIES DEPENDS example.three_keyframes.plan)
+snapplan_add_rejection_test(missing_file "cannot read problem file" plan ${CMAKE_CURRENT_BINARY_DIR}/no_such_problem.json)
+# A bad value on the command line is CLI11's error (≥ 100), said plainly.
+add_test(NAME cli.rejects.zero_sample_rate
+         COMMAND snapplan sample ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json --rate 0)
+set_tests_properties(cli.rejects.zero_sample_rate PROPERTIES DEPENDS example.three_keyframes.plan
+                     PASS_REGULAR_EXPRESSION "--rate: must be a positive number, got 0")
+add_test(NAME cli.version COMMAND snapplan --version)
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^snapplan ${PROJECT_VERSION}")
+# "-" reads the problem from standard input.
+add_test(NAME cli.plan.stdin
+         COMMAND /bin/sh -c "$<TARGET_FILE:snapplan> plan - -o - -q < ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json")
+set_tests_properties(cli.plan.stdin PROPERTIES PASS_REGULAR_EXPRESSION "\"format\": \"snapplan.plan/1\"")
 snapplan_add_rejection_test(absurd_sample_rate "--rate"
                             sample ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json --rate 1e12 -o -)
 set_tests_properties(cli.rejects.absurd_sample_rate PROPERTIES DEPENDS example.three_keyframes.plan)

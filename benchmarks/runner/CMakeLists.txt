@@ -14,3 +14,4 @@ target_compile_definitions(snapplan_bench_runner PRIVATE SNAPPLAN_SUITES_DIR="${
 add_executable(snapplan-bench snapplan_bench.cpp)
 target_link_libraries(snapplan-bench PRIVATE snapplan_bench_runner CLI11::CLI11)
 snapplan_set_warnings(snapplan-bench)
+target_compile_definitions(snapplan-bench PRIVATE SNAPPLAN_VERSION="${PROJECT_VERSION}")

@@ -182,6 +182,7 @@ void add_options(CLI::App& app, Arguments& a) {
 int main(int argc, char** argv) {
   CLI::App app{
       "snapplan-bench: run a suite of planning problems and report times, counts and the thesis's numbers"};
+  app.set_version_flag("--version", "snapplan-bench " SNAPPLAN_VERSION);
   Arguments a;
   add_options(app, a);
   CLI11_PARSE(app, argc, argv);

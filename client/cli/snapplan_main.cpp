@@ -1,9 +1,10 @@
 // The `snapplan` command line: plan problem files offline, validate them, sample, scale and
 // fly plans, and plan through a snapplan-server (call).
 //
-// Exit codes: 0 success; 2 invalid input file; 3 no plan (infeasible constraints, a failed
-// solve, or an unsafe or colliding plan, written for diagnosis); 4 a file could not be written;
-// 5 an internal error; a bad command line gets CLI11's message and its code (≥ 100).
+// Exit codes (kExitCodes, printed by --help): 0 success; 2 invalid input (a file that is
+// missing, malformed or fails validation); 3 no plan (infeasible constraints, a failed solve,
+// or an unsafe or colliding plan, written for diagnosis); 4 a file could not be written; 5 an
+// internal error; a bad command line gets CLI11's message and its code (≥ 100).
 #include "snapplan/client/client.h"
 #include "snapplan/planner/analysis/flight_simulator.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
@@ -19,6 +20,8 @@
 
 #include <unistd.h>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <future>
 #include <iostream>
@@ -35,6 +38,47 @@ constexpr int kExitSolveFailed = 3;
 constexpr int kExitOutputFailed = 4;
 constexpr int kExitInternalError = 5;
 
+constexpr const char* kExitCodes =
+    "Exit codes: 0 success; 2 invalid input (a file missing, malformed or failing validation, or a bad "
+    "value); 3 no plan (infeasible, a failed solve, unsafe or colliding: the file is written for "
+    "diagnosis); 4 a file could not be written; 5 internal error; >= 100 a bad command line.";
+
+// The whole of standard input ("-") or of a file; nullopt when it cannot be read.
+std::optional<std::string> read_input(const std::string& path) {
+  std::ostringstream text;
+  if (path == "-") {
+    text << std::cin.rdbuf();
+    return text.str();
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  text << in.rdbuf();
+  return in.good() || in.eof() ? std::optional<std::string>(text.str()) : std::nullopt;
+}
+
+ProblemReadResult read_problem_input(const std::string& path) {
+  const auto text = read_input(path);
+  if (!text) return {std::nullopt, {{"", "cannot read problem file " + path}}};
+  return read_problem_text(*text);
+}
+
+PlanReadResult read_plan_input(const std::string& path) {
+  const auto text = read_input(path);
+  if (!text) return {std::nullopt, {{"", "cannot read plan file " + path}}};
+  return read_plan_text(*text);
+}
+
+// A number > 0, said plainly ("must be positive") rather than as a range up to DBL_MAX.
+const CLI::Validator kPositive(
+    [](std::string& text) {
+      char* end = nullptr;
+      const double value = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() || *end != '\0' || !(value > 0.0) || !std::isfinite(value))
+        return "must be a positive number, got " + text;
+      return std::string();
+    },
+    "POSITIVE");
+
 void print_errors(const std::string& file, const std::vector<ValidationError>& errors) {
   std::cerr << file << ": " << errors.size() << " error(s)\n";
   for (const ValidationError& error : errors) std::cerr << "  " << to_string(error) << "\n";
@@ -42,7 +86,7 @@ void print_errors(const std::string& file, const std::vector<ValidationError>& e
 
 int run_plan(const std::string& problem_path, const std::string& output, bool monomial, bool quiet,
              const PlanOptions& options) {
-  const ProblemReadResult read = read_problem_file(problem_path);
+  const ProblemReadResult read = read_problem_input(problem_path);
   if (!read.problem) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
@@ -69,7 +113,7 @@ int run_plan(const std::string& problem_path, const std::string& output, bool mo
 }
 
 int run_validate(const std::string& problem_path) {
-  const ProblemReadResult read = read_problem_file(problem_path);
+  const ProblemReadResult read = read_problem_input(problem_path);
   if (!read.problem) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
@@ -83,7 +127,7 @@ int run_validate(const std::string& problem_path) {
 
 // A plan file with status optimal, or nullopt after printing why not.
 std::optional<Plan> read_optimal_plan(const std::string& plan_path) {
-  PlanReadResult read = read_plan_file(plan_path);
+  PlanReadResult read = read_plan_input(plan_path);
   if (!read.plan) {
     print_errors(plan_path, read.errors);
     return std::nullopt;
@@ -127,7 +171,7 @@ int run_scale(const std::string& plan_path, double alpha, const std::string& out
 // better incumbent of the obstacle search is reported on stderr as it arrives.
 int run_call(const std::string& problem_path, const std::string& output, uint32_t domain, double deadline,
              double timeout, bool stream) {
-  const ProblemReadResult read = read_problem_file(problem_path);
+  const ProblemReadResult read = read_problem_input(problem_path);
   if (!read.problem) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
@@ -238,7 +282,7 @@ struct Arguments {
 
 CLI::App* add_plan_command(CLI::App& app, Arguments& a) {
   CLI::App* plan = app.add_subcommand("plan", "Solve a problem file (snapplan.problem/1) and write the plan");
-  plan->add_option("problem", a.problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  plan->add_option("problem", a.problem_path, "problem file; - for stdin")->required();
   plan->add_option("-o,--output", a.output, "plan file to write (snapplan.plan/1); - for stdout")
       ->capture_default_str();
   plan->add_flag("--monomial", a.monomial, "also write power-basis coefficients per segment");
@@ -252,7 +296,7 @@ CLI::App* add_plan_command(CLI::App& app, Arguments& a) {
   plan->add_option(
           "--log-interval", a.log_interval,
           "seconds between the obstacle search's progress lines on stderr (and one per new incumbent)")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->capture_default_str();
   plan->add_flag(
       "--fit-limits", a.fit_limits,
@@ -264,16 +308,14 @@ CLI::App* add_plan_command(CLI::App& app, Arguments& a) {
 CLI::App* add_validate_command(CLI::App& app, Arguments& a) {
   CLI::App* validate =
       app.add_subcommand("validate", "Check a problem file; list every error with its JSON path");
-  validate->add_option("problem", a.problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  validate->add_option("problem", a.problem_path, "problem file; - for stdin")->required();
   return validate;
 }
 
 CLI::App* add_sample_command(CLI::App& app, Arguments& a) {
   CLI::App* sample = app.add_subcommand("sample", "Sample a plan file at a fixed rate into CSV");
-  sample->add_option("plan", a.plan_path, "plan file")->required()->check(CLI::ExistingFile);
-  sample->add_option("-r,--rate", a.rate, "samples per second")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  sample->add_option("plan", a.plan_path, "plan file; - for stdin")->required();
+  sample->add_option("-r,--rate", a.rate, "samples per second")->check(kPositive)->capture_default_str();
   sample->add_option("-o,--output", a.output, "CSV file to write; - for stdout")->capture_default_str();
   return sample;
 }
@@ -281,7 +323,7 @@ CLI::App* add_sample_command(CLI::App& app, Arguments& a) {
 CLI::App* add_scale_command(CLI::App& app, Arguments& a) {
   CLI::App* scale = app.add_subcommand(
       "scale", "Time-scale a plan exactly (t -> alpha t, no re-solve; cost x alpha^(1-2k))");
-  scale->add_option("plan", a.plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  scale->add_option("plan", a.plan_path, "plan file; - for stdin")->required();
   scale->add_option("-t,--time", a.alpha, "time scale alpha > 0 (2 = twice as slow)")->required();
   scale->add_option("-o,--output", a.output, "plan file to write; - for stdout")->capture_default_str();
   return scale;
@@ -291,7 +333,7 @@ CLI::App* add_fly_command(CLI::App& app, Arguments& a) {
   CLI::App* fly = app.add_subcommand("fly",
                                      "Fly a plan file in closed loop (thesis model 2.1-2.2 with motor lag "
                                      "and rotor limits, controller 2.3.3)");
-  fly->add_option("plan", a.plan_path, "plan file")->required()->check(CLI::ExistingFile);
+  fly->add_option("plan", a.plan_path, "plan file; - for stdin")->required();
   fly->add_option("-r,--rate", a.fly_rate, "control and integration rate, Hz")
       ->check(CLI::Range(500.0, 1e6))
       ->capture_default_str();
@@ -303,7 +345,7 @@ CLI::App* add_call_command(CLI::App& app, Arguments& a) {
   CLI::App* call = app.add_subcommand(
       "call",
       "Plan a problem file through a snapplan-server on DDS (loopback-only unless CYCLONEDDS_URI is set)");
-  call->add_option("problem", a.problem_path, "problem file")->required()->check(CLI::ExistingFile);
+  call->add_option("problem", a.problem_path, "problem file; - for stdin")->required();
   call->add_option("-o,--output", a.output, "plan file to write; - for stdout")->capture_default_str();
   call->add_option("-d,--domain", a.domain, "DDS domain id")
       ->check(CLI::Range(0, 232))
@@ -311,7 +353,7 @@ CLI::App* add_call_command(CLI::App& app, Arguments& a) {
   call->add_option("--deadline", a.deadline, "seconds the server may take (0: its default)")
       ->check(CLI::NonNegativeNumber);
   call->add_option("--timeout", a.timeout, "seconds to wait for the final reply, retries included")
-      ->check(CLI::PositiveNumber)
+      ->check(kPositive)
       ->capture_default_str();
   call->add_flag("--stream", a.stream, "report each better incumbent of the obstacle search as it arrives");
   return call;
@@ -321,6 +363,8 @@ CLI::App* add_call_command(CLI::App& app, Arguments& a) {
 
 int main(int argc, char** argv) {
   CLI::App app{"snapplan: minimum-snap trajectory planning for quadrotors (Legendre-basis plans)"};
+  app.set_version_flag("--version", "snapplan " SNAPPLAN_VERSION);
+  app.footer(kExitCodes);
   app.require_subcommand(1);
   Arguments a;
   CLI::App* plan = add_plan_command(app, a);

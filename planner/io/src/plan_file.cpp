@@ -331,6 +331,11 @@ PlanReadResult read_plan_text(std::string_view text) {
   const VehiclePlan vehicle_keys_of;
   field_table::KeyList root_keys;
   describe_plan(root_keys, std::as_const(plan_keys_of));
+  if (root.is_object() && root.contains("format") && root["format"] == kProblemFormat) {
+    reader.error("format", std::string("this is a problem file (") + std::string(kProblemFormat) +
+                               "), not a plan: plan it first (snapplan plan)");
+    return result;
+  }
   if (!reader.object(root, "", keys_with(root_keys.names, {"format", "vehicles"}))) return result;
   Plan plan;
   field_table::FieldReader fields(reader, root, "");

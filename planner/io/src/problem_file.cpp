@@ -1,4 +1,5 @@
 #include "snapplan/planner/io/problem_file.h"
+
 #include "snapplan/planner/model/validation.h"
 
 #include "json_fields.h"
@@ -340,6 +341,11 @@ ProblemReadResult read_problem_text(std::string_view text) {
   const auto document = json_fields::parse_strict(text, result.errors);
   if (!document) return result;
   Reader reader(result.errors);
+  if (document->is_object() && document->contains("format") && (*document)["format"] == kPlanFormat) {
+    reader.error("format", std::string("this is a plan file (") + std::string(kPlanFormat) +
+                               "), not a problem: sample, scale or fly it");
+    return result;
+  }
   if (!reader.object(
           *document, "",
           {"format", "description", "basis", "time", "obstacles", "collision", "team", "vehicles"}))

@@ -3,6 +3,7 @@
 // docs/file-formats.md). Coefficients are the Legendre-basis coefficients of
 // legendre_basis.h, written with 17 significant digits so that they read back bit-exact.
 // Optionally each segment also carries its power-basis coefficients in local time.
+#include "snapplan/planner/io/file_formats.h"
 #include "snapplan/planner/model/plan.h"
 
 #include <filesystem>
@@ -12,8 +13,6 @@
 #include <vector>
 
 namespace snapplan::planner {
-
-inline constexpr std::string_view kPlanFormat = "snapplan.plan/1";
 
 struct PlanFileOptions {
   bool monomial = false;  // add "monomial": {x, y, z, yaw} per segment

@@ -6,6 +6,7 @@
 // Defaults: at the first and last keyframe an absent derivative of order 1..k−1 is 0
 // (rest) and an absent yaw is 0; elsewhere an absent value is free. An explicit null is
 // always free.
+#include "snapplan/planner/io/file_formats.h"
 #include "snapplan/planner/model/problem.h"
 
 #include <filesystem>
@@ -14,8 +15,6 @@
 #include <vector>
 
 namespace snapplan::planner {
-
-inline constexpr std::string_view kProblemFormat = "snapplan.problem/1";
 
 struct ProblemReadResult {
   std::optional<Problem> problem;       // set when errors is empty
