@@ -179,7 +179,8 @@ bool accept_refined(const Vehicle& vehicle, const PlanOptions& options, const Re
     if (use_ipopt) out.message += " (Ipopt: local infeasibility, no single culprit)";
     if (out.continuous)
       out.message += "; with the continuous guarantee after " + std::to_string(out.continuous->rounds) +
-                     " refinement(s) (guarantee \"samples\" enforces only sample times)";
+                     " refinement(s)" + (refined.row_limited ? ", stopped at its row limit" : "") +
+                     " (guarantee \"samples\" enforces only sample times)";
     out.status = PlanStatus::kInfeasible;
     return false;
   }
@@ -206,8 +207,9 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
   const Basis& basis = problem.basis;
   std::optional<RefinedSolve> refined;
   if (problem.obstacles.empty())
-    refined = solve_refined(vehicle, index, basis, frame, options.backend,
-                            {options.continuous_tolerance, options.continuous_rounds});
+    refined =
+        solve_refined(vehicle, index, basis, frame, options.backend,
+                      {options.continuous_tolerance, options.continuous_rounds, options.continuous_max_rows});
   JointPositionQp joint =
       refined ? std::move(refined->qp)
               : timed(out.build_s, [&] { return JointPositionQp(vehicle, index, basis, frame); });
@@ -275,7 +277,8 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     const Vehicle timed = initial_timing(given, problem.time);
     SegmentTimeOptions time_options = segment_time_options(problem.time);
     time_options.backend = options_.backend;
-    time_options.refinement = {options_.continuous_tolerance, options_.continuous_rounds};
+    time_options.refinement = {options_.continuous_tolerance, options_.continuous_rounds,
+                               options_.continuous_max_rows};
     SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
     if (!outcome.ok()) {
       plan.message = outcome.message;

@@ -414,7 +414,10 @@ std::string growth_svg(const std::vector<CaseResult>& cases, const std::vector<G
   return svg.str();
 }
 
-Comparison compare(const SuiteReport& current, const std::string& baseline, const CompareOptions& options) {
+namespace {
+
+Comparison compare_runs(const SuiteReport& current, const std::string& baseline,
+                        const CompareOptions& options) {
   const json root = json::parse(baseline, nullptr, false);
   if (root.is_discarded() || !root.is_object() || root.value("format", "") != kBenchFormat ||
       !root.contains("cases") || !root["cases"].is_array())
@@ -445,6 +448,16 @@ Comparison compare(const SuiteReport& current, const std::string& baseline, cons
   }
   for (const auto& [name, c] : old_cases) comparison.lines.push_back(name + ": in the baseline only");
   return comparison;
+}
+
+}  // namespace
+
+Comparison compare(const SuiteReport& current, const std::string& baseline, const CompareOptions& options) {
+  try {
+    return compare_runs(current, baseline, options);
+  } catch (const json::exception& e) {  // a field of the wrong type (json::value throws)
+    throw std::invalid_argument(std::string("a field of the baseline has the wrong type: ") + e.what());
+  }
 }
 
 }  // namespace snapplan::bench

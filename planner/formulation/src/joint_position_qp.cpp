@@ -192,6 +192,16 @@ std::vector<int> JointPositionQp::carried_rows(const JointPositionQp& earlier,
   return carried;
 }
 
+int JointPositionQp::rows_with(const ConstraintIntervals& intervals) const {
+  int rows = static_cast<int>(qp_.inequality_values.size());
+  std::vector<int> per_interval(intervals_.size(), 0);
+  for (const IntervalRows& r : interval_rows_) rows -= r.count, per_interval[r.family] = r.count;
+  for (size_t f = 0; f < intervals_.size(); ++f)
+    if (per_interval[f] > 0)
+      rows += per_interval[f] * static_cast<int>(breakpoints_of(intervals, f).size() - 1);
+  return rows;
+}
+
 void JointPositionQp::split_all(ConstraintIntervals& intervals) const {
   intervals = intervals_;
   for (const IntervalRows& rows : interval_rows_) intervals[rows.family].push_back(0.5 * (rows.u0 + rows.u1));
@@ -309,6 +319,10 @@ RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& ba
       solved.qp.split_all(next);
     else if (!solved.result.optimal() || !solved.qp.refine(solved.result.primal, options.tolerance, next))
       break;
+    if (solved.qp.rows_with(next) > options.max_rows) {
+      solved.row_limited = true;
+      break;
+    }
     const auto built = std::chrono::steady_clock::now();
     JointPositionQp refined(vehicle, index, basis, frame, next);
     solved.build_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count();

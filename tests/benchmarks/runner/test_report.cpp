@@ -110,6 +110,11 @@ TEST(Compare, RefusesWhatIsNotABenchmarkRun) {
   const SuiteReport report = report_of({optimal_case("a", 1, 1.0, 0.01)});
   EXPECT_THROW(compare(report, "{\"format\": \"snapplan.plan/1\"}", {}), std::invalid_argument);
   EXPECT_THROW(compare(report, "not json", {}), std::invalid_argument);
+  // A run whose fields have the wrong types is refused the same way, not an internal error.
+  EXPECT_THROW(compare(report, R"({"format": "snapplan.bench/1", "cases": [{"name": "a", "status": 7,
+                                  "runs": [{"qp_iterations": "many"}]}]})",
+                       {}),
+               std::invalid_argument);
 }
 
 TEST(CsvText, QuotesFieldsWithCommasAndQuotes) {

@@ -183,5 +183,19 @@ TEST(ContinuousConstraints, RefinementConvergesOnFigureSixOne) {
   EXPECT_LT(previous / relaxation.cost - 1.0, 1e-4);
 }
 
+// The refinement's work is bounded before it is done: with room for 80 inequality rows (the
+// corridor starts with 60: 6 families × 10 control points), it stops early, and the plan it
+// returns still holds everywhere (coarser rows are still sound) at no lower cost.
+TEST(ContinuousConstraints, RowLimitStopsRefinementAndStaysSound) {
+  const Problem problem = scenarios::figure_6_1();
+  const Plan free = plan_keyframes(problem, {.feasibility = false});
+  const Plan limited = plan_keyframes(problem, {.continuous_max_rows = 80, .feasibility = false});
+  ASSERT_TRUE(free.ok() && limited.ok()) << limited.report();
+  EXPECT_LE(limited.statistics.inequalities, 80);
+  EXPECT_LT(limited.vehicles[0].continuous->rounds, free.vehicles[0].continuous->rounds);
+  EXPECT_LE(brute_force_excess(problem.vehicles[0], limited.vehicles[0]), 1e-9);
+  EXPECT_GE(limited.cost, free.cost * (1.0 - 1e-12));
+}
+
 }  // namespace
 }  // namespace snapplan::planner

@@ -33,6 +33,7 @@ struct PlanOptions {
   // units: m, m/s, …) below its bound there, at most `continuous_rounds` times.
   double continuous_tolerance = 1e-4;
   int continuous_rounds = 8;
+  int continuous_max_rows = 20000;  // no refinement past this many inequality rows (RefinementOptions)
   // Keep nondimensional solutions (equality-only axes) and map them to later problems that
   // reduce to the same nondimensional problem instead of solving again — the thesis's
   // spatial scaling (§6.2.2): e.g. every rest-to-rest move of one duration pattern, any

@@ -77,6 +77,8 @@ class JointPositionQp {
   // The rows of `active` (indices in `earlier`, a QP of the same vehicle, frame and families)
   // that this QP has too, as its indices: an active-set guess after refinement.
   std::vector<int> carried_rows(const JointPositionQp& earlier, const std::vector<int>& active) const;
+  // The inequality rows this vehicle's QP would have with `intervals`.
+  int rows_with(const ConstraintIntervals& intervals) const;
   // Splits every sub-interval (the restriction was infeasible: it may be too tight anywhere).
   void split_all(ConstraintIntervals& intervals) const;
   // The largest control point of Σ w r⁽ᵈ⁾ − bound over the continuous rows at `primal`: a
@@ -131,6 +133,9 @@ class JointPositionQp {
 struct RefinementOptions {
   double tolerance = 1e-4;  // SI units of each constraint (m, m/s, …): see JointPositionQp::refine
   int rounds = 8;           // at most this many re-solves
+  // The work is bounded before each re-solve: a refinement that would give the QP more
+  // inequality rows than this is not made (the plan keeps the coarser, still sound, rows).
+  int max_rows = 20000;
 };
 
 // A vehicle's joint QP solved, then solved again with its continuous families' sub-intervals
@@ -142,8 +147,9 @@ struct RefinedSolve {
   JointPositionQp qp;  // the last QP solved
   solvers::QpResult result;
   int rounds = 0;
-  long iterations = 0;   // over every solve
-  double build_s = 0.0;  // constructing the QPs
+  long iterations = 0;       // over every solve
+  double build_s = 0.0;      // constructing the QPs
+  bool row_limited = false;  // refinement stopped at RefinementOptions::max_rows
 };
 RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& basis,
                            const NondimensionalFrame& frame, QpBackend backend,
