@@ -6,6 +6,7 @@ add_subdirectory(model)
 add_subdirectory(formulation)
 add_subdirectory(analysis)
 add_subdirectory(io)
+add_subdirectory(views)
 
 # The planner itself: keyframe planning, segment times and the obstacle search, which
 # orchestrate the parts. Linking it gives every part.
@@ -14,4 +15,4 @@ snapplan_add_library(snapplan_planner
     src/keyframe_planner.cpp
     src/collision_avoidance.cpp
     src/segment_times.cpp
-  PUBLIC_DEPENDS snapplan_formulation snapplan_analysis snapplan_io snapplan_solvers)
+  PUBLIC_DEPENDS snapplan_formulation snapplan_analysis snapplan_io snapplan_views snapplan_solvers)

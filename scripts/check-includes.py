@@ -26,16 +26,20 @@ LAYERS = {
     "planner/formulation": ["planner/model", "planner/polynomial", "geometry", "solvers"],
     "planner/analysis": ["planner/model", "planner/polynomial", "geometry", "solvers"],
     "planner/io": ["planner/model", "planner/polynomial", "geometry", "solvers"],
-    "planner": ["planner/formulation", "planner/analysis", "planner/io", "planner/model", "planner/polynomial",
-                "geometry", "solvers"],
-    "idl": ["planner", "planner/io", "planner/model", "planner/analysis", "planner/polynomial", "geometry",
+    "planner/views": ["planner/analysis", "planner/io", "planner/model", "planner/polynomial", "geometry",
+                      "solvers"],
+    "planner": ["planner/formulation", "planner/analysis", "planner/io", "planner/views", "planner/model",
+                "planner/polynomial", "geometry", "solvers"],
+    "idl": ["planner", "planner/io", "planner/views", "planner/model", "planner/analysis", "planner/polynomial", "geometry",
             "solvers", "planner/formulation"],
-    "server": ["idl", "planner", "planner/io", "planner/model", "planner/analysis", "planner/polynomial",
+    "server": ["idl", "planner", "planner/io", "planner/views", "planner/model", "planner/analysis", "planner/polynomial",
                "planner/formulation", "geometry", "solvers"],
-    "client": ["idl", "planner", "planner/io", "planner/model", "planner/analysis", "planner/polynomial",
+    "client": ["idl", "planner", "planner/io", "planner/views", "planner/model", "planner/analysis", "planner/polynomial",
                "planner/formulation", "geometry", "solvers"],
 }
 LAYERS["client/cli"] = LAYERS["client"] + ["client"]
+# The Python module wraps the planner (no service).
+LAYERS["python"] = [layer for layer in LAYERS["client"] if layer != "idl"]
 # The benchmark runner (snapplan-bench) may use everything the command line does.
 LAYERS["benchmarks/runner"] = LAYERS["client/cli"]
 # The micro-benchmarks may use everything (and tests/support, outside this check).

@@ -9,6 +9,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format                # CI: scripts/check-format.sh
   python3 python3-jsonschema  # tests: the JSON Schemas are checked against real files
+  python3-dev pybind11-dev python3-numpy  # the Python module (python/)
+  python3-pytest              # tests: the Python module and the exports' independent readers
+  chromium                    # tests: `snapplan plot` pictures rendered in a real browser
   coinor-libbonmin-dev        # tests only: Bonmin is the reference MIQP solver (never linked into the product)
 )
 SUDO=""

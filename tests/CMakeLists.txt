@@ -26,6 +26,7 @@ snapplan_add_test(test_polynomial_scaling planner/polynomial/test_polynomial_sca
 snapplan_add_test(test_bernstein planner/polynomial/test_bernstein.cpp)
 snapplan_add_test(test_plan planner/model/test_plan.cpp)
 snapplan_add_test(test_validation planner/model/test_validation.cpp)
+snapplan_add_test(test_problem_builder planner/model/test_problem_builder.cpp)
 snapplan_add_test(test_vehicle_model planner/model/test_vehicle_model.cpp)
 snapplan_add_test(test_nondimensional planner/formulation/test_nondimensional.cpp)
 snapplan_add_test(test_inequality_constraints planner/formulation/test_inequality_constraints.cpp)
@@ -63,7 +64,7 @@ add_test(NAME layout.includes_run_one_way COMMAND /usr/bin/python3 ${PROJECT_SOU
 # No function over 80 lines without a reason written next to it (scripts/check-function-length.py).
 add_test(NAME layout.functions_within_80_lines
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-function-length.py planner solvers server idl
-                 client geometry benchmarks/runner
+                 client geometry benchmarks/runner python
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # The service, with a real snapplan-server process (loopback-only DDS). Its cases share one
@@ -97,8 +98,25 @@ endforeach()
 add_executable(plan_from_code ${PROJECT_SOURCE_DIR}/examples/plan_from_code.cpp)
 target_link_libraries(plan_from_code PRIVATE snapplan_planner)
 snapplan_set_warnings(plan_from_code)
-add_test(NAME example.plan_from_code COMMAND plan_from_code ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
+add_test(NAME example.plan_from_code COMMAND plan_from_code)
 set_tests_properties(example.plan_from_code PROPERTIES PASS_REGULAR_EXPRESSION "quad at t = 1.5 s: z = 1 m")
+
+# The Python module against the command line and independent NumPy evaluation.
+add_test(NAME python.module COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python.module PROPERTIES ENVIRONMENT
+  "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SNAPPLAN_CLI=$<TARGET_FILE:snapplan>;SNAPPLAN_EXAMPLES=${PROJECT_SOURCE_DIR}/examples")
+
+# The installed package: this build installed to a temporary prefix, and the planner built
+# alone (no Cyclone DDS, Ipopt, NLopt, CLI11 or pybind11), each with a find_package consumer.
+add_test(NAME package.install_and_consume
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/full
+                 -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/plan_from_code.cpp
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/install_and_consume.cmake)
+add_test(NAME package.planner_only_build
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/planner-only
+                 -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/plan_from_code.cpp
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/install_and_consume.cmake)
+set_tests_properties(package.planner_only_build PROPERTIES TIMEOUT 900)
 
 # The JSON Schemas agree with the examples and with the plans the command line writes.
 set(example_plans)

@@ -1,6 +1,6 @@
 # The planning benchmark runner (docs/benchmarks.md): the library that loads suites, runs
 # their cases in child processes and reports, and the snapplan-bench command.
-snapplan_add_library(snapplan_bench_runner
+snapplan_add_library(snapplan_bench_runner INTERNAL
   SOURCES
     src/suite.cpp
     src/scaling.cpp
@@ -11,7 +11,5 @@ snapplan_add_library(snapplan_bench_runner
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json)
 target_compile_definitions(snapplan_bench_runner PRIVATE SNAPPLAN_SUITES_DIR="${PROJECT_SOURCE_DIR}/benchmarks/suites")
 
-add_executable(snapplan-bench snapplan_bench.cpp)
-target_link_libraries(snapplan-bench PRIVATE snapplan_bench_runner CLI11::CLI11)
-snapplan_set_warnings(snapplan-bench)
-target_compile_definitions(snapplan-bench PRIVATE SNAPPLAN_VERSION="${PROJECT_VERSION}")
+snapplan_add_program(snapplan-bench SOURCES snapplan_bench.cpp LIBRARIES snapplan_bench_runner CLI11::CLI11)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/benchmarks/suites/ DESTINATION ${CMAKE_INSTALL_DATADIR}/snapplan/suites)

@@ -1,6 +1,10 @@
-# The `snapplan` command line: validate, plan, sample, scale, fly (offline, from files) and
-# call (through snapplan::Client).
-add_executable(snapplan snapplan_main.cpp)
-target_link_libraries(snapplan PRIVATE snapplan_planner snapplan_client CLI11::CLI11)
-snapplan_set_warnings(snapplan)
-target_compile_definitions(snapplan PRIVATE SNAPPLAN_VERSION="${PROJECT_VERSION}")
+# The `snapplan` command line: validate, plan, sample, scale, fly, export and plot (offline,
+# from files) and call (through snapplan::Client, with the service).
+set(sources snapplan_main.cpp cli_support.cpp)
+set(libraries snapplan_planner CLI11::CLI11)
+if(SNAPPLAN_WITH_SERVICE)
+  list(APPEND sources call_command.cpp)
+  list(APPEND libraries snapplan_client)
+endif()
+snapplan_add_program(snapplan SOURCES ${sources} LIBRARIES ${libraries})
+target_compile_definitions(snapplan PRIVATE SNAPPLAN_WITH_SERVICE=$<BOOL:${SNAPPLAN_WITH_SERVICE}>)

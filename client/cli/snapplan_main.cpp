@@ -1,29 +1,26 @@
 // The `snapplan` command line: plan problem files offline, validate them, sample, scale and
-// fly plans, and plan through a snapplan-server (call).
-//
-// Exit codes (kExitCodes, printed by --help): 0 success; 2 invalid input (a file that is
-// missing, malformed or fails validation); 3 no plan (infeasible constraints, a failed solve,
-// or an unsafe or colliding plan, written for diagnosis); 4 a file could not be written; 5 an
-// internal error; a bad command line gets CLI11's message and its code (≥ 100).
-#include "snapplan/client/client.h"
+// fly plans, and plan through a snapplan-server (call, when built with the service). Exit
+// codes: cli_support.h.
+#include "cli_support.h"
+#if SNAPPLAN_WITH_SERVICE
+#include "call_command.h"
+#endif
+
 #include "snapplan/planner/analysis/flight_simulator.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/io/export_formats.h"
 #include "snapplan/planner/io/output_file.h"
-#include "snapplan/planner/io/plan_file.h"
-#include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/io/sampling.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/model/validation.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
+#include "snapplan/planner/views/dynamics.h"
+#include "snapplan/planner/views/plot.h"
 
 #include <CLI/CLI.hpp>
 
-#include <unistd.h>
-#include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <future>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -32,57 +29,7 @@
 namespace {
 
 using namespace snapplan::planner;
-
-constexpr int kExitInvalidInput = 2;
-constexpr int kExitSolveFailed = 3;
-constexpr int kExitOutputFailed = 4;
-constexpr int kExitInternalError = 5;
-
-constexpr const char* kExitCodes =
-    "Exit codes: 0 success; 2 invalid input (a file missing, malformed or failing validation, or a bad "
-    "value); 3 no plan (infeasible, a failed solve, unsafe or colliding: the file is written for "
-    "diagnosis); 4 a file could not be written; 5 internal error; >= 100 a bad command line.";
-
-// The whole of standard input ("-") or of a file; nullopt when it cannot be read.
-std::optional<std::string> read_input(const std::string& path) {
-  std::ostringstream text;
-  if (path == "-") {
-    text << std::cin.rdbuf();
-    return text.str();
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  text << in.rdbuf();
-  return in.good() || in.eof() ? std::optional<std::string>(text.str()) : std::nullopt;
-}
-
-ProblemReadResult read_problem_input(const std::string& path) {
-  const auto text = read_input(path);
-  if (!text) return {std::nullopt, {{"", "cannot read problem file " + path}}};
-  return read_problem_text(*text);
-}
-
-PlanReadResult read_plan_input(const std::string& path) {
-  const auto text = read_input(path);
-  if (!text) return {std::nullopt, {{"", "cannot read plan file " + path}}};
-  return read_plan_text(*text);
-}
-
-// A number > 0, said plainly ("must be positive") rather than as a range up to DBL_MAX.
-const CLI::Validator kPositive(
-    [](std::string& text) {
-      char* end = nullptr;
-      const double value = std::strtod(text.c_str(), &end);
-      if (end == text.c_str() || *end != '\0' || !(value > 0.0) || !std::isfinite(value))
-        return "must be a positive number, got " + text;
-      return std::string();
-    },
-    "POSITIVE");
-
-void print_errors(const std::string& file, const std::vector<ValidationError>& errors) {
-  std::cerr << file << ": " << errors.size() << " error(s)\n";
-  for (const ValidationError& error : errors) std::cerr << "  " << to_string(error) << "\n";
-}
+using namespace snapplan::cli;
 
 int run_plan(const std::string& problem_path, const std::string& output, bool monomial, bool quiet,
              const PlanOptions& options) {
@@ -125,32 +72,94 @@ int run_validate(const std::string& problem_path) {
   return 0;
 }
 
-// A plan file with status optimal, or nullopt after printing why not.
-std::optional<Plan> read_optimal_plan(const std::string& plan_path) {
-  PlanReadResult read = read_plan_input(plan_path);
-  if (!read.plan) {
-    print_errors(plan_path, read.errors);
+// Each vehicle's model from the plan, or nullopt after printing why not.
+std::optional<std::vector<VehicleModel>> plan_models(const std::string& plan_path, const Plan& plan) {
+  PlanModels models = vehicle_models(plan);
+  if (!models.errors.empty()) {
+    print_errors(plan_path, models.errors);
     return std::nullopt;
   }
-  if (!read.plan->ok()) {
-    std::cerr << plan_path << ": plan has status \"" << to_string(read.plan->status)
-              << "\"; there is no trajectory in it\n";
-    return std::nullopt;
-  }
-  return std::move(read.plan);
+  return std::move(models.models);
 }
 
-int run_sample(const std::string& plan_path, double rate, const std::string& output) {
+int run_sample(const std::string& plan_path, double rate, bool dynamics, const std::string& output) {
   const auto plan = read_optimal_plan(plan_path);
   if (!plan) return kExitInvalidInput;
+  std::optional<std::vector<VehicleModel>> models;
+  if (dynamics && !(models = plan_models(plan_path, *plan))) return kExitInvalidInput;
+  std::optional<ExtraColumns> extra;
+  if (models) extra = dynamics_columns(*plan, *models);
   std::ostringstream csv;
   try {
-    write_samples_csv(*plan, rate, csv);
+    write_samples_csv(*plan, rate, csv, extra ? &*extra : nullptr);
   } catch (const std::invalid_argument& e) {
     std::cerr << "--rate " << rate << ": " << e.what() << "\n";
     return kExitInvalidInput;
   }
   return write_output(output, csv.str()) ? 0 : kExitOutputFailed;
+}
+
+// Per-vehicle formats with several vehicles: one file per vehicle, <stem>.<id><extension>.
+std::string vehicle_file(const std::string& output, const ExportResult& result, const ExportedFile& file) {
+  if (result.files.size() == 1 || file.vehicle.empty()) return output;
+  const std::filesystem::path path(output);
+  return (path.parent_path() / (path.stem().string() + "." + file.vehicle + path.extension().string()))
+      .string();
+}
+
+int run_export(const std::string& plan_path, const std::string& format_name, const std::string& output,
+               const ExportOptions& options) {
+  const auto plan = read_optimal_plan(plan_path);
+  if (!plan) return kExitInvalidInput;
+  const ExportFormat format = *export_format_named(format_name);  // CLI11 checked the name
+  const ExportResult result = export_plan(*plan, format, options);
+  if (!result.ok()) {
+    std::cerr << plan_path << ": " << result.error << "\n";
+    return kExitSolveFailed;
+  }
+  if (output == "-" && result.files.size() > 1) {
+    std::cerr << plan_path << ": " << result.files.size() << " vehicles need one file each: give -o FILE\n";
+    return kExitInvalidInput;
+  }
+  std::ostream& log = output == "-" ? std::cerr : std::cout;
+  for (const ExportedFile& file : result.files) {
+    const std::string path = vehicle_file(output, result, file);
+    if (!write_output(path, file.text)) return kExitOutputFailed;
+    if (output != "-")
+      log << "wrote " << path << (file.vehicle.empty() ? "" : " (" + file.vehicle + ")") << "\n";
+  }
+  if (result.refitted_segments > 0)
+    log << "refitted " << result.refitted_segments << " segment(s) to degree 7 in " << result.refit_pieces
+        << " more piece(s): deviation " << result.position_deviation << " m, " << result.yaw_deviation
+        << " rad (checked at " << options.deviation_samples + 1 << " times per piece)\n";
+  if (result.most_pieces > kCrazyflieMemoryPieces)
+    log << "warning: " << result.most_pieces
+        << " pieces for one vehicle; the Crazyflie's trajectory memory holds " << kCrazyflieMemoryPieces
+        << "\n";
+  if (result.split_pieces > 0)
+    log << "split long segments into " << result.split_pieces << " more piece(s) of at most "
+        << options.max_piece_duration << " s\n";
+  return 0;
+}
+
+int run_plot(const std::string& plan_path, const std::string& problem_path, const std::string& output) {
+  const auto plan = read_optimal_plan(plan_path);
+  if (!plan) return kExitInvalidInput;
+  const auto models = plan_models(plan_path, *plan);
+  if (!models) return kExitInvalidInput;
+  std::optional<Problem> problem;
+  if (!problem_path.empty()) {
+    ProblemReadResult read = read_problem_input(problem_path);
+    if (!read.problem) {
+      print_errors(problem_path, read.errors);
+      return kExitInvalidInput;
+    }
+    problem = std::move(read.problem);
+  }
+  const bool html = output.size() >= 5 && (output.ends_with(".html") || output.ends_with(".htm"));
+  const std::string picture =
+      plot_plan(*plan, *models, problem ? &*problem : nullptr, html ? PlotFormat::kHtml : PlotFormat::kSvg);
+  return write_output(output, picture) ? 0 : kExitOutputFailed;
 }
 
 int run_scale(const std::string& plan_path, double alpha, const std::string& output) {
@@ -166,84 +175,16 @@ int run_scale(const std::string& plan_path, double alpha, const std::string& out
   return 0;
 }
 
-// Plans through a snapplan-server; the plan file is the one the server wrote for the reply
-// (the file `snapplan plan` writes; timings aside, the same text). With `stream`, every
-// better incumbent of the obstacle search is reported on stderr as it arrives.
-int run_call(const std::string& problem_path, const std::string& output, uint32_t domain, double deadline,
-             double timeout, bool stream) {
-  const ProblemReadResult read = read_problem_input(problem_path);
-  if (!read.problem) {
-    print_errors(problem_path, read.errors);
-    return kExitInvalidInput;
-  }
-  snapplan::client::Client client(domain, "snapplan-call-" + std::to_string(getpid()));
-  std::promise<snapplan::client::CallResult> final_result;
-  client.plan_async(*read.problem,
-                    {.timeout = std::chrono::milliseconds(static_cast<long>(timeout * 1e3)),
-                     .deadline_s = deadline,
-                     .stream = stream,
-                     .include_plan_file = true},
-                    [&](const snapplan::client::CallResult& reply) {
-                      if (reply.is_final) return final_result.set_value(reply);
-                      std::cerr << "incumbent " << reply.incumbent << ": cost " << reply.plan->cost
-                                << ", bound " << reply.bound << ", gap " << 100.0 * reply.gap << "% ("
-                                << reply.plan->message << ")\n";
-                    });
-  const snapplan::client::CallResult result = final_result.get_future().get();
-  if (!result.replied) {
-    std::cerr << problem_path << ": " << result.error << "\n";
-    return kExitSolveFailed;
-  }
-  if (!result.plan) {
-    std::cerr << problem_path << ": server " << result.server_id << " replied status "
-              << snapplan::idl::to_string(result.status) << ": " << result.error << "\n";
-    return kExitSolveFailed;
-  }
-  const Plan& plan = *result.plan;
-  if (plan.vehicles.empty() && plan.status == PlanStatus::kTimeout) {  // before any plan
-    std::cerr << problem_path << ": " << to_string(plan.status) << ": " << plan.message << " (server "
-              << result.server_id << ")\n";
-    return kExitSolveFailed;
-  }
-  if (plan.status == PlanStatus::kInvalid) {
-    print_errors(problem_path + " (server " + result.server_id + ")", plan.errors);
-    return kExitInvalidInput;
-  }
-  if (result.plan_file.empty()) {  // no trajectory: the reason
-    std::cerr << problem_path << ": " << plan.brief() << " (server " << result.server_id << ")\n";
-    return kExitSolveFailed;
-  }
-  if (!write_output(output, result.plan_file)) return kExitOutputFailed;
-  // The summary `snapplan plan` prints, from the file the server wrote.
-  const PlanReadResult written = read_plan_text(result.plan_file);
-  const bool ok = plan.ok();  // unsafe and collision plans are written for diagnosis, exit 3
-  std::ostream& log = output == "-" || !ok ? std::cerr : std::cout;
-  log << (written.plan ? written.plan->report() : plan.brief() + "\n");
-  log << "  planned by server " << result.server_id;
-  if (output != "-") log << ", wrote " << output;
-  log << "\n";
-  return ok ? 0 : kExitSolveFailed;
-}
-
 int run_fly(const std::string& plan_path, double rate, const std::string& csv_path) {
   const auto plan = read_optimal_plan(plan_path);
   if (!plan) return kExitInvalidInput;
+  const auto models = plan_models(plan_path, *plan);
+  if (!models) return kExitInvalidInput;
   std::vector<std::string> ids;
   std::vector<FlightResult> flights;
   for (size_t v = 0; v < plan->vehicles.size(); ++v) {
     const VehiclePlan& vehicle = plan->vehicles[v];
-    const std::string path = "vehicles[" + std::to_string(v) + "]";
-    VehicleModel model;
-    try {
-      model = vehicle_model(vehicle.model, vehicle.parameters);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << plan_path << ": " << path << ".model: " << e.what() << "\n";
-      return kExitInvalidInput;
-    }
-    if (const auto errors = model.validate(path + ".parameters"); !errors.empty()) {
-      print_errors(plan_path, errors);
-      return kExitInvalidInput;
-    }
+    const VehicleModel& model = (*models)[v];
     flights.push_back(simulate_flight(vehicle, model, {.rate_hz = rate, .record = !csv_path.empty()}));
     ids.push_back(vehicle.id);
     std::cout << vehicle.id << " (" << model.name << ", closed loop at " << rate
@@ -260,15 +201,15 @@ int run_fly(const std::string& plan_path, double rate, const std::string& csv_pa
 // Every option of every subcommand (CLI11 writes into these).
 struct Arguments {
   std::string problem_path, output = "-", plan_path;
-  bool monomial = false, quiet = false, fit_limits = false, stream = false;
+  bool monomial = false, quiet = false, fit_limits = false, dynamics = false;
   double rate = 100.0;
+  std::string format = "crazyflie";
+  ExportOptions export_options;
   std::string solver = "auto";
   double log_interval = 1.0;
   double alpha = 1.0;
   std::string csv_path;
   double fly_rate = 1000.0;
-  uint32_t domain = 0;
-  double deadline = 0.0, timeout = 30.0;
 
   PlanOptions plan_options() const {
     return {.backend = solver == "ipopt"        ? QpBackend::kIpopt
@@ -317,7 +258,52 @@ CLI::App* add_sample_command(CLI::App& app, Arguments& a) {
   sample->add_option("plan", a.plan_path, "plan file; - for stdin")->required();
   sample->add_option("-r,--rate", a.rate, "samples per second")->check(kPositive)->capture_default_str();
   sample->add_option("-o,--output", a.output, "CSV file to write; - for stdout")->capture_default_str();
+  sample->add_flag(
+      "--dynamics", a.dynamics,
+      "add thrust (N), tilt (rad), body rates p,q,r (rad/s), moments u2..u4 (N m) and the four rotor "
+      "speeds (rpm; negative: unreachable) through the flatness map");
   return sample;
+}
+
+CLI::App* add_export_command(CLI::App& app, Arguments& a) {
+  CLI::App* exporter = app.add_subcommand(
+      "export",
+      "Write a plan in another tool's format (docs/file-formats.md): crazyflie (Crazyswarm "
+      "uav_trajectories CSV), eth-yaml (mav_trajectory_generation), monomial-json, csv");
+  exporter->add_option("plan", a.plan_path, "plan file; - for stdin")->required();
+  exporter->add_option("-f,--format", a.format, "output format")
+      ->check(CLI::IsMember({"crazyflie", "eth-yaml", "monomial-json", "csv"}))
+      ->capture_default_str();
+  exporter
+      ->add_option("-o,--output", a.output,
+                   "file to write; - for stdout; with several vehicles, crazyflie and eth-yaml write "
+                   "<stem>.<id><extension> per vehicle")
+      ->capture_default_str();
+  exporter
+      ->add_option("--max-deviation", a.export_options.max_deviation,
+                   "crazyflie: refuse a refit to degree 7 that moves the path further than this (m, rad)")
+      ->check(kPositive)
+      ->capture_default_str();
+  exporter
+      ->add_option("--max-piece-duration", a.export_options.max_piece_duration,
+                   "crazyflie: split longer segments exactly into pieces at most this long (s)")
+      ->check(kPositive)
+      ->capture_default_str();
+  return exporter;
+}
+
+CLI::App* add_plot_command(CLI::App& app, Arguments& a) {
+  CLI::App* plot = app.add_subcommand(
+      "plot",
+      "Draw a plan: top and side views, and time profiles against the vehicle's limits (SVG or HTML)");
+  plot->add_option("plan", a.plan_path, "plan file; - for stdin")->required();
+  plot->add_option("-o,--output", a.output,
+                   "picture to write: .svg, or .html for a page; - for SVG on stdout")
+      ->capture_default_str();
+  plot->add_option(
+      "-p,--problem", a.problem_path,
+      "the plan's problem file, to draw its corridors, polytopes, obstacles and collision steps");
+  return plot;
 }
 
 CLI::App* add_scale_command(CLI::App& app, Arguments& a) {
@@ -341,24 +327,6 @@ CLI::App* add_fly_command(CLI::App& app, Arguments& a) {
   return fly;
 }
 
-CLI::App* add_call_command(CLI::App& app, Arguments& a) {
-  CLI::App* call = app.add_subcommand(
-      "call",
-      "Plan a problem file through a snapplan-server on DDS (loopback-only unless CYCLONEDDS_URI is set)");
-  call->add_option("problem", a.problem_path, "problem file; - for stdin")->required();
-  call->add_option("-o,--output", a.output, "plan file to write; - for stdout")->capture_default_str();
-  call->add_option("-d,--domain", a.domain, "DDS domain id")
-      ->check(CLI::Range(0, 232))
-      ->capture_default_str();
-  call->add_option("--deadline", a.deadline, "seconds the server may take (0: its default)")
-      ->check(CLI::NonNegativeNumber);
-  call->add_option("--timeout", a.timeout, "seconds to wait for the final reply, retries included")
-      ->check(kPositive)
-      ->capture_default_str();
-  call->add_flag("--stream", a.stream, "report each better incumbent of the obstacle search as it arrives");
-  return call;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -367,22 +335,30 @@ int main(int argc, char** argv) {
   app.footer(kExitCodes);
   app.require_subcommand(1);
   Arguments a;
-  CLI::App* plan = add_plan_command(app, a);
+  CLI::App* planner = add_plan_command(app, a);
   CLI::App* validate = add_validate_command(app, a);
   add_sample_command(app, a);
   CLI::App* scale = add_scale_command(app, a);
   CLI::App* fly = add_fly_command(app, a);
-  CLI::App* call = add_call_command(app, a);
+  CLI::App* exporter = add_export_command(app, a);
+  CLI::App* plot = add_plot_command(app, a);
+#if SNAPPLAN_WITH_SERVICE
+  const Command call = add_call_command(app);
+#endif
   CLI11_PARSE(app, argc, argv);
   // Bad input never reaches here as an exception (it is validated); anything that does is a
   // defect, reported as such rather than as a crash.
   try {
     if (scale->parsed()) return run_scale(a.plan_path, a.alpha, a.output);
-    if (plan->parsed()) return run_plan(a.problem_path, a.output, a.monomial, a.quiet, a.plan_options());
+    if (planner->parsed()) return run_plan(a.problem_path, a.output, a.monomial, a.quiet, a.plan_options());
     if (validate->parsed()) return run_validate(a.problem_path);
     if (fly->parsed()) return run_fly(a.plan_path, a.fly_rate, a.csv_path);
-    if (call->parsed()) return run_call(a.problem_path, a.output, a.domain, a.deadline, a.timeout, a.stream);
-    return run_sample(a.plan_path, a.rate, a.output);
+#if SNAPPLAN_WITH_SERVICE
+    if (call.app->parsed()) return call.run();
+#endif
+    if (exporter->parsed()) return run_export(a.plan_path, a.format, a.output, a.export_options);
+    if (plot->parsed()) return run_plot(a.plan_path, a.problem_path, a.output);
+    return run_sample(a.plan_path, a.rate, a.dynamics, a.output);
   } catch (const std::exception& e) {
     std::cerr << "snapplan: internal error (please report): " << e.what() << "\n";
     return kExitInternalError;

@@ -6,5 +6,6 @@ snapplan_add_library(snapplan_io
     src/plan_file.cpp
     src/sampling.cpp
     src/output_file.cpp
+    src/export_formats.cpp
   PUBLIC_DEPENDS snapplan_model
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json)

@@ -2,6 +2,7 @@
 snapplan_add_library(snapplan_model
   SOURCES
     src/problem.cpp
+    src/problem_builder.cpp
     src/validation.cpp
     src/vehicle_model.cpp
     src/plan.cpp

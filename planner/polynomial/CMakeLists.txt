@@ -5,4 +5,5 @@ snapplan_add_library(snapplan_polynomial
     src/piecewise_polynomial.cpp
     src/bernstein.cpp
     src/polynomial_scaling.cpp
+    src/monomial.cpp
   PUBLIC_DEPENDS Eigen3::Eigen)

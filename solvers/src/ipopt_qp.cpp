@@ -134,27 +134,6 @@ std::mutex& ipopt_mutex() {
 
 }  // namespace
 
-std::string SparseQp::invalid_reason() const {
-  const auto n = hessian.rows();
-  if (hessian.cols() != n || linear_cost.size() != n) return "hessian or linear_cost has the wrong size";
-  if (equality_matrix.cols() != n || equality_values.size() != equality_matrix.rows())
-    return "equality_matrix or equality_values has the wrong size";
-  if (inequality_matrix.cols() != n || inequality_values.size() != inequality_matrix.rows())
-    return "inequality_matrix or inequality_values has the wrong size";
-  for (const SparseMatrix* m : {&hessian, &equality_matrix, &inequality_matrix})
-    for (int i = 0; i < m->nonZeros(); ++i)
-      if (!std::isfinite(m->valuePtr()[i])) return "non-finite numbers in the problem";
-  if (!linear_cost.allFinite() || !equality_values.allFinite() || !inequality_values.allFinite())
-    return "non-finite numbers in the problem";
-  return "";
-}
-
-DenseQp SparseQp::dense() const {
-  return {Eigen::MatrixXd(hessian),           linear_cost,
-          Eigen::MatrixXd(equality_matrix),   equality_values,
-          Eigen::MatrixXd(inequality_matrix), inequality_values};
-}
-
 QpResult solve_with_ipopt(const DenseQp& problem, const IpoptQpOptions& options) {
   const std::string reason = problem.invalid_reason();
   if (!reason.empty()) throw std::invalid_argument("solve_with_ipopt: " + reason);

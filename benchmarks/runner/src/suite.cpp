@@ -166,6 +166,12 @@ bool ThesisFigures::any() const {
 fs::path shipped_suites_folder() {
   if (const char* folder = std::getenv("SNAPPLAN_SUITES"); folder != nullptr && *folder != '\0')
     return folder;
+  // An installed snapplan-bench finds its suites at <prefix>/share/snapplan/suites, beside
+  // <prefix>/bin; a build tree uses the source folder.
+  std::error_code error;
+  const fs::path installed =
+      fs::read_symlink("/proc/self/exe", error).parent_path().parent_path() / "share" / "snapplan" / "suites";
+  if (!error && fs::is_directory(installed)) return installed;
   return SNAPPLAN_SUITES_DIR;
 }
 

@@ -91,11 +91,6 @@ struct SampledQuantity {
   std::function<double(const FlatState&)> value;
 };
 
-double signed_rotor_speed(const FlatState& state, int rotor) {
-  const double squared = state.rotor_speed_squared[rotor];
-  return std::copysign(std::sqrt(std::abs(squared)), squared);
-}
-
 std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
   std::vector<SampledQuantity> q = {
       {"tilt", "rad", false, model.max_tilt, [](const FlatState& s) { return s.tilt(); }},
@@ -113,9 +108,9 @@ std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
                                           "rotor_4_speed_min"};
   for (int i = 0; i < 4; ++i) {
     q.push_back({max_names[i], "rpm", false, model.max_rotor_speed,
-                 [i](const FlatState& s) { return signed_rotor_speed(s, i); }});
+                 [i](const FlatState& s) { return s.signed_rotor_speed(i); }});
     q.push_back({min_names[i], "rpm", true, model.min_rotor_speed,
-                 [i](const FlatState& s) { return signed_rotor_speed(s, i); }});
+                 [i](const FlatState& s) { return s.signed_rotor_speed(i); }});
   }
   return q;
 }

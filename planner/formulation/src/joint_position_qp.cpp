@@ -253,7 +253,9 @@ Eigen::RowVectorXd JointPositionQp::Row::dense(int variables) const {
 }
 
 bool JointPositionQp::uses_ipopt(QpBackend backend) const {
-  return backend == QpBackend::kIpopt || (backend == QpBackend::kAuto && 3 * block_ > kDenseVariableLimit);
+  // A build without Ipopt keeps `auto` on the active set at every size (slower above the limit).
+  return backend == QpBackend::kIpopt ||
+         (backend == QpBackend::kAuto && solvers::kHaveIpopt && 3 * block_ > kDenseVariableLimit);
 }
 
 solvers::QpResult JointPositionQp::solve(QpBackend backend, const std::vector<int>& active_set_guess) const {

@@ -36,15 +36,12 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
       keyframe.time_fixed = *pinned;
   if (!value.contains("position")) reader.error(member_path(path, "position"), "required field is missing");
 
+  GivenValues given{};
   for (int order = 0; order <= kMaxFixedOrder; ++order) {
     const std::string_view name = derivative_name(order);
     const std::string field_path = member_path(path, name);
-    if (!value.contains(name)) {
-      const bool rest = at_end && order >= 1 && order < basis.minimize_derivative;
-      for (int axis = 0; axis < 3; ++axis)
-        if (rest) keyframe.fixed[axis][order] = 0.0;
-      continue;
-    }
+    if (!value.contains(name)) continue;
+    for (int axis = 0; axis < 3; ++axis) given[axis][order] = true;
     const json& entry = value[std::string(name)];
     if (!entry.is_array() || entry.size() != 3) {
       reader.error(field_path, "must be an array of 3 entries (x, y, z), each a number or null");
@@ -58,14 +55,12 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
   constexpr int yaw = static_cast<int>(Axis::kYaw);
   for (int order = 0; order < 3; ++order) {
     const std::string_view name = yaw_derivative_name(order);
-    if (!value.contains(name)) {
-      const bool rest = at_end && order < basis.yaw_minimize_derivative;  // yaw itself: 0
-      if (rest) keyframe.fixed[yaw][order] = 0.0;
-      continue;
-    }
+    if (!value.contains(name)) continue;
+    given[yaw][order] = true;
     bool ok = true;
     keyframe.fixed[yaw][order] = reader.number_or_null(value[std::string(name)], member_path(path, name), ok);
   }
+  if (at_end) apply_end_defaults(keyframe, given, basis);
   return keyframe;
 }
 

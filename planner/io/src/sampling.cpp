@@ -18,15 +18,18 @@ std::vector<double> sample_times(double start, double end, double rate_hz) {
   return times;
 }
 
-void write_samples_csv(const Plan& plan, double rate_hz, std::ostream& out) {
-  out << "vehicle,t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,sx,sy,sz,yaw,yaw_rate,yaw_acceleration\n";
+void write_samples_csv(const Plan& plan, double rate_hz, std::ostream& out, const ExtraColumns* extra) {
+  out << "vehicle,t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,sx,sy,sz,yaw,yaw_rate,yaw_acceleration"
+      << (extra ? extra->header : "") << "\n";
   out << std::setprecision(17);
-  for (const VehiclePlan& vehicle : plan.vehicles) {
+  for (size_t v = 0; v < plan.vehicles.size(); ++v) {
+    const VehiclePlan& vehicle = plan.vehicles[v];
     for (double t : sample_times(vehicle.start_time(), vehicle.end_time(), rate_hz)) {
       out << vehicle.id << ',' << t;
       for (int order = 0; order <= 4; ++order)
         for (int axis = 0; axis < 3; ++axis) out << ',' << vehicle.axes[axis].evaluate(t, order);
       for (int order = 0; order <= 2; ++order) out << ',' << vehicle.axis(Axis::kYaw).evaluate(t, order);
+      if (extra) extra->row(v, t, out);
       out << '\n';
     }
   }

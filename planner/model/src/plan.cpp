@@ -226,8 +226,21 @@ std::string Plan::report() const {
   return out.str();
 }
 
-Eigen::Vector3d VehiclePlan::position(double t) const {
-  return {axis(Axis::kX).evaluate(t), axis(Axis::kY).evaluate(t), axis(Axis::kZ).evaluate(t)};
+Eigen::Vector3d VehiclePlan::derivative(double t, int order) const {
+  return {axis(Axis::kX).evaluate(t, order), axis(Axis::kY).evaluate(t, order),
+          axis(Axis::kZ).evaluate(t, order)};
+}
+
+Eigen::MatrixX3d VehiclePlan::sample(const Eigen::VectorXd& times, int order) const {
+  Eigen::MatrixX3d values(times.size(), 3);
+  for (Eigen::Index i = 0; i < times.size(); ++i) values.row(i) = derivative(times[i], order).transpose();
+  return values;
+}
+
+Eigen::VectorXd VehiclePlan::sample_yaw(const Eigen::VectorXd& times, int order) const {
+  Eigen::VectorXd values(times.size());
+  for (Eigen::Index i = 0; i < times.size(); ++i) values[i] = yaw(times[i], order);
+  return values;
 }
 
 VehiclePlan time_scaled(const VehiclePlan& plan, double alpha, std::optional<double> about) {

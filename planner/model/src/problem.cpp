@@ -97,4 +97,14 @@ std::array<double, 3> Obstacle::offset(double time) const {
   return at;
 }
 
+void apply_end_defaults(Keyframe& keyframe, const GivenValues& given, const Basis& basis) {
+  for (int axis = 0; axis < kAxisCount; ++axis) {
+    const bool yaw = axis == static_cast<int>(Axis::kYaw);
+    const int first = yaw ? 0 : 1;              // yaw itself rests at 0; a position never has a default
+    const int last = yaw ? 2 : kMaxFixedOrder;  // keyframes fix yaw up to its acceleration
+    for (int order = first; order < basis.minimized_derivative(axis) && order <= last; ++order)
+      if (!given[axis][order]) keyframe.fixed[axis][order] = 0.0;
+  }
+}
+
 }  // namespace snapplan::planner

@@ -3,6 +3,7 @@
 #include "snapplan/geometry/clearance.h"
 #include "snapplan/planner/model/team.h"
 #include "snapplan/planner/model/vehicle_model.h"
+#include "snapplan/solvers/build_config.h"
 
 #include <Eigen/Dense>
 
@@ -315,6 +316,8 @@ void validate_time(const TimeOptimization& time, Errors& errors) {
   if (!time.optimize && time.total) add(errors, "time.total", "has effect only with \"optimize\": true");
   if (!time.optimize && time.time_penalty > 0.0)
     add(errors, "time.time_penalty", "has effect only with \"optimize\": true");
+  if (time.method == SegmentTimeMethod::kNlopt && !solvers::kHaveNlopt)
+    add(errors, "time.method", "\"nlopt\" is not in this build (SNAPPLAN_WITH_NLOPT=OFF): use \"lbfgs\"");
 }
 
 // Id, model (a preset, with its inline parameters) and safety thresholds.

@@ -5,8 +5,9 @@
 //
 // Debian's Ipopt 3.11 uses sequential MUMPS, which is not thread-safe: every call takes one
 // process-wide mutex (docs/dependencies.md).
+#include "snapplan/solvers/build_config.h"
 #include "snapplan/solvers/dual_active_set_qp.h"
-#include "snapplan/solvers/equality_qp.h"
+#include "snapplan/solvers/sparse_qp.h"
 
 namespace snapplan::solvers {
 
@@ -14,21 +15,6 @@ struct IpoptQpOptions {
   double tolerance = 1e-10;  // Ipopt's "tol" (scaled NLP error)
   int max_iterations = 3000;
   bool valid(std::string* why) const;
-};
-
-// The QP of dual_active_set_qp.h with sparse matrices: what large problems (hundreds of
-// segments) are built as, since their dense form would not fit (n² entries).
-struct SparseQp {
-  SparseMatrix hessian;          // n × n, both triangles
-  Eigen::VectorXd linear_cost;   // n
-  SparseMatrix equality_matrix;  // m_e × n
-  Eigen::VectorXd equality_values;
-  SparseMatrix inequality_matrix;  // m_i × n
-  Eigen::VectorXd inequality_values;
-
-  int variables() const { return static_cast<int>(hessian.rows()); }
-  std::string invalid_reason() const;
-  DenseQp dense() const;
 };
 
 // Status, x, λ, μ and residuals as DualActiveSetQp reports them (μ ≥ 0 for A_in x ≤ b_in);

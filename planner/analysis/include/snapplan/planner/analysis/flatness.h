@@ -26,6 +26,7 @@
 #include <Eigen/Dense>
 
 #include <array>
+#include <cmath>
 
 namespace snapplan::planner {
 
@@ -55,6 +56,11 @@ struct FlatState {
 
   // √ of the squared speeds (0 where negative).
   Eigen::Vector4d rotor_speeds() const { return rotor_speed_squared.cwiseMax(0.0).cwiseSqrt(); }
+  // ±√|ω²| of rotor i (0..3): negative where no real speed gives the input (infeasible).
+  double signed_rotor_speed(int rotor) const {
+    const double squared = rotor_speed_squared[rotor];
+    return std::copysign(std::sqrt(std::abs(squared)), squared);
+  }
   double tilt() const;  // angle between z_B and z_W, rad
 };
 

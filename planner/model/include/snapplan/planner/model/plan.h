@@ -201,7 +201,16 @@ struct VehiclePlan {
   std::optional<ClearanceReport> clearance;        // when the problem has obstacles
 
   const PiecewisePolynomial& axis(Axis a) const { return axes[static_cast<int>(a)]; }
-  Eigen::Vector3d position(double t) const;
+  // Evaluation at time t (s; clamped to the plan's span as PiecewisePolynomial::evaluate is):
+  // the order-th derivative of the position (0 position, 1 velocity, … 4 snap), of yaw.
+  Eigen::Vector3d derivative(double t, int order) const;
+  Eigen::Vector3d position(double t) const { return derivative(t, 0); }
+  Eigen::Vector3d velocity(double t) const { return derivative(t, 1); }
+  Eigen::Vector3d acceleration(double t) const { return derivative(t, 2); }
+  double yaw(double t, int order = 0) const { return axis(Axis::kYaw).evaluate(t, order); }
+  // One row per time: the order-th derivative of x, y, z (N × 3), or of yaw (N).
+  Eigen::MatrixX3d sample(const Eigen::VectorXd& times, int order = 0) const;
+  Eigen::VectorXd sample_yaw(const Eigen::VectorXd& times, int order = 0) const;
   double start_time() const { return axes.front().start_time(); }
   double end_time() const { return axes.front().end_time(); }
 };

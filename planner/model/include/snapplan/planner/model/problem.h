@@ -57,6 +57,15 @@ struct Keyframe {
   bool time_fixed = false;
 };
 
+// Which values of a keyframe its author gave (a number or an explicit null: free), as
+// opposed to left out. given[axis][order].
+using GivenValues = std::array<std::array<bool, kMaxFixedOrder + 1>, kAxisCount>;
+
+// The defaults of the first and last keyframe (problem files and ProblemBuilder alike): a
+// derivative of x, y or z of order 1..k_r−1, and yaw with its derivatives below k_ψ, that was
+// not given is 0 — the vehicle starts and ends at rest with yaw 0.
+void apply_end_defaults(Keyframe& keyframe, const GivenValues& given, const Basis& basis);
+
 // How an inequality constraint holds. kContinuous (the default): at every instant of its
 // segment — the constrained quantity is a polynomial, so it lies in the hull of its
 // Bernstein control points on each sub-interval, and the QP bounds those control points
