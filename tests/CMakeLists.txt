@@ -24,6 +24,7 @@ snapplan_add_test(test_clearance geometry/test_clearance.cpp)
 snapplan_add_test(test_legendre_basis planner/polynomial/test_legendre_basis.cpp)
 snapplan_add_test(test_polynomial_scaling planner/polynomial/test_polynomial_scaling.cpp)
 snapplan_add_test(test_bernstein planner/polynomial/test_bernstein.cpp)
+snapplan_add_test(test_monomial planner/polynomial/test_monomial.cpp)
 snapplan_add_test(test_plan planner/model/test_plan.cpp)
 snapplan_add_test(test_validation planner/model/test_validation.cpp)
 snapplan_add_test(test_problem_builder planner/model/test_problem_builder.cpp)
@@ -106,6 +107,16 @@ add_test(NAME python.module COMMAND /usr/bin/python3 -m pytest -q -p no:cachepro
 set_tests_properties(python.module PROPERTIES ENVIRONMENT
   "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SNAPPLAN_CLI=$<TARGET_FILE:snapplan>;SNAPPLAN_EXAMPLES=${PROJECT_SOURCE_DIR}/examples")
 
+# The command line's export, plot (in headless chromium) and dynamics columns, each read back
+# by an independent reader in Python (tests/client/cli/conftest.py plans every example).
+foreach(suite export plot sample_dynamics)
+  add_test(NAME cli.${suite} COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/client/cli/test_${suite}.py)
+  set_tests_properties(cli.${suite} PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SNAPPLAN_CLI=$<TARGET_FILE:snapplan>;SNAPPLAN_EXAMPLES=${PROJECT_SOURCE_DIR}/examples")
+endforeach()
+set_tests_properties(cli.plot PROPERTIES COST 900)
+
 # The installed package: this build installed to a temporary prefix, and the planner built
 # alone (no Cyclone DDS, Ipopt, NLopt, CLI11 or pybind11), each with a find_package consumer.
 add_test(NAME package.install_and_consume
@@ -116,7 +127,8 @@ add_test(NAME package.planner_only_build
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/planner-only
                  -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/plan_from_code.cpp
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/install_and_consume.cmake)
-set_tests_properties(package.planner_only_build PROPERTIES TIMEOUT 900)
+# The two longest tests start first on a machine with no timing history (COST).
+set_tests_properties(package.planner_only_build PROPERTIES TIMEOUT 900 COST 1000)
 
 # The JSON Schemas agree with the examples and with the plans the command line writes.
 set(example_plans)

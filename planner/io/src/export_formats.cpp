@@ -94,7 +94,7 @@ bool to_crazyflie_degree(const VehiclePlan& vehicle, std::vector<Piece>& pieces,
   }
   pieces = std::move(out);
   if (std::max(result.position_deviation, result.yaw_deviation) <= options.max_deviation) return true;
-  std::ostringstream why = number_stream();
+  std::ostringstream why;
   why << "vehicle " << vehicle.id << ": refitting to degree 7 (segments split in up to " << kMaxRefitParts
       << " pieces) deviates " << result.position_deviation << " m in position and " << result.yaw_deviation
       << " rad in yaw, above --max-deviation " << options.max_deviation

@@ -69,7 +69,7 @@ void equal_aspect(Frame& f) {
 
 class Svg {
  public:
-  Svg() { out_ << std::setprecision(6); }
+  Svg() { out_ << std::fixed << std::setprecision(1); }  // 0.1 px
   std::ostringstream& raw() { return out_; }
 
   void polyline(const std::vector<Eigen::Vector2d>& points, const std::string& cls,

@@ -24,8 +24,8 @@ enum class PlotFormat { kSvg, kHtml };
 
 struct PlotOptions {
   std::string title;          // empty: the plan's status and cost
-  int profile_samples = 400;  // per vehicle, over its flight
-  int path_samples = 800;     // per vehicle, for the views
+  int profile_samples = 300;  // per vehicle, over its flight (about 4 px apart)
+  int path_samples = 600;     // per vehicle, for the views
 };
 
 // `models`: one per vehicle (vehicle_models in dynamics.h). `problem` may be null; its
