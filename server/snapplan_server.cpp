@@ -167,7 +167,10 @@ class Server {
     if (std::optional<server::Refusal> refused = server::refusal(summary, options_.limits))
       return refuse(std::move(refused->message), std::move(refused->errors));
     idl::RequestReadResult read = idl::read_request(request);
-    if (!read.problem)
+    if (!(request.fit_margin == 0.0 || (request.fit_margin > 0.0 && request.fit_margin <= 1.0)))
+      read.errors.push_back(
+          {"fit_margin", "must be 0 (no fitting) or in (0, 1], got " + std::to_string(request.fit_margin)});
+    if (!read.problem || !read.errors.empty())
       return refuse(std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
     server::Job job{key,
                     summary.request_id,
@@ -180,6 +183,8 @@ class Server {
                     request.skip_feasibility,
                     received,
                     server::deadline(received, request.deadline_s, options_.limits)};
+    job.require_feasible = request.require_feasible;
+    job.fit_margin = request.fit_margin;
     if (!book_.enqueue(std::move(job))) {  // not stored: a repeat later may find room
       FinalReply overloaded = server::reply_to(client_id, summary.request_id, reply.size);
       overloaded.status = idl::ReplyStatus::kOverloaded;
@@ -217,6 +222,9 @@ class Server {
     job.problem.collision.time_limit_s = server::search_time_limit(job, start);
     planner::PlanOptions options;
     options.feasibility = !job.skip_feasibility;
+    options.require_feasible = job.require_feasible;
+    options.fit_limits = job.fit_margin > 0.0;
+    options.limit_margin = options.fit_limits ? job.fit_margin : 1.0;
     const std::shared_ptr<std::atomic<bool>> interrupt = work.interrupt;
     options.interrupted = [interrupt] { return interrupt->load() || stop_requested.load(); };
     if (job.stream)

@@ -192,6 +192,26 @@ add_test(NAME cli.plan.fit_limits
                  -o ${CMAKE_CURRENT_BINARY_DIR}/too_fast.fitted.plan.json)
 set_tests_properties(cli.plan.fit_limits PROPERTIES
                      PASS_REGULAR_EXPRESSION "feasibility: feasible[^\n]*\n *slowed by alpha = 2\\.0")
+# Flyability in the contract: --require-feasible fails an unflyable plan with exit 6 naming
+# the limit; --fit-limits 0.9 plans it with 10 % in hand; fly --max-error passes a plan that
+# tracks within 5 cm unsaturated and fails (exit 6) one whose rotor commands saturate.
+function(snapplan_add_exit_test name code expect)
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DSNAPPLAN=$<TARGET_FILE:snapplan> "-DARGS=${ARGN}" "-DEXPECT=${expect}" -DCODE=${code}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/client/cli/expect_rejection.cmake)
+endfunction()
+snapplan_add_exit_test(cli.plan.require_feasible 6 "cannot be shown to fly"
+                       plan ${PROJECT_SOURCE_DIR}/examples/too_fast.json --require-feasible
+                       -o ${CMAKE_CURRENT_BINARY_DIR}/too_fast.unflyable.plan.json)
+add_test(NAME cli.plan.fit_limits_margin
+         COMMAND snapplan plan ${PROJECT_SOURCE_DIR}/examples/too_fast.json --fit-limits 0.9 --require-feasible
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/too_fast.margin.plan.json)
+add_test(NAME cli.fly.max_error.tracked
+         COMMAND snapplan fly ${CMAKE_CURRENT_BINARY_DIR}/three_hoops.plan.json --max-error 0.05)
+set_tests_properties(cli.fly.max_error.tracked PROPERTIES DEPENDS example.three_hoops.plan)
+snapplan_add_exit_test(cli.fly.max_error.at_the_limits 6 "clamped to its range"
+                       fly ${CMAKE_CURRENT_BINARY_DIR}/too_fast.fitted.plan.json --max-error 1)
+set_tests_properties(cli.fly.max_error.at_the_limits PROPERTIES DEPENDS cli.plan.fit_limits)
 # The §6.3.3 fallback example plans with the final velocity free and reports it.
 set_tests_properties(example.safety_fallback.plan PROPERTIES PASS_REGULAR_EXPRESSION "with the final velocity free")
 
@@ -221,3 +241,9 @@ add_test(NAME bench.snapplan_bench_end_to_end
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/test_snapplan_bench.py
                  $<TARGET_FILE:snapplan-bench> $<TARGET_FILE:snapplan-server> $<TARGET_FILE:snapplan> ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench.snapplan_bench_end_to_end PROPERTIES TIMEOUT 600)
+
+# The planner-only build compiles with two jobs and chromium starts a browser per case: the
+# tests of real DDS processes, whose clients resend after 1 s, do not share the machine with
+# them (under that load a resend overtook a stored reply and a request was solved twice).
+set_tests_properties(package.planner_only_build cli.plot service.real_processes bench.snapplan_bench_end_to_end
+                     PROPERTIES RESOURCE_LOCK machine_load)

@@ -19,26 +19,30 @@ struct CallArguments {
   std::string problem_path, output = "-";
   uint32_t domain = 0;
   double deadline = 0.0, timeout = 30.0;
-  bool stream = false;
+  bool stream = false, require_feasible = false;
+  double fit_margin = 0.0;
 };
 
 // Plans through a snapplan-server; the plan file is the one the server wrote for the reply
 // (the file `snapplan plan` writes; timings aside, the same text). With `stream`, every
 // better incumbent of the obstacle search is reported on stderr as it arrives.
-int run_call(const std::string& problem_path, const std::string& output, uint32_t domain, double deadline,
-             double timeout, bool stream) {
+int run_call(const CallArguments& a) {
+  const std::string& problem_path = a.problem_path;
+  const std::string& output = a.output;
   const ProblemReadResult read = read_problem_input(problem_path);
   if (!read.problem) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
   }
-  snapplan::client::Client client(domain, "snapplan-call-" + std::to_string(getpid()));
+  snapplan::client::Client client(a.domain, "snapplan-call-" + std::to_string(getpid()));
   std::promise<snapplan::client::CallResult> final_result;
   client.plan_async(*read.problem,
-                    {.timeout = std::chrono::milliseconds(static_cast<long>(timeout * 1e3)),
-                     .deadline_s = deadline,
-                     .stream = stream,
-                     .include_plan_file = true},
+                    {.timeout = std::chrono::milliseconds(static_cast<long>(a.timeout * 1e3)),
+                     .deadline_s = a.deadline,
+                     .stream = a.stream,
+                     .include_plan_file = true,
+                     .require_feasible = a.require_feasible,
+                     .fit_margin = a.fit_margin},
                     [&](const snapplan::client::CallResult& reply) {
                       if (reply.is_final) return final_result.set_value(reply);
                       std::cerr << "incumbent " << reply.incumbent << ": cost " << reply.plan->cost
@@ -72,13 +76,13 @@ int run_call(const std::string& problem_path, const std::string& output, uint32_
   if (!write_output(output, result.plan_file)) return kExitOutputFailed;
   // The summary `snapplan plan` prints, from the file the server wrote.
   const PlanReadResult written = read_plan_text(result.plan_file);
-  const bool ok = plan.ok();  // unsafe and collision plans are written for diagnosis, exit 3
+  const bool ok = plan.ok();  // unsafe and collision plans are written for diagnosis, exit 3 (unflyable: 6)
   std::ostream& log = output == "-" || !ok ? std::cerr : std::cout;
   log << (written.plan ? written.plan->report() : plan.brief() + "\n");
   log << "  planned by server " << result.server_id;
   if (output != "-") log << ", wrote " << output;
   log << "\n";
-  return ok ? 0 : kExitSolveFailed;
+  return ok ? 0 : plan.status == PlanStatus::kUnflyable ? kExitNotFlyable : kExitSolveFailed;
 }
 
 }  // namespace
@@ -99,9 +103,10 @@ Command add_call_command(CLI::App& app) {
       ->check(kPositive)
       ->capture_default_str();
   call->add_flag("--stream", a->stream, "report each better incumbent of the obstacle search as it arrives");
-  return {call, [a] {
-            return run_call(a->problem_path, a->output, a->domain, a->deadline, a->timeout, a->stream);
-          }};
+  add_fit_limits_option(*call, a->fit_margin);
+  call->add_flag("--require-feasible", a->require_feasible,
+                 "a plan the vehicle cannot be shown to fly is status unflyable, exit 6 (as for plan)");
+  return {call, [a] { return run_call(*a); }};
 }
 
 }  // namespace snapplan::cli

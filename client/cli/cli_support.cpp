@@ -20,6 +20,18 @@ const CLI::Validator kPositive(
     },
     "POSITIVE");
 
+CLI::Option* add_fit_limits_option(CLI::App& command, double& margin) {
+  return command
+      .add_option(
+          "--fit-limits", margin,
+          "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
+          "scaling; a feasible plan is not sped up); MARGIN in (0, 1] fits to that fraction of every "
+          "limit (0.9: 10 % in hand), the reports staying against the real limits")
+      ->expected(0, 1)
+      ->default_str("1")
+      ->check(CLI::Range(1e-3, 1.0));
+}
+
 std::optional<std::string> read_input(const std::string& path) {
   std::ostringstream text;
   if (path == "-") {

@@ -13,6 +13,7 @@
 #include "snapplan/planner/io/sampling.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/model/validation.h"
+#include "snapplan/planner/model/yaw.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 #include "snapplan/planner/views/dynamics.h"
 #include "snapplan/planner/views/plot.h"
@@ -39,12 +40,14 @@ int run_plan(const std::string& problem_path, const std::string& output, bool mo
     return kExitInvalidInput;
   }
   const Plan plan = plan_keyframes(*read.problem, options);
-  if (plan.status == PlanStatus::kUnsafe || plan.status == PlanStatus::kCollision) {
+  if (plan.status == PlanStatus::kUnsafe || plan.status == PlanStatus::kCollision ||
+      plan.status == PlanStatus::kUnflyable) {
     // §6.3.3: the caller keeps its current plan; the file holds both safety checks. A
-    // collision: the file holds the plan and where its shape hits, for diagnosis.
+    // collision: the file holds the plan and where its shape hits, for diagnosis; so does an
+    // unflyable plan, with its feasibility report.
     std::cerr << problem_path << ": " << plan.report();
-    return write_output(output, write_plan_text(plan, {.monomial = monomial})) ? kExitSolveFailed
-                                                                               : kExitOutputFailed;
+    const int code = plan.status == PlanStatus::kUnflyable ? kExitNotFlyable : kExitSolveFailed;
+    return write_output(output, write_plan_text(plan, {.monomial = monomial})) ? code : kExitOutputFailed;
   }
   if (!plan.ok()) {
     std::cerr << problem_path << ": " << plan.report();
@@ -65,6 +68,12 @@ int run_validate(const std::string& problem_path) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
   }
+  // What planning would change or suspects (yaw.h), as the plan's warnings would say.
+  if (read.problem->yaw_wrap)
+    for (const YawMove& move : wrapped_yaws(*read.problem))
+      std::cerr << "warning: " << to_string(move.note) << "\n";
+  for (const ValidationError& warning : yaw_warnings(*read.problem))
+    std::cerr << "warning: " << to_string(warning) << "\n";
   size_t keyframes = 0;
   for (const Vehicle& vehicle : read.problem->vehicles) keyframes += vehicle.keyframes.size();
   std::cout << problem_path << ": valid, " << read.problem->vehicles.size() << " vehicle(s), " << keyframes
@@ -175,7 +184,27 @@ int run_scale(const std::string& plan_path, double alpha, const std::string& out
   return 0;
 }
 
-int run_fly(const std::string& plan_path, double rate, const std::string& csv_path) {
+// fly --max-error: every flight within the error bound and never saturated, else exit 6.
+int judge_flights(const std::vector<std::string>& ids, const std::vector<FlightResult>& flights,
+                  double max_error) {
+  int code = 0;
+  for (size_t v = 0; v < flights.size(); ++v) {
+    if (flights[v].max_error > max_error) {
+      std::cerr << ids[v] << ": tracking error " << flights[v].max_error
+                << " m at t = " << flights[v].max_error_time << " s exceeds --max-error " << max_error
+                << " m\n";
+      code = kExitNotFlyable;
+    }
+    if (flights[v].saturation_time > 0.0) {
+      std::cerr << ids[v] << ": a rotor command was clamped to its range for " << flights[v].saturation_time
+                << " s\n";
+      code = kExitNotFlyable;
+    }
+  }
+  return code;
+}
+
+int run_fly(const std::string& plan_path, double rate, const std::string& csv_path, double max_error) {
   const auto plan = read_optimal_plan(plan_path);
   if (!plan) return kExitInvalidInput;
   const auto models = plan_models(plan_path, *plan);
@@ -192,16 +221,20 @@ int run_fly(const std::string& plan_path, double rate, const std::string& csv_pa
     std::istringstream lines(flights.back().report());
     for (std::string line; std::getline(lines, line);) std::cout << "  " << line << "\n";
   }
-  if (csv_path.empty()) return 0;
-  std::ostringstream csv;
-  write_flight_csv(ids, flights, csv);
-  return write_output(csv_path, csv.str()) ? 0 : kExitOutputFailed;
+  if (!csv_path.empty()) {
+    std::ostringstream csv;
+    write_flight_csv(ids, flights, csv);
+    if (!write_output(csv_path, csv.str())) return kExitOutputFailed;
+  }
+  return max_error > 0.0 ? judge_flights(ids, flights, max_error) : 0;
 }
 
 // Every option of every subcommand (CLI11 writes into these).
 struct Arguments {
   std::string problem_path, output = "-", plan_path;
-  bool monomial = false, quiet = false, fit_limits = false, dynamics = false;
+  bool monomial = false, quiet = false, require_feasible = false, dynamics = false;
+  double fit_margin = 0.0;  // --fit-limits [MARGIN]: 0 when absent
+  double max_error = 0.0;   // fly --max-error: 0 when absent
   double rate = 100.0;
   std::string format = "crazyflie";
   ExportOptions export_options;
@@ -215,7 +248,9 @@ struct Arguments {
     return {.backend = solver == "ipopt"        ? QpBackend::kIpopt
                        : solver == "active-set" ? QpBackend::kActiveSet
                                                 : QpBackend::kAuto,
-            .fit_limits = fit_limits,
+            .fit_limits = fit_margin > 0.0,
+            .limit_margin = fit_margin > 0.0 ? fit_margin : 1.0,
+            .require_feasible = require_feasible,
             .search_log = quiet ? nullptr : &std::cerr,
             .search_log_interval_s = log_interval};
   }
@@ -239,10 +274,11 @@ CLI::App* add_plan_command(CLI::App& app, Arguments& a) {
           "seconds between the obstacle search's progress lines on stderr (and one per new incumbent)")
       ->check(kPositive)
       ->capture_default_str();
+  add_fit_limits_option(*plan, a.fit_margin);
   plan->add_flag(
-      "--fit-limits", a.fit_limits,
-      "slow each vehicle's plan by its minimal feasible time scale when that is above 1 (exact time "
-      "scaling; a feasible plan is not sped up)");
+      "--require-feasible", a.require_feasible,
+      "a plan the vehicle cannot be shown to fly (feasibility infeasible or undetermined) is status "
+      "unflyable, exit 6, naming the limit (the file is written for diagnosis)");
   return plan;
 }
 
@@ -324,6 +360,9 @@ CLI::App* add_fly_command(CLI::App& app, Arguments& a) {
       ->check(CLI::Range(500.0, 1e6))
       ->capture_default_str();
   fly->add_option("--csv", a.csv_path, "write the flown trajectory as CSV to this file (- for stdout)");
+  fly->add_option("--max-error", a.max_error,
+                  "exit 6 when a vehicle's tracking error exceeds this (m) or a rotor command saturates")
+      ->check(kPositive);
   return fly;
 }
 
@@ -352,7 +391,7 @@ int main(int argc, char** argv) {
     if (scale->parsed()) return run_scale(a.plan_path, a.alpha, a.output);
     if (planner->parsed()) return run_plan(a.problem_path, a.output, a.monomial, a.quiet, a.plan_options());
     if (validate->parsed()) return run_validate(a.problem_path);
-    if (fly->parsed()) return run_fly(a.plan_path, a.fly_rate, a.csv_path);
+    if (fly->parsed()) return run_fly(a.plan_path, a.fly_rate, a.csv_path, a.max_error);
 #if SNAPPLAN_WITH_SERVICE
     if (call.app->parsed()) return call.run();
 #endif

@@ -80,6 +80,8 @@ std::string Client::plan_async(const planner::Problem& problem, const CallOption
   call->request->stream = options.stream;
   call->request->include_plan_file = options.include_plan_file;
   call->request->skip_feasibility = options.skip_feasibility;
+  call->request->require_feasible = options.require_feasible;
+  call->request->fit_margin = options.fit_margin;
   call->request->client_id = dds_string_dup(client_id_.c_str());
   call->request->server_id = dds_string_dup(options.server_id.c_str());
   call->options = options;

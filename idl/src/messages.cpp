@@ -254,6 +254,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
   }
   request.collision = collision_message(problem.collision);
   fill_team(problem.team, request.team);
+  request.yaw_wrap_off = !problem.yaw_wrap;
 }
 
 namespace {
@@ -357,6 +358,7 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     if (auto obstacle = read_obstacle(request.obstacles._buffer[o], at("obstacles", o), errors))
       problem.obstacles.push_back(std::move(*obstacle));
   problem.collision = collision_of(request.collision);
+  problem.yaw_wrap = !request.yaw_wrap_off;
   if (const snapplan_msg_Team& team = request.team; team.given) {
     problem.team.joint = team.joint;
     problem.team.downwash = team.downwash;
@@ -436,7 +438,7 @@ void fill_reply(const planner::Plan& plan, snapplan_msg_PlanReply& reply) {
 
 std::optional<planner::Plan> read_reply(const snapplan_msg_PlanReply& reply, std::string& error) {
   planner::Plan plan;
-  if (reply.status < 0 || reply.status > static_cast<int32_t>(planner::PlanStatus::kCollision)) {
+  if (reply.status < 0 || reply.status > static_cast<int32_t>(planner::PlanStatus::kUnflyable)) {
     error = "reply status " + std::to_string(reply.status) + " is not a plan status";
     return std::nullopt;
   }

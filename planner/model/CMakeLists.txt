@@ -7,4 +7,5 @@ snapplan_add_library(snapplan_model
     src/vehicle_model.cpp
     src/plan.cpp
     src/team.cpp
+    src/yaw.cpp
   PUBLIC_DEPENDS snapplan_polynomial snapplan_geometry snapplan_solvers)

@@ -1,5 +1,6 @@
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/model/validation.h"
+#include "snapplan/planner/model/yaw.h"
 
 #include "collision_avoidance.h"
 #include "snapplan/planner/analysis/clearance_check.h"
@@ -343,7 +344,7 @@ void KeyframePlanner::check_vehicle(const Problem& problem, size_t index, const 
           dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
     if (!problem.obstacles.empty()) vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
   }
-  if (options_.feasibility) {
+  if (options_.feasibility || options_.require_feasible) {
     PhaseTimer timer(phases.feasibility_s);
     vehicle_plan.feasibility = analyze_feasibility(vehicle_plan, vehicle_model(vehicle));
   }
@@ -521,6 +522,33 @@ void conclude(const Problem& problem, const std::string& collision, bool unsafe,
                     " axis solution(s) mapped from an earlier nondimensional solve (spatial scaling, §6.2.2)";
 }
 
+// PlanOptions::require_feasible: the first vehicle whose verdict is not feasible makes the
+// plan unflyable; the message names its worst peak of that verdict.
+void require_flyable(bool fitted, Plan& plan) {
+  for (const VehiclePlan& vehicle : plan.vehicles) {
+    if (!vehicle.feasibility || vehicle.feasibility->verdict == Verdict::kFeasible) continue;
+    const FeasibilityReport& report = *vehicle.feasibility;
+    const Peak* named = nullptr;
+    for (const Peak& peak : report.peaks)
+      if (peak.verdict == report.verdict && peak.limit &&
+          (!named || peak.excess() / std::max(std::abs(*peak.limit), 1e-12) >
+                         named->excess() / std::max(std::abs(*named->limit), 1e-12)))
+        named = &peak;
+    std::ostringstream message;
+    message << "vehicle \"" << vehicle.id << "\" cannot be shown to fly this plan: its feasibility is "
+            << to_string(report.verdict);
+    if (named)
+      message << " (" << named->quantity << " " << named->value << " " << named->unit
+              << (named->minimum ? " below" : " past") << " its limit " << *named->limit
+              << " at t = " << named->time << " s)";
+    message << (fitted ? "; slowing by at most 64 times did not fit it"
+                       : "; --fit-limits slows a plan to its limits");
+    plan.status = PlanStatus::kUnflyable;
+    plan.message = message.str();
+    return;
+  }
+}
+
 }  // namespace
 
 bool KeyframePlanner::apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
@@ -556,11 +584,22 @@ std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vecto
   }
   {
     PhaseTimer timer(plan.phases.feasibility_s);
+    std::vector<VehicleModel> tightened;
+    for (const VehicleModel& model : models) tightened.push_back(with_margin(model, options_.limit_margin));
     if (plan.team) {
-      fit_team_to_limits(plan.vehicles, models);
+      fit_team_to_limits(plan.vehicles, tightened);
     } else {
-      for (size_t q = 0; q < planned.size(); ++q) fit_to_limits(plan.vehicles[q], models[q]);
+      for (size_t q = 0; q < planned.size(); ++q) fit_to_limits(plan.vehicles[q], tightened[q]);
     }
+    // The reports against the real limits, with the scale that fitting chose and needs.
+    if (options_.limit_margin < 1.0)
+      for (size_t q = 0; q < planned.size(); ++q) {
+        FeasibilityReport& fitted = *plan.vehicles[q].feasibility;
+        FeasibilityReport real = analyze_feasibility(plan.vehicles[q], models[q]);
+        real.applied_time_scale = fitted.applied_time_scale;
+        real.minimum_time_scale = fitted.minimum_time_scale;
+        fitted = std::move(real);
+      }
   }
   PhaseTimer timer(plan.phases.clearance_s);
   std::string collision;
@@ -577,6 +616,25 @@ std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vecto
 }
 
 Plan KeyframePlanner::plan(const Problem& problem) {
+  // Yaws that differ by whole turns are one heading (yaw.h): plan the nearest turns, and say
+  // so; yaws that look like degrees are warned about as the user gave them.
+  std::vector<ValidationError> warnings;
+  const std::vector<YawMove> moves = problem.yaw_wrap ? wrapped_yaws(problem) : std::vector<YawMove>{};
+  for (const YawMove& move : moves) warnings.push_back(move.note);
+  for (ValidationError& warning : yaw_warnings(problem)) warnings.push_back(std::move(warning));
+  Plan plan;
+  if (moves.empty()) {
+    plan = plan_as_given(problem);
+  } else {
+    Problem unwrapped = problem;
+    apply(moves, unwrapped);
+    plan = plan_as_given(unwrapped);
+  }
+  plan.warnings = std::move(warnings);
+  return plan;
+}
+
+Plan KeyframePlanner::plan_as_given(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
   Plan plan;
   plan.basis = problem.basis;
@@ -646,6 +704,7 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   plan.phases.solve_s = plan.solve_time_s - plan.phases.validation_s - plan.phases.build_s -
                         plan.phases.feasibility_s - plan.phases.clearance_s;
   conclude(problem, collision, std::count(unsafe.begin(), unsafe.end(), 1) > 0, searched, plan);
+  if (options_.require_feasible && plan.ok()) require_flyable(options_.fit_limits, plan);
   return plan;
 }
 

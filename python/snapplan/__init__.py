@@ -156,14 +156,17 @@ def read_plan(path):
     return Plan(native)
 
 
-def plan(problem, solver="auto", fit_limits=False, feasibility=True, check=False):
-    """Plans a Problem (or a dict, or a path to a problem file). With check=True, a result
+def plan(problem, solver="auto", fit_limits=False, feasibility=True, require_feasible=False, check=False):
+    """Plans a Problem (or a dict, or a path to a problem file). fit_limits: True slows each
+    plan to its vehicle's limits, a number in (0, 1] to that fraction of them; require_feasible:
+    a plan the vehicle cannot be shown to fly is status "unflyable". With check=True, a result
     without a trajectory raises PlanFailed; otherwise look at plan.status / plan.ok."""
     if isinstance(problem, dict):
         problem = Problem.from_dict(problem)
     elif isinstance(problem, (str, _os.PathLike)):
         problem = read_problem(problem)
-    result = Plan(_snapplan.plan(problem._native, solver, fit_limits, feasibility))
+    margin = 1.0 if fit_limits is True else float(fit_limits or 0.0)
+    result = Plan(_snapplan.plan(problem._native, solver, margin, feasibility, require_feasible))
     if check and not result.ok:
         raise PlanFailed(result)
     return result

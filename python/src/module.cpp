@@ -43,9 +43,16 @@ sp::QpBackend backend(const std::string& solver) {
   throw py::value_error("solver: must be \"auto\", \"active-set\" or \"ipopt\", got \"" + solver + "\"");
 }
 
-sp::Plan plan(const sp::Problem& problem, const std::string& solver, bool fit_limits, bool feasibility) {
-  const sp::PlanOptions options{
-      .backend = backend(solver), .feasibility = feasibility, .fit_limits = fit_limits};
+// fit_margin: 0 no fitting, else PlanOptions::limit_margin in (0, 1].
+sp::Plan plan(const sp::Problem& problem, const std::string& solver, double fit_margin, bool feasibility,
+              bool require_feasible) {
+  if (!(fit_margin == 0.0 || (fit_margin > 0.0 && fit_margin <= 1.0)))
+    throw py::value_error("fit_limits: must be False, True or a margin in (0, 1]");
+  const sp::PlanOptions options{.backend = backend(solver),
+                                .feasibility = feasibility,
+                                .fit_limits = fit_margin > 0.0,
+                                .limit_margin = fit_margin > 0.0 ? fit_margin : 1.0,
+                                .require_feasible = require_feasible};
   py::gil_scoped_release release;  // planning touches no Python object
   return sp::plan_keyframes(problem, options);
 }
@@ -131,6 +138,6 @@ PYBIND11_MODULE(_snapplan, m) {
   define_plans(m);
   m.def("read_problem_text", &read_problem, py::arg("text"));
   m.def("read_plan_text", &read_plan, py::arg("text"));
-  m.def("plan", &plan, py::arg("problem"), py::arg("solver") = "auto", py::arg("fit_limits") = false,
-        py::arg("feasibility") = true);
+  m.def("plan", &plan, py::arg("problem"), py::arg("solver") = "auto", py::arg("fit_margin") = 0.0,
+        py::arg("feasibility") = true, py::arg("require_feasible") = false);
 }

@@ -1,13 +1,20 @@
 // The keyframe planner (thesis §6.2.1) against closed forms, an independent dense
 // formulation, numerical integrals and the exact time-scaling law.
 #include "reference_min_snap.h"
+#include "snapplan/planner/analysis/feasibility.h"
+#include "snapplan/planner/analysis/flight_simulator.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
+#include "snapplan/planner/io/plan_file.h"
+#include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/model/problem_builder.h"
+#include "snapplan/planner/model/yaw.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 namespace snapplan::planner {
@@ -179,6 +186,7 @@ TEST(MinSnap, MatchesIndependentDenseFormulation) {
     keyframes.back().fixed[kYaw][0] = 1.0;
     Problem problem = single_vehicle(keyframes, basis);
     if (unit(rng) < 0.3) problem.vehicles[0].keyframes.back().fixed[kX][2] = std::nullopt;  // free end
+    problem.yaw_wrap = false;  // the reference takes the random yaws as given (yaw.h)
     const Plan plan = plan_keyframes(problem);
     ASSERT_TRUE(plan.ok()) << "trial " << trial << ": " << plan.report();
     std::vector<double> times;
@@ -364,6 +372,136 @@ TEST(MinSnap, InvalidProblemIsReportedNotThrown) {
   EXPECT_EQ(plan.status, PlanStatus::kInvalid);
   ASSERT_FALSE(plan.errors.empty());
   EXPECT_EQ(plan.errors[0].path, "vehicles[0].keyframes[1].t");
+}
+
+}  // namespace
+}  // namespace snapplan::planner
+
+namespace snapplan::planner {
+namespace {
+
+// 2 m sideways in 0.6 s from rest to rest (examples/too_fast.json): past the Hummingbird's
+// rotor speeds, thrust and body rates.
+Problem too_fast() {
+  ProblemBuilder builder;
+  builder.vehicle("quad").keyframe(0.0, {0, 0, 1}).keyframe(0.6, {2, 0, 1});
+  return builder.build();
+}
+
+TEST(Flyability, RequireFeasibleMakesAnUnflyablePlanSayWhichLimit) {
+  const Plan plain = plan_keyframes(too_fast());
+  ASSERT_EQ(plain.status, PlanStatus::kOptimal);  // the constraints hold; the vehicle cannot fly it
+  ASSERT_EQ(plain.vehicles[0].feasibility->verdict, Verdict::kInfeasible);
+  const Plan required = plan_keyframes(too_fast(), {.require_feasible = true});
+  EXPECT_EQ(required.status, PlanStatus::kUnflyable);
+  EXPECT_FALSE(required.ok());
+  ASSERT_EQ(required.vehicles.size(), 1u);  // kept for diagnosis
+  // The message names a peak that is past its limit in the report.
+  bool named = false;
+  for (const Peak& peak : required.vehicles[0].feasibility->peaks)
+    if (peak.verdict == Verdict::kInfeasible && required.message.find(peak.quantity) != std::string::npos)
+      named = true;
+  EXPECT_TRUE(named) << required.message;
+  EXPECT_NE(required.message.find("--fit-limits"), std::string::npos) << required.message;
+}
+
+TEST(Flyability, FitLimitsWithAMarginKeepsThatMuchInHand) {
+  const VehicleModel model = vehicle_model("hummingbird", {});
+  const Plan at_limits = plan_keyframes(too_fast(), {.fit_limits = true});
+  const Plan in_hand =
+      plan_keyframes(too_fast(), {.fit_limits = true, .limit_margin = 0.9, .require_feasible = true});
+  ASSERT_EQ(in_hand.status, PlanStatus::kOptimal) << in_hand.message;
+  const VehiclePlan& fitted = in_hand.vehicles[0];
+  // Feasible against the limits tightened to 90 %, so slower than fitting to the limits
+  // themselves; the report is against the real limits.
+  EXPECT_EQ(analyze_feasibility(fitted, with_margin(model, 0.9)).verdict, Verdict::kFeasible);
+  EXPECT_GT(fitted.end_time(), at_limits.vehicles[0].end_time());
+  EXPECT_NE(analyze_feasibility(at_limits.vehicles[0], with_margin(model, 0.9)).verdict, Verdict::kFeasible);
+  EXPECT_EQ(fitted.feasibility->find("rotor_1_speed_max")->limit, model.max_rotor_speed);
+  EXPECT_GT(fitted.feasibility->applied_time_scale, 1.0);
+  // Flown through the thesis's dynamics, it tracks more closely than the plan fitted to the
+  // limits themselves. (Both still saturate a rotor command for about 0.06 s: the motor lag
+  // k_m asks for commands ω + ω̇/k_m that the feasibility report does not check yet.)
+  EXPECT_LT(simulate_flight(fitted, model).rmse, simulate_flight(at_limits.vehicles[0], model).rmse);
+}
+
+TEST(Flyability, AMarginTightensEveryLimit) {
+  const VehicleModel model = vehicle_model("hummingbird", {});
+  const VehicleModel tight = with_margin(model, 0.8);
+  EXPECT_DOUBLE_EQ(tight.max_rotor_speed, 0.8 * model.max_rotor_speed);
+  EXPECT_DOUBLE_EQ(tight.min_rotor_speed, model.min_rotor_speed / 0.8);
+  EXPECT_DOUBLE_EQ(tight.max_tilt, 0.8 * model.max_tilt);
+  EXPECT_DOUBLE_EQ(tight.max_body_rate_xy, 0.8 * model.max_body_rate_xy);
+  EXPECT_DOUBLE_EQ(tight.max_yaw_rate, 0.8 * model.max_yaw_rate);
+  EXPECT_EQ(with_margin(model, 1.0).max_rotor_speed, model.max_rotor_speed);
+  EXPECT_THROW(with_margin(model, 0.0), std::invalid_argument);
+  EXPECT_THROW(with_margin(model, 1.5), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace snapplan::planner
+
+namespace snapplan::planner {
+namespace {
+
+// Yaw 3.0 then −3.0 over 1 s (issue 19): the same headings 0.28 rad apart.
+Problem yaw_turn(bool wrap) {
+  ProblemBuilder builder;
+  builder.vehicle("quad").keyframe(0.0, {0, 0, 1}).yaw(3.0).keyframe(1.0, {1, 0, 1}).yaw(-3.0);
+  Problem problem = builder.build();
+  problem.yaw_wrap = wrap;
+  return problem;
+}
+
+TEST(Yaw, GivenYawsTurnTheShortWayAndThePlanSaysSo) {
+  const double turn = 2.0 * std::numbers::pi - 6.0;  // 0.2832 rad
+  const Plan wrapped = plan_keyframes(yaw_turn(true));
+  ASSERT_EQ(wrapped.status, PlanStatus::kOptimal);
+  const VehiclePlan& quad = wrapped.vehicles[0];
+  EXPECT_NEAR(quad.yaw(1.0) - quad.yaw(0.0), turn, 1e-12);
+  ASSERT_EQ(wrapped.warnings.size(), 1u);
+  EXPECT_EQ(wrapped.warnings[0].path, "vehicles[0].keyframes[1].yaw");
+  EXPECT_NE(wrapped.warnings[0].reason.find("yaw_wrap"), std::string::npos);
+  // Rest to rest in yaw (k_ψ = 2): the minimum-acceleration profile peaks at 1.5 × turn / T.
+  const double peak = 1.5 * turn / 1.0;
+  EXPECT_NEAR(quad.yaw(0.5, 1), peak, 1e-9);
+  const Plan as_given = plan_keyframes(yaw_turn(false));
+  EXPECT_NEAR(as_given.vehicles[0].yaw(1.0), -3.0, 1e-12);
+  EXPECT_NEAR(as_given.vehicles[0].yaw(0.5, 1), -1.5 * 6.0, 1e-9);  // the long way: 9 rad/s
+  EXPECT_TRUE(as_given.warnings.empty());
+}
+
+TEST(Yaw, AYawBeyondATurnIsWarnedAboutAsDegrees) {
+  ProblemBuilder builder;
+  builder.vehicle("quad").keyframe(0.0, {0, 0, 1}).keyframe(1.0, {1, 0, 1}).yaw(90.0);
+  const Problem problem = builder.build();
+  const std::vector<ValidationError> warnings = yaw_warnings(problem);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].path, "vehicles[0].keyframes[1].yaw");
+  EXPECT_NE(warnings[0].reason.find("radians"), std::string::npos) << warnings[0].reason;
+  // Planned: moved to the nearest turn from 0 (and said), and warned about as given.
+  const Plan plan = plan_keyframes(problem);
+  ASSERT_EQ(plan.warnings.size(), 2u);
+  EXPECT_NEAR(plan.vehicles[0].yaw(1.0), 90.0 - 14 * 2.0 * std::numbers::pi, 1e-9);
+  EXPECT_NE(plan.warnings[1].reason.find("radians"), std::string::npos);
+  // Warnings travel in plan files.
+  const PlanReadResult read = read_plan_text(write_plan_text(plan));
+  ASSERT_TRUE(read.plan) << to_string(read.errors.front());
+  ASSERT_EQ(read.plan->warnings.size(), 2u);
+  EXPECT_EQ(read.plan->warnings[1].reason, plan.warnings[1].reason);
+}
+
+TEST(Yaw, TheProblemFileCanKeepYawsAsGiven) {
+  const auto read = read_problem_text(R"({"format": "snapplan.problem/1", "yaw_wrap": false,
+      "vehicles": [{"id": "q", "keyframes": [{"t": 0, "position": [0, 0, 1], "yaw": 3.0},
+                                             {"t": 1, "position": [1, 0, 1], "yaw": -3.0}]}]})");
+  ASSERT_TRUE(read.problem);
+  EXPECT_FALSE(read.problem->yaw_wrap);
+  EXPECT_TRUE(wrapped_yaws(*read.problem).size() == 1);  // what wrapping would move
+  const auto bad = read_problem_text(R"({"format": "snapplan.problem/1", "yaw_wrap": 1,
+      "vehicles": [{"id": "q", "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, "position": [1, 0, 1]}]}]})");
+  ASSERT_FALSE(bad.problem);
+  EXPECT_EQ(bad.errors.front().path, "yaw_wrap");
 }
 
 }  // namespace

@@ -106,6 +106,19 @@ def test_a_failed_plan_raises_when_asked():
     assert raised.value.plan.status == "infeasible"
 
 
+def test_flyability_options():
+    too_fast = EXAMPLES / "too_fast.json"
+    assert snapplan.plan(too_fast).status == "optimal"  # its constraints hold; the vehicle cannot fly it
+    required = snapplan.plan(too_fast, require_feasible=True)
+    assert required.status == "unflyable" and not required.ok
+    assert "cannot be shown to fly" in required.message
+    fitted = snapplan.plan(too_fast, fit_limits=0.9, require_feasible=True)  # 10 % of each limit in hand
+    assert fitted.status == "optimal" and fitted.feasibility("quad").verdict == "feasible"
+    assert fitted.vehicles[0].end_time > snapplan.plan(too_fast, fit_limits=True).vehicles[0].end_time
+    with pytest.raises(ValueError, match="fit_limits"):
+        snapplan.plan(too_fast, fit_limits=1.5)
+
+
 def test_plan_files_round_trip(tmp_path):
     plan = snapplan.plan(EXAMPLES / "three_keyframes.json")
     path = tmp_path / "plan.json"

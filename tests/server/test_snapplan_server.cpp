@@ -313,6 +313,36 @@ TEST_F(Service, CallWritesThePlanFileThatPlanWrites) {
   EXPECT_GE(examples, 10);
 }
 
+// --require-feasible and --fit-limits MARGIN travel in the request (require_feasible,
+// fit_margin): the server answers what `snapplan plan` answers, status, exit code and
+// trajectory alike.
+TEST_F(Service, FlyabilityOptionsTravelInTheRequest) {
+  const std::string dir = ::testing::TempDir() + "/snapplan-flyable-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string problem = std::string(SNAPPLAN_EXAMPLES_DIR) + "/too_fast.json";
+  const std::pair<std::string, int> cases[] = {{"--require-feasible", 6},
+                                               {"--fit-limits 0.9 --require-feasible", 0}};
+  for (const auto& [options, expected] : cases) {
+    const std::string offline = dir + "/plan.json", served = dir + "/call.json";
+    EXPECT_EQ(run_command(std::string(SNAPPLAN_CLI_PATH) + " plan '" + problem + "' " + options + " -o '" +
+                          offline + "' >/dev/null 2>&1"),
+              expected)
+        << options;
+    EXPECT_EQ(run_command(std::string(SNAPPLAN_CLI_PATH) + " call '" + problem + "' " + options + " -d " +
+                          std::to_string(test_domain()) + " -o '" + served + "' >/dev/null 2>&1"),
+              expected)
+        << options;
+    const nlohmann::json a = nlohmann::json::parse(read_text(offline), nullptr, false);
+    const nlohmann::json b = nlohmann::json::parse(read_text(served), nullptr, false);
+    ASSERT_FALSE(a.is_discarded() || b.is_discarded()) << options;
+    EXPECT_EQ(b["status"], expected == 6 ? "unflyable" : "optimal") << options;
+    EXPECT_EQ(a["status"], b["status"]) << options;
+    EXPECT_EQ(a["vehicles"][0]["segments"], b["vehicles"][0]["segments"]) << options;
+    EXPECT_EQ(a["vehicles"][0]["feasibility"]["verdict"], b["vehicles"][0]["feasibility"]["verdict"])
+        << options;
+  }
+}
+
 // `snapplan call --stream` reports each better incumbent on stderr as it arrives, then the
 // summary; the plan file is written as without it.
 TEST_F(Service, CallStreamReportsIncumbents) {

@@ -11,9 +11,9 @@ namespace snapplan::planner::field_table {
 template <>
 struct EnumNames<PlanStatus> {
   static constexpr std::array values = {
-      PlanStatus::kNotRun,       PlanStatus::kOptimal,    PlanStatus::kInvalid,
-      PlanStatus::kSolverFailed, PlanStatus::kInfeasible, PlanStatus::kUnsafe,
-      PlanStatus::kFeasible,     PlanStatus::kTimeout,    PlanStatus::kCollision};
+      PlanStatus::kNotRun,     PlanStatus::kOptimal,  PlanStatus::kInvalid,  PlanStatus::kSolverFailed,
+      PlanStatus::kInfeasible, PlanStatus::kUnsafe,   PlanStatus::kFeasible, PlanStatus::kTimeout,
+      PlanStatus::kCollision,  PlanStatus::kUnflyable};
   static constexpr const char* what = "status";
 };
 template <>

@@ -219,6 +219,7 @@ void describe_plan(Table& t, P& p) {
   t.required("status", p.status);
   t.lenient("message", p.message);
   t.written_if(!p.errors.empty(), "errors", p.errors);
+  t.written_if(!p.warnings.empty(), "warnings", p.warnings);
   t.required("basis", p.basis);
   t.lenient("cost", p.cost);
   t.lenient("yaw_cost", p.yaw_cost);

@@ -341,9 +341,9 @@ ProblemReadResult read_problem_text(std::string_view text) {
                                "), not a problem: sample, scale or fly it");
     return result;
   }
-  if (!reader.object(
-          *document, "",
-          {"format", "description", "basis", "time", "obstacles", "collision", "team", "vehicles"}))
+  if (!reader.object(*document, "",
+                     {"format", "description", "basis", "time", "obstacles", "collision", "team", "yaw_wrap",
+                      "vehicles"}))
     return result;
   const json& root = *document;
 
@@ -362,6 +362,8 @@ ProblemReadResult read_problem_text(std::string_view text) {
   if (root.contains("collision"))
     field_table::read(reader, root["collision"], "collision", problem.collision, kDefaults);
   if (root.contains("team")) field_table::read(reader, root["team"], "team", problem.team, kDefaults);
+  if (root.contains("yaw_wrap"))
+    if (auto wrap = reader.boolean(root["yaw_wrap"], "yaw_wrap")) problem.yaw_wrap = *wrap;
   if (!root.contains("vehicles")) {
     reader.error("vehicles", "required field is missing");
   } else if (reader.array(root["vehicles"], "vehicles")) {

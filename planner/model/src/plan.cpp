@@ -30,6 +30,8 @@ std::string_view to_string(PlanStatus status) {
       return "timeout";
     case PlanStatus::kCollision:
       return "collision";
+    case PlanStatus::kUnflyable:
+      return "unflyable";
   }
   return "unknown";
 }
@@ -150,6 +152,7 @@ std::string Plan::report() const {
   std::ostringstream out;
   out << brief() << "\n";
   for (const ValidationError& error : errors) out << "  " << to_string(error) << "\n";
+  for (const ValidationError& warning : warnings) out << "  warning: " << to_string(warning) << "\n";
   for (const VehiclePlan& vehicle : vehicles) {
     const PiecewisePolynomial& x = vehicle.axis(Axis::kX);
     out << "  " << vehicle.id << " (" << vehicle.model << "): " << x.segment_count()

@@ -140,4 +140,15 @@ VehicleModel vehicle_model(std::string_view name, const VehicleParameters& given
   return model;
 }
 
+VehicleModel with_margin(VehicleModel model, double margin) {
+  if (!(margin > 0.0 && margin <= 1.0))
+    throw std::invalid_argument("with_margin: the margin must be in (0, 1]");
+  model.max_rotor_speed *= margin;
+  model.min_rotor_speed /= margin;
+  model.max_tilt *= margin;
+  model.max_body_rate_xy *= margin;
+  model.max_yaw_rate *= margin;
+  return model;
+}
+
 }  // namespace snapplan::planner

@@ -41,6 +41,8 @@ struct CallOptions {
   bool stream = false;             // intermediate replies, one per better incumbent
   bool include_plan_file = false;  // the final reply carries the whole plan file
   bool skip_feasibility = false;   // no feasibility report: the fastest reply
+  bool require_feasible = false;   // not flyable: status unflyable (PlanOptions::require_feasible)
+  double fit_margin = 0.0;         // > 0: slowed to within this fraction of every limit
 };
 
 // One reply: intermediate (is_final false: a better incumbent of one vehicle's obstacle

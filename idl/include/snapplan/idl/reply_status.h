@@ -1,6 +1,6 @@
 #pragma once
 // The status of a PlanReply (idl/snapplan.idl `status`): the planner's PlanStatus values
-// (0–8) and the service's own from 100. This is the one mapping from plan status to reply
+// (0–9) and the service's own from 100. This is the one mapping from plan status to reply
 // status; values travel, so they only grow (new plan statuses below 100, new service ones
 // after 101).
 #include "snapplan/planner/model/plan.h"
@@ -22,6 +22,7 @@ enum class ReplyStatus : int32_t {
   kFeasible = 6,
   kTimeout = 7,
   kCollision = 8,
+  kUnflyable = 9,
   kOverloaded = 100,  // the server's queue was full: nothing was planned
   kCancelled = 101,   // a CancelRequest or the server's shutdown ended it
 };
@@ -32,7 +33,8 @@ constexpr ReplyStatus reply_status(planner::PlanStatus status) {
 }
 // The plan status a reply status stands for; nullopt for the service's own statuses.
 constexpr std::optional<planner::PlanStatus> plan_status(ReplyStatus status) {
-  if (static_cast<int32_t>(status) <= static_cast<int32_t>(planner::PlanStatus::kCollision))
+  if (static_cast<int32_t>(status) >= 0 &&
+      static_cast<int32_t>(status) <= static_cast<int32_t>(planner::PlanStatus::kUnflyable))
     return static_cast<planner::PlanStatus>(static_cast<int32_t>(status));
   return std::nullopt;
 }

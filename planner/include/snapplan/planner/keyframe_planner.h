@@ -44,6 +44,7 @@ class KeyframePlanner {
   };
 
  private:
+  Plan plan_as_given(const Problem& problem);  // plan() after moving yaws to the nearest turns
   // One vehicle at its keyframes (after segment-time optimisation when asked: `planned` is
   // the vehicle at the times it was planned at), with its checks; its statistics and any
   // failure message go to `plan`.

@@ -45,6 +45,14 @@ struct PlanOptions {
   // (fit_to_limits in feasibility.h; a team together, by its largest: fit_team_to_limits);
   // implies `feasibility`.
   bool fit_limits = false;
+  // With fit_limits: slow until within `limit_margin` of every limit (0 < margin ≤ 1;
+  // with_margin in vehicle_model.h: 0.9 keeps 10 % of each limit in hand). The reports stay
+  // against the vehicle's real limits.
+  double limit_margin = 1.0;
+  // A vehicle whose feasibility verdict is infeasible or undetermined makes the plan
+  // PlanStatus::kUnflyable, its message naming the limit (`snapplan plan --require-feasible`);
+  // implies `feasibility`.
+  bool require_feasible = false;
   // The collision search (collision_avoidance): branching rule, node QPs warm-started from
   // their parent, and lazily added disjunctions (obstacles and pairs) — defaults are the fastest
   // measured; the others exist to measure them (bench_obstacles).

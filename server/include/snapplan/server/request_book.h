@@ -70,7 +70,9 @@ struct Job {
   int priority = 0;
   bool stream = false, include_plan_file = false, skip_feasibility = false;
   Clock::time_point received, deadline;
-  long sequence = 0;  // set by RequestBook::enqueue
+  long sequence = 0;              // set by RequestBook::enqueue
+  bool require_feasible = false;  // PlanOptions::require_feasible
+  double fit_margin = 0.0;        // > 0: PlanOptions::fit_limits with this limit_margin
 };
 // Higher priority first, then the earlier deadline, then arrival order.
 bool runs_before(const Job& a, const Job& b);

@@ -26,6 +26,8 @@ enum class PlanStatus {
   kFeasible,      // every constraint holds, but a search limit stopped the proof of optimality: see the gap
   kTimeout,       // the time limit stopped the search: the best plan found and its gap
   kCollision,     // the plan's vehicle shape hits an obstacle between the time steps: see clearance
+  kUnflyable,     // PlanOptions::require_feasible: a vehicle's feasibility verdict is not feasible
+                  // (message: which limit, by how much, when); the plan is kept for diagnosis
 };
 std::string_view to_string(PlanStatus status);
 
@@ -253,6 +255,9 @@ struct Plan {
   PlanStatus status = PlanStatus::kNotRun;
   std::string message = "the planner was not run";
   std::vector<ValidationError> errors;  // when kInvalid
+  // What the planner changed or suspects in the problem, with the paths: yaws moved to the
+  // nearest turn, yaws that look like degrees (yaw.h).
+  std::vector<ValidationError> warnings;
   Basis basis;
   std::vector<VehiclePlan> vehicles;
   double cost = 0.0;  // Σ over vehicles

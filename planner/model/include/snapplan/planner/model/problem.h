@@ -234,6 +234,8 @@ struct Problem {
   std::vector<Obstacle> obstacles;
   CollisionOptions collision;
   TeamOptions team;
+  // Given yaws moved to the nearest turn from the one before them (yaw.h); false: as given.
+  bool yaw_wrap = true;
 };
 
 // One reason a problem cannot be planned, with the JSON path of the field at fault

@@ -58,6 +58,11 @@ struct VehicleModel {
 
 std::span<const std::string_view> vehicle_model_names();
 bool is_known_vehicle_model(std::string_view name);
+// The model with every limit tightened to `margin` (0 < margin ≤ 1) of itself: the maximum
+// rotor speed, tilt and body rates times margin, the minimum rotor speed divided by it
+// (`snapplan plan --fit-limits 0.9`). Throws std::invalid_argument outside (0, 1].
+VehicleModel with_margin(VehicleModel model, double margin);
+
 // The preset of that name; throws std::invalid_argument for an unknown one.
 VehicleModel vehicle_model(std::string_view name);
 // The vehicle's preset with its inline parameters applied (an inline value is no longer an
