@@ -69,9 +69,8 @@ int run_validate(const std::string& problem_path) {
     return kExitInvalidInput;
   }
   // What planning would change or suspects (yaw.h), as the plan's warnings would say.
-  if (read.problem->yaw_wrap)
-    for (const YawMove& move : wrapped_yaws(*read.problem))
-      std::cerr << "warning: " << to_string(move.note) << "\n";
+  for (const YawMove& move : planned_yaws(*read.problem))
+    if (move.note) std::cerr << "warning: " << to_string(*move.note) << "\n";
   for (const ValidationError& warning : yaw_warnings(*read.problem))
     std::cerr << "warning: " << to_string(warning) << "\n";
   size_t keyframes = 0;

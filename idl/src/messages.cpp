@@ -204,6 +204,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
       snapplan_msg_Keyframe& to = out.keyframes._buffer[k];
       to.t = keyframe.time;
       to.t_fixed = keyframe.time_fixed;
+      to.yaw_hold = keyframe.yaw_hold;
       for (int axis = 0; axis < planner::kAxisCount; ++axis)
         for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
           to.conditions[axis * 5 + order] = number(keyframe.fixed[axis][order]);
@@ -278,6 +279,7 @@ planner::Vehicle read_vehicle(const snapplan_msg_Vehicle& in, const std::string&
     planner::Keyframe keyframe;
     keyframe.time = from.t;
     keyframe.time_fixed = from.t_fixed;
+    keyframe.yaw_hold = from.yaw_hold;
     for (int axis = 0; axis < planner::kAxisCount; ++axis)
       for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
         keyframe.fixed[axis][order] = number(from.conditions[axis * 5 + order]);

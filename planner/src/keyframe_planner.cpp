@@ -617,10 +617,12 @@ std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vecto
 
 Plan KeyframePlanner::plan(const Problem& problem) {
   // Yaws that differ by whole turns are one heading (yaw.h): plan the nearest turns, and say
-  // so; yaws that look like degrees are warned about as the user gave them.
+  // so; "hold" keeps the heading before; yaws that look like degrees are warned about as the
+  // user gave them.
   std::vector<ValidationError> warnings;
-  const std::vector<YawMove> moves = problem.yaw_wrap ? wrapped_yaws(problem) : std::vector<YawMove>{};
-  for (const YawMove& move : moves) warnings.push_back(move.note);
+  const std::vector<YawMove> moves = planned_yaws(problem);
+  for (const YawMove& move : moves)
+    if (move.note) warnings.push_back(*move.note);
   for (ValidationError& warning : yaw_warnings(problem)) warnings.push_back(std::move(warning));
   Plan plan;
   if (moves.empty()) {

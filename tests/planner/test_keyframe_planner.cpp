@@ -491,13 +491,53 @@ TEST(Yaw, AYawBeyondATurnIsWarnedAboutAsDegrees) {
   EXPECT_EQ(read.plan->warnings[1].reason, plan.warnings[1].reason);
 }
 
+TEST(Yaw, HoldKeepsTheHeadingOfTheKeyframeBefore) {
+  // A turn to 1.2 rad at the middle keyframe, then "hold" at the end: no turn back to the
+  // default 0 (which an absent end yaw would be).
+  const auto read = read_problem_text(R"({"format": "snapplan.problem/1",
+      "vehicles": [{"id": "q", "keyframes": [{"t": 0, "position": [0, 0, 1]},
+                                             {"t": 1, "position": [1, 0, 1], "yaw": 1.2},
+                                             {"t": 2, "position": [2, 0, 1], "yaw": "hold"}]}]})");
+  ASSERT_TRUE(read.problem) << to_string(read.errors.front());
+  EXPECT_TRUE(read.problem->vehicles[0].keyframes[2].yaw_hold);
+  const Plan held = plan_keyframes(*read.problem);
+  ASSERT_EQ(held.status, PlanStatus::kOptimal) << held.message;
+  EXPECT_NEAR(held.vehicles[0].yaw(2.0), 1.2, 1e-12);
+  EXPECT_NEAR(held.vehicles[0].yaw(2.0, 1), 0.0, 1e-12);  // the end still rests
+  EXPECT_TRUE(held.warnings.empty());
+  // The builder says the same; "hold" with no earlier yaw is an error with its path.
+  ProblemBuilder builder;
+  builder.vehicle("q")
+      .keyframe(0, {0, 0, 1})
+      .keyframe(1, {1, 0, 1})
+      .yaw(1.2)
+      .keyframe(2, {2, 0, 1})
+      .yaw_hold();
+  EXPECT_NEAR(plan_keyframes(builder.build()).vehicles[0].yaw(2.0), 1.2, 1e-12);
+  ProblemBuilder first;
+  first.vehicle("q").keyframe(0, {0, 0, 1}).yaw_hold().keyframe(1, {1, 0, 1});
+  try {
+    first.build();
+    ADD_FAILURE() << "hold at the first keyframe was accepted";
+  } catch (const InvalidProblem& e) {
+    EXPECT_EQ(e.errors().front().path, "vehicles[0].keyframes[0].yaw");
+  }
+  const auto orphan = read_problem_text(R"({"format": "snapplan.problem/1",
+      "vehicles": [{"id": "q", "keyframes": [{"t": 0, "position": [0, 0, 1], "yaw": "hold"},
+                                             {"t": 1, "position": [1, 0, 1], "yaw": "north"}]}]})");
+  ASSERT_FALSE(orphan.problem);
+  std::vector<std::string> paths;
+  for (const ValidationError& error : orphan.errors) paths.push_back(error.path);
+  EXPECT_NE(std::find(paths.begin(), paths.end(), "vehicles[0].keyframes[1].yaw"), paths.end());  // "north"
+}
+
 TEST(Yaw, TheProblemFileCanKeepYawsAsGiven) {
   const auto read = read_problem_text(R"({"format": "snapplan.problem/1", "yaw_wrap": false,
       "vehicles": [{"id": "q", "keyframes": [{"t": 0, "position": [0, 0, 1], "yaw": 3.0},
                                              {"t": 1, "position": [1, 0, 1], "yaw": -3.0}]}]})");
   ASSERT_TRUE(read.problem);
   EXPECT_FALSE(read.problem->yaw_wrap);
-  EXPECT_TRUE(wrapped_yaws(*read.problem).size() == 1);  // what wrapping would move
+  EXPECT_TRUE(planned_yaws(*read.problem).empty());  // kept as given
   const auto bad = read_problem_text(R"({"format": "snapplan.problem/1", "yaw_wrap": 1,
       "vehicles": [{"id": "q", "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, "position": [1, 0, 1]}]}]})");
   ASSERT_FALSE(bad.problem);

@@ -57,6 +57,13 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
     const std::string_view name = yaw_derivative_name(order);
     if (!value.contains(name)) continue;
     given[yaw][order] = true;
+    if (order == 0 && value[std::string(name)].is_string()) {  // "hold": keep the heading (yaw.h)
+      if (value[std::string(name)] == "hold")
+        keyframe.yaw_hold = true;
+      else
+        reader.error(member_path(path, name), "must be a number (rad), null (free) or \"hold\"");
+      continue;
+    }
     bool ok = true;
     keyframe.fixed[yaw][order] = reader.number_or_null(value[std::string(name)], member_path(path, name), ok);
   }

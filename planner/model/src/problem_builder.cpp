@@ -55,6 +55,15 @@ VehicleBuilder& VehicleBuilder::yaw_derivative(int order, std::optional<double> 
   return *this;
 }
 
+VehicleBuilder& VehicleBuilder::yaw_hold() {
+  constexpr int yaw = static_cast<int>(Axis::kYaw);
+  Keyframe& keyframe = latest("yaw_hold");
+  keyframe.yaw_hold = true;
+  keyframe.fixed[yaw][0].reset();
+  given_.back()[yaw][0] = true;
+  return *this;
+}
+
 VehicleBuilder& VehicleBuilder::pinned() {
   latest("pinned").time_fixed = true;
   return *this;

@@ -343,9 +343,15 @@ void validate_identity(const Vehicle& vehicle, const std::string& path, std::set
 // finite; false when the times are unusable.
 bool validate_keyframes(size_t v, const std::vector<Keyframe>& keyframes, Errors& errors) {
   bool times_ok = true;
+  bool yaw_before = false;  // an earlier keyframe fixes a yaw ("hold" keeps it)
   for (size_t i = 0; i < keyframes.size(); ++i) {
     const Keyframe& keyframe = keyframes[i];
     const std::string kpath = keyframe_path(v, i);
+    if (keyframe.yaw_hold && !yaw_before)
+      add(errors, kpath + ".yaw",
+          "\"hold\" keeps the yaw of an earlier keyframe, and none before this one fixes a yaw");
+    yaw_before =
+        yaw_before || keyframe.yaw_hold || keyframe.fixed[static_cast<int>(Axis::kYaw)][0].has_value();
     if (!std::isfinite(keyframe.time) || std::abs(keyframe.time) > kMaxMagnitude) {
       add(errors, kpath + ".t", "must be a finite number within ±1e9 s");
       times_ok = false;

@@ -17,22 +17,27 @@ std::string yaw_path(size_t vehicle, size_t keyframe) {
 
 }  // namespace
 
-std::vector<YawMove> wrapped_yaws(const Problem& problem) {
+std::vector<YawMove> planned_yaws(const Problem& problem) {
   std::vector<YawMove> moves;
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
     std::optional<double> previous;
     for (size_t k = 0; k < problem.vehicles[v].keyframes.size(); ++k) {
-      const std::optional<double>& given = problem.vehicles[v].keyframes[k].fixed[kYaw][0];
+      const Keyframe& keyframe = problem.vehicles[v].keyframes[k];
+      const std::optional<double>& given = keyframe.fixed[kYaw][0];
+      if (keyframe.yaw_hold && previous) {
+        moves.push_back({v, k, *previous, std::nullopt});
+        continue;
+      }
       if (!given || !std::isfinite(*given)) continue;
       double yaw = *given;
-      if (previous) {
+      if (previous && problem.yaw_wrap) {
         yaw = *given - kTurn * std::round((*given - *previous) / kTurn);
         if (yaw != *given) {
           std::ostringstream reason;
           reason << "planned as " << yaw << " rad, the heading of " << *given << " nearest to the yaw "
                  << *previous << " before it (a turn of " << yaw - *previous
                  << " rad); \"yaw_wrap\": false keeps yaws as given";
-          moves.push_back({v, k, yaw, {yaw_path(v, k), reason.str()}});
+          moves.push_back({v, k, yaw, ValidationError{yaw_path(v, k), reason.str()}});
         }
       }
       previous = yaw;

@@ -55,6 +55,9 @@ struct Keyframe {
   std::array<FixedValues, kAxisCount> fixed;  // fixed[axis][order]
   // With segment-time optimisation: this time is kept (pinned); the others are a guess.
   bool time_fixed = false;
+  // "yaw": "hold": the yaw of the nearest earlier keyframe that fixes one — keep the heading
+  // (yaw.h; fixed[yaw][0] stays empty here, the planner fills it).
+  bool yaw_hold = false;
 };
 
 // Which values of a keyframe its author gave (a number or an explicit null: free), as

@@ -44,6 +44,7 @@ class VehicleBuilder {
   VehicleBuilder& jerk(const Vector3Values& value) { return derivative(3, value); }
   VehicleBuilder& derivative(int order, const Vector3Values& value);  // order 0..4
   VehicleBuilder& yaw(std::optional<double> yaw) { return yaw_derivative(0, yaw); }
+  VehicleBuilder& yaw_hold();  // the yaw of the nearest earlier keyframe that fixes one
   VehicleBuilder& yaw_rate(std::optional<double> rate) { return yaw_derivative(1, rate); }
   VehicleBuilder& yaw_derivative(int order, std::optional<double> value);  // order 0..2
   VehicleBuilder& pinned();  // keep this time under segment-time optimisation

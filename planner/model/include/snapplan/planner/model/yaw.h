@@ -10,15 +10,19 @@
 
 namespace snapplan::planner {
 
-// A fixed yaw (order 0) to move: every vehicle's yaws after its first, in keyframe order, go
-// by 2πn to within π of the one before them (after its own move). The note has the path
-// ("vehicles[0].keyframes[2].yaw") and both values. Non-finite yaws are left to validation.
+// A yaw the planner plans other than the problem states it, in keyframe order per vehicle:
+//  - "hold" (Keyframe::yaw_hold): the yaw of the nearest earlier keyframe that fixes one
+//    (as planned), no note;
+//  - with problem.yaw_wrap, every given yaw after the vehicle's first, moved by 2πn to within
+//    π of the one before it (as planned); the note has the path
+//    ("vehicles[0].keyframes[2].yaw") and both values.
+// Non-finite yaws are left to validation.
 struct YawMove {
   size_t vehicle = 0, keyframe = 0;
-  double yaw = 0.0;  // the moved value
-  ValidationError note;
+  double yaw = 0.0;  // the planned value
+  std::optional<ValidationError> note;
 };
-std::vector<YawMove> wrapped_yaws(const Problem& problem);
+std::vector<YawMove> planned_yaws(const Problem& problem);
 void apply(const std::vector<YawMove>& moves, Problem& problem);
 
 // A note per given yaw with |ψ| > 2π: radians are expected (90 rad is 14 turns).
