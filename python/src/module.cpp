@@ -74,15 +74,13 @@ Eigen::MatrixXd coefficients(const sp::VehiclePlan& vehicle, const std::string& 
   return rows;
 }
 
-void check_times(const sp::VehiclePlan& vehicle, const Eigen::VectorXd& times) {
+// Sampling arguments from Python: times inside the plan's span, a derivative order >= 0.
+void check_sample(const sp::VehiclePlan& vehicle, const Eigen::VectorXd& times, int order) {
   for (double t : times)
     if (!(t >= vehicle.start_time() && t <= vehicle.end_time()))
       throw py::value_error("times: " + std::to_string(t) + " is outside the plan's span [" +
                             std::to_string(vehicle.start_time()) + ", " + std::to_string(vehicle.end_time()) +
                             "]");
-}
-
-void check_order(int order) {
   if (order < 0) throw py::value_error("order: must be a derivative order >= 0");
 }
 
@@ -99,16 +97,14 @@ void define_plans(py::module_& m) {
       .def(
           "sample",
           [](const sp::VehiclePlan& v, const Eigen::VectorXd& times, int order) {
-            check_times(v, times);
-            check_order(order);
+            check_sample(v, times, order);
             return Eigen::MatrixXd(v.sample(times, order));
           },
           py::arg("times"), py::arg("order") = 0)
       .def(
           "sample_yaw",
           [](const sp::VehiclePlan& v, const Eigen::VectorXd& times, int order) {
-            check_times(v, times);
-            check_order(order);
+            check_sample(v, times, order);
             return v.sample_yaw(times, order);
           },
           py::arg("times"), py::arg("order") = 0);

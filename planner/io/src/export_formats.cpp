@@ -15,6 +15,7 @@ namespace {
 constexpr int kCrazyflieCoefficients = 8;  // degree 7 (the firmware's PP_DEGREE)
 constexpr int kCrazyflieMatchedOrder = 2;  // position, velocity, acceleration at the knots
 constexpr int kMaxRefitParts = 64;
+constexpr double kMaxPieces = 100000;  // per vehicle: a bound on the work and the file, checked first
 
 // One piece of a vehicle's trajectory: a duration and the ascending power-basis
 // coefficients of x, y, z, yaw in local time.
@@ -216,6 +217,18 @@ ExportResult export_plan(const Plan& plan, ExportFormat format, const ExportOpti
       continue;
     }
     if (!to_crazyflie_degree(vehicle, pieces, options, result)) {
+      result.files.clear();
+      return result;
+    }
+    double wanted = 0.0;  // the pieces splitting would make, counted before any is made
+    for (const Piece& piece : pieces)
+      wanted += std::max(1.0, std::ceil(piece.duration / options.max_piece_duration));
+    if (!(wanted <= kMaxPieces)) {
+      std::ostringstream why;
+      why << "vehicle " << vehicle.id << ": --max-piece-duration " << options.max_piece_duration
+          << " s would split " << vehicle.end_time() - vehicle.start_time() << " s of flight into " << wanted
+          << " pieces, more than " << kMaxPieces;
+      result.error = why.str();
       result.files.clear();
       return result;
     }

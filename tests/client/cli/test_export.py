@@ -183,6 +183,14 @@ def test_long_segments_are_split_exactly(planned_degree_7, tmp_path):
     expect_pieces_match(plan.vehicles[0], pieces, tolerance=1e-7)  # positions of a 120 s flight, t^7 terms
 
 
+def test_a_piece_duration_that_would_make_millions_of_pieces_is_refused(planned_degree_7):
+    # 3 s of flight in pieces of 1 ns: 3e9 pieces; refused before any is made, naming the option.
+    result = run("export", planned_degree_7["three_keyframes"], "-f", "crazyflie", "--max-piece-duration", "1e-9",
+                 check=False)
+    assert result.returncode == 3
+    assert "--max-piece-duration" in result.stderr and "more than 100000" in result.stderr
+
+
 def test_a_team_on_stdout_is_refused(planned):
     _, plan_path = planned["team_swap"]
     result = run("export", plan_path, "-f", "eth-yaml", check=False)

@@ -8,7 +8,8 @@
 //    keeping position, velocity and acceleration at both ends, so the chain stays C²), split
 //    into 2, 4, … 64 equal pieces until the worst deviation, measured densely, is within
 //    `max_deviation`; beyond that the export is refused. The deviation is reported. Pieces
-//    longer than `max_piece_duration` are split exactly (shifted_monomial). The firmware's
+//    longer than `max_piece_duration` are split exactly (shifted_monomial), refused when that
+//    would make more than 100000 pieces for a vehicle (counted before any is made). The firmware's
 //    4 KB trajectory memory holds 31 pieces (132 bytes each): more are written but flagged.
 //  - eth-yaml: ETH mav_trajectory_generation's segments, one file per vehicle:
 //    segments: [{N, D: 4, time: duration in ns, coefficients: [x, y, z, yaw] ascending}].
