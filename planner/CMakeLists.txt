@@ -15,4 +15,5 @@ snapplan_add_library(snapplan_planner
     src/keyframe_planner.cpp
     src/collision_avoidance.cpp
     src/segment_times.cpp
+    src/intercept.cpp
   PUBLIC_DEPENDS snapplan_formulation snapplan_analysis snapplan_io snapplan_views snapplan_solvers)

@@ -45,6 +45,7 @@ target_include_directories(test_json_fields PRIVATE ${PROJECT_SOURCE_DIR}/planne
 target_link_libraries(test_json_fields PRIVATE nlohmann_json::nlohmann_json)
 snapplan_add_test(test_keyframe_planner planner/test_keyframe_planner.cpp)
 snapplan_add_test(test_segment_times planner/test_segment_times.cpp)
+snapplan_add_test(test_motion_limits planner/test_motion_limits.cpp)
 snapplan_add_test(test_obstacle_avoidance planner/test_obstacle_avoidance.cpp)
 snapplan_add_test(test_team planner/test_team.cpp)
 target_compile_definitions(test_team PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

@@ -177,12 +177,85 @@ void fill_team(const planner::TeamOptions& team, snapplan_msg_Team& to) {
 
 }  // namespace
 
+namespace {
+
+void fill_keyframe(const planner::Keyframe& keyframe, snapplan_msg_Keyframe& to) {
+  to.t = keyframe.time;
+  to.t_fixed = keyframe.time_fixed;
+  to.yaw_hold = keyframe.yaw_hold;
+  if (const auto& attitude = keyframe.attitude)
+    to.attitude = {
+        .set = true, .roll = attitude->roll, .pitch = attitude->pitch, .thrust = number(attitude->thrust)};
+  for (int axis = 0; axis < planner::kAxisCount; ++axis)
+    for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
+      to.conditions[axis * 5 + order] = number(keyframe.fixed[axis][order]);
+}
+
+// A vehicle's limits, allocation flag and intercept.
+void fill_limits(const planner::Vehicle& vehicle, snapplan_msg_Vehicle& out) {
+  const planner::MotionLimits& l = vehicle.limits;
+  out.limits = {.speed = number(l.speed),
+                .acceleration = number(l.acceleration),
+                .jerk = number(l.jerk),
+                .thrust = l.thrust,
+                .tilt = l.tilt,
+                .samples = l.samples,
+                .guarantee = static_cast<int32_t>(l.guarantee)};
+  out.allocate_times = vehicle.allocate_times;
+  if (const auto& i = vehicle.intercept) {
+    out.intercept.set = true;
+    std::copy(i->target.position.begin(), i->target.position.end(), out.intercept.position);
+    std::copy(i->target.velocity.begin(), i->target.velocity.end(), out.intercept.velocity);
+    out.intercept.t = i->target.time;
+    out.intercept.motion = static_cast<int32_t>(i->target.motion);
+    out.intercept.window_start = i->window_start;
+    out.intercept.window_end = i->window_end;
+    out.intercept.match_velocity = i->match_velocity;
+    out.intercept.samples = i->samples;
+    out.intercept.time_penalty = i->time_penalty;
+  }
+}
+
+// Their inverse; an unknown motion or guarantee is named.
+void read_limits(const snapplan_msg_Vehicle& in, const std::string& path, planner::Vehicle& vehicle,
+                 std::vector<ValidationError>& errors) {
+  const snapplan_msg_MotionLimits& l = in.limits;
+  vehicle.limits = {.speed = number(l.speed),
+                    .acceleration = number(l.acceleration),
+                    .jerk = number(l.jerk),
+                    .thrust = l.thrust,
+                    .tilt = l.tilt,
+                    .samples = l.samples == 0 ? planner::kDefaultSamples : l.samples,
+                    .guarantee = guarantee_of(l.guarantee, path + ".limits", errors)};
+  vehicle.allocate_times = in.allocate_times;
+  if (!in.intercept.set) return;
+  const snapplan_msg_Intercept& i = in.intercept;
+  planner::Intercept intercept;
+  std::copy(i.position, i.position + 3, intercept.target.position.begin());
+  std::copy(i.velocity, i.velocity + 3, intercept.target.velocity.begin());
+  intercept.target.time = i.t;
+  if (i.motion == 1)
+    intercept.target.motion = planner::TargetMotion::kConstantVelocity;
+  else if (i.motion != 0)
+    errors.push_back(
+        {path + ".intercept.target.motion", "unknown target motion " + std::to_string(i.motion)});
+  intercept.window_start = i.window_start;
+  intercept.window_end = i.window_end;
+  intercept.match_velocity = i.match_velocity;
+  intercept.samples = i.samples;
+  intercept.time_penalty = i.time_penalty;
+  vehicle.intercept = intercept;
+}
+
+}  // namespace
+
 void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& request) {
   request.basis = basis_message(problem.basis);
   request.time = {.optimize = problem.time.optimize,
                   .total = number(problem.time.total),
                   .time_penalty = problem.time.time_penalty,
-                  .method = static_cast<int32_t>(problem.time.method)};
+                  .method = static_cast<int32_t>(problem.time.method),
+                  .fastest = problem.time.fastest};
   allocate(request.vehicles, problem.vehicles.size());
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
     const planner::Vehicle& vehicle = problem.vehicles[v];
@@ -198,17 +271,10 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
     if (p.collision_box)
       std::copy(p.collision_box->begin(), p.collision_box->end(), out.parameters.collision_box);
     out.safety = safety_message(vehicle.safety);
+    fill_limits(vehicle, out);
     allocate(out.keyframes, vehicle.keyframes.size());
-    for (size_t k = 0; k < vehicle.keyframes.size(); ++k) {
-      const planner::Keyframe& keyframe = vehicle.keyframes[k];
-      snapplan_msg_Keyframe& to = out.keyframes._buffer[k];
-      to.t = keyframe.time;
-      to.t_fixed = keyframe.time_fixed;
-      to.yaw_hold = keyframe.yaw_hold;
-      for (int axis = 0; axis < planner::kAxisCount; ++axis)
-        for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
-          to.conditions[axis * 5 + order] = number(keyframe.fixed[axis][order]);
-    }
+    for (size_t k = 0; k < vehicle.keyframes.size(); ++k)
+      fill_keyframe(vehicle.keyframes[k], out.keyframes._buffer[k]);
     allocate(out.corridors, vehicle.corridors.size());
     for (size_t c = 0; c < vehicle.corridors.size(); ++c)
       out.corridors._buffer[c] = corridor_message(vehicle.corridors[c]);
@@ -274,12 +340,16 @@ planner::Vehicle read_vehicle(const snapplan_msg_Vehicle& in, const std::string&
   if (p.collision_box_set)
     to.collision_box.emplace(), std::copy(p.collision_box, p.collision_box + 3, to.collision_box->begin());
   vehicle.safety = safety_of(in.safety);
+  read_limits(in, path, vehicle, errors);
   for (uint32_t k = 0; k < in.keyframes._length; ++k) {
     const snapplan_msg_Keyframe& from = in.keyframes._buffer[k];
     planner::Keyframe keyframe;
     keyframe.time = from.t;
     keyframe.time_fixed = from.t_fixed;
     keyframe.yaw_hold = from.yaw_hold;
+    if (from.attitude.set)
+      keyframe.attitude =
+          planner::Attitude{from.attitude.roll, from.attitude.pitch, number(from.attitude.thrust)};
     for (int axis = 0; axis < planner::kAxisCount; ++axis)
       for (int order = 0; order <= planner::kMaxFixedOrder; ++order)
         keyframe.fixed[axis][order] = number(from.conditions[axis * 5 + order]);
@@ -348,6 +418,7 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
   problem.time.optimize = request.time.optimize;
   problem.time.total = number(request.time.total);
   problem.time.time_penalty = request.time.time_penalty;
+  problem.time.fastest = request.time.fastest;
   if (request.time.method < 0 ||
       request.time.method > static_cast<int32_t>(planner::SegmentTimeMethod::kNlopt))
     errors.push_back({"time.method", "unknown value " + std::to_string(request.time.method) +

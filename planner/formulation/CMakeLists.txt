@@ -4,6 +4,8 @@ snapplan_add_library(snapplan_formulation
   SOURCES
     src/min_snap_problem.cpp
     src/nondimensional.cpp
+    src/constraint_family.cpp
     src/inequality_constraints.cpp
+    src/motion_limits.cpp
     src/joint_position_qp.cpp
   PUBLIC_DEPENDS snapplan_model snapplan_solvers)

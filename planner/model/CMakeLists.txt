@@ -8,4 +8,7 @@ snapplan_add_library(snapplan_model
     src/plan.cpp
     src/team.cpp
     src/yaw.cpp
+    src/time_allocation.cpp
+    src/attitude.cpp
+    src/target.cpp
   PUBLIC_DEPENDS snapplan_polynomial snapplan_geometry snapplan_solvers)

@@ -1,4 +1,7 @@
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/intercept.h"
+#include "snapplan/planner/model/attitude.h"
+#include "snapplan/planner/model/target.h"
 #include "snapplan/planner/model/validation.h"
 #include "snapplan/planner/model/yaw.h"
 
@@ -10,6 +13,7 @@
 #include "snapplan/planner/analysis/feasibility.h"
 #include "snapplan/planner/formulation/inequality_constraints.h"
 #include "snapplan/planner/formulation/min_snap_problem.h"
+#include "snapplan/planner/formulation/motion_limits.h"
 #include "snapplan/planner/formulation/nondimensional.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 #include "snapplan/planner/segment_times.h"
@@ -170,7 +174,7 @@ bool accept_refined(const Vehicle& vehicle, const PlanOptions& options, const Re
     ContinuousGuarantee& continuous = out.continuous.emplace();
     continuous.rounds = refined.rounds;
     continuous.intervals = static_cast<int>(joint.interval_rows().size());
-    if (result.optimal()) continuous.certified_excess = joint.certified_excess(result.primal).value_or(0.0);
+    if (result.optimal()) continuous.certified_excess = refined.all_families_excess.value_or(0.0);
   }
   if (result.status == solvers::QpStatus::kInfeasible) {
     out.message = "vehicle \"" + vehicle.id + "\": the constraints cannot all hold; ";
@@ -272,14 +276,26 @@ Plan plan_keyframes(const Problem& problem, const PlanOptions& options) {
 PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, const Vehicle& given,
                                          VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan) {
   // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
+  // "As fast as the vehicle allows" (fastest_durations): the times scaled to the limits, and
+  // again after the segment-time optimisation has moved time between the segments.
   std::optional<SegmentTimeResult> segment_times;
   planned = given;
+  const bool fastest = problem.time.fastest || given.allocate_times;
+  const RefinementOptions refinement{options_.continuous_tolerance, options_.continuous_rounds,
+                                     options_.continuous_max_rows};
+  auto make_fastest = [&] {
+    FastestOutcome outcome = fastest_durations(planned, index, problem.basis, options_.backend, refinement);
+    if (!outcome.ok()) plan.message = outcome.message;
+    planned = with_durations(planned, outcome.durations, false);
+    return outcome.status;
+  };
+  if (fastest)
+    if (const PlanStatus status = make_fastest(); status != PlanStatus::kOptimal) return status;
   if (problem.time.optimize) {
-    const Vehicle timed = initial_timing(given, problem.time);
+    const Vehicle timed = initial_timing(planned, problem.time);
     SegmentTimeOptions time_options = segment_time_options(problem.time);
     time_options.backend = options_.backend;
-    time_options.refinement = {options_.continuous_tolerance, options_.continuous_rounds,
-                               options_.continuous_max_rows};
+    time_options.refinement = refinement;
     SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
     if (!outcome.ok()) {
       plan.message = outcome.message;
@@ -287,6 +303,8 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     }
     planned = with_durations(timed, outcome.result.durations, problem.time.time_penalty == 0.0);
     segment_times = std::move(outcome.result);
+    if (fastest)
+      if (const PlanStatus status = make_fastest(); status != PlanStatus::kOptimal) return status;
   }
   const Vehicle& vehicle = planned;
   const auto& keyframes = vehicle.keyframes;
@@ -339,9 +357,12 @@ void KeyframePlanner::check_vehicle(const Problem& problem, size_t index, const 
                                     VehiclePlan& vehicle_plan, PhaseTimes& phases) const {
   {
     PhaseTimer timer(phases.clearance_s);
-    if (vehicle.has_inequalities())
+    if (vehicle.has_inequalities()) {
       vehicle_plan.constraint_violation =
           dense_violation(point_constraints(vehicle, index), vehicle_plan, options_.check_points_per_segment);
+      vehicle_plan.constraint_violation.motion_limit =
+          motion_limit_excess(vehicle, vehicle_plan, options_.check_points_per_segment);
+    }
     if (!problem.obstacles.empty()) vehicle_plan.clearance = check_clearance(problem, vehicle, vehicle_plan);
   }
   if (options_.feasibility || options_.require_feasible) {
@@ -615,7 +636,7 @@ std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vecto
   return collision;
 }
 
-Plan KeyframePlanner::plan(const Problem& problem) {
+Plan KeyframePlanner::plan_headings(const Problem& problem) {
   // Yaws that differ by whole turns are one heading (yaw.h): plan the nearest turns, and say
   // so; "hold" keeps the heading before; yaws that look like degrees are warned about as the
   // user gave them.
@@ -624,15 +645,53 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   for (const YawMove& move : moves)
     if (move.note) warnings.push_back(*move.note);
   for (ValidationError& warning : yaw_warnings(problem)) warnings.push_back(std::move(warning));
+  // Keyframe attitudes become fixed accelerations at the planned yaws (attitude.h), once the
+  // problem is known to be valid (plan_as_given says why not).
   Plan plan;
-  if (moves.empty()) {
+  const bool attitudes = has_attitudes(problem);
+  if ((moves.empty() && !attitudes) || (attitudes && !validate(problem).empty())) {
     plan = plan_as_given(problem);
   } else {
-    Problem unwrapped = problem;
-    apply(moves, unwrapped);
-    plan = plan_as_given(unwrapped);
+    Problem planned = problem;
+    apply(moves, planned);
+    apply_attitudes(planned);
+    plan = plan_as_given(planned);
   }
   plan.warnings = std::move(warnings);
+  return plan;
+}
+
+Plan KeyframePlanner::plan(const Problem& problem) {
+  // Intercepts (intercept.h): each time chosen, the keyframe added, then planned as any problem.
+  const bool intercepts = std::any_of(problem.vehicles.begin(), problem.vehicles.end(),
+                                      [](const Vehicle& vehicle) { return vehicle.intercept.has_value(); });
+  if (!intercepts || !validate(problem).empty()) return plan_headings(problem);
+  Problem chosen = problem;
+  std::vector<std::optional<InterceptReport>> reports(problem.vehicles.size());
+  for (size_t v = 0; v < problem.vehicles.size(); ++v) {
+    const Vehicle& vehicle = problem.vehicles[v];
+    if (!vehicle.intercept) continue;
+    const InterceptChoice choice = choose_intercept(
+        vehicle, v, problem.basis, options_.backend,
+        {options_.continuous_tolerance, options_.continuous_rounds, options_.continuous_max_rows});
+    if (!choice.ok()) {
+      Plan failed;
+      failed.basis = problem.basis;
+      failed.status = choice.status;
+      failed.message = choice.message;
+      return failed;
+    }
+    chosen.vehicles[v] = with_intercept(vehicle, choice.time, problem.basis);
+    const TargetState target = predict(vehicle.intercept->target, choice.time);
+    reports[v] = InterceptReport{choice.time,
+                                 choice.cost,
+                                 {target.position.x(), target.position.y(), target.position.z()},
+                                 {target.velocity.x(), target.velocity.y(), target.velocity.z()},
+                                 choice.evaluations};
+  }
+  Plan plan = plan_headings(chosen);
+  for (size_t v = 0; v < plan.vehicles.size() && v < reports.size(); ++v)
+    plan.vehicles[v].intercept = reports[v];
   return plan;
 }
 

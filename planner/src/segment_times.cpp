@@ -46,7 +46,7 @@ DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durati
                                                refined_before_ ? std::vector<int>{} : active_set_);
     const JointPositionQp& joint = refined.qp;
     const solvers::QpResult& solved = refined.result;
-    refined_before_ = refined.rounds > 0;
+    refined_before_ = refined.rounds > 0 || refined.lazy_passes > 0;
     if (solved.status == solvers::QpStatus::kInfeasible)
       return fail(PlanStatus::kInfeasible, "the constraints cannot all hold at these segment times");
     if (!solved.optimal()) return fail(PlanStatus::kSolverFailed, solved.brief());
@@ -102,6 +102,62 @@ SegmentTimeOptions segment_time_options(const TimeOptimization& time) {
   options.method = time.method;
   options.time_penalty = time.time_penalty;
   return options;
+}
+
+FastestOutcome fastest_durations(const Vehicle& vehicle, size_t index, const Basis& basis, QpBackend backend,
+                                 RefinementOptions refinement) {
+  FastestOutcome outcome;
+  std::vector<double> durations;
+  for (size_t w = 0; w + 1 < vehicle.keyframes.size(); ++w)
+    durations.push_back(vehicle.keyframes[w + 1].time - vehicle.keyframes[w].time);
+  const double shortest = *std::min_element(durations.begin(), durations.end());
+  const double total = vehicle.keyframes.back().time - vehicle.keyframes.front().time;
+  refinement.rounds = std::min(refinement.rounds, kFastestRefinementRounds);
+  SegmentCostFunction cost(vehicle, index, basis, backend, refinement);
+  auto scaled = [&](double s) {
+    std::vector<double> result = durations;
+    for (double& d : result) d *= s;
+    return result;
+  };
+  auto feasible = [&](double s, std::string* why) {
+    const DurationGradient at = cost.evaluate(scaled(s));
+    if (at.status != PlanStatus::kOptimal && at.status != PlanStatus::kInfeasible)
+      throw std::runtime_error(at.message);  // a solver failure is no answer about feasibility
+    if (why) *why = at.message;
+    return at.ok();
+  };
+  double low = 1.0, high = 1.0;
+  try {
+    std::string why;
+    if (feasible(1.0, &why)) {
+      while (shortest * low / 2.0 >= kMinSegmentDuration && feasible(low / 2.0, nullptr)) low /= 2.0;
+      high = low;
+      low = shortest * low / 2.0 >= kMinSegmentDuration ? low / 2.0 : high;
+    } else {
+      while (feasible(high *= 2.0, nullptr) == false)
+        if (total * high > kMaxMagnitude) {
+          outcome.status = PlanStatus::kInfeasible;
+          outcome.message = "vehicle \"" + vehicle.id +
+                            "\": its limits cannot be met at any time scale up to " +
+                            std::to_string(total * high) + " s (" + why + ")";
+          return outcome;
+        }
+      low = high / 2.0;
+    }
+    while (high / low - 1.0 > kFastestTolerance) {
+      const double middle = std::sqrt(low * high);
+      (feasible(middle, nullptr) ? high : low) = middle;
+    }
+  } catch (const std::runtime_error& e) {
+    outcome.status = PlanStatus::kSolverFailed;
+    outcome.message = e.what();
+    return outcome;
+  }
+  outcome.status = PlanStatus::kOptimal;
+  outcome.scale = high;
+  outcome.durations = scaled(high);
+  outcome.solves = cost.solves();
+  return outcome;
 }
 
 Vehicle with_durations(const Vehicle& vehicle, const std::vector<double>& durations, bool keep_end) {

@@ -23,7 +23,8 @@ Plan time_scaled(const Plan& plan, double alpha) {
   double origin = std::numeric_limits<double>::infinity();
   for (const VehiclePlan& vehicle : plan.vehicles) origin = std::min(origin, vehicle.start_time());
   for (VehiclePlan& vehicle : scaled.vehicles) {
-    dropped_bound_check |= vehicle.constraint_violation.derivative_bound.has_value();
+    dropped_bound_check |= vehicle.constraint_violation.derivative_bound.has_value() ||
+                           vehicle.constraint_violation.motion_limit.has_value();
     dropped_clearance |= vehicle.clearance.has_value();
     const bool had_feasibility = vehicle.feasibility.has_value();
     vehicle = time_scaled(vehicle, alpha, origin);
@@ -45,7 +46,8 @@ Plan time_scaled(const Plan& plan, double alpha) {
   }
   std::ostringstream message;
   message << "time-scaled by " << alpha << " from an optimal plan (exact map, no re-solve)";
-  if (dropped_bound_check) message << "; derivative bounds were not re-checked (they scale by alpha^-d)";
+  if (dropped_bound_check)
+    message << "; derivative bounds and motion limits were not re-checked (they scale by alpha^-d)";
   if (dropped_clearance)
     message << "; the obstacle clearance check was dropped (obstacles may move): plan again to check";
   scaled.message = message.str();

@@ -1,22 +1,12 @@
 #include "snapplan/planner/formulation/inequality_constraints.h"
 
+#include "snapplan/planner/formulation/motion_limits.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
 
 namespace snapplan::planner {
-
-const char* to_string(ConstraintKind kind) {
-  switch (kind) {
-    case ConstraintKind::kCorridor:
-      return "corridor";
-    case ConstraintKind::kPolytope:
-      return "polytope";
-    case ConstraintKind::kDerivativeBound:
-      return "derivative_bound";
-  }
-  return "unknown";
-}
 
 std::vector<double> constraint_sample_times(double t0, double t1, int samples) {
   std::vector<double> times;
@@ -85,6 +75,8 @@ std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t in
           result.push_back(p);
         }
   }
+  std::vector<PointConstraint> limits = motion_limit_constraints(vehicle, index);
+  result.insert(result.end(), std::make_move_iterator(limits.begin()), std::make_move_iterator(limits.end()));
   return result;
 }
 
@@ -92,6 +84,7 @@ ConstraintViolations dense_violation(const std::vector<PointConstraint>& constra
                                      int points_per_segment) {
   ConstraintViolations violations;
   for (const PointConstraint& p : constraints) {
+    if (p.kind == ConstraintKind::kMotionLimit) continue;
     std::optional<double>& worst = p.kind == ConstraintKind::kCorridor   ? violations.corridor
                                    : p.kind == ConstraintKind::kPolytope ? violations.polytope
                                                                          : violations.derivative_bound;

@@ -22,20 +22,19 @@ std::vector<double> breakpoints_of(const ConstraintIntervals& intervals, size_t 
 }  // namespace
 
 JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Basis& basis,
-                                 const NondimensionalFrame& frame, const ConstraintIntervals& intervals)
+                                 const NondimensionalFrame& frame, const ConstraintIntervals& intervals,
+                                 const EnabledFamilies& enabled)
     : legendre_(LegendreBasis::get(basis.coefficients, basis.minimize_derivative)), frame_(frame) {
   const auto& keyframes = vehicle.keyframes;
   for (const Keyframe& keyframe : keyframes) knots_.push_back(keyframe.time);
-  const auto& legendre = legendre_;
   const int n = basis.coefficients;
-  const int m = static_cast<int>(frame.durations.size());
-  block_ = m * n;
+  block_ = static_cast<int>(frame.durations.size()) * n;
   // Built sparse: the dense form of a long problem would not fit.
   std::vector<Eigen::Triplet<double, int>> hessian_entries, equality_entries, inequality_entries;
   Eigen::VectorXd equality_values(0);
   int equalities = 0;
   for (int a = 0; a < 3; ++a) {
-    axes_.emplace_back(legendre, frame.durations, fixed_pattern(keyframes, a));
+    axes_.emplace_back(legendre_, frame.durations, fixed_pattern(keyframes, a));
     const MinSnapProblem& axis = axes_.back();
     for (int col = 0; col < axis.hessian().outerSize(); ++col)
       for (solvers::SparseMatrix::InnerIterator it(axis.hessian(), col); it; ++it)
@@ -59,6 +58,9 @@ JointPositionQp::JointPositionQp(const Vehicle& vehicle, size_t index, const Bas
   intervals_.assign(families.size(), {});
   for (size_t f = 0; f < families.size(); ++f) {
     const PointConstraint& family = families[f];
+    const bool left_out = !enabled.empty() && !enabled[f];  // its intervals kept all the same
+    if (left_out && family.guarantee == Guarantee::kContinuous) intervals_[f] = breakpoints_of(intervals, f);
+    if (left_out) continue;
     const int w = family.segment;
     const double t0 = keyframes[w].time, t1 = keyframes[w + 1].time;
     if (family.guarantee == Guarantee::kSamples) {
@@ -217,6 +219,62 @@ std::optional<double> JointPositionQp::certified_excess(const Eigen::VectorXd& p
   return worst;
 }
 
+JointPositionQp::LeftOutCheck JointPositionQp::check_left_out(const std::vector<PointConstraint>& families,
+                                                              const EnabledFamilies& enabled,
+                                                              const Eigen::VectorXd& primal) const {
+  const int n = legendre_->coefficients();
+  // The real d-th derivative (3 axes) at `times` on segment w: one evaluation per time, shared
+  // by every family of that segment, derivative and interval.
+  std::map<std::tuple<int, int, double, double>, Eigen::Matrix3Xd> values;
+  auto values_at = [&](int w, int derivative, double u0, double u1, const std::vector<double>& fractions) {
+    auto [it, added] = values.try_emplace({w, derivative, u0, u1});
+    if (!added) return it->second;
+    Eigen::Matrix3Xd& v = it->second;
+    v.resize(3, static_cast<Eigen::Index>(fractions.size()));
+    const double span = knots_[w + 1] - knots_[w];
+    for (size_t j = 0; j < fractions.size(); ++j) {
+      const double local = span * (u0 + (u1 - u0) * fractions[j]) / frame_.time_unit;
+      const Eigen::RowVectorXd row = legendre_->row(local, frame_.durations[w], derivative);
+      for (int a = 0; a < 3; ++a) {
+        const AxisScaling& scaling = frame_.axes[a];
+        v(a, static_cast<Eigen::Index>(j)) = scaling.scale * integer_power(frame_.time_unit, -derivative) *
+                                                 row.dot(primal.segment(a * block_ + w * n, n)) +
+                                             (derivative == 0 ? scaling.shift : 0.0);
+      }
+    }
+    return it->second;
+  };
+  LeftOutCheck check;
+  for (size_t f = 0; f < families.size(); ++f) {
+    if (enabled.empty() || enabled[f]) continue;
+    const PointConstraint& family = families[f];
+    const Eigen::Vector3d weights(family.weights.data());
+    const double tolerance = 1e-9 * (1.0 + std::abs(family.bound));
+    double worst = -std::numeric_limits<double>::infinity();
+    if (family.guarantee == Guarantee::kSamples) {
+      std::vector<double> fractions;
+      for (int j = 1; j <= family.samples; ++j) fractions.push_back(j / (family.samples + 1.0));
+      worst = (weights.transpose() * values_at(family.segment, family.derivative, 0.0, 1.0, fractions))
+                  .maxCoeff() -
+              family.bound;
+    } else {
+      const int degree = n - 1 - family.derivative;
+      if (degree < 0) continue;
+      const std::vector<double> breakpoints = breakpoints_of(intervals_, f);
+      for (size_t i = 0; i + 1 < breakpoints.size(); ++i) {
+        const Eigen::VectorXd at_nodes =
+            (weights.transpose() * values_at(family.segment, family.derivative, breakpoints[i],
+                                             breakpoints[i + 1], interpolation_nodes(degree)))
+                .transpose();
+        worst = std::max(worst, (values_to_bernstein(degree) * at_nodes).maxCoeff() - family.bound);
+      }
+      check.continuous_excess = std::max(check.continuous_excess, worst);
+    }
+    if (worst > tolerance) check.violated.push_back(static_cast<int>(f));
+  }
+  return check;
+}
+
 JointPositionQp::PositionRow JointPositionQp::position_row(int segment, double time) const {
   const int n = legendre_->coefficients();
   PositionRow row;
@@ -296,7 +354,15 @@ RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& ba
                            const NondimensionalFrame& frame, QpBackend backend,
                            const RefinementOptions& options, const std::vector<int>& active_set_guess) {
   const auto start = std::chrono::steady_clock::now();
-  RefinedSolve solved{JointPositionQp(vehicle, index, basis, frame), {}, 0, 0, 0.0};
+  // Motion-limit families start left out (see the header); the others are all in.
+  const std::vector<PointConstraint> families = point_constraints(vehicle, index);
+  EnabledFamilies enabled;
+  if (std::any_of(families.begin(), families.end(),
+                  [](const PointConstraint& f) { return f.kind == ConstraintKind::kMotionLimit; }))
+    for (const PointConstraint& family : families)
+      enabled.push_back(family.kind != ConstraintKind::kMotionLimit);
+  RefinedSolve solved{
+      JointPositionQp(vehicle, index, basis, frame, {}, enabled), {}, 0, 0, 0.0, false, 0, {}};
   solved.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // Every round has the same Hessian and equalities: our dense solver keeps their set-up and
   // takes each round's rows anew (solve_with), warm-started from the rows carried over.
@@ -313,9 +379,34 @@ RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& ba
     return dense ? solver.solve_with(Eigen::MatrixXd(qp.inequality_matrix), qp.inequality_values, guess)
                  : solved.qp.solve(backend, guess);
   };
+  auto rebuild = [&](const ConstraintIntervals& intervals) {
+    const auto built = std::chrono::steady_clock::now();
+    JointPositionQp next(vehicle, index, basis, frame, intervals, enabled);
+    solved.build_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count();
+    const std::vector<int> guess =
+        solved.result.optimal() ? next.carried_rows(solved.qp, solved.result.active_set) : std::vector<int>{};
+    solved.qp = std::move(next);
+    solved.result = solve(guess);
+    solved.iterations += solved.result.iterations;
+  };
   solved.result = solve(active_set_guess);
   solved.iterations = solved.result.iterations;
-  for (; solved.rounds < options.rounds && !solved.qp.interval_rows().empty(); ++solved.rounds) {
+  while (true) {
+    if (solved.result.optimal()) {
+      const JointPositionQp::LeftOutCheck left_out =
+          solved.qp.check_left_out(families, enabled, solved.result.primal);
+      if (!left_out.violated.empty()) {
+        for (int family : left_out.violated) enabled[family] = 1;
+        ++solved.lazy_passes;
+        rebuild(solved.qp.intervals());
+        continue;
+      }
+      const auto taken = solved.qp.certified_excess(solved.result.primal);
+      if (taken || left_out.continuous_excess > -std::numeric_limits<double>::infinity())
+        solved.all_families_excess =
+            std::max(taken.value_or(left_out.continuous_excess), left_out.continuous_excess);
+    }
+    if (solved.rounds >= options.rounds || solved.qp.interval_rows().empty()) break;
     ConstraintIntervals next;
     if (solved.result.status == solvers::QpStatus::kInfeasible)
       solved.qp.split_all(next);
@@ -325,15 +416,9 @@ RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& ba
       solved.row_limited = true;
       break;
     }
-    const auto built = std::chrono::steady_clock::now();
-    JointPositionQp refined(vehicle, index, basis, frame, next);
-    solved.build_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count();
-    const std::vector<int> guess = solved.result.optimal()
-                                       ? refined.carried_rows(solved.qp, solved.result.active_set)
-                                       : std::vector<int>{};
-    solved.qp = std::move(refined);
-    solved.result = solve(guess);
-    solved.iterations += solved.result.iterations;
+    ++solved.rounds;
+    solved.all_families_excess.reset();
+    rebuild(next);
   }
   return solved;
 }

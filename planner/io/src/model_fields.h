@@ -46,6 +46,12 @@ struct EnumNames<geometry::VehicleShape> {
   static constexpr const char* what = "shape";
 };
 
+template <>
+struct EnumNames<Guarantee> {
+  static constexpr std::array values = {Guarantee::kContinuous, Guarantee::kSamples};
+  static constexpr const char* what = "guarantee";
+};
+
 template <class Table, Of<Basis> B>
 void describe(Table& t, B& b) {
   t.required("coefficients", b.coefficients);
@@ -59,6 +65,18 @@ void describe(Table& t, T& time) {
   t.optional("total", time.total);
   t.required("time_penalty", time.time_penalty);
   t.required("method", time.method);
+  t.required("fastest", time.fastest);
+}
+
+template <class Table, Of<MotionLimits> L>
+void describe(Table& t, L& limits) {
+  t.optional("speed", limits.speed);
+  t.optional("acceleration", limits.acceleration);
+  t.optional("jerk", limits.jerk);
+  t.required("thrust", limits.thrust);
+  t.required("tilt", limits.tilt);
+  t.required("samples", limits.samples);
+  t.required("guarantee", limits.guarantee);
 }
 
 template <class Table, Of<CollisionOptions> C>

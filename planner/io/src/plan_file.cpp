@@ -85,6 +85,15 @@ void describe(Table& t, R& r) {
   t.required("pairs", r.pairs);
 }
 
+template <class Table, Of<InterceptReport> R>
+void describe(Table& t, R& r) {
+  t.required("time", r.time);
+  t.required("cost", r.cost);
+  t.required("position", r.position);
+  t.required("velocity", r.velocity);
+  t.required("evaluations", r.evaluations);
+}
+
 template <class Table, Of<SegmentTimeResult> R>
 void describe(Table& t, R& r) {
   t.required("method", r.method);
@@ -167,6 +176,7 @@ void describe(Table& t, V& v) {
   t.optional("corridor", v.corridor);
   t.optional("polytope", v.polytope);
   t.optional("derivative_bound", v.derivative_bound);
+  t.optional("motion_limit", v.motion_limit);
 }
 
 template <class Table, Of<ContinuousGuarantee> C>
@@ -196,7 +206,9 @@ json vector_json(const Eigen::VectorXd& v) {
   return json(std::vector<double>(v.data(), v.data() + v.size()));
 }
 
-bool any(const ConstraintViolations& v) { return v.corridor || v.polytope || v.derivative_bound; }
+bool any(const ConstraintViolations& v) {
+  return v.corridor || v.polytope || v.derivative_bound || v.motion_limit;
+}
 
 // The vehicle's fields besides its segments and parameters, which have their own shapes.
 template <class Table, Of<VehiclePlan> V>
@@ -208,6 +220,7 @@ void describe_vehicle(Table& t, V& v) {
   t.written_if(any(v.constraint_violation), "constraint_violation", v.constraint_violation);
   t.optional("continuous", v.continuous);
   t.optional("segment_times", v.segment_times);
+  t.optional("intercept", v.intercept);
   t.optional("obstacle_search", v.obstacle_search);
   t.optional("clearance", v.clearance);
   t.optional("feasibility", v.feasibility);

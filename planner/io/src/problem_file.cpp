@@ -1,11 +1,13 @@
 #include "snapplan/planner/io/problem_file.h"
 
+#include "snapplan/planner/model/time_allocation.h"
 #include "snapplan/planner/model/validation.h"
 
 #include "json_fields.h"
 #include "model_fields.h"
 
 #include <array>
+#include <utility>
 
 namespace snapplan::planner {
 
@@ -19,18 +21,31 @@ namespace {
 // Every field of a problem file has a default.
 constexpr field_table::Presence kDefaults = field_table::Presence::kDefaults;
 
-// One keyframe; `at_end` applies the rest defaults of the first and last keyframe.
+// "attitude": {"roll", "pitch" (rad), "thrust" (m/s², optional)}.
+void read_attitude(Reader& reader, const json& value, const std::string& path, Keyframe& keyframe) {
+  if (!reader.object(value, path, {"roll", "pitch", "thrust"})) return;
+  Attitude attitude;
+  for (const auto& [name, angle] : {std::pair{"roll", &attitude.roll}, std::pair{"pitch", &attitude.pitch}}) {
+    if (!value.contains(name))
+      reader.error(member_path(path, name), "required field is missing");
+    else if (auto number = reader.number(value[name], member_path(path, name)))
+      *angle = *number;
+  }
+  if (value.contains("thrust")) attitude.thrust = reader.number(value["thrust"], member_path(path, "thrust"));
+  keyframe.attitude = attitude;
+}
+
+// One keyframe; `at_end` applies the rest defaults of the first and last keyframe. A missing
+// "t" is left to read_keyframes.
 Keyframe read_keyframe(Reader& reader, const json& value, const std::string& path, bool at_end,
                        const Basis& basis) {
   Keyframe keyframe;
-  std::vector<std::string_view> known = {"t", "t_fixed"};
+  std::vector<std::string_view> known = {"t", "t_fixed", "attitude"};
   for (int order = 0; order <= kMaxFixedOrder; ++order) known.push_back(derivative_name(order));
   for (int order = 0; order <= 2; ++order) known.push_back(yaw_derivative_name(order));
   if (!reader.object(value, path, known)) return keyframe;
-  if (!value.contains("t"))
-    reader.error(member_path(path, "t"), "required field is missing");
-  else if (auto t = reader.number(value["t"], member_path(path, "t")))
-    keyframe.time = *t;
+  if (value.contains("t"))
+    if (auto t = reader.number(value["t"], member_path(path, "t"))) keyframe.time = *t;
   if (value.contains("t_fixed"))
     if (auto pinned = reader.boolean(value["t_fixed"], member_path(path, "t_fixed")))
       keyframe.time_fixed = *pinned;
@@ -67,8 +82,43 @@ Keyframe read_keyframe(Reader& reader, const json& value, const std::string& pat
     bool ok = true;
     keyframe.fixed[yaw][order] = reader.number_or_null(value[std::string(name)], member_path(path, name), ok);
   }
+  if (value.contains("attitude")) {
+    read_attitude(reader, value["attitude"], member_path(path, "attitude"), keyframe);
+    if (value.contains("acceleration"))
+      reader.error(member_path(path, "attitude"),
+                   "fixes the acceleration (attitude.h): leave out \"acceleration\"");
+    for (int axis = 0; axis < 3; ++axis) given[axis][2] = true;  // not the end default
+  }
   if (at_end) apply_end_defaults(keyframe, given, basis);
   return keyframe;
+}
+
+// "keyframes": every one with a "t", or only the first (or none: it starts at 0), when the
+// times are allocated from the vehicle's limits (time_allocation.h) — done here, before
+// validation, so that every rule sees real times; unit placeholder steps when allocation
+// lacks something (validation then says what).
+void read_keyframes(Reader& reader, const json& keyframes, const std::string& path, const Basis& basis,
+                    Vehicle& vehicle) {
+  std::vector<size_t> untimed;
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    vehicle.keyframes.push_back(
+        read_keyframe(reader, keyframes[i], index_path(path, i), i == 0 || i + 1 == keyframes.size(), basis));
+    if (i > 0 && keyframes[i].is_object() && !keyframes[i].contains("t")) untimed.push_back(i);
+  }
+  if (untimed.empty()) return;
+  if (untimed.size() + 1 < keyframes.size()) {
+    reader.error(member_path(index_path(path, untimed.front()), "t"),
+                 "required field is missing (leave out t on every keyframe after the first to have the times "
+                 "allocated from the vehicle's limits)");
+    return;
+  }
+  vehicle.allocate_times = true;
+  for (size_t i = 1; i < vehicle.keyframes.size(); ++i)
+    vehicle.keyframes[i].time = vehicle.keyframes[i - 1].time + 1.0;
+  if (reader.error_count() == 0) {
+    Vehicle allocated = vehicle;
+    if (allocate_times(allocated)) vehicle.keyframes = std::move(allocated.keyframes);
+  }
 }
 
 std::optional<int> optional_integer(Reader& reader, const json& object, const std::string& path,
@@ -218,6 +268,58 @@ std::optional<std::array<double, 3>> read_vector3(Reader& reader, const json& va
   return out;
 }
 
+// "intercept": {"target": {position, velocity, t, motion}, "window": [t0, t1], match_velocity,
+// samples}; the target's t defaults to the start keyframe's (read before it: `start_time`).
+void read_intercept(Reader& reader, const json& value, const std::string& path, double start_time,
+                    Vehicle& vehicle) {
+  if (!reader.object(value, path, {"target", "window", "match_velocity", "time_penalty", "samples"})) return;
+  Intercept intercept;
+  intercept.target.time = start_time;
+  const std::string target_path = member_path(path, "target");
+  if (!value.contains("target")) {
+    reader.error(target_path, "required field is missing");
+  } else if (const json& target = value["target"];
+             reader.object(target, target_path, {"position", "velocity", "t", "motion"})) {
+    for (const auto& [name, out] : {std::pair{"position", &intercept.target.position},
+                                    std::pair{"velocity", &intercept.target.velocity}}) {
+      if (!target.contains(name))
+        reader.error(member_path(target_path, name), "required field is missing");
+      else if (auto vector = read_vector3(reader, target[name], member_path(target_path, name)))
+        *out = *vector;
+    }
+    if (target.contains("t"))
+      if (auto t = reader.number(target["t"], member_path(target_path, "t"))) intercept.target.time = *t;
+    if (target.contains("motion"))
+      if (auto motion = reader.string(target["motion"], member_path(target_path, "motion"))) {
+        if (*motion == to_string(TargetMotion::kBallistic))
+          intercept.target.motion = TargetMotion::kBallistic;
+        else if (*motion == to_string(TargetMotion::kConstantVelocity))
+          intercept.target.motion = TargetMotion::kConstantVelocity;
+        else
+          reader.error(member_path(target_path, "motion"),
+                       "must be \"ballistic\" or \"constant_velocity\", got \"" + *motion + "\"");
+      }
+  }
+  const std::string window_path = member_path(path, "window");
+  if (!value.contains("window")) {
+    reader.error(window_path, "required field is missing");
+  } else if (!value["window"].is_array() || value["window"].size() != 2) {
+    reader.error(window_path, "must be [earliest, latest] intercept times (s)");
+  } else {
+    if (auto t = reader.number(value["window"][0], index_path(window_path, 0))) intercept.window_start = *t;
+    if (auto t = reader.number(value["window"][1], index_path(window_path, 1))) intercept.window_end = *t;
+  }
+  if (value.contains("match_velocity"))
+    if (auto match = reader.boolean(value["match_velocity"], member_path(path, "match_velocity")))
+      intercept.match_velocity = *match;
+  if (value.contains("time_penalty"))
+    if (auto penalty = reader.number(value["time_penalty"], member_path(path, "time_penalty")))
+      intercept.time_penalty = *penalty;
+  if (auto samples = optional_integer(reader, value, path, "samples", intercept.samples))
+    intercept.samples = *samples;
+  vehicle.intercept = intercept;
+}
+
 // "box": {min, max}; nullopt (with an error) when malformed.
 std::optional<geometry::ConvexPolytope> read_box(Reader& reader, const json& value,
                                                  const std::string& where) {
@@ -336,6 +438,41 @@ void read_obstacles(Reader& reader, const json& list, std::vector<Obstacle>& obs
   }
 }
 
+// One entry of "vehicles".
+Vehicle read_vehicle(Reader& reader, const json& entry, const std::string& path, const Basis& basis) {
+  Vehicle vehicle;
+  if (reader.object(entry, path,
+                    {"id", "model", "weight", "parameters", "safety", "keyframes", "corridors", "polytopes",
+                     "bounds", "limits", "intercept"})) {
+    if (entry.contains("parameters"))
+      json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"),
+                                           vehicle.parameters);
+    if (entry.contains("safety"))
+      field_table::read(reader, entry["safety"], member_path(path, "safety"), vehicle.safety, kDefaults);
+    read_inequalities(reader, entry, path, vehicle);
+    if (entry.contains("limits"))
+      field_table::read(reader, entry["limits"], member_path(path, "limits"), vehicle.limits, kDefaults);
+    if (!entry.contains("id"))
+      reader.error(member_path(path, "id"), "required field is missing");
+    else if (auto id = reader.string(entry["id"], member_path(path, "id")))
+      vehicle.id = *id;
+    if (entry.contains("model"))
+      if (auto model = reader.string(entry["model"], member_path(path, "model"))) vehicle.model = *model;
+    if (entry.contains("weight"))
+      if (auto weight = reader.number(entry["weight"], member_path(path, "weight"))) vehicle.weight = *weight;
+    const std::string keyframes_path = member_path(path, "keyframes");
+    if (!entry.contains("keyframes")) {
+      reader.error(keyframes_path, "required field is missing");
+    } else if (reader.array(entry["keyframes"], keyframes_path)) {
+      read_keyframes(reader, entry["keyframes"], keyframes_path, basis, vehicle);
+    }
+    if (entry.contains("intercept"))
+      read_intercept(reader, entry["intercept"], member_path(path, "intercept"),
+                     vehicle.keyframes.empty() ? 0.0 : vehicle.keyframes.front().time, vehicle);
+  }
+  return vehicle;
+}
+
 }  // namespace
 
 ProblemReadResult read_problem_text(std::string_view text) {
@@ -376,38 +513,7 @@ ProblemReadResult read_problem_text(std::string_view text) {
   } else if (reader.array(root["vehicles"], "vehicles")) {
     const json& vehicles = root["vehicles"];
     for (size_t v = 0; v < vehicles.size(); ++v) {
-      const std::string path = index_path("vehicles", v);
-      const json& entry = vehicles[v];
-      Vehicle vehicle;
-      if (reader.object(entry, path,
-                        {"id", "model", "weight", "parameters", "safety", "keyframes", "corridors",
-                         "polytopes", "bounds"})) {
-        if (entry.contains("parameters"))
-          json_fields::read_vehicle_parameters(reader, entry["parameters"], member_path(path, "parameters"),
-                                               vehicle.parameters);
-        if (entry.contains("safety"))
-          field_table::read(reader, entry["safety"], member_path(path, "safety"), vehicle.safety, kDefaults);
-        read_inequalities(reader, entry, path, vehicle);
-        if (!entry.contains("id"))
-          reader.error(member_path(path, "id"), "required field is missing");
-        else if (auto id = reader.string(entry["id"], member_path(path, "id")))
-          vehicle.id = *id;
-        if (entry.contains("model"))
-          if (auto model = reader.string(entry["model"], member_path(path, "model"))) vehicle.model = *model;
-        if (entry.contains("weight"))
-          if (auto weight = reader.number(entry["weight"], member_path(path, "weight")))
-            vehicle.weight = *weight;
-        const std::string keyframes_path = member_path(path, "keyframes");
-        if (!entry.contains("keyframes")) {
-          reader.error(keyframes_path, "required field is missing");
-        } else if (reader.array(entry["keyframes"], keyframes_path)) {
-          const json& keyframes = entry["keyframes"];
-          for (size_t i = 0; i < keyframes.size(); ++i)
-            vehicle.keyframes.push_back(read_keyframe(reader, keyframes[i], index_path(keyframes_path, i),
-                                                      i == 0 || i + 1 == keyframes.size(), problem.basis));
-        }
-      }
-      problem.vehicles.push_back(std::move(vehicle));
+      problem.vehicles.push_back(read_vehicle(reader, vehicles[v], index_path("vehicles", v), problem.basis));
     }
   }
   // Semantic rules need well-typed input; report them only when the types were right.

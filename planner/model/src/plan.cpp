@@ -148,6 +148,37 @@ void write_search(std::ostream& out, const char* label, const ObstacleSearch& s)
 
 }  // namespace
 
+namespace {
+
+// The segment-time optimisation's lines of Plan::report.
+void write_segment_times(std::ostream& out, const SegmentTimeResult& times) {
+  out << "    segment times (" << to_string(times.method) << "): cost " << times.initial_cost << " -> "
+      << times.cost;
+  if (times.time_penalty > 0.0)
+    out << ", objective with time penalty " << times.time_penalty << ": " << times.initial_objective << " -> "
+        << times.objective;
+  out << " in " << times.iterations << " iteration(s), " << times.solves << " QP solves"
+      << (times.converged ? "" : " (iteration limit: not converged)") << "\n      T =";
+  for (double T : times.durations) out << " " << T;
+  out << " s (from";
+  for (double T : times.initial_durations) out << " " << T;
+  out << ")\n";
+}
+
+// The §6.3.3 safety check's lines of Plan::report.
+void write_safety(std::ostream& out, const SafetyReport& safety) {
+  const SafetyCheck& chosen = safety.fallback_used ? *safety.fallback : safety.planned;
+  out << "    safety (6.3.3): " << (chosen.safe() ? "within the thresholds" : "UNSAFE")
+      << (safety.fallback_used ? " with the final velocity free (the keyframes' plan exceeded them)" : "")
+      << "\n";
+  for (const SafetyCheck* check : {&safety.planned, safety.fallback ? &*safety.fallback : nullptr})
+    if (check)
+      for (const std::string& reason : check->exceeded)
+        out << "      " << (check == &safety.planned ? "planned: " : "fallback: ") << reason << "\n";
+}
+
+}  // namespace
+
 std::string Plan::report() const {
   std::ostringstream out;
   out << brief() << "\n";
@@ -160,36 +191,21 @@ std::string Plan::report() const {
         << vehicle.cost << ", yaw cost " << vehicle.yaw_cost << "\n";
     const ConstraintViolations& v = vehicle.constraint_violation;
     const std::pair<const char*, const std::optional<double>*> kinds[] = {
-        {"corridor", &v.corridor}, {"polytope", &v.polytope}, {"derivative bound", &v.derivative_bound}};
+        {"corridor", &v.corridor},
+        {"polytope", &v.polytope},
+        {"derivative bound", &v.derivative_bound},
+        {"motion limit (fraction of the limit)", &v.motion_limit}};
     for (const auto& [name, worst] : kinds)
       if (*worst) out << "    worst " << name << " violation (dense check): " << **worst << "\n";
+    if (const auto& i = vehicle.intercept)
+      out << "    intercept at t = " << i->time << " s, the target at (" << i->position[0] << ", "
+          << i->position[1] << ", " << i->position[2] << ") m, position cost " << i->cost << " ("
+          << i->evaluations << " evaluations)\n";
     if (const auto& c = vehicle.continuous)
       out << "    continuous constraints: certified excess " << c->certified_excess << " (control points, "
           << c->intervals << " sub-interval(s), " << c->rounds << " refinement round(s))\n";
-    if (const auto& times = vehicle.segment_times) {
-      out << "    segment times (" << to_string(times->method) << "): cost " << times->initial_cost << " -> "
-          << times->cost;
-      if (times->time_penalty > 0.0)
-        out << ", objective with time penalty " << times->time_penalty << ": " << times->initial_objective
-            << " -> " << times->objective;
-      out << " in " << times->iterations << " iteration(s), " << times->solves << " QP solves"
-          << (times->converged ? "" : " (iteration limit: not converged)") << "\n      T =";
-      for (double T : times->durations) out << " " << T;
-      out << " s (from";
-      for (double T : times->initial_durations) out << " " << T;
-      out << ")\n";
-    }
-    if (const auto& safety = vehicle.safety) {
-      const SafetyCheck& chosen = safety->fallback_used ? *safety->fallback : safety->planned;
-      out << "    safety (6.3.3): " << (chosen.safe() ? "within the thresholds" : "UNSAFE")
-          << (safety->fallback_used ? " with the final velocity free (the keyframes' plan exceeded them)"
-                                    : "")
-          << "\n";
-      for (const SafetyCheck* check : {&safety->planned, safety->fallback ? &*safety->fallback : nullptr})
-        if (check)
-          for (const std::string& reason : check->exceeded)
-            out << "      " << (check == &safety->planned ? "planned: " : "fallback: ") << reason << "\n";
-    }
+    if (const auto& times = vehicle.segment_times) write_segment_times(out, *times);
+    if (const auto& safety = vehicle.safety) write_safety(out, *safety);
     if (const auto& s = vehicle.obstacle_search) write_search(out, "    obstacles: ", *s);
     if (const auto& c = vehicle.clearance) {
       out << "    clearance (FCL, vehicle " << geometry::to_string(c->shape) << "): ";
@@ -256,8 +272,10 @@ VehiclePlan time_scaled(const VehiclePlan& plan, double alpha, std::optional<dou
   for (int axis = 0; axis < 3; ++axis) scaled.cost += scaled.axes[axis].cost();
   scaled.yaw_cost = scaled.axis(Axis::kYaw).cost();
   // Corridors and polytopes constrain the path, which time scaling keeps: their dense check
-  // still holds. Derivative bounds scale by α⁻ᵈ: that check no longer applies.
+  // still holds. Derivative bounds scale by α⁻ᵈ: that check no longer applies, nor does the
+  // motion limits' (slower keeps them, as their sets hold rest and hover; faster need not).
   scaled.constraint_violation.derivative_bound.reset();
+  scaled.constraint_violation.motion_limit.reset();
   scaled.feasibility.reset();
   scaled.safety.reset();
   scaled.clearance.reset();  // obstacles may move: the check belongs to the times it was made at

@@ -1,4 +1,5 @@
 #include "snapplan/planner/model/problem_builder.h"
+#include "snapplan/planner/model/time_allocation.h"
 
 #include "snapplan/planner/model/validation.h"
 
@@ -23,11 +24,35 @@ VehicleBuilder::VehicleBuilder(std::string id, std::string model) {
 }
 
 VehicleBuilder& VehicleBuilder::keyframe(double t, const Vector3Values& position) {
+  if (vehicle_.allocate_times)
+    throw std::logic_error("VehicleBuilder::keyframe: after a waypoint every keyframe is a waypoint");
   Keyframe keyframe;
   keyframe.time = t;
   vehicle_.keyframes.push_back(keyframe);
   given_.push_back({});
   return derivative(0, position);
+}
+
+VehicleBuilder& VehicleBuilder::waypoint(const Vector3Values& position) {
+  if (vehicle_.keyframes.empty())
+    throw std::logic_error("VehicleBuilder::waypoint: the first keyframe needs a time");
+  Keyframe keyframe;
+  keyframe.time = vehicle_.keyframes.back().time + 1.0;  // a placeholder until build()
+  vehicle_.keyframes.push_back(keyframe);
+  given_.push_back({});
+  vehicle_.allocate_times = true;
+  return derivative(0, position);
+}
+
+VehicleBuilder& VehicleBuilder::attitude(double roll, double pitch, std::optional<double> thrust) {
+  latest("attitude").attitude = Attitude{roll, pitch, thrust};
+  for (int axis = 0; axis < 3; ++axis) given_.back()[axis][2] = true;  // not the end default
+  return *this;
+}
+
+VehicleBuilder& VehicleBuilder::limits(const MotionLimits& limits) {
+  vehicle_.limits = limits;
+  return *this;
 }
 
 Keyframe& VehicleBuilder::latest(const char* what) {
@@ -108,6 +133,9 @@ Vehicle VehicleBuilder::build(const Basis& basis) const {
     apply_end_defaults(vehicle.keyframes.front(), given_.front(), basis);
     apply_end_defaults(vehicle.keyframes.back(), given_.back(), basis);
   }
+  // As the file reader does: waypoints get their times before validation (or keep the
+  // placeholders, and validation says what allocation lacks).
+  if (vehicle.allocate_times) allocate_times(vehicle);
   return vehicle;
 }
 

@@ -1,6 +1,7 @@
 #include "snapplan/planner/model/validation.h"
 
 #include "snapplan/geometry/clearance.h"
+#include "snapplan/planner/model/target.h"
 #include "snapplan/planner/model/team.h"
 #include "snapplan/planner/model/vehicle_model.h"
 #include "snapplan/solvers/build_config.h"
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -316,6 +318,9 @@ void validate_time(const TimeOptimization& time, Errors& errors) {
   if (!time.optimize && time.total) add(errors, "time.total", "has effect only with \"optimize\": true");
   if (!time.optimize && time.time_penalty > 0.0)
     add(errors, "time.time_penalty", "has effect only with \"optimize\": true");
+  if (time.fastest && time.total) add(errors, "time.total", "time.fastest chooses the total: leave one out");
+  if (time.fastest && time.time_penalty > 0.0)
+    add(errors, "time.time_penalty", "time.fastest chooses the total: leave one out");
   if (time.method == SegmentTimeMethod::kNlopt && !solvers::kHaveNlopt)
     add(errors, "time.method", "\"nlopt\" is not in this build (SNAPPLAN_WITH_NLOPT=OFF): use \"lbfgs\"");
 }
@@ -524,9 +529,132 @@ void validate_team_pairs(const Problem& problem, Errors& errors) {
             ": fewer vehicles, segments or collision.steps_per_segment, or raise the limit");
 }
 
+// MotionLimits: positive finite limits; fixed keyframe derivatives within them (with
+// guarantee "continuous" they hold at the keyframes too); what allocation and the fastest
+// search need.
+void validate_limits(const Problem& problem, size_t v, const std::string& path, Errors& errors) {
+  const Vehicle& vehicle = problem.vehicles[v];
+  const MotionLimits& limits = vehicle.limits;
+  const std::pair<int, const std::optional<double>*> norms[] = {
+      {1, &limits.speed}, {2, &limits.acceleration}, {3, &limits.jerk}};
+  const char* names[] = {"", "speed", "acceleration", "jerk"};
+  for (const auto& [order, limit] : norms) {
+    if (!*limit) continue;
+    if (!(**limit > 0.0 && **limit <= kMaxMagnitude)) {
+      add(errors, path + ".limits." + names[order], "must be a positive number up to 1e9");
+      continue;
+    }
+    for (size_t k = 0; k < vehicle.keyframes.size() && limits.guarantee == Guarantee::kContinuous; ++k) {
+      Eigen::Vector3d value;
+      bool fixed = true;
+      for (int a = 0; a < 3; ++a) {
+        fixed = fixed && vehicle.keyframes[k].fixed[a][order];
+        if (fixed) value[a] = *vehicle.keyframes[k].fixed[a][order];
+      }
+      if (fixed && value.norm() > **limit)
+        add(errors, keyframe_path(v, k) + "." + derivative_name(order),
+            "its norm " + std::to_string(value.norm()) + " exceeds limits." + names[order] + " = " +
+                std::to_string(**limit) + ", which holds at the keyframes too");
+    }
+  }
+  if (limits.samples < 1 || limits.samples > kMaxSamples)
+    add(errors, path + ".limits.samples", "must be from 1 to " + std::to_string(kMaxSamples));
+  if (vehicle.allocate_times) {
+    if (!limits.speed)
+      add(errors, path + ".limits.speed",
+          "is needed to allocate the keyframe times (no keyframe after the first gives a t)");
+    for (size_t k = 0; k < vehicle.keyframes.size(); ++k)
+      if (!fixed_position(vehicle.keyframes[k]))
+        add(errors, keyframe_path(v, k) + ".position",
+            "needs x, y and z to allocate the keyframe times from the distances (or give every t)");
+  }
+  if (!(vehicle.allocate_times || problem.time.fastest)) return;
+  if (!limits.any())
+    add(errors, path + ".limits", "time.fastest needs a limit to make the plan as fast as (speed, ...)");
+  for (size_t k = 1; k < vehicle.keyframes.size(); ++k)
+    if (vehicle.keyframes[k].time_fixed)
+      add(errors, keyframe_path(v, k) + ".t_fixed",
+          "the fastest plan scales every time after the first: no later one can be pinned");
+}
+
+// Keyframe attitudes (attitude.h): angles inside ±90° (z_B keeps upward, so the default thrust
+// exists), a positive thrust, a yaw to turn them by, no acceleration of its own.
+void validate_attitudes(size_t v, const Vehicle& vehicle, Errors& errors) {
+  constexpr int kYaw = static_cast<int>(Axis::kYaw);
+  for (size_t k = 0; k < vehicle.keyframes.size(); ++k) {
+    const Keyframe& keyframe = vehicle.keyframes[k];
+    if (!keyframe.attitude) continue;
+    const std::string path = keyframe_path(v, k) + ".attitude";
+    const Attitude& attitude = *keyframe.attitude;
+    for (const auto& [name, angle] : {std::pair{"roll", attitude.roll}, std::pair{"pitch", attitude.pitch}})
+      if (!(std::abs(angle) < std::numbers::pi / 2))
+        add(errors, path + "." + name, "must be an angle in (−π/2, π/2) rad");
+    if (attitude.thrust && !(*attitude.thrust > 0.0 && *attitude.thrust <= kMaxMagnitude))
+      add(errors, path + ".thrust", "must be a positive mass-normalised thrust (m/s²) up to 1e9");
+    if (!keyframe.fixed[kYaw][0] && !keyframe.yaw_hold)
+      add(errors, path,
+          "needs this keyframe's yaw (a number or \"hold\"): roll and pitch are turned by the heading");
+    for (int a = 0; a < 3; ++a)
+      if (keyframe.fixed[a][2]) {
+        add(errors, path, "fixes the acceleration: leave out \"acceleration\"");
+        break;
+      }
+  }
+}
+
+// An intercept (problem.h, Intercept): the start keyframe alone, a finite target, a window
+// after the start, no other way of choosing times.
+void validate_intercept(const Problem& problem, size_t v, Errors& errors) {
+  const Vehicle& vehicle = problem.vehicles[v];
+  const Intercept& intercept = *vehicle.intercept;
+  const std::string path = "vehicles[" + std::to_string(v) + "].intercept";
+  if (vehicle.keyframes.size() != 1) {
+    add(errors, "vehicles[" + std::to_string(v) + "].keyframes",
+        "with an intercept, give only the start keyframe (the planner adds the intercept), got " +
+            std::to_string(vehicle.keyframes.size()));
+    return;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (!(std::abs(intercept.target.position[a]) <= kMaxMagnitude) ||
+        !(std::abs(intercept.target.velocity[a]) <= kMaxMagnitude)) {
+      add(errors, path + ".target", "position and velocity must be finite, within ±1e9");
+      break;
+    }
+  if (!(std::abs(intercept.target.time) <= kMaxMagnitude)) add(errors, path + ".target.t", "must be finite");
+  const double start = vehicle.keyframes.front().time;
+  if (!(intercept.window_start >= start + kMinSegmentDuration && intercept.window_start <= kMaxMagnitude))
+    add(errors, path + ".window[0]",
+        "must be at least 1e-6 s after the start keyframe's t (" + std::to_string(start) + ")");
+  if (!(intercept.window_end >= intercept.window_start && intercept.window_end <= kMaxMagnitude))
+    add(errors, path + ".window[1]", "must be finite and not before window[0]");
+  if (!(intercept.time_penalty >= 0.0 && intercept.time_penalty <= kMaxMagnitude))
+    add(errors, path + ".time_penalty", "must be a non-negative number up to 1e9");
+  if (intercept.samples < 2 || intercept.samples > kMaxSamples)
+    add(errors, path + ".samples", "must be from 2 to " + std::to_string(kMaxSamples));
+  if (problem.time.optimize || problem.time.fastest)
+    add(errors, path, "chooses the intercept time itself: time.optimize and time.fastest do not apply");
+}
+
+std::vector<ValidationError> validate_planned(const Problem& problem);
+
 }  // namespace
 
-std::vector<ValidationError> validate(const Problem& problem) {
+std::vector<ValidationError> validate(const Problem& given) {
+  // Intercepts checked on their own, then the problem as it will be planned: each such vehicle
+  // with its intercept keyframe at the window's end.
+  Errors errors;
+  for (size_t v = 0; v < given.vehicles.size(); ++v)
+    if (given.vehicles[v].intercept) validate_intercept(given, v, errors);
+  if (!errors.empty()) return errors;
+  Problem problem = given;
+  for (Vehicle& vehicle : problem.vehicles)
+    if (vehicle.intercept) vehicle = with_intercept(vehicle, vehicle.intercept->window_end, problem.basis);
+  return validate_planned(problem);
+}
+
+namespace {
+
+std::vector<ValidationError> validate_planned(const Problem& problem) {
   Errors errors;
   const bool basis_ok = validate_basis(problem.basis, errors);
   validate_time(problem.time, errors);
@@ -552,13 +680,28 @@ std::vector<ValidationError> validate(const Problem& problem) {
     const size_t before = errors.size();
     validate_inequalities(vehicle, path, errors);
     if (errors.size() == before) validate_continuous_ends(vehicle, path, errors);
+    validate_limits(problem, v, path, errors);
+    validate_attitudes(v, vehicle, errors);
     if (!problem.obstacles.empty()) validate_against_obstacles(problem, v, path, errors);
     validate_determinacy(path, vehicle.keyframes, problem.basis, errors);
   }
   validate_obstacles(problem, errors);
   validate_team_options(problem, errors);
+  const bool fastest = problem.time.fastest || std::any_of(problem.vehicles.begin(), problem.vehicles.end(),
+                                                           [](const Vehicle& v) { return v.allocate_times; });
+  if (fastest && !problem.obstacles.empty())
+    add(errors, "obstacles",
+        "the fastest plan (time.fastest, or keyframes without times) is not supported with obstacles yet: "
+        "give "
+        "the times");
+  if (fastest && plans_as_team(problem))
+    add(errors, "team.joint",
+        "the fastest plan (time.fastest, or keyframes without times) is searched per vehicle: set team.joint "
+        "false, or give the times");
   if (errors.empty() && plans_as_team(problem)) validate_team_pairs(problem, errors);
   return errors;
 }
+
+}  // namespace
 
 }  // namespace snapplan::planner

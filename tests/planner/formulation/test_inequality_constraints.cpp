@@ -99,7 +99,8 @@ TEST(Corridors, ViolationReportSurvivesFilesAndScaling) {
   const Plan slower = time_scaled(*read.plan, 2.0);
   EXPECT_EQ(slower.vehicles[0].constraint_violation.corridor, original.corridor);
   EXPECT_FALSE(slower.vehicles[0].constraint_violation.derivative_bound);
-  EXPECT_NE(slower.message.find("derivative bounds were not re-checked"), std::string::npos);
+  EXPECT_NE(slower.message.find("derivative bounds and motion limits were not re-checked"),
+            std::string::npos);
 }
 
 // Three hoops (tests/support/scenarios.h).

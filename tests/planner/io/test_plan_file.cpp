@@ -163,7 +163,8 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
   VehiclePlan& v = plan.vehicles[0];
   v.cost = 21.5;
   v.yaw_cost = 22.5;
-  v.constraint_violation = {.corridor = 23.5, .polytope = 24.5, .derivative_bound = 25.5};
+  v.constraint_violation = {
+      .corridor = 23.5, .polytope = 24.5, .derivative_bound = 25.5, .motion_limit = 26.5};
   v.obstacle_search = ObstacleSearch{.status = solvers::SearchStatus::kFeasible,
                                      .n_c = 31,
                                      .n_b = 32.5,
@@ -249,7 +250,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
   EXPECT_EQ(vehicle["cost"], 21.5);
   EXPECT_EQ(vehicle["yaw_cost"], 22.5);
   const nlohmann::json expected_violation = {
-      {"corridor", 23.5}, {"polytope", 24.5}, {"derivative_bound", 25.5}};
+      {"corridor", 23.5}, {"polytope", 24.5}, {"derivative_bound", 25.5}, {"motion_limit", 26.5}};
   EXPECT_EQ(vehicle["constraint_violation"], expected_violation);
   const nlohmann::json expected_search = {{"status", "feasible"},
                                           {"n_c", 31},

@@ -44,7 +44,8 @@ class KeyframePlanner {
   };
 
  private:
-  Plan plan_as_given(const Problem& problem);  // plan() after moving yaws to the nearest turns
+  Plan plan_headings(const Problem& problem);  // plan() once its intercepts are chosen
+  Plan plan_as_given(const Problem& problem);  // plan_headings() after moving yaws and fixing attitudes
   // One vehicle at its keyframes (after segment-time optimisation when asked: `planned` is
   // the vehicle at the times it was planned at), with its checks; its statistics and any
   // failure message go to `plan`.

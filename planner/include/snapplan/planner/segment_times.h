@@ -73,7 +73,7 @@ class SegmentCostFunction {
   RefinementOptions refinement_;
   solvers::EqualityQpSolver solver_;
   std::vector<int> active_set_;  // of the last QP solved
-  bool refined_before_ = false;  // that QP was refined: its rows are not the first QP's
+  bool refined_before_ = false;  // that QP was refined or took in lazy rows: its rows are not the first QP's
   int solves_ = 0;
 };
 
@@ -103,6 +103,32 @@ struct SegmentTimeOutcome {
 };
 SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, const Basis& basis,
                                           const SegmentTimeOptions& options = {});
+
+// "As fast as the vehicle allows" (TimeOptimization::fastest, allocated times): the smallest
+// factor s for which the vehicle's QP at durations s·T (T its keyframe times' durations) is
+// feasible — its MotionLimits and other inequalities, refined as the plan is — found by
+// doubling or halving s from 1 until a feasible and an infeasible factor bracket it, then by
+// bisection until they are within kFastestTolerance of each other (relatively); the feasible
+// end is the result. The ratios between the segments stay; feasibility is monotone in s
+// when every fixed derivative of order ≥ 1 is zero (slower keeps every limit: their sets hold
+// rest and hover), otherwise the result is feasible but not proven the smallest. Halving stops
+// where a segment would fall below kMinSegmentDuration (the limits do not bind); doubling
+// fails (kInfeasible) past kMaxMagnitude seconds.
+// The search refines the continuous families at most kFastestRefinementRounds times per
+// solve: a coarser hull is a restriction, so the scale it finds stays feasible when the plan
+// is then refined fully, and a few rounds cost far less than the default eight.
+inline constexpr double kFastestTolerance = 1e-3;
+inline constexpr int kFastestRefinementRounds = 5;
+struct FastestOutcome {
+  PlanStatus status = PlanStatus::kNotRun;  // kOptimal: `durations` keep the limits
+  std::string message;
+  std::vector<double> durations;
+  double scale = 1.0;  // s
+  int solves = 0;
+  bool ok() const { return status == PlanStatus::kOptimal; }
+};
+FastestOutcome fastest_durations(const Vehicle& vehicle, size_t index, const Basis& basis,
+                                 QpBackend backend = QpBackend::kAuto, RefinementOptions refinement = {});
 
 // The vehicle with keyframe times t_0 + Σ_{v<w} T_v, except that pinned keyframes (and the
 // last one when `keep_end` holds) keep their times exactly.

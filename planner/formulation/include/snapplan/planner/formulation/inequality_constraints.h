@@ -8,6 +8,7 @@
 // sub-intervals) or at the family's sample times (kSamples), and checked densely afterwards. A
 // Mellinger corridor gives six such families per segment: ±(I − t tᵀ)_a · (r − r_i) ≤ d_i for
 // each world axis a, with t the unit vector from keyframe i to i+1.
+#include "snapplan/planner/formulation/constraint_family.h"
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/model/problem.h"
 
@@ -17,29 +18,15 @@
 
 namespace snapplan::planner {
 
-enum class ConstraintKind { kCorridor = 0, kPolytope = 1, kDerivativeBound = 2 };
-const char* to_string(ConstraintKind kind);
-
-struct PointConstraint {
-  ConstraintKind kind;
-  std::string source;  // the problem field, e.g. "vehicles[0].corridors[1]"
-  std::string side;    // which of its inequalities, e.g. "y component, upper side"
-  int segment = 0;
-  int derivative = 0;
-  std::array<double, 3> weights{};
-  double bound = 0.0;
-  int samples = kDefaultSamples;
-  Guarantee guarantee = Guarantee::kContinuous;
-};
-
-// Every family (P) of vehicle `index` of a validated problem.
+// Every family (P) of vehicle `index` of a validated problem, its limits (motion_limits.h) last.
 std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t index);
 
 // The sample times of a family on a segment [t0, t1]: t0 + j/(samples+1)(t1 − t0), j = 1..samples.
 std::vector<double> constraint_sample_times(double t0, double t1, int samples);
 
 // Worst violation max(0, Σ w_a r_a⁽ᵈ⁾(t) − bound) of each kind over `points_per_segment`
-// equally spaced times per segment (ends included) — between the samples too.
+// equally spaced times per segment (ends included) — between the samples too. Motion limits
+// are skipped: motion_limit_excess measures them on their true norms.
 ConstraintViolations dense_violation(const std::vector<PointConstraint>& constraints, const VehiclePlan& plan,
                                      int points_per_segment);
 

@@ -5,6 +5,7 @@
 // derivative r_a⁽ᵈ⁾ is β₂ α⁻ᵈ r̃_a⁽ᵈ⁾ (+ β₁ for d = 0). The frame must share one position
 // scale (NondimensionalFrame::share_position_scale) so that Σ_a ½ x̃_aᵀH x̃_a is the real
 // cost times one factor.
+#include "snapplan/planner/formulation/inequality_constraints.h"
 #include "snapplan/planner/formulation/min_snap_problem.h"
 #include "snapplan/planner/formulation/nondimensional.h"
 #include "snapplan/planner/formulation/qp_backend.h"
@@ -15,6 +16,7 @@
 #include <Eigen/Dense>
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,6 +30,9 @@ namespace snapplan::planner {
 // of point_constraints(), its breakpoints 0 = u_0 < u_1 < … < u_m = 1 as fractions of its
 // segment. A family beyond the list, or with an empty list, is one interval (the segment).
 using ConstraintIntervals = std::vector<std::vector<double>>;
+// Which families of point_constraints() give rows (empty: all). A family left out keeps its
+// intervals; solve_refined leaves most motion-limit families out until the plan needs them.
+using EnabledFamilies = std::vector<char>;
 
 class JointPositionQp {
  public:
@@ -36,7 +41,7 @@ class JointPositionQp {
   // quantity lies in their hull, so the rows hold it below its bound at every instant of
   // the sub-interval. A sampled family gives one row per sample time.
   JointPositionQp(const Vehicle& vehicle, size_t index, const Basis& basis, const NondimensionalFrame& frame,
-                  const ConstraintIntervals& intervals = {});
+                  const ConstraintIntervals& intervals = {}, const EnabledFamilies& enabled = {});
 
   // Our dense dual active-set method up to kDenseVariableLimit variables (its O(n³) set-up
   // costs ~0.7 s at 1200), warm-started from `active_set_guess`; beyond, unless forced, the
@@ -67,6 +72,7 @@ class JointPositionQp {
     int first = 0, count = 0;
   };
   const std::vector<IntervalRows>& interval_rows() const { return interval_rows_; }
+  const ConstraintIntervals& intervals() const { return intervals_; }  // as built
   // Splits, at its middle, every sub-interval where the control-point hull rather than the
   // constraint limits the plan at `primal`: an interior control point k binds (within 1e-9
   // of the bound, relative) while the quantity at its Greville point k/N is more than
@@ -85,6 +91,17 @@ class JointPositionQp {
   // bound on the excess of those constraints anywhere (≤ 0: they hold everywhere); nullopt
   // without continuous families.
   std::optional<double> certified_excess(const Eigen::VectorXd& primal) const;
+  // The families of `families` (point_constraints() of this QP's vehicle) that this QP left
+  // out, evaluated at its `primal` on the rows they would have — control points on their
+  // intervals, or sample values — from the trajectory's values at the nodes, without building
+  // the rows: those exceeding their bound by more than 1e-9 relatively (what the QP must take
+  // in), and the largest excess of the continuous ones (−∞ without).
+  struct LeftOutCheck {
+    std::vector<int> violated;
+    double continuous_excess = -std::numeric_limits<double>::infinity();
+  };
+  LeftOutCheck check_left_out(const std::vector<PointConstraint>& families, const EnabledFamilies& enabled,
+                              const Eigen::VectorXd& primal) const;
   // The position at real time t on segment w as a map of the QP's variables: axis a is
   // scale[a] · basis · x[first[a] .. first[a] + n) + shift[a]. A position needs only one
   // segment's coefficients, so this is n numbers where point_row's dense form has 3 n_w n.
@@ -143,6 +160,13 @@ struct RefinementOptions {
 // run out; a restriction found infeasible is split everywhere and tried again (the hull, not
 // the constraints, may be what conflicts). Always from one interval per family, so the
 // result is a function of the problem alone (segment-time optimisation differentiates it).
+//
+// Motion limits (motion_limits.h) give hundreds of families per segment, few of which bind:
+// they are taken in lazily. The first QP has none of them; after each solve, the families
+// whose rows the result breaks are added and the QP solved again (a relaxation whose optimum
+// keeps every left-out row is the optimum with all of them), before any refinement round.
+// The returned QP holds the families taken in; the others were checked to hold at its result,
+// on the same control points (`all_families_excess`).
 struct RefinedSolve {
   JointPositionQp qp;  // the last QP solved
   solvers::QpResult result;
@@ -150,6 +174,10 @@ struct RefinedSolve {
   long iterations = 0;       // over every solve
   double build_s = 0.0;      // constructing the QPs
   bool row_limited = false;  // refinement stopped at RefinementOptions::max_rows
+  int lazy_passes = 0;       // solves that took in motion-limit families
+  // certified_excess over every family, the ones left out too (nullopt without continuous
+  // families, or when the last solve failed).
+  std::optional<double> all_families_excess;
 };
 RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& basis,
                            const NondimensionalFrame& frame, QpBackend backend,

@@ -38,6 +38,8 @@ struct ConstraintViolations {
   std::optional<double> corridor;
   std::optional<double> polytope;
   std::optional<double> derivative_bound;
+  // MotionLimits: the largest excess over a limit as a fraction of it (motion_limit_excess).
+  std::optional<double> motion_limit;
 };
 
 // How the continuous-time inequality rows of one vehicle ended (Guarantee::kContinuous,
@@ -187,6 +189,14 @@ struct TeamReport {
   std::vector<PairSeparation> pairs;
 };
 
+// How an intercept request was resolved (intercept.h): the chosen time, the target's predicted
+// state there, the position cost J there and the evaluations of J the choice took.
+struct InterceptReport {
+  double time = 0.0, cost = 0.0;
+  std::array<double, 3> position{}, velocity{};
+  int evaluations = 0;
+};
+
 struct VehiclePlan {
   std::string id;
   std::string model;
@@ -196,6 +206,7 @@ struct VehiclePlan {
   ConstraintViolations constraint_violation;
   std::optional<ContinuousGuarantee> continuous;   // with continuous inequality constraints
   std::optional<SegmentTimeResult> segment_times;  // when the problem asked for it
+  std::optional<InterceptReport> intercept;        // when the problem asked for it
   VehicleParameters parameters;                    // the problem's inline vehicle parameters
   std::optional<FeasibilityReport> feasibility;    // PlanOptions::feasibility
   std::optional<SafetyReport> safety;              // when the vehicle has safety thresholds

@@ -50,6 +50,13 @@ struct Basis {
 // A derivative order of one axis at a keyframe: a value to meet, or nullopt (free).
 using FixedValues = std::array<std::optional<double>, kMaxFixedOrder + 1>;
 
+// A keyframe's attitude (attitude.h): roll φ and pitch θ (rad, the Z-X-Y Euler angles of
+// thesis §2.1) and optionally the mass-normalised thrust ‖r̈ + g z_W‖ (m/s²).
+struct Attitude {
+  double roll = 0.0, pitch = 0.0;
+  std::optional<double> thrust;
+};
+
 struct Keyframe {
   double time = 0.0;
   std::array<FixedValues, kAxisCount> fixed;  // fixed[axis][order]
@@ -58,6 +65,9 @@ struct Keyframe {
   // "yaw": "hold": the yaw of the nearest earlier keyframe that fixes one — keep the heading
   // (yaw.h; fixed[yaw][0] stays empty here, the planner fills it).
   bool yaw_hold = false;
+  // Roll and pitch to have here: the planner fixes the acceleration they imply (attitude.h);
+  // fixed[x..z][2] stay empty.
+  std::optional<Attitude> attitude;
 };
 
 // Which values of a keyframe its author gave (a number or an explicit null: free), as
@@ -112,6 +122,49 @@ struct DerivativeBound {
   Guarantee guarantee = Guarantee::kContinuous;
 };
 
+// Limits on the whole motion of a vehicle, kept by the QP on every segment (motion_limits.h
+// turns each into families (P) of inequality_constraints.h): ‖ṙ‖ ≤ speed, ‖r̈‖ ≤ acceleration,
+// ‖d³r/dt³‖ ≤ jerk (m/s, m/s², m/s³); with `thrust`, the mass-normalised thrust u = r̈ + g e_z
+// of the flatness map (§2.3) within the vehicle model's rotor range: ‖u‖ ≤ 4 k_F ω_max²/m and
+// u_z ≥ 4 k_F ω_min²/m (the thesis's §6.2.1 "constraints on inputs", through flatness); with
+// `tilt`, u within max_tilt of vertical. Norms and the cone are approximated from inside by
+// polyhedra (motion_limits.h states the error), so a plan that keeps them keeps the limits.
+struct MotionLimits {
+  std::optional<double> speed, acceleration, jerk;
+  bool thrust = false;
+  bool tilt = false;
+  int samples = kDefaultSamples;
+  Guarantee guarantee = Guarantee::kContinuous;
+  bool any() const { return speed || acceleration || jerk || thrust || tilt; }
+};
+
+// A moving target to intercept (thesis §6.3.2–6.3.3; intercept.h): its state at `time` and how
+// it moves after — in free flight under gravity (kBallistic, the thesis's parabolic model
+// (6.7) without drag), or in a straight line (kConstantVelocity). Enum values travel in files.
+enum class TargetMotion { kBallistic = 0, kConstantVelocity = 1 };
+std::string_view to_string(TargetMotion motion);  // "ballistic", "constant_velocity"
+
+struct InterceptTarget {
+  std::array<double, 3> position{}, velocity{};  // m, m/s at `time`
+  double time = 0.0;                             // s
+  TargetMotion motion = TargetMotion::kBallistic;
+};
+
+// The vehicle's start keyframe is followed by one more, at the time T in [window_start,
+// window_end] the planner chooses — the least position cost J(T) + time_penalty · T
+// (intercept.h; without a penalty a later catch is almost always cheaper) — at the target's
+// predicted position; with `match_velocity` at its velocity too (a catch), else with the
+// velocity free (fly through). Acceleration and jerk are 0 there (level, not turning: the
+// thesis's catch state), yaw is held. The vehicle's safety thresholds then apply as §6.3.3
+// does: unsafe, re-planned with the final velocity free; still unsafe, status unsafe.
+struct Intercept {
+  InterceptTarget target;
+  double window_start = 0.0, window_end = 0.0;  // s
+  bool match_velocity = true;
+  double time_penalty = 0.0;  // k_T ≥ 0, in the position cost's units per second
+  int samples = 32;           // grid over the window before the golden-section refinement
+};
+
 // Vehicle parameters given inline (problem file "parameters"): each replaces the value of
 // the model preset (vehicle_model.h, same names and units).
 struct VehicleParameters {
@@ -142,8 +195,15 @@ struct Vehicle {
   std::vector<Corridor> corridors;
   std::vector<PolytopeCorridor> polytopes;
   std::vector<DerivativeBound> bounds;
+  MotionLimits limits;
+  std::optional<Intercept> intercept;
+  // Only the first keyframe gave a time: the others are allocated from the limits
+  // (time_allocation.h) and the plan is made as fast as the limits allow.
+  bool allocate_times = false;
 
-  bool has_inequalities() const { return !corridors.empty() || !polytopes.empty() || !bounds.empty(); }
+  bool has_inequalities() const {
+    return !corridors.empty() || !polytopes.empty() || !bounds.empty() || limits.any();
+  }
 };
 
 // Segment-time optimisation (§6.2.1, (6.6)) of every vehicle, each on its own: the keyframe
@@ -161,6 +221,10 @@ struct TimeOptimization {
   // time moves unless pinned); `total` is then only the initial guess.
   double time_penalty = 0.0;
   SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
+  // The keyframe times after the first scaled about it by the smallest factor at which every
+  // vehicle's plan keeps its MotionLimits (time_allocation.h): "as fast as the vehicle
+  // allows". Implied for a vehicle whose times are allocated.
+  bool fastest = false;
 };
 
 // A convex obstacle (thesis §7.2.3), optionally moving: at time t its shape is `shape`

@@ -48,6 +48,13 @@ class VehicleBuilder {
   VehicleBuilder& yaw_rate(std::optional<double> rate) { return yaw_derivative(1, rate); }
   VehicleBuilder& yaw_derivative(int order, std::optional<double> value);  // order 0..2
   VehicleBuilder& pinned();  // keep this time under segment-time optimisation
+  // A keyframe without a time, after a first one: the times are allocated from limits() and
+  // the plan made as fast as they allow (time_allocation.h). Every keyframe but the first
+  // must then be a waypoint.
+  VehicleBuilder& waypoint(const Vector3Values& position);
+  // Roll and pitch (rad) here, optionally the mass-normalised thrust (attitude.h); needs yaw().
+  VehicleBuilder& attitude(double roll, double pitch, std::optional<double> thrust = std::nullopt);
+  VehicleBuilder& limits(const MotionLimits& limits);
 
   // On the segment that ends at the latest keyframe (§6.2.1 corridor, a polytope).
   VehicleBuilder& corridor(double half_width, Guarantee guarantee = Guarantee::kContinuous);
