@@ -16,6 +16,7 @@ snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
 snapplan_add_benchmark(bench_continuous bench_continuous.cpp)
 target_link_libraries(bench_continuous PRIVATE snapplan_bench_runner)
 snapplan_add_benchmark(bench_team bench_team.cpp)
+snapplan_add_benchmark(bench_time_allocation bench_time_allocation.cpp)
 target_link_libraries(bench_team PRIVATE snapplan_bench_runner)
 # The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
 # drives a real server process).
@@ -40,3 +41,4 @@ add_test(NAME benchmark.continuous.smallest COMMAND bench_continuous --benchmark
 add_test(NAME benchmark.team.smallest COMMAND bench_team --benchmark_filter=PerInterval/3$|RandomSwaps/2$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.obstacles.smallest COMMAND bench_obstacles --benchmark_filter=/24$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.service.smallest COMMAND bench_service 5)
+add_test(NAME benchmark.time_allocation.smallest COMMAND bench_time_allocation --benchmark_filter=/10$ --benchmark_min_time=0.001)

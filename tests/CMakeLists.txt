@@ -192,10 +192,11 @@ add_test(NAME cli.plan.fit_limits
          COMMAND snapplan plan ${PROJECT_SOURCE_DIR}/examples/too_fast.json --fit-limits
                  -o ${CMAKE_CURRENT_BINARY_DIR}/too_fast.fitted.plan.json)
 set_tests_properties(cli.plan.fit_limits PROPERTIES
-                     PASS_REGULAR_EXPRESSION "feasibility: feasible[^\n]*\n *slowed by alpha = 2\\.0")
+                     PASS_REGULAR_EXPRESSION "feasibility: feasible[^\n]*\n *slowed by alpha = 2\\.1")
 # Flyability in the contract: --require-feasible fails an unflyable plan with exit 6 naming
-# the limit; --fit-limits 0.9 plans it with 10 % in hand; fly --max-error passes a plan that
-# tracks within 5 cm unsaturated and fails (exit 6) one whose rotor commands saturate.
+# the limit; --fit-limits 0.9 plans it with 10 % in hand, and flying that plan neither
+# saturates a rotor nor leaves 5 cm of error (the report's rotor commands Ω + Ω̇/k_m are within
+# the limits); fly --max-error fails (exit 6) the unfitted plan, whose rotor commands saturate.
 function(snapplan_add_exit_test name code expect)
   add_test(NAME ${name}
            COMMAND ${CMAKE_COMMAND} -DSNAPPLAN=$<TARGET_FILE:snapplan> "-DARGS=${ARGN}" "-DEXPECT=${expect}" -DCODE=${code}
@@ -210,9 +211,13 @@ add_test(NAME cli.plan.fit_limits_margin
 add_test(NAME cli.fly.max_error.tracked
          COMMAND snapplan fly ${CMAKE_CURRENT_BINARY_DIR}/three_hoops.plan.json --max-error 0.05)
 set_tests_properties(cli.fly.max_error.tracked PROPERTIES DEPENDS example.three_hoops.plan)
-snapplan_add_exit_test(cli.fly.max_error.at_the_limits 6 "clamped to its range"
-                       fly ${CMAKE_CURRENT_BINARY_DIR}/too_fast.fitted.plan.json --max-error 1)
-set_tests_properties(cli.fly.max_error.at_the_limits PROPERTIES DEPENDS cli.plan.fit_limits)
+snapplan_add_exit_test(cli.fly.max_error.saturated 6 "clamped to its range"
+                       fly ${CMAKE_CURRENT_BINARY_DIR}/too_fast.plan.json --max-error 1)
+set_tests_properties(cli.fly.max_error.saturated PROPERTIES DEPENDS example.too_fast.plan)
+add_test(NAME cli.fly.max_error.fitted_with_margin
+         COMMAND snapplan fly ${CMAKE_CURRENT_BINARY_DIR}/too_fast.margin.plan.json --max-error 0.05)
+set_tests_properties(cli.fly.max_error.fitted_with_margin PROPERTIES DEPENDS cli.plan.fit_limits_margin
+                     PASS_REGULAR_EXPRESSION "saturated 0 s")
 # The §6.3.3 fallback example plans with the final velocity free and reports it.
 set_tests_properties(example.safety_fallback.plan PROPERTIES PASS_REGULAR_EXPRESSION "with the final velocity free")
 

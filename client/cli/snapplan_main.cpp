@@ -216,7 +216,7 @@ int run_fly(const std::string& plan_path, double rate, const std::string& csv_pa
     flights.push_back(simulate_flight(vehicle, model, {.rate_hz = rate, .record = !csv_path.empty()}));
     ids.push_back(vehicle.id);
     std::cout << vehicle.id << " (" << model.name << ", closed loop at " << rate
-              << " Hz, thesis 2.3.3 controller):\n";
+              << " Hz, thesis 2.3.3 controller with motor-lag feed-forward):\n";
     std::istringstream lines(flights.back().report());
     for (std::string line; std::getline(lines, line);) std::cout << "  " << line << "\n";
   }

@@ -255,7 +255,8 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
                   .total = number(problem.time.total),
                   .time_penalty = problem.time.time_penalty,
                   .method = static_cast<int32_t>(problem.time.method),
-                  .fastest = problem.time.fastest};
+                  .fastest = problem.time.fastest,
+                  .yaw_weight = number(problem.time.yaw_weight)};
   allocate(request.vehicles, problem.vehicles.size());
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
     const planner::Vehicle& vehicle = problem.vehicles[v];
@@ -419,6 +420,7 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
   problem.time.total = number(request.time.total);
   problem.time.time_penalty = request.time.time_penalty;
   problem.time.fastest = request.time.fastest;
+  problem.time.yaw_weight = number(request.time.yaw_weight).value_or(1.0);
   if (request.time.method < 0 ||
       request.time.method > static_cast<int32_t>(planner::SegmentTimeMethod::kNlopt))
     errors.push_back({"time.method", "unknown value " + std::to_string(request.time.method) +

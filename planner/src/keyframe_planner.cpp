@@ -273,14 +273,14 @@ Plan plan_keyframes(const Problem& problem, const PlanOptions& options) {
   return KeyframePlanner(options).plan(problem);
 }
 
-PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, const Vehicle& given,
-                                         VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan) {
-  // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
-  // "As fast as the vehicle allows" (fastest_durations): the times scaled to the limits, and
-  // again after the segment-time optimisation has moved time between the segments.
-  std::optional<SegmentTimeResult> segment_times;
-  planned = given;
-  const bool fastest = problem.time.fastest || given.allocate_times;
+PlanStatus KeyframePlanner::choose_times(const Problem& problem, size_t index, Vehicle& planned,
+                                         std::optional<SegmentTimeResult>& segment_times, Plan& plan) const {
+  // "As fast as the vehicle allows" (fastest_durations): the times scaled to the limits. With
+  // segment-time optimisation (§6.2.1, (6.6)) too: optimised at that total, scaled to the limits
+  // again (the new ratios may allow a shorter total), and optimised once more at the final
+  // total, so that the plan is the optimiser's at its own total. Alternating twice is a local
+  // method: the total is the fastest for the ratios found, not proven the least of all ratios.
+  const bool fastest = problem.time.fastest || planned.allocate_times;
   const RefinementOptions refinement{options_.continuous_tolerance, options_.continuous_rounds,
                                      options_.continuous_max_rows};
   auto make_fastest = [&] {
@@ -289,13 +289,14 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     planned = with_durations(planned, outcome.durations, false);
     return outcome.status;
   };
-  if (fastest)
-    if (const PlanStatus status = make_fastest(); status != PlanStatus::kOptimal) return status;
-  if (problem.time.optimize) {
+  auto optimise = [&] {
     const Vehicle timed = initial_timing(planned, problem.time);
     SegmentTimeOptions time_options = segment_time_options(problem.time);
     time_options.backend = options_.backend;
     time_options.refinement = refinement;
+    // At the limits, as the fastest search does: a coarser hull restricts more, so the times
+    // found stay feasible when the plan is then refined fully.
+    if (fastest) time_options.refinement.rounds = std::min(refinement.rounds, kFastestRefinementRounds);
     SegmentTimeOutcome outcome = optimize_segment_times(timed, index, problem.basis, time_options);
     if (!outcome.ok()) {
       plan.message = outcome.message;
@@ -303,9 +304,23 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     }
     planned = with_durations(timed, outcome.result.durations, problem.time.time_penalty == 0.0);
     segment_times = std::move(outcome.result);
-    if (fastest)
-      if (const PlanStatus status = make_fastest(); status != PlanStatus::kOptimal) return status;
-  }
+    return PlanStatus::kOptimal;
+  };
+  PlanStatus status = fastest ? make_fastest() : PlanStatus::kOptimal;
+  if (status == PlanStatus::kOptimal && problem.time.optimize) status = optimise();
+  if (status == PlanStatus::kOptimal && problem.time.optimize && fastest) status = make_fastest();
+  if (status == PlanStatus::kOptimal && problem.time.optimize && fastest) status = optimise();
+  return status;
+}
+
+PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, const Vehicle& given,
+                                         VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan) {
+  // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
+  std::optional<SegmentTimeResult> segment_times;
+  planned = given;
+  if (const PlanStatus status = choose_times(problem, index, planned, segment_times, plan);
+      status != PlanStatus::kOptimal)
+    return status;
   const Vehicle& vehicle = planned;
   const auto& keyframes = vehicle.keyframes;
   NondimensionalFrame frame(keyframes);

@@ -15,13 +15,15 @@
 namespace snapplan::planner {
 
 SegmentCostFunction::SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis,
-                                         QpBackend backend, RefinementOptions refinement)
+                                         QpBackend backend, RefinementOptions refinement, double yaw_weight)
     : vehicle_(vehicle),
       index_(index),
       basis_(basis),
       backend_(backend),
       refinement_(refinement),
-      solver_({.ordering = solvers::KktOrdering::kBanded}) {}
+      yaw_weight_(yaw_weight),
+      solver_({.ordering = solvers::KktOrdering::kBanded}),
+      yaw_solver_({.ordering = solvers::KktOrdering::kBanded}) {}
 
 DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durations) {
   ++solves_;
@@ -77,6 +79,21 @@ DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durati
       }
     }
   }
+  if (yaw_weight_ > 0.0) {
+    constexpr int kYaw = static_cast<int>(Axis::kYaw);
+    const int k_yaw = basis_.yaw_minimize_derivative;
+    const MinSnapProblem problem(LegendreBasis::get(basis_.coefficients, k_yaw), frame.durations,
+                                 fixed_pattern(keyframes, kYaw));
+    const Eigen::MatrixXd values = problem.constraint_values(frame.fixed_values(keyframes, kYaw));
+    const solvers::EqualityQpResult solved =
+        yaw_solver_.solve(problem.hessian(), problem.constraint_matrix(),
+                          Eigen::MatrixXd::Zero(problem.variable_count(), 1), values);
+    if (!solved.optimal()) return fail(PlanStatus::kSolverFailed, "yaw: " + solved.brief());
+    const Eigen::VectorXd x = solved.primal.col(0);
+    const double factor = yaw_weight_ * frame.cost_factor(kYaw, k_yaw);
+    result.cost += factor * 0.5 * x.dot(problem.hessian() * x);
+    result.gradient += (factor / frame.time_unit) * problem.duration_gradient(x, solved.multipliers.col(0));
+  }
   result.status = PlanStatus::kOptimal;
   return result;
 }
@@ -88,6 +105,8 @@ bool SegmentTimeOptions::valid(std::string* why) const {
   };
   if (!(time_penalty >= 0.0 && std::isfinite(time_penalty)))
     return fail("time_penalty must be finite and non-negative");
+  if (!(yaw_weight >= 0.0 && std::isfinite(yaw_weight)))
+    return fail("yaw_weight must be finite and non-negative");
   if (!(minimum_duration_fraction > 0.0 && minimum_duration_fraction < 1.0))
     return fail("minimum_duration_fraction must be in (0, 1)");
   if (max_iterations < 0) return fail("max_iterations must be non-negative");
@@ -101,6 +120,7 @@ SegmentTimeOptions segment_time_options(const TimeOptimization& time) {
   SegmentTimeOptions options;
   options.method = time.method;
   options.time_penalty = time.time_penalty;
+  options.yaw_weight = time.yaw_weight;
   return options;
 }
 
@@ -543,13 +563,14 @@ SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, 
   const auto& keyframes = vehicle.keyframes;
   const bool free_end = options.time_penalty > 0.0 && !keyframes.back().time_fixed;
   const TimeGroups groups(keyframes, free_end, options.minimum_duration_fraction);
-  SegmentCostFunction f(vehicle, index, basis, options.backend, options.refinement);
+  SegmentCostFunction f(vehicle, index, basis, options.backend, options.refinement, options.yaw_weight);
   const Optimizer optimizer(f, groups, options);
 
   SegmentTimeOutcome outcome;
   SegmentTimeResult& result = outcome.result;
   result.method = options.method;
   result.time_penalty = options.time_penalty;
+  result.yaw_weight = options.yaw_weight;
   result.minimum_durations = groups.minimum;
   for (size_t w = 0; w + 1 < keyframes.size(); ++w)
     result.initial_durations.push_back(keyframes[w + 1].time - keyframes[w].time);

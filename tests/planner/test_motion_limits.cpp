@@ -411,3 +411,57 @@ TEST(Intercept, BadInterceptsAreNamed) {
 
 }  // namespace
 }  // namespace snapplan::planner
+
+namespace snapplan::planner {
+namespace {
+
+// Chains: allocation, the fastest search, segment-time optimisation (the existing optimiser)
+// at that total, the fastest search again and a last optimisation at the final total (the
+// planner's choose_times). Against the existing optimiser run here on the result: at the
+// result's own total it finds (almost) nothing left to gain (0.1 %), and the optimised plan is
+// no costlier than the allocation's ratios at the same total.
+TEST(TimeAllocation, OptimisedChainsAreAFixedPointOfTheExistingOptimiser) {
+  const std::string keyframes = R"([{"position": [0, 0, 1]},
+      {"position": [0.5, 0.8, 1.2], "velocity": [null, null, null], "acceleration": [null, null, null]},
+      {"position": [1.0, -0.5, 1.0], "velocity": [null, null, null], "acceleration": [null, null, null]},
+      {"position": [3.0, 0.2, 1.4], "velocity": [null, null, null], "acceleration": [null, null, null]},
+      {"position": [3.5, 1.0, 1.0]}])";
+  const Problem optimised = read(R"({"format": "snapplan.problem/1", "time": {"optimize": true},
+      "vehicles": [{"id": "quad", "limits": {"speed": 2, "acceleration": 3}, "keyframes": )" +
+                                 keyframes + "}]}");
+  const Plan plan = plan_keyframes(optimised);
+  ASSERT_EQ(plan.status, PlanStatus::kOptimal) << plan.message;
+  const VehiclePlan& quad = plan.vehicles[0];
+  ASSERT_TRUE(quad.segment_times);
+  EXPECT_EQ(*quad.constraint_violation.motion_limit, 0.0);
+  // The existing optimiser from the result's times, at the result's total.
+  Vehicle at_result = optimised.vehicles[0];
+  const std::vector<double>& knots = quad.axes[0].knots();
+  for (size_t k = 0; k < at_result.keyframes.size(); ++k) at_result.keyframes[k].time = knots[k];
+  SegmentTimeOptions same;  // as the planner optimises at the limits
+  same.refinement.rounds = kFastestRefinementRounds;
+  const SegmentTimeOutcome again = optimize_segment_times(at_result, 0, optimised.basis, same);
+  ASSERT_TRUE(again.ok()) << again.message;
+  EXPECT_GE(again.result.cost, again.result.initial_cost * (1 - 1e-3));
+  // The allocation alone (no optimisation), scaled to the same total: no cheaper.
+  const Problem allocated = read(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "quad",
+      "limits": {"speed": 2, "acceleration": 3}, "keyframes": )" +
+                                 keyframes + "}]}");
+  Vehicle scaled = allocated.vehicles[0];
+  const double factor =
+      (knots.back() - knots.front()) / (scaled.keyframes.back().time - scaled.keyframes.front().time);
+  for (Keyframe& k : scaled.keyframes)
+    k.time = knots.front() + factor * (k.time - scaled.keyframes.front().time);
+  SegmentCostFunction allocation_cost(scaled, 0, allocated.basis);
+  std::vector<double> durations;
+  for (size_t k = 0; k + 1 < scaled.keyframes.size(); ++k)
+    durations.push_back(scaled.keyframes[k + 1].time - scaled.keyframes[k].time);
+  const DurationGradient at_allocation = allocation_cost.evaluate(durations);
+  // (At that total the allocation's ratios may break a limit: then there is nothing to compare.)
+  if (at_allocation.ok()) {
+    EXPECT_LE(quad.cost, at_allocation.cost * (1 + 1e-9));
+  }
+}
+
+}  // namespace
+}  // namespace snapplan::planner

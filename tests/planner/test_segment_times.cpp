@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <numeric>
 #include <random>
 
@@ -368,6 +369,73 @@ INSTANTIATE_TEST_SUITE_P(
         BadTimeCase{"pinned_after_end", R"({"optimize": true, "total": 0.5})", R"("t_fixed": true, )",
                     "vehicles[0].keyframes[1].t_fixed"}),
     [](const testing::TestParamInfo<BadTimeCase>& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace snapplan::planner
+
+namespace snapplan::planner {
+namespace {
+
+// Yaw in the time objective (TimeOptimization::yaw_weight): the gradient of position cost +
+// w_ψ × yaw cost matches central differences of the planner's own two costs, and optimising
+// with the yaw counted keeps the turns gentler than position alone does (a figure eight whose
+// heading turns by 6 rad and 1 rad in turn, with a time penalty: yaw cost 32.0 -> 17.4).
+Problem turning_figure_eight(double yaw_weight) {
+  std::vector<Keyframe> keyframes;
+  const double yaws[] = {0.0, 6.0, 7.0, 13.0, 14.0, 20.0};
+  for (int i = 0; i <= 5; ++i) {
+    const double angle = 2.0 * std::numbers::pi * i / 5;
+    keyframes.push_back(scenarios::point(1.2 * i, 2.0 * std::sin(angle), std::sin(2 * angle), 1.0));
+    keyframes.back().fixed[3][0] = yaws[i];
+  }
+  keyframes[3].time += 0.9;  // an uneven first guess
+  Problem problem = scenarios::with_rest_ends(keyframes);
+  problem.yaw_wrap = false;
+  problem.time.optimize = true;
+  problem.time.time_penalty = 20.0;
+  problem.time.yaw_weight = yaw_weight;
+  return problem;
+}
+
+TEST(SegmentTimes, YawWeightedGradientMatchesCentralDifferences) {
+  const Problem problem = turning_figure_eight(3.0);
+  SegmentCostFunction f(problem.vehicles[0], 0, problem.basis, QpBackend::kAuto, {}, 3.0);
+  const std::vector<double> T = durations_of(problem.vehicles[0]);
+  const DurationGradient exact = f.evaluate(T);
+  ASSERT_TRUE(exact.ok()) << exact.message;
+  auto planned = [&](int i, double step) {
+    Problem moved = problem;
+    moved.time = {};
+    auto& k = moved.vehicles[0].keyframes;
+    for (size_t later = i + 1; later < k.size(); ++later) k[later].time += step;
+    const Plan plan = plan_keyframes(moved);
+    return plan.cost + 3.0 * plan.yaw_cost;
+  };
+  EXPECT_NEAR(exact.cost, planned(0, 0.0), 1e-10 * exact.cost);
+  for (int i = 0; i < exact.gradient.size(); ++i) {
+    const double h = 1e-5;
+    const double expected = (planned(i, h) - planned(i, -h)) / (2 * h);
+    EXPECT_NEAR(exact.gradient[i], expected, 1e-6 * (std::abs(expected) + 1e-3 * exact.cost)) << i;
+  }
+}
+
+TEST(SegmentTimes, CountingYawKeepsTheTurnsGentler) {
+  const Plan position_only = plan_keyframes(turning_figure_eight(0.0));
+  const Plan with_yaw = plan_keyframes(turning_figure_eight(1.0));
+  ASSERT_TRUE(position_only.ok()) << position_only.message;
+  ASSERT_TRUE(with_yaw.ok()) << with_yaw.message;
+  EXPECT_LT(with_yaw.yaw_cost, position_only.yaw_cost);
+  // Each optimum is the better one for its own objective (both are local optima of smooth
+  // problems started alike; checked, not assumed).
+  EXPECT_LE(with_yaw.cost + with_yaw.yaw_cost + 20.0 * with_yaw.vehicles[0].end_time(),
+            position_only.cost + position_only.yaw_cost + 20.0 * position_only.vehicles[0].end_time());
+  EXPECT_LE(position_only.cost + 20.0 * position_only.vehicles[0].end_time(),
+            with_yaw.cost + 20.0 * with_yaw.vehicles[0].end_time());
+  EXPECT_EQ(with_yaw.vehicles[0].segment_times->yaw_weight, 1.0);
+  std::printf(
+      "figure eight, k_T = 20: yaw cost %g (position alone) -> %g (yaw counted); position cost %g -> %g\n",
+      position_only.yaw_cost, with_yaw.yaw_cost, position_only.cost, with_yaw.cost);
+}
 
 }  // namespace
 }  // namespace snapplan::planner

@@ -88,29 +88,44 @@ struct SampledQuantity {
   const char* unit;
   bool minimum;
   std::optional<double> limit;
-  std::function<double(const FlatState&)> value;
+  // Of the state and the rotor commands the motors need there, Ω + Ω̇/k_m (SampledPeaks).
+  std::function<double(const FlatState&, const Eigen::Vector4d&)> value;
 };
 
 std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
   std::vector<SampledQuantity> q = {
-      {"tilt", "rad", false, model.max_tilt, [](const FlatState& s) { return s.tilt(); }},
+      {"tilt", "rad", false, model.max_tilt,
+       [](const FlatState& s, const Eigen::Vector4d&) { return s.tilt(); }},
       {"body_rate_xy", "rad/s", false, model.max_body_rate_xy,
-       [](const FlatState& s) { return s.body_rate.head<2>().norm(); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return s.body_rate.head<2>().norm(); }},
       {"yaw_rate", "rad/s", false, model.max_yaw_rate,
-       [](const FlatState& s) { return std::abs(s.body_rate.z()); }},
-      {"moment_x", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.x()); }},
-      {"moment_y", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.y()); }},
-      {"moment_z", "N m", false, std::nullopt, [](const FlatState& s) { return std::abs(s.moments.z()); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.body_rate.z()); }},
+      {"moment_x", "N m", false, std::nullopt,
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.x()); }},
+      {"moment_y", "N m", false, std::nullopt,
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.y()); }},
+      {"moment_z", "N m", false, std::nullopt,
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.z()); }},
   };
   static const char* const max_names[] = {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max",
                                           "rotor_4_speed_max"};
   static const char* const min_names[] = {"rotor_1_speed_min", "rotor_2_speed_min", "rotor_3_speed_min",
                                           "rotor_4_speed_min"};
+  static const char* const command_max_names[] = {"rotor_1_command_max", "rotor_2_command_max",
+                                                  "rotor_3_command_max", "rotor_4_command_max"};
+  static const char* const command_min_names[] = {"rotor_1_command_min", "rotor_2_command_min",
+                                                  "rotor_3_command_min", "rotor_4_command_min"};
   for (int i = 0; i < 4; ++i) {
     q.push_back({max_names[i], "rpm", false, model.max_rotor_speed,
-                 [i](const FlatState& s) { return s.signed_rotor_speed(i); }});
+                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }});
     q.push_back({min_names[i], "rpm", true, model.min_rotor_speed,
-                 [i](const FlatState& s) { return s.signed_rotor_speed(i); }});
+                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }});
+  }
+  for (int i = 0; i < 4; ++i) {
+    q.push_back({command_max_names[i], "rpm", false, model.max_rotor_speed,
+                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }});
+    q.push_back({command_min_names[i], "rpm", true, model.min_rotor_speed,
+                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }});
   }
   return q;
 }
@@ -168,6 +183,7 @@ class SampledPeaks {
         report.yaw_singular_samples += previous.yaw_singular;
         grids_[w].states.push_back(previous);
       }
+      commands_from_grid(grids_[w]);
       report.samples += intervals + 1;
     }
   }
@@ -176,7 +192,9 @@ class SampledPeaks {
   // refinement's evaluations are added to `samples`.
   Peak peak(const SampledQuantity& quantity, int& samples) {
     const double sign = quantity.minimum ? -1.0 : 1.0;  // refine minima as maxima of −g
-    auto g = [&](const FlatState& state) { return sign * quantity.value(state); };
+    auto g = [&](const FlatState& state, const Eigen::Vector4d& command) {
+      return sign * quantity.value(state, command);
+    };
     Best best = best_on_grid(g);
     // Only the intervals whose bound beats the best sample need refining.
     const double tolerance = kSampledRelativeTolerance * std::max(std::abs(best.value), 1e-12);
@@ -187,9 +205,11 @@ class SampledPeaks {
       const Interval interval = open.top();
       open.pop();
       const double middle = 0.5 * (interval.a + interval.b);
+      const FlatState& seed = grids_[interval.segment].states[interval.left];
+      const FlatState at_middle = map_(outputs_[interval.segment](middle), &seed);
       const double gm =
-          g(map_(outputs_[interval.segment](middle), &grids_[interval.segment].states[interval.left]));
-      ++samples;
+          g(at_middle, command_at(interval.segment, middle, 1e-3 * (interval.b - interval.a), at_middle));
+      samples += 3;
       if (gm > best.value) best = {gm, middle, interval.segment};
       const double half = 0.5 * (interval.b - interval.a), slack = interval.curvature * half * half / 8.0;
       open.push({std::max(interval.ga, gm) + slack, interval.segment, interval.left, interval.a, middle,
@@ -214,7 +234,35 @@ class SampledPeaks {
   struct Grid {
     double h = 0.0;
     std::vector<FlatState> states;
+    std::vector<Eigen::Vector4d> commands;  // Ω + Ω̇/k_m at each state
   };
+
+  // The rotor commands the first-order motor model needs to give the planned speeds Ω,
+  // Ω + Ω̇/k_m (flight_simulator.h): Ω̇ by central differences over the grid (one-sided at
+  // the segment's ends), an estimate like the grid's other quantities.
+  void commands_from_grid(Grid& grid) const {
+    const int n = static_cast<int>(grid.states.size()) - 1;
+    const double k_m = map_.model().motor_gain;
+    grid.commands.resize(grid.states.size());
+    for (int i = 0; i <= n; ++i) {
+      const int a = std::max(i - 1, 0), b = std::min(i + 1, n);
+      const Eigen::Vector4d rate =
+          (signed_speeds(grid.states[b]) - signed_speeds(grid.states[a])) / ((b - a) * grid.h);
+      grid.commands[i] = signed_speeds(grid.states[i]) + rate / k_m;
+    }
+  }
+  // The same at a local time s between grid points, by central differences over ±delta.
+  Eigen::Vector4d command_at(int segment, double s, double delta, const FlatState& state) const {
+    const double T = x_.duration(segment), a = std::max(s - delta, 0.0), b = std::min(s + delta, T);
+    const Eigen::Vector4d rate = (signed_speeds(map_(outputs_[segment](b), &state)) -
+                                  signed_speeds(map_(outputs_[segment](a), &state))) /
+                                 (b - a);
+    return signed_speeds(state) + rate / map_.model().motor_gain;
+  }
+  static Eigen::Vector4d signed_speeds(const FlatState& state) {
+    return {state.signed_rotor_speed(0), state.signed_rotor_speed(1), state.signed_rotor_speed(2),
+            state.signed_rotor_speed(3)};
+  }
   struct Best {
     double value = -std::numeric_limits<double>::infinity(), local_time = 0.0;
     int segment = 0;
@@ -235,7 +283,7 @@ class SampledPeaks {
       const Grid& grid = grids_[w];
       values_[w].resize(grid.states.size());
       for (size_t i = 0; i < grid.states.size(); ++i) {
-        values_[w][i] = g(grid.states[i]);
+        values_[w][i] = g(grid.states[i], grid.commands[i]);
         if (values_[w][i] > best.value) best = {values_[w][i], std::min(i * grid.h, x_.duration(w)), w};
       }
     }

@@ -65,6 +65,7 @@ void describe(Table& t, T& time) {
   t.optional("total", time.total);
   t.required("time_penalty", time.time_penalty);
   t.required("method", time.method);
+  t.required("yaw_weight", time.yaw_weight);
   t.required("fastest", time.fastest);
 }
 

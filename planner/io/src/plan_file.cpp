@@ -98,6 +98,7 @@ template <class Table, Of<SegmentTimeResult> R>
 void describe(Table& t, R& r) {
   t.required("method", r.method);
   t.required("time_penalty", r.time_penalty);
+  t.lenient("yaw_weight", r.yaw_weight);
   t.required("initial_durations", r.initial_durations);
   t.required("durations", r.durations);
   t.required("minimum_durations", r.minimum_durations);

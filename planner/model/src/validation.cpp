@@ -318,6 +318,8 @@ void validate_time(const TimeOptimization& time, Errors& errors) {
   if (!time.optimize && time.total) add(errors, "time.total", "has effect only with \"optimize\": true");
   if (!time.optimize && time.time_penalty > 0.0)
     add(errors, "time.time_penalty", "has effect only with \"optimize\": true");
+  if (!(time.yaw_weight >= 0.0 && time.yaw_weight <= kMaxMagnitude))
+    add(errors, "time.yaw_weight", "must be a non-negative number up to 1e9");
   if (time.fastest && time.total) add(errors, "time.total", "time.fastest chooses the total: leave one out");
   if (time.fastest && time.time_penalty > 0.0)
     add(errors, "time.time_penalty", "time.fastest chooses the total: leave one out");

@@ -161,6 +161,31 @@ TEST(Feasibility, SampledPeaksMatchADenseScan) {
   }
 }
 
+// The rotor command Ω + Ω̇/k_m the motors need (flight_simulator.h) on random plans fitted to
+// the limits (so every rotor speed is real: where ω² crosses zero, ±√|ω²| has no derivative).
+// Ω̇ here by central differences over ±1 µs at 20 001 times; the report's over its 2 ms grid
+// and refinement, an estimate: within 0.5 % of the dense peaks.
+TEST(Feasibility, RotorCommandsMatchADenseScan) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const FlatnessMap map(model);
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    VehiclePlan vehicle = plan_of(random_problem(seed, 3)).vehicles[0];
+    fit_to_limits(vehicle, model);
+    const FeasibilityReport& report = *vehicle.feasibility;
+    double command_max = -INFINITY, command_min = INFINITY;
+    auto speed = [&](double t) { return map(flat_outputs(vehicle, t)).signed_rotor_speed(2); };
+    for (int i = 0; i <= 20000; ++i) {
+      const double t = vehicle.start_time() + (vehicle.end_time() - vehicle.start_time()) * i / 20000;
+      const double a = std::max(t - 1e-6, vehicle.start_time()), b = std::min(t + 1e-6, vehicle.end_time());
+      const double command = speed(t) + (speed(b) - speed(a)) / (b - a) / model.motor_gain;
+      command_max = std::max(command_max, command), command_min = std::min(command_min, command);
+    }
+    EXPECT_NEAR(report.find("rotor_3_command_max")->value, command_max, 5e-3 * command_max) << seed;
+    EXPECT_NEAR(report.find("rotor_3_command_min")->value, command_min, 5e-3 * command_min) << seed;
+    EXPECT_GE(report.find("rotor_3_command_min")->value, model.min_rotor_speed * (1 - 1e-9)) << seed;
+  }
+}
+
 // 1 m up in 0.35 s from rest to rest needs more than the rotors' 4 k_F ω_max² (6.1 N·…):
 // the report says thrust_max is infeasible, by how much, and at the time where a dense scan
 // finds the largest ‖r̈ + g‖ (to 1e-4 s: the maximum is flat to second order).

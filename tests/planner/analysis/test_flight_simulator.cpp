@@ -5,6 +5,7 @@
 // reported (and tracked within the thesis's measured 8 cm); a plan whose rotors the
 // feasibility report finds out of range saturates in flight.
 #include "scenarios.h"
+#include "snapplan/planner/analysis/feasibility.h"
 #include "snapplan/planner/analysis/flight_simulator.h"
 #include "snapplan/planner/keyframe_planner.h"
 
@@ -89,6 +90,21 @@ TEST(FlightSimulator, InfeasibleRotorSpeedsSaturateInFlight) {
   EXPECT_GT(flight.saturation_time, 0.05);
   EXPECT_GT(flight.peak_command.maxCoeff(), model.max_rotor_speed);
   EXPECT_GT(flight.max_error, 0.05);
+}
+
+// Fitted to 90 % of its limits — rotor commands Ω + Ω̇/k_m included — the 2 m sideways move
+// flies without a clamped command, and the motor-lag feed-forward tracks it to a fraction of
+// a millimetre; the thesis's controller alone tracks it late by centimetres.
+TEST(FlightSimulator, AMarginFittedPlanFliesUnsaturatedWithTheLagFeedForward) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  VehiclePlan plan = plan_of(scenarios::with_rest_ends({point(0, 0, 0, 1), point(0.6, 2, 0, 1)}));
+  fit_to_limits(plan, with_margin(model, 0.9));
+  const FlightResult flight = simulate_flight(plan, model);
+  EXPECT_EQ(flight.saturation_time, 0.0);
+  EXPECT_GE(flight.lowest_command.minCoeff(), model.min_rotor_speed);
+  EXPECT_LT(flight.max_error, 1e-3);
+  const FlightResult thesis = simulate_flight(plan, model, {.motor_lag_feedforward = false});
+  EXPECT_GT(thesis.max_error, 10 * flight.max_error);
 }
 
 TEST(FlightSimulator, BadOptionsAreRejected) {

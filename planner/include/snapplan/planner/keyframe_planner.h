@@ -45,6 +45,9 @@ class KeyframePlanner {
 
  private:
   Plan plan_headings(const Problem& problem);  // plan() once its intercepts are chosen
+  // The times a vehicle is planned at: scaled to its limits (fastest), optimised (time), both.
+  PlanStatus choose_times(const Problem& problem, size_t index, Vehicle& planned,
+                          std::optional<SegmentTimeResult>& segment_times, Plan& plan) const;
   Plan plan_as_given(const Problem& problem);  // plan_headings() after moving yaws and fixing attitudes
   // One vehicle at its keyframes (after segment-time optimisation when asked: `planned` is
   // the vehicle at the times it was planned at), with its checks; its statistics and any

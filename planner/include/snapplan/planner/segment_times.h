@@ -49,7 +49,9 @@ namespace snapplan::planner {
 struct DurationGradient {
   PlanStatus status = PlanStatus::kNotRun;  // kOptimal, or why the QP at these durations failed
   std::string message;
-  double cost = 0.0;         // Σ over x, y, z of ∫‖dᵏr/dtᵏ‖² dt (SI)
+  // Σ over x, y, z of ∫‖dᵏr/dtᵏ‖² dt (SI), plus yaw_weight × ∫(d^{k_ψ}ψ/dt^{k_ψ})² dt: the yaw
+  // QP is equality-only, so its part of the gradient is MinSnapProblem::duration_gradient too.
+  double cost = 0.0;
   Eigen::VectorXd gradient;  // ∂cost/∂T_w, w = 0..m−1 (see above)
   bool ok() const { return status == PlanStatus::kOptimal; }
 };
@@ -61,7 +63,8 @@ struct DurationGradient {
 class SegmentCostFunction {
  public:
   SegmentCostFunction(const Vehicle& vehicle, size_t index, const Basis& basis,
-                      QpBackend backend = QpBackend::kAuto, RefinementOptions refinement = {});
+                      QpBackend backend = QpBackend::kAuto, RefinementOptions refinement = {},
+                      double yaw_weight = 0.0);
   DurationGradient evaluate(const std::vector<double>& durations);
   int solves() const { return solves_; }
 
@@ -71,7 +74,8 @@ class SegmentCostFunction {
   Basis basis_;
   QpBackend backend_;
   RefinementOptions refinement_;
-  solvers::EqualityQpSolver solver_;
+  double yaw_weight_;
+  solvers::EqualityQpSolver solver_, yaw_solver_;
   std::vector<int> active_set_;  // of the last QP solved
   bool refined_before_ = false;  // that QP was refined or took in lazy rows: its rows are not the first QP's
   int solves_ = 0;
@@ -86,6 +90,7 @@ struct SegmentTimeOptions {
   double finite_difference_step = 1e-6;     // × the group's mean duration, for kFiniteDifference
   QpBackend backend = QpBackend::kAuto;
   RefinementOptions refinement = {};  // of continuous inequality families (joint_position_qp.h)
+  double yaw_weight = 1.0;            // of the yaw cost in the objective (TimeOptimization::yaw_weight)
   bool valid(std::string* why) const;
 };
 
@@ -115,8 +120,9 @@ SegmentTimeOutcome optimize_segment_times(const Vehicle& vehicle, size_t index, 
 // where a segment would fall below kMinSegmentDuration (the limits do not bind); doubling
 // fails (kInfeasible) past kMaxMagnitude seconds.
 // The search refines the continuous families at most kFastestRefinementRounds times per
-// solve: a coarser hull is a restriction, so the scale it finds stays feasible when the plan
-// is then refined fully, and a few rounds cost far less than the default eight.
+// solve (and so does segment-time optimisation at the limits): a coarser hull is a
+// restriction, so the times it finds stay feasible when the plan is then refined fully, and a
+// few rounds cost far less than the default eight.
 inline constexpr double kFastestTolerance = 1e-3;
 inline constexpr int kFastestRefinementRounds = 5;
 struct FastestOutcome {

@@ -15,8 +15,13 @@
 //   ±y_B the one nearer the current attitude), e_R = ½ (R_desᵀ R − Rᵀ R_des)^∨,
 //   e_ω = ω − ω_T,  (u₂, u₃, u₄) = −K_R e_R − K_ω e_ω + I ω̇_T + ω × I ω,
 // where ω_T and ω̇_T are the flatness map's (the feed-forward; (2.26) is the feedback part),
-// and the rotor commands invert the mixer. Gains are set per vehicle from natural
-// frequencies and a damping ratio: K_p = m ω_p², K_v = 2ζ m ω_p, K_R = I ω_R², K_ω = 2ζ I ω_R.
+// and the rotor commands invert the mixer. With `motor_lag_feedforward` each command also gets
+// Ω̇_T / k_m, Ω_T the planned rotor speeds (central differences of the flatness map over one
+// step): the first-order motor model inverted, so that the rotors reach the planned speeds on
+// time instead of 1/k_m late. The thesis's controller lacks this term; without it a plan at
+// its rotor limits is tracked late and the feedback then asks for more than the rotors give. Gains are set
+// per vehicle from natural frequencies and a damping ratio: K_p = m ω_p², K_v = 2ζ m ω_p, K_R = I ω_R², K_ω =
+// 2ζ I ω_R.
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/model/vehicle_model.h"
 
@@ -30,13 +35,14 @@
 namespace snapplan::planner {
 
 struct FlightOptions {
-  double rate_hz = 1000.0;           // control and integration rate (≥ 500 Hz)
-  double position_frequency = 4.0;   // ω_p, rad/s
-  double attitude_frequency = 16.0;  // ω_R, rad/s
-  double damping = 0.9;              // ζ
-  bool motor_dynamics = true;        // false: rotors reach their command at once
-  bool rotor_limits = true;          // false: commands are not clamped to the rotor range
-  bool record = false;               // keep every step in FlightResult::samples
+  double rate_hz = 1000.0;            // control and integration rate (≥ 500 Hz)
+  double position_frequency = 4.0;    // ω_p, rad/s
+  double attitude_frequency = 16.0;   // ω_R, rad/s
+  double damping = 0.9;               // ζ
+  bool motor_dynamics = true;         // false: rotors reach their command at once
+  bool motor_lag_feedforward = true;  // false: the thesis's controller alone (see above)
+  bool rotor_limits = true;           // false: commands are not clamped to the rotor range
+  bool record = false;                // keep every step in FlightResult::samples
 };
 
 struct FlightSample {

@@ -53,13 +53,14 @@ struct ContinuousGuarantee {
   double certified_excess = 0.0;
 };
 
-// What segment-time optimisation (segment_times.h) did for one vehicle. The objective is
-// the position cost plus time_penalty × Σ T (the cost alone when the penalty is zero).
+// What segment-time optimisation (segment_times.h) did for one vehicle. The cost is the
+// position cost plus yaw_weight × the yaw cost; the objective adds time_penalty × Σ T.
 struct SegmentTimeResult {
   SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
   double time_penalty = 0.0;
+  double yaw_weight = 0.0;
   std::vector<double> initial_durations, durations, minimum_durations;  // s, per segment
-  double initial_cost = 0.0, cost = 0.0;                                // position cost before and after
+  double initial_cost = 0.0, cost = 0.0;                                // before and after
   double initial_objective = 0.0, objective = 0.0;
   std::vector<double> objective_history;  // at every accepted iterate, never increasing
   int iterations = 0;

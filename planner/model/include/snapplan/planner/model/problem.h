@@ -221,6 +221,10 @@ struct TimeOptimization {
   // time moves unless pinned); `total` is then only the initial guess.
   double time_penalty = 0.0;
   SegmentTimeMethod method = SegmentTimeMethod::kLbfgs;
+  // w_ψ ≥ 0: the objective is the position cost + w_ψ × the yaw cost (+ k_T Σ T_w), so that
+  // moving time between segments does not buy a smoother path with a violent turn. 0: the
+  // thesis's (6.6), position alone.
+  double yaw_weight = 1.0;
   // The keyframe times after the first scaled about it by the smallest factor at which every
   // vehicle's plan keeps its MotionLimits (time_allocation.h): "as fast as the vehicle
   // allows". Implied for a vehicle whose times are allocated.
