@@ -2,18 +2,60 @@
 
 #include "snapplan/planner/segment_times.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 namespace snapplan::planner {
 
+namespace {
+
+// The spatial-scaling fast path (§6.2.2): with no inequalities, the velocity free at the
+// intercept and every fixed derivative of the start zero, each axis's optimum is
+// x₀ + Δ x̃(τ/T) for one unit solution x̃ (Δ = 1, T = 1), so J(T) = Σ_a Δ_a(T)² J̃_a / T^{2k−1}.
+// The three J̃_a, from three unit problems; nullopt where the path does not apply.
+std::optional<std::array<double, 3>> unit_costs(const Vehicle& vehicle, size_t index, const Basis& basis) {
+  if (vehicle.has_inequalities() || vehicle.intercept->match_velocity) return std::nullopt;
+  const Keyframe& start = vehicle.keyframes.front();
+  for (int a = 0; a < 3; ++a)
+    for (int order = 1; order <= kMaxFixedOrder; ++order)
+      if (start.fixed[a][order] && *start.fixed[a][order] != 0.0) return std::nullopt;
+  std::array<double, 3> costs{};
+  for (int axis = 0; axis < 3; ++axis) {
+    Vehicle unit = with_intercept(vehicle, start.time + 1.0, basis);
+    for (int a = 0; a < 3; ++a) {
+      unit.keyframes[0].fixed[a][0] = 0.0;
+      unit.keyframes[1].fixed[a][0] = a == axis ? 1.0 : 0.0;
+    }
+    SegmentCostFunction function(unit, index, basis);
+    const DurationGradient at = function.evaluate({1.0});
+    if (!at.ok()) return std::nullopt;
+    costs[axis] = at.cost;
+  }
+  return costs;
+}
+
+}  // namespace
+
 InterceptChoice choose_intercept(const Vehicle& vehicle, size_t index, const Basis& basis, QpBackend backend,
                                  RefinementOptions refinement) {
   const Intercept& intercept = *vehicle.intercept;
   InterceptChoice choice;
+  const std::optional<std::array<double, 3>> unit = unit_costs(vehicle, index, basis);
+  if (unit) choice.evaluations = 3;
+  const Eigen::Vector3d from(*vehicle.keyframes.front().fixed[0][0], *vehicle.keyframes.front().fixed[1][0],
+                             *vehicle.keyframes.front().fixed[2][0]);
   auto cost = [&](double time) {
+    if (unit) {
+      const Eigen::Vector3d step = predict(intercept.target, time).position - from;
+      const double duration = time - vehicle.keyframes.front().time;
+      double J = 0.0;
+      for (int a = 0; a < 3; ++a) J += step[a] * step[a] * (*unit)[a];
+      return J / std::pow(duration, 2 * basis.minimize_derivative - 1) + intercept.time_penalty * time;
+    }
     ++choice.evaluations;
     const Vehicle candidate = with_intercept(vehicle, time, basis);
     SegmentCostFunction function(candidate, index, basis, backend, refinement);

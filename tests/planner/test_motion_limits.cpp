@@ -363,6 +363,9 @@ TEST(Intercept, TheChosenTimeIsTheBestOfAFineGrid) {
     }
     EXPECT_LE(chosen.cost + penalty * chosen.time, best * (1 + 1e-9)) << match;
     EXPECT_NEAR(chosen.time, best_time, 0.8 / 800) << match;
+    // Velocity free from rest: the spatial-scaling fast path (three unit solves), checked by
+    // the grid's explicit plans; matching the velocity: a QP per time.
+    EXPECT_EQ(chosen.evaluations == 3, !match) << chosen.evaluations;
     EXPECT_NEAR(plan.vehicles[0].end_time(), chosen.time, 1e-12);
     const Eigen::Vector3d end = plan.vehicles[0].derivative(chosen.time, 0);
     EXPECT_NEAR(end.z(), 0.5 + 6 * chosen.time - 0.5 * kGravity * chosen.time * chosen.time, 1e-9);
@@ -407,6 +410,12 @@ TEST(Intercept, BadInterceptsAreNamed) {
           .find("target.motion: must be"),
       std::string::npos);
   EXPECT_EQ(errors("{" + target + R"(, "window": [1, 2]})"), "");
+  const ProblemReadResult free_start =
+      read_problem_text(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q",
+      "keyframes": [{"t": 0, "position": [0, null, 2]}], "intercept": {)" +
+                        target + R"(, "window": [1, 2]}}]})");
+  ASSERT_FALSE(free_start.errors.empty());
+  EXPECT_EQ(free_start.errors[0].path, "vehicles[0].keyframes[0].position");
 }
 
 }  // namespace

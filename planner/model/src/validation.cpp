@@ -617,6 +617,12 @@ void validate_intercept(const Problem& problem, size_t v, Errors& errors) {
     return;
   }
   for (int a = 0; a < 3; ++a)
+    if (!vehicle.keyframes.front().fixed[a][0]) {
+      add(errors, keyframe_path(v, 0) + ".position",
+          "an intercept starts from a position fixed on x, y and z");
+      break;
+    }
+  for (int a = 0; a < 3; ++a)
     if (!(std::abs(intercept.target.position[a]) <= kMaxMagnitude) ||
         !(std::abs(intercept.target.velocity[a]) <= kMaxMagnitude)) {
       add(errors, path + ".target", "position and velocity must be finite, within ±1e9");

@@ -9,9 +9,10 @@
 // objective is evaluated at `samples` equally spaced times, the window's
 // ends included, then golden-section search refines the bracket of the best sample to 1e-6 of
 // the window: exact if J is unimodal on that bracket, and no minimum narrower than the grid's
-// spacing elsewhere is missed. Every evaluation at a rest start is a fixed-terminal-time
-// problem of §6.2.2, so with PlanOptions::reuse_solutions the later plan of the chosen time
-// is spatially scaled from a cached nondimensional solution.
+// spacing elsewhere is missed. From a rest start with the velocity free at the intercept and
+// no inequalities, every evaluation is the fixed-terminal-time problem of §6.2.2 for one
+// nondimensional solution: J(T) comes from its spatial scaling (three unit solves in all)
+// instead of a QP per time.
 #include "snapplan/planner/formulation/joint_position_qp.h"
 #include "snapplan/planner/formulation/qp_backend.h"
 #include "snapplan/planner/model/plan.h"
@@ -28,7 +29,7 @@ struct InterceptChoice {
   PlanStatus status = PlanStatus::kNotRun;  // kOptimal, or kInfeasible at every time tried
   std::string message;
   double time = 0.0, cost = 0.0;  // T and J(T), without the penalty
-  int evaluations = 0;
+  int evaluations = 0;            // QP solves: of J(T), or the three unit problems of the fast path
   bool ok() const { return status == PlanStatus::kOptimal; }
 };
 InterceptChoice choose_intercept(const Vehicle& vehicle, size_t index, const Basis& basis,
