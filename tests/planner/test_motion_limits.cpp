@@ -2,10 +2,12 @@
 // them (time_allocation.h) and the fastest plan (fastest_durations). References: the closed
 // forms of a one-segment rest-to-rest minimum-snap move, a dense scan of the true norms at 10⁵
 // points per segment, the polar vertices of the direction set recomputed here by brute force.
+#include "snapplan/planner/analysis/flatness.h"
 #include "snapplan/planner/formulation/motion_limits.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/planner/model/problem_builder.h"
+#include "snapplan/planner/model/target.h"
 #include "snapplan/planner/model/time_allocation.h"
 #include "snapplan/planner/model/vehicle_model.h"
 #include "snapplan/planner/segment_times.h"
@@ -34,6 +36,14 @@ double smoothstep_peak(int order) {
     peak = std::max(peak, std::abs(value));
   }
   return peak;
+}
+
+// Every error of reading `text`, one "path: reason" line each.
+std::string error_lines(const std::string& text) {
+  const ProblemReadResult result = read_problem_text(text);
+  std::string all;
+  for (const auto& e : result.errors) all += e.path + ": " + e.reason + "\n";
+  return all;
 }
 
 Problem read(const std::string& text) {
@@ -125,6 +135,23 @@ TEST(MotionLimits, BothLimitsGiveTheLongerOfTheTwoTimes) {
   EXPECT_NEAR(smoothstep_peak(1), 35.0 / 16.0, 1e-9);  // the reference itself
 }
 
+// Validation counts the planes the formulation will make, and bounds them before any is built.
+TEST(MotionLimits, PlanesAreCountedAndBoundedBeforeTheyAreBuilt) {
+  Vehicle vehicle;
+  vehicle.keyframes.resize(4);
+  vehicle.limits = {.speed = 1.0, .acceleration = 2.0, .jerk = 3.0, .thrust = true, .tilt = true};
+  EXPECT_EQ(motion_limit_constraints(vehicle, 0).size(), 3u * vehicle.limits.planes_per_segment());
+  EXPECT_EQ(vehicle.limits.planes_per_segment(), 4 * 162 + 1 + 24);
+  std::string keyframes = R"({"t": 0, "position": [0, 0, 1]})";
+  for (int k = 1; k <= 300; ++k)
+    keyframes += R"(, {"t": )" + std::to_string(k) + R"(, "position": [)" + std::to_string(k) + ", 0, 1]}";
+  const std::string errors =
+      error_lines(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q", "limits":
+      {"speed": 5, "acceleration": 5, "jerk": 50, "thrust": true, "tilt": true}, "keyframes": [)" +
+                  keyframes + "]}]}");
+  EXPECT_NE(errors.find("vehicles[0].limits: would be 201900 planes"), std::string::npos) << errors;
+}
+
 TEST(TimeAllocation, RestToRestTimeIsTheBangCoastBangClosedForm) {
   EXPECT_DOUBLE_EQ(rest_to_rest_time(10.0, 2.0, 1.0), 10.0 / 2.0 + 2.0);  // reaches 2 m/s after 2 m
   EXPECT_DOUBLE_EQ(rest_to_rest_time(1.0, 2.0, 1.0), 2.0);                // triangle: 2 √(d/a)
@@ -155,12 +182,7 @@ TEST(TimeAllocation, KeyframesWithoutTimesGetThemFromTheDistances) {
 }
 
 TEST(TimeAllocation, WhatItNeedsIsNamed) {
-  auto errors = [](const std::string& text) {
-    const ProblemReadResult result = read_problem_text(text);
-    std::string all;
-    for (const auto& e : result.errors) all += e.path + ": " + e.reason + "\n";
-    return all;
-  };
+  auto errors = [](const std::string& text) { return error_lines(text); };
   const std::string no_speed = errors(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q",
       "keyframes": [{"position": [0, 0, 1]}, {"position": [1, 0, 1]}]}]})");
   EXPECT_NE(no_speed.find("vehicles[0].limits.speed: is needed to allocate"), std::string::npos) << no_speed;
@@ -246,14 +268,6 @@ TEST(MotionLimits, ContinuousIsNeverBelowTheSampledOptimum) {
   EXPECT_GT(*sampled.vehicles[0].constraint_violation.motion_limit, 0.0);  // between its samples
 }
 
-}  // namespace
-}  // namespace snapplan::planner
-
-#include "snapplan/planner/analysis/flatness.h"
-
-namespace snapplan::planner {
-namespace {
-
 // Roll, pitch and yaw of R = R_z(ψ) R_x(φ) R_y(θ) (thesis §2.1): R₃₂ = sin φ,
 // (R₃₁, R₃₃) = cos φ (−sin θ, cos θ), (R₁₂, R₂₂) = cos φ (−sin ψ, cos ψ).
 Eigen::Vector3d z_x_y_angles(const Eigen::Matrix3d& R) {
@@ -285,13 +299,9 @@ TEST(AttitudeKeyframes, TheFlatnessMapGivesTheRequestedAttitude) {
 
 TEST(AttitudeKeyframes, ProblemsWithThemAreCheckedWhereTheyAreWritten) {
   auto errors = [](const std::string& keyframe) {
-    const ProblemReadResult result =
-        read_problem_text(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q",
+    return error_lines(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q",
         "keyframes": [{"t": 0, "position": [0, 0, 1]}, {"t": 1, "position": [1, 0, 1], )" +
-                          keyframe + R"(}, {"t": 2, "position": [2, 0, 1]}]}]})");
-    std::string all;
-    for (const auto& e : result.errors) all += e.path + ": " + e.reason + "\n";
-    return all;
+                       keyframe + R"(}, {"t": 2, "position": [2, 0, 1]}]}]})");
   };
   EXPECT_NE(errors(R"("attitude": {"roll": 0.1, "pitch": 0})")
                 .find("keyframes[1].attitude: needs this keyframe's yaw"),
@@ -306,14 +316,6 @@ TEST(AttitudeKeyframes, ProblemsWithThemAreCheckedWhereTheyAreWritten) {
             std::string::npos);
   EXPECT_EQ(errors(R"("yaw": "hold", "attitude": {"roll": 0, "pitch": 0.1})"), "");
 }
-
-}  // namespace
-}  // namespace snapplan::planner
-
-#include "snapplan/planner/model/target.h"
-
-namespace snapplan::planner {
-namespace {
 
 std::string intercept_problem(const std::string& intercept) {
   return R"({"format": "snapplan.problem/1", "vehicles": [{"id": "quad",
@@ -389,13 +391,9 @@ TEST(Intercept, AnUnsafeInterceptFallsBackAsSection633Does) {
 
 TEST(Intercept, BadInterceptsAreNamed) {
   auto errors = [](const std::string& intercept, const std::string& extra_keyframe = "") {
-    const ProblemReadResult result =
-        read_problem_text(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q",
+    return error_lines(R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q",
         "keyframes": [{"t": 0, "position": [0, 0, 2]})" +
-                          extra_keyframe + R"(], "intercept": )" + intercept + "}]}");
-    std::string all;
-    for (const auto& e : result.errors) all += e.path + ": " + e.reason + "\n";
-    return all;
+                       extra_keyframe + R"(], "intercept": )" + intercept + "}]}");
   };
   const std::string target = R"("target": {"position": [1, 0, 1], "velocity": [0, 0, 1]})";
   EXPECT_NE(errors("{" + target + R"(, "window": [0, 1]})").find("intercept.window[0]: must be at least"),
@@ -417,12 +415,6 @@ TEST(Intercept, BadInterceptsAreNamed) {
   ASSERT_FALSE(free_start.errors.empty());
   EXPECT_EQ(free_start.errors[0].path, "vehicles[0].keyframes[0].position");
 }
-
-}  // namespace
-}  // namespace snapplan::planner
-
-namespace snapplan::planner {
-namespace {
 
 // Chains: allocation, the fastest search, segment-time optimisation (the existing optimiser)
 // at that total, the fastest search again and a last optimisation at the final total (the

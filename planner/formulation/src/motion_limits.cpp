@@ -66,6 +66,8 @@ SphereDirections make_sphere_directions() {
     farthest = std::max(farthest, vertex.norm());
   }
   s.inner_ratio = 1.0 / farthest;
+  if (s.directions.size() != static_cast<size_t>(kNormLimitPlanes))
+    throw std::logic_error("sphere_directions: not the kNormLimitPlanes that validation counts");
   return s;
 }
 

@@ -561,6 +561,13 @@ void validate_limits(const Problem& problem, size_t v, const std::string& path, 
   }
   if (limits.samples < 1 || limits.samples > kMaxSamples)
     add(errors, path + ".limits.samples", "must be from 1 to " + std::to_string(kMaxSamples));
+  if (const long planes =
+          static_cast<long>(limits.planes_per_segment()) * static_cast<long>(vehicle.keyframes.size() - 1);
+      planes > kMaxLimitPlanes)
+    add(errors, path + ".limits",
+        "would be " + std::to_string(planes) + " planes (" + std::to_string(limits.planes_per_segment()) +
+            " per segment), more than " + std::to_string(kMaxLimitPlanes) +
+            ": fewer segments or limits (each norm limit is 162 planes per segment)");
   if (vehicle.allocate_times) {
     if (!limits.speed)
       add(errors, path + ".limits.speed",
@@ -651,9 +658,11 @@ std::vector<ValidationError> validate(const Problem& given) {
   // Intercepts checked on their own, then the problem as it will be planned: each such vehicle
   // with its intercept keyframe at the window's end.
   Errors errors;
+  bool intercepts = false;
   for (size_t v = 0; v < given.vehicles.size(); ++v)
-    if (given.vehicles[v].intercept) validate_intercept(given, v, errors);
+    if (given.vehicles[v].intercept) validate_intercept(given, v, errors), intercepts = true;
   if (!errors.empty()) return errors;
+  if (!intercepts) return validate_planned(given);
   Problem problem = given;
   for (Vehicle& vehicle : problem.vehicles)
     if (vehicle.intercept) vehicle = with_intercept(vehicle, vehicle.intercept->window_end, problem.basis);

@@ -29,7 +29,7 @@ namespace snapplan::planner {
 
 const std::vector<Eigen::Vector3d>& sphere_directions();
 double sphere_inner_ratio();  // ρ above
-inline constexpr int kConeSides = 24;
+inline constexpr int kConeSides = kTiltLimitPlanes;
 
 // The families of vehicle `index`'s limits (none when it has none), one per direction and
 // segment, kind ConstraintKind::kMotionLimit, source "vehicles[i].limits.<name>".

@@ -129,6 +129,13 @@ struct DerivativeBound {
 // u_z ≥ 4 k_F ω_min²/m (the thesis's §6.2.1 "constraints on inputs", through flatness); with
 // `tilt`, u within max_tilt of vertical. Norms and the cone are approximated from inside by
 // polyhedra (motion_limits.h states the error), so a plan that keeps them keeps the limits.
+// The planes each limit becomes on every segment (motion_limits.h): a norm limit 162, the
+// thrust range 163, the tilt cone 24. A vehicle may have at most kMaxLimitPlanes in all, a
+// bound checked by validation before any row is built.
+inline constexpr int kNormLimitPlanes = 162;
+inline constexpr int kTiltLimitPlanes = 24;
+inline constexpr long kMaxLimitPlanes = 200000;
+
 struct MotionLimits {
   std::optional<double> speed, acceleration, jerk;
   bool thrust = false;
@@ -136,6 +143,10 @@ struct MotionLimits {
   int samples = kDefaultSamples;
   Guarantee guarantee = Guarantee::kContinuous;
   bool any() const { return speed || acceleration || jerk || thrust || tilt; }
+  int planes_per_segment() const {
+    return kNormLimitPlanes * ((speed ? 1 : 0) + (acceleration ? 1 : 0) + (jerk ? 1 : 0) + (thrust ? 1 : 0)) +
+           (thrust ? 1 : 0) + (tilt ? kTiltLimitPlanes : 0);
+  }
 };
 
 // A moving target to intercept (thesis §6.3.2–6.3.3; intercept.h): its state at `time` and how
