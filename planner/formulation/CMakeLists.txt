@@ -3,6 +3,8 @@
 snapplan_add_library(snapplan_formulation
   SOURCES
     src/min_snap_problem.cpp
+    src/min_snap_chain.cpp
+    src/direct_min_snap.cpp
     src/nondimensional.cpp
     src/constraint_family.cpp
     src/inequality_constraints.cpp

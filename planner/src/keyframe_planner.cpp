@@ -64,7 +64,7 @@ constexpr size_t kCachedSolutions = 64;
 // every one of them maps to a nondimensional problem solved before, maps the stored
 // solutions: the spatial (and temporal) scaling fast path of §6.2.2.
 bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, const Basis& basis,
-                      const NondimensionalFrame& frame, solvers::EqualityQpSolver& solver,
+                      const NondimensionalFrame& frame, DirectMinSnapSolver& solver,
                       std::vector<KeyframePlanner::CachedSolution>* cache,
                       std::vector<AxisCoefficients>& solutions, SolveStatistics& statistics, double& build_s,
                       std::string& message) {
@@ -94,31 +94,27 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
     statistics.reused_solutions += count;
     return true;
   }
-  const MinSnapProblem problem =
-      timed(build_s, [&] { return MinSnapProblem(legendre, frame.durations, keys.front().pattern); });
-  Eigen::MatrixXd values(problem.constraint_count(), count);
-  for (int a = 0; a < count; ++a) values.col(a) = problem.constraint_values(keys[a].values);
-  const Eigen::MatrixXd linear_costs = Eigen::MatrixXd::Zero(problem.variable_count(), count);
-  const solvers::EqualityQpResult result =
-      solver.solve(problem.hessian(), problem.constraint_matrix(), linear_costs, values);
-  statistics.variables += problem.variable_count() * count;
-  statistics.constraints += problem.constraint_count() * count;
+  std::vector<const std::vector<FixedValues>*> fixed;
+  for (const auto& key : keys) fixed.push_back(&key.values);
+  const bool solved = solver.solve(legendre, frame.durations, keys.front().pattern, fixed, &build_s);
+  statistics.variables += static_cast<int>(frame.durations.size()) * basis.coefficients * count;
+  statistics.constraints += solver.conditions() * count;
   statistics.factorizations += 1;
-  statistics.refinement_steps = std::max(statistics.refinement_steps, result.refinement_steps);
-  statistics.kkt_residual =
-      std::max({statistics.kkt_residual, result.stationarity_residual, result.feasibility_residual});
-  if (!result.optimal()) {
-    message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes.front()) + ": " + result.brief();
+  statistics.refinement_steps = std::max(statistics.refinement_steps, solver.refinement_steps());
+  statistics.kkt_residual = std::max(statistics.kkt_residual, solver.residual());
+  if (!solved) {
+    message = "vehicle \"" + vehicle.id + "\", axis " + axis_name(axes.front()) + ": " + solver.message();
     return false;
   }
+  const Eigen::MatrixXd& coefficients = solver.coefficients();
   for (int a = 0; a < count; ++a) {
-    if (!frame.map_back(problem.basis(), result.primal.col(a), axes[a], solutions[axes[a]])) {
+    if (!frame.map_back(*legendre, coefficients.col(a), axes[a], solutions[axes[a]])) {
       message = overflow_message(vehicle, axes[a]);
       return false;
     }
     if (cache) {
       if (cache->size() >= kCachedSolutions) cache->erase(cache->begin());
-      keys[a].solution = result.primal.col(a);
+      keys[a].solution = coefficients.col(a);
       cache->push_back(std::move(keys[a]));
     }
   }
@@ -262,12 +258,7 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
 
 }  // namespace
 
-// Variables are segment-major and constraints join neighbouring segments: a chain.
-// Variables are segment-major and constraints join neighbouring segments: a chain.
-KeyframePlanner::KeyframePlanner(PlanOptions options)
-    : options_(options),
-      position_solver_({.ordering = solvers::KktOrdering::kBanded}),
-      yaw_solver_({.ordering = solvers::KktOrdering::kBanded}) {}
+KeyframePlanner::KeyframePlanner(PlanOptions options) : options_(options) {}
 
 Plan plan_keyframes(const Problem& problem, const PlanOptions& options) {
   return KeyframePlanner(options).plan(problem);
@@ -338,7 +329,7 @@ PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, c
     groups.insert(groups.end(), position_groups.begin(), position_groups.end());
   }
   for (const auto& group : groups) {
-    solvers::EqualityQpSolver& solver =
+    DirectMinSnapSolver& solver =
         group.front() == static_cast<int>(Axis::kYaw) ? yaw_solver_ : position_solver_;
     if (!solve_axis_group(vehicle, group, problem.basis, frame, solver,
                           options_.reuse_solutions ? &cache_ : nullptr, solutions, plan.statistics,

@@ -21,9 +21,25 @@ SegmentCostFunction::SegmentCostFunction(const Vehicle& vehicle, size_t index, c
       basis_(basis),
       backend_(backend),
       refinement_(refinement),
-      yaw_weight_(yaw_weight),
-      solver_({.ordering = solvers::KktOrdering::kBanded}),
-      yaw_solver_({.ordering = solvers::KktOrdering::kBanded}) {}
+      yaw_weight_(yaw_weight) {}
+
+bool SegmentCostFunction::add_direct(const std::vector<int>& axes,
+                                     const std::shared_ptr<const LegendreBasis>& basis,
+                                     const NondimensionalFrame& frame, const std::vector<Keyframe>& keyframes,
+                                     DirectMinSnapSolver& solver, double weight, DurationGradient& result) {
+  std::vector<std::vector<FixedValues>> values;
+  for (int axis : axes) values.push_back(frame.fixed_values(keyframes, axis));
+  std::vector<const std::vector<FixedValues>*> fixed;
+  for (const auto& column : values) fixed.push_back(&column);
+  if (!solver.solve(basis, frame.durations, fixed_pattern(keyframes, axes.front()), fixed)) return false;
+  const int k = basis->minimized_derivative();
+  for (size_t a = 0; a < axes.size(); ++a) {
+    const double factor = weight * frame.cost_factor(axes[a], k);  // β₂² α^{1−2k}
+    result.cost += factor * solver.cost(static_cast<int>(a));
+    result.gradient += (factor / frame.time_unit) * solver.duration_gradient(static_cast<int>(a));
+  }
+  return true;
+}
 
 DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durations) {
   ++solves_;
@@ -58,42 +74,16 @@ DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durati
     result.gradient = (factor / frame.time_unit) * joint.duration_gradient(solved);
   } else {
     const auto legendre = LegendreBasis::get(basis_.coefficients, k);
-    for (const std::vector<int>& axes : position_axes_by_pattern(keyframes)) {
-      const MinSnapProblem problem(legendre, frame.durations, fixed_pattern(keyframes, axes.front()));
-      Eigen::MatrixXd values(problem.constraint_count(), static_cast<Eigen::Index>(axes.size()));
-      for (size_t a = 0; a < axes.size(); ++a)
-        values.col(static_cast<Eigen::Index>(a)) =
-            problem.constraint_values(frame.fixed_values(keyframes, axes[a]));
-      const solvers::EqualityQpResult solved =
-          solver_.solve(problem.hessian(), problem.constraint_matrix(),
-                        Eigen::MatrixXd::Zero(problem.variable_count(), values.cols()), values);
-      if (!solved.optimal())
+    for (const std::vector<int>& axes : position_axes_by_pattern(keyframes))
+      if (!add_direct(axes, legendre, frame, keyframes, solver_, 1.0, result))
         return fail(PlanStatus::kSolverFailed,
-                    std::string("axis ") + axis_name(axes.front()) + ": " + solved.brief());
-      for (size_t a = 0; a < axes.size(); ++a) {
-        const Eigen::VectorXd x = solved.primal.col(static_cast<Eigen::Index>(a));
-        const double factor = frame.cost_factor(axes[a], k);  // β₂² α^{1−2k}
-        result.cost += factor * 0.5 * x.dot(problem.hessian() * x);
-        result.gradient += (factor / frame.time_unit) *
-                           problem.duration_gradient(x, solved.multipliers.col(static_cast<Eigen::Index>(a)));
-      }
-    }
+                    std::string("axis ") + axis_name(axes.front()) + ": " + solver_.message());
   }
-  if (yaw_weight_ > 0.0) {
-    constexpr int kYaw = static_cast<int>(Axis::kYaw);
-    const int k_yaw = basis_.yaw_minimize_derivative;
-    const MinSnapProblem problem(LegendreBasis::get(basis_.coefficients, k_yaw), frame.durations,
-                                 fixed_pattern(keyframes, kYaw));
-    const Eigen::MatrixXd values = problem.constraint_values(frame.fixed_values(keyframes, kYaw));
-    const solvers::EqualityQpResult solved =
-        yaw_solver_.solve(problem.hessian(), problem.constraint_matrix(),
-                          Eigen::MatrixXd::Zero(problem.variable_count(), 1), values);
-    if (!solved.optimal()) return fail(PlanStatus::kSolverFailed, "yaw: " + solved.brief());
-    const Eigen::VectorXd x = solved.primal.col(0);
-    const double factor = yaw_weight_ * frame.cost_factor(kYaw, k_yaw);
-    result.cost += factor * 0.5 * x.dot(problem.hessian() * x);
-    result.gradient += (factor / frame.time_unit) * problem.duration_gradient(x, solved.multipliers.col(0));
-  }
+  if (yaw_weight_ > 0.0 &&
+      !add_direct({static_cast<int>(Axis::kYaw)},
+                  LegendreBasis::get(basis_.coefficients, basis_.yaw_minimize_derivative), frame, keyframes,
+                  yaw_solver_, yaw_weight_, result))
+    return fail(PlanStatus::kSolverFailed, "yaw: " + yaw_solver_.message());
   result.status = PlanStatus::kOptimal;
   return result;
 }

@@ -1,12 +1,13 @@
 #pragma once
-// Optimal keyframe navigation (thesis §6.2.1): validate, nondimensionalise, build one
-// MinSnapProblem per axis, solve (directly, or as one QP with the vehicle's corridors,
-// polytopes and derivative bounds), map back exactly, and check the inequalities densely.
+// Optimal keyframe navigation (thesis §6.2.1): validate, nondimensionalise, solve each axis
+// (directly — the chain solver or MinSnapProblem's KKT, direct_min_snap.h — or as one QP with
+// the vehicle's corridors, polytopes and derivative bounds), map back exactly, and check the
+// inequalities densely.
 //
+#include "snapplan/planner/formulation/direct_min_snap.h"
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/model/problem.h"
 #include "snapplan/planner/plan_options.h"
-#include "snapplan/solvers/equality_qp.h"
 
 #include <Eigen/Dense>
 
@@ -75,8 +76,8 @@ class KeyframePlanner {
 
   PlanOptions options_;
   std::vector<CachedSolution> cache_;
-  solvers::EqualityQpSolver position_solver_;
-  solvers::EqualityQpSolver yaw_solver_;
+  DirectMinSnapSolver position_solver_;
+  DirectMinSnapSolver yaw_solver_;
 };
 
 // KeyframePlanner(options).plan(problem): a one-off plan.

@@ -33,14 +33,16 @@
 //  - kNlopt — NLopt's SLSQP (solvers/slsqp.h) on T scaled to order one, with the group sums as equality
 //  constraints and
 //    T ≥ T_min as bounds, exact gradient; the best point it evaluated is the result.
+#include "snapplan/planner/formulation/direct_min_snap.h"
 #include "snapplan/planner/formulation/joint_position_qp.h"
+#include "snapplan/planner/formulation/nondimensional.h"
 #include "snapplan/planner/formulation/qp_backend.h"
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/model/problem.h"
-#include "snapplan/solvers/equality_qp.h"
 
 #include <Eigen/Dense>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -75,7 +77,12 @@ class SegmentCostFunction {
   QpBackend backend_;
   RefinementOptions refinement_;
   double yaw_weight_;
-  solvers::EqualityQpSolver solver_, yaw_solver_;
+  // The direct solve of the axes in `axes` (one pattern) added to result, weighted.
+  bool add_direct(const std::vector<int>& axes, const std::shared_ptr<const LegendreBasis>& basis,
+                  const NondimensionalFrame& frame, const std::vector<Keyframe>& keyframes,
+                  DirectMinSnapSolver& solver, double weight, DurationGradient& result);
+
+  DirectMinSnapSolver solver_, yaw_solver_;
   std::vector<int> active_set_;  // of the last QP solved
   bool refined_before_ = false;  // that QP was refined or took in lazy rows: its rows are not the first QP's
   int solves_ = 0;

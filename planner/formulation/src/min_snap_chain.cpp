@@ -1,0 +1,241 @@
+#include "snapplan/planner/formulation/min_snap_chain.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace snapplan::planner {
+
+namespace {
+
+// The highest order bit set anywhere in the pattern, or −1.
+int highest_fixed_order(const FixedPattern& pattern) {
+  int highest = -1;
+  for (unsigned bits : pattern)
+    for (int order = 0; order <= kMaxFixedOrder; ++order)
+      if (bits >> order & 1u) highest = std::max(highest, order);
+  return highest;
+}
+
+}  // namespace
+
+bool MinSnapChain::applies(const LegendreBasis& basis, const FixedPattern& pattern) {
+  const int k = basis.minimized_derivative();
+  return basis.coefficients() >= 2 * k + 2 && highest_fixed_order(pattern) <= k && pattern.size() >= 2;
+}
+
+void MinSnapChain::prepare_tables(const LegendreBasis& basis) {
+  const int n = basis.coefficients();
+  const int k = basis.minimized_derivative();
+  if (tables_.coefficients == n && tables_.minimized_derivative == k) return;
+  const int legendre = n - k;
+  const int b = k + 1;
+  // M₁ (rows: start order k, end orders 0..k; columns: the Legendre functions) and the Taylor
+  // part's end values E (orders 0..k of sʲ at s = 1), at T = 1.
+  Eigen::MatrixXd m(k + 2, legendre);
+  Eigen::MatrixXd taylor_end(b, k);
+  double values[32];
+  basis.evaluate_at_boundary(false, 1.0, k, values);
+  for (int p = 0; p < legendre; ++p) m(0, p) = values[p];
+  for (int d = 0; d <= k; ++d) {
+    basis.evaluate_at_boundary(true, 1.0, d, values);
+    for (int p = 0; p < legendre; ++p) m(1 + d, p) = values[p];
+    for (int j = 0; j < k; ++j) taylor_end(d, j) = values[legendre + j];
+  }
+  tables_.factorial_inverse.assign(k, 1.0);
+  for (int j = 1; j < k; ++j) tables_.factorial_inverse[j] = tables_.factorial_inverse[j - 1] / j;
+  // R₁: ζ̂ ↦ r, what the Legendre part must supply once the Taylor part (c_{n−k+j} = ẑ_j/j!)
+  // is in place: the start order k (the Taylor part has none) and the end orders 0..k.
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(k + 2, 2 * b);
+  r(0, k) = 1.0;
+  for (int d = 0; d <= k; ++d) {
+    r(1 + d, b + d) = 1.0;
+    for (int j = 0; j < k; ++j) r(1 + d, j) -= taylor_end(d, j) * tables_.factorial_inverse[j];
+  }
+  Eigen::VectorXd inverse_weights(legendre);  // D₁⁻¹
+  for (int p = 0; p < legendre; ++p) inverse_weights[p] = 2.0 * p + 1.0;
+  const Eigen::MatrixXd gram = m * inverse_weights.asDiagonal() * m.transpose();  // G₁
+  const Eigen::LDLT<Eigen::MatrixXd> gram_factor(gram);
+  const Eigen::MatrixXd multiplier = gram_factor.solve(r);  // G₁⁻¹ R₁
+  tables_.cost = r.transpose() * multiplier;
+  tables_.cost = 0.5 * (tables_.cost + tables_.cost.transpose()).eval();
+  tables_.legendre = inverse_weights.asDiagonal() * m.transpose() * multiplier;
+  tables_.coefficients = n;
+  tables_.minimized_derivative = k;
+}
+
+void MinSnapChain::segment_cost(double duration, Eigen::MatrixXd& q) const {
+  const int k = tables_.minimized_derivative;
+  const int b = k + 1;
+  // Q_w(α, β) = Q₁(α, β) T^{1−2k+d_α+d_β}: the powers T^{1−2k+j}, j = 0..2k.
+  double power[32];
+  power[0] = integer_power(duration, 1 - 2 * k);
+  for (int j = 1; j <= 2 * k; ++j) power[j] = power[j - 1] * duration;
+  for (int c = 0; c < 2 * b; ++c) {
+    const int dc = c < b ? c : c - b;
+    for (int r = 0; r < 2 * b; ++r) q(r, c) = tables_.cost(r, c) * power[(r < b ? r : r - b) + dc];
+  }
+}
+
+void MinSnapChain::assemble(const std::vector<double>& durations) {
+  const int b = tables_.minimized_derivative + 1;
+  const int segments = static_cast<int>(durations.size());
+  system_.reset(segments + 1, b);
+  segment_.resize(2 * b, 2 * b);
+  for (int w = 0; w < segments; ++w) {
+    segment_cost(durations[w], segment_);
+    double* left = system_.diagonal(w);
+    double* right = system_.diagonal(w + 1);
+    double* coupling = system_.coupling(w);
+    for (int c = 0; c < b; ++c)
+      for (int r = 0; r < b; ++r) {
+        left[r + c * b] += segment_(r, c);
+        right[r + c * b] += segment_(b + r, b + c);
+        coupling[r + c * b] = segment_(r, b + c);
+      }
+  }
+}
+
+// Moves the known entries of z to the right-hand side: F = −K(:, known) z_known, then each
+// known row and column of K becomes its diagonal entry alone, with F = that entry × value.
+void MinSnapChain::fix_known(const FixedPattern& pattern,
+                             const std::vector<const std::vector<FixedValues>*>& fixed) {
+  const int b = system_.block_size();
+  const int knots = system_.blocks();
+  const int columns = static_cast<int>(fixed.size());
+  right_hand_sides_.setZero(static_cast<Eigen::Index>(knots) * b, columns);
+  conditions_ = 0;
+  for (int i = 0; i < knots; ++i) {
+    const bool interior = i > 0 && i + 1 < knots;
+    for (int order = 0; order < b; ++order) {
+      const bool known = pattern[i] >> order & 1u;
+      conditions_ += known ? (interior ? 2 : 1) : (interior ? 1 : 0);
+      if (!known) continue;
+      double* diagonal = system_.diagonal(i);
+      double* before = i > 0 ? system_.coupling(i - 1) : nullptr;     // rows of knot i − 1: column `order`
+      double* after = i + 1 < knots ? system_.coupling(i) : nullptr;  // rows of knot i + 1: row `order`
+      const double pivot = diagonal[order + order * b] > 0.0 ? diagonal[order + order * b] : 1.0;
+      for (int c = 0; c < columns; ++c) {
+        const double value = *(*fixed[c])[i][order];
+        for (int r = 0; r < b; ++r) {
+          right_hand_sides_(i * b + r, c) -= diagonal[r + order * b] * value;
+          if (before) right_hand_sides_((i - 1) * b + r, c) -= before[r + order * b] * value;
+          if (after) right_hand_sides_((i + 1) * b + r, c) -= after[order + r * b] * value;
+        }
+      }
+      for (int r = 0; r < b; ++r) {
+        diagonal[r + order * b] = diagonal[order + r * b] = 0.0;
+        if (before) before[r + order * b] = 0.0;
+        if (after) after[order + r * b] = 0.0;
+      }
+      diagonal[order + order * b] = pivot;
+    }
+  }
+  // Known rows last: the loop above subtracted from some of them.
+  for (int i = 0; i < knots; ++i)
+    for (int order = 0; order < b; ++order)
+      if (pattern[i] >> order & 1u)
+        for (int c = 0; c < columns; ++c)
+          right_hand_sides_(i * b + order, c) =
+              system_.diagonal(i)[order + order * b] * *(*fixed[c])[i][order];
+}
+
+double MinSnapChain::scaled_residual() {
+  const Eigen::Index size = right_hand_sides_.rows();
+  product_.resize(size);
+  double matrix_norm = 0.0;
+  const int b = system_.block_size();
+  for (int i = 0; i < system_.blocks(); ++i)
+    for (int e = 0; e < b * b; ++e) {
+      matrix_norm = std::max(matrix_norm, std::abs(system_.diagonal(i)[e]));
+      if (i + 1 < system_.blocks()) matrix_norm = std::max(matrix_norm, std::abs(system_.coupling(i)[e]));
+    }
+  matrix_norm *= 3 * b;  // ‖K‖∞ ≤ 3b max|K_ij|
+  double worst = 0.0;
+  for (Eigen::Index c = 0; c < right_hand_sides_.cols(); ++c) {
+    system_.multiply(solution_.col(c).data(), product_.data());
+    const double residual = (product_ - right_hand_sides_.col(c)).lpNorm<Eigen::Infinity>();
+    const double scale = matrix_norm * solution_.col(c).lpNorm<Eigen::Infinity>() +
+                         right_hand_sides_.col(c).lpNorm<Eigen::Infinity>();
+    worst = std::max(worst, scale > 0.0 ? residual / scale : residual);
+  }
+  return worst;
+}
+
+void MinSnapChain::recover(const std::vector<double>& durations, Eigen::MatrixXd& coefficients) const {
+  const int n = tables_.coefficients;
+  const int k = tables_.minimized_derivative;
+  const int b = k + 1;
+  const int legendre = n - k;
+  const int segments = static_cast<int>(durations.size());
+  coefficients.resize(static_cast<Eigen::Index>(segments) * n, solution_.cols());
+  double scaled[32];  // ζ̂, 2b ≤ 32
+  for (int w = 0; w < segments; ++w) {
+    const double duration = durations[w];
+    const double scale = integer_power(duration, -k);
+    for (Eigen::Index c = 0; c < solution_.cols(); ++c) {
+      const double* z = solution_.col(c).data() + static_cast<size_t>(w) * b;
+      double power = 1.0;
+      for (int d = 0; d < b; ++d, power *= duration) {
+        scaled[d] = z[d] * power;
+        scaled[b + d] = z[b + d] * power;
+      }
+      double* out = coefficients.col(c).data() + static_cast<size_t>(w) * n;
+      for (int p = 0; p < legendre; ++p) {
+        double sum = 0.0;
+        for (int e = 0; e < 2 * b; ++e) sum += tables_.legendre(p, e) * scaled[e];
+        out[p] = scale * sum;
+      }
+      for (int j = 0; j < k; ++j) out[legendre + j] = z[j] * tables_.factorial_inverse[j];
+    }
+  }
+}
+
+bool MinSnapChain::solve(const LegendreBasis& basis, const std::vector<double>& durations,
+                         const FixedPattern& pattern,
+                         const std::vector<const std::vector<FixedValues>*>& fixed,
+                         Eigen::MatrixXd& coefficients) {
+  if (!applies(basis, pattern) || pattern.size() != durations.size() + 1) {
+    message_ = "the chain reduction does not apply to this basis and pattern";
+    return false;
+  }
+  prepare_tables(basis);
+  assemble(durations);
+  fix_known(pattern, fixed);
+  if (!factor_.factorize(system_)) {
+    message_ = "the boundary-derivative system is not numerically positive definite at keyframe " +
+               std::to_string(factor_.failed_block());
+    return false;
+  }
+  solution_ = right_hand_sides_;
+  factor_.solve(solution_.data(), static_cast<int>(solution_.cols()));
+  residual_ = scaled_residual();
+  if (!(residual_ <= kAcceptableResidual)) {
+    message_ =
+        "the boundary-derivative system's residual " + std::to_string(residual_) + " is over tolerance";
+    return false;
+  }
+  durations_ = durations;
+  recover(durations, coefficients);
+  message_.clear();
+  return true;
+}
+
+Eigen::VectorXd MinSnapChain::duration_gradient(int column) const {
+  const int k = tables_.minimized_derivative;
+  const int b = k + 1;
+  const int segments = static_cast<int>(durations_.size());
+  Eigen::VectorXd gradient(segments);
+  Eigen::MatrixXd q(2 * b, 2 * b);
+  for (int w = 0; w < segments; ++w) {
+    segment_cost(durations_[w], q);
+    const double* z = solution_.col(column).data() + static_cast<size_t>(w) * b;
+    // Q_w(α, β) ∝ T^{1−2k+d_α+d_β}: its derivative is that exponent over T times itself.
+    double sum = 0.0;
+    for (int c = 0; c < 2 * b; ++c)
+      for (int r = 0; r < 2 * b; ++r) sum += z[r] * q(r, c) * z[c] * (1 - 2 * k + r % b + c % b);
+    gradient[w] = sum / durations_[w];
+  }
+  return gradient;
+}
+
+}  // namespace snapplan::planner
