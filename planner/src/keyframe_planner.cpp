@@ -491,10 +491,15 @@ namespace {
 
 std::string collision_reason(const Vehicle& vehicle, const ClearanceReport& c) {
   std::ostringstream reason;
-  reason << "vehicle \"" << vehicle.id << "\" collides with obstacle \"" << c.collision_obstacle
-         << "\" at t = " << c.collision_time
-         << " s between the collision time steps: use more collision.steps_per_segment or "
-         << "a larger collision.margin";
+  reason << "vehicle \"" << vehicle.id << "\" ";
+  if (c.clearance > 0.0)  // no sample collides: the certified bound does not exclude a touch
+    reason << "may touch obstacle \"" << c.collision_obstacle << "\" near t = " << c.collision_time
+           << " s (sampled clearance " << c.clearance << " m, certified bound " << c.lower_bound << " m at "
+           << c.samples << " samples)";
+  else
+    reason << "collides with obstacle \"" << c.collision_obstacle << "\" at t = " << c.collision_time << " s";
+  reason << " between the collision time steps: use more collision.steps_per_segment or a larger "
+            "collision.margin";
   return reason.str();
 }
 

@@ -166,6 +166,32 @@ TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
   EXPECT_NEAR(clear.clearance, gap.norm(), 1e-9);
 }
 
+// A plan no sample shows colliding but whose certified bound is not positive is not called
+// clear: a straight flight passing 0.1 m beside a box, checked at a coarse 0.5 m resolution
+// (0.5 s between samples at ~2 m/s), cannot exclude a touch between samples, so it is a
+// collision ("may touch", with the bound); at the default 1 mm resolution the same plan is
+// certified and optimal.
+TEST(Obstacles, APlanWhoseCertifiedClearanceIsNotPositiveIsNeverOptimal) {
+  Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 4, 0, 1)});
+  const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+  const geometry::AxisAlignedBox box{{1.5, 0.5 * size.y() + 0.1, 0.0}, {2.5, 1.0, 2.0}};
+  problem.obstacles.push_back({"box", geometry::ConvexPolytope::from_box(box), {}, {}});
+  const Plan certified = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(certified.status, PlanStatus::kOptimal) << certified.report();
+  EXPECT_GT(certified.vehicles[0].clearance->lower_bound, 0.0);
+  EXPECT_NEAR(certified.vehicles[0].clearance->clearance, 0.1, 1e-6);  // the path stays at y = 0
+
+  problem.collision.check_resolution = 0.5;
+  const Plan coarse = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(coarse.status, PlanStatus::kCollision) << coarse.report();
+  const ClearanceReport& report = *coarse.vehicles[0].clearance;
+  EXPECT_NEAR(report.clearance, 0.1, 1e-6);
+  EXPECT_LT(report.lower_bound, 0.0);
+  EXPECT_TRUE(report.collision);
+  EXPECT_EQ(report.collision_obstacle, "box");
+  EXPECT_NE(coarse.message.find("may touch obstacle \"box\""), std::string::npos) << coarse.message;
+}
+
 // A moving obstacle (a door sliding across the path at 0.5 m/s) is avoided where it is at
 // each step, not where it started: the plan differs from the static door's, keeps out of
 // the moving inflated door at every step, and the FCL check follows the door (clearance

@@ -66,6 +66,14 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
     }
   }
   report.lower_bound = report.clearance - relative_speed * report.spacing / 2.0;
+  // No sample collides, but the bound cannot exclude a touch between samples (the samples are
+  // capped, or the plan passes closer than the resolution): the plan is not shown clear, so
+  // it is a collision — as a pair whose distance bound is not positive (separation_check.h).
+  if (!report.collision && !(report.lower_bound > 0.0) && query.obstacles() > 0) {
+    report.collision = true;
+    report.collision_time = report.time;
+    report.collision_obstacle = report.obstacle;
+  }
   return report;
 }
 

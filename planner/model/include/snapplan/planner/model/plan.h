@@ -152,8 +152,10 @@ struct ClearanceReport {
   double lower_bound = 0.0;  // clearance − the motion between samples: certified
   double time = 0.0;         // where the smallest clearance is
   std::string obstacle;
+  // A sample collides, or none does but lower_bound ≤ 0 (the shapes may touch between
+  // samples: clearance > 0 then, and the collision is placed at the smallest clearance).
   bool collision = false;
-  double collision_time = 0.0;  // the first sampled collision
+  double collision_time = 0.0;  // the first sampled collision, or the closest sample
   std::string collision_obstacle;
   int samples = 0;
   double spacing = 0.0;  // s
