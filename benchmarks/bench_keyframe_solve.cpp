@@ -105,7 +105,13 @@ void segment_grid(benchmark::internal::Benchmark* benchmark) {
   benchmark->Unit(benchmark::kMicrosecond);
 }
 
+// The default one-off plan: with the feasibility report, which dominates small plans.
+void BM_PlanKeyframesWithReport(benchmark::State& state) {
+  time_plans(state, [](const Problem& problem) { return plan_keyframes(problem); });
+}
+
 BENCHMARK(BM_PlanKeyframes)->Apply(segment_grid);
+BENCHMARK(BM_PlanKeyframesWithReport)->Apply(segment_grid);
 BENCHMARK(BM_ReplanKeyframes)->Apply(segment_grid);
 
 // The position axes of random_problem(segments) as the direct solvers see them:

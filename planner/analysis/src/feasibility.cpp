@@ -157,6 +157,14 @@ std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& m
   return peaks;
 }
 
+// Intervals of one segment's grid: the rate's, within [min, max] per segment. Clamped before
+// the conversion, so no duration overflows it (NaN takes the most).
+int grid_intervals(double duration, const FeasibilityOptions& options) {
+  const double wanted = std::ceil(duration * options.sample_rate_hz);
+  const double lowest = options.min_samples_per_segment, highest = options.max_samples_per_segment;
+  return static_cast<int>(std::isnan(wanted) ? highest : std::clamp(wanted, lowest, highest));
+}
+
 // The flatness-map quantities: every segment's states on a grid, in time order (for the
 // continuous choices of the map), then per quantity a best-first refinement of the intervals
 // whose bound can beat the best value found (the estimated M̂₂ of their segment).
@@ -172,8 +180,7 @@ class SampledPeaks {
     FlatState previous;
     for (int w = 0; w < x_.segment_count(); ++w) {
       const double T = x_.duration(w);
-      const int intervals =
-          std::max(options.min_samples_per_segment, static_cast<int>(std::ceil(T * options.sample_rate_hz)));
+      const int intervals = grid_intervals(T, options);
       grids_[w].h = T / intervals;
       grids_[w].states.reserve(intervals + 1);
       for (int i = 0; i <= intervals; ++i) {

@@ -125,39 +125,72 @@ TEST(Feasibility, CertifiedPeaksMatchClosedFormAndDenseScan) {
   EXPECT_NEAR(acceleration.value, dense, 1e-9 * dense);
 }
 
-// The sampled flatness-map peaks against a 2·10⁵-point scan of random plans: the value is
-// attained within 1e-7 of the scan's maximum (the refinement tolerance), and the bound is above it.
+// The flatness-map peaks of a plan by a dense scan of n + 1 times.
+struct DenseFlatPeaks {
+  double tilt = 0, rate = 0, yaw_rate = 0, rotor_max = -INFINITY, rotor_min = INFINITY;
+};
+DenseFlatPeaks dense_flat_peaks(const VehiclePlan& vehicle, const FlatnessMap& map, int n) {
+  DenseFlatPeaks peaks;
+  FlatState previous;
+  for (int i = 0; i <= n; ++i) {
+    const double t = vehicle.start_time() + (vehicle.end_time() - vehicle.start_time()) * i / n;
+    const FlatState s = map(flat_outputs(vehicle, t), i ? &previous : nullptr);
+    peaks.tilt = std::max(peaks.tilt, s.tilt());
+    peaks.rate = std::max(peaks.rate, s.body_rate.head<2>().norm());
+    peaks.yaw_rate = std::max(peaks.yaw_rate, std::abs(s.body_rate.z()));
+    peaks.rotor_max = std::max(peaks.rotor_max, std::sqrt(s.rotor_speed_squared[2]));
+    peaks.rotor_min = std::min(peaks.rotor_min, std::sqrt(s.rotor_speed_squared[2]));
+    previous = s;
+  }
+  return peaks;
+}
+
+// The report's sampled peaks against a dense scan: each value is attained within 1e-7 of
+// the scan's (the refinement tolerance), and each bound is beyond it.
+void expect_sampled_peaks_bracket(const FeasibilityReport& report, const DenseFlatPeaks& dense,
+                                  const std::string& label) {
+  const std::pair<const char*, double> maxima[] = {{"tilt", dense.tilt},
+                                                   {"body_rate_xy", dense.rate},
+                                                   {"yaw_rate", dense.yaw_rate},
+                                                   {"rotor_3_speed_max", dense.rotor_max}};
+  for (const auto& [name, value] : maxima) {
+    const Peak& peak = *report.find(name);
+    EXPECT_GE(peak.value, value * (1 - 1e-7)) << name << " " << label;
+    EXPECT_GE(peak.bound, value) << name << " " << label;
+    EXPECT_FALSE(peak.certified);
+  }
+  const Peak& low = *report.find("rotor_3_speed_min");
+  EXPECT_LE(low.value, dense.rotor_min * (1 + 1e-7)) << label;
+  EXPECT_LE(low.bound, dense.rotor_min) << label;
+}
+
+// The sampled flatness-map peaks against a 2·10⁵-point scan of random plans.
 TEST(Feasibility, SampledPeaksMatchADenseScan) {
   const VehicleModel model = vehicle_model("hummingbird");
   const FlatnessMap map(model);
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const Plan plan = plan_of(random_problem(seed, 3));
-    const VehiclePlan& vehicle = plan.vehicles[0];
-    const FeasibilityReport& report = *vehicle.feasibility;
-    double tilt = 0, rate = 0, yaw_rate = 0, rotor_max = -INFINITY, rotor_min = INFINITY;
-    FlatState previous;
-    const int n = 200000;
-    for (int i = 0; i <= n; ++i) {
-      const double t = vehicle.end_time() * i / n;
-      const FlatState s = map(flat_outputs(vehicle, t), i ? &previous : nullptr);
-      tilt = std::max(tilt, s.tilt());
-      rate = std::max(rate, s.body_rate.head<2>().norm());
-      yaw_rate = std::max(yaw_rate, std::abs(s.body_rate.z()));
-      rotor_max = std::max(rotor_max, std::sqrt(s.rotor_speed_squared[2]));
-      rotor_min = std::min(rotor_min, std::sqrt(s.rotor_speed_squared[2]));
-      previous = s;
-    }
-    const std::pair<const char*, double> maxima[] = {
-        {"tilt", tilt}, {"body_rate_xy", rate}, {"yaw_rate", yaw_rate}, {"rotor_3_speed_max", rotor_max}};
-    for (const auto& [name, dense] : maxima) {
-      const Peak& peak = *report.find(name);
-      EXPECT_GE(peak.value, dense * (1 - 1e-7)) << name << " seed " << seed;
-      EXPECT_GE(peak.bound, dense) << name;
-      EXPECT_FALSE(peak.certified);
-    }
-    const Peak& low = *report.find("rotor_3_speed_min");
-    EXPECT_LE(low.value, rotor_min * (1 + 1e-7));
-    EXPECT_LE(low.bound, rotor_min);
+    expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility,
+                                 dense_flat_peaks(plan.vehicles[0], map, 200000),
+                                 "seed " + std::to_string(seed));
+  }
+}
+
+// The report's work does not grow with the flight's duration (a denial-of-service lever and,
+// past ~4·10⁶ s, an overflow before): the same plan slowed 10³× and 10⁶× is sampled on as many
+// points (within the refinement's variation, 2×) as at its own times, and its peaks still
+// match a 2·10⁵-point scan — a segment's shape in normalised time does not change with its
+// duration. (Slowed 10⁶×, the rates are ~1e-12: only the ratio tests are meaningful there.)
+TEST(Feasibility, ALongFlightCostsNoMoreThanAShortOne) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const FlatnessMap map(model);
+  const Plan plan = plan_of(random_problem(2, 3));
+  const int samples = plan.vehicles[0].feasibility->samples;
+  for (double alpha : {1e3, 1e6}) {
+    const VehiclePlan slow = time_scaled(plan.vehicles[0], alpha);
+    const FeasibilityReport report = analyze_feasibility(slow, model);
+    EXPECT_LE(report.samples, 2 * samples) << alpha;
+    if (alpha == 1e3) expect_sampled_peaks_bracket(report, dense_flat_peaks(slow, map, 200000), "slowed 1e3");
   }
 }
 

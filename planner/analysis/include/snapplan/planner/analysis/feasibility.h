@@ -12,7 +12,12 @@
 //    peak (relative) or 1e-12 absolute: CERTIFIED.
 //  * Quantities of the flatness map (flatness.h) — tilt, |ω_xy| = |(p, q)|, |r|, the moments
 //    u₂..u₄ and each rotor's speed (maximum and minimum) — are sampled on a grid of spacing
-//    h ≤ 1 / sample_rate_hz per segment (at least min_samples_per_segment intervals). On an
+//    h ≤ 1 / sample_rate_hz per segment, with min_samples_per_segment to
+//    max_samples_per_segment intervals. The cap makes the report's cost proportional to the
+//    segments, not to the flight's duration: a segment is one polynomial of degree < n_p in
+//    its normalised time τ whatever its duration (time scaling changes magnitudes, not
+//    shapes), so a grid of a fixed number of points resolves it as well when it lasts an
+//    hour as when it lasts a second — and a long request costs no more than a short one. On an
 //    interval [a, b], g ≤ max(g(a), g(b)) + M₂ (b − a)² / 8 for any g with |g''| ≤ M₂; M₂ is
 //    ESTIMATED per segment as twice the largest second difference on its grid. Intervals
 //    whose bound exceeds the best value are bisected, best first, until bound − value ≤ 1e-7
@@ -32,9 +37,10 @@
 namespace snapplan::planner {
 
 struct FeasibilityOptions {
-  double sample_rate_hz = 500.0;     // grid density for the flatness-map quantities
-  int min_samples_per_segment = 32;  // intervals per segment, however short
-  double relative_tolerance = 1e-9;  // certified peaks: bound − value ≤ this × |value|
+  double sample_rate_hz = 500.0;      // grid density for the flatness-map quantities
+  int min_samples_per_segment = 32;   // intervals per segment, however short
+  int max_samples_per_segment = 256;  // and however long (at 500 Hz: segments over 0.512 s)
+  double relative_tolerance = 1e-9;   // certified peaks: bound − value ≤ this × |value|
 };
 
 FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
