@@ -24,16 +24,21 @@ class SegmentOutputs {
  public:
   SegmentOutputs(const VehiclePlan& plan, int segment)
       : duration_(plan.axis(Axis::kX).duration(segment)), n_(plan.axis(Axis::kX).basis().coefficients()) {
-    series_.resize(n_, 18);
+    series_.resize(18, n_);
     for (int a = 0; a < 3; ++a)
-      for (int d = 0; d <= 4; ++d) series_.col(5 * a + d) = plan.axes[a].legendre_series(segment, d);
-    for (int d = 0; d <= 2; ++d) series_.col(15 + d) = plan.axis(Axis::kYaw).legendre_series(segment, d);
+      for (int d = 0; d <= 4; ++d)
+        series_.row(5 * a + d) = plan.axes[a].legendre_series(segment, d).transpose();
+    for (int d = 0; d <= 2; ++d)
+      series_.row(15 + d) = plan.axis(Axis::kYaw).legendre_series(segment, d).transpose();
   }
 
   FlatOutputs operator()(double s) const {
     double legendre[32];
     legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
-    const Eigen::Matrix<double, 1, 18> v = Eigen::Map<const Eigen::RowVectorXd>(legendre, n_) * series_;
+    // The 18 values as a sum of the series' columns (18 contiguous numbers each): a loop the
+    // compiler vectorises, where a general matrix-vector product pays its set-up per time.
+    Eigen::Matrix<double, 18, 1> v = Eigen::Matrix<double, 18, 1>::Zero();
+    for (int p = 0; p < n_; ++p) v += legendre[p] * series_.col(p);
     FlatOutputs sigma;
     Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk,
                                       &sigma.snap};
@@ -48,7 +53,7 @@ class SegmentOutputs {
  private:
   double duration_;
   int n_;
-  Eigen::Matrix<double, Eigen::Dynamic, 18> series_;
+  Eigen::Matrix<double, 18, Eigen::Dynamic> series_;  // column p: the 18 series' p-th coefficients
 };
 
 // max (or min) over the plan of ‖(dᵈr/dtᵈ) + offset‖, certified (bernstein.h).
@@ -90,22 +95,23 @@ struct SampledQuantity {
   std::optional<double> limit;
   // Of the state and the rotor commands the motors need there, Ω + Ω̇/k_m (SampledPeaks).
   std::function<double(const FlatState&, const Eigen::Vector4d&)> value;
+  bool uses_command = false;  // the commands cost two more evaluations of the map per time
 };
 
 std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
   std::vector<SampledQuantity> q = {
       {"tilt", "rad", false, model.max_tilt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return s.tilt(); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return s.tilt(); }, false},
       {"body_rate_xy", "rad/s", false, model.max_body_rate_xy,
-       [](const FlatState& s, const Eigen::Vector4d&) { return s.body_rate.head<2>().norm(); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return s.body_rate.head<2>().norm(); }, false},
       {"yaw_rate", "rad/s", false, model.max_yaw_rate,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.body_rate.z()); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.body_rate.z()); }, false},
       {"moment_x", "N m", false, std::nullopt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.x()); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.x()); }, false},
       {"moment_y", "N m", false, std::nullopt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.y()); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.y()); }, false},
       {"moment_z", "N m", false, std::nullopt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.z()); }},
+       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.z()); }, false},
   };
   static const char* const max_names[] = {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max",
                                           "rotor_4_speed_max"};
@@ -117,15 +123,15 @@ std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
                                                   "rotor_3_command_min", "rotor_4_command_min"};
   for (int i = 0; i < 4; ++i) {
     q.push_back({max_names[i], "rpm", false, model.max_rotor_speed,
-                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }});
+                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }, false});
     q.push_back({min_names[i], "rpm", true, model.min_rotor_speed,
-                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }});
+                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }, false});
   }
   for (int i = 0; i < 4; ++i) {
     q.push_back({command_max_names[i], "rpm", false, model.max_rotor_speed,
-                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }});
+                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }, true});
     q.push_back({command_min_names[i], "rpm", true, model.min_rotor_speed,
-                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }});
+                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }, true});
   }
   return q;
 }
@@ -214,9 +220,12 @@ class SampledPeaks {
       const double middle = 0.5 * (interval.a + interval.b);
       const FlatState& seed = grids_[interval.segment].states[interval.left];
       const FlatState at_middle = map_(outputs_[interval.segment](middle), &seed);
-      const double gm =
-          g(at_middle, command_at(interval.segment, middle, 1e-3 * (interval.b - interval.a), at_middle));
-      samples += 3;
+      const Eigen::Vector4d command =
+          quantity.uses_command
+              ? command_at(interval.segment, middle, 1e-3 * (interval.b - interval.a), at_middle)
+              : Eigen::Vector4d::Zero();
+      const double gm = g(at_middle, command);
+      samples += quantity.uses_command ? 3 : 1;
       if (gm > best.value) best = {gm, middle, interval.segment};
       const double half = 0.5 * (interval.b - interval.a), slack = interval.curvature * half * half / 8.0;
       open.push({std::max(interval.ga, gm) + slack, interval.segment, interval.left, interval.a, middle,

@@ -1,5 +1,6 @@
 #include "snapplan/planner/polynomial/legendre_basis.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -8,10 +9,33 @@
 
 namespace snapplan::planner {
 
+namespace {
+
+// The recurrence's factors (2p+1)/(p+1) and p/(p+1) for p < 64 (every basis, and quadrature
+// rules up to 64 points): a multiplication per term where a division would sit on the
+// recurrence's critical path (it is the inner loop of every evaluation of a plan).
+constexpr int kTabulated = 64;
+struct RecurrenceFactors {
+  double rise[kTabulated], fall[kTabulated];
+  constexpr RecurrenceFactors() : rise(), fall() {
+    for (int p = 0; p < kTabulated; ++p) {
+      rise[p] = (2.0 * p + 1.0) / (p + 1.0);
+      fall[p] = p / (p + 1.0);
+    }
+  }
+};
+constexpr RecurrenceFactors kRecurrence;
+
+}  // namespace
+
 void legendre_values(double tau, int count, double* values) {
   if (count > 0) values[0] = 1.0;
   if (count > 1) values[1] = tau;
-  for (int p = 1; p + 1 < count; ++p)
+  const int tabulated = std::min(count - 1, kTabulated);
+  int p = 1;
+  for (; p < tabulated; ++p)
+    values[p + 1] = kRecurrence.rise[p] * tau * values[p] - kRecurrence.fall[p] * values[p - 1];
+  for (; p + 1 < count; ++p)
     values[p + 1] = ((2.0 * p + 1.0) * tau * values[p] - p * values[p - 1]) / (p + 1.0);
 }
 
