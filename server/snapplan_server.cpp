@@ -356,7 +356,9 @@ int main(int argc, char** argv) {
                  "Cyclone DDS configuration (XML or file URI) instead of the built-in loopback-only one; as "
                  "CYCLONEDDS_URI, which it overrides");
   app.set_config("--config", "",
-                 "a file with these options, `name = value` per line (TOML/INI); flags override it");
+                 "a file with these options, `name = value` per line (TOML/INI); flags override it; an "
+                 "unknown name is an error");
+  app.allow_config_extras(CLI::config_extras_mode::error);  // `wrokers = 1` must not pass unseen
   CLI11_PARSE(app, argc, argv);
   if (!dds_config.empty()) setenv("CYCLONEDDS_URI", dds_config.c_str(), 1);  // the user's explicit choice
   struct sigaction action {};

@@ -170,6 +170,10 @@ add_test(NAME cli.rejects.zero_sample_rate
          COMMAND snapplan sample ${CMAKE_CURRENT_BINARY_DIR}/three_keyframes.plan.json --rate 0)
 set_tests_properties(cli.rejects.zero_sample_rate PROPERTIES DEPENDS example.three_keyframes.plan
                      PASS_REGULAR_EXPRESSION "--rate: must be a positive number, got 0")
+# A server configuration key it does not know is an error naming it, before any DDS entity.
+add_test(NAME server.rejects.unknown_config_key
+         COMMAND snapplan-server --config ${CMAKE_CURRENT_SOURCE_DIR}/support/bad_server_config.toml)
+set_tests_properties(server.rejects.unknown_config_key PROPERTIES TIMEOUT 20 PASS_REGULAR_EXPRESSION "parse wrokers")
 add_test(NAME cli.version COMMAND snapplan --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^snapplan ${PROJECT_VERSION}")
 # "-" reads the problem from standard input.

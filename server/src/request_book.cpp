@@ -51,7 +51,7 @@ FinalReply reply_to(std::string client_id, std::string request_id, std::string s
 std::string log_line(const FinalReply& reply) {
   std::ostringstream line;
   line << "request " << reply.request_id << " from " << reply.client_id << ": " << reply.size << ", status "
-       << static_cast<int32_t>(reply.status) << ", queued " << reply.queue_time_s * 1e3 << " ms, ran "
+       << idl::to_string(reply.status) << ", queued " << reply.queue_time_s * 1e3 << " ms, ran "
        << reply.run_time_s * 1e3 << " ms";
   if (reply.incumbents > 0) line << ", " << reply.incumbents << " incumbent(s) streamed";
   return line.str();

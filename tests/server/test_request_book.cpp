@@ -89,8 +89,9 @@ TEST(RequestBook, RepeatsGetTheStoredReplyWithinTheRememberBound) {
         [&](const FinalReply& r) { sent.push_back(r.request_id); });
   }
   EXPECT_EQ(sent, (std::vector<std::string>{"a", "b", "c"}));
-  EXPECT_EQ(logged.at(0),
-            "request a from c: 1 vehicle(s), 2 keyframe(s), 0 obstacle(s), status 1, queued 0 ms, ran 0 ms");
+  EXPECT_EQ(
+      logged.at(0),
+      "request a from c: 1 vehicle(s), 2 keyframe(s), 0 obstacle(s), status optimal, queued 0 ms, ran 0 ms");
   std::optional<FinalReply> stored;
   EXPECT_EQ(book.admit("c\nc", &stored), RequestBook::Admission::kRepeat);
   ASSERT_TRUE(stored);
