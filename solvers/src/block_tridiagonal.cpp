@@ -141,25 +141,10 @@ struct Kernels {
   }
 };
 
-// f(Kernels<B>) for the block size b: unrolled for 2..7, runtime loops otherwise.
+// f(Kernels<B>) for the block size b.
 template <typename F>
 auto with_kernels(int b, F f) {
-  switch (b) {
-    case 2:
-      return f(Kernels<2>(b));
-    case 3:
-      return f(Kernels<3>(b));
-    case 4:
-      return f(Kernels<4>(b));
-    case 5:
-      return f(Kernels<5>(b));
-    case 6:
-      return f(Kernels<6>(b));
-    case 7:
-      return f(Kernels<7>(b));
-    default:
-      return f(Kernels<0>(b));
-  }
+  return with_block_size(b, [&](auto size) { return f(Kernels<decltype(size)::value>(b)); });
 }
 
 }  // namespace
@@ -176,6 +161,13 @@ void BlockTridiagonal::reset(int blocks, int block_size) {
 
 void BlockTridiagonal::multiply(const double* x, double* y) const {
   with_kernels(size_, [&](const auto& kernels) { kernels.multiply(*this, x, y); });
+}
+
+double BlockTridiagonal::max_abs() const {
+  double largest = 0.0;
+  for (double v : diagonal_) largest = std::max(largest, std::abs(v));
+  for (double v : coupling_) largest = std::max(largest, std::abs(v));
+  return largest;
 }
 
 bool BlockTridiagonalCholesky::factorize(const BlockTridiagonal& matrix) {

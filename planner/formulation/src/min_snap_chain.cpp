@@ -16,6 +16,27 @@ int highest_fixed_order(const FixedPattern& pattern) {
   return highest;
 }
 
+// Segment w's part of the boundary system from the unit table Q₁ (2b × 2b, column-major):
+// Q_w(α, β) = Q₁(α, β) T^{1−2k+d_α+d_β}, and within each b × b quadrant d_α + d_β = r + c,
+// so the three quadrants share one table of powers. B: b when unrolled, else 0.
+template <int B>
+void add_segment(const double* unit, int runtime_b, double duration, double* left, double* right,
+                 double* coupling) {
+  const int b = B > 0 ? B : runtime_b;
+  const int k = b - 1;
+  double power[2 * solvers::BlockTridiagonal::kMaxBlockSize];
+  power[0] = integer_power(duration, 1 - 2 * k);
+  for (int j = 1; j <= 2 * k; ++j) power[j] = power[j - 1] * duration;
+  const int ld = 2 * b;
+  for (int c = 0; c < b; ++c)
+    for (int r = 0; r < b; ++r) {
+      const double p = power[r + c];
+      left[r + c * b] += unit[r + c * ld] * p;
+      right[r + c * b] += unit[(b + r) + (b + c) * ld] * p;
+      coupling[r + c * b] = unit[r + (b + c) * ld] * p;
+    }
+}
+
 }  // namespace
 
 bool MinSnapChain::applies(const LegendreBasis& basis, const FixedPattern& pattern) {
@@ -80,19 +101,11 @@ void MinSnapChain::assemble(const std::vector<double>& durations) {
   const int b = tables_.minimized_derivative + 1;
   const int segments = static_cast<int>(durations.size());
   system_.reset(segments + 1, b);
-  segment_.resize(2 * b, 2 * b);
-  for (int w = 0; w < segments; ++w) {
-    segment_cost(durations[w], segment_);
-    double* left = system_.diagonal(w);
-    double* right = system_.diagonal(w + 1);
-    double* coupling = system_.coupling(w);
-    for (int c = 0; c < b; ++c)
-      for (int r = 0; r < b; ++r) {
-        left[r + c * b] += segment_(r, c);
-        right[r + c * b] += segment_(b + r, b + c);
-        coupling[r + c * b] = segment_(r, b + c);
-      }
-  }
+  solvers::with_block_size(b, [&](auto size) {
+    for (int w = 0; w < segments; ++w)
+      add_segment<decltype(size)::value>(tables_.cost.data(), b, durations[w], system_.diagonal(w),
+                                         system_.diagonal(w + 1), system_.coupling(w));
+  });
 }
 
 // Moves the known entries of z to the right-hand side: F = −K(:, known) z_known, then each
@@ -142,14 +155,7 @@ void MinSnapChain::fix_known(const FixedPattern& pattern,
 double MinSnapChain::scaled_residual() {
   const Eigen::Index size = right_hand_sides_.rows();
   product_.resize(size);
-  double matrix_norm = 0.0;
-  const int b = system_.block_size();
-  for (int i = 0; i < system_.blocks(); ++i)
-    for (int e = 0; e < b * b; ++e) {
-      matrix_norm = std::max(matrix_norm, std::abs(system_.diagonal(i)[e]));
-      if (i + 1 < system_.blocks()) matrix_norm = std::max(matrix_norm, std::abs(system_.coupling(i)[e]));
-    }
-  matrix_norm *= 3 * b;  // ‖K‖∞ ≤ 3b max|K_ij|
+  const double matrix_norm = 3.0 * system_.block_size() * system_.max_abs();  // ‖K‖∞ ≤ 3b max|K_ij|
   double worst = 0.0;
   for (Eigen::Index c = 0; c < right_hand_sides_.cols(); ++c) {
     system_.multiply(solution_.col(c).data(), product_.data());
@@ -161,33 +167,40 @@ double MinSnapChain::scaled_residual() {
   return worst;
 }
 
+template <int B>
+void MinSnapChain::recover_segment(const UnitTables& tables, int runtime_b, double duration, double scale,
+                                   const double* z, double* out) {
+  const int b = B > 0 ? B : runtime_b;
+  const int k = b - 1;
+  const int legendre = tables.coefficients - k;
+  // a = T^{−k} K₁ ζ̂ with ζ̂ = diag(Tᵈ) ζ, as a sum of K₁'s columns.
+  double scaled[2 * solvers::BlockTridiagonal::kMaxBlockSize];
+  double power = scale;
+  for (int d = 0; d < b; ++d, power *= duration) {
+    scaled[d] = z[d] * power;
+    scaled[b + d] = z[b + d] * power;
+  }
+  for (int p = 0; p < legendre; ++p) out[p] = 0.0;
+  const double* column = tables.legendre.data();
+  for (int e = 0; e < 2 * b; ++e, column += legendre)
+    for (int p = 0; p < legendre; ++p) out[p] += column[p] * scaled[e];
+  for (int j = 0; j < k; ++j) out[legendre + j] = z[j] * tables.factorial_inverse[j];
+}
+
 void MinSnapChain::recover(const std::vector<double>& durations, Eigen::MatrixXd& coefficients) const {
   const int n = tables_.coefficients;
-  const int k = tables_.minimized_derivative;
-  const int b = k + 1;
-  const int legendre = n - k;
+  const int b = tables_.minimized_derivative + 1;
   const int segments = static_cast<int>(durations.size());
   coefficients.resize(static_cast<Eigen::Index>(segments) * n, solution_.cols());
-  double scaled[32];  // ζ̂, 2b ≤ 32
-  for (int w = 0; w < segments; ++w) {
-    const double duration = durations[w];
-    const double scale = integer_power(duration, -k);
-    for (Eigen::Index c = 0; c < solution_.cols(); ++c) {
-      const double* z = solution_.col(c).data() + static_cast<size_t>(w) * b;
-      double power = 1.0;
-      for (int d = 0; d < b; ++d, power *= duration) {
-        scaled[d] = z[d] * power;
-        scaled[b + d] = z[b + d] * power;
-      }
-      double* out = coefficients.col(c).data() + static_cast<size_t>(w) * n;
-      for (int p = 0; p < legendre; ++p) {
-        double sum = 0.0;
-        for (int e = 0; e < 2 * b; ++e) sum += tables_.legendre(p, e) * scaled[e];
-        out[p] = scale * sum;
-      }
-      for (int j = 0; j < k; ++j) out[legendre + j] = z[j] * tables_.factorial_inverse[j];
+  solvers::with_block_size(b, [&](auto size) {
+    for (int w = 0; w < segments; ++w) {
+      const double scale = integer_power(durations[w], 1 - b);  // T^{−k}
+      for (Eigen::Index c = 0; c < solution_.cols(); ++c)
+        recover_segment<decltype(size)::value>(tables_, b, durations[w], scale,
+                                               solution_.col(c).data() + static_cast<size_t>(w) * b,
+                                               coefficients.col(c).data() + static_cast<size_t>(w) * n);
     }
-  }
+  });
 }
 
 bool MinSnapChain::solve(const LegendreBasis& basis, const std::vector<double>& durations,

@@ -22,9 +22,33 @@
 // factorisation and names the block, so a caller can take another route for a singular or
 // ill-conditioned system instead of receiving a wrong answer.
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 namespace snapplan::solvers {
+
+// f(std::integral_constant<int, B>{}) with B = b for the block sizes whose loops are worth
+// unrolling (2..7: min-snap chains have b = k + 1), B = 0 (size known only at run time)
+// otherwise: one dispatch for every kernel written over a block size.
+template <typename F>
+auto with_block_size(int b, F f) {
+  switch (b) {
+    case 2:
+      return f(std::integral_constant<int, 2>{});
+    case 3:
+      return f(std::integral_constant<int, 3>{});
+    case 4:
+      return f(std::integral_constant<int, 4>{});
+    case 5:
+      return f(std::integral_constant<int, 5>{});
+    case 6:
+      return f(std::integral_constant<int, 6>{});
+    case 7:
+      return f(std::integral_constant<int, 7>{});
+    default:
+      return f(std::integral_constant<int, 0>{});
+  }
+}
 
 // The matrix: N diagonal blocks and N − 1 couplings, b × b each, column-major.
 class BlockTridiagonal {
@@ -42,6 +66,8 @@ class BlockTridiagonal {
   const double* coupling(int i) const { return &coupling_[static_cast<size_t>(i) * size_ * size_]; }
   // y = K x for one column of length N·b.
   void multiply(const double* x, double* y) const;
+  // max |K_ij| over the stored blocks.
+  double max_abs() const;
 
  private:
   int blocks_ = 0;

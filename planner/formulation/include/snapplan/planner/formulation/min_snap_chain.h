@@ -69,8 +69,13 @@ class MinSnapChain {
     Eigen::MatrixXd legendre;               // K₁, (n − k) × 2b
     std::vector<double> factorial_inverse;  // 1/j!, j < k
   };
+  // One segment's coefficients (out: n) from its end derivatives z (2b: z_w then z_w+1) and
+  // scale = T^{−k}; B = b when unrolled, else 0.
+  template <int B>
+  static void recover_segment(const UnitTables& tables, int runtime_b, double duration, double scale,
+                              const double* z, double* out);
   void prepare_tables(const LegendreBasis& basis);
-  // Q_w of one segment into `q` (2b × 2b).
+  // Q_w of one segment into `q` (2b × 2b), for the duration gradient.
   void segment_cost(double duration, Eigen::MatrixXd& q) const;
   void assemble(const std::vector<double>& durations);
   void fix_known(const FixedPattern& pattern, const std::vector<const std::vector<FixedValues>*>& fixed);
@@ -82,7 +87,6 @@ class MinSnapChain {
   solvers::BlockTridiagonalCholesky factor_;
   Eigen::MatrixXd right_hand_sides_;  // F: (m + 1)·b × columns
   Eigen::MatrixXd solution_;          // z, the same shape
-  Eigen::MatrixXd segment_;           // a 2b × 2b workspace
   Eigen::VectorXd product_;           // a column workspace
   std::vector<double> durations_;     // of the last solve
   std::string message_;
