@@ -102,7 +102,7 @@ std::vector<int> banded_order(const SparseMatrix& constraints, const std::vector
 void EqualityQpSolver::analyse(int size, std::vector<int> permutation) {
   Analysis& a = analysis_;
   a.inverse_permutation.resize(size);
-  if (permutation.empty()) {
+  if (permutation.empty() && size > 0) {  // nothing to order when every variable was eliminated
     permutation.resize(size);
     if (amd_order(size, a.column_starts.data(), a.row_indices.data(), permutation.data(), nullptr, nullptr) !=
         AMD_OK)

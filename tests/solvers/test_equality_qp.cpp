@@ -77,6 +77,20 @@ TEST(EqualityQp, MultipleRightHandSidesMatchDenseSolve) {
   }
 }
 
+// A diagonal Hessian and no constraints: every variable is eliminated and nothing is left to
+// factor (this once threw "AMD ordering failed"); x = −H⁻¹g exactly.
+TEST(EqualityQp, EverythingEliminatedLeavesNothingToFactor) {
+  Eigen::MatrixXd hessian = Eigen::Vector2d(2.0, 4.0).asDiagonal();
+  const Eigen::MatrixXd g = Eigen::Vector2d(1.0, -2.0);
+  EqualityQpSolver solver;
+  const EqualityQpResult result =
+      solver.solve(sparse(hessian), SparseMatrix(0, 2), g, Eigen::MatrixXd::Zero(0, 1));
+  ASSERT_TRUE(result.optimal()) << result.brief();
+  EXPECT_DOUBLE_EQ(result.primal(0, 0), -0.5);
+  EXPECT_DOUBLE_EQ(result.primal(1, 0), 0.5);
+  EXPECT_EQ(result.eliminated_variables, 2);
+}
+
 TEST(EqualityQp, ReusesAnalysisForTheSamePattern) {
   const PlantedQp first = planted(8, 3, 1, 3), second = planted(8, 3, 1, 4);
   EqualityQpSolver solver;
