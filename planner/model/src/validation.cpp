@@ -371,6 +371,7 @@ bool validate_keyframes(size_t v, const std::vector<Keyframe>& keyframes, Errors
         times_ok = false;
       } else if (gap < kMinSegmentDuration || !std::isfinite(gap)) {
         std::ostringstream reason;
+        reason.precision(12);  // a gap just below the minimum must not print as the minimum
         reason << "segment " << i - 1 << " lasts " << gap << " s, less than the minimum "
                << kMinSegmentDuration << " s";
         add(errors, kpath + ".t", reason.str());
@@ -414,6 +415,7 @@ bool validate_total_time(size_t v, const Vehicle& vehicle, const TimeOptimizatio
     if (const double gap = scaled.keyframes[i].time - scaled.keyframes[i - 1].time;
         !(gap >= kMinSegmentDuration)) {
       std::ostringstream reason;
+      reason.precision(12);
       reason << "scaled to time.total, segment " << i - 1 << " would last " << gap
              << " s, less than the minimum " << kMinSegmentDuration << " s";
       add(errors, "time.total", reason.str());

@@ -33,6 +33,21 @@ TEST(ProblemValidation, NonFiniteValuesInCode) {
   EXPECT_EQ(errors[1].path, "vehicles[0].keyframes[2].t");
 }
 
+// A segment just below the minimum duration (1 + 1e-6 − 1 is 9.99999999918e-07 in doubles)
+// says by how much: at the stream's default 6 digits it read "lasts 1e-06 s, less than the
+// minimum 1e-06 s".
+TEST(ProblemValidation, ASegmentJustBelowTheMinimumShowsItsDuration) {
+  ProblemReadResult read = read_problem_text(kGood);
+  ASSERT_TRUE(read.problem);
+  Problem problem = *read.problem;
+  auto& keyframes = problem.vehicles[0].keyframes;
+  keyframes[2].time = keyframes[1].time + (1.0 + kMinSegmentDuration - 1.0);
+  const auto errors = validate(problem);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors[0].path, "vehicles[0].keyframes[2].t");
+  EXPECT_NE(errors[0].reason.find("lasts 9.99999999"), std::string::npos) << errors[0].reason;
+}
+
 TEST(ProblemValidation, ReportsEveryErrorNotJustTheFirst) {
   const auto read = read_problem_text(with_vehicles(
       R"([{"id": "", "model": "nope", "keyframes": [{"t": 0, "position": [0,0,1]}]}, {"id": "b", "keyframes": []}])"));
