@@ -10,8 +10,9 @@ namespace snapplan::planner {
 
 namespace {
 
-// C(n, k) as a double, from a Pascal table up to the degrees products reach (2 × 31 + …).
-double binomial(int n, int k) {
+// Row n of Pascal's triangle as doubles, C(n, 0..n), for the degrees products reach
+// (2 × 31 + …): a pointer, so inner loops index it directly.
+const double* binomial_row(int n) {
   static const std::vector<std::vector<double>> table = [] {
     std::vector<std::vector<double>> t(129);
     for (int i = 0; i < 129; ++i) {
@@ -21,8 +22,10 @@ double binomial(int n, int k) {
     return t;
   }();
   if (n < 0 || n >= static_cast<int>(table.size())) throw std::invalid_argument("Bernstein degree above 128");
-  return k < 0 || k > n ? 0.0 : table[n][k];
+  return table[n].data();
 }
+
+double binomial(int n, int k) { return k < 0 || k > n ? 0.0 : binomial_row(n)[k]; }
 
 // Coefficients on [0, u] and [u, 1] (de Casteljau at u).
 void split(const Eigen::VectorXd& b, Eigen::VectorXd& left, Eigen::VectorXd& right, double u = 0.5) {
@@ -145,10 +148,12 @@ BernsteinPolynomial BernsteinPolynomial::operator+(const BernsteinPolynomial& ot
 BernsteinPolynomial BernsteinPolynomial::operator*(const BernsteinPolynomial& other) const {
   const int m = degree(), n = other.degree();
   Eigen::VectorXd b = Eigen::VectorXd::Zero(m + n + 1);
-  for (int i = 0; i <= m; ++i)
-    for (int j = 0; j <= n; ++j)
-      b[i + j] += binomial(m, i) * binomial(n, j) * coefficients_[i] * other.coefficients_[j];
-  for (int k = 0; k <= m + n; ++k) b[k] /= binomial(m + n, k);
+  const double *cm = binomial_row(m), *cn = binomial_row(n), *cmn = binomial_row(m + n);
+  for (int i = 0; i <= m; ++i) {
+    const double left = cm[i] * coefficients_[i];
+    for (int j = 0; j <= n; ++j) b[i + j] += left * cn[j] * other.coefficients_[j];
+  }
+  for (int k = 0; k <= m + n; ++k) b[k] /= cmn[k];
   return BernsteinPolynomial(std::move(b));
 }
 
