@@ -171,87 +171,216 @@ int grid_intervals(double duration, const FeasibilityOptions& options) {
   return static_cast<int>(std::isnan(wanted) ? highest : std::clamp(wanted, lowest, highest));
 }
 
-// The flatness-map quantities: every segment's states on a grid, in time order (for the
-// continuous choices of the map), then per quantity a best-first refinement of the intervals
-// whose bound can beat the best value found (the estimated M̂₂ of their segment).
+// The flatness-map quantities, in two passes with memory per segment, not per sample.
+// 1. Every segment's grid in time order (the map's continuous choices run through the whole
+//    plan), each quantity's values on it reduced at once to the segment's best value and
+//    its bound max(g(a), g(b)) + M̂₂ (b − a)²/8 over the grid intervals (M̂₂: twice the
+//    largest second difference over h², the segment's estimated curvature). The state that
+//    seeds each segment is kept, so its grid can be computed again exactly.
+// 2. Per segment whose bound beats some quantity's best (plus the tolerance): its grid again
+//    (kept from pass 1 while the kept grids are small), and a best-first refinement of its
+//    intervals against the quantity's best so far. Segments are taken in time order; the
+//    best only grows, so the result is the same as a global best-first search to the
+//    tolerance, and the bound is the largest bound left unrefined.
 class SampledPeaks {
  public:
-  SampledPeaks(const VehiclePlan& plan, const VehicleModel& model)
-      : map_(model), x_(plan.axis(Axis::kX)), grids_(x_.segment_count()) {
-    for (int w = 0; w < x_.segment_count(); ++w) outputs_.emplace_back(plan, w);
-  }
+  SampledPeaks(const VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options)
+      : plan_(plan),
+        map_(model),
+        x_(plan.axis(Axis::kX)),
+        options_(options),
+        quantities_(sampled_quantities(model)) {}
 
-  // The grid states, counted in the report.
-  void sample(const FeasibilityOptions& options, FeasibilityReport& report) {
+  // Pass 1, with the grid states counted in the report.
+  void sample(FeasibilityReport& report) {
+    const int segments = x_.segment_count();
+    summaries_.assign(quantities_.size(), std::vector<Summary>(segments));
+    seeds_.resize(segments);
+    kept_.assign(segments, Grid{});
+    long kept_states = 0;
     FlatState previous;
-    for (int w = 0; w < x_.segment_count(); ++w) {
-      const double T = x_.duration(w);
-      const int intervals = grid_intervals(T, options);
-      grids_[w].h = T / intervals;
-      grids_[w].states.reserve(intervals + 1);
-      for (int i = 0; i <= intervals; ++i) {
-        const double s = i == intervals ? T : i * grids_[w].h;
-        previous = map_(outputs_[w](s), w > 0 || i > 0 ? &previous : nullptr);
-        report.free_fall_samples += previous.free_fall;
-        report.yaw_singular_samples += previous.yaw_singular;
-        grids_[w].states.push_back(previous);
+    for (int w = 0; w < segments; ++w) {
+      seeds_[w] = previous;
+      Grid& grid = kept_states < kKeptStates ? kept_[w] : scratch_;
+      build_grid(w, grid);
+      for (const FlatState& state : grid.states) {
+        report.free_fall_samples += state.free_fall;
+        report.yaw_singular_samples += state.yaw_singular;
       }
-      commands_from_grid(grids_[w]);
-      report.samples += intervals + 1;
+      report.samples += static_cast<int>(grid.states.size());
+      previous = grid.states.back();
+      if (&grid == &kept_[w]) kept_states += static_cast<long>(grid.states.size());
+      for (size_t q = 0; q < quantities_.size(); ++q) summaries_[q][w] = summarise(q, w, grid);
     }
   }
 
-  // The quantity's extreme over the plan, with an upper bound from the refinement; the
-  // refinement's evaluations are added to `samples`.
-  Peak peak(const SampledQuantity& quantity, int& samples) {
-    const double sign = quantity.minimum ? -1.0 : 1.0;  // refine minima as maxima of −g
-    auto g = [&](const FlatState& state, const Eigen::Vector4d& command) {
-      return sign * quantity.value(state, command);
-    };
-    Best best = best_on_grid(g);
-    // Only the intervals whose bound beats the best sample need refining.
-    const double tolerance = kSampledRelativeTolerance * std::max(std::abs(best.value), 1e-12);
-    std::priority_queue<Interval> open = intervals_above(best.value + tolerance);
-    for (int evaluations = 0;
-         !open.empty() && open.top().upper > best.value + tolerance && evaluations < kMaxRefinements;
-         ++evaluations) {
-      const Interval interval = open.top();
-      open.pop();
-      const double middle = 0.5 * (interval.a + interval.b);
-      const FlatState& seed = grids_[interval.segment].states[interval.left];
-      const FlatState at_middle = map_(outputs_[interval.segment](middle), &seed);
-      const Eigen::Vector4d command =
-          quantity.uses_command
-              ? command_at(interval.segment, middle, 1e-3 * (interval.b - interval.a), at_middle)
-              : Eigen::Vector4d::Zero();
-      const double gm = g(at_middle, command);
-      samples += quantity.uses_command ? 3 : 1;
-      if (gm > best.value) best = {gm, middle, interval.segment};
-      const double half = 0.5 * (interval.b - interval.a), slack = interval.curvature * half * half / 8.0;
-      open.push({std::max(interval.ga, gm) + slack, interval.segment, interval.left, interval.a, middle,
-                 interval.ga, gm, interval.curvature});
-      open.push({std::max(gm, interval.gb) + slack, interval.segment, interval.left, middle, interval.b, gm,
-                 interval.gb, interval.curvature});
+  // Pass 2: the peaks, in quantity order; refinement evaluations are added to `samples`.
+  std::vector<Peak> peaks(int& samples) {
+    const size_t count = quantities_.size();
+    std::vector<Search> searches(count);
+    for (size_t q = 0; q < count; ++q) {
+      Search& search = searches[q];
+      for (int w = 0; w < x_.segment_count(); ++w)
+        if (summaries_[q][w].best > search.best.value)
+          search.best = {summaries_[q][w].best, summaries_[q][w].best_time, w};
+      search.tolerance = kSampledRelativeTolerance * std::max(std::abs(search.best.value), 1e-12);
     }
-    Peak peak;
-    peak.quantity = quantity.name;
-    peak.unit = quantity.unit;
-    peak.minimum = quantity.minimum;
-    peak.value = sign * best.value;
-    peak.bound = sign * (open.empty() ? best.value : std::max(best.value, open.top().upper));
-    peak.time = x_.knots()[best.segment] + best.local_time;
-    peak.segment = best.segment;
-    peak.certified = false;
-    peak.limit = quantity.limit;
-    return peak;
+    for (int w = 0; w < x_.segment_count(); ++w) {
+      const Grid* grid = nullptr;
+      std::optional<SegmentOutputs> outputs;
+      for (size_t q = 0; q < count; ++q) {
+        Search& search = searches[q];
+        if (summaries_[q][w].upper <= search.best.value + search.tolerance) continue;
+        if (search.evaluations >= kMaxRefinements) {
+          search.unrefined = std::max(search.unrefined, summaries_[q][w].upper);
+          continue;
+        }
+        if (!grid) {
+          grid = &grid_of(w);
+          outputs.emplace(plan_, w);
+        }
+        refine(q, w, *grid, *outputs, search, samples);
+      }
+    }
+    std::vector<Peak> out;
+    for (size_t q = 0; q < count; ++q) out.push_back(peak_of(q, searches[q]));
+    return out;
   }
 
  private:
+  // Grids of this many states in all are kept from pass 1 (about 7 MB); beyond, pass 2
+  // computes the grids it needs again.
+  static constexpr long kKeptStates = 32768;
+
   struct Grid {
     double h = 0.0;
     std::vector<FlatState> states;
     std::vector<Eigen::Vector4d> commands;  // Ω + Ω̇/k_m at each state
   };
+  struct Summary {
+    double best = -std::numeric_limits<double>::infinity(), best_time = 0.0;
+    double upper = -std::numeric_limits<double>::infinity();
+    double curvature = 0.0;
+  };
+  struct Best {
+    double value = -std::numeric_limits<double>::infinity(), local_time = 0.0;
+    int segment = 0;
+  };
+  struct Search {
+    Best best;
+    double tolerance = 0.0;
+    double unrefined = -std::numeric_limits<double>::infinity();  // the largest bound left
+    int evaluations = 0;
+  };
+  struct Interval {
+    double upper;
+    int left;  // the grid state that seeds the continuous choices
+    double a, b, ga, gb;
+    bool operator<(const Interval& other) const { return upper < other.upper; }
+  };
+
+  // The quantity as a maximum (minima negated).
+  double g(size_t q, const FlatState& state, const Eigen::Vector4d& command) const {
+    return (quantities_[q].minimum ? -1.0 : 1.0) * quantities_[q].value(state, command);
+  }
+
+  void build_grid(int w, Grid& grid) const {
+    const SegmentOutputs outputs(plan_, w);
+    const double T = x_.duration(w);
+    const int intervals = grid_intervals(T, options_);
+    grid.h = T / intervals;
+    grid.states.clear();
+    FlatState previous = seeds_[w];
+    for (int i = 0; i <= intervals; ++i) {
+      const double s = i == intervals ? T : i * grid.h;
+      previous = map_(outputs(s), w > 0 || i > 0 ? &previous : nullptr);
+      grid.states.push_back(previous);
+    }
+    commands_from_grid(grid);
+  }
+  const Grid& grid_of(int w) {
+    if (!kept_[w].states.empty()) return kept_[w];
+    build_grid(w, scratch_);
+    return scratch_;
+  }
+
+  double interval_end(int w, const Grid& grid, int i) const {
+    return i + 1 == static_cast<int>(grid.states.size()) - 1 ? x_.duration(w) : (i + 1) * grid.h;
+  }
+
+  Summary summarise(size_t q, int w, const Grid& grid) {
+    values_.resize(grid.states.size());
+    Summary summary;
+    for (size_t i = 0; i < grid.states.size(); ++i) {
+      values_[i] = g(q, grid.states[i], grid.commands[i]);
+      if (values_[i] > summary.best) {
+        summary.best = values_[i];
+        summary.best_time = std::min(i * grid.h, x_.duration(w));
+      }
+    }
+    const int n = static_cast<int>(values_.size()) - 1;
+    double second = 0.0;  // largest |second difference|
+    for (int i = 1; i < n; ++i)
+      second = std::max(second, std::abs(values_[i + 1] - 2.0 * values_[i] + values_[i - 1]));
+    summary.curvature = 2.0 * second / (grid.h * grid.h);  // M̂₂, with a factor 2 of margin
+    for (int i = 0; i < n; ++i) {
+      const double width = interval_end(w, grid, i) - i * grid.h;
+      summary.upper = std::max(
+          summary.upper, std::max(values_[i], values_[i + 1]) + summary.curvature * width * width / 8.0);
+    }
+    return summary;
+  }
+
+  // Best-first bisection of segment w's intervals whose bound beats the search's best.
+  void refine(size_t q, int w, const Grid& grid, const SegmentOutputs& outputs, Search& search,
+              int& samples) {
+    const double curvature = summaries_[q][w].curvature;
+    std::priority_queue<Interval> open;
+    const int n = static_cast<int>(grid.states.size()) - 1;
+    for (int i = 0; i < n; ++i) {
+      const double a = i * grid.h, b = interval_end(w, grid, i);
+      const double ga = g(q, grid.states[i], grid.commands[i]),
+                   gb = g(q, grid.states[i + 1], grid.commands[i + 1]);
+      const double upper = std::max(ga, gb) + curvature * (b - a) * (b - a) / 8.0;
+      if (upper > search.best.value + search.tolerance) open.push({upper, i, a, b, ga, gb});
+    }
+    const bool uses_command = quantities_[q].uses_command;
+    while (!open.empty() && open.top().upper > search.best.value + search.tolerance &&
+           search.evaluations < kMaxRefinements) {
+      const Interval interval = open.top();
+      open.pop();
+      ++search.evaluations;
+      const double middle = 0.5 * (interval.a + interval.b);
+      const FlatState at_middle = map_(outputs(middle), &grid.states[interval.left]);
+      const Eigen::Vector4d command =
+          uses_command ? command_at(outputs, w, middle, 1e-3 * (interval.b - interval.a), at_middle)
+                       : Eigen::Vector4d::Zero();
+      const double gm = g(q, at_middle, command);
+      samples += uses_command ? 3 : 1;
+      if (gm > search.best.value) search.best = {gm, middle, w};
+      const double half = 0.5 * (interval.b - interval.a), slack = curvature * half * half / 8.0;
+      open.push({std::max(interval.ga, gm) + slack, interval.left, interval.a, middle, interval.ga, gm});
+      open.push({std::max(gm, interval.gb) + slack, interval.left, middle, interval.b, gm, interval.gb});
+    }
+    if (!open.empty() && open.top().upper > search.best.value)
+      search.unrefined = std::max(search.unrefined, open.top().upper);
+  }
+
+  Peak peak_of(size_t q, const Search& search) const {
+    const SampledQuantity& quantity = quantities_[q];
+    const double sign = quantity.minimum ? -1.0 : 1.0;
+    Peak peak;
+    peak.quantity = quantity.name;
+    peak.unit = quantity.unit;
+    peak.minimum = quantity.minimum;
+    peak.value = sign * search.best.value;
+    peak.bound = sign * std::max(search.best.value, search.unrefined);
+    peak.time = x_.knots()[search.best.segment] + search.best.local_time;
+    peak.segment = search.best.segment;
+    peak.certified = false;
+    peak.limit = quantity.limit;
+    return peak;
+  }
 
   // The rotor commands the first-order motor model needs to give the planned speeds Ω,
   // Ω + Ω̇/k_m (flight_simulator.h): Ω̇ by central differences over the grid (one-sided at
@@ -268,68 +397,28 @@ class SampledPeaks {
     }
   }
   // The same at a local time s between grid points, by central differences over ±delta.
-  Eigen::Vector4d command_at(int segment, double s, double delta, const FlatState& state) const {
+  Eigen::Vector4d command_at(const SegmentOutputs& outputs, int segment, double s, double delta,
+                             const FlatState& state) const {
     const double T = x_.duration(segment), a = std::max(s - delta, 0.0), b = std::min(s + delta, T);
-    const Eigen::Vector4d rate = (signed_speeds(map_(outputs_[segment](b), &state)) -
-                                  signed_speeds(map_(outputs_[segment](a), &state))) /
-                                 (b - a);
+    const Eigen::Vector4d rate =
+        (signed_speeds(map_(outputs(b), &state)) - signed_speeds(map_(outputs(a), &state))) / (b - a);
     return signed_speeds(state) + rate / map_.model().motor_gain;
   }
   static Eigen::Vector4d signed_speeds(const FlatState& state) {
     return {state.signed_rotor_speed(0), state.signed_rotor_speed(1), state.signed_rotor_speed(2),
             state.signed_rotor_speed(3)};
   }
-  struct Best {
-    double value = -std::numeric_limits<double>::infinity(), local_time = 0.0;
-    int segment = 0;
-  };
-  struct Interval {
-    double upper;
-    int segment, left;  // left: the grid state that seeds the continuous choices
-    double a, b, ga, gb, curvature;
-    bool operator<(const Interval& other) const { return upper < other.upper; }
-  };
 
-  // g at every grid state (kept in values_), and the best of them.
-  template <class G>
-  Best best_on_grid(const G& g) {
-    Best best;
-    values_.resize(x_.segment_count());
-    for (int w = 0; w < x_.segment_count(); ++w) {
-      const Grid& grid = grids_[w];
-      values_[w].resize(grid.states.size());
-      for (size_t i = 0; i < grid.states.size(); ++i) {
-        values_[w][i] = g(grid.states[i], grid.commands[i]);
-        if (values_[w][i] > best.value) best = {values_[w][i], std::min(i * grid.h, x_.duration(w)), w};
-      }
-    }
-    return best;
-  }
-
-  // The grid intervals whose bound, max of the ends + M̂₂ (b − a)²/8, exceeds `threshold`.
-  std::priority_queue<Interval> intervals_above(double threshold) const {
-    std::priority_queue<Interval> open;
-    for (int w = 0; w < x_.segment_count(); ++w) {
-      const std::vector<double>& v = values_[w];
-      const int n = static_cast<int>(v.size()) - 1;
-      const double h = grids_[w].h;
-      double second = 0.0;  // largest |second difference|
-      for (int i = 1; i < n; ++i) second = std::max(second, std::abs(v[i + 1] - 2.0 * v[i] + v[i - 1]));
-      const double curvature = 2.0 * second / (h * h);  // M̂₂, with a factor 2 of margin
-      for (int i = 0; i < n; ++i) {
-        const double a = i * h, b = i + 1 == n ? x_.duration(w) : (i + 1) * h;
-        const double upper = std::max(v[i], v[i + 1]) + curvature * (b - a) * (b - a) / 8.0;
-        if (upper > threshold) open.push({upper, w, i, a, b, v[i], v[i + 1], curvature});
-      }
-    }
-    return open;
-  }
-
+  const VehiclePlan& plan_;
   const FlatnessMap map_;
   const PiecewisePolynomial& x_;
-  std::vector<Grid> grids_;
-  std::vector<SegmentOutputs> outputs_;
-  std::vector<std::vector<double>> values_;  // g on the grid, per segment
+  const FeasibilityOptions& options_;
+  const std::vector<SampledQuantity> quantities_;
+  std::vector<std::vector<Summary>> summaries_;  // [quantity][segment]
+  std::vector<FlatState> seeds_;                 // the state before each segment's grid
+  std::vector<Grid> kept_;                       // pass 1's grids, while they are few
+  Grid scratch_;                                 // a grid computed again
+  std::vector<double> values_;                   // one quantity on one grid
 };
 
 }  // namespace
@@ -338,10 +427,9 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
                                       const FeasibilityOptions& options) {
   FeasibilityReport report;
   report.peaks = certified_peaks(plan, model, options.relative_tolerance);
-  SampledPeaks sampled(plan, model);
-  sampled.sample(options, report);
-  for (const SampledQuantity& quantity : sampled_quantities(model))
-    report.peaks.push_back(sampled.peak(quantity, report.samples));
+  SampledPeaks sampled(plan, model, options);
+  sampled.sample(report);
+  for (Peak& peak : sampled.peaks(report.samples)) report.peaks.push_back(std::move(peak));
   for (Peak& peak : report.peaks) {
     set_verdict(peak);
     if (peak.verdict == Verdict::kInfeasible)

@@ -176,6 +176,18 @@ TEST(Feasibility, SampledPeaksMatchADenseScan) {
   }
 }
 
+// A plan of 200 one-second segments has 51 400 grid states, more than the report keeps
+// between its passes (32 768): the grids its refinement needs are computed again from each
+// segment's seed state. The peaks still bracket a 2·10⁵-point scan.
+TEST(Feasibility, ManySegmentsAreStreamedAndStillMatchADenseScan) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const FlatnessMap map(model);
+  const Plan plan = plan_of(random_problem(9, 200));
+  ASSERT_GT(plan.vehicles[0].feasibility->samples, 32768);
+  expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility, dense_flat_peaks(plan.vehicles[0], map, 200000),
+                               "200 segments");
+}
+
 // The report's work does not grow with the flight's duration (a denial-of-service lever and,
 // past ~4·10⁶ s, an overflow before): the same plan slowed 10³× and 10⁶× is sampled on as many
 // points (within the refinement's variation, 2×) as at its own times, and its peaks still

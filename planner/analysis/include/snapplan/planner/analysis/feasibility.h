@@ -20,8 +20,11 @@
 //    hour as when it lasts a second — and a long request costs no more than a short one. On an
 //    interval [a, b], g ≤ max(g(a), g(b)) + M₂ (b − a)² / 8 for any g with |g''| ≤ M₂; M₂ is
 //    ESTIMATED per segment as twice the largest second difference on its grid. Intervals
-//    whose bound exceeds the best value are bisected, best first, until bound − value ≤ 1e-7
-//    of the value (4000 evaluations at most per quantity). The bounds are estimates (a
+//    whose bound exceeds the best value are bisected, best first within each segment, until
+//    bound − value ≤ 1e-7 of the value (4000 evaluations at most per quantity). The grids
+//    are reduced per segment as they are made (its best value and bound per quantity), and
+//    the few segments that need refining get theirs again: memory follows the segments
+//    (about 1 kB each), not the samples. The bounds are estimates (a
 //    quantity oscillating faster than the grid resolves can escape them): certified = false.
 //
 // Verdict of one limit: infeasible when the attained value passes it (a real point of the
