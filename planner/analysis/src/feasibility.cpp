@@ -167,7 +167,8 @@ std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& m
 // the conversion, so no duration overflows it (NaN takes the most).
 int grid_intervals(double duration, const FeasibilityOptions& options) {
   const double wanted = std::ceil(duration * options.sample_rate_hz);
-  const double lowest = options.min_samples_per_segment, highest = options.max_samples_per_segment;
+  const double lowest = std::max(options.min_samples_per_segment, 1);
+  const double highest = std::max<double>(options.max_samples_per_segment, lowest);
   return static_cast<int>(std::isnan(wanted) ? highest : std::clamp(wanted, lowest, highest));
 }
 

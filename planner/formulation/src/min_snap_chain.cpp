@@ -16,6 +16,12 @@ int highest_fixed_order(const FixedPattern& pattern) {
   return highest;
 }
 
+// T^{1−2k+j}, j = 0..2k: the powers every entry of Q_w carries (see add_segment).
+void cost_powers(double duration, int k, double* power) {
+  power[0] = integer_power(duration, 1 - 2 * k);
+  for (int j = 1; j <= 2 * k; ++j) power[j] = power[j - 1] * duration;
+}
+
 // Segment w's part of the boundary system from the unit table Q₁ (2b × 2b, column-major):
 // Q_w(α, β) = Q₁(α, β) T^{1−2k+d_α+d_β}, and within each b × b quadrant d_α + d_β = r + c,
 // so the three quadrants share one table of powers. B: b when unrolled, else 0.
@@ -25,8 +31,7 @@ void add_segment(const double* unit, int runtime_b, double duration, double* lef
   const int b = B > 0 ? B : runtime_b;
   const int k = b - 1;
   double power[2 * solvers::BlockTridiagonal::kMaxBlockSize];
-  power[0] = integer_power(duration, 1 - 2 * k);
-  for (int j = 1; j <= 2 * k; ++j) power[j] = power[j - 1] * duration;
+  cost_powers(duration, k, power);
   const int ld = 2 * b;
   for (int c = 0; c < b; ++c)
     for (int r = 0; r < b; ++r) {
@@ -88,9 +93,8 @@ void MinSnapChain::segment_cost(double duration, Eigen::MatrixXd& q) const {
   const int k = tables_.minimized_derivative;
   const int b = k + 1;
   // Q_w(α, β) = Q₁(α, β) T^{1−2k+d_α+d_β}: the powers T^{1−2k+j}, j = 0..2k.
-  double power[32];
-  power[0] = integer_power(duration, 1 - 2 * k);
-  for (int j = 1; j <= 2 * k; ++j) power[j] = power[j - 1] * duration;
+  double power[32];  // 2k + 1 ≤ 31 (k ≤ 15: n ≤ 32)
+  cost_powers(duration, k, power);
   for (int c = 0; c < 2 * b; ++c) {
     const int dc = c < b ? c : c - b;
     for (int r = 0; r < 2 * b; ++r) q(r, c) = tables_.cost(r, c) * power[(r < b ? r : r - b) + dc];
@@ -223,8 +227,8 @@ bool MinSnapChain::solve(const LegendreBasis& basis, const std::vector<double>& 
   factor_.solve(solution_.data(), static_cast<int>(solution_.cols()));
   residual_ = scaled_residual();
   if (!(residual_ <= kAcceptableResidual)) {
-    message_ =
-        "the boundary-derivative system's residual " + std::to_string(residual_) + " is over tolerance";
+    message_ = "the boundary-derivative system's scaled residual " + std::to_string(residual_) +
+               " is over tolerance";
     return false;
   }
   durations_ = durations;

@@ -2,7 +2,8 @@
 // KKT solve of MinSnapProblem (same variables: the coefficients must agree) and the
 // long-double power-basis reference (the cost must agree), on random families of durations
 // and fixed patterns; its duration gradient against MinSnapProblem's multipliers and against
-// finite differences; and its refusals.
+// finite differences; its refusals; and the direct solver's choice of route.
+#include "snapplan/planner/formulation/direct_min_snap.h"
 #include "snapplan/planner/formulation/min_snap_chain.h"
 
 #include "reference_min_snap.h"
@@ -102,6 +103,8 @@ TEST(MinSnapChain, EqualsTheSparseKktSolveAndTheReference) {
             << chain.message();
         const Sparse sparse = sparse_solve(basis, family);
         ASSERT_TRUE(sparse.result.optimal()) << sparse.result.brief();
+        EXPECT_EQ(chain.conditions(),
+                  MinSnapProblem(basis, family.durations, family.pattern).constraint_count());
         EXPECT_LT((coefficients - sparse.result.primal).lpNorm<Eigen::Infinity>(),
                   1e-9 * sparse.result.primal.lpNorm<Eigen::Infinity>())
             << "n " << n << " k " << k << " m " << m;
@@ -167,6 +170,28 @@ TEST(MinSnapChain, DurationGradientMatchesTheMultipliersAndFiniteDifferences) {
       EXPECT_NEAR(gradient[w], (costs[1] - costs[0]) / 2e-6, 1e-6 * gradient.lpNorm<Eigen::Infinity>())
           << "segment " << w;
     }
+  }
+}
+
+// DirectMinSnapSolver takes the chain where it applies (n = 10) and the sparse KKT solve where
+// it does not (n = 8 with snap); either way cost and duration gradient equal the sparse
+// solve's (1e-9 and 1e-8 relative), and the route's residual is within the acceptance the
+// route applies (the chain's relative 1e-9; the sparse solve's refinement reaches ~1e-15).
+TEST(DirectMinSnapSolver, ChoosesTheChainWhereItAppliesAndTheSparseSolveElsewhere) {
+  for (int n : {10, 8}) {
+    const auto basis = LegendreBasis::get(n, 4);
+    const Family family = random_family(7, 3, 21u);  // orders ≤ 3 fixed: valid for both bases
+    DirectMinSnapSolver solver;
+    ASSERT_TRUE(solver.solve(basis, family.durations, family.pattern, family.columns())) << solver.message();
+    EXPECT_EQ(solver.used_chain(), n == 10);
+    const Sparse sparse = sparse_solve(basis, family);
+    ASSERT_TRUE(sparse.result.optimal());
+    const double expected = cost(*basis, family.durations, sparse.result.primal.col(0));
+    EXPECT_NEAR(solver.cost(0), expected, 1e-9 * expected) << n;
+    EXPECT_LT((solver.duration_gradient(0) - sparse.gradient).lpNorm<Eigen::Infinity>(),
+              1e-8 * sparse.gradient.lpNorm<Eigen::Infinity>())
+        << n;
+    EXPECT_LE(solver.residual(), 1e-9) << n;
   }
 }
 

@@ -34,7 +34,9 @@ class DirectMinSnapSolver {
   bool used_chain() const { return used_chain_; }
   int conditions() const { return conditions_; }              // equality conditions per column
   int refinement_steps() const { return refinement_steps_; }  // 0 on the chain
-  double residual() const { return residual_; }               // the route's own scaled residual
+  // The route's residual: the chain's relative backward error, or the sparse solve's
+  // ‖stationarity‖∞ and ‖feasibility‖∞ (absolute, nondimensional), the larger.
+  double residual() const { return residual_; }
   // Column c's nondimensional cost ½ xᵀHx and its derivative in each T̃_w (envelope theorem:
   // from the boundary system, or from the sparse solve's multipliers).
   double cost(int column) const;

@@ -55,7 +55,8 @@ class MinSnapChain {
   bool solve(const LegendreBasis& basis, const std::vector<double>& durations, const FixedPattern& pattern,
              const std::vector<const std::vector<FixedValues>*>& fixed, Eigen::MatrixXd& coefficients);
   const std::string& message() const { return message_; }
-  double residual() const { return residual_; }  // of the last solve
+  // The last solve's relative backward error ‖Kz − F‖∞ / (‖K‖∞‖z‖∞ + ‖F‖∞), worst column.
+  double residual() const { return residual_; }
   // The number of equality conditions the problem has (MinSnapProblem's rows).
   int conditions() const { return conditions_; }
 

@@ -239,9 +239,11 @@ std::string_view to_string(QpSolverKind kind);  // "none", "active_set", "ipopt"
 struct SolveStatistics {
   int variables = 0;  // over all vehicles and axes
   int constraints = 0;
-  int factorizations = 0;      // KKT factorisations (axes sharing a pattern share one)
-  int refinement_steps = 0;    // the most any right-hand side needed
-  double kkt_residual = 0.0;   // worst ‖residual‖∞ in nondimensional units
+  int factorizations = 0;    // KKT factorisations (axes sharing a pattern share one)
+  int refinement_steps = 0;  // the most any right-hand side needed
+  // The worst residual of the solves, nondimensional: ‖·‖∞ of the KKT conditions for the
+  // sparse and QP solves, the relative backward error for the chain solver.
+  double kkt_residual = 0.0;
   int inequalities = 0;        // sampled inequality rows given to the QP solver
   int active_constraints = 0;  // of them, active at the optimum
   int qp_iterations = 0;       // active-set changes (or interior-point iterations)
