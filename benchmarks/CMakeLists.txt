@@ -21,7 +21,7 @@ target_link_libraries(bench_team PRIVATE snapplan_bench_runner)
 # The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
 # drives a real server process).
 add_executable(bench_service bench_service.cpp)
-target_link_libraries(bench_service PRIVATE snapplan_client Threads::Threads)
+target_link_libraries(bench_service PRIVATE snapplan_client snapplan_planner Threads::Threads)
 snapplan_set_warnings(bench_service)
 target_compile_definitions(bench_service PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
                                                  SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>")

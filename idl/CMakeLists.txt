@@ -3,10 +3,10 @@
 # be compiled into every consumer; it is compiled once here, into snapplan_messages, and
 # the generated header is installed beside the headers that include it.
 find_package(CycloneDDS 0.10 REQUIRED)
-idlc_generate(TARGET snapplan_idl_generated FILES snapplan.idl DEFAULT_EXTENSIBILITY appendable)
+idlc_generate(TARGET snapplan_idl_generated FILES snapplan.idl DEFAULT_EXTENSIBILITY final)
 snapplan_add_library(snapplan_messages
   SOURCES src/messages.cpp src/dds.cpp
-  PUBLIC_DEPENDS snapplan_planner CycloneDDS::ddsc
+  PUBLIC_DEPENDS snapplan_model CycloneDDS::ddsc
   PRIVATE_DEPENDS $<BUILD_INTERFACE:snapplan_idl_generated>)
 target_include_directories(snapplan_messages PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/snapplan.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/snapplan/idl)

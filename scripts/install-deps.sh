@@ -8,6 +8,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools  # the service types: idlc is in -tools, which -dev only recommends
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format                # CI: scripts/check-format.sh
+  clang libclang-rt-14-dev    # tests: the fuzz targets (libFuzzer, sanitizers; tests/fuzz/)
   python3 python3-jsonschema  # tests: the JSON Schemas are checked against real files
   python3-dev pybind11-dev python3-numpy  # the Python module (python/)
   python3-pytest              # tests: the Python module and the exports' independent readers

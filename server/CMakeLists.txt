@@ -6,4 +6,4 @@ snapplan_add_library(snapplan_service_policy INTERNAL
 
 # snapplan-server: the DDS plumbing around the policy.
 snapplan_add_program(snapplan-server SOURCES snapplan_server.cpp
-  LIBRARIES snapplan_service_policy snapplan_messages CLI11::CLI11 Threads::Threads)
+  LIBRARIES snapplan_service_policy snapplan_messages snapplan_planner CLI11::CLI11 Threads::Threads)

@@ -140,10 +140,7 @@ class Server {
 
   void accept(const snapplan_msg_PlanRequest& request) {
     const auto received = Clock::now();
-    server::RequestSummary summary{text(request.request_id), request.deadline_s, request.vehicles._length, 0,
-                                   request.obstacles._length};
-    for (uint32_t v = 0; v < request.vehicles._length; ++v)
-      summary.keyframes += request.vehicles._buffer[v].keyframes._length;
+    const server::RequestSummary summary = server::summarize(request);
     const std::string client_id = text(request.client_id);
     const std::string key = client_id + '\n' + summary.request_id;
     std::optional<FinalReply> stored;
@@ -155,38 +152,19 @@ class Server {
       case server::RequestBook::Admission::kNew:
         break;
     }
-    FinalReply reply = server::reply_to(client_id, summary.request_id, summary.size());
-    reply.include_plan_file = request.include_plan_file;
-    auto refuse = [&](std::string message, std::vector<planner::ValidationError> errors) {
+    server::Intake intake = server::take_in(request, summary, received, options_.limits);
+    if (intake.refused) {
+      FinalReply reply = server::reply_to(client_id, summary.request_id, summary.size());
+      reply.include_plan_file = request.include_plan_file;
       reply.plan.status = planner::PlanStatus::kInvalid;
-      reply.plan.message = std::move(message);
-      reply.plan.errors = std::move(errors);
+      reply.plan.message = std::move(intake.refused->message);
+      reply.plan.errors = std::move(intake.refused->errors);
       reply.status = idl::reply_status(reply.plan.status);
-      finish(key, std::move(reply));
-    };
-    if (std::optional<server::Refusal> refused = server::refusal(summary, options_.limits))
-      return refuse(std::move(refused->message), std::move(refused->errors));
-    idl::RequestReadResult read = idl::read_request(request);
-    if (!(request.fit_margin == 0.0 || (request.fit_margin > 0.0 && request.fit_margin <= 1.0)))
-      read.errors.push_back(
-          {"fit_margin", "must be 0 (no fitting) or in (0, 1], got " + std::to_string(request.fit_margin)});
-    if (!read.problem || !read.errors.empty())
-      return refuse(std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors));
-    server::Job job{key,
-                    summary.request_id,
-                    client_id,
-                    std::move(*read.problem),
-                    reply.size,
-                    request.priority,
-                    request.stream,
-                    request.include_plan_file,
-                    request.skip_feasibility,
-                    received,
-                    server::deadline(received, request.deadline_s, options_.limits)};
-    job.require_feasible = request.require_feasible;
-    job.fit_margin = request.fit_margin;
-    if (!book_.enqueue(std::move(job))) {  // not stored: a repeat later may find room
-      FinalReply overloaded = server::reply_to(client_id, summary.request_id, reply.size);
+      return finish(key, std::move(reply));
+    }
+    const std::string size = intake.job->size;
+    if (!book_.enqueue(std::move(*intake.job))) {  // not stored: a repeat later may find room
+      FinalReply overloaded = server::reply_to(client_id, summary.request_id, size);
       overloaded.status = idl::ReplyStatus::kOverloaded;
       overloaded.plan.message = "the server's queue is full (" + std::to_string(options_.limits.queue) +
                                 "): try again or another server";

@@ -254,8 +254,23 @@ add_test(NAME bench.snapplan_bench_end_to_end
                  $<TARGET_FILE:snapplan-bench> $<TARGET_FILE:snapplan-server> $<TARGET_FILE:snapplan> ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench.snapplan_bench_end_to_end PROPERTIES TIMEOUT 600)
 
-# The planner-only build compiles with two jobs and chromium starts a browser per case: the
+# The fuzz targets (tests/fuzz/, docs/fuzzing.md): the `fuzz` preset built with clang into
+# build/fuzz/, then each target run over its seeds and regression inputs and for 20 000
+# inputs in all: a crash, a broken invariant, an input over 20 s or over 4 GB fails it.
+find_program(SNAPPLAN_CLANGXX clang++)
+if(NOT SNAPPLAN_CLANGXX)
+  message(FATAL_ERROR "the tests build the fuzz targets with clang: run scripts/install-deps.sh")
+endif()
+add_test(NAME fuzz.build COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh build)
+set_tests_properties(fuzz.build PROPERTIES FIXTURES_SETUP fuzz_targets TIMEOUT 1500 COST 1000)
+foreach(target fuzz_problem_file fuzz_plan_file fuzz_plan_request)
+  # A fixed seed: the same 20 000 inputs on every machine with the same corpus.
+  add_test(NAME fuzz.smoke.${target} COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --no-build ${target} 20000 -seed=1)
+  set_tests_properties(fuzz.smoke.${target} PROPERTIES FIXTURES_REQUIRED fuzz_targets TIMEOUT 600)
+endforeach()
+
+# The planner-only and fuzz builds compile with two jobs and chromium starts a browser per case: the
 # tests of real DDS processes, whose clients resend after 1 s, do not share the machine with
 # them (under that load a resend overtook a stored reply and a request was solved twice).
-set_tests_properties(package.planner_only_build cli.plot service.real_processes bench.snapplan_bench_end_to_end
-                     PROPERTIES RESOURCE_LOCK machine_load)
+set_tests_properties(package.planner_only_build fuzz.build cli.plot service.real_processes
+                     bench.snapplan_bench_end_to_end PROPERTIES RESOURCE_LOCK machine_load)

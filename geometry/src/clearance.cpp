@@ -18,39 +18,88 @@ std::string_view to_string(VehicleShape shape) {
   return shape == VehicleShape::kCylinder ? "cylinder" : "box";
 }
 
+namespace {
+
+// Whether the polytope {p : N p ≤ b} with vertices is unbounded: then its recession cone
+// {d : N d ≤ 0} is a pointed cone other than {0}, whose extreme rays each lie on two face
+// planes through the origin, d = ±(n_i × n_j). O(f²) candidate rays, each rejected at the
+// first face it leaves.
+bool has_recession_direction(const Eigen::Matrix<double, Eigen::Dynamic, 3>& normals) {
+  const int f = static_cast<int>(normals.rows());
+  for (int i = 0; i < f; ++i)
+    for (int j = i + 1; j < f; ++j) {
+      const Eigen::Vector3d d = normals.row(i).cross(normals.row(j)).transpose();
+      if (d.norm() < 1e-9) continue;  // parallel faces
+      for (const double sign : {1.0, -1.0}) {
+        bool leaves = false;
+        for (int k = 0; k < f && !leaves; ++k) leaves = sign * normals.row(k).dot(d) > 1e-9 * d.norm();
+        if (!leaves) return true;
+      }
+    }
+  return false;
+}
+
+// Whether the points span a volume (not all on one plane), to `tolerance`.
+bool span_volume(const std::vector<Eigen::Vector3d>& points, double tolerance) {
+  const Eigen::Vector3d& o = points.front();
+  auto farthest = [&](auto distance) {
+    return *std::max_element(
+        points.begin(), points.end(),
+        [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return distance(a) < distance(b); });
+  };
+  const Eigen::Vector3d a = farthest([&](const Eigen::Vector3d& p) { return (p - o).norm(); });
+  if ((a - o).norm() <= tolerance) return false;
+  const Eigen::Vector3d u = (a - o).normalized();
+  const Eigen::Vector3d b = farthest([&](const Eigen::Vector3d& p) { return (p - o).cross(u).norm(); });
+  const Eigen::Vector3d n = (b - o).cross(u);
+  if (n.norm() <= tolerance) return false;
+  const Eigen::Vector3d c =
+      farthest([&](const Eigen::Vector3d& p) { return std::abs((p - o).dot(n.normalized())); });
+  return std::abs((c - o).dot(n.normalized())) > tolerance;
+}
+
+}  // namespace
+
 std::vector<Eigen::Vector3d> polytope_vertices(const ConvexPolytope& polytope) {
   const int f = polytope.faces();
+  // Normals that do not span space leave a line or plane of recession: unbounded.
+  const Eigen::Matrix3d gram = polytope.normals.transpose() * polytope.normals;
+  if (f < 4 || std::abs(gram.determinant()) < 1e-12) return {};
+  // About a local origin, the least-squares point of the face planes, so that tolerances
+  // are relative to the polytope's size, not to its distance from the origin (1e7 m away,
+  // an absolute 1e-9 of the offsets let spurious vertices through).
+  const Eigen::Vector3d centre = gram.ldlt().solve(polytope.normals.transpose() * polytope.offsets);
+  const Eigen::VectorXd offsets = polytope.offsets - polytope.normals * centre;
+  // Rounding in the faces grows with the distance from the origin (1e-16 of it, times the
+  // conditioning of three faces): vertices within 1e-13 of it are one.
+  const double tolerance = 1e-9 * std::max(offsets.cwiseAbs().maxCoeff(), 1e-300) + 1e-13 * centre.norm();
   std::vector<Eigen::Vector3d> vertices;
-  double scale = 1.0;
-  for (int i = 0; i < f; ++i) scale = std::max(scale, std::abs(polytope.offsets[i]));
   for (int i = 0; i < f; ++i)
-    for (int j = i + 1; j < f; ++j)
+    for (int j = i + 1; j < f; ++j) {
+      const Eigen::Vector3d ni = polytope.normals.row(i).transpose(),
+                            nj = polytope.normals.row(j).transpose();
+      const Eigen::Vector3d ij = ni.cross(nj);
       for (int k = j + 1; k < f; ++k) {
-        Eigen::Matrix3d a;
-        a << polytope.normals.row(i), polytope.normals.row(j), polytope.normals.row(k);
-        if (std::abs(a.determinant()) < 1e-12) continue;
-        const Eigen::Vector3d p = a.partialPivLu().solve(
-            Eigen::Vector3d(polytope.offsets[i], polytope.offsets[j], polytope.offsets[k]));
-        if (polytope.signed_face_distance(p) > 1e-9 * scale) continue;
+        // Cramer's rule for the point on the three planes: p = Σ b_i (n_j × n_k) / det.
+        const Eigen::Vector3d nk = polytope.normals.row(k).transpose();
+        const double det = ij.dot(nk);
+        if (std::abs(det) < 1e-12) continue;
+        const Eigen::Vector3d p =
+            (offsets[i] * nj.cross(nk) + offsets[j] * nk.cross(ni) + offsets[k] * ij) / det;
+        // Outside some face: not a vertex (stops at the first such face, so a candidate
+        // costs a few faces on average, and the enumeration about O(f³)).
+        bool outside = false;
+        for (int g = 0; g < f && !outside; ++g)
+          outside = polytope.normals.row(g).dot(p) - offsets[g] > tolerance;
+        if (outside) continue;
         if (std::none_of(vertices.begin(), vertices.end(),
-                         [&](const Eigen::Vector3d& q) { return (q - p).norm() < 1e-9 * scale; }))
+                         [&](const Eigen::Vector3d& q) { return (q - p).norm() < tolerance; }))
           vertices.push_back(p);
       }
-  if (vertices.size() < 4) return {};
-  // Bounded exactly when the hull of the vertices is the polytope: an unbounded one has a
-  // face (or recession direction) that the vertices' hull closes with a face of its own.
-  try {
-    const ConvexPolytope hull = ConvexPolytope::from_vertices(vertices);
-    for (int h = 0; h < hull.faces(); ++h) {
-      bool original = false;
-      for (int i = 0; i < f && !original; ++i)
-        original = (hull.normals.row(h) - polytope.normals.row(i)).norm() < 1e-7 &&
-                   std::abs(hull.offsets[h] - polytope.offsets[i]) < 1e-7 * scale;
-      if (!original) return {};
     }
-  } catch (const std::invalid_argument&) {
+  if (vertices.size() < 4 || !span_volume(vertices, tolerance) || has_recession_direction(polytope.normals))
     return {};
-  }
+  for (Eigen::Vector3d& v : vertices) v += centre;
   return vertices;
 }
 

@@ -1,5 +1,7 @@
 #include "snapplan/server/request_book.h"
 
+#include "snapplan/idl/messages.h"
+
 #include <algorithm>
 #include <sstream>
 
@@ -8,6 +10,14 @@ namespace snapplan::server {
 std::string RequestSummary::size() const {
   return std::to_string(vehicles) + " vehicle(s), " + std::to_string(keyframes) + " keyframe(s), " +
          std::to_string(obstacles) + " obstacle(s)";
+}
+
+RequestSummary summarize(const snapplan_msg_PlanRequest& request) {
+  RequestSummary summary{request.request_id ? request.request_id : "", request.deadline_s,
+                         request.vehicles._length, 0, request.obstacles._length};
+  for (uint32_t v = 0; v < request.vehicles._length; ++v)
+    summary.keyframes += request.vehicles._buffer[v].keyframes._length;
+  return summary;
 }
 
 std::optional<Refusal> refusal(const RequestSummary& request, const ServiceLimits& limits) {
@@ -38,6 +48,33 @@ bool runs_before(const Job& a, const Job& b) {
   if (a.priority != b.priority) return a.priority > b.priority;
   if (a.deadline != b.deadline) return a.deadline < b.deadline;
   return a.sequence < b.sequence;
+}
+
+Intake take_in(const snapplan_msg_PlanRequest& request, const RequestSummary& summary,
+               Clock::time_point received, const ServiceLimits& limits) {
+  if (std::optional<Refusal> refused = refusal(summary, limits)) return {std::nullopt, std::move(refused)};
+  idl::RequestReadResult read = idl::read_request(request);
+  if (!(request.fit_margin == 0.0 || (request.fit_margin > 0.0 && request.fit_margin <= 1.0)))
+    read.errors.push_back(
+        {"fit_margin", "must be 0 (no fitting) or in (0, 1], got " + std::to_string(request.fit_margin)});
+  if (!read.problem || !read.errors.empty())
+    return {std::nullopt,
+            Refusal{std::to_string(read.errors.size()) + " validation error(s)", std::move(read.errors)}};
+  const std::string client_id = request.client_id ? request.client_id : "";
+  Job job{client_id + '\n' + summary.request_id,
+          summary.request_id,
+          client_id,
+          std::move(*read.problem),
+          summary.size(),
+          request.priority,
+          request.stream,
+          request.include_plan_file,
+          request.skip_feasibility,
+          received,
+          deadline(received, request.deadline_s, limits)};
+  job.require_feasible = request.require_feasible;
+  job.fit_margin = request.fit_margin;
+  return {std::move(job), std::nullopt};
 }
 
 FinalReply reply_to(std::string client_id, std::string request_id, std::string size) {

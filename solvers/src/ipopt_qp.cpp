@@ -132,6 +132,38 @@ std::mutex& ipopt_mutex() {
   return mutex;
 }
 
+// What an Ipopt failure means for a convex QP, with Ipopt's status number (IpReturnCodes.h),
+// so that a user reads the likely cause instead of a bare code.
+std::string failure_meaning(Ipopt::ApplicationReturnStatus status) {
+  const std::string code = " (Ipopt status " + std::to_string(static_cast<int>(status)) + ")";
+  switch (status) {
+    case Ipopt::Restoration_Failed:
+      return "Ipopt could not regain feasibility: the inequalities are probably infeasible or "
+             "degenerate (nearly parallel or redundant rows)" +
+             code;
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "Ipopt's steps became too small to make progress: the QP is badly scaled or "
+             "nearly degenerate" +
+             code;
+    case Ipopt::Diverging_Iterates:
+      return "Ipopt's iterates diverged: the QP is probably unbounded below" + code;
+    case Ipopt::Error_In_Step_Computation:
+      return "Ipopt could not compute a Newton step: the KKT system is singular (e.g. "
+             "dependent equalities)" +
+             code;
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "the QP has more equalities than variables" + code;
+    case Ipopt::Invalid_Number_Detected:
+      return "Ipopt met a NaN or an infinity in the QP's data" + code;
+    case Ipopt::Insufficient_Memory:
+      return "Ipopt ran out of memory" + code;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Ipopt reached its time limit" + code;
+    default:
+      return "Ipopt failed" + code;
+  }
+}
+
 }  // namespace
 
 QpResult solve_with_ipopt(const DenseQp& problem, const IpoptQpOptions& options) {
@@ -193,7 +225,7 @@ QpResult solve_with_ipopt(const SparseQp& problem, const IpoptQpOptions& options
       break;
     default:
       result.status = QpStatus::kNumericalFailure;
-      result.message = "Ipopt returned status " + std::to_string(static_cast<int>(status));
+      result.message = failure_meaning(status);
   }
   if (result.primal.size() != problem.variables()) return result;
   const Eigen::VectorXd& x = result.primal;

@@ -51,6 +51,28 @@ TEST(ConvexPolytope, BoxHullInflationAndTranslationAgreeWithTheBox) {
 
 // A tetrahedron from its vertices: 4 faces, each vertex on exactly three of them. Flat
 // points and zero normals are rejected.
+// Faces are scaled to unit normals once: a polytope made from its own faces has the same
+// numbers, bit for bit (a problem or request written from it reads back unchanged), over
+// 1000 random faces whose division by the norm leaves a norm off 1 in the last bits.
+TEST(ConvexPolytope, FacesOfUnitNormalReadBackUnchanged) {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> uniform(-3.0, 3.0);
+  Eigen::Matrix<double, Eigen::Dynamic, 3> a(1000, 3);
+  Eigen::VectorXd b(1000);
+  for (int f = 0; f < 1000; ++f) {
+    a.row(f) << uniform(random), uniform(random), uniform(random);
+    b[f] = uniform(random);
+  }
+  const ConvexPolytope once = ConvexPolytope::from_half_spaces(a, b);
+  const ConvexPolytope twice = ConvexPolytope::from_half_spaces(once.normals, once.offsets);
+  EXPECT_TRUE((twice.normals.array() == once.normals.array()).all());
+  EXPECT_TRUE((twice.offsets.array() == once.offsets.array()).all());
+  EXPECT_NEAR((once.normals.rowwise().norm().array() - 1.0).abs().maxCoeff(), 0.0, 1e-15);
+  // Scaled faces are still scaled to unit length (the same plane, the same side).
+  const ConvexPolytope doubled = ConvexPolytope::from_half_spaces(2.0 * once.normals, 2.0 * once.offsets);
+  EXPECT_LT((doubled.normals - once.normals).cwiseAbs().maxCoeff(), 1e-15);
+}
+
 TEST(ConvexPolytope, HullOfATetrahedronAndBadInput) {
   const std::vector<Eigen::Vector3d> tetrahedron = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   const ConvexPolytope hull = ConvexPolytope::from_vertices(tetrahedron);

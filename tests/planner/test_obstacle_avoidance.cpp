@@ -7,6 +7,7 @@
 #include "scenarios.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/model/validation.h"
 #include "snapplan/planner/model/vehicle_model.h"
 
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 namespace snapplan::planner {
 namespace {
@@ -334,6 +336,62 @@ TEST(Obstacles, BadObstaclesAreNamed) {
     bool named = false;
     for (const ValidationError& e : read.errors) named |= e.path == path;
     EXPECT_TRUE(named) << tail << " -> " << to_string(read.errors.front());
+  }
+}
+
+// Obstacle geometry is sized before it is computed: a vertex hull over kMaxObstacleVertices
+// points and a polytope over kMaxObstacleFaces faces are refused by name. At the limit, and
+// far from the origin (a hull 1e7 m away, and Earth-centred coordinates, where the hull
+// once missed its own vertices and threw), the hull reads back with every point inside it
+// and a face through each of the points in convex position.
+TEST(Obstacles, ObstacleGeometryIsSizedBeforeItIsComputed) {
+  const std::string header = R"({"format": "snapplan.problem/1", "vehicles": [{"id": "q", "keyframes": [
+      {"t": 0, "position": [0, 0, 1]}, {"t": 3, "position": [4, 0, 1]}]}], "obstacles": [{"id": "a", )";
+  std::mt19937 random(5);
+  std::normal_distribution<double> normal;
+  auto sphere = [&](int count, const Eigen::Vector3d& centre) {
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < count; ++i)
+      points.push_back(centre + Eigen::Vector3d(normal(random), normal(random), normal(random)).normalized());
+    return points;
+  };
+  auto vertices_json = [](const std::vector<Eigen::Vector3d>& points) {
+    std::ostringstream text;
+    text.precision(17);
+    text << R"("vertices": [)";
+    for (size_t i = 0; i < points.size(); ++i)
+      text << (i ? "," : "") << "[" << points[i].x() << "," << points[i].y() << "," << points[i].z() << "]";
+    return text.str() + "]}]}";
+  };
+  const ProblemReadResult too_many =
+      read_problem_text(header + vertices_json(sphere(kMaxObstacleVertices + 1, {10, 10, 10})));
+  ASSERT_FALSE(too_many.problem);
+  EXPECT_EQ(too_many.errors.front().path, "obstacles[0].vertices");
+  EXPECT_NE(too_many.errors.front().reason.find("at most 128"), std::string::npos);
+  std::ostringstream faces;
+  faces << R"("polytope": {"A": [)";
+  std::vector<double> offsets;
+  for (int f = 0; f <= kMaxObstacleFaces; ++f) {  // tangent planes of a unit sphere at (10, 10, 10)
+    const Eigen::Vector3d n = Eigen::Vector3d(normal(random), normal(random), normal(random)).normalized();
+    faces << (f ? "," : "") << "[" << n.x() << "," << n.y() << "," << n.z() << "]";
+    offsets.push_back(1.0 + n.dot(Eigen::Vector3d(10, 10, 10)));
+  }
+  faces << R"(], "b": [)";
+  for (size_t f = 0; f < offsets.size(); ++f) faces << (f ? "," : "") << offsets[f];
+  const ProblemReadResult too_many_faces = read_problem_text(header + faces.str() + "]}}]}");
+  ASSERT_FALSE(too_many_faces.problem);
+  EXPECT_EQ(too_many_faces.errors.front().path, "obstacles[0]");
+  EXPECT_NE(too_many_faces.errors.front().reason.find("at most 256"), std::string::npos);
+  for (const Eigen::Vector3d& centre : {Eigen::Vector3d(1e7, 0, 0), Eigen::Vector3d(4.2e6, 1.7e6, 4.5e6)}) {
+    const std::vector<Eigen::Vector3d> points = sphere(kMaxObstacleVertices, centre);
+    const ProblemReadResult read = read_problem_text(header + vertices_json(points));
+    ASSERT_TRUE(read.problem) << to_string(read.errors.front());
+    const geometry::ConvexPolytope& hull = read.problem->obstacles[0].shape;
+    for (const Eigen::Vector3d& p : points) {
+      const Eigen::VectorXd gaps = hull.normals * p - hull.offsets;
+      EXPECT_LT(gaps.maxCoeff(), 1e-8) << "a point outside its hull";  // 1e-8 m: ~1e-15 of 1e7
+      EXPECT_GT(gaps.maxCoeff(), -1e-8) << "a point in convex position is on a face";
+    }
   }
 }
 

@@ -46,5 +46,20 @@ TEST(IpoptQp, ReportsInfeasibility) {
   EXPECT_EQ(ours.solve(qp).status, QpStatus::kInfeasible);
 }
 
+// A failure says what it means, not only Ipopt's number: two equalities on one variable
+// leave Ipopt no degree of freedom (its status −10), which it refuses before iterating.
+TEST(IpoptQp, NamesWhatAFailureMeans) {
+  DenseQp qp;
+  qp.hessian = Eigen::MatrixXd::Identity(1, 1);
+  qp.linear_cost = Eigen::VectorXd::Zero(1);
+  qp.equality_matrix = Eigen::MatrixXd::Ones(2, 1);
+  qp.equality_values = Eigen::VectorXd::Ones(2);
+  qp.inequality_matrix = Eigen::MatrixXd::Zero(0, 1);
+  qp.inequality_values = Eigen::VectorXd::Zero(0);
+  const QpResult ipopt = solve_with_ipopt(qp);
+  EXPECT_EQ(ipopt.status, QpStatus::kNumericalFailure);
+  EXPECT_EQ(ipopt.message, "the QP has more equalities than variables (Ipopt status -10)");
+}
+
 }  // namespace
 }  // namespace snapplan::solvers

@@ -373,6 +373,12 @@ std::optional<geometry::ConvexPolytope> read_polytope(Reader& reader, const json
 std::optional<geometry::ConvexPolytope> read_vertices(Reader& reader, const json& value,
                                                       const std::string& where) {
   if (!reader.array(value, where)) return std::nullopt;
+  if (value.size() > static_cast<size_t>(kMaxObstacleVertices)) {
+    reader.error(where, "has " + std::to_string(value.size()) + " points; at most " +
+                            std::to_string(kMaxObstacleVertices) +
+                            " are taken (the hull costs about the cube of the points)");
+    return std::nullopt;
+  }
   std::vector<Eigen::Vector3d> vertices;
   bool ok = true;
   for (size_t i = 0; i < value.size(); ++i)

@@ -217,6 +217,10 @@ void validate_obstacles(const Problem& problem, std::vector<ValidationError>& er
     if (obstacle.shape.faces() == 0 || !obstacle.shape.normals.allFinite() ||
         !obstacle.shape.offsets.allFinite())
       errors.push_back({path, "needs a shape with finite faces (box, polytope or vertices)"});
+    else if (obstacle.shape.faces() > kMaxObstacleFaces)
+      errors.push_back({path, "has " + std::to_string(obstacle.shape.faces()) + " faces; at most " +
+                                  std::to_string(kMaxObstacleFaces) +
+                                  " are taken (finding its vertices costs about the cube of the faces)"});
     else if (geometry::polytope_vertices(obstacle.shape).empty())
       errors.push_back(
           {path, "must be a bounded polytope with volume (the clearance check needs its vertices)"});

@@ -51,7 +51,8 @@ class ClearanceQuery {
 };
 
 // The vertices of a bounded polytope (every intersection of three faces that lies in all
-// faces), or an empty vector when the polytope is unbounded or has no volume.
+// faces; a candidate is dropped at the first face it is outside of: about O(f³), O(f⁴) at
+// worst), or an empty vector when the polytope is unbounded or has no volume.
 std::vector<Eigen::Vector3d> polytope_vertices(const ConvexPolytope& polytope);
 
 }  // namespace snapplan::geometry

@@ -22,8 +22,11 @@ struct ConvexPolytope {
                                          const Eigen::VectorXd& b);
   static ConvexPolytope from_box(const AxisAlignedBox& box);
   // The convex hull of at least 4 affinely independent points (every plane through three of
-  // them with all points on one side is a face; O(v⁴), for the few vertices an obstacle has).
-  // Throws std::invalid_argument when the points span no volume.
+  // them with all points on one side is a face; each candidate plane is dropped at the first
+  // points seen on both sides: about O(v³), O(v⁴) at worst, so a problem's vertex count is
+  // limited, model/validation.h). Computed about the points' centroid: a hull far from the
+  // origin is found as well as one at it. Throws std::invalid_argument when the points span
+  // no volume.
   static ConvexPolytope from_vertices(const std::vector<Eigen::Vector3d>& vertices);
 
   // max over faces of (a·p − b): ≤ 0 inside, the distance outside along the worst face.

@@ -11,6 +11,7 @@
 //    a running one gets the time left as its search limit, and a search that ran out of it
 //    before any plan is answered `timeout` (a plan with another status keeps it).
 // docs/service.md says the same from a client's side.
+#include "snapplan.h"  // generated: the DDS request type
 #include "snapplan/idl/reply_status.h"
 #include "snapplan/planner/model/plan.h"
 #include "snapplan/planner/model/problem.h"
@@ -52,6 +53,9 @@ struct RequestSummary {
   std::string size() const;  // "2 vehicle(s), 6 keyframe(s), 1 obstacle(s)", for the log
 };
 
+// What a request asks, read from its sample without reading its problem.
+RequestSummary summarize(const snapplan_msg_PlanRequest& request);
+
 // Why a request is refused as `invalid` before it is read further.
 struct Refusal {
   std::string message;
@@ -76,6 +80,16 @@ struct Job {
 };
 // Higher priority first, then the earlier deadline, then arrival order.
 bool runs_before(const Job& a, const Job& b);
+
+// Intake of a new request received at `received`: the job to queue, or why it is refused
+// (the limits, then the request read as a problem file is, then the options the file has
+// not). The fuzz target tests/fuzz/fuzz_plan_request.cpp drives exactly this.
+struct Intake {
+  std::optional<Job> job;  // set when `refused` is not
+  std::optional<Refusal> refused;
+};
+Intake take_in(const snapplan_msg_PlanRequest& request, const RequestSummary& summary,
+               Clock::time_point received, const ServiceLimits& limits);
 
 // What a final reply is made of (kept for repeated request ids).
 struct FinalReply {

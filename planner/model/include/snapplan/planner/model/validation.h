@@ -10,6 +10,13 @@
 
 namespace snapplan::planner {
 
+// The most points of one vertex-hull obstacle and faces of one obstacle polytope that a
+// problem may have: its hull and its vertex enumeration cost about the cube of these
+// (geometry/convex_polytope.h, clearance.h), about 0.1 s at the limits. A hull of v points
+// has at most 2v − 4 faces.
+inline constexpr int kMaxObstacleVertices = 128;
+inline constexpr int kMaxObstacleFaces = 2 * kMaxObstacleVertices;
+
 // Every error, each with the JSON path of its field. Empty means the planner will produce a
 // unique optimum.
 std::vector<ValidationError> validate(const Problem& problem);
