@@ -5,7 +5,7 @@
 find_package(CycloneDDS 0.10 REQUIRED)
 idlc_generate(TARGET snapplan_idl_generated FILES snapplan.idl DEFAULT_EXTENSIBILITY final)
 snapplan_add_library(snapplan_messages
-  SOURCES src/messages.cpp src/dds.cpp
+  SOURCES src/messages.cpp src/dds.cpp src/participant.cpp
   PUBLIC_DEPENDS snapplan_model CycloneDDS::ddsc
   PRIVATE_DEPENDS $<BUILD_INTERFACE:snapplan_idl_generated>)
 target_include_directories(snapplan_messages PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)

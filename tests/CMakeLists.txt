@@ -254,6 +254,16 @@ add_test(NAME bench.snapplan_bench_end_to_end
                  $<TARGET_FILE:snapplan-bench> $<TARGET_FILE:snapplan-server> $<TARGET_FILE:snapplan> ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench.snapplan_bench_end_to_end PROPERTIES TIMEOUT 600)
 
+# A client older than today's PlanRequest (only its first five members), with real processes.
+find_package(CycloneDDS 0.10 REQUIRED)
+idlc_generate(TARGET older_request_idl FILES server/older_request.idl DEFAULT_EXTENSIBILITY appendable)
+add_executable(older_client server/older_client.cpp)
+target_link_libraries(older_client PRIVATE older_request_idl snapplan_messages)
+snapplan_set_warnings(older_client)
+add_test(NAME service.older_client
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/test_older_client.py $<TARGET_FILE:snapplan-server>
+                 $<TARGET_FILE:older_client> $<TARGET_FILE:snapplan> ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
+
 # The fuzz targets (tests/fuzz/, docs/fuzzing.md): the `fuzz` preset built with clang into
 # build/fuzz/, then each target run over its seeds and regression inputs and for 20 000
 # inputs in all: a crash, a broken invariant, an input over 20 s or over 4 GB fails it.
@@ -272,5 +282,5 @@ endforeach()
 # The planner-only and fuzz builds compile with two jobs and chromium starts a browser per case: the
 # tests of real DDS processes, whose clients resend after 1 s, do not share the machine with
 # them (under that load a resend overtook a stored reply and a request was solved twice).
-set_tests_properties(package.planner_only_build fuzz.build cli.plot service.real_processes
+set_tests_properties(package.planner_only_build fuzz.build cli.plot service.real_processes service.older_client
                      bench.snapplan_bench_end_to_end PROPERTIES RESOURCE_LOCK machine_load)

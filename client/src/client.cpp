@@ -20,6 +20,15 @@ struct Client::Call {
   std::string server;              // the server it is addressed to now
   std::vector<std::string> tried;  // servers it was addressed to (failover takes another)
   bool cancel = false;
+  // Final replies not taken because their plan does not answer this request, and why the
+  // last one did not (idl::plan_answers), for the timeout's message.
+  int ignored = 0;
+  std::string ignored_why;
+
+  // Whether `server` is one this call was sent to: no other may answer it.
+  bool sent_to(const std::string& server) const {
+    return server == this->server || std::find(tried.begin(), tried.end(), server) != tried.end();
+  }
 };
 
 namespace {
@@ -145,6 +154,10 @@ bool Client::drive(Call& call, Clock::time_point now, CallResult& ended) {
     ended.error = call.tried.empty() && call.options.server_id.empty()
                       ? "no snapplan-server is live on this DDS domain (none published ServerStatus)"
                       : "no final reply to request " + ended.request_id + " within the timeout";
+    if (call.ignored > 0)
+      ended.error +=
+          " (" + std::to_string(call.ignored) +
+          " final reply(ies) whose plan does not answer the request were ignored: " + call.ignored_why + ")";
     return true;
   }
   if (call.options.server_id.empty() && (call.server.empty() || now >= call.attempt_end)) {
@@ -195,11 +208,20 @@ void Client::run() {
         if (!reply.client_id || client_id_ != reply.client_id || !reply.request_id) return;
         const auto call = calls_.find(reply.request_id);
         if (call == calls_.end()) return;  // ended already (a second server's final reply after a failover)
+        Call& open = *call->second;
+        // A reply from a server this call was not sent to is another peer's: not taken.
+        if (!open.sent_to(reply.server_id ? reply.server_id : "")) return;
         if (!reply.is_final) {
-          if (call->second->options.stream) deliveries.emplace_back(call->second->on_reply, result_of(reply));
+          if (open.options.stream) deliveries.emplace_back(open.on_reply, result_of(reply));
           return;
         }
-        deliveries.emplace_back(std::move(call->second->on_reply), result_of(reply));
+        CallResult result = result_of(reply);
+        if (std::string why; result.plan && !idl::plan_answers(*open.request, *result.plan, why)) {
+          ++open.ignored;
+          open.ignored_why = std::move(why);
+          return;  // the call waits on for a reply that answers it
+        }
+        deliveries.emplace_back(std::move(open.on_reply), std::move(result));
         calls_.erase(call);
       });
       const auto now = Clock::now();

@@ -569,4 +569,30 @@ std::optional<planner::Plan> read_reply(const snapplan_msg_PlanReply& reply, std
   return plan;
 }
 
+bool plan_answers(const snapplan_msg_PlanRequest& request, const planner::Plan& plan, std::string& why) {
+  if (plan.vehicles.empty()) return true;
+  if (plan.vehicles.size() != request.vehicles._length) {
+    why = "the plan has " + std::to_string(plan.vehicles.size()) + " vehicle(s), the request " +
+          std::to_string(request.vehicles._length);
+    return false;
+  }
+  for (uint32_t v = 0; v < request.vehicles._length; ++v) {
+    const snapplan_msg_Vehicle& asked = request.vehicles._buffer[v];
+    const planner::VehiclePlan& planned = plan.vehicles[v];
+    if (planned.id != text_of(asked.id)) {
+      why = "vehicle " + std::to_string(v) + " is \"" + planned.id + "\" in the plan, \"" +
+            text_of(asked.id) + "\" in the request";
+      return false;
+    }
+    const long segments = static_cast<long>(asked.keyframes._length) - 1 + (asked.intercept.set ? 1 : 0);
+    for (const planner::PiecewisePolynomial& axis : planned.axes)
+      if (axis.segment_count() != segments) {
+        why = "vehicle \"" + planned.id + "\" has " + std::to_string(axis.segment_count()) +
+              " segment(s) in the plan, " + std::to_string(segments) + " in the request";
+        return false;
+      }
+  }
+  return true;
+}
+
 }  // namespace snapplan::idl

@@ -58,7 +58,42 @@ TEST(Messages, RequestRoundTripPlansBitForBitForEveryExample) {
     const auto plan = read_reply(*reply, error);
     ASSERT_TRUE(plan) << error;
     expect_same_trajectories(direct, *plan, file.string() + " (reply)");
+    std::string why;
+    EXPECT_TRUE(plan_answers(*request, *plan, why)) << file << ": " << why;
   }
+}
+
+// A client takes a final reply only when its plan answers the request: another problem's
+// plan (two segments for the seven of three_hoops), another vehicle's, or one vehicle for
+// two are not; a reply without vehicles (an error, a timeout) answers any request.
+TEST(Messages, APlanAnswersOnlyItsOwnRequest) {
+  const planner::Problem hoops =
+      *planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem;
+  const planner::Problem two =
+      *planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/two_vehicles.json").problem;
+  Request request(&snapplan_msg_PlanRequest_desc);
+  fill_request(hoops, *request);
+  planner::Problem short_hoops = hoops;
+  short_hoops.vehicles[0].keyframes.resize(3);
+  short_hoops.vehicles[0].corridors.clear();  // they name later segments
+  short_hoops.vehicles[0].polytopes.clear();
+  short_hoops.vehicles[0].bounds.clear();
+  std::string why;
+  planner::Plan plan = planner::plan_keyframes(short_hoops);
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  EXPECT_FALSE(plan_answers(*request, plan, why));
+  EXPECT_NE(why.find("2 segment(s) in the plan, 7 in the request"), std::string::npos) << why;
+  plan = planner::plan_keyframes(hoops);
+  EXPECT_TRUE(plan_answers(*request, plan, why)) << why;
+  plan.vehicles[0].id = "other";
+  EXPECT_FALSE(plan_answers(*request, plan, why));
+  EXPECT_NE(why.find("\"other\" in the plan"), std::string::npos) << why;
+  Request two_vehicles(&snapplan_msg_PlanRequest_desc);
+  fill_request(two, *two_vehicles);
+  EXPECT_FALSE(plan_answers(*two_vehicles, plan, why));
+  EXPECT_NE(why.find("1 vehicle(s), the request 2"), std::string::npos) << why;
+  plan.vehicles.clear();
+  EXPECT_TRUE(plan_answers(*two_vehicles, plan, why));
 }
 
 // A problem in which every field the request carries differs from its default and from the

@@ -396,6 +396,73 @@ class RawRequester {
   idl::Entity requests_, replies_;
 };
 
+// A peer that answers every request at once, before the server, with final replies of its
+// own: one under its own server id, one under the addressed server's id but with the plan
+// of another problem (three_keyframes' two segments for three_hoops' seven). The client
+// takes neither: its plan is the server's (the attack: 3 of 3 clients wrote the
+// forged plan).
+class Forger {
+ public:
+  Forger(uint32_t domain, planner::Plan forged)
+      : participant_(domain),
+        topics_(participant_),
+        requests_(idl::create_reader(participant_, topics_.request.get(), 256)),
+        replies_(idl::create_writer(participant_, topics_.reply.get())),
+        forged_(std::move(forged)),
+        thread_([this] { run(); }) {}
+  ~Forger() {
+    stop_ = true;
+    thread_.join();
+  }
+  int sent() const { return sent_; }
+  bool matched() const {
+    return idl::wait_for_writers(requests_.get(), 1, std::chrono::seconds(10)) &&
+           idl::wait_for_readers(replies_.get(), 1, std::chrono::seconds(10));
+  }
+
+ private:
+  void run() {
+    while (!stop_) {
+      idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [&](const snapplan_msg_PlanRequest& request) {
+        for (const std::string& server : {std::string("impostor"), std::string(request.server_id)}) {
+          idl::Sample<snapplan_msg_PlanReply> reply(&snapplan_msg_PlanReply_desc);
+          idl::fill_reply(forged_, *reply);
+          reply->request_id = dds_string_dup(request.request_id);
+          reply->client_id = dds_string_dup(request.client_id);
+          reply->server_id = dds_string_dup(server.c_str());
+          reply->is_final = true;
+          if (dds_write(replies_.get(), reply.get()) == DDS_RETCODE_OK) ++sent_;
+        }
+      });
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+
+  idl::Participant participant_;
+  idl::ServiceTopics topics_;
+  idl::Entity requests_, replies_;
+  planner::Plan forged_;
+  std::atomic<bool> stop_{false};
+  std::atomic<int> sent_{0};
+  std::thread thread_;
+};
+
+TEST_F(Service, ForgedRepliesAreNotTaken) {
+  const planner::Problem hoops =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_hoops.json").problem.value();
+  const planner::Plan forged = planner::plan_keyframes(
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value());
+  ASSERT_TRUE(forged.ok());
+  Forger forger(test_domain(), forged);
+  client::Client client(test_domain(), "forged");
+  ASSERT_TRUE(forger.matched());  // it sees the client's request and the client its replies
+  const client::CallResult result = client.plan(hoops);
+  ASSERT_TRUE(result.replied && result.plan) << result.error;
+  EXPECT_EQ(result.server_id, "test-server");
+  expect_same_trajectories(planner::plan_keyframes(hoops), *result.plan, "three_hoops past a forger");
+  EXPECT_GE(forger.sent(), 2);  // the forger did answer (before the server, or the test shows nothing)
+}
+
 TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
   const planner::Problem good =
       planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json").problem.value();

@@ -74,7 +74,9 @@ class Client {
   // Waits for the final reply.
   CallResult plan(const planner::Problem& problem, const CallOptions& options = {});
   // Returns the request id at once; `on_reply` gets every intermediate reply (with
-  // options.stream) and then exactly one final result. Throws std::invalid_argument when
+  // options.stream) and then exactly one final result. Replies from a server the call was
+  // not sent to, and final replies whose plan does not answer the request
+  // (idl::plan_answers), are ignored (docs/service.md). Throws std::invalid_argument when
   // options.request_id names a call still open on this client.
   std::string plan_async(const planner::Problem& problem, const CallOptions& options, ReplyCallback on_reply);
   // Asks the servers to cancel an open call (sent again every `resend` until its final

@@ -52,6 +52,13 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request);
 inline constexpr int kStatusOverloaded = 100;
 inline constexpr int kStatusCancelled = 101;
 
+// Whether a reply's plan answers this request: the request's vehicles, in order, each with
+// one segment per interval between its keyframes (one more with an intercept, whose
+// keyframe the planner adds). A plan with no vehicles (an error, a timeout) answers any.
+// What a client checks before it takes a reply, so that a reply meant for another problem
+// — a forged one, or a confused server's — is not taken for its plan; false with `why`.
+bool plan_answers(const snapplan_msg_PlanRequest& request, const planner::Plan& plan, std::string& why);
+
 // A plan into an empty reply (ids, is_final, incumbent and timings are the caller's).
 void fill_reply(const planner::Plan& plan, snapplan_msg_PlanReply& reply);
 // The reply's trajectories back into a plan (status, message, errors, basis, costs and per

@@ -1,0 +1,85 @@
+#pragma once
+// Small RAII types over Cyclone DDS 0.10's C API (Debian ships no C++ binding): entities, a
+// loopback-only participant, readers and writers with the service's QoS. Apart from the
+// service's types (dds.h), so that a program with types of its own uses them too (the
+// older client of tests/server/older_client.cpp).
+//
+// Loopback only, always (docs/dependencies.md): unless the user set CYCLONEDDS_URI, every
+// participant we open lives in a domain created with kLoopbackConfig — the `lo` interface,
+// no multicast, 127.0.0.1 as the only peer.
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace snapplan::idl {
+
+extern const char* const kLoopbackConfig;
+
+// The service's topic names (their types and topics: dds.h).
+inline constexpr const char* kRequestTopic = "snapplan_PlanRequest";
+inline constexpr const char* kReplyTopic = "snapplan_PlanReply";
+inline constexpr const char* kCancelTopic = "snapplan_CancelRequest";
+inline constexpr const char* kStatusTopic = "snapplan_ServerStatus";
+
+// An owned DDS entity, deleted (with its children) on destruction.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  ~Entity() { reset(); }
+  Entity(Entity&& other) noexcept : handle_(other.handle_) { other.handle_ = 0; }
+  Entity& operator=(Entity&& other) noexcept;
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  dds_entity_t get() const { return handle_; }
+  void reset();
+
+ private:
+  dds_entity_t handle_ = 0;
+};
+
+// A participant on `domain` (0–232), loopback-only unless CYCLONEDDS_URI is set (the
+// loopback domain is created once per process and lives as long as the process). Throws
+// std::runtime_error with Cyclone's reason when it cannot be created.
+class Participant {
+ public:
+  explicit Participant(uint32_t domain);
+  dds_entity_t get() const { return participant_.get(); }
+
+ private:
+  Entity participant_;
+};
+
+// A topic of `type` named `name`, with the QoS of every service reader and writer: reliable,
+// keep-last, volatile.
+dds_entity_t create_topic(const Participant& participant, const dds_topic_descriptor_t* type,
+                          const char* name);
+dds_entity_t create_reader(const Participant& participant, dds_entity_t topic, int depth = 256,
+                           bool durable = false);
+dds_entity_t create_writer(const Participant& participant, dds_entity_t topic, int depth = 256,
+                           bool durable = false);
+
+// Waits until `writer` has at least `readers` matched readers (a reply written before the
+// peer's reader matched can be lost, docs/dependencies.md); false on timeout.
+bool wait_for_readers(dds_entity_t writer, uint32_t readers, std::chrono::milliseconds timeout);
+bool wait_for_writers(dds_entity_t reader, uint32_t writers, std::chrono::milliseconds timeout);
+
+// Takes every available sample of a reader (up to 16 per call), calls `use(sample)` on the
+// valid ones (a sample without data marks a writer gone) and returns the loan.
+template <class T, class Use>
+int take_each(dds_entity_t reader, Use use) {
+  void* samples[16] = {};
+  dds_sample_info_t infos[16];
+  const int count = dds_take(reader, samples, infos, 16, 16);
+  for (int i = 0; i < count; ++i)
+    if (infos[i].valid_data) use(*static_cast<const T*>(samples[i]));
+  if (count > 0) dds_return_loan(reader, samples, count);
+  return count;
+}
+
+// Throws std::runtime_error(what + Cyclone's message) when `code` is an error.
+dds_return_t check(dds_return_t code, const std::string& what);
+
+}  // namespace snapplan::idl
