@@ -67,6 +67,17 @@ TEST(Clearance, UnboundedObstaclesAreRefused) {
       ConvexPolytope::from_half_spaces(Eigen::RowVector3d(0, 0, 1), Eigen::VectorXd::Zero(1));
   EXPECT_TRUE(polytope_vertices(floor).empty());
   EXPECT_EQ(polytope_vertices(ConvexPolytope::from_box({{0, 0, 0}, {1, 1, 1}})).size(), 8u);
+  // The unit box without its top face and with its bottom edge at x = 0 chamfered (x + z ≥
+  // 0.5): its normals span space and its six vertices span a volume, but it recedes along
+  // +z (found on the ray through the two y faces); and a box of no height has vertices only
+  // in one plane. Neither is a bounded polytope with volume.
+  Eigen::Matrix<double, Eigen::Dynamic, 3> open_normals(6, 3);
+  open_normals << 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, -1, -1, 0, -1;
+  Eigen::VectorXd open_offsets(6);
+  open_offsets << 1, 0, 1, 0, 0, -0.5;
+  const ConvexPolytope open_box = ConvexPolytope::from_half_spaces(open_normals, open_offsets);
+  EXPECT_TRUE(polytope_vertices(open_box).empty());
+  EXPECT_TRUE(polytope_vertices(ConvexPolytope::from_box({{0, 0, 0}, {1, 1, 0}})).empty());
   EXPECT_THROW(ClearanceQuery(VehicleShape::kBox, {0.5, 0.5, 0.1}, {floor}), std::invalid_argument);
 }
 
