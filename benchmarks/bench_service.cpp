@@ -38,9 +38,10 @@ using Clock = std::chrono::steady_clock;
 void echo(uint32_t domain, const planner::Plan& plan, std::atomic<bool>& stop) {
   idl::Participant participant(domain);
   const idl::ServiceTopics topics(participant);
-  idl::Entity requests(idl::create_reader(participant, topics.request.get()));
-  idl::Entity replies(idl::create_writer(participant, topics.reply.get(), 1024));
-  idl::Entity status(idl::create_writer(participant, topics.status.get(), 1, true));
+  idl::Entity requests(
+      idl::create_reader(participant, topics.request.get(), {.partition = idl::kEveryClientPartition}));
+  idl::ReplyWriters replies(participant, topics.reply.get());
+  idl::Entity status(idl::create_writer(participant, topics.status.get(), {.depth = 1, .durable = true}));
   idl::Sample<snapplan_msg_ServerStatus> alive(&snapplan_msg_ServerStatus_desc);
   alive->server_id = dds_string_dup("echo");
   alive->version = dds_string_dup("echo");
@@ -56,7 +57,7 @@ void echo(uint32_t domain, const planner::Plan& plan, std::atomic<bool>& stop) {
       reply->client_id = dds_string_dup(request.client_id);
       reply->server_id = dds_string_dup("echo");
       reply->is_final = true;
-      dds_write(replies.get(), reply.get());
+      dds_write(replies.of(request.client_id)->get(), reply.get());
     });
     std::this_thread::sleep_for(std::chrono::microseconds(50));
   }

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format                # CI: scripts/check-format.sh
   clang libclang-rt-14-dev    # tests: the fuzz targets (libFuzzer, sanitizers; tests/fuzz/)
+  openssl                     # tests: a test CA and identities for DDS Security (scripts/make-security.sh)
   python3 python3-jsonschema  # tests: the JSON Schemas are checked against real files
   python3-dev pybind11-dev python3-numpy  # the Python module (python/)
   python3-pytest              # tests: the Python module and the exports' independent readers

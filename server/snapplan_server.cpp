@@ -65,6 +65,7 @@ struct Options {
   std::string server_id;
   int workers = 2;
   server::ServiceLimits limits;
+  std::optional<idl::Security> security;
 };
 
 // The DDS side of the service: readers and writers, the intake loop, the workers and the
@@ -74,13 +75,16 @@ class Server {
   explicit Server(Options options)
       : options_(std::move(options)),
         book_(options_.limits),
-        participant_(options_.domain),
+        rate_(options_.limits.client_rate, options_.limits.client_burst),
+        participant_(options_.domain, options_.security),
         topics_(participant_),
-        requests_(idl::create_reader(participant_, topics_.request.get())),
-        cancels_(idl::create_reader(participant_, topics_.cancel.get())),
-        replies_(idl::create_writer(participant_, topics_.reply.get(), 1024)),
-        status_(idl::create_writer(participant_, topics_.status.get(), 1, true)),
-        peers_(idl::create_reader(participant_, topics_.status.get(), 64, true)) {}
+        requests_(idl::create_reader(participant_, topics_.request.get(),
+                                     {.partition = idl::kEveryClientPartition})),
+        cancels_(idl::create_reader(participant_, topics_.cancel.get(),
+                                    {.partition = idl::kEveryClientPartition})),
+        status_(idl::create_writer(participant_, topics_.status.get(), {.depth = 1, .durable = true})),
+        peers_(idl::create_reader(participant_, topics_.status.get(), {.depth = 64, .durable = true})),
+        replies_(participant_, topics_.reply.get()) {}
 
   int run() {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
@@ -120,9 +124,11 @@ class Server {
     });
     bool alone = true;
     for (const auto& [id, seen] : peers_seen_) alone &= Clock::now() - seen > idl::kServerLiveness;
-    idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [&](const snapplan_msg_PlanRequest& request) {
+    idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [&](const snapplan_msg_PlanRequest& request,
+                                                                  const dds_sample_info_t& info) {
       const bool addressed = request.server_id && *request.server_id;
       if (!(addressed ? options_.server_id == request.server_id : alone)) return;
+      if (!speaks_for(requests_.get(), info, request.client_id, "request", request.request_id)) return;
       try {
         accept(request);
       } catch (const std::exception& e) {  // a defect in intake: answer it, log it, serve the next request
@@ -138,6 +144,31 @@ class Server {
 
   static std::string text(const char* value) { return value ? value : ""; }
 
+  // Whether the writer of a sample `reader` took may speak for `client_id`: it wrote in
+  // that client's partition and no other. Under DDS Security only the client's identity may
+  // write there (the permissions document), so requests, repeats and cancels are bound to
+  // it; without, this stops a peer's slip, not an attacker. Logged when not.
+  bool speaks_for(dds_entity_t reader, const dds_sample_info_t& info, const char* client_id, const char* what,
+                  const char* id) {
+    auto known = writer_client_.find(info.publication_handle);
+    if (known == writer_client_.end()) {
+      std::string owner;  // "": not one client's partition
+      const std::string prefix = idl::kClientPartitionPrefix;
+      if (const auto partitions = idl::writer_partitions(reader, info.publication_handle);
+          partitions && partitions->size() == 1 && partitions->front().rfind(prefix, 0) == 0)
+        owner = partitions->front().substr(prefix.size());
+      if (!idl::client_id_problem(owner).empty()) owner.clear();
+      if (writer_client_.size() >= 4096) writer_client_.clear();
+      known = writer_client_.emplace(info.publication_handle, owner).first;
+    }
+    if (!known->second.empty() && known->second == text(client_id)) return true;
+    log(std::string(what) + " " + text(id) + " from client " + text(client_id) +
+        ": ignored, it was written in " +
+        (known->second.empty() ? std::string("no one client's partition")
+                               : "client " + known->second + "'s partition"));
+    return false;
+  }
+
   void accept(const snapplan_msg_PlanRequest& request) {
     const auto received = Clock::now();
     const server::RequestSummary summary = server::summarize(request);
@@ -151,6 +182,14 @@ class Server {
         return;  // its final reply is coming
       case server::RequestBook::Admission::kNew:
         break;
+    }
+    if (!rate_.allow(client_id, received)) {  // before any work on it; not stored: a repeat may pass
+      FinalReply limited = server::reply_to(client_id, summary.request_id, summary.size());
+      limited.status = idl::ReplyStatus::kOverloaded;
+      limited.plan.message = "client " + client_id + " is over its rate limit (" +
+                             std::to_string(options_.limits.client_rate) + " requests/s, " +
+                             std::to_string(options_.limits.client_burst) + " at once): try again later";
+      return book_.answer(limited, log, [this](const FinalReply& r) { send(r); });
     }
     server::Intake intake = server::take_in(request, summary, received, options_.limits);
     if (intake.refused) {
@@ -174,7 +213,10 @@ class Server {
 
   void take_cancels() {
     idl::take_each<snapplan_msg_CancelRequest>(
-        cancels_.get(), [this](const snapplan_msg_CancelRequest& cancel) {
+        cancels_.get(), [this](const snapplan_msg_CancelRequest& cancel, const dds_sample_info_t& info) {
+          // Addressed to another server (a client that failed over cancels at the one it left).
+          if (cancel.server_id && *cancel.server_id && options_.server_id != cancel.server_id) return;
+          if (!speaks_for(cancels_.get(), info, cancel.client_id, "cancel of", cancel.request_id)) return;
           book_.cancel(text(cancel.client_id) + '\n' + text(cancel.request_id));
         });
   }
@@ -242,7 +284,7 @@ class Server {
     sample->bound = incumbent.bound;
     sample->gap = (incumbent.cost - incumbent.bound) / std::max(std::abs(incumbent.cost), 1e-10);
     address(*sample, job.client_id, job.request_id, idl::reply_status(plan.status), number, false);
-    dds_write(replies_.get(), sample.get());
+    dds_write(replies_.of(job.client_id)->get(), sample.get());
   }
 
   // One line per request on stderr, written at once (workers log concurrently).
@@ -272,7 +314,7 @@ class Server {
       dds_string_free(sample->plan_file);
       sample->plan_file = dds_string_dup(planner::write_plan_text(reply.plan).c_str());
     }
-    dds_write(replies_.get(), sample.get());
+    dds_write(replies_.of(reply.client_id)->get(), sample.get());
   }
 
   void publish_status() {
@@ -288,10 +330,13 @@ class Server {
 
   Options options_;
   server::RequestBook book_;
+  server::ClientRateLimit rate_;  // the intake thread's
   idl::Participant participant_;
   idl::ServiceTopics topics_;
-  idl::Entity requests_, cancels_, replies_, status_, peers_;
-  std::map<std::string, Clock::time_point> peers_seen_;  // other servers' last ServerStatus
+  idl::Entity requests_, cancels_, status_, peers_;
+  idl::ReplyWriters replies_;
+  std::map<dds_instance_handle_t, std::string> writer_client_;  // whose partition a writer writes in
+  std::map<std::string, Clock::time_point> peers_seen_;         // other servers' last ServerStatus
   std::vector<std::thread> workers_;
 };
 
@@ -329,6 +374,20 @@ int main(int argc, char** argv) {
   app.add_option("--remember", options.limits.remember, "final replies kept for repeated request ids")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--client-rate", options.limits.client_rate,
+                 "new requests per second a client may start on average (0: no limit); over it: overloaded")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--client-burst", options.limits.client_burst, "new requests a client may start at once")
+      ->check(CLI::Range(1.0, 1e9))
+      ->capture_default_str();
+  std::string security_dir, identity = "server";
+  app.add_option("--security", security_dir,
+                 "DDS Security: a directory as scripts/make-security.sh makes (ca.pem, governance.p7s, "
+                 "permissions.p7s, IDENTITY.pem, IDENTITY.key); docs/security.md")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--identity", identity, "with --security: the identity's name in that directory")
+      ->capture_default_str();
   std::string dds_config;
   app.add_option("--dds-config", dds_config,
                  "Cyclone DDS configuration (XML or file URI) instead of the built-in loopback-only one; as "
@@ -339,6 +398,7 @@ int main(int argc, char** argv) {
   app.allow_config_extras(CLI::config_extras_mode::error);  // `wrokers = 1` must not pass unseen
   CLI11_PARSE(app, argc, argv);
   if (!dds_config.empty()) setenv("CYCLONEDDS_URI", dds_config.c_str(), 1);  // the user's explicit choice
+  if (!security_dir.empty()) options.security = idl::Security::in_directory(security_dir, identity);
   struct sigaction action {};
   action.sa_handler = on_signal;
   sigaction(SIGTERM, &action, nullptr);

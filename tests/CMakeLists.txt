@@ -264,6 +264,17 @@ add_test(NAME service.older_client
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/test_older_client.py $<TARGET_FILE:snapplan-server>
                  $<TARGET_FILE:older_client> $<TARGET_FILE:snapplan> ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
 
+# DDS Security with real processes (docs/security.md): a test CA and identities made by
+# scripts/make-security.sh, a secured server, clients with and without identities, and a
+# participant that tries to read other clients' replies (reply_watcher).
+add_executable(reply_watcher server/reply_watcher.cpp)
+target_link_libraries(reply_watcher PRIVATE snapplan_messages)
+snapplan_set_warnings(reply_watcher)
+add_test(NAME service.security
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/test_security.py $<TARGET_FILE:snapplan-server>
+                 $<TARGET_FILE:snapplan> $<TARGET_FILE:reply_watcher> ${PROJECT_SOURCE_DIR}/scripts/make-security.sh
+                 ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
+
 # The fuzz targets (tests/fuzz/, docs/fuzzing.md): the `fuzz` preset built with clang into
 # build/fuzz/, then each target run over its seeds and regression inputs and for 20 000
 # inputs in all: a crash, a broken invariant, an input over 20 s or over 4 GB fails it.
@@ -283,4 +294,4 @@ endforeach()
 # tests of real DDS processes, whose clients resend after 1 s, do not share the machine with
 # them (under that load a resend overtook a stored reply and a request was solved twice).
 set_tests_properties(package.planner_only_build fuzz.build cli.plot service.real_processes service.older_client
-                     bench.snapplan_bench_end_to_end PROPERTIES RESOURCE_LOCK machine_load)
+                     service.security bench.snapplan_bench_end_to_end PROPERTIES RESOURCE_LOCK machine_load)

@@ -8,6 +8,7 @@
 #include <future>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 namespace snapplan::cli {
 
@@ -21,7 +22,15 @@ struct CallArguments {
   double deadline = 0.0, timeout = 30.0;
   bool stream = false, require_feasible = false;
   double fit_margin = 0.0;
+  std::string client_id, security_dir, identity = "client";
 };
+
+// The client id: the one given, else one of this process (under the identity with security).
+std::string client_id_of(const CallArguments& a) {
+  if (!a.client_id.empty()) return a.client_id;
+  const std::string call = "call-" + std::to_string(getpid());
+  return a.security_dir.empty() ? "snapplan-" + call : a.identity + "/" + call;
+}
 
 // Plans through a snapplan-server; the plan file is the one the server wrote for the reply
 // (the file `snapplan plan` writes; timings aside, the same text). With `stream`, every
@@ -34,7 +43,17 @@ int run_call(const CallArguments& a) {
     print_errors(problem_path, read.errors);
     return kExitInvalidInput;
   }
-  snapplan::client::Client client(a.domain, "snapplan-call-" + std::to_string(getpid()));
+  std::optional<snapplan::client::Client> connected;
+  try {  // a client id the service cannot take, or DDS (Security) refusing it: not a defect
+    connected.emplace(a.domain, client_id_of(a),
+                      a.security_dir.empty()
+                          ? std::nullopt
+                          : std::optional(idl::Security::in_directory(a.security_dir, a.identity)));
+  } catch (const std::exception& e) {
+    std::cerr << problem_path << ": cannot call the service: " << e.what() << "\n";
+    return kExitSolveFailed;
+  }
+  snapplan::client::Client& client = *connected;
   std::promise<snapplan::client::CallResult> final_result;
   client.plan_async(*read.problem,
                     {.timeout = std::chrono::milliseconds(static_cast<long>(a.timeout * 1e3)),
@@ -104,6 +123,15 @@ Command add_call_command(CLI::App& app) {
       ->capture_default_str();
   call->add_flag("--stream", a->stream, "report each better incumbent of the obstacle search as it arrives");
   add_fit_limits_option(*call, a->fit_margin);
+  call->add_option(
+      "--client-id", a->client_id,
+      "this client's id (letters, digits, _ . - /); default snapplan-call-PID, or IDENTITY/call-PID "
+      "with --security");
+  call->add_option("--security", a->security_dir,
+                   "DDS Security: a directory as scripts/make-security.sh makes (docs/security.md)")
+      ->check(CLI::ExistingDirectory);
+  call->add_option("--identity", a->identity, "with --security: the identity's name in that directory")
+      ->capture_default_str();
   call->add_flag("--require-feasible", a->require_feasible,
                  "a plan the vehicle cannot be shown to fly is status unflyable, exit 6 (as for plan)");
   return {call, [a] { return run_call(*a); }};

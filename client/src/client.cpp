@@ -16,9 +16,10 @@ struct Client::Call {
   idl::Sample<snapplan_msg_PlanRequest> request{&snapplan_msg_PlanRequest_desc};
   CallOptions options;
   ReplyCallback on_reply;
-  Clock::time_point end, attempt_end, next_send, next_cancel;
-  std::string server;              // the server it is addressed to now
+  Clock::time_point end, addressed, next_send, next_cancel;
+  std::string server;              // the server it is addressed to now (since `addressed`)
   std::vector<std::string> tried;  // servers it was addressed to (failover takes another)
+  std::vector<std::string> left;   // servers it failed over from and cancelled at
   bool cancel = false;
   // Final replies not taken because their plan does not answer this request, and why the
   // last one did not (idl::plan_answers), for the timeout's message.
@@ -28,6 +29,12 @@ struct Client::Call {
   // Whether `server` is one this call was sent to: no other may answer it.
   bool sent_to(const std::string& server) const {
     return server == this->server || std::find(tried.begin(), tried.end(), server) != tried.end();
+  }
+  // A server's `cancelled` when this call failed over from it (the client's cancel, not the
+  // user's): not the call's end, which the server it went to gives.
+  bool left_with_cancel(const snapplan_msg_PlanReply& reply) const {
+    return !cancel && reply.status == static_cast<int32_t>(idl::ReplyStatus::kCancelled) && reply.server_id &&
+           std::find(left.begin(), left.end(), reply.server_id) != left.end();
   }
 };
 
@@ -51,16 +58,25 @@ CallResult result_of(const snapplan_msg_PlanReply& reply) {
   return result;
 }
 
+// The client id, or std::invalid_argument saying why it cannot be one.
+std::string checked(std::string client_id) {
+  if (const std::string problem = idl::client_id_problem(client_id); !problem.empty())
+    throw std::invalid_argument("client id \"" + client_id.substr(0, 64) + "\" " + problem);
+  return client_id;
+}
+
 }  // namespace
 
-Client::Client(uint32_t domain, std::string client_id)
-    : client_id_(std::move(client_id)),
-      participant_(domain),
+Client::Client(uint32_t domain, std::string client_id, const std::optional<idl::Security>& security)
+    : client_id_(checked(std::move(client_id))),
+      participant_(domain, security),
       topics_(participant_),
-      requests_(idl::create_writer(participant_, topics_.request.get())),
-      cancels_(idl::create_writer(participant_, topics_.cancel.get())),
-      replies_(idl::create_reader(participant_, topics_.reply.get(), 1024)),
-      statuses_(idl::create_reader(participant_, topics_.status.get(), 64, true)),
+      requests_(idl::create_writer(participant_, topics_.request.get(), {.partition = partition()})),
+      cancels_(idl::create_writer(participant_, topics_.cancel.get(), {.partition = partition()})),
+      // Transient-local: a server's new reply writer may write before this reader matched it.
+      replies_(idl::create_reader(participant_, topics_.reply.get(),
+                                  {.depth = 1024, .durable = true, .partition = partition()})),
+      statuses_(idl::create_reader(participant_, topics_.status.get(), {.depth = 64, .durable = true})),
       waitset_(idl::check(dds_create_waitset(participant_.get()), "cannot create a waitset")),
       nonce_(std::to_string(Clock::now().time_since_epoch().count())) {
   idl::check(dds_waitset_attach(waitset_.get(), dds_create_readcondition(replies_.get(), DDS_ANY_STATE), 0),
@@ -98,7 +114,7 @@ std::string Client::plan_async(const planner::Problem& problem, const CallOption
   call->server = options.server_id;
   const auto now = Clock::now();
   call->end = now + options.timeout;
-  call->attempt_end = now + options.attempt_timeout;
+  call->addressed = now;
   call->next_send = now;
   std::string request_id;
   {
@@ -148,6 +164,20 @@ std::string Client::choose_server(const std::vector<std::string>& tried) const {
   return best ? best->id : std::string();
 }
 
+bool Client::silent(const Call& call, Clock::time_point now) const {
+  if (now - call.addressed < call.options.attempt_timeout) return false;
+  const auto server = servers_.find(call.server);
+  return server == servers_.end() || now - server->second.seen > idl::kServerLiveness;
+}
+
+void Client::send_cancel(const Call& call, const std::string& server) {
+  idl::Sample<snapplan_msg_CancelRequest> cancel(&snapplan_msg_CancelRequest_desc);
+  cancel->request_id = dds_string_dup(call.request->request_id);
+  cancel->client_id = dds_string_dup(client_id_.c_str());
+  cancel->server_id = dds_string_dup(server.c_str());
+  idl::check(dds_write(cancels_.get(), cancel.get()), "cannot send the cancel request");
+}
+
 bool Client::drive(Call& call, Clock::time_point now, CallResult& ended) {
   if (now >= call.end) {
     ended.request_id = call.request->request_id;
@@ -160,7 +190,7 @@ bool Client::drive(Call& call, Clock::time_point now, CallResult& ended) {
           " final reply(ies) whose plan does not answer the request were ignored: " + call.ignored_why + ")";
     return true;
   }
-  if (call.options.server_id.empty() && (call.server.empty() || now >= call.attempt_end)) {
+  if (call.options.server_id.empty() && (call.server.empty() || silent(call, now))) {
     std::string next = choose_server(call.tried);
     if (next.empty() && !call.tried.empty()) {  // every live server tried: start again
       call.tried.clear();
@@ -168,27 +198,29 @@ bool Client::drive(Call& call, Clock::time_point now, CallResult& ended) {
     }
     if (next.empty() && call.server.empty()) return false;  // none live yet: wait for one
     if (!next.empty() && next != call.server) {
+      if (!call.server.empty()) {  // it may only be cut off: it must not solve the request too
+        send_cancel(call, call.server);
+        call.left.push_back(call.server);
+      }
       call.server = next;
       dds_string_free(call.request->server_id);
       call.request->server_id = dds_string_dup(next.c_str());
       call.next_send = now;
     }
     if (!next.empty()) call.tried.push_back(next);
-    call.attempt_end = now + call.options.attempt_timeout;
+    call.addressed = now;
   }
-  // Both directions matched before a send (docs/dependencies.md: an early reply is lost).
-  const bool matched = idl::wait_for_readers(requests_.get(), 1, std::chrono::milliseconds(0)) &&
-                       idl::wait_for_writers(replies_.get(), 1, std::chrono::milliseconds(0));
+  // Sent once a server's reader matched (docs/dependencies.md: an early sample is lost). The
+  // server's reply writer for this client is made on its first request; transient-local,
+  // it delivers what it wrote before this client's reader matched it.
+  const bool matched = idl::wait_for_readers(requests_.get(), 1, std::chrono::milliseconds(0));
   if (matched && now >= call.next_send) {
     idl::check(dds_write(requests_.get(), call.request.get()), "cannot send the request");
     call.next_send = now + call.options.resend;
   }
   if (call.cancel && now >= call.next_cancel &&
       idl::wait_for_readers(cancels_.get(), 1, std::chrono::milliseconds(0))) {
-    idl::Sample<snapplan_msg_CancelRequest> cancel(&snapplan_msg_CancelRequest_desc);
-    cancel->request_id = dds_string_dup(call.request->request_id);
-    cancel->client_id = dds_string_dup(client_id_.c_str());
-    idl::check(dds_write(cancels_.get(), cancel.get()), "cannot send the cancel request");
+    send_cancel(call, "");  // every server
     call.next_cancel = now + call.options.resend;
   }
   return false;
@@ -210,7 +242,7 @@ void Client::run() {
         if (call == calls_.end()) return;  // ended already (a second server's final reply after a failover)
         Call& open = *call->second;
         // A reply from a server this call was not sent to is another peer's: not taken.
-        if (!open.sent_to(reply.server_id ? reply.server_id : "")) return;
+        if (!open.sent_to(reply.server_id ? reply.server_id : "") || open.left_with_cancel(reply)) return;
         if (!reply.is_final) {
           if (open.options.stream) deliveries.emplace_back(open.on_reply, result_of(reply));
           return;

@@ -128,6 +128,24 @@ void settle_status(FinalReply& reply, bool deadline_passed, bool interrupted) {
   }
 }
 
+double ClientRateLimit::tokens_at(const Bucket& bucket, Clock::time_point now) const {
+  return std::min(burst_, bucket.tokens + rate_ * std::chrono::duration<double>(now - bucket.at).count());
+}
+
+bool ClientRateLimit::allow(const std::string& client, Clock::time_point now) {
+  if (rate_ <= 0.0) return true;
+  if (buckets_.size() >= kMaxClients) {
+    std::erase_if(buckets_, [&](const auto& entry) { return tokens_at(entry.second, now) >= burst_; });
+    if (buckets_.size() >= kMaxClients) buckets_.clear();
+  }
+  Bucket& bucket = buckets_.try_emplace(client, Bucket{burst_, now}).first->second;
+  bucket.tokens = tokens_at(bucket, now);
+  bucket.at = now;
+  if (bucket.tokens < 1.0) return false;
+  bucket.tokens -= 1.0;
+  return true;
+}
+
 RequestBook::Admission RequestBook::admit(const std::string& key, std::optional<FinalReply>* stored) {
   std::lock_guard lock(mutex_);
   if (const auto done = finished_.find(key); done != finished_.end()) {  // idempotent: the same final reply

@@ -1,6 +1,7 @@
 // An older client of the service (older_request.idl): writes one PlanRequest, "older-1" from
 // "older-client", with only the first five members, once a server's reader has matched it,
-// and stays a second so that it is delivered.
+// and stays a second so that it is delivered. It writes in its client partition, as every
+// client since partitions came (a client from before them is not seen at all).
 //   older_client <domain>
 // Exit 1 when no reader matched in 10 s (a server that does not take this older type).
 #include "older_request.h"  // generated
@@ -19,7 +20,8 @@ int main(int argc, char** argv) {
   }
   idl::Participant participant(static_cast<uint32_t>(std::stoul(argv[1])));
   const idl::Entity topic(idl::create_topic(participant, &snapplan_msg_PlanRequest_desc, idl::kRequestTopic));
-  const idl::Entity writer(idl::create_writer(participant, topic.get()));
+  const idl::Entity writer(
+      idl::create_writer(participant, topic.get(), {.partition = idl::client_partition("older-client")}));
   if (!idl::wait_for_readers(writer.get(), 1, std::chrono::seconds(10))) {
     std::cerr << "older_client: no server's reader matched the older PlanRequest\n";
     return 1;

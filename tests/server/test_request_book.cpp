@@ -199,6 +199,39 @@ TEST(RequestBook, LoadChangesAreSeenOnce) {
   EXPECT_FALSE(book.load_changed());
 }
 
+// A token bucket per client: `burst` at once, then `rate` per second; clients apart. The
+// counts are exact: tokens are whole requests at these times (0.1 s at 20/s is 2 tokens).
+TEST(ClientRateLimit, BurstThenRatePerClient) {
+  ClientRateLimit limit(20.0, 5.0);
+  const Clock::time_point t0 = Clock::now();
+  int allowed = 0;
+  for (int i = 0; i < 10; ++i) allowed += limit.allow("a", t0);
+  EXPECT_EQ(allowed, 5);              // the burst
+  EXPECT_TRUE(limit.allow("b", t0));  // another client has its own bucket
+  allowed = 0;
+  for (int i = 0; i < 10; ++i) allowed += limit.allow("a", t0 + std::chrono::milliseconds(100));
+  EXPECT_EQ(allowed, 2);  // 0.1 s at 20/s
+  allowed = 0;
+  for (int i = 0; i < 10; ++i) allowed += limit.allow("a", t0 + std::chrono::seconds(60));
+  EXPECT_EQ(allowed, 5);  // refilled to the burst, not beyond
+  ClientRateLimit unlimited(0.0, 1.0);
+  for (int i = 0; i < 1000; ++i) ASSERT_TRUE(unlimited.allow("a", t0));
+}
+
+// Memory stays bounded however many client ids come: past kMaxClients the idle buckets go
+// (a client that returns gets a full bucket, as a new one would).
+TEST(ClientRateLimit, ManyClientsKeepMemoryBounded) {
+  ClientRateLimit limit(1.0, 2.0);
+  const Clock::time_point t0 = Clock::now();
+  for (size_t c = 0; c < 3 * ClientRateLimit::kMaxClients; ++c) {
+    ASSERT_TRUE(limit.allow("client-" + std::to_string(c), t0 + std::chrono::seconds(c)));
+    ASSERT_LE(limit.clients(), ClientRateLimit::kMaxClients);
+  }
+  EXPECT_TRUE(limit.allow("client-0", t0 + std::chrono::seconds(3 * ClientRateLimit::kMaxClients)));
+  EXPECT_TRUE(limit.allow("client-0", t0 + std::chrono::seconds(3 * ClientRateLimit::kMaxClients)));
+  EXPECT_FALSE(limit.allow("client-0", t0 + std::chrono::seconds(3 * ClientRateLimit::kMaxClients)));
+}
+
 TEST(ReplyStatus, MapsPlanStatusesAndNamesTheServiceOnes) {
   for (int value = 0; value <= 8; ++value) {
     const auto status = static_cast<planner::PlanStatus>(value);

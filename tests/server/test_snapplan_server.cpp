@@ -66,28 +66,30 @@ std::vector<pid_t>& spawned() {
   std::abort();
 }
 
-// A snapplan-server child process, its stderr (the request log) into `log`.
+// A snapplan-server child process, its stderr (the request log) into `log`; `extra` options
+// after the others.
 pid_t spawn_server(uint32_t domain, const std::string& id, const std::string& log, int workers = 2,
-                   int queue = 64, int max_keyframes = 100000) {
-  const std::string d = std::to_string(domain), w = std::to_string(workers), q = std::to_string(queue),
-                    k = std::to_string(max_keyframes);
-  const char* argv[] = {SNAPPLAN_SERVER_PATH,
-                        "--domain",
-                        d.c_str(),
-                        "--server-id",
-                        id.c_str(),
-                        "--workers",
-                        w.c_str(),
-                        "--queue",
-                        q.c_str(),
-                        "--max-keyframes",
-                        k.c_str(),
-                        nullptr};
+                   int queue = 64, int max_keyframes = 100000, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> arguments = {SNAPPLAN_SERVER_PATH,
+                                        "--domain",
+                                        std::to_string(domain),
+                                        "--server-id",
+                                        id,
+                                        "--workers",
+                                        std::to_string(workers),
+                                        "--queue",
+                                        std::to_string(queue),
+                                        "--max-keyframes",
+                                        std::to_string(max_keyframes)};
+  arguments.insert(arguments.end(), extra.begin(), extra.end());
+  std::vector<char*> argv;
+  for (std::string& argument : arguments) argv.push_back(argument.data());
+  argv.push_back(nullptr);
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, SNAPPLAN_SERVER_PATH, &files, nullptr, const_cast<char**>(argv), environ), 0);
+  EXPECT_EQ(posix_spawn(&pid, SNAPPLAN_SERVER_PATH, &files, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&files);
   spawned().push_back(pid);
   std::set_terminate(kill_servers_and_abort);
@@ -366,16 +368,18 @@ class RawRequester {
   explicit RawRequester(uint32_t domain)
       : participant_(domain),
         topics_(participant_),
-        requests_(idl::create_writer(participant_, topics_.request.get())),
-        replies_(idl::create_reader(participant_, topics_.reply.get(), 1024)) {}
+        requests_(idl::create_writer(participant_, topics_.request.get(),
+                                     {.partition = idl::client_partition("raw")})),
+        replies_(idl::create_reader(
+            participant_, topics_.reply.get(),
+            {.depth = 1024, .durable = true, .partition = idl::client_partition("raw")})) {}
 
   // The final reply's status and first reason path; status −1 when none came in 10 s.
   std::pair<int, std::string> send(idl::Sample<snapplan_msg_PlanRequest>& request) {
     const std::string id = request->request_id;
     request->client_id = dds_string_dup("raw");
-    if (!idl::wait_for_readers(requests_.get(), 1, std::chrono::seconds(10)) ||
-        !idl::wait_for_writers(replies_.get(), 1, std::chrono::seconds(10)))
-      return {-1, "not matched"};
+    // The server's reply writer for "raw" comes with its first reply (transient-local).
+    if (!idl::wait_for_readers(requests_.get(), 1, std::chrono::seconds(10))) return {-1, "not matched"};
     std::pair<int, std::string> answer{-1, ""};
     const auto end = Clock::now() + std::chrono::seconds(10);
     for (auto next_send = Clock::now(); answer.first < 0 && Clock::now() < end;) {
@@ -406,8 +410,9 @@ class Forger {
   Forger(uint32_t domain, planner::Plan forged)
       : participant_(domain),
         topics_(participant_),
-        requests_(idl::create_reader(participant_, topics_.request.get(), 256)),
-        replies_(idl::create_writer(participant_, topics_.reply.get())),
+        requests_(idl::create_reader(participant_, topics_.request.get(),
+                                     {.partition = idl::kEveryClientPartition})),
+        replies_(participant_, topics_.reply.get()),
         forged_(std::move(forged)),
         thread_([this] { run(); }) {}
   ~Forger() {
@@ -415,9 +420,9 @@ class Forger {
     thread_.join();
   }
   int sent() const { return sent_; }
-  bool matched() const {
+  bool matched() {
     return idl::wait_for_writers(requests_.get(), 1, std::chrono::seconds(10)) &&
-           idl::wait_for_readers(replies_.get(), 1, std::chrono::seconds(10));
+           idl::wait_for_readers(replies_.of("forged")->get(), 1, std::chrono::seconds(10));
   }
 
  private:
@@ -431,7 +436,7 @@ class Forger {
           reply->client_id = dds_string_dup(request.client_id);
           reply->server_id = dds_string_dup(server.c_str());
           reply->is_final = true;
-          if (dds_write(replies_.get(), reply.get()) == DDS_RETCODE_OK) ++sent_;
+          if (dds_write(replies_.of(request.client_id)->get(), reply.get()) == DDS_RETCODE_OK) ++sent_;
         }
       });
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -440,7 +445,8 @@ class Forger {
 
   idl::Participant participant_;
   idl::ServiceTopics topics_;
-  idl::Entity requests_, replies_;
+  idl::Entity requests_;
+  idl::ReplyWriters replies_;  // into the client's partition: no DDS Security stops it here
   planner::Plan forged_;
   std::atomic<bool> stop_{false};
   std::atomic<int> sent_{0};
@@ -609,6 +615,50 @@ TEST_F(Service, ATightDeadlineIsMet) {
 
 // A cancel interrupts the same long search while it runs: the final reply is `cancelled`,
 // well before the search's 20 s deadline (the call's own timeout is 10 s).
+// A request written in one client's partition that names another client is not taken: no
+// reply reaches any partition and the server logs why. A request from the same writer under
+// its own client id, written after it, is answered (so the first was read and refused). DDS
+// Security makes the partition the identity's (docs/security.md); here nothing stops a peer
+// writing anywhere, and the check stops slips only.
+TEST_F(Service, ARequestIsTakenOnlyFromItsClientsPartition) {
+  idl::Participant participant(test_domain());
+  const idl::ServiceTopics topics(participant);
+  const idl::Entity writer(
+      idl::create_writer(participant, topics.request.get(), {.partition = idl::client_partition("owner")}));
+  const idl::Entity replies(
+      idl::create_reader(participant, topics.reply.get(),
+                         {.depth = 64, .durable = true, .partition = idl::kEveryClientPartition}));
+  ASSERT_TRUE(idl::wait_for_readers(writer.get(), 1, std::chrono::seconds(10)));
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  for (const char* client : {"impostor", "owner"}) {
+    idl::Sample<snapplan_msg_PlanRequest> request(&snapplan_msg_PlanRequest_desc);
+    idl::fill_request(problem, *request);
+    request->client_id = dds_string_dup(client);
+    request->request_id = dds_string_dup((std::string(client) + "-1").c_str());
+    request->server_id = dds_string_dup("test-server");
+    ASSERT_EQ(dds_write(writer.get(), request.get()), DDS_RETCODE_OK);
+  }
+  std::set<std::string> answered;
+  for (const auto end = Clock::now() + std::chrono::seconds(10);
+       !answered.count("owner-1") && Clock::now() < end;) {
+    idl::take_each<snapplan_msg_PlanReply>(replies.get(), [&](const snapplan_msg_PlanReply& reply) {
+      // (This reader sees every client's replies, the other tests' too: without DDS Security
+      // nothing stops a peer reading any partition.)
+      const std::string id = reply.request_id;
+      if (reply.is_final && (id == "impostor-1" || id == "owner-1")) answered.insert(id);
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(answered, std::set<std::string>{"owner-1"});
+  EXPECT_NE(
+      read_text(log_path())
+          .find(
+              "request impostor-1 from client impostor: ignored, it was written in client owner's partition"),
+      std::string::npos)
+      << read_text(log_path());
+}
+
 TEST_F(Service, CancelInterruptsARunningSearch) {
   const planner::Problem problem =
       planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
@@ -744,6 +794,85 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
       for (size_t at = logs.find(line); at != std::string::npos; at = logs.find(line, at + 1)) ++count;
       EXPECT_EQ(count, 1u) << line;
     }
+}
+
+// --client-rate 1 --client-burst 3: of 8 requests a client starts at once, 3 are planned and 5
+// answered `overloaded` naming the limit, before any work; another client is not limited by
+// the first; a repeat of a planned request id is answered from the stored reply (it does not
+// count).
+TEST(SmallServer, ARateLimitedClientIsAnsweredOverloaded) {
+  const std::string log = ::testing::TempDir() + "/snapplan-rate-" + std::to_string(getpid()) + ".log";
+  const pid_t server = spawn_server(small_domain(), "rated", log, 2, 64, 100000,
+                                    {"--client-rate", "1", "--client-burst", "3"});
+  const KillAtExit guard{server};
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  client::Client hasty(small_domain(), "hasty"), other(small_domain(), "other");
+  std::vector<std::future<client::CallResult>> calls;
+  for (int r = 0; r < 8; ++r)
+    calls.push_back(
+        std::async(std::launch::async, [&] { return hasty.plan(problem, {.skip_feasibility = true}); }));
+  int planned = 0, limited = 0;
+  std::string planned_id;
+  for (auto& call : calls) {
+    const client::CallResult result = call.get();
+    ASSERT_TRUE(result.replied) << result.error;
+    if (result.plan && result.plan->ok()) ++planned, planned_id = result.request_id;
+    if (result.status == idl::ReplyStatus::kOverloaded) {
+      ++limited;
+      EXPECT_NE(result.error.find("client hasty is over its rate limit"), std::string::npos) << result.error;
+    }
+  }
+  EXPECT_EQ(planned, 3);
+  EXPECT_EQ(limited, 5);
+  EXPECT_TRUE(other.plan(problem, {.skip_feasibility = true}).plan);
+  const client::CallResult repeat = hasty.plan(problem, {.request_id = planned_id, .skip_feasibility = true});
+  EXPECT_TRUE(repeat.plan && repeat.plan->ok()) << repeat.error;
+  EXPECT_EQ(stop_server(server), 0);
+}
+
+// A client that fails over cancels its request at the server it left, so that no request is
+// solved twice: a-frozen, one worker busy with a long search, has the request queued when it
+// is stopped (SIGSTOP: alive, silent). Once its status is older than the liveness bound, the
+// client sends the request to b-fresh, which plans it, and cancels it at a-frozen. Resumed,
+// a-frozen answers it `cancelled before it ran` instead of planning it again.
+TEST(TwoServers, AClientThatFailsOverCancelsAtTheServerItLeft) {
+  const std::string dir = ::testing::TempDir() + "/snapplan-frozen-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const pid_t a = spawn_server(pair_domain(), "a-frozen", dir + "/a.log", 1);
+  const KillAtExit guard_a{a};
+  const planner::Problem forest =
+      planner::read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+  const planner::Problem small =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  client::Client busy(pair_domain(), "busy"), client(pair_domain(), "leaving");
+  RunningSearch search(
+      busy, forest,
+      {.timeout = std::chrono::milliseconds(60000), .deadline_s = 40.0, .server_id = "a-frozen"});
+  std::promise<client::CallResult> final_result;
+  const std::string id = client.plan_async(
+      small, {.timeout = std::chrono::milliseconds(30000), .attempt_timeout = std::chrono::milliseconds(500)},
+      [&](const client::CallResult& reply) {
+        if (reply.is_final) final_result.set_value(reply);
+      });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // queued behind the search
+  kill(a, SIGSTOP);
+  const pid_t b = spawn_server(pair_domain(), "b-fresh", dir + "/b.log");
+  const KillAtExit guard_b{b};
+  const client::CallResult result = final_result.get_future().get();
+  kill(a, SIGCONT);
+  ASSERT_TRUE(result.replied && result.plan) << result.error;
+  EXPECT_EQ(result.server_id, "b-fresh");
+  busy.cancel(search.id);
+  EXPECT_EQ(search.final_reply().status, idl::ReplyStatus::kCancelled);
+  EXPECT_EQ(stop_server(a), 0);
+  EXPECT_EQ(stop_server(b), 0);
+  const std::string a_log = read_text(dir + "/a.log");
+  const size_t at = a_log.find("request " + id);
+  ASSERT_NE(at, std::string::npos) << a_log;
+  const std::string line = a_log.substr(at, a_log.find('\n', at) - at);
+  EXPECT_NE(line.find("status cancelled"), std::string::npos) << line;
+  EXPECT_NE(read_text(dir + "/b.log").find("request " + id), std::string::npos);
 }
 
 // SIGTERM while a search runs: the request in flight gets a final `cancelled` reply and the

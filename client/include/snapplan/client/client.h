@@ -6,8 +6,14 @@
 // loaded live server (load, then queue length, then id), so that with several servers on a
 // domain each request is solved by exactly one. A request is sent again with the same id
 // every `resend` (servers answer a repeated id idempotently: a reply lost before discovery
-// completed costs a retry, not a second solve); when a server gives no final reply within
-// `attempt_timeout` (it may have died), the same request goes to the next live server.
+// completed costs a retry, not a second solve); when the addressed server is no longer live
+// (no ServerStatus for idl::kServerLiveness: it may have died), and not before
+// `attempt_timeout`, the same request goes to the next live server and is cancelled at the
+// one left, so that no request is solved twice.
+//
+// Partitions: the client's requests, cancels and replies travel in its own partition
+// (idl::client_partition); under DDS Security (`security`) the permissions bind that
+// partition, and so the client id, to the client's identity (docs/security.md).
 //
 // Threads: one thread per Client reads every reply and drives every call's resends and
 // failovers; callbacks run on it (they may call cancel(), not plan()). plan() and
@@ -33,7 +39,7 @@ namespace snapplan::client {
 struct CallOptions {
   std::chrono::milliseconds timeout{30000};         // for the final reply, retries included
   std::chrono::milliseconds resend{1000};           // send the request again after this long
-  std::chrono::milliseconds attempt_timeout{5000};  // then try another server
+  std::chrono::milliseconds attempt_timeout{5000};  // at least this long at one server
   double deadline_s = 0.0;                          // for the server; 0: its default
   int priority = 0;
   std::string request_id = {};     // empty: a fresh one; a call's id again: a retry
@@ -66,7 +72,10 @@ using ReplyCallback = std::function<void(const CallResult&)>;
 
 class Client {
  public:
-  Client(uint32_t domain, std::string client_id);
+  // Throws std::invalid_argument when `client_id` cannot name a client
+  // (idl::client_id_problem), std::runtime_error when DDS refuses the participant or an
+  // endpoint (with security: when the permissions do not allow this client id).
+  Client(uint32_t domain, std::string client_id, const std::optional<idl::Security>& security = std::nullopt);
   ~Client();  // calls still open get a final result (replied false) first
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -90,6 +99,11 @@ class Client {
   void run();  // the client's thread
   // Resends, failover and the timeout of one call; true when it ended (`ended` is set).
   bool drive(Call& call, std::chrono::steady_clock::time_point now, CallResult& ended);
+  // Whether the call has been at its server for attempt_timeout and the server is not live.
+  bool silent(const Call& call, std::chrono::steady_clock::time_point now) const;
+  // A CancelRequest for the call, to `server` ("" every server).
+  void send_cancel(const Call& call, const std::string& server);
+  std::string partition() const { return idl::client_partition(client_id_); }
   // The least loaded live server not in `tried`; "" if none.
   std::string choose_server(const std::vector<std::string>& tried) const;
 

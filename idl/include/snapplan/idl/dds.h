@@ -8,6 +8,9 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 
 namespace snapplan::idl {
@@ -18,6 +21,29 @@ namespace snapplan::idl {
 struct ServiceTopics {
   explicit ServiceTopics(const Participant& participant);
   Entity request, reply, cancel, status;
+};
+
+// A replier's PlanReply writers, one per client, in the client's partition, made on first
+// use. Transient-local with a short history, so that a reply written before the client's
+// reader matched the new writer still reaches it. At most kMaxWriters, the least recently
+// used dropped first; shared, so that a writer in use is not deleted under another thread.
+class ReplyWriters {
+ public:
+  static constexpr size_t kMaxWriters = 256;
+  ReplyWriters(const Participant& participant, dds_entity_t reply_topic)
+      : participant_(participant), topic_(reply_topic) {}
+  std::shared_ptr<Entity> of(const std::string& client_id);
+
+ private:
+  struct Writer {
+    std::shared_ptr<Entity> writer;
+    long used = 0;
+  };
+  const Participant& participant_;
+  dds_entity_t topic_;
+  std::mutex mutex_;
+  std::map<std::string, Writer> writers_;
+  long uses_ = 0;
 };
 
 // What a participant knows of the live servers, from ServerStatus: a server counts as live

@@ -43,6 +43,9 @@ struct ServiceLimits {
   // Final replies kept for repeated request ids: the newest this many (a client repeats an id
   // within its call's timeout; the bound keeps memory flat however long the server runs).
   int remember = 1000;
+  // New requests a client may start per second on average (0: no limit), and at once.
+  double client_rate = 0.0;
+  double client_burst = 20.0;
 };
 
 // What a request asks before its problem is read.
@@ -121,6 +124,28 @@ double search_time_limit(const Job& job, Clock::time_point now);
 // The final status of a planned job: `timeout` when the deadline passed before any plan was
 // found (a plan keeps its own status, a collision included); `cancelled` when interrupted.
 void settle_status(FinalReply& reply, bool deadline_passed, bool interrupted);
+
+// Per-client token buckets (ServiceLimits::client_rate and client_burst): a client starts
+// at most `burst` new requests at once and `rate` per second on average; repeats of a request
+// id it sent before do not count. Memory is bounded: past kMaxClients buckets, the full ones
+// (clients idle long enough to be like new) are dropped, and if none is full, all are.
+class ClientRateLimit {
+ public:
+  static constexpr size_t kMaxClients = 4096;
+  ClientRateLimit(double rate, double burst) : rate_(rate), burst_(burst) {}
+  // Whether `client` may start a request at `now` (one token taken if so).
+  bool allow(const std::string& client, Clock::time_point now);
+  size_t clients() const { return buckets_.size(); }  // buckets kept
+
+ private:
+  struct Bucket {
+    double tokens = 0.0;
+    Clock::time_point at;
+  };
+  double tokens_at(const Bucket& bucket, Clock::time_point now) const;
+  double rate_, burst_;
+  std::map<std::string, Bucket> buckets_;
+};
 
 // The server's book of requests: queue, running, finished, cancels. Thread-safe: intake,
 // cancels and workers call it concurrently.

@@ -1,0 +1,19 @@
+    <!-- A client: requests, cancels and replies only in its own partition (its client id
+         is @NAME@ or starts with @NAME@/), and the servers' status. -->
+    <grant name="@NAME@">
+      <subject_name>@SUBJECT@</subject_name>
+      <validity><not_before>@NOT_BEFORE@</not_before><not_after>@NOT_AFTER@</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>230</max></id_range></domains>
+        <publish>
+          <topics><topic>snapplan_PlanRequest</topic><topic>snapplan_CancelRequest</topic></topics>
+          <partitions><partition>snapplan/client/@NAME@</partition><partition>snapplan/client/@NAME@/*</partition></partitions>
+        </publish>
+        <subscribe>
+          <topics><topic>snapplan_PlanReply</topic></topics>
+          <partitions><partition>snapplan/client/@NAME@</partition><partition>snapplan/client/@NAME@/*</partition></partitions>
+        </subscribe>
+        <subscribe><topics><topic>snapplan_ServerStatus</topic></topics></subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
