@@ -20,12 +20,16 @@ snapplan_add_benchmark(bench_time_allocation bench_time_allocation.cpp)
 target_link_libraries(bench_team PRIVATE snapplan_bench_runner)
 # The service end to end against a bare DDS echo (a plain program, not Google Benchmark: it
 # drives a real server process).
-add_executable(bench_service bench_service.cpp)
-target_link_libraries(bench_service PRIVATE snapplan_client snapplan_planner Threads::Threads)
-snapplan_set_warnings(bench_service)
-target_compile_definitions(bench_service PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
-                                                 SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>")
-add_dependencies(bench_service snapplan-server)
+# It and stress_service (the service under stress: SIGKILL, restarts, malformed requests)
+# drive real server processes (server_process.h).
+foreach(program bench_service stress_service)
+  add_executable(${program} ${program}.cpp server_process.cpp)
+  target_link_libraries(${program} PRIVATE snapplan_client snapplan_planner Threads::Threads)
+  snapplan_set_warnings(${program})
+  target_compile_definitions(${program} PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+                                                SNAPPLAN_SERVER_PATH="$<TARGET_FILE:snapplan-server>")
+  add_dependencies(${program} snapplan-server)
+endforeach()
 
 # The smallest case of every benchmark also runs as a test, so benchmarks never rot.
 add_test(NAME benchmark.keyframe_solve.smallest
@@ -41,4 +45,5 @@ add_test(NAME benchmark.continuous.smallest COMMAND bench_continuous --benchmark
 add_test(NAME benchmark.team.smallest COMMAND bench_team --benchmark_filter=PerInterval/3$|RandomSwaps/2$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.obstacles.smallest COMMAND bench_obstacles --benchmark_filter=/24$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.service.smallest COMMAND bench_service 5)
+add_test(NAME benchmark.stress_service.smallest COMMAND stress_service 60 4)
 add_test(NAME benchmark.time_allocation.smallest COMMAND bench_time_allocation --benchmark_filter=/10$ --benchmark_min_time=0.001)

@@ -6,28 +6,22 @@
 // loopback.
 //
 // usage: bench_service [calls per client, default 300] [memory_requests, default 0: skip]
+#include "server_process.h"
 #include "snapplan/client/client.h"
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/keyframe_planner.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <thread>
 #include <vector>
-
-extern char** environ;
 
 namespace {
 
@@ -102,14 +96,6 @@ Run measure(uint32_t domain, const planner::Problem& problem, const std::string&
           failures.load()};
 }
 
-// The server's resident set (VmRSS), in MiB.
-double resident_mib(pid_t pid) {
-  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
-  return -1.0;
-}
-
 // The same 8 clients (so that the server's discovery state does not change) planning until
 // `total` requests have been answered in all.
 void load(std::vector<std::unique_ptr<client::Client>>& clients, const planner::Problem& problem,
@@ -134,15 +120,7 @@ int main(int argc, char** argv) {
       planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
   const planner::Plan plan = planner::plan_keyframes(problem);
 
-  const std::string d = std::to_string(domain);
-  const char* args[] = {SNAPPLAN_SERVER_PATH, "--domain", d.c_str(), "--server-id", "server",
-                        "--workers",          "2",        nullptr};
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, 2, "/dev/null", O_WRONLY, 0);
-  pid_t server = 0;
-  if (posix_spawn(&server, SNAPPLAN_SERVER_PATH, &files, nullptr, const_cast<char**>(args), environ) != 0)
-    return 1;
+  bench::ServerProcess server(domain, "server", {"--workers", "2"});
   std::atomic<bool> stop{false};
   std::thread responder([&] { echo(domain, plan, stop); });
 
@@ -162,19 +140,16 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<client::Client>> clients;
     for (int c = 0; c < 8; ++c)
       clients.push_back(std::make_unique<client::Client>(domain, "memory-" + std::to_string(c)));
-    const double start = resident_mib(server);
+    const double start = server.resident_mib();
     load(clients, problem, 1000);
-    const double after_thousand = resident_mib(server);
+    const double after_thousand = server.resident_mib();
     const auto t0 = Clock::now();
     load(clients, problem, memory_requests - 1000);
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     std::printf(
         "server VmRSS: %.1f MiB at start, %.1f MiB after 1000 requests, %.1f MiB after %ld (%.0f "
         "requests/s)\n",
-        start, after_thousand, resident_mib(server), memory_requests, (memory_requests - 1000) / seconds);
+        start, after_thousand, server.resident_mib(), memory_requests, (memory_requests - 1000) / seconds);
   }
-  kill(server, SIGTERM);
-  int status = 0;
-  waitpid(server, &status, 0);
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+  return server.stop() ? 0 : 1;
 }

@@ -1,5 +1,6 @@
 # The installed package (docs/packaging.md): exported targets snapplan::<part>, a generated
-# snapplanConfig.cmake with its version file, the schemas and examples, and a Debian package
+# snapplanConfig.cmake with its version file, the schemas, examples and DDS Security
+# templates, and a Debian package
 # through CPack (cpack -G DEB in the build folder).
 include(CMakePackageConfigHelpers)
 set(SNAPPLAN_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/snapplan)
@@ -12,6 +13,10 @@ install(FILES ${PROJECT_BINARY_DIR}/snapplanConfig.cmake ${PROJECT_BINARY_DIR}/s
         DESTINATION ${SNAPPLAN_CMAKE_DIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/schema/ DESTINATION ${CMAKE_INSTALL_DATADIR}/snapplan/schema)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/snapplan/examples)
+# DDS Security: the governance and grant templates with the script that signs them
+# (docs/security.md), which finds the templates beside itself.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/idl/security/ DESTINATION ${CMAKE_INSTALL_DATADIR}/snapplan/security)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/make-security.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/snapplan/security)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/snapplan)
 

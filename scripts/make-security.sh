@@ -5,20 +5,23 @@
 # signed by the CA, and per identity a Cyclone DDS configuration (loopback-only, with its
 # security) to use as CYCLONEDDS_URI.
 #
-#   scripts/make-security.sh OUT NAME:ROLE...      ROLE: server, client or observer
+#   scripts/make-security.sh OUT NAME:ROLE...   ROLE: server, client, ros-client or observer
 #   e.g. scripts/make-security.sh /tmp/pki server:server alice:client eve:observer
 #
 # The grants are idl/security/grant-ROLE.xml with the identity's name and subject; the
-# governance is idl/security/governance.xml. For tests and trials: the CA key sits in OUT
+# governance is idl/security/governance.xml (installed: both beside this script). For tests and trials: the CA key sits in OUT
 # unencrypted. A deployment keeps its CAs offline and may use separate identity and
 # permissions CAs.
 set -euo pipefail
 
-usage() { echo "usage: $0 OUT NAME:ROLE... (ROLE: server, client or observer)" >&2; exit 2; }
+usage() { echo "usage: $0 OUT NAME:ROLE... (ROLE: server, client, ros-client or observer)" >&2; exit 2; }
 [ $# -ge 2 ] || usage
 out=$1; shift
-here=$(cd "$(dirname "$0")/.." && pwd)
-templates=${SNAPPLAN_SECURITY_TEMPLATES:-$here/idl/security}
+# The templates: beside the script when installed (share/snapplan/security), else the
+# repository's idl/security.
+here=$(cd "$(dirname "$0")" && pwd)
+templates=$here
+[ -f "$templates/governance.xml" ] || templates=$here/../idl/security
 [ -f "$templates/governance.xml" ] || { echo "$0: no templates in $templates" >&2; exit 2; }
 mkdir -p "$out"
 out=$(cd "$out" && pwd)

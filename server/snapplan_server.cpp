@@ -22,12 +22,16 @@
 // unaddressed ones only while it is alone. One log line per request on stderr, written
 // before its final reply. Options from flags and an optional --config file; DDS loopback-
 // only unless CYCLONEDDS_URI (or --dds-config) is set (idl/dds.h). docs/service.md.
+// Beside its own topics it offers the ROS 2 service snapplan_msgs/srv/PlanTrajectory on
+// rmw_cyclonedds's topics (server/ros_service.h, docs/ros2.md), and it runs under DDS
+// Security with --security (docs/security.md).
 // The rules above are the RequestBook's (server/request_book.h); this file is the DDS side.
 #include "snapplan/idl/dds.h"
 #include "snapplan/idl/messages.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/keyframe_planner.h"
 #include "snapplan/server/request_book.h"
+#include "snapplan/server/ros_service.h"
 
 #include <CLI/CLI.hpp>
 
@@ -38,6 +42,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <iostream>
 #include <map>
@@ -66,6 +71,7 @@ struct Options {
   int workers = 2;
   server::ServiceLimits limits;
   std::optional<idl::Security> security;
+  std::string ros_service = server::kDefaultRosService;  // "": no ROS 2 service
 };
 
 // The DDS side of the service: readers and writers, the intake loop, the workers and the
@@ -84,19 +90,33 @@ class Server {
                                     {.partition = idl::kEveryClientPartition})),
         status_(idl::create_writer(participant_, topics_.status.get(), {.depth = 1, .durable = true})),
         peers_(idl::create_reader(participant_, topics_.status.get(), {.depth = 64, .durable = true})),
-        replies_(participant_, topics_.reply.get()) {}
+        replies_(participant_, topics_.reply.get()) {
+    if (options_.ros_service.empty()) return;
+    // ROS 2's service topics (server/ros_service.h): default partition, the service's QoS.
+    ros_request_topic_ =
+        idl::Entity(idl::create_topic(participant_, &snapplan_msgs_srv_dds__PlanTrajectory_Request__desc,
+                                      server::ros_request_topic(options_.ros_service).c_str()));
+    ros_reply_topic_ =
+        idl::Entity(idl::create_topic(participant_, &snapplan_msgs_srv_dds__PlanTrajectory_Response__desc,
+                                      server::ros_reply_topic(options_.ros_service).c_str()));
+    ros_requests_ = idl::Entity(idl::create_reader(participant_, ros_request_topic_.get()));
+    ros_replies_ = idl::Entity(idl::create_writer(participant_, ros_reply_topic_.get()));
+  }
 
   int run() {
     for (int w = 0; w < options_.workers; ++w) workers_.emplace_back([this] { work(); });
     std::cerr << "snapplan-server " << options_.server_id << ": domain " << options_.domain << ", "
-              << options_.workers << " workers, queue " << options_.limits.queue << "\n";
+              << options_.workers << " workers, queue " << options_.limits.queue
+              << (options_.ros_service.empty() ? "" : ", ROS 2 service /" + options_.ros_service) << "\n";
     // Woken by data on the request or cancel reader (or every 20 ms, for the status and the
     // stop flag): no polling delay on a request. The status goes out every second, and
     // within 20 ms of a change of load or queue length (clients choose by it).
     const idl::Entity waitset(idl::check(dds_create_waitset(participant_.get()), "cannot create a waitset"));
-    for (const idl::Entity* reader : {&requests_, &cancels_})
-      idl::check(dds_waitset_attach(waitset.get(), dds_create_readcondition(reader->get(), DDS_ANY_STATE), 0),
-                 "cannot attach a read condition");
+    for (const idl::Entity* reader : {&requests_, &cancels_, &ros_requests_})
+      if (reader->get())
+        idl::check(
+            dds_waitset_attach(waitset.get(), dds_create_readcondition(reader->get(), DDS_ANY_STATE), 0),
+            "cannot attach a read condition");
     auto next_status = Clock::now();
     while (!stop_requested) {
       take_requests();
@@ -124,21 +144,34 @@ class Server {
     });
     bool alone = true;
     for (const auto& [id, seen] : peers_seen_) alone &= Clock::now() - seen > idl::kServerLiveness;
-    idl::take_each<snapplan_msg_PlanRequest>(requests_.get(), [&](const snapplan_msg_PlanRequest& request,
-                                                                  const dds_sample_info_t& info) {
-      const bool addressed = request.server_id && *request.server_id;
-      if (!(addressed ? options_.server_id == request.server_id : alone)) return;
-      if (!speaks_for(requests_.get(), info, request.client_id, "request", request.request_id)) return;
-      try {
-        accept(request);
-      } catch (const std::exception& e) {  // a defect in intake: answer it, log it, serve the next request
-        FinalReply failed =
-            server::reply_to(text(request.client_id), text(request.request_id), "intake failed");
-        failed.plan.status = planner::PlanStatus::kSolverFailed;
-        failed.plan.message = std::string("internal error (please report): ") + e.what();
-        failed.status = idl::reply_status(failed.plan.status);
-        finish(failed.client_id + '\n' + failed.request_id, std::move(failed));
-      }
+    idl::take_each<snapplan_msg_PlanRequest>(
+        requests_.get(), [&](const snapplan_msg_PlanRequest& request, const dds_sample_info_t& info) {
+          const bool addressed = request.server_id && *request.server_id;
+          if (!(addressed ? options_.server_id == request.server_id : alone)) return;
+          if (!speaks_for(requests_.get(), info, request.client_id, "request", request.request_id)) return;
+          const server::RequestSummary summary = server::summarize(request);
+          accept({text(request.client_id), summary.request_id, summary.size(), request.include_plan_file,
+                  std::nullopt},
+                 [&](Clock::time_point received) {
+                   return server::take_in(request, summary, received, options_.limits);
+                 });
+        });
+    if (!ros_requests_.get()) return;
+    // ROS 2 clients address no server: of the live servers, the one with the least id takes
+    // them (with several servers, still one solve per request).
+    bool first = true;
+    for (const auto& [id, seen] : peers_seen_)
+      first &= Clock::now() - seen > idl::kServerLiveness || id > options_.server_id;
+    using RosRequest = snapplan_msgs_srv_dds__PlanTrajectory_Request_;
+    idl::take_each<RosRequest>(ros_requests_.get(), [&](const RosRequest& request) {
+      if (!first) return;
+      const size_t bytes = request.problem_json ? std::strlen(request.problem_json) : 0;
+      accept({server::ros_client_id(request.client_guid), std::to_string(request.sequence_number),
+              std::to_string(bytes) + " bytes of problem text", true,
+              server::RosHeader{request.client_guid, request.sequence_number}},
+             [&](Clock::time_point received) {
+               return server::take_in_ros(request, received, options_.limits);
+             });
     });
   }
 
@@ -169,45 +202,67 @@ class Server {
     return false;
   }
 
-  void accept(const snapplan_msg_PlanRequest& request) {
+  // A new request as it arrived, from our topics or from ROS 2's.
+  struct Arrival {
+    std::string client_id, request_id, size;  // size: for the log, before the problem is read
+    bool include_plan_file = false;
+    std::optional<server::RosHeader> ros;
+    FinalReply reply() const {
+      FinalReply reply = server::reply_to(client_id, request_id, size);
+      reply.include_plan_file = include_plan_file;
+      reply.ros = ros;
+      return reply;
+    }
+  };
+
+  // Intake, whatever the wire: repeats, the client's rate, then `take(received)` (the
+  // limits, reading and validation), then the queue. A defect in intake is answered and
+  // logged, and the next request is served.
+  template <class Take>
+  void accept(const Arrival& arrival, Take take) {
     const auto received = Clock::now();
-    const server::RequestSummary summary = server::summarize(request);
-    const std::string client_id = text(request.client_id);
-    const std::string key = client_id + '\n' + summary.request_id;
-    std::optional<FinalReply> stored;
-    switch (book_.admit(key, &stored)) {
-      case server::RequestBook::Admission::kRepeat:
-        return send(*stored);
-      case server::RequestBook::Admission::kInProgress:
-        return;  // its final reply is coming
-      case server::RequestBook::Admission::kNew:
-        break;
-    }
-    if (!rate_.allow(client_id, received)) {  // before any work on it; not stored: a repeat may pass
-      FinalReply limited = server::reply_to(client_id, summary.request_id, summary.size());
-      limited.status = idl::ReplyStatus::kOverloaded;
-      limited.plan.message = "client " + client_id + " is over its rate limit (" +
-                             std::to_string(options_.limits.client_rate) + " requests/s, " +
-                             std::to_string(options_.limits.client_burst) + " at once): try again later";
-      return book_.answer(limited, log, [this](const FinalReply& r) { send(r); });
-    }
-    server::Intake intake = server::take_in(request, summary, received, options_.limits);
-    if (intake.refused) {
-      FinalReply reply = server::reply_to(client_id, summary.request_id, summary.size());
-      reply.include_plan_file = request.include_plan_file;
-      reply.plan.status = planner::PlanStatus::kInvalid;
-      reply.plan.message = std::move(intake.refused->message);
-      reply.plan.errors = std::move(intake.refused->errors);
-      reply.status = idl::reply_status(reply.plan.status);
-      return finish(key, std::move(reply));
-    }
-    const std::string size = intake.job->size;
-    if (!book_.enqueue(std::move(*intake.job))) {  // not stored: a repeat later may find room
-      FinalReply overloaded = server::reply_to(client_id, summary.request_id, size);
-      overloaded.status = idl::ReplyStatus::kOverloaded;
+    const std::string key = arrival.client_id + '\n' + arrival.request_id;
+    try {
+      std::optional<FinalReply> stored;
+      switch (book_.admit(key, &stored)) {
+        case server::RequestBook::Admission::kRepeat:
+          return send(*stored);
+        case server::RequestBook::Admission::kInProgress:
+          return;  // its final reply is coming
+        case server::RequestBook::Admission::kNew:
+          break;
+      }
+      if (!rate_.allow(arrival.client_id,
+                       received)) {  // before any work on it; not stored: a repeat may pass
+        FinalReply limited = arrival.reply();
+        limited.status = idl::ReplyStatus::kOverloaded;
+        limited.plan.message = "client " + arrival.client_id + " is over its rate limit (" +
+                               std::to_string(options_.limits.client_rate) + " requests/s, " +
+                               std::to_string(options_.limits.client_burst) + " at once): try again later";
+        return book_.answer(limited, log, [this](const FinalReply& r) { send(r); });
+      }
+      server::Intake intake = take(received);
+      if (intake.refused) {
+        FinalReply reply = arrival.reply();
+        reply.plan.status = planner::PlanStatus::kInvalid;
+        reply.plan.message = std::move(intake.refused->message);
+        reply.plan.errors = std::move(intake.refused->errors);
+        reply.status = idl::reply_status(reply.plan.status);
+        return finish(key, std::move(reply));
+      }
+      FinalReply overloaded = server::reply_to(*intake.job);
+      if (book_.enqueue(std::move(*intake.job))) return;
+      overloaded.status = idl::ReplyStatus::kOverloaded;  // not stored: a repeat later may find room
       overloaded.plan.message = "the server's queue is full (" + std::to_string(options_.limits.queue) +
                                 "): try again or another server";
       book_.answer(overloaded, log, [this](const FinalReply& r) { send(r); });
+    } catch (const std::exception& e) {
+      FinalReply failed = arrival.reply();
+      failed.size = "intake failed";
+      failed.plan.status = planner::PlanStatus::kSolverFailed;
+      failed.plan.message = std::string("internal error (please report): ") + e.what();
+      failed.status = idl::reply_status(failed.plan.status);
+      finish(key, std::move(failed));
     }
   }
 
@@ -236,9 +291,8 @@ class Server {
   // Plans one job with the time left as its search limit, streaming incumbents when asked.
   FinalReply run(planner::KeyframePlanner& planner, server::Work& work, Clock::time_point start) {
     server::Job& job = work.job;
-    FinalReply reply = server::reply_to(job.client_id, job.request_id, job.size);
+    FinalReply reply = server::reply_to(job);
     reply.queue_time_s = std::chrono::duration<double>(start - job.received).count();
-    reply.include_plan_file = job.include_plan_file;
     job.problem.collision.time_limit_s = server::search_time_limit(job, start);
     planner::PlanOptions options;
     options.feasibility = !job.skip_feasibility;
@@ -304,8 +358,15 @@ class Server {
     reply.is_final = is_final;
   }
 
-  // A final reply (with the plan file when asked for).
+  // A final reply (with the plan file when asked for); to a ROS 2 request, its response.
   void send(const FinalReply& reply) {
+    if (reply.ros) {
+      idl::Sample<snapplan_msgs_srv_dds__PlanTrajectory_Response_> response(
+          &snapplan_msgs_srv_dds__PlanTrajectory_Response__desc);
+      server::fill_ros_response(reply, *response);
+      dds_write(ros_replies_.get(), response.get());
+      return;
+    }
     idl::Sample<snapplan_msg_PlanReply> sample(&snapplan_msg_PlanReply_desc);
     idl::fill_reply(reply.plan, *sample);
     address(*sample, reply.client_id, reply.request_id, reply.status, reply.incumbents, true);
@@ -334,6 +395,7 @@ class Server {
   idl::Participant participant_;
   idl::ServiceTopics topics_;
   idl::Entity requests_, cancels_, status_, peers_;
+  idl::Entity ros_request_topic_, ros_reply_topic_, ros_requests_, ros_replies_;  // unset: no ROS 2 service
   idl::ReplyWriters replies_;
   std::map<dds_instance_handle_t, std::string> writer_client_;  // whose partition a writer writes in
   std::map<std::string, Clock::time_point> peers_seen_;         // other servers' last ServerStatus
@@ -387,6 +449,12 @@ int main(int argc, char** argv) {
                  "permissions.p7s, IDENTITY.pem, IDENTITY.key); docs/security.md")
       ->check(CLI::ExistingDirectory);
   app.add_option("--identity", identity, "with --security: the identity's name in that directory")
+      ->capture_default_str();
+  app.add_option(
+         "--ros-service", options.ros_service,
+         "the ROS 2 service (snapplan_msgs/srv/PlanTrajectory) offered beside the service's own topics, "
+         "as rmw_cyclonedds names it; \"\" for none (docs/ros2.md)")
+      ->check([](const std::string& name) { return name.empty() ? "" : server::ros_service_problem(name); })
       ->capture_default_str();
   std::string dds_config;
   app.add_option("--dds-config", dds_config,

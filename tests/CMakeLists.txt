@@ -275,6 +275,16 @@ add_test(NAME service.security
                  $<TARGET_FILE:snapplan> $<TARGET_FILE:reply_watcher> ${PROJECT_SOURCE_DIR}/scripts/make-security.sh
                  ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
 
+# The ROS 2 service on the wire (docs/ros2.md): requests encoded and responses decoded by the
+# test itself from rmw_cyclonedds's conventions, moved to and from a real server by
+# ros_wire_peer.
+add_executable(ros_wire_peer server/ros_wire_peer.cpp)
+target_link_libraries(ros_wire_peer PRIVATE snapplan_messages)
+snapplan_set_warnings(ros_wire_peer)
+add_test(NAME service.ros_wire
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server/test_ros_wire.py $<TARGET_FILE:snapplan-server>
+                 $<TARGET_FILE:snapplan> $<TARGET_FILE:ros_wire_peer> ${PROJECT_SOURCE_DIR}/examples/three_keyframes.json)
+
 # The fuzz targets (tests/fuzz/, docs/fuzzing.md): the `fuzz` preset built with clang into
 # build/fuzz/, then each target run over its seeds and regression inputs and for 20 000
 # inputs in all: a crash, a broken invariant, an input over 20 s or over 4 GB fails it.
@@ -294,4 +304,5 @@ endforeach()
 # tests of real DDS processes, whose clients resend after 1 s, do not share the machine with
 # them (under that load a resend overtook a stored reply and a request was solved twice).
 set_tests_properties(package.planner_only_build fuzz.build cli.plot service.real_processes service.older_client
-                     service.security bench.snapplan_bench_end_to_end PROPERTIES RESOURCE_LOCK machine_load)
+                     service.security service.ros_wire bench.snapplan_bench_end_to_end
+                     PROPERTIES RESOURCE_LOCK machine_load)

@@ -85,6 +85,13 @@ FinalReply reply_to(std::string client_id, std::string request_id, std::string s
   return reply;
 }
 
+FinalReply reply_to(const Job& job) {
+  FinalReply reply = reply_to(job.client_id, job.request_id, job.size);
+  reply.include_plan_file = job.include_plan_file;
+  reply.ros = job.ros;
+  return reply;
+}
+
 std::string log_line(const FinalReply& reply) {
   std::ostringstream line;
   line << "request " << reply.request_id << " from " << reply.client_id << ": " << reply.size << ", status "
@@ -96,9 +103,8 @@ std::string log_line(const FinalReply& reply) {
 
 std::optional<FinalReply> answer_without_running(const Work& work, Clock::time_point now) {
   if (!work.cancelled && now < work.job.deadline) return std::nullopt;
-  FinalReply reply = reply_to(work.job.client_id, work.job.request_id, work.job.size);
+  FinalReply reply = reply_to(work.job);
   reply.queue_time_s = std::chrono::duration<double>(now - work.job.received).count();
-  reply.include_plan_file = work.job.include_plan_file;
   if (work.cancelled) {
     reply.plan.message = "cancelled before it ran";
     reply.status = idl::ReplyStatus::kCancelled;

@@ -19,6 +19,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <map>
@@ -69,6 +70,12 @@ std::optional<Refusal> refusal(const RequestSummary& request, const ServiceLimit
 // The moment a request received at `received` must be answered by.
 Clock::time_point deadline(Clock::time_point received, double deadline_s, const ServiceLimits& limits);
 
+// rmw_cyclonedds's request header of a ROS 2 request (ros_service.h), echoed in its response.
+struct RosHeader {
+  uint64_t client_guid = 0;
+  int64_t sequence_number = 0;
+};
+
 struct Job {
   std::string key;  // client id + '\n' + request id
   std::string request_id, client_id;
@@ -77,9 +84,10 @@ struct Job {
   int priority = 0;
   bool stream = false, include_plan_file = false, skip_feasibility = false;
   Clock::time_point received, deadline;
-  long sequence = 0;              // set by RequestBook::enqueue
-  bool require_feasible = false;  // PlanOptions::require_feasible
-  double fit_margin = 0.0;        // > 0: PlanOptions::fit_limits with this limit_margin
+  long sequence = 0;                            // set by RequestBook::enqueue
+  bool require_feasible = false;                // PlanOptions::require_feasible
+  double fit_margin = 0.0;                      // > 0: PlanOptions::fit_limits with this limit_margin
+  std::optional<RosHeader> ros = std::nullopt;  // a ROS 2 request: answered on the ROS reply topic
 };
 // Higher priority first, then the earlier deadline, then arrival order.
 bool runs_before(const Job& a, const Job& b);
@@ -102,10 +110,13 @@ struct FinalReply {
   double queue_time_s = 0.0;
   int incumbents = 0;  // intermediate replies sent before it
   bool include_plan_file = false;
-  double run_time_s = 0.0;  // in a worker
+  double run_time_s = 0.0;                      // in a worker
+  std::optional<RosHeader> ros = std::nullopt;  // the job's: the reply goes out as a ROS 2 response
 };
 // An empty reply to one request (status not_run until set).
 FinalReply reply_to(std::string client_id, std::string request_id, std::string size);
+// An empty reply to a job: its ids, size, header and whether it wants the plan file.
+FinalReply reply_to(const Job& job);
 // The request's log line (one per request, without the newline).
 std::string log_line(const FinalReply& reply);
 
