@@ -144,16 +144,18 @@ class Server {
     });
     bool alone = true;
     for (const auto& [id, seen] : peers_seen_) alone &= Clock::now() - seen > idl::kServerLiveness;
-    idl::take_each<snapplan_msg_PlanRequest>(
-        requests_.get(), [&](const snapplan_msg_PlanRequest& request, const dds_sample_info_t& info) {
-          const bool addressed = request.server_id && *request.server_id;
-          if (!(addressed ? options_.server_id == request.server_id : alone)) return;
-          if (!speaks_for(requests_.get(), info, request.client_id, "request", request.request_id)) return;
-          const server::RequestSummary summary = server::summarize(request);
-          accept({text(request.client_id), summary.request_id, summary.size(), request.include_plan_file,
+    // Taken into samples of our own: the worker that takes a job reads it (Job::read).
+    idl::take_owned<snapplan_msg_PlanRequest>(
+        requests_.get(), snapplan_msg_PlanRequest_desc,
+        [&](const std::shared_ptr<const snapplan_msg_PlanRequest>& request, const dds_sample_info_t& info) {
+          const bool addressed = request->server_id && *request->server_id;
+          if (!(addressed ? options_.server_id == request->server_id : alone)) return;
+          if (!speaks_for(requests_.get(), info, request->client_id, "request", request->request_id)) return;
+          const server::RequestSummary summary = server::summarize(*request);
+          accept({text(request->client_id), summary.request_id, summary.size(), request->include_plan_file,
                   std::nullopt},
                  [&](Clock::time_point received) {
-                   return server::take_in(request, summary, received, options_.limits);
+                   return server::defer_take_in(request, received, options_.limits);
                  });
         });
     if (!ros_requests_.get()) return;
@@ -163,16 +165,18 @@ class Server {
     for (const auto& [id, seen] : peers_seen_)
       first &= Clock::now() - seen > idl::kServerLiveness || id > options_.server_id;
     using RosRequest = snapplan_msgs_srv_dds__PlanTrajectory_Request_;
-    idl::take_each<RosRequest>(ros_requests_.get(), [&](const RosRequest& request) {
-      if (!first) return;
-      const size_t bytes = request.problem_json ? std::strlen(request.problem_json) : 0;
-      accept({server::ros_client_id(request.client_guid), std::to_string(request.sequence_number),
-              std::to_string(bytes) + " bytes of problem text", true,
-              server::RosHeader{request.client_guid, request.sequence_number}},
-             [&](Clock::time_point received) {
-               return server::take_in_ros(request, received, options_.limits);
-             });
-    });
+    idl::take_owned<RosRequest>(
+        ros_requests_.get(), snapplan_msgs_srv_dds__PlanTrajectory_Request__desc,
+        [&](const std::shared_ptr<const RosRequest>& request, const dds_sample_info_t&) {
+          if (!first) return;
+          const size_t bytes = request->problem_json ? std::strlen(request->problem_json) : 0;
+          accept({server::ros_client_id(request->client_guid), std::to_string(request->sequence_number),
+                  std::to_string(bytes) + " bytes of problem text", true,
+                  server::RosHeader{request->client_guid, request->sequence_number}},
+                 [&](Clock::time_point received) {
+                   return server::defer_take_in_ros(request, received, options_.limits);
+                 });
+        });
   }
 
   static std::string text(const char* value) { return value ? value : ""; }
@@ -216,8 +220,8 @@ class Server {
   };
 
   // Intake, whatever the wire: repeats, the client's rate, then `take(received)` (the
-  // limits, reading and validation), then the queue. A defect in intake is answered and
-  // logged, and the next request is served.
+  // limits and deadline; reading and validation are the worker's, Job::read), then the
+  // queue. A defect in intake is answered and logged, and the next request is served.
   template <class Take>
   void accept(const Arrival& arrival, Take take) {
     const auto received = Clock::now();
@@ -232,8 +236,8 @@ class Server {
         case server::RequestBook::Admission::kNew:
           break;
       }
-      if (!rate_.allow(arrival.client_id,
-                       received)) {  // before any work on it; not stored: a repeat may pass
+      // The rate before any work on it; not stored, so that a repeat may pass.
+      if (!rate_.allow(arrival.client_id, received)) {
         FinalReply limited = arrival.reply();
         limited.status = idl::ReplyStatus::kOverloaded;
         limited.plan.message = "client " + arrival.client_id + " is over its rate limit (" +
@@ -242,14 +246,7 @@ class Server {
         return book_.answer(limited, log, [this](const FinalReply& r) { send(r); });
       }
       server::Intake intake = take(received);
-      if (intake.refused) {
-        FinalReply reply = arrival.reply();
-        reply.plan.status = planner::PlanStatus::kInvalid;
-        reply.plan.message = std::move(intake.refused->message);
-        reply.plan.errors = std::move(intake.refused->errors);
-        reply.status = idl::reply_status(reply.plan.status);
-        return finish(key, std::move(reply));
-      }
+      if (intake.refused) return finish(key, server::refused(arrival.reply(), std::move(*intake.refused)));
       FinalReply overloaded = server::reply_to(*intake.job);
       if (book_.enqueue(std::move(*intake.job))) return;
       overloaded.status = idl::ReplyStatus::kOverloaded;  // not stored: a repeat later may find room
@@ -281,10 +278,30 @@ class Server {
     while (std::optional<server::Work> work = book_.next()) {
       const auto start = Clock::now();
       std::optional<FinalReply> unplanned = server::answer_without_running(*work, start);
+      if (!unplanned && work->job.read) unplanned = read(work->job, start);
       FinalReply reply = unplanned ? std::move(*unplanned) : run(planner, *work, start);
       reply.run_time_s = std::chrono::duration<double>(Clock::now() - start).count();
       finish(work->job.key, std::move(reply));
       book_.release(work->job.key);
+    }
+  }
+
+  // Reads and validates a job taken unread (Job::read): nothing when it is to be planned (the
+  // job is then the one read), else its `invalid` reply — or, for a defect in reading, its
+  // internal error.
+  static std::optional<FinalReply> read(server::Job& job, Clock::time_point start) {
+    FinalReply reply = server::reply_to(job);
+    reply.queue_time_s = std::chrono::duration<double>(start - job.received).count();
+    try {
+      server::Intake intake = job.read();
+      if (!intake.job) return server::refused(std::move(reply), std::move(*intake.refused));
+      job = std::move(*intake.job);
+      return std::nullopt;
+    } catch (const std::exception& e) {
+      reply.plan.status = planner::PlanStatus::kSolverFailed;
+      reply.plan.message = std::string("internal error (please report): ") + e.what();
+      reply.status = idl::reply_status(reply.plan.status);
+      return reply;
     }
   }
 
@@ -300,7 +317,13 @@ class Server {
     options.fit_limits = job.fit_margin > 0.0;
     options.limit_margin = options.fit_limits ? job.fit_margin : 1.0;
     const std::shared_ptr<std::atomic<bool>> interrupt = work.interrupt;
-    options.interrupted = [interrupt] { return interrupt->load() || stop_requested.load(); };
+    // Past the deadline by kOverrun, planning is abandoned at its next check (before each
+    // vehicle, between search nodes, after each vehicle's QP): the search stops itself at the
+    // deadline with its best plan, and the checks after it get this long to finish.
+    const Clock::time_point abandon_at = job.deadline + server::kOverrun;
+    options.interrupted = [interrupt, abandon_at] {
+      return interrupt->load() || stop_requested.load() || Clock::now() >= abandon_at;
+    };
     if (job.stream)
       options.on_incumbent = [&](const planner::IncumbentPlan& incumbent) {
         send_incumbent(job, incumbent, ++reply.incumbents);
@@ -435,6 +458,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--remember", options.limits.remember, "final replies kept for repeated request ids")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--remember-mib", options.limits.remember_mib,
+                 "MiB of final replies kept for repeated request ids, at most (the oldest go first)")
+      ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
   app.add_option("--client-rate", options.limits.client_rate,
                  "new requests per second a client may start on average (0: no limit); over it: overloaded")

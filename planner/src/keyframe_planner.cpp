@@ -706,6 +706,29 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   return plan;
 }
 
+namespace {
+
+// The work a problem asks for, bounded before any is done: a vehicle whose inequality QP
+// would start with more rows than options.max_inequality_rows is refused, naming the field
+// that gives the most (its rows are built, and the QP's cost grows faster than their number).
+std::vector<ValidationError> work_limit_errors(const Problem& problem, const PlanOptions& options) {
+  std::vector<ValidationError> errors;
+  for (size_t index = 0; index < problem.vehicles.size(); ++index) {
+    const RowCount count =
+        initial_inequality_rows(problem.vehicles[index], index, problem.basis.coefficients);
+    if (count.rows <= options.max_inequality_rows) continue;
+    errors.push_back(
+        {count.largest, "vehicle " + problem.vehicles[index].id + "'s corridors, polytopes and bounds give " +
+                            std::to_string(count.rows) + " inequality rows before any refinement (" +
+                            std::to_string(count.largest_rows) + " from this one), more than the " +
+                            std::to_string(options.max_inequality_rows) +
+                            " this planner takes: fewer samples, faces or segments"});
+  }
+  return errors;
+}
+
+}  // namespace
+
 Plan KeyframePlanner::plan_as_given(const Problem& problem) {
   const auto start = std::chrono::steady_clock::now();
   Plan plan;
@@ -713,6 +736,7 @@ Plan KeyframePlanner::plan_as_given(const Problem& problem) {
   {
     PhaseTimer timer(plan.phases.validation_s);
     plan.errors = validate(problem);
+    if (plan.errors.empty()) plan.errors = work_limit_errors(problem, options_);
   }
   if (!plan.errors.empty()) {
     plan.status = PlanStatus::kInvalid;

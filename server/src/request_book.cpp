@@ -77,12 +77,54 @@ Intake take_in(const snapplan_msg_PlanRequest& request, const RequestSummary& su
   return {std::move(job), std::nullopt};
 }
 
+Intake defer_take_in(std::shared_ptr<const snapplan_msg_PlanRequest> request, Clock::time_point received,
+                     const ServiceLimits& limits) {
+  const RequestSummary summary = summarize(*request);
+  if (std::optional<Refusal> refused = refusal(summary, limits)) return {std::nullopt, std::move(refused)};
+  const std::string client_id = request->client_id ? request->client_id : "";
+  Job job{client_id + '\n' + summary.request_id,
+          summary.request_id,
+          client_id,
+          planner::Problem{},
+          summary.size(),
+          request->priority,
+          request->stream,
+          request->include_plan_file,
+          request->skip_feasibility,
+          received,
+          deadline(received, request->deadline_s, limits)};
+  job.read = [request, summary, received, limits] { return take_in(*request, summary, received, limits); };
+  return {std::move(job), std::nullopt};
+}
+
 FinalReply reply_to(std::string client_id, std::string request_id, std::string size) {
   FinalReply reply;
   reply.client_id = std::move(client_id);
   reply.request_id = std::move(request_id);
   reply.size = std::move(size);
   return reply;
+}
+
+FinalReply refused(FinalReply reply, Refusal refusal) {
+  reply.plan.status = planner::PlanStatus::kInvalid;
+  reply.plan.message = std::move(refusal.message);
+  reply.plan.errors = std::move(refusal.errors);
+  reply.status = idl::reply_status(reply.plan.status);
+  return reply;
+}
+
+size_t stored_bytes(const FinalReply& reply) {
+  size_t bytes = sizeof(FinalReply) + reply.client_id.size() + reply.request_id.size() + reply.size.size() +
+                 reply.plan.message.size();
+  for (const planner::ValidationError& error : reply.plan.errors)
+    bytes += error.path.size() + error.reason.size();
+  for (const planner::VehiclePlan& vehicle : reply.plan.vehicles) {
+    bytes += sizeof(planner::VehiclePlan) + 1024;  // its reports, about
+    for (const planner::PiecewisePolynomial& axis : vehicle.axes)
+      for (int w = 0; w < axis.segment_count(); ++w)
+        bytes += sizeof(double) * (axis.coefficients(w).size() + 1);
+  }
+  return bytes;
 }
 
 FinalReply reply_to(const Job& job) {
@@ -126,7 +168,12 @@ void settle_status(FinalReply& reply, bool deadline_passed, bool interrupted) {
   if (reply.plan.vehicles.empty() && reply.plan.status != planner::PlanStatus::kInvalid && deadline_passed) {
     // The search's time limit was the deadline: it ran out before any plan.
     reply.status = idl::ReplyStatus::kTimeout;
-    reply.plan.message = "the deadline passed before any plan was found: " + reply.plan.message;
+    reply.plan.message =
+        reply.plan.message ==
+                "interrupted"  // abandoned kOverrun past the deadline (PlanOptions::interrupted)
+            ? "planning was abandoned " + std::to_string(kOverrun.count()) +
+                  " s past the deadline, before a checked plan was ready"
+            : "the deadline passed before any plan was found: " + reply.plan.message;
   }
   if (interrupted) {
     reply.status = idl::ReplyStatus::kCancelled;
@@ -211,10 +258,17 @@ void RequestBook::finish(const std::string& key, FinalReply reply, const Log& lo
   std::lock_guard lock(mutex_);
   pending_.erase(key);
   cancelled_.erase(key);
-  finished_.emplace(key, std::move(reply));
-  finished_order_.push_back(key);
-  while (finished_order_.size() > static_cast<size_t>(limits_.remember)) {
-    finished_.erase(finished_order_.front());
+  const size_t bytes = stored_bytes(reply);
+  if (finished_.emplace(key, std::move(reply)).second) {
+    finished_order_.push_back(key);
+    finished_bytes_ += bytes;
+  }
+  const size_t byte_limit = static_cast<size_t>(limits_.remember_mib) << 20;
+  while (!finished_order_.empty() &&
+         (finished_order_.size() > static_cast<size_t>(limits_.remember) || finished_bytes_ > byte_limit)) {
+    const auto oldest = finished_.find(finished_order_.front());
+    finished_bytes_ -= stored_bytes(oldest->second);
+    finished_.erase(oldest);
     finished_order_.pop_front();
   }
   if (cancelled_.size() > static_cast<size_t>(limits_.remember))

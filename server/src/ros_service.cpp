@@ -30,14 +30,21 @@ std::string ros_client_id(uint64_t client_guid) {
   return std::string("ros/") + hex;
 }
 
+namespace {
+
+std::optional<Refusal> text_refusal(std::string_view text) {
+  if (text.size() <= kMaxRosProblemBytes) return std::nullopt;
+  return Refusal{"request too large",
+                 {{"problem_json", std::to_string(text.size()) + " bytes; this server takes at most " +
+                                       std::to_string(kMaxRosProblemBytes)}}};
+}
+
+}  // namespace
+
 Intake take_in_ros(const snapplan_msgs_srv_dds__PlanTrajectory_Request_& request, Clock::time_point received,
                    const ServiceLimits& limits) {
   const std::string_view text = request.problem_json ? request.problem_json : "";
-  if (text.size() > kMaxRosProblemBytes)
-    return {std::nullopt,
-            Refusal{"request too large",
-                    {{"problem_json", std::to_string(text.size()) + " bytes; this server takes at most " +
-                                          std::to_string(kMaxRosProblemBytes)}}}};
+  if (std::optional<Refusal> refused = text_refusal(text)) return {std::nullopt, std::move(refused)};
   planner::ProblemReadResult read = planner::read_problem_text(text);
   if (!read.problem)
     return {std::nullopt,
@@ -61,6 +68,23 @@ Intake take_in_ros(const snapplan_msgs_srv_dds__PlanTrajectory_Request_& request
           deadline(received, request.deadline_s, limits)};
   job.require_feasible = request.require_feasible;
   job.ros = RosHeader{request.client_guid, request.sequence_number};
+  return {std::move(job), std::nullopt};
+}
+
+Intake defer_take_in_ros(std::shared_ptr<const snapplan_msgs_srv_dds__PlanTrajectory_Request_> request,
+                         Clock::time_point received, const ServiceLimits& limits) {
+  const std::string_view text = request->problem_json ? request->problem_json : "";
+  if (std::optional<Refusal> refused = text_refusal(text)) return {std::nullopt, std::move(refused)};
+  const std::string client_id = ros_client_id(request->client_guid);
+  const std::string request_id = std::to_string(request->sequence_number);
+  const bool in_range = request->deadline_s >= 0.0 && request->deadline_s <= limits.max_deadline_s;
+  Job job{client_id + '\n' + request_id, request_id, client_id, planner::Problem{},
+          std::to_string(text.size()) + " bytes of problem text", 0, false, true, request->skip_feasibility,
+          received,
+          // For the queue's order only: a deadline out of range is refused when read.
+          deadline(received, in_range ? request->deadline_s : 0.0, limits)};
+  job.ros = RosHeader{request->client_guid, request->sequence_number};
+  job.read = [request, received, limits] { return take_in_ros(*request, received, limits); };
   return {std::move(job), std::nullopt};
 }
 

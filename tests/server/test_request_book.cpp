@@ -3,6 +3,8 @@
 // bound on remembered replies, the shutdown drain, and the final status rules.
 #include "snapplan/server/request_book.h"
 
+#include "snapplan/planner/polynomial/legendre_basis.h"
+
 #include <gtest/gtest.h>
 
 #include <string>
@@ -99,6 +101,36 @@ TEST(RequestBook, RepeatsGetTheStoredReplyWithinTheRememberBound) {
   EXPECT_EQ(book.admit("c\na", &stored), RequestBook::Admission::kNew);  // forgotten: the oldest
 }
 
+// Stored replies are bounded by memory too, not only by count: replies of about 0.34 MiB each
+// (a 1000-segment trajectory on four axes) with remember_mib = 1 keep the newest two; the
+// count bound alone would keep all five.
+TEST(RequestBook, StoredRepliesAreBoundedInMemory) {
+  ServiceLimits limits;
+  limits.remember_mib = 1;
+  RequestBook book(limits);
+  planner::VehiclePlan vehicle;
+  std::vector<double> knots(1001);
+  for (size_t k = 0; k < knots.size(); ++k) knots[k] = static_cast<double>(k);
+  vehicle.axes.assign(
+      4, planner::PiecewisePolynomial(planner::LegendreBasis::get(10, 4), knots,
+                                      std::vector<Eigen::VectorXd>(1000, Eigen::VectorXd::Zero(10))));
+  FinalReply reply = reply_to("c", "", "");
+  reply.plan.vehicles = {vehicle};
+  const size_t bytes = stored_bytes(reply);
+  ASSERT_GT(bytes, size_t{4 * 1000 * 11 * 8});  // the coefficients and durations at least
+  ASSERT_LT(bytes, size_t{1} << 19);            // two fit in 1 MiB,
+  ASSERT_GT(3 * bytes, size_t{1} << 20);        // three do not
+  for (const char* id : {"a", "b", "c", "d", "e"}) {
+    reply.request_id = id;
+    book.finish(
+        std::string("c\n") + id, reply, [](const std::string&) {}, [](const FinalReply&) {});
+  }
+  for (const char* id : {"a", "b", "c"})
+    EXPECT_EQ(book.admit(std::string("c\n") + id, nullptr), RequestBook::Admission::kNew) << id;
+  for (const char* id : {"d", "e"})
+    EXPECT_EQ(book.admit(std::string("c\n") + id, nullptr), RequestBook::Admission::kRepeat) << id;
+}
+
 TEST(RequestBook, CancelMarksQueuedAndInterruptsRunning) {
   RequestBook book(ServiceLimits{});
   const auto deadline = Clock::now() + std::chrono::seconds(5);
@@ -145,6 +177,14 @@ TEST(RequestBook, SettledStatusKeepsPlansAndMarksInterruptions) {
   settle_status(none, true, false);
   EXPECT_EQ(none.status, idl::ReplyStatus::kTimeout);
   EXPECT_EQ(none.plan.message, "the deadline passed before any plan was found: no incumbent");
+
+  FinalReply abandoned = reply_to("c", "r", "");  // PlanOptions::interrupted past the deadline
+  abandoned.plan.status = planner::PlanStatus::kSolverFailed;
+  abandoned.plan.message = "interrupted";
+  settle_status(abandoned, true, false);
+  EXPECT_EQ(abandoned.status, idl::ReplyStatus::kTimeout);
+  EXPECT_EQ(abandoned.plan.message,
+            "planning was abandoned 1 s past the deadline, before a checked plan was ready");
 
   FinalReply collision = reply_to("c", "r", "");
   collision.plan.status = planner::PlanStatus::kCollision;

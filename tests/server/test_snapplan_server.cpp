@@ -33,6 +33,8 @@
 #include <future>
 #include <iterator>
 #include <map>
+#include <mutex>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -657,6 +659,54 @@ TEST_F(Service, ARequestIsTakenOnlyFromItsClientsPartition) {
               "request impostor-1 from client impostor: ignored, it was written in client owner's partition"),
       std::string::npos)
       << read_text(log_path());
+}
+
+// Reading a request is its worker's, not the intake's. A request whose obstacles take
+// seconds to read and validate (ten hulls of 128 points, each about 250 faces to enumerate)
+// and that is invalid (its last keyframe before the one it follows) is sent first, a small
+// one right after by another client. The small one is answered first: before, the intake
+// thread read the heavy request before it took the next, so its answer came after.
+TEST_F(Service, AHeavyRequestDoesNotHoldUpTheNextOnesIntake) {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  nlohmann::json problem = nlohmann::json::parse(read_text(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json"));
+  for (int o = 0; o < 10; ++o) {
+    nlohmann::json points = nlohmann::json::array();
+    for (int p = 0; p < 128; ++p) {
+      Eigen::Vector3d direction(unit(random), unit(random), unit(random));
+      direction = 0.5 * direction.normalized();
+      points.push_back({20.0 + 3 * o + direction.x(), 20.0 + direction.y(), 1.0 + direction.z()});
+    }
+    problem["obstacles"].push_back({{"id", "o" + std::to_string(o)}, {"vertices", points}});
+  }
+  planner::Problem heavy = planner::read_problem_text(problem.dump()).problem.value();
+  auto& keyframes = heavy.vehicles[0].keyframes;
+  keyframes.back().time = keyframes[1].time - 0.5;
+  const planner::Problem small =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  client::Client heavy_client(test_domain(), "heavy"), small_client(test_domain(), "light");
+  std::mutex mutex;
+  std::vector<std::string> order;
+  std::promise<client::CallResult> heavy_result;
+  heavy_client.plan_async(heavy, {.timeout = std::chrono::milliseconds(60000)},
+                          [&](const client::CallResult& r) {
+                            if (!r.is_final) return;
+                            std::lock_guard lock(mutex);
+                            order.push_back("heavy");
+                            heavy_result.set_value(r);
+                          });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // taken by the server first
+  const client::CallResult light = small_client.plan(small, {.skip_feasibility = true});
+  {
+    std::lock_guard lock(mutex);
+    order.push_back("light");
+  }
+  const client::CallResult read = heavy_result.get_future().get();
+  ASSERT_TRUE(light.plan && light.plan->ok()) << light.error;
+  ASSERT_EQ(read.status, idl::ReplyStatus::kInvalid) << read.error;
+  ASSERT_FALSE(read.plan->errors.empty());
+  EXPECT_EQ(read.plan->errors[0].path, "vehicles[0].keyframes[2].t");
+  EXPECT_EQ(order, (std::vector<std::string>{"light", "heavy"}));
 }
 
 TEST_F(Service, CancelInterruptsARunningSearch) {

@@ -5,8 +5,24 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <map>
 
 namespace snapplan::planner {
+
+RowCount initial_inequality_rows(const Vehicle& vehicle, size_t index, int coefficients) {
+  RowCount count;
+  std::map<std::string, long> by_source;
+  for (const PointConstraint& family : point_constraints(vehicle, index)) {
+    if (family.kind == ConstraintKind::kMotionLimit) continue;
+    const long rows =
+        family.guarantee == Guarantee::kSamples ? family.samples : coefficients - family.derivative;
+    count.rows += rows;
+    by_source[family.source] += rows;
+  }
+  for (const auto& [source, rows] : by_source)
+    if (rows > count.largest_rows) count.largest = source, count.largest_rows = rows;
+  return count;
+}
 
 std::vector<double> constraint_sample_times(double t0, double t1, int samples) {
   std::vector<double> times;

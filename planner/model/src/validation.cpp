@@ -210,8 +210,9 @@ void validate_obstacles(const Problem& problem, std::vector<ValidationError>& er
   for (size_t o = 0; o < problem.obstacles.size(); ++o) {
     const Obstacle& obstacle = problem.obstacles[o];
     const std::string path = "obstacles[" + std::to_string(o) + "]";
-    if (obstacle.id.empty())
-      errors.push_back({path + ".id", "must be a non-empty string"});
+    if (obstacle.id.empty() || obstacle.id.size() > kMaxIdLength)
+      errors.push_back({path + ".id", "must be a string of 1 to " + std::to_string(kMaxIdLength) +
+                                          " characters, got " + std::to_string(obstacle.id.size())});
     else if (!ids.insert(obstacle.id).second)
       errors.push_back({path + ".id", "\"" + obstacle.id + "\" is used twice"});
     if (obstacle.shape.faces() == 0 || !obstacle.shape.normals.allFinite() ||
@@ -334,8 +335,10 @@ void validate_time(const TimeOptimization& time, Errors& errors) {
 // Id, model (a preset, with its inline parameters) and safety thresholds.
 void validate_identity(const Vehicle& vehicle, const std::string& path, std::set<std::string>& ids,
                        Errors& errors) {
-  if (vehicle.id.empty())
-    add(errors, path + ".id", "must be a non-empty string");
+  if (vehicle.id.empty() || vehicle.id.size() > kMaxIdLength)
+    add(errors, path + ".id",
+        "must be a string of 1 to " + std::to_string(kMaxIdLength) + " characters, got " +
+            std::to_string(vehicle.id.size()));
   else if (!ids.insert(vehicle.id).second)
     add(errors, path + ".id", "duplicate vehicle id \"" + vehicle.id + "\"");
   if (!is_known_vehicle_model(vehicle.model)) {

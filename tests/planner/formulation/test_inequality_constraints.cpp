@@ -4,9 +4,12 @@
 #include "scenarios.h"
 #include "snapplan/planner/analysis/plan_scaling.h"
 #include "snapplan/planner/formulation/inequality_constraints.h"
+#include "snapplan/planner/formulation/joint_position_qp.h"
+#include "snapplan/planner/formulation/nondimensional.h"
 #include "snapplan/planner/io/plan_file.h"
 #include "snapplan/planner/io/problem_file.h"
 #include "snapplan/planner/keyframe_planner.h"
+#include "snapplan/planner/model/validation.h"
 #include "snapplan/planner/polynomial/polynomial_scaling.h"
 
 #include <gtest/gtest.h>
@@ -236,6 +239,65 @@ TEST(Corridors, InactiveConstraintsGiveTheDirectSolution) {
 
 // A velocity bound below a velocity a keyframe fixes cannot hold: status infeasible, and the
 // message names the bound — never a plan that violates it.
+// Three hoops with a box polytope on its first segment (4 faces), `samples` per family and
+// `guarantee` on every corridor and the polytope.
+Problem hoops_with_polytope(Guarantee guarantee, int samples) {
+  Problem problem = three_hoops();
+  Vehicle& vehicle = problem.vehicles[0];
+  vehicle.polytopes.push_back(
+      {0, {{{0, 0, 1}}, {{0, 0, -1}}, {{0, 1, 0}}, {{0, -1, 0}}}, {1.3, -0.7, 0.3, 0.3}});
+  for (Corridor& corridor : vehicle.corridors) corridor.guarantee = guarantee, corridor.samples = samples;
+  for (PolytopeCorridor& polytope : vehicle.polytopes)
+    polytope.guarantee = guarantee, polytope.samples = samples;
+  return problem;
+}
+
+// The rows the work limit counts before anything is built equal the rows the QP is built
+// with (motion limits, taken in lazily, apart): three hoops' corridors and a polytope,
+// continuous and sampled, with a velocity bound, at n_p = 8 and 10.
+TEST(WorkLimit, CountedRowsAreTheBuiltRows) {
+  for (const int coefficients : {8, 10})
+    for (const Guarantee guarantee : {Guarantee::kContinuous, Guarantee::kSamples}) {
+      Problem problem = hoops_with_polytope(guarantee, 7);
+      problem.basis.coefficients = coefficients;
+      Vehicle& vehicle = problem.vehicles[0];
+      DerivativeBound bound;
+      bound.max[0] = 5.0;
+      bound.min[1] = -4.0;
+      bound.segments = {1, 2};
+      bound.guarantee = guarantee;
+      bound.samples = 5;
+      vehicle.bounds.push_back(bound);
+      ASSERT_TRUE(validate(problem).empty());
+      const RowCount count = initial_inequality_rows(vehicle, 0, coefficients);
+      const JointPositionQp qp(vehicle, 0, problem.basis, NondimensionalFrame(vehicle.keyframes));
+      EXPECT_EQ(count.rows, static_cast<long>(qp.qp().inequality_values.size()))
+          << coefficients << " coefficients, " << to_string(guarantee);
+      EXPECT_GT(count.largest_rows, 0);
+      EXPECT_EQ(count.largest.rfind("vehicles[0].", 0), 0u) << count.largest;
+    }
+}
+
+// Over the limit, the planner refuses before building anything and names the field that
+// gives the most rows; with the limit raised, the same problem plans.
+TEST(WorkLimit, AProblemOverTheRowLimitIsInvalidNamingItsLargestSource) {
+  Problem problem = hoops_with_polytope(Guarantee::kContinuous, 8);
+  problem.vehicles[0].polytopes[0].guarantee = Guarantee::kSamples;
+  problem.vehicles[0].polytopes[0].samples = 1000;  // 4 faces: 4000 rows, the most of any field
+  const long rows = initial_inequality_rows(problem.vehicles[0], 0, problem.basis.coefficients).rows;
+  PlanOptions options;
+  options.max_inequality_rows = rows - 1;
+  const Plan refused = KeyframePlanner(options).plan(problem);
+  ASSERT_EQ(refused.status, PlanStatus::kInvalid) << refused.report();
+  ASSERT_EQ(refused.errors.size(), 1u);
+  EXPECT_EQ(refused.errors[0].path, "vehicles[0].polytopes[0]");
+  EXPECT_NE(refused.errors[0].reason.find(std::to_string(rows) + " inequality rows"), std::string::npos)
+      << refused.errors[0].reason;
+  options.max_inequality_rows = rows;
+  const Plan planned = KeyframePlanner(options).plan(problem);
+  EXPECT_TRUE(planned.ok()) << planned.report();
+}
+
 TEST(Corridors, InfeasibleProblemNamesTheConstraint) {
   Problem problem = figure_6_1();
   problem.vehicles[0].corridors.clear();

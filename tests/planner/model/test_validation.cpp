@@ -52,7 +52,7 @@ TEST(ProblemValidation, ReportsEveryErrorNotJustTheFirst) {
   const auto read = read_problem_text(with_vehicles(
       R"([{"id": "", "model": "nope", "keyframes": [{"t": 0, "position": [0,0,1]}]}, {"id": "b", "keyframes": []}])"));
   const std::vector<std::pair<std::string, std::string>> expected = {
-      {"vehicles[0].id", "must be a non-empty string"},
+      {"vehicles[0].id", "must be a string of 1 to 256 characters, got 0"},
       {"vehicles[0].model", "unknown vehicle model \"nope\" (known: hummingbird, kquad65, kquad1000)"},
       {"vehicles[0].keyframes", "needs at least two keyframes, got 1"},
       {"vehicles[1].keyframes", "needs at least two keyframes, got 0"}};
@@ -61,6 +61,21 @@ TEST(ProblemValidation, ReportsEveryErrorNotJustTheFirst) {
     EXPECT_EQ(read.errors[i].path, expected[i].first);
     EXPECT_EQ(read.errors[i].reason, expected[i].second);
   }
+}
+
+// Ids travel in every plan, reply and log line: one over kMaxIdLength is named (a 10 MB id was
+// accepted before), one at it is valid.
+TEST(ProblemValidation, IdsAreBoundedInLength) {
+  ProblemReadResult read = read_problem_text(kGood);
+  ASSERT_TRUE(read.problem);
+  Problem problem = *read.problem;
+  problem.vehicles[0].id = std::string(kMaxIdLength, 'q');
+  EXPECT_TRUE(validate(problem).empty());
+  problem.vehicles[0].id += 'q';
+  const auto errors = validate(problem);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].path, "vehicles[0].id");
+  EXPECT_EQ(errors[0].reason, "must be a string of 1 to 256 characters, got 257");
 }
 
 // A continuous constraint holds at the segment's keyframes too: a keyframe fixed outside its

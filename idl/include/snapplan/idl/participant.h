@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -116,6 +117,25 @@ int take_each(dds_entity_t reader, Use use) {
       use(*static_cast<const T*>(samples[i]));
   }
   if (count > 0) dds_return_loan(reader, samples, count);
+  return count;
+}
+
+// Takes every available sample of a reader (up to 16 per call) into memory of our own rather
+// than a loan, so that it may outlive the take and move to another thread:
+// `use(std::shared_ptr<const T>, info)` on each valid one. A sample is freed, contents and all,
+// with the type's descriptor when its last owner lets go.
+template <class T, class Use>
+int take_owned(dds_entity_t reader, const dds_topic_descriptor_t& descriptor, Use use) {
+  void* samples[16];
+  for (void*& sample : samples) sample = dds_alloc(descriptor.m_size);  // zeroed
+  dds_sample_info_t infos[16];
+  const int count = dds_take(reader, samples, infos, 16, 16);
+  for (int i = 0; i < 16; ++i) {
+    const std::shared_ptr<const T> owned(static_cast<T*>(samples[i]), [&descriptor](const T* sample) {
+      dds_sample_free(const_cast<T*>(sample), &descriptor, DDS_FREE_ALL);
+    });
+    if (i < count && infos[i].valid_data) use(owned, infos[i]);
+  }
   return count;
 }
 

@@ -34,6 +34,10 @@ struct PlanOptions {
   double continuous_tolerance = 1e-4;
   int continuous_rounds = 8;
   int continuous_max_rows = 20000;  // no refinement past this many inequality rows (RefinementOptions)
+  // A vehicle whose QP would start with more inequality rows than this (its corridors,
+  // polytopes and bounds: samples, or control points of one interval per family) is refused as
+  // invalid before anything is built (inequality_constraints.h, initial_inequality_rows).
+  long max_inequality_rows = 100000;
   // Keep nondimensional solutions (equality-only axes) and map them to later problems that
   // reduce to the same nondimensional problem instead of solving again — the thesis's
   // spatial scaling (§6.2.2): e.g. every rest-to-rest move of one duration pattern, any

@@ -44,6 +44,7 @@ struct ServiceLimits {
   // Final replies kept for repeated request ids: the newest this many (a client repeats an id
   // within its call's timeout; the bound keeps memory flat however long the server runs).
   int remember = 1000;
+  int remember_mib = 256;  // and at most about this much memory (stored_bytes): the oldest go first
   // New requests a client may start per second on average (0: no limit), and at once.
   double client_rate = 0.0;
   double client_burst = 20.0;
@@ -67,6 +68,11 @@ struct Refusal {
 };
 std::optional<Refusal> refusal(const RequestSummary& request, const ServiceLimits& limits);
 
+// How long past its deadline a running request may go before it is abandoned at the
+// planner's next check (PlanOptions::interrupted): the checks after a search that stopped
+// at the deadline need a moment; a single QP solve is not interrupted.
+inline constexpr std::chrono::seconds kOverrun{1};
+
 // The moment a request received at `received` must be answered by.
 Clock::time_point deadline(Clock::time_point received, double deadline_s, const ServiceLimits& limits);
 
@@ -75,6 +81,8 @@ struct RosHeader {
   uint64_t client_guid = 0;
   int64_t sequence_number = 0;
 };
+
+struct Intake;
 
 struct Job {
   std::string key;  // client id + '\n' + request id
@@ -88,6 +96,11 @@ struct Job {
   bool require_feasible = false;                // PlanOptions::require_feasible
   double fit_margin = 0.0;                      // > 0: PlanOptions::fit_limits with this limit_margin
   std::optional<RosHeader> ros = std::nullopt;  // a ROS 2 request: answered on the ROS reply topic
+  // Set while the request is not read yet: the intake thread only sized it (its limits and
+  // deadline), and the worker that takes the job reads and validates it (this returns the
+  // job to plan, or why it is refused), so that reading one request — a problem's geometry
+  // costs up to about 0.1 s per obstacle — never holds up the intake of the others.
+  std::function<Intake()> read = {};
 };
 // Higher priority first, then the earlier deadline, then arrival order.
 bool runs_before(const Job& a, const Job& b);
@@ -101,6 +114,11 @@ struct Intake {
 };
 Intake take_in(const snapplan_msg_PlanRequest& request, const RequestSummary& summary,
                Clock::time_point received, const ServiceLimits& limits);
+// What the intake thread does with a new request: its limits and deadline checked at once
+// (refusal), its reading and validation (take_in) left to the worker that takes the job
+// (Job::read, which keeps the sample alive).
+Intake defer_take_in(std::shared_ptr<const snapplan_msg_PlanRequest> request, Clock::time_point received,
+                     const ServiceLimits& limits);
 
 // What a final reply is made of (kept for repeated request ids).
 struct FinalReply {
@@ -113,6 +131,10 @@ struct FinalReply {
   double run_time_s = 0.0;                      // in a worker
   std::optional<RosHeader> ros = std::nullopt;  // the job's: the reply goes out as a ROS 2 response
 };
+// The reply as `invalid` with the refusal's message and reasons.
+FinalReply refused(FinalReply reply, Refusal refusal);
+// About how much memory a stored final reply holds (its trajectories, messages, reasons).
+size_t stored_bytes(const FinalReply& reply);
 // An empty reply to one request (status not_run until set).
 FinalReply reply_to(std::string client_id, std::string request_id, std::string size);
 // An empty reply to a job: its ids, size, header and whether it wants the plan file.
@@ -203,6 +225,7 @@ class RequestBook {
   std::map<std::string, std::shared_ptr<std::atomic<bool>>> running_;  // interrupt flags
   std::map<std::string, FinalReply> finished_;
   std::deque<std::string> finished_order_;
+  size_t finished_bytes_ = 0;  // stored_bytes of finished_
   long sequence_ = 0;
   int busy_ = 0;
   Load published_{-1, 0};

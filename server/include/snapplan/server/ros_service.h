@@ -15,6 +15,7 @@
 #include "snapplan_ros.h"  // generated
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace snapplan::server {
@@ -37,6 +38,10 @@ std::string ros_client_id(uint64_t client_guid);
 // it is refused (too long a text, the problem's own errors, the service's limits).
 Intake take_in_ros(const snapplan_msgs_srv_dds__PlanTrajectory_Request_& request, Clock::time_point received,
                    const ServiceLimits& limits);
+// What the intake thread does with a ROS request: the length of its text checked at once, its
+// reading and validation (take_in_ros) left to the worker that takes the job (Job::read).
+Intake defer_take_in_ros(std::shared_ptr<const snapplan_msgs_srv_dds__PlanTrajectory_Request_> request,
+                         Clock::time_point received, const ServiceLimits& limits);
 // The response to a final reply of a ROS request (reply.ros set), into an empty sample.
 void fill_ros_response(const FinalReply& reply, snapplan_msgs_srv_dds__PlanTrajectory_Response_& response);
 

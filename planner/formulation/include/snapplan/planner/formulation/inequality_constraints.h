@@ -21,6 +21,18 @@ namespace snapplan::planner {
 // Every family (P) of vehicle `index` of a validated problem, its limits (motion_limits.h) last.
 std::vector<PointConstraint> point_constraints(const Vehicle& vehicle, size_t index);
 
+// The inequality rows a vehicle's QP starts with, before any refinement: per family its
+// samples (Guarantee::kSamples) or the control points of its one first interval
+// (kContinuous: `coefficients` − d for a derivative d), motion limits left out (they are
+// taken in lazily, solve_refined). `largest` is set to the source contributing most, with its
+// rows. What the planner's work limit counts before it builds anything (PlanOptions).
+struct RowCount {
+  long rows = 0;
+  std::string largest;
+  long largest_rows = 0;
+};
+RowCount initial_inequality_rows(const Vehicle& vehicle, size_t index, int coefficients);
+
 // The sample times of a family on a segment [t0, t1]: t0 + j/(samples+1)(t1 − t0), j = 1..samples.
 std::vector<double> constraint_sample_times(double t0, double t1, int samples);
 

@@ -17,6 +17,9 @@ namespace snapplan::planner {
 inline constexpr int kMaxObstacleVertices = 128;
 inline constexpr int kMaxObstacleFaces = 2 * kMaxObstacleVertices;
 
+// The longest vehicle or obstacle id: ids travel in every plan, reply and log line.
+inline constexpr size_t kMaxIdLength = 256;
+
 // Every error, each with the JSON path of its field. Empty means the planner will produce a
 // unique optimum.
 std::vector<ValidationError> validate(const Problem& problem);
