@@ -39,7 +39,9 @@ struct ServiceLimits {
   int queue = 64;  // queued requests before `overloaded`
   double default_deadline_s = 10.0;
   double max_deadline_s = 60.0;
-  int max_keyframes = 100000;  // over all vehicles
+  // Keyframes over all vehicles: at 2·10⁴ a plan takes about 2.5 s and 140 MB, within the
+  // default deadline (10⁵: 13 s and 0.7 GB, and one QP solve is not interrupted).
+  int max_keyframes = 20000;
   int max_obstacles = 1000;
   // Final replies kept for repeated request ids: the newest this many (a client repeats an id
   // within its call's timeout; the bound keeps memory flat however long the server runs).
