@@ -317,9 +317,9 @@ class Server {
     options.fit_limits = job.fit_margin > 0.0;
     options.limit_margin = options.fit_limits ? job.fit_margin : 1.0;
     const std::shared_ptr<std::atomic<bool>> interrupt = work.interrupt;
-    // Past the deadline by kOverrun, planning is abandoned at its next check (before each
-    // vehicle, between search nodes, after each vehicle's QP): the search stops itself at the
-    // deadline with its best plan, and the checks after it get this long to finish.
+    // Past the deadline by kOverrun, planning is abandoned at its next check
+    // (PlanOptions::interrupted): the search stops itself at the deadline with its best plan,
+    // and the checks after it get this long to finish.
     const Clock::time_point abandon_at = job.deadline + server::kOverrun;
     options.interrupted = [interrupt, abandon_at] {
       return interrupt->load() || stop_requested.load() || Clock::now() >= abandon_at;

@@ -31,6 +31,12 @@ namespace snapplan::planner {
 
 namespace {
 
+// How the continuous families are refined, and when a solve is to stop (the plan's interruption).
+RefinementOptions refinement_of(const PlanOptions& options) {
+  return {options.continuous_tolerance, options.continuous_rounds, options.continuous_max_rows,
+          options.interrupted};
+}
+
 // Adds the wall-clock time of its scope to `total` (a PhaseTimes field).
 class PhaseTimer {
  public:
@@ -208,9 +214,7 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
   const Basis& basis = problem.basis;
   std::optional<RefinedSolve> refined;
   if (problem.obstacles.empty())
-    refined =
-        solve_refined(vehicle, index, basis, frame, options.backend,
-                      {options.continuous_tolerance, options.continuous_rounds, options.continuous_max_rows});
+    refined = solve_refined(vehicle, index, basis, frame, options.backend, refinement_of(options));
   JointPositionQp joint =
       refined ? std::move(refined->qp)
               : timed(out.build_s, [&] { return JointPositionQp(vehicle, index, basis, frame); });
@@ -272,8 +276,7 @@ PlanStatus KeyframePlanner::choose_times(const Problem& problem, size_t index, V
   // total, so that the plan is the optimiser's at its own total. Alternating twice is a local
   // method: the total is the fastest for the ratios found, not proven the least of all ratios.
   const bool fastest = problem.time.fastest || planned.allocate_times;
-  const RefinementOptions refinement{options_.continuous_tolerance, options_.continuous_rounds,
-                                     options_.continuous_max_rows};
+  const RefinementOptions refinement = refinement_of(options_);
   auto make_fastest = [&] {
     FastestOutcome outcome = fastest_durations(planned, index, problem.basis, options_.backend, refinement);
     if (!outcome.ok()) plan.message = outcome.message;
@@ -682,9 +685,8 @@ Plan KeyframePlanner::plan(const Problem& problem) {
   for (size_t v = 0; v < problem.vehicles.size(); ++v) {
     const Vehicle& vehicle = problem.vehicles[v];
     if (!vehicle.intercept) continue;
-    const InterceptChoice choice = choose_intercept(
-        vehicle, v, problem.basis, options_.backend,
-        {options_.continuous_tolerance, options_.continuous_rounds, options_.continuous_max_rows});
+    const InterceptChoice choice =
+        choose_intercept(vehicle, v, problem.basis, options_.backend, refinement_of(options_));
     if (!choice.ok()) {
       Plan failed;
       failed.basis = problem.basis;

@@ -42,6 +42,13 @@ bool SegmentCostFunction::add_direct(const std::vector<int>& axes,
 }
 
 DurationGradient SegmentCostFunction::evaluate(const std::vector<double>& durations) {
+  // Interrupted (a deadline, a cancel): no solve; an optimiser sees a failed point and stops.
+  if (refinement_.interrupted && refinement_.interrupted()) {
+    DurationGradient stopped;
+    stopped.status = PlanStatus::kSolverFailed;
+    stopped.message = "interrupted";
+    return stopped;
+  }
   ++solves_;
   // Exactly the times t_0 + Σ T: f must be a function of T alone (no snapping here).
   Vehicle moved = vehicle_;

@@ -182,6 +182,44 @@ TEST(SegmentTimes, ExactGradientNeedsFewerSolvesThanFiniteDifferences) {
   EXPECT_LT(lbfgs.solves, exact.solves);
 }
 
+// An interruption (a server's deadline or cancel, RefinementOptions::interrupted) stops every
+// method at its next evaluation: after 3 evaluations each stops with at most 3 solves, where
+// uninterrupted it takes more; the fastest-times search stops as a failed solve named
+// "interrupted"; and a planner whose interruption comes during the optimisation abandons the
+// plan (kSolverFailed, "interrupted", no vehicles).
+TEST(SegmentTimes, AnInterruptionStopsTheOptimisation) {
+  const Problem problem = three_segments();
+  for (const SegmentTimeMethod method : {SegmentTimeMethod::kFiniteDifference, SegmentTimeMethod::kGradient,
+                                         SegmentTimeMethod::kLbfgs, SegmentTimeMethod::kNlopt}) {
+    const SegmentTimeResult whole =
+        optimize_segment_times(problem.vehicles[0], 0, problem.basis, {.method = method}).result;
+    int polls = 0;
+    SegmentTimeOptions options{.method = method};
+    options.refinement.interrupted = [&polls] { return ++polls > 3; };
+    const SegmentTimeResult stopped =
+        optimize_segment_times(problem.vehicles[0], 0, problem.basis, options).result;
+    EXPECT_LE(stopped.solves, 3) << to_string(method);
+    EXPECT_GT(whole.solves, 3) << to_string(method);
+  }
+  RefinementOptions refinement;
+  refinement.interrupted = [] { return true; };
+  const FastestOutcome fastest =
+      fastest_durations(problem.vehicles[0], 0, problem.basis, QpBackend::kAuto, refinement);
+  EXPECT_EQ(fastest.status, PlanStatus::kSolverFailed);
+  EXPECT_EQ(fastest.message, "interrupted");
+
+  Problem timed = problem;
+  timed.time.optimize = true;
+  int polls = 0;
+  PlanOptions plan_options;
+  plan_options.interrupted = [&polls] { return ++polls > 2; };  // the first poll is before the vehicle
+  const Plan abandoned = KeyframePlanner(plan_options).plan(timed);
+  EXPECT_EQ(abandoned.status, PlanStatus::kSolverFailed);
+  EXPECT_EQ(abandoned.message, "interrupted");
+  EXPECT_TRUE(abandoned.vehicles.empty());
+  EXPECT_TRUE(KeyframePlanner().plan(timed).ok());
+}
+
 // Free total time, one rest-to-rest segment: f(T) = 100800 Δ²/T⁷ per axis (the closed form
 // of the foundation tests), so f + k_T T is least at T* = (7 · 100800 ‖Δ‖² / k_T)^{1/8}.
 // Every method finds T* to 1e-4 relative: the objective is flat there (relative change

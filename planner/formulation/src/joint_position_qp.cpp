@@ -437,7 +437,7 @@ RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& ba
   };
   solved.result = solve(active_set_guess);
   solved.iterations = solved.result.iterations;
-  while (true) {
+  while (!(options.interrupted && options.interrupted())) {
     if (solved.result.optimal()) {
       const JointPositionQp::LeftOutCheck left_out =
           solved.qp.check_left_out(families, enabled, solved.result.primal);

@@ -67,7 +67,9 @@ struct PlanOptions {
   // every `search_log_interval_s` and at each incumbent; nullptr: none.
   std::ostream* search_log = nullptr;
   double search_log_interval_s = 1.0;
-  // Polled before each vehicle, by the obstacle search between nodes and after it: true
+  // Polled before each vehicle, by the obstacle search between nodes and after it, and before
+  // each solve of segment-time optimisation, the fastest-times search and continuous
+  // refinement (RefinementOptions::interrupted): true
   // abandons planning at once — kSolverFailed, message "interrupted", no vehicles (the
   // checks after the search are skipped, and an unchecked trajectory is no plan): a
   // cancelled request or a server shutting down.

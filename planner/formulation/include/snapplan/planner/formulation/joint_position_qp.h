@@ -16,6 +16,7 @@
 #include <Eigen/Dense>
 
 #include <array>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -153,6 +154,10 @@ struct RefinementOptions {
   // The work is bounded before each re-solve: a refinement that would give the QP more
   // inequality rows than this is not made (the plan keeps the coarser, still sound, rows).
   int max_rows = 20000;
+  // Polled before each re-solve (and by SegmentCostFunction before each evaluation): true
+  // stops with the last solve — a deadline or a cancel (PlanOptions::interrupted), after
+  // which the planner abandons the plan.
+  std::function<bool()> interrupted = nullptr;
 };
 
 // A vehicle's joint QP solved, then solved again with its continuous families' sub-intervals
