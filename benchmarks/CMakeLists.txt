@@ -46,4 +46,7 @@ add_test(NAME benchmark.team.smallest COMMAND bench_team --benchmark_filter=PerI
 add_test(NAME benchmark.obstacles.smallest COMMAND bench_obstacles --benchmark_filter=/24$ --benchmark_min_time=0.001)
 add_test(NAME benchmark.service.smallest COMMAND bench_service 5)
 add_test(NAME benchmark.stress_service.smallest COMMAND stress_service 60 4)
+# Real server processes on domains 200–231: never beside the other tests of real DDS
+# processes (tests/CMakeLists.txt), whose domains they could share.
+set_tests_properties(benchmark.service.smallest benchmark.stress_service.smallest PROPERTIES RESOURCE_LOCK machine_load)
 add_test(NAME benchmark.time_allocation.smallest COMMAND bench_time_allocation --benchmark_filter=/10$ --benchmark_min_time=0.001)

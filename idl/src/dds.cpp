@@ -18,8 +18,9 @@ std::shared_ptr<Entity> ReplyWriters::of(const std::string& client_id) {
       writers_.erase(std::min_element(writers_.begin(), writers_.end(), [](const auto& a, const auto& b) {
         return a.second.used < b.second.used;
       }));
-    auto writer = std::make_shared<Entity>(create_writer(
-        participant_, topic_, {.depth = 32, .durable = true, .partition = client_partition(client_id)}));
+    auto writer = std::make_shared<Entity>(
+        create_writer(participant_, topic_,
+                      {.depth = kHistory, .durable = true, .partition = client_partition(client_id)}));
     found = writers_.emplace(client_id, Writer{std::move(writer), 0}).first;
   }
   found->second.used = ++uses_;

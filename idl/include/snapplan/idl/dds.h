@@ -30,6 +30,10 @@ struct ServiceTopics {
 class ReplyWriters {
  public:
   static constexpr size_t kMaxWriters = 256;
+  // The replies each keeps for a reader that matches late: a client's first calls. Memory:
+  // up to kMaxWriters × kHistory replies. (Unacknowledged replies to a matched reader are kept
+  // until acknowledged regardless.)
+  static constexpr int kHistory = 8;
   ReplyWriters(const Participant& participant, dds_entity_t reply_topic)
       : participant_(participant), topic_(reply_topic) {}
   std::shared_ptr<Entity> of(const std::string& client_id);
