@@ -199,8 +199,8 @@ class Server {
       known = writer_client_.emplace(info.publication_handle, owner).first;
     }
     if (!known->second.empty() && known->second == text(client_id)) return true;
-    log(std::string(what) + " " + text(id) + " from client " + text(client_id) +
-        ": ignored, it was written in " +
+    log(std::string(what) + " " + server::loggable(text(id)) + " from client " +
+        server::loggable(text(client_id)) + ": ignored, it was written in " +
         (known->second.empty() ? std::string("no one client's partition")
                                : "client " + known->second + "'s partition"));
     return false;

@@ -23,6 +23,11 @@ RequestSummary summarize(const snapplan_msg_PlanRequest& request) {
 std::optional<Refusal> refusal(const RequestSummary& request, const ServiceLimits& limits) {
   if (request.request_id.empty())
     return Refusal{"a request needs a request_id", {{"request_id", "must not be empty"}}};
+  if (request.request_id.size() > kMaxRequestIdLength)
+    return Refusal{
+        "bad request id",
+        {{"request_id", "is " + std::to_string(request.request_id.size()) + " characters long (at most " +
+                            std::to_string(kMaxRequestIdLength) + ")"}}};
   if (!(request.deadline_s >= 0.0) || request.deadline_s > limits.max_deadline_s)
     return Refusal{
         "bad deadline",
@@ -134,11 +139,16 @@ FinalReply reply_to(const Job& job) {
   return reply;
 }
 
+std::string loggable(const std::string& id) {
+  if (id.size() <= 64) return id;
+  return id.substr(0, 64) + "...(" + std::to_string(id.size()) + " characters)";
+}
+
 std::string log_line(const FinalReply& reply) {
   std::ostringstream line;
-  line << "request " << reply.request_id << " from " << reply.client_id << ": " << reply.size << ", status "
-       << idl::to_string(reply.status) << ", queued " << reply.queue_time_s * 1e3 << " ms, ran "
-       << reply.run_time_s * 1e3 << " ms";
+  line << "request " << loggable(reply.request_id) << " from " << loggable(reply.client_id) << ": "
+       << reply.size << ", status " << idl::to_string(reply.status) << ", queued " << reply.queue_time_s * 1e3
+       << " ms, ran " << reply.run_time_s * 1e3 << " ms";
   if (reply.incumbents > 0) line << ", " << reply.incumbents << " incumbent(s) streamed";
   return line.str();
 }

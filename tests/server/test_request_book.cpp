@@ -39,6 +39,14 @@ TEST(RequestBook, RefusesMissingIdsBadDeadlinesAndOversizedRequests) {
   ASSERT_TRUE(late);
   EXPECT_EQ(late->errors.at(0).path, "deadline_s");
   EXPECT_TRUE(refusal({"r", -1.0, 1, 2, 0}, limits));
+  EXPECT_FALSE(refusal({std::string(kMaxRequestIdLength, 'r'), 1.0, 1, 2, 0}, limits));
+  const auto long_id = refusal({std::string(10 << 20, 'r'), 1.0, 1, 2, 0}, limits);  // a 10 MB id
+  ASSERT_TRUE(long_id);
+  EXPECT_EQ(long_id->errors.at(0).path, "request_id");
+  EXPECT_EQ(long_id->errors.at(0).reason, "is 10485760 characters long (at most 256)");
+  FinalReply logged = reply_to("c", std::string(10 << 20, 'r'), "");
+  EXPECT_LT(log_line(logged).size(), 300u);  // the log line shows its start and length
+  EXPECT_NE(log_line(logged).find("...(10485760 characters)"), std::string::npos);
   const auto large = refusal({"r", 1.0, 1, 11, 0}, limits);
   ASSERT_TRUE(large);
   EXPECT_EQ(large->message, "request too large");

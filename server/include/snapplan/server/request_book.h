@@ -52,6 +52,12 @@ struct ServiceLimits {
   double client_burst = 20.0;
 };
 
+// The longest request id taken (a client's own ids are under 160 characters): ids are kept
+// for repeats and written in every log line.
+inline constexpr size_t kMaxRequestIdLength = 256;
+// An id as a log line shows it: whole up to 64 characters, else its start and its length.
+std::string loggable(const std::string& id);
+
 // What a request asks before its problem is read.
 struct RequestSummary {
   std::string request_id;
