@@ -15,6 +15,8 @@ snapplan_add_benchmark(bench_flatness bench_flatness.cpp)
 snapplan_add_benchmark(bench_obstacles bench_obstacles.cpp)
 snapplan_add_benchmark(bench_continuous bench_continuous.cpp)
 target_link_libraries(bench_continuous PRIVATE snapplan_bench_runner)
+target_compile_definitions(bench_continuous PRIVATE SNAPPLAN_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/tests/support/problems"
+                                                   SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 snapplan_add_benchmark(bench_team bench_team.cpp)
 snapplan_add_benchmark(bench_time_allocation bench_time_allocation.cpp)
 target_link_libraries(bench_team PRIVATE snapplan_bench_runner)

@@ -3,6 +3,12 @@
 // and a 20-segment random corridor chain (the scaling suite's). Each pair runs interleaved
 // in one binary; counters: the cost, the worst excess found densely (400 points per
 // segment: 0 means none found), refinement rounds and sub-intervals.
+//
+// And collision.guarantee on the obstacle scenes: Fig. 7.2(b)'s four boxes, the wall and
+// pillar example, and the forest of 300 pillars (tests/support/problems/forest.json, at its
+// own 10 s search limit), each with a face per interval: samples (the steps and refinement
+// times) against continuous (the control points). Counters: the cost, the FCL clearance and
+// the certified clearance (m), collision (1: the plan clips an obstacle), nodes.
 #include "scenarios.h"
 #include "snapplan/bench/scaling.h"
 #include "snapplan/planner/io/problem_file.h"
@@ -54,6 +60,44 @@ void BM_Corridors(benchmark::State& state, Guarantee guarantee) {
 void BM_Samples(benchmark::State& state) { BM_Corridors(state, Guarantee::kSamples); }
 void BM_Continuous(benchmark::State& state) { BM_Corridors(state, Guarantee::kContinuous); }
 
+Problem obstacle_scene(int index) {
+  switch (index) {
+    case 0:
+      return snapplan::scenarios::four_obstacles();
+    case 1:
+      return read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json").problem.value();
+    default: {
+      Problem forest = read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
+      forest.collision.per_interval = true;
+      forest.collision.refine_points = CollisionOptions{}.refine_points;
+      return forest;
+    }
+  }
+}
+
+void BM_Obstacles(benchmark::State& state, Guarantee guarantee) {
+  Problem problem = obstacle_scene(static_cast<int>(state.range(0)));
+  problem.collision.guarantee = guarantee;
+  Plan plan;
+  for (auto _ : state) {
+    plan = plan_keyframes(problem, {.feasibility = false});
+    if (plan.vehicles.empty() || !plan.vehicles[0].clearance) {  // a collision is a result here
+      state.SkipWithError(plan.message.c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(&plan);
+  }
+  const VehiclePlan& vehicle = plan.vehicles[0];
+  state.counters["cost"] = plan.cost;
+  state.counters["clearance_m"] = vehicle.clearance->clearance;
+  state.counters["certified_m"] = vehicle.clearance->certified;
+  state.counters["collision"] = vehicle.clearance->collision;
+  state.counters["nodes"] = static_cast<double>(vehicle.obstacle_search->nodes);
+  state.SetLabel(std::string(to_string(plan.status)));
+}
+void BM_ObstaclesSamples(benchmark::State& state) { BM_Obstacles(state, Guarantee::kSamples); }
+void BM_ObstaclesContinuous(benchmark::State& state) { BM_Obstacles(state, Guarantee::kContinuous); }
+
 }  // namespace
 
 // Interleaved: each scene's two guarantees run one after the other.
@@ -65,4 +109,10 @@ BENCHMARK(BM_Samples)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Continuous)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Samples)->Arg(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Continuous)->Arg(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObstaclesSamples)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObstaclesContinuous)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObstaclesSamples)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObstaclesContinuous)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObstaclesSamples)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObstaclesContinuous)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

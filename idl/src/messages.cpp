@@ -323,6 +323,7 @@ void fill_request(const planner::Problem& problem, snapplan_msg_PlanRequest& req
   request.collision = collision_message(problem.collision);
   fill_team(problem.team, request.team);
   request.yaw_wrap_off = !problem.yaw_wrap;
+  request.collision_guarantee = problem.collision.guarantee == planner::Guarantee::kSamples ? 2 : 1;
 }
 
 namespace {
@@ -433,6 +434,17 @@ RequestReadResult read_request(const snapplan_msg_PlanRequest& request) {
     if (auto obstacle = read_obstacle(request.obstacles._buffer[o], at("obstacles", o), errors))
       problem.obstacles.push_back(std::move(*obstacle));
   problem.collision = collision_of(request.collision);
+  // In the request's top level, not in the @final Collision, so that an older client's request
+  // still reads; it did not say, and a face per step was then the thesis's sampled method.
+  if (request.collision_guarantee == 0)
+    problem.collision.guarantee =
+        request.collision.per_interval ? planner::Guarantee::kContinuous : planner::Guarantee::kSamples;
+  else if (request.collision_guarantee == 1 || request.collision_guarantee == 2)
+    problem.collision.guarantee =
+        request.collision_guarantee == 2 ? planner::Guarantee::kSamples : planner::Guarantee::kContinuous;
+  else
+    errors.push_back({"collision.guarantee", "must be 1 (continuous) or 2 (samples), got " +
+                                                 std::to_string(request.collision_guarantee)});
   problem.yaw_wrap = !request.yaw_wrap_off;
   if (const snapplan_msg_Team& team = request.team; team.given) {
     problem.team.joint = team.joint;

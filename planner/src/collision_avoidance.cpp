@@ -46,6 +46,40 @@ std::optional<Eigen::Vector3d> fixed_position(const std::vector<Keyframe>& keyfr
   return std::nullopt;
 }
 
+// The control points of a vehicle's position on [t0, t1] (inside one segment) and those its
+// keyframes fix. At an end t_e with h = t_other − t_e, control point j (counted from that end)
+// is b_j = Σ_{i≤j} C(j, i) (N − i)!/N! hⁱ r⁽ⁱ⁾(t_e) for degree N: it is a constant — a
+// combination of the equality rows, which the QP must not get as a row (as a fixed step,
+// disjunction()) — when the keyframe there fixes the orders 0 … j of x, y and z.
+struct ControlPoints {
+  std::vector<JointPositionQp::PositionRow> rows;
+  std::vector<std::optional<Eigen::Vector3d>> fixed;
+};
+ControlPoints control_points(const Vehicle& vehicle, const JointPositionQp& joint, double t0, double t1) {
+  const auto& keyframes = vehicle.keyframes;
+  ControlPoints points{joint.control_point_positions(segment_at(keyframes, 0.5 * (t0 + t1)), t0, t1), {}};
+  const int degree = static_cast<int>(points.rows.size()) - 1;
+  points.fixed.resize(points.rows.size());
+  for (const auto& [end, h] : {std::pair{t0, t1 - t0}, std::pair{t1, t0 - t1}}) {
+    const auto keyframe = std::find_if(keyframes.begin(), keyframes.end(),
+                                       [t = end](const Keyframe& k) { return k.time == t; });
+    if (keyframe == keyframes.end()) continue;
+    const auto& fixed = keyframe->fixed;
+    for (int j = 0; j <= std::min(degree, kMaxFixedOrder); ++j) {
+      if (!(fixed[0][j] && fixed[1][j] && fixed[2][j])) break;
+      Eigen::Vector3d value = Eigen::Vector3d::Zero();
+      double binomial = 1.0, factor = 1.0;  // C(j, i), (N − i)!/N! hⁱ
+      for (int i = 0; i <= j; ++i) {
+        value += binomial * factor * Eigen::Vector3d(*fixed[0][i], *fixed[1][i], *fixed[2][i]);
+        binomial = binomial * (j - i) / (i + 1);
+        factor *= h / (degree - i);
+      }
+      points.fixed[end == t0 ? j : degree - j] = value;
+    }
+  }
+  return points;
+}
+
 }  // namespace
 
 CollisionAvoidance::CollisionAvoidance(const Problem& problem, std::vector<SearchVehicle> vehicles,
@@ -69,13 +103,18 @@ void CollisionAvoidance::add_member(const SearchVehicle& vehicle) {
   variables_ += m.variables;
   m.size = Eigen::Vector3d(vehicle_model(*vehicle.vehicle).collision_box.data());
   const auto& keyframes = vehicle.vehicle->keyframes;
-  for (const EnforcedTime& e :
-       with_refinement(collision_steps(*vehicle.vehicle, problem_.collision.steps_per_segment),
-                       problem_.collision.refine_points)) {
-    m.grid.times.push_back(e.time);
-    m.grid.at_step.push_back(e.at_step);
-    m.grid.a.push_back(vehicle.joint->position_row(segment_at(keyframes, e.time), e.time));
-    m.grid.fixed.push_back(fixed_position(keyframes, e.time));
+  const int n_k = problem_.collision.steps_per_segment;
+  if (continuous()) {
+    const std::vector<double> steps = collision_steps(*vehicle.vehicle, n_k);
+    for (size_t k = 0; k + 1 < steps.size(); ++k) {
+      const ControlPoints points = control_points(*vehicle.vehicle, *vehicle.joint, steps[k], steps[k + 1]);
+      add_interval(m.grid, steps[k], steps[k + 1], points.rows, {}, points.fixed);
+    }
+  } else {
+    for (const EnforcedTime& e :
+         with_refinement(collision_steps(*vehicle.vehicle, n_k), problem_.collision.refine_points))
+      add_point(m.grid, e, vehicle.joint->position_row(segment_at(keyframes, e.time), e.time), std::nullopt,
+                fixed_position(keyframes, e.time));
   }
   members_.push_back(std::move(m));
 }
@@ -83,19 +122,53 @@ void CollisionAvoidance::add_member(const SearchVehicle& vehicle) {
 void CollisionAvoidance::add_pair(size_t a, size_t b) {
   const Member &ma = members_[a], &mb = members_[b];
   Pair pair{a, b, separation(problem_, ma.given.index, mb.given.index), {}};
-  const auto& ka = ma.given.vehicle->keyframes;
-  const auto& kb = mb.given.vehicle->keyframes;
-  for (const EnforcedTime& e :
-       separation_times(*ma.given.vehicle, *mb.given.vehicle, problem_.collision.steps_per_segment,
-                        problem_.collision.refine_points)) {
-    pair.grid.times.push_back(e.time);
-    pair.grid.at_step.push_back(e.at_step);
-    pair.grid.a.push_back(ma.given.joint->position_row(segment_at(ka, e.time), e.time));
-    pair.grid.b.push_back(mb.given.joint->position_row(segment_at(kb, e.time), e.time));
-    const auto pa = fixed_position(ka, e.time), pb = fixed_position(kb, e.time);
-    pair.grid.fixed.push_back(pa && pb ? std::optional<Eigen::Vector3d>(*pa - *pb) : std::nullopt);
+  const Vehicle &va = *ma.given.vehicle, &vb = *mb.given.vehicle;
+  const int n_k = problem_.collision.steps_per_segment;
+  auto difference = [](const std::optional<Eigen::Vector3d>& pa, const std::optional<Eigen::Vector3d>& pb) {
+    return pa && pb ? std::optional<Eigen::Vector3d>(*pa - *pb) : std::nullopt;
+  };
+  if (continuous()) {
+    const std::vector<EnforcedTime> steps = separation_times(va, vb, n_k, 0);
+    for (size_t k = 0; k + 1 < steps.size(); ++k) {
+      const double t0 = steps[k].time, t1 = steps[k + 1].time;
+      const ControlPoints pa = control_points(va, *ma.given.joint, t0, t1);
+      const ControlPoints pb = control_points(vb, *mb.given.joint, t0, t1);
+      std::vector<std::optional<Eigen::Vector3d>> fixed;
+      for (size_t j = 0; j < pa.fixed.size(); ++j) fixed.push_back(difference(pa.fixed[j], pb.fixed[j]));
+      add_interval(pair.grid, t0, t1, pa.rows, pb.rows, fixed);
+    }
+  } else {
+    for (const EnforcedTime& e : separation_times(va, vb, n_k, problem_.collision.refine_points))
+      add_point(pair.grid, e, ma.given.joint->position_row(segment_at(va.keyframes, e.time), e.time),
+                mb.given.joint->position_row(segment_at(vb.keyframes, e.time), e.time),
+                difference(fixed_position(va.keyframes, e.time), fixed_position(vb.keyframes, e.time)));
   }
   if (!pair.grid.times.empty()) pairs_.push_back(std::move(pair));
+}
+
+void CollisionAvoidance::add_point(Grid& grid, const EnforcedTime& time, const PositionRow& a,
+                                   const std::optional<PositionRow>& b,
+                                   const std::optional<Eigen::Vector3d>& fixed) {
+  grid.times.push_back(time.time);
+  grid.spans.emplace_back(time.time, time.time);
+  grid.at_step.push_back(time.at_step);
+  grid.a.push_back(a);
+  if (b) grid.b.push_back(*b);
+  grid.fixed.push_back(fixed);
+}
+
+// Control point j stands for the interval [t0, t1]: a moving obstacle's face is taken where
+// it reaches farthest over the interval. Its time is its Greville abscissa t0 + j/N (t1 − t0)
+// (where the control point sits along the curve); the first is the step t0.
+void CollisionAvoidance::add_interval(Grid& grid, double t0, double t1, const std::vector<PositionRow>& a,
+                                      const std::vector<PositionRow>& b,
+                                      const std::vector<std::optional<Eigen::Vector3d>>& fixed) {
+  const size_t degree = a.size() - 1;
+  for (size_t j = 0; j <= degree; ++j) {
+    add_point(grid, {t0 + (t1 - t0) * static_cast<double>(j) / static_cast<double>(degree), j == 0}, a[j],
+              b.empty() ? std::nullopt : std::optional<PositionRow>(b[j]), fixed[j]);
+    grid.spans.back() = {t0, t1};
+  }
 }
 
 // Per interval between consecutive steps (per_interval), else per step, for every obstacle
@@ -106,7 +179,10 @@ void CollisionAvoidance::add_items() {
     std::vector<size_t> steps;
     for (size_t i = 0; i < grid.times.size(); ++i)
       if (grid.at_step[i]) steps.push_back(i);
-    if (!per_interval)  // a step where the keyframes fix the position is decided by validation
+    if (continuous())  // an interval's control points, from its step to the next interval's
+      for (size_t k = 0; k < steps.size(); ++k)
+        add(steps[k], (k + 1 < steps.size() ? steps[k + 1] : grid.times.size()) - steps[k]);
+    else if (!per_interval)  // a step where the keyframes fix the position is decided by validation
       for (size_t step : steps) {
         if (!grid.fixed[step]) add(step, size_t{1});
       }
@@ -118,13 +194,15 @@ void CollisionAvoidance::add_items() {
       const size_t table = face_offsets_.size();
       const Obstacle& obstacle = problem_.obstacles[o];
       const size_t faces = static_cast<size_t>(obstacle.shape.faces());
-      // Inflated face offsets at every grid time of the vehicle (once for a static obstacle).
-      for (double t : moves(obstacle) ? members_[m].grid.times : std::vector<double>{0.0}) {
-        const geometry::ConvexPolytope inflated =
-            obstacle.at(t).inflated(members_[m].size, problem_.collision.margin);
-        face_offsets_.insert(face_offsets_.end(), inflated.offsets.data(), inflated.offsets.data() + faces);
+      // Inflated face offsets at every grid point of the vehicle (once for a static obstacle).
+      const Grid& grid = members_[m].grid;
+      for (const auto& span :
+           moves(obstacle) ? grid.spans : std::vector<std::pair<double, double>>{{0.0, 0.0}}) {
+        const Eigen::VectorXd offsets =
+            obstacle.inflated_offsets(members_[m].size, problem_.collision.margin, span.first, span.second);
+        face_offsets_.insert(face_offsets_.end(), offsets.data(), offsets.data() + offsets.size());
       }
-      for_each_span(members_[m].grid, [&](size_t first, size_t count) {
+      for_each_span(grid, [&](size_t first, size_t count) {
         items_.push_back({false, m, o, first, count, table, moves(obstacle) ? faces : 0, false});
       });
     }
@@ -134,6 +212,8 @@ void CollisionAvoidance::add_items() {
     });
   used_.assign(items_.size(), 0);
 }
+
+bool CollisionAvoidance::continuous() const { return problem_.collision.guarantee == Guarantee::kContinuous; }
 
 void CollisionAvoidance::count_variables(CollisionSearchOutcome& outcome) const {
   ObstacleSearch& search = outcome.search;
@@ -198,7 +278,8 @@ void CollisionAvoidance::build_convex() {
   }
   // (7.6) keeps a vehicle from jumping over a thin obstacle between steps: without
   // obstacles it has nothing to do.
-  if (!problem_.collision.overlap || problem_.obstacles.empty()) return;
+  // Continuous: the path between steps keeps out already, so no jump can pass an obstacle.
+  if (!problem_.collision.overlap || problem_.obstacles.empty() || continuous()) return;
   std::vector<Eigen::RowVectorXd> rows;
   std::vector<double> values;
   for (const Member& m : members_) {
@@ -413,13 +494,19 @@ PlanStatus CollisionAvoidance::plan_status(const solvers::BranchAndBoundResult& 
       return result.stopped_by == solvers::SearchStop::kTimeLimit ? PlanStatus::kTimeout
                                                                   : PlanStatus::kFeasible;
     case solvers::SearchStatus::kInfeasible:
-      message =
-          who() + ": no trajectory keeps out of the obstacles" +
-          (members_.size() > 1 ? std::string(" and keeps every pair separated") : std::string()) +
-          " at the " + std::to_string(problem_.collision.steps_per_segment) +
-          " time steps per segment with these keyframes" +
-          (problem_.collision.overlap && !problem_.obstacles.empty() ? " (and the time-step overlap)" : "");
-      if (problem_.collision.per_interval)
+      message = who() + ": no trajectory keeps out of the obstacles" +
+                (members_.size() > 1 ? std::string(" and keeps every pair separated") : std::string()) +
+                (continuous() ? " along the whole path, one face per interval between the " : " at the ") +
+                std::to_string(problem_.collision.steps_per_segment) +
+                " time steps per segment with these keyframes" +
+                (problem_.collision.overlap && !problem_.obstacles.empty() && !continuous()
+                     ? " (and the time-step overlap)"
+                     : "");
+      if (continuous())
+        message +=
+            " (held at the Bernstein control points of each interval: a sufficient condition, which "
+            "more collision.steps_per_segment makes tighter)";
+      else if (problem_.collision.per_interval)
         message +=
             "; one face per interval between steps: a face can change only at a step, so with few "
             "steps there may be no way round (more collision.steps_per_segment)";
@@ -447,6 +534,7 @@ CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_in
   }
   build_convex();
   search.disjunctions = static_cast<int>(items_.size());
+  search.guarantee = problem_.collision.guarantee;
 
   // The optimum without disjunctions: infeasible there means infeasible with them too.
   const solvers::QpResult root = solvers::DualActiveSetQp().solve(convex_);

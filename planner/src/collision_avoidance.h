@@ -15,6 +15,14 @@
 // corner or edge (only the curve's bulge between neighbouring times remains, which shrinks
 // with their square spacing). Without it, the thesis's one disjunction per step, and the
 // refinement times join only where a candidate plan breaks them.
+// With collision.guarantee continuous (the default), an interval's points are instead the
+// Bernstein control points of the position (for a pair, of r_a − r_b) on it
+// (JointPositionQp::control_point_positions): the path there lies in their hull, so the
+// alternative chosen holds for the whole interval, not only at times, and the search's plans
+// keep out of every inflated obstacle everywhere. The condition is sufficient: near an
+// obstacle the hull bulges beyond the curve by O(h²) in the interval length h, so more steps
+// make it tighter. A moving obstacle's face is taken where it reaches farthest during the
+// interval. Control points the keyframes fix are decided here, as fixed steps are.
 //
 // Disjunctions that cannot matter are left out without losing exactness, lazily: the branch
 // and bound starts with those the unconstrained optimum violates, and every node solution
@@ -80,8 +88,9 @@ class CollisionAvoidance {
   // refinement times between them, or a pair's (rows of both vehicles).
   struct Grid {
     std::vector<double> times;
-    std::vector<char> at_step;
-    std::vector<PositionRow> a, b;  // b: a pair's second vehicle
+    std::vector<std::pair<double, double>> spans;  // what a point holds for: [t, t], or its interval
+    std::vector<char> at_step;                     // continuous: an interval's first control point
+    std::vector<PositionRow> a, b;                 // b: a pair's second vehicle
     // Where the keyframes fix the position (of both vehicles of a pair): then the position
     // (r_a − r_b) is this constant, and a row there would be a combination of the equality
     // rows — degenerate for the QP — so it is decided here instead (disjunction()).
@@ -110,9 +119,14 @@ class CollisionAvoidance {
     bool refinement = false;                // a single refinement time, added lazily (per step)
   };
 
-  static Grid grid(const std::vector<double>& steps, int refine);
+  bool continuous() const;  // collision.guarantee
   void add_member(const SearchVehicle& vehicle);
   void add_pair(size_t a, size_t b);
+  static void add_point(Grid& grid, const EnforcedTime& time, const PositionRow& a,
+                        const std::optional<PositionRow>& b, const std::optional<Eigen::Vector3d>& fixed);
+  static void add_interval(Grid& grid, double t0, double t1, const std::vector<PositionRow>& a,
+                           const std::vector<PositionRow>& b,
+                           const std::vector<std::optional<Eigen::Vector3d>>& fixed);
   void add_items();
   void add_obstacle_item(size_t member, size_t obstacle, size_t first, size_t count, bool refinement);
   void count_variables(CollisionSearchOutcome& outcome) const;  // n_c (7.9), n_b (7.10)

@@ -492,17 +492,19 @@ PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<
 
 namespace {
 
-std::string collision_reason(const Vehicle& vehicle, const ClearanceReport& c) {
+std::string collision_reason(const Problem& problem, const Vehicle& vehicle, const ClearanceReport& c) {
   std::ostringstream reason;
   reason << "vehicle \"" << vehicle.id << "\" ";
-  if (c.clearance > 0.0)  // no sample collides: the certified bound does not exclude a touch
+  if (c.clearance > 0.0)  // no sample collides: neither certified bound excludes a touch
     reason << "may touch obstacle \"" << c.collision_obstacle << "\" near t = " << c.collision_time
-           << " s (sampled clearance " << c.clearance << " m, certified bound " << c.lower_bound << " m at "
-           << c.samples << " samples)";
+           << " s (sampled clearance " << c.clearance << " m; certified bounds " << c.lower_bound
+           << " m from " << c.samples << " samples, " << c.certified << " m from the control points)";
   else
     reason << "collides with obstacle \"" << c.collision_obstacle << "\" at t = " << c.collision_time << " s";
   reason << " between the collision time steps: use more collision.steps_per_segment or a larger "
             "collision.margin";
+  if (problem.collision.guarantee == Guarantee::kSamples)
+    reason << ", or collision.guarantee \"continuous\" (the whole path kept out)";
   return reason.str();
 }
 
@@ -781,7 +783,7 @@ Plan KeyframePlanner::plan_as_given(const Problem& problem) {
   for (size_t index = 0; index < plan.vehicles.size(); ++index) {
     VehiclePlan& vehicle_plan = plan.vehicles[index];
     if (vehicle_plan.clearance && vehicle_plan.clearance->collision && collision.empty())
-      collision = collision_reason(planned[index], *vehicle_plan.clearance);
+      collision = collision_reason(problem, planned[index], *vehicle_plan.clearance);
   }
   if (options_.fit_limits)
     if (std::string slowed = fit_limits(problem, planned, plan); !slowed.empty() && collision.empty())

@@ -173,6 +173,7 @@ planner::Problem every_field_problem() {
                        .overlap = false,
                        .refine_points = 5,
                        .per_interval = false,
+                       .guarantee = planner::Guarantee::kSamples,
                        .margin = 0.1,
                        .shape = geometry::VehicleShape::kCylinder,
                        .check_resolution = 2e-3,
@@ -258,6 +259,7 @@ void expect_same_problem(const planner::Problem& a, const planner::Problem& b) {
   EXPECT_EQ(c.overlap, d.overlap);
   EXPECT_EQ(c.refine_points, d.refine_points);
   EXPECT_EQ(c.per_interval, d.per_interval);
+  EXPECT_EQ(c.guarantee, d.guarantee);
   EXPECT_EQ(c.margin, d.margin);
   EXPECT_EQ(c.shape, d.shape);
   EXPECT_EQ(c.check_resolution, d.check_resolution);
@@ -309,6 +311,7 @@ TEST(Messages, AnOlderClientsRequestGetsTheDefaults) {
   for (uint32_t v = 0; v < request->vehicles._length; ++v) request->vehicles._buffer[v].weight = 0.0;
   request->collision.refine_points = 0;
   request->collision.per_interval = false;
+  request->collision_guarantee = 0;
   const RequestReadResult back = read_request(*request);
   ASSERT_TRUE(back.problem) << planner::to_string(back.errors.at(0));
   for (const planner::Vehicle& vehicle : back.problem->vehicles) EXPECT_EQ(vehicle.weight, 1.0);
@@ -317,6 +320,15 @@ TEST(Messages, AnOlderClientsRequestGetsTheDefaults) {
   EXPECT_TRUE(back.problem->team.separations.empty());
   EXPECT_EQ(back.problem->collision.refine_points, 0);
   EXPECT_FALSE(back.problem->collision.per_interval);
+  EXPECT_EQ(back.problem->collision.guarantee, planner::Guarantee::kSamples);
+  // An older client that kept a face per interval gets the continuous default.
+  request->collision.per_interval = true;
+  EXPECT_EQ(read_request(*request).problem->collision.guarantee, planner::Guarantee::kContinuous);
+  // A value this server does not know is named.
+  request->collision_guarantee = 3;
+  const RequestReadResult unknown = read_request(*request);
+  ASSERT_FALSE(unknown.errors.empty());
+  EXPECT_EQ(unknown.errors.front().path, "collision.guarantee");
 }
 
 // Plan → reply → plan keeps everything the reply carries (docs/service.md): status, message,

@@ -30,7 +30,8 @@ using scenarios::point;
 // must detour), no closer to the keyframes than their inflation allows. With the time-step
 // overlap (7.6) consecutive steps must stay within the vehicle's 0.55 m: those scenes have
 // L = 2 m and 3 steps (4 intervals of 0.5 m); the others L = 4 m.
-Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap) {
+Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap,
+                       Guarantee guarantee = Guarantee::kSamples) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double length = overlap ? 2.0 : 4.0;
   const double duration = 3.0 + 2.0 * unit(rng), end_y = 0.25 * length * (2 * unit(rng) - 1);
@@ -39,7 +40,8 @@ Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap
   problem.collision.steps_per_segment = steps;
   problem.collision.overlap = overlap;
   problem.collision.refine_points = 0;  // the reference imposes the steps only, a face per step
-  problem.collision.per_interval = false;
+  problem.collision.per_interval = guarantee == Guarantee::kContinuous;
+  problem.collision.guarantee = guarantee;
   const double inflation =
       0.5 * 0.55 + problem.collision.margin + 0.05;  // half the vehicle box, margin, room
   for (int o = 0; o < obstacles; ++o) {
@@ -107,6 +109,119 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
   EXPECT_GT(feasible, 80);
 }
 
+// The continuous guarantee on 40 seeded cases of the same generator (1 box with 2–3 steps, or
+// 2 boxes with 1 step: up to 6⁴ face assignments of the reference's own control points, a
+// Taylor expansion in the power basis): the planner's cost and bound equal the enumerated
+// optimum to 1e-8 relative; no plan ends in collision; at 10⁵ times per second the position
+// is outside every inflated obstacle (−1e-9 m: rounding), so FCL's clearance of the real box
+// is at least the margin; and the plan's certified clearance, from its own control points,
+// is at least the margin and at most what FCL measures.
+TEST(Obstacles, ContinuousMatchesExhaustiveEnumerationAndHoldsEverywhere) {
+  std::mt19937 rng(78);
+  int detours = 0, feasible = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int obstacles = trial % 3 == 2 ? 2 : 1;
+    const Problem problem =
+        random_problem(rng, obstacles, obstacles == 2 ? 1 : 2 + trial % 2, false, Guarantee::kContinuous);
+    const auto [plan, reference] = testing::plan_against_reference(problem);
+    if (!std::isfinite(reference)) {
+      EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
+      continue;
+    }
+    ASSERT_EQ(plan.status, PlanStatus::kOptimal) << trial << ": " << plan.report();
+    ++feasible;
+    const VehiclePlan& vehicle = plan.vehicles[0];
+    EXPECT_NEAR(vehicle.cost, reference, 1e-8 * reference) << trial;
+    EXPECT_NEAR(vehicle.obstacle_search->bound, vehicle.cost, 1e-8 * vehicle.cost);
+    detours += vehicle.obstacle_search->disjunctions_used > 0;
+    const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+    const int samples = static_cast<int>(1e5 * vehicle.end_time());
+    double worst = std::numeric_limits<double>::infinity();
+    for (const Obstacle& obstacle : problem.obstacles) {
+      const geometry::ConvexPolytope inflated = obstacle.shape.inflated(size, problem.collision.margin);
+      for (int i = 0; i <= samples; ++i)
+        worst = std::min(worst, inflated.signed_face_distance(vehicle.position(
+                                    std::min(vehicle.end_time() * i / samples, vehicle.end_time()))));
+    }
+    EXPECT_GE(worst, -1e-9) << trial;
+    const ClearanceReport& clearance = *vehicle.clearance;
+    EXPECT_GE(clearance.clearance, problem.collision.margin - 1e-9) << trial;
+    EXPECT_GE(clearance.certified, problem.collision.margin - 1e-9) << trial;
+    EXPECT_LE(clearance.certified, clearance.clearance + 1e-9) << trial;
+  }
+  EXPECT_GT(detours, 25);
+  EXPECT_GT(feasible, 25);  // the others are infeasible, and the enumeration agrees
+}
+
+// The issue's scenes: a straight 5 m flight in 4 s past 1 to 3 boxes near the straight
+// path (16 steps, the default margin, no overlap rows so that the sampled problem is a
+// relaxation of the continuous one), every fourth box moving across at up to 0.3 m/s and
+// every fifth scene's first obstacle a vertex hull. With the continuous guarantee no plan
+// ends in collision; every plan keeps out of every inflated obstacle at 10⁵ times per second
+// (−1e-9 m), its FCL clearance and its certified clearance are at least the margin, and its
+// cost is at least that of the thesis's face per step at the steps only (a restriction; the
+// search's gap is 1e-6), whose plans clip boxes between the steps (status collision).
+TEST(Obstacles, ContinuousPlansKeepOutEverywhereOnRandomScenes) {
+  std::mt19937 rng(515);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int sampled_collisions = 0, planned = 0;
+  for (int scene = 0; scene < 16; ++scene) {
+    Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 5, 0, 1)});
+    problem.collision.overlap = false;
+    const int boxes = 1 + scene % 3;
+    for (int o = 0; o < boxes; ++o) {
+      const Eigen::Vector3d centre(1.2 + 2.6 * (o + unit(rng)) / boxes, 0.5 * (2 * unit(rng) - 1),
+                                   1.0 + 0.3 * (2 * unit(rng) - 1));
+      const Eigen::Vector3d half(0.1 + 0.2 * unit(rng), 0.1 + 0.3 * unit(rng), 0.1 + 0.3 * unit(rng));
+      Obstacle obstacle{"box" + std::to_string(o),
+                        geometry::ConvexPolytope::from_box({centre - half, centre + half}),
+                        {},
+                        {}};
+      if (o == 0 && scene % 5 == 4) {
+        std::vector<Eigen::Vector3d> vertices;
+        for (int v = 0; v < 8; ++v)
+          vertices.push_back(
+              centre +
+              Eigen::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5).cwiseProduct(2 * half));
+        obstacle.shape = geometry::ConvexPolytope::from_vertices(vertices);
+      }
+      if (o == boxes - 1 && scene % 4 == 3) obstacle.velocity = {0.0, 0.3 * (2 * unit(rng) - 1), 0.0};
+      problem.obstacles.push_back(std::move(obstacle));
+    }
+    if (!validate(problem).empty()) continue;  // a box over a keyframe
+    Problem sampled = problem;                 // the thesis's method: a face per step, at the steps only
+    sampled.collision.guarantee = Guarantee::kSamples;
+    sampled.collision.per_interval = false;
+    sampled.collision.refine_points = 0;
+    const Plan plan = plan_keyframes(problem, {.feasibility = false});
+    const Plan thesis = plan_keyframes(sampled, {.feasibility = false});
+    sampled_collisions += thesis.status == PlanStatus::kCollision;
+    ASSERT_TRUE(plan.status == PlanStatus::kOptimal || plan.status == PlanStatus::kInfeasible)
+        << scene << ": " << plan.report();
+    if (plan.status != PlanStatus::kOptimal) continue;
+    ++planned;
+    const VehiclePlan& vehicle = plan.vehicles[0];
+    const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+    const int samples = static_cast<int>(1e5 * vehicle.end_time());
+    double worst = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= samples; ++i) {
+      const double t = std::min(vehicle.end_time() * i / samples, vehicle.end_time());
+      const Eigen::Vector3d p = vehicle.position(t);
+      for (const Obstacle& obstacle : problem.obstacles)
+        worst =
+            std::min(worst, obstacle.at(t).inflated(size, problem.collision.margin).signed_face_distance(p));
+    }
+    EXPECT_GE(worst, -1e-9) << scene;
+    EXPECT_GE(vehicle.clearance->clearance, problem.collision.margin - 1e-9) << scene;
+    EXPECT_GE(vehicle.clearance->certified, problem.collision.margin - 1e-9) << scene;
+    if (thesis.status == PlanStatus::kOptimal || thesis.status == PlanStatus::kCollision) {
+      EXPECT_GE(plan.cost, thesis.cost * (1 - 2e-6)) << scene;
+    }
+  }
+  EXPECT_GE(planned, 15);
+  EXPECT_GE(sampled_collisions, 4);
+}
+
 // A planted collision: a thin wall across the straight path, checked at only 4 steps and
 // no refinement times (the thesis's method), is passed between steps; the FCL check catches
 // it (status collision, the wall, a time at which the analytic box overlap confirms it).
@@ -121,6 +236,7 @@ TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
   problem.collision.overlap = false;
   problem.collision.refine_points = 0;
   problem.collision.per_interval = false;
+  problem.collision.guarantee = Guarantee::kSamples;
   const Plan clipped = plan_keyframes(problem, {.feasibility = false});
   ASSERT_EQ(clipped.status, PlanStatus::kCollision) << clipped.report();
   const ClearanceReport& hit = *clipped.vehicles[0].clearance;
@@ -168,11 +284,14 @@ TEST(Obstacles, CollisionsBetweenStepsAreCaughtByTheClearanceCheck) {
   EXPECT_NEAR(clear.clearance, gap.norm(), 1e-9);
 }
 
-// A plan no sample shows colliding but whose certified bound is not positive is not called
-// clear: a straight flight passing 0.1 m beside a box, checked at a coarse 0.5 m resolution
-// (0.5 s between samples at ~2 m/s), cannot exclude a touch between samples, so it is a
-// collision ("may touch", with the bound); at the default 1 mm resolution the same plan is
-// certified and optimal.
+// A plan is called clear only when a certified bound shows it. A straight flight passing
+// 0.1 m beside a box, checked at a coarse 0.5 m resolution (0.5 s between samples at ~2 m/s),
+// is not shown clear by its samples, but its control points (collinear: exact) certify the
+// 0.1 m: optimal. A bent flight (one step per segment, a face per step: the thesis's method)
+// past a small box on the inside of the bend, at the same resolution, has no colliding sample
+// but neither bound is positive: a collision ("may touch", with both bounds) — and at 1 mm
+// the check finds the touch. With the continuous guarantee the same problem goes around, its
+// control points certifying the margin.
 TEST(Obstacles, APlanWhoseCertifiedClearanceIsNotPositiveIsNeverOptimal) {
   Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 4, 0, 1)});
   const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
@@ -182,16 +301,41 @@ TEST(Obstacles, APlanWhoseCertifiedClearanceIsNotPositiveIsNeverOptimal) {
   ASSERT_EQ(certified.status, PlanStatus::kOptimal) << certified.report();
   EXPECT_GT(certified.vehicles[0].clearance->lower_bound, 0.0);
   EXPECT_NEAR(certified.vehicles[0].clearance->clearance, 0.1, 1e-6);  // the path stays at y = 0
-
   problem.collision.check_resolution = 0.5;
   const Plan coarse = plan_keyframes(problem, {.feasibility = false});
-  ASSERT_EQ(coarse.status, PlanStatus::kCollision) << coarse.report();
-  const ClearanceReport& report = *coarse.vehicles[0].clearance;
-  EXPECT_NEAR(report.clearance, 0.1, 1e-6);
+  ASSERT_EQ(coarse.status, PlanStatus::kOptimal) << coarse.report();
+  EXPECT_LT(coarse.vehicles[0].clearance->lower_bound, 0.0);
+  EXPECT_NEAR(coarse.vehicles[0].clearance->certified, 0.1, 1e-9);
+
+  Problem bent = scenarios::with_rest_ends({point(0, 0, 0, 1), point(2, 2, 1.4, 1), point(4, 4, 0, 1)});
+  bent.obstacles.push_back(
+      {"box", geometry::ConvexPolytope::from_box({{0.92, 0.55, 0.0}, {1.02, 0.65, 2.0}}), {}, {}});
+  bent.collision.steps_per_segment = 1;
+  bent.collision.overlap = false;
+  bent.collision.refine_points = 0;
+  bent.collision.per_interval = false;
+  bent.collision.guarantee = Guarantee::kSamples;
+  bent.collision.check_resolution = 0.5;
+  const Plan touching = plan_keyframes(bent, {.feasibility = false});
+  ASSERT_EQ(touching.status, PlanStatus::kCollision) << touching.report();
+  const ClearanceReport& report = *touching.vehicles[0].clearance;
+  EXPECT_GT(report.clearance, 0.0);
   EXPECT_LT(report.lower_bound, 0.0);
-  EXPECT_TRUE(report.collision);
+  EXPECT_LT(report.certified, 0.0);
   EXPECT_EQ(report.collision_obstacle, "box");
-  EXPECT_NE(coarse.message.find("may touch obstacle \"box\""), std::string::npos) << coarse.message;
+  EXPECT_NE(touching.message.find("may touch obstacle \"box\""), std::string::npos) << touching.message;
+  EXPECT_NE(touching.message.find("guarantee \"continuous\""), std::string::npos) << touching.message;
+  bent.collision.check_resolution = 1e-3;
+  const Plan fine = plan_keyframes(bent, {.feasibility = false});
+  ASSERT_EQ(fine.status, PlanStatus::kCollision);
+  EXPECT_EQ(fine.vehicles[0].clearance->clearance, 0.0);  // a sample collides
+
+  bent.collision.per_interval = true;
+  bent.collision.guarantee = Guarantee::kContinuous;
+  const Plan around = plan_keyframes(bent, {.feasibility = false});
+  ASSERT_EQ(around.status, PlanStatus::kOptimal) << around.report();
+  EXPECT_GE(around.vehicles[0].clearance->certified, bent.collision.margin - 1e-9);
+  EXPECT_GE(around.vehicles[0].clearance->clearance, bent.collision.margin - 1e-9);
 }
 
 // A moving obstacle (a door sliding across the path at 0.5 m/s) is avoided where it is at
@@ -327,6 +471,9 @@ TEST(Obstacles, BadObstaclesAreNamed) {
        "vehicles[0].keyframes[1].position"},
       {R"("obstacles": [{"id": "a", "vertices": [[0,0,0],[1,0,0],[0,1,0],[1,1,0]]}]})", "obstacles[0]"},
       {R"("obstacles": [], "collision": {"steps_per_segment": 0}})", "collision.steps_per_segment"},
+      // A face per step cannot hold the path between steps: continuous needs per_interval.
+      {R"("obstacles": [], "collision": {"per_interval": false}})", "collision.guarantee"},
+      {R"("obstacles": [], "collision": {"guarantee": "always"}})", "collision.guarantee"},
       {R"("obstacles": [{"id": "a", "box": {"min": [1,1,1], "max": [2,2,2]}}, {"id": "a", "box": {"min": [1,1,5], "max": [2,2,6]}}]})",
        "obstacles[1].id"},
   };

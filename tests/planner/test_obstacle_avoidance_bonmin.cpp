@@ -207,6 +207,7 @@ TEST(ObstaclesBonmin, BranchAndBoundMatchesBonmin) {
     problem.collision.overlap = false;
     problem.collision.refine_points = 0;  // the reference imposes the steps only, a face per step
     problem.collision.per_interval = false;
+    problem.collision.guarantee = planner::Guarantee::kSamples;
     for (int o = 0; o < 2; ++o) {
       const Eigen::Vector3d centre(1.3 + 1.4 * o + 0.2 * unit(rng), 0.4 * unit(rng) - 0.2,
                                    1.0 + 0.2 * (unit(rng) - 0.5));
@@ -259,6 +260,7 @@ TEST(ObstaclesBonmin, TeamOptimumMatchesBonmin) {
     problem.collision.overlap = false;
     problem.collision.refine_points = 0;  // the reference imposes the steps only, a face per step
     problem.collision.per_interval = false;
+    problem.collision.guarantee = planner::Guarantee::kSamples;
     problem.collision.relative_gap = 1e-9;
     for (planner::Vehicle& vehicle : problem.vehicles) vehicle.weight = 0.5 + unit(rng);
     if (!three) {

@@ -18,7 +18,8 @@ namespace {
 
 // Two Hummingbirds swapping along x in 3 s with random lateral and vertical offsets (small:
 // their straight paths meet), weights in [0.5, 3], and optionally one box between them.
-Problem random_swap(std::mt19937& rng, int steps, bool per_interval, bool obstacle) {
+Problem random_swap(std::mt19937& rng, int steps, bool per_interval, bool obstacle,
+                    Guarantee guarantee = Guarantee::kSamples) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double dy = 0.3 * (2 * unit(rng) - 1), dz = 0.3 * (2 * unit(rng) - 1);
   Problem problem = scenarios::team({"hummingbird", "hummingbird"}, {{{0, 0, 1}}, {{3, dy, 1 + dz}}},
@@ -28,6 +29,7 @@ Problem random_swap(std::mt19937& rng, int steps, bool per_interval, bool obstac
   problem.collision.overlap = false;
   problem.collision.per_interval = per_interval;
   problem.collision.refine_points = per_interval ? 1 : 0;
+  problem.collision.guarantee = guarantee;
   problem.collision.relative_gap = 1e-12;
   for (Vehicle& vehicle : problem.vehicles) vehicle.weight = 0.5 + 2.5 * unit(rng);
   if (obstacle) {
@@ -71,6 +73,47 @@ TEST(Team, JointOptimumMatchesExhaustiveEnumeration) {
     }
   }
   EXPECT_GT(joint, 45);  // most cases really had to resolve the conflict
+}
+
+// The continuous guarantee (a face or side per interval, held at the Bernstein control points
+// of the position, or of r_a − r_b, there) on 24 seeded tiny teams with 2–3 steps (up to 6⁴
+// pair assignments), a box and 2 steps on every third: the plan's Σ μ_q J_q and the search's bound equal
+// the enumerated optimum of the reference's own control points (a Taylor expansion in the
+// power basis, reference_obstacles.h) to 1e-8 relative; no plan ends in collision, and every
+// pair keeps its rule at 10⁵ times per second — the sampled check's margin is the rule itself
+// (a side held at the control points holds everywhere).
+TEST(Team, ContinuousJointOptimumMatchesExhaustiveEnumeration) {
+  std::mt19937 rng(2027);
+  int joint = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const bool box = trial % 3 == 0;
+    const Problem problem = random_swap(rng, box ? 2 : 2 + trial % 2, true, box, Guarantee::kContinuous);
+    const auto [plan, reference] = testing::plan_against_reference(problem);
+    if (!std::isfinite(reference)) {
+      EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
+      continue;
+    }
+    ASSERT_EQ(plan.status, PlanStatus::kOptimal) << trial << ": " << plan.report();
+    ASSERT_TRUE(plan.team);
+    EXPECT_NEAR(plan.team->weighted_cost, reference, 1e-8 * reference) << trial << ": " << plan.report();
+    if (plan.team->search) {
+      ++joint;
+      EXPECT_NEAR(plan.team->search->bound, reference, 1e-8 * reference) << trial;
+    }
+    const Separation rule = separation(problem, 0, 1);
+    const VehiclePlan &a = plan.vehicles[0], &b = plan.vehicles[1];
+    const int samples = static_cast<int>(1e5 * a.end_time());
+    double worst = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= samples; ++i) {
+      const double t = std::min(a.end_time() * i / samples, a.end_time());
+      worst = std::min(worst, separation_slack(rule, a.position(t) - b.position(t)));
+    }
+    EXPECT_GE(worst, -1e-9) << trial;
+    ASSERT_EQ(plan.team->pairs.size(), 1u);
+    EXPECT_GE(plan.team->pairs[0].certified_slack, -1e-9) << trial;
+    EXPECT_LE(plan.team->pairs[0].certified_slack, worst + 1e-9) << trial;
+  }
+  EXPECT_GT(joint, 12);
 }
 
 // The default rule in closed form (team.h, docs/file-formats.md): boxes 0.55 × 0.55 × 0.10 m
@@ -124,6 +167,7 @@ TEST(Team, APairThatMeetsBetweenTheStepsIsACollision) {
   auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/team_fig_7_7a_line_reconfiguration.json");
   ASSERT_TRUE(read.problem);
   read.problem->collision.per_interval = false;
+  read.problem->collision.guarantee = Guarantee::kSamples;
   read.problem->collision.refine_points = 0;
   const Plan plan = plan_keyframes(*read.problem, {.feasibility = false});
   ASSERT_EQ(plan.status, PlanStatus::kCollision) << plan.report();

@@ -3,8 +3,10 @@
 #include "snapplan/geometry/clearance.h"
 #include "snapplan/planner/analysis/feasibility.h"
 #include "snapplan/planner/model/vehicle_model.h"
+#include "snapplan/planner/polynomial/bernstein.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -14,6 +16,34 @@ int clearance_intervals(double duration, double relative_speed, double resolutio
   constexpr double kMaxIntervals = 200000;
   const double wanted = std::ceil(duration * relative_speed / (2.0 * resolution));
   return static_cast<int>(std::isnan(wanted) ? kMaxIntervals : std::clamp(wanted, 1.0, kMaxIntervals));
+}
+
+// ClearanceReport::certified. On a piece [t0, t1] the position lies in the hull of its
+// control points b_j, so n_f · r(t) − S_f ≥ min_j n_f · b_j − S_f for S_f the face inflated
+// by the box and margin, farthest over the piece: beyond that plane the box keeps the margin
+// from the obstacle, plus the slack.
+double certified_clearance(const Problem& problem, const Eigen::Vector3d& size, const VehiclePlan& plan) {
+  const CollisionOptions& options = problem.collision;
+  const int pieces = options.steps_per_segment + 1;
+  double certified = std::numeric_limits<double>::infinity();
+  for (int w = 0; w < plan.axis(Axis::kX).segment_count(); ++w) {
+    const double start = plan.axis(Axis::kX).knots()[w], span = plan.axis(Axis::kX).duration(w);
+    std::array<BernsteinPolynomial, 3> axes;
+    for (int a = 0; a < 3; ++a)
+      axes[a] = BernsteinPolynomial::from_segment(plan.axis(static_cast<Axis>(a)), w, 0);
+    for (int k = 0; k < pieces; ++k) {
+      const double u0 = static_cast<double>(k) / pieces, u1 = static_cast<double>(k + 1) / pieces;
+      Eigen::Matrix3Xd points(3, axes[0].degree() + 1);
+      for (int a = 0; a < 3; ++a) points.row(a) = axes[a].restricted(u0, u1).coefficients().transpose();
+      for (const Obstacle& obstacle : problem.obstacles) {
+        const Eigen::VectorXd offsets =
+            obstacle.inflated_offsets(size, options.margin, start + u0 * span, start + u1 * span);
+        const Eigen::VectorXd slack = (obstacle.shape.normals * points).rowwise().minCoeff() - offsets;
+        certified = std::min(certified, options.margin + slack.maxCoeff());
+      }
+    }
+  }
+  return certified;
 }
 
 ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, const VehiclePlan& plan) {
@@ -66,10 +96,12 @@ ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, 
     }
   }
   report.lower_bound = report.clearance - relative_speed * report.spacing / 2.0;
-  // No sample collides, but the bound cannot exclude a touch between samples (the samples are
+  if (query.obstacles() > 0) report.certified = certified_clearance(problem, size, plan);
+  // No sample collides, but neither bound excludes a touch between samples (the samples are
   // capped, or the plan passes closer than the resolution): the plan is not shown clear, so
   // it is a collision — as a pair whose distance bound is not positive (separation_check.h).
-  if (!report.collision && !(report.lower_bound > 0.0) && query.obstacles() > 0) {
+  if (!report.collision && !(report.lower_bound > 0.0) && !(report.certified > 0.0) &&
+      query.obstacles() > 0) {
     report.collision = true;
     report.collision_time = report.time;
     report.collision_obstacle = report.obstacle;

@@ -5,6 +5,7 @@
 #include "snapplan/planner/analysis/clearance_check.h"
 #include "snapplan/planner/analysis/feasibility.h"
 #include "snapplan/planner/model/vehicle_model.h"
+#include "snapplan/planner/polynomial/bernstein.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +24,54 @@ double peak_speed(const VehiclePlan& plan) {
 
 Eigen::Vector3d collision_box(const Vehicle& vehicle) {
   return Eigen::Vector3d(vehicle_model(vehicle).collision_box.data());
+}
+
+// The collision steps of a plan (collision_steps of the vehicle, at the plan's own times,
+// which fitting may have scaled) within [start, end], with start and end.
+std::vector<double> step_times(const VehiclePlan& plan, int steps_per_segment, double start, double end) {
+  std::vector<double> times{start, end};
+  const PiecewisePolynomial& x = plan.axis(Axis::kX);
+  for (int w = 0; w < x.segment_count(); ++w)
+    for (int k = 0; k <= steps_per_segment; ++k) {
+      const double t = x.knots()[w] + x.duration(w) * k / (steps_per_segment + 1);
+      if (t > start && t < end) times.push_back(t);
+    }
+  return times;
+}
+
+// PairSeparation::certified_slack: per interval, max over the rule's sides of min over the
+// control points of r_a − r_b.
+double certified_slack(const Separation& rule, int steps_per_segment, const VehiclePlan& a,
+                       const VehiclePlan& b, double start, double end) {
+  std::vector<double> times = step_times(a, steps_per_segment, start, end);
+  const std::vector<double> more = step_times(b, steps_per_segment, start, end);
+  times.insert(times.end(), more.begin(), more.end());
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end(),
+                          [](double s, double t) { return t - s <= 1e-12 * std::max(1.0, std::abs(t)); }),
+              times.end());
+  auto control_points = [](const VehiclePlan& plan, double t0, double t1) {
+    const PiecewisePolynomial& x = plan.axis(Axis::kX);
+    const int w = x.segment_at(0.5 * (t0 + t1));
+    const double u0 = (t0 - x.knots()[w]) / x.duration(w), u1 = (t1 - x.knots()[w]) / x.duration(w);
+    Eigen::Matrix3Xd points(3, x.basis().coefficients());
+    for (int axis = 0; axis < 3; ++axis)
+      points.row(axis) = BernsteinPolynomial::from_segment(plan.axis(static_cast<Axis>(axis)), w, 0)
+                             .restricted(std::clamp(u0, 0.0, 1.0), std::clamp(u1, 0.0, 1.0))
+                             .coefficients()
+                             .transpose();
+    return points;
+  };
+  double certified = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < times.size(); ++i) {
+    const Eigen::Matrix3Xd d =
+        control_points(a, times[i], times[i + 1]) - control_points(b, times[i], times[i + 1]);
+    const double sides[] = {d.row(0).minCoeff() - rule.horizontal, -d.row(0).maxCoeff() - rule.horizontal,
+                            d.row(1).minCoeff() - rule.horizontal, -d.row(1).maxCoeff() - rule.horizontal,
+                            d.row(2).minCoeff() - rule.b_below_a,  -d.row(2).maxCoeff() - rule.a_below_b};
+    certified = std::min(certified, *std::max_element(std::begin(sides), std::end(sides)));
+  }
+  return certified;
 }
 
 PairSeparation check_pair(const Problem& problem, size_t a, size_t b, const VehiclePlan& plan_a,
@@ -60,6 +109,7 @@ PairSeparation check_pair(const Problem& problem, size_t a, size_t b, const Vehi
   const double motion = relative_speed * pair.spacing / 2.0;
   pair.distance_bound = pair.distance - motion;
   pair.slack_bound = pair.slack - motion;
+  pair.certified_slack = certified_slack(pair.rule, options.steps_per_segment, plan_a, plan_b, start, end);
   pair.collision = touched || pair.distance_bound <= 0.0 || pair.slack < -options.margin;
   return pair;
 }

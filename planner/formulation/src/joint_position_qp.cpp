@@ -333,6 +333,20 @@ JointPositionQp::PositionRow JointPositionQp::position_row(int segment, double t
   return row;
 }
 
+std::vector<JointPositionQp::PositionRow> JointPositionQp::control_point_positions(int segment, double t0,
+                                                                                   double t1) const {
+  const int degree = legendre_->coefficients() - 1;
+  const std::vector<double>& nodes = interpolation_nodes(degree);
+  const Eigen::MatrixXd& to_bernstein = values_to_bernstein(degree);
+  Eigen::MatrixXd values(degree + 1, degree + 1);  // basis rows at the nodes
+  for (int j = 0; j <= degree; ++j) values.row(j) = position_row(segment, t0 + nodes[j] * (t1 - t0)).basis;
+  const Eigen::MatrixXd control = to_bernstein * values;
+  // The map reproduces constants (its rows sum to one), so the shift stays the shift.
+  std::vector<PositionRow> points(degree + 1, position_row(segment, t0));
+  for (int k = 0; k <= degree; ++k) points[k].basis = control.row(k);
+  return points;
+}
+
 Eigen::Vector3d JointPositionQp::PositionRow::at(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   Eigen::Vector3d p;
   for (int a = 0; a < 3; ++a) p[a] = scale[a] * basis.dot(x.segment(first[a], basis.size())) + shift[a];

@@ -86,6 +86,7 @@ void describe(Table& t, C& c) {
   t.required("overlap", c.overlap);
   t.required("refine_points", c.refine_points);
   t.required("per_interval", c.per_interval);
+  t.lenient("guarantee", c.guarantee);  // plan files from before it: the default
   t.required("margin", c.margin);
   t.required("time_limit_s", c.time_limit_s);
   t.required("node_limit", c.node_limit);

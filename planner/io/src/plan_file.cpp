@@ -25,6 +25,7 @@ void describe(Table& t, S& s) {
   t.required("disjunctions_used", s.disjunctions_used);
   t.required("rounds", s.rounds);
   t.lenient("refined", s.refined);
+  t.lenient("guarantee", s.guarantee);  // plan files from before it: continuous, the default
   t.required("nodes", s.nodes);
   t.required("qp_iterations", s.qp_iterations);
   t.required("incumbents", s.incumbents);
@@ -41,6 +42,7 @@ void describe(Table& t, C& c) {
   t.required("shape", c.shape);
   t.required("clearance", c.clearance);
   t.required("lower_bound", c.lower_bound);
+  t.lenient("certified", c.certified);  // plan files from before it: 0, not shown clear by it
   t.required("t", c.time);
   t.required("obstacle", c.obstacle);
   t.required("collision", c.collision);
@@ -68,6 +70,7 @@ void describe(Table& t, P& p) {
   t.required("slack", p.slack);
   t.required("slack_t", p.slack_time);
   t.required("slack_bound", p.slack_bound);
+  t.lenient("certified_slack", p.certified_slack);  // plan files from before it: 0
   t.required("collision", p.collision);
   t.required("samples", p.samples);
   t.required("spacing", p.spacing);

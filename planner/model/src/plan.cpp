@@ -140,7 +140,10 @@ void write_search(std::ostream& out, const char* label, const ObstacleSearch& s)
   out << label << solvers::to_string(s.status) << ", cost " << s.cost << ", bound " << s.bound << ", gap "
       << 100 * s.gap << " %; " << s.nodes << " nodes, " << s.qp_iterations
       << " QP iterations, disjunctions added " << s.rounds << " time(s), " << s.disjunctions_used << " of "
-      << s.disjunctions << " step disjunctions used\n"
+      << s.disjunctions
+      << (s.guarantee == Guarantee::kContinuous ? " interval disjunctions (continuous)"
+                                                : " step disjunctions (samples)")
+      << " used\n"
       << "      T1 " << s.time_to_first_s * 1e3 << " ms, T_opt " << s.time_to_optimal_s * 1e3 << " ms, total "
       << s.time_s * 1e3 << " ms; n_c = " << s.n_c << " (7.9), n_b = " << s.n_b << " (7.10), "
       << s.face_binaries << " big-M binaries (7.5)\n";
@@ -213,7 +216,7 @@ std::string Plan::report() const {
         out << "COLLISION with \"" << c->collision_obstacle << "\" at t = " << c->collision_time << " s";
       else
         out << c->clearance << " m from \"" << c->obstacle << "\" at t = " << c->time << " s, at least "
-            << c->lower_bound << " m everywhere";
+            << std::max(c->lower_bound, c->certified) << " m everywhere";
       out << " (" << c->samples << " samples every " << c->spacing * 1e3 << " ms)\n";
     }
     if (const auto& report = vehicle.feasibility) write_feasibility(out, *report);

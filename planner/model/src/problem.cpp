@@ -97,6 +97,16 @@ std::array<double, 3> Obstacle::offset(double time) const {
   return at;
 }
 
+Eigen::VectorXd Obstacle::inflated_offsets(const Eigen::Vector3d& size, double margin, double t0,
+                                           double t1) const {
+  Eigen::VectorXd farthest = at(t0).inflated(size, margin).offsets;
+  if (velocity == std::array<double, 3>{} && path.empty()) return farthest;
+  farthest = farthest.cwiseMax(at(t1).inflated(size, margin).offsets);
+  for (const auto& [t, offset] : path)
+    if (t > t0 && t < t1) farthest = farthest.cwiseMax(at(t).inflated(size, margin).offsets);
+  return farthest;
+}
+
 void apply_end_defaults(Keyframe& keyframe, const GivenValues& given, const Basis& basis) {
   for (int axis = 0; axis < kAxisCount; ++axis) {
     const bool yaw = axis == static_cast<int>(Axis::kYaw);

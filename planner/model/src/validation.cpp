@@ -252,6 +252,11 @@ void validate_obstacles(const Problem& problem, std::vector<ValidationError>& er
     errors.push_back({"collision.relative_gap", "must be a finite number >= 0"});
   if (!problem.obstacles.empty() && problem.time.optimize)
     errors.push_back({"time.optimize", "segment-time optimisation with obstacles is not supported yet"});
+  // A face per step cannot hold the path between steps: the continuous form is per interval.
+  if (c.guarantee == Guarantee::kContinuous && !c.per_interval)
+    errors.push_back({"collision.guarantee",
+                      "\"continuous\" holds one face per interval between steps, so it needs "
+                      "collision.per_interval true (or say \"samples\" for the thesis's face per step)"});
 }
 
 // A keyframe whose whole position is fixed inside an inflated obstacle can never be met.

@@ -67,6 +67,7 @@ TEST(PlanFile, ObstacleReportsRoundTrip) {
     read.problem->collision.steps_per_segment = steps;
     read.problem->collision.refine_points = 0;  // the thesis's face per step: 12 clip the wall
     read.problem->collision.per_interval = false;
+    read.problem->collision.guarantee = Guarantee::kSamples;
     const Plan plan = plan_keyframes(*read.problem);
     ASSERT_EQ(plan.status, steps == 60 ? PlanStatus::kOptimal : PlanStatus::kCollision) << plan.report();
     ASSERT_TRUE(plan.vehicles[0].obstacle_search && plan.vehicles[0].clearance);
@@ -173,6 +174,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
                                      .disjunctions_used = 35,
                                      .rounds = 36,
                                      .refined = 57,
+                                     .guarantee = Guarantee::kSamples,
                                      .nodes = 37,
                                      .qp_iterations = 38,
                                      .incumbents = 39,
@@ -185,6 +187,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
   v.clearance = ClearanceReport{.shape = geometry::VehicleShape::kCylinder,
                                 .clearance = 51.5,
                                 .lower_bound = 52.5,
+                                .certified = 52.75,
                                 .time = 53.5,
                                 .obstacle = "o",
                                 .collision = true,
@@ -209,6 +212,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
                                           .slack = 72.5,
                                           .slack_time = 73.5,
                                           .slack_bound = 74.5,
+                                          .certified_slack = 74.75,
                                           .collision = true,
                                           .samples = 75,
                                           .spacing = 76.5}}};
@@ -223,6 +227,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
       {"slack", 72.5},
       {"slack_t", 73.5},
       {"slack_bound", 74.5},
+      {"certified_slack", 74.75},
       {"collision", true},
       {"samples", 75},
       {"spacing", 76.5}};
@@ -260,6 +265,7 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
                                           {"disjunctions_used", 35},
                                           {"rounds", 36},
                                           {"refined", 57},
+                                          {"guarantee", "samples"},
                                           {"nodes", 37},
                                           {"qp_iterations", 38},
                                           {"incumbents", 39},
@@ -270,10 +276,17 @@ TEST(PlanFile, EveryFieldIsWrittenUnderItsName) {
                                           {"bound", 44.5},
                                           {"gap", 45.5}};
   EXPECT_EQ(vehicle["obstacle_search"], expected_search);
-  const nlohmann::json expected_clearance = {
-      {"shape", "cylinder"}, {"clearance", 51.5}, {"lower_bound", 52.5},    {"t", 53.5},
-      {"obstacle", "o"},     {"collision", true}, {"collision_time", 54.5}, {"collision_obstacle", "c"},
-      {"samples", 55},       {"spacing", 56.5}};
+  const nlohmann::json expected_clearance = {{"shape", "cylinder"},
+                                             {"clearance", 51.5},
+                                             {"lower_bound", 52.5},
+                                             {"certified", 52.75},
+                                             {"t", 53.5},
+                                             {"obstacle", "o"},
+                                             {"collision", true},
+                                             {"collision_time", 54.5},
+                                             {"collision_obstacle", "c"},
+                                             {"samples", 55},
+                                             {"spacing", 56.5}};
   EXPECT_EQ(vehicle["clearance"], expected_clearance);
   // And back: the same text, so every value above reads into the member it came from.
   const std::string text = write_plan_text(plan);

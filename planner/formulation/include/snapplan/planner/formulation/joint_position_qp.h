@@ -117,6 +117,12 @@ class JointPositionQp {
                   double weight) const;
   };
   PositionRow position_row(int segment, double time) const;
+  // The Bernstein control points of the position on [t0, t1] ⊂ segment w (real times), in
+  // order: the position there lies in their convex hull, so a half-space holding all of
+  // them holds the whole path of that interval (the continuous guarantee of obstacles and
+  // pairs, collision_avoidance.h). Each is a PositionRow: the values at the nodes of
+  // interpolation_nodes() mapped by values_to_bernstein() (bernstein.h), degree n − 1.
+  std::vector<PositionRow> control_point_positions(int segment, double t0, double t1) const;
   int block() const { return block_; }  // variables per axis
   const std::string& description(int inequality) const { return descriptions_[inequality]; }
   // Σ_a ½ x̃_aᵀ H x̃_a.

@@ -133,6 +133,7 @@ struct ObstacleSearch {
   int disjunctions_used = 0;  // given to the branch and bound: those some solution violated (lazy)
   int rounds = 0;             // times pairs were added: at the start, then by node solutions (lazy)
   int refined = 0;  // (obstacle, time) disjunctions added at refinement times (collision.refine_points)
+  Guarantee guarantee = Guarantee::kContinuous;  // collision.guarantee of the search
   long nodes = 0;
   long qp_iterations = 0;
   int incumbents = 0;
@@ -150,10 +151,18 @@ struct ClearanceReport {
   geometry::VehicleShape shape = geometry::VehicleShape::kBox;
   double clearance = 0.0;    // smallest sampled distance to any obstacle, m (0 in collision)
   double lower_bound = 0.0;  // clearance − the motion between samples: certified
-  double time = 0.0;         // where the smallest clearance is
+  // The clearance the plan's Bernstein control points certify (clearance_check.h): on every
+  // piece between collision steps, the margin plus how far beyond the farthest inflated face
+  // of each obstacle all the position's control points lie. A bound of the world-aligned
+  // collision box's distance (and of the cylinder within it) where positive; ≤ 0: the
+  // control points do not show the path clear. With collision.guarantee continuous the search
+  // keeps it ≥ margin.
+  double certified = 0.0;
+  double time = 0.0;  // where the smallest clearance is
   std::string obstacle;
-  // A sample collides, or none does but lower_bound ≤ 0 (the shapes may touch between
-  // samples: clearance > 0 then, and the collision is placed at the smallest clearance).
+  // A sample collides, or none does but neither lower_bound nor certified is positive (the
+  // shapes may touch between samples: clearance > 0 then, and the collision is placed at the
+  // smallest clearance).
   bool collision = false;
   double collision_time = 0.0;  // the first sampled collision, or the closest sample
   std::string collision_obstacle;
@@ -172,6 +181,11 @@ struct PairSeparation {
   double distance = 0.0, distance_time = 0.0, distance_bound = 0.0;
   // separation_slack of the centres: ≥ 0 where the rule holds, m.
   double slack = 0.0, slack_time = 0.0, slack_bound = 0.0;
+  // The slack the Bernstein control points of r_a − r_b certify for the whole time both fly:
+  // on every interval between consecutive collision steps of either vehicle, the best side
+  // of the rule held by all of them (the difference lies in their hull). ≥ 0 (to rounding)
+  // with collision.guarantee continuous.
+  double certified_slack = 0.0;
   // The shapes may touch (distance_bound ≤ 0) or the rule is broken by more than
   // collision.margin at a sample: the plan is a collision.
   bool collision = false;

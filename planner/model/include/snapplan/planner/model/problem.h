@@ -255,6 +255,10 @@ struct Obstacle {
   geometry::ConvexPolytope at(double time) const {
     return shape.translated(Eigen::Vector3d(offset(time).data()));
   }
+  // Per face, the farthest the face inflated by a box and a margin (ConvexPolytope::inflated)
+  // reaches over [t0, t1]: it translates linearly between path times, so at an end or at a
+  // path time. The plane a path must keep beyond to stay clear for the whole interval.
+  Eigen::VectorXd inflated_offsets(const Eigen::Vector3d& size, double margin, double t0, double t1) const;
 };
 
 // How obstacles are imposed (§7.2.4): the vehicle's position keeps out of every obstacle,
@@ -266,12 +270,18 @@ struct Obstacle {
 // steps and every refinement time between, so no corner is cut where the choice changes;
 // without it, one face per step as the thesis's (7.5), and refinement times are imposed only
 // where a candidate plan cuts a corner there (refine_points = 0: the thesis's method).
-// collision_avoidance.h says how. Search limits of the branch and bound.
+// `guarantee` kContinuous (the default; needs per_interval) replaces the points of each
+// interval by the Bernstein control points of the position there: the face chosen holds for
+// the whole path between the two steps, not at sampled times, so the path cannot enter an
+// inflated obstacle anywhere, and neither the refinement times nor the overlap rows (7.6) are
+// needed. kSamples: the steps and refinement times as above. collision_avoidance.h says how.
+// Search limits of the branch and bound.
 struct CollisionOptions {
   int steps_per_segment = 16;  // n_k
   bool overlap = true;
   int refine_points = 2;
   bool per_interval = true;
+  Guarantee guarantee = Guarantee::kContinuous;
   double margin = 0.05;  // m
   // The clearance check (FCL) of the real shape: the vehicle's collision box, or the
   // tip-to-tip cylinder; samples close enough that the motion between them is at most
