@@ -6,7 +6,7 @@
 //
 // And collision.guarantee on the obstacle scenes: Fig. 7.2(b)'s four boxes, the wall and
 // pillar example, and the forest of 300 pillars (tests/support/problems/forest.json, at its
-// own 10 s search limit), each with a face per interval: samples (the steps and refinement
+// own 60 s search limit, once), each with a face per interval: samples (the steps and refinement
 // times) against continuous (the control points). Counters: the cost, the FCL clearance and
 // the certified clearance (m), collision (1: the plan clips an obstacle), nodes.
 #include "scenarios.h"

@@ -153,7 +153,8 @@ TEST(Obstacles, ContinuousMatchesExhaustiveEnumerationAndHoldsEverywhere) {
   EXPECT_GT(feasible, 25);  // the others are infeasible, and the enumeration agrees
 }
 
-// The scenes: a straight 5 m flight in 4 s past 1 to 3 boxes near the straight
+// The scenes: a straight 5 m flight in 4 s past 1 to 3 boxes (then 6 and 12 smaller
+// ones) near the straight
 // path (16 steps, the default margin, no overlap rows so that the sampled problem is a
 // relaxation of the continuous one), every fourth box moving across at up to 0.3 m/s and
 // every fifth scene's first obstacle a vertex hull. With the continuous guarantee no plan
@@ -165,14 +166,16 @@ TEST(Obstacles, ContinuousPlansKeepOutEverywhereOnRandomScenes) {
   std::mt19937 rng(515);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   int sampled_collisions = 0, planned = 0;
-  for (int scene = 0; scene < 16; ++scene) {
+  for (int scene = 0; scene < 18; ++scene) {
     Problem problem = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 5, 0, 1)});
     problem.collision.overlap = false;
-    const int boxes = 1 + scene % 3;
+    const int boxes = scene < 16 ? 1 + scene % 3 : 6 * (scene - 15);  // then 6 and 12, smaller
+    const double scale = std::min(1.0, 3.0 / boxes);
     for (int o = 0; o < boxes; ++o) {
       const Eigen::Vector3d centre(1.2 + 2.6 * (o + unit(rng)) / boxes, 0.5 * (2 * unit(rng) - 1),
                                    1.0 + 0.3 * (2 * unit(rng) - 1));
-      const Eigen::Vector3d half(0.1 + 0.2 * unit(rng), 0.1 + 0.3 * unit(rng), 0.1 + 0.3 * unit(rng));
+      const Eigen::Vector3d half =
+          scale * Eigen::Vector3d(0.1 + 0.2 * unit(rng), 0.1 + 0.3 * unit(rng), 0.1 + 0.3 * unit(rng));
       Obstacle obstacle{"box" + std::to_string(o),
                         geometry::ConvexPolytope::from_box({centre - half, centre + half}),
                         {},
@@ -218,7 +221,7 @@ TEST(Obstacles, ContinuousPlansKeepOutEverywhereOnRandomScenes) {
       EXPECT_GE(plan.cost, thesis.cost * (1 - 2e-6)) << scene;
     }
   }
-  EXPECT_GE(planned, 15);
+  EXPECT_GE(planned, 16);
   EXPECT_GE(sampled_collisions, 4);
 }
 
