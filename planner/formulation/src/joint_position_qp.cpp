@@ -234,10 +234,33 @@ std::vector<int> JointPositionQp::carried_rows(const JointPositionQp& earlier,
   std::map<std::tuple<int, double, double, int>, int> index;
   for (size_t r = 0; r < row_keys_.size(); ++r) index.emplace(row_keys_[r], static_cast<int>(r));
   std::vector<int> carried;
-  for (int row : active)
-    if (const auto found = index.find(earlier.row_keys_.at(row)); found != index.end())
+  for (int row : active) {
+    const auto& key = earlier.row_keys_.at(row);
+    if (const auto found = index.find(key); found != index.end()) {
       carried.push_back(found->second);
+      continue;
+    }
+    // Split at its middle: control point k of degree N sits at Greville k/N of the interval,
+    // which is 2k/N of the left half or (2k − N)/N of the right one.
+    const auto [family, u0, u1, k] = key;
+    const double middle = 0.5 * (u0 + u1);
+    const int degree = earlier.interval_degree(family);
+    if (2 * k <= degree)
+      if (const auto left = index.find({family, u0, middle, 2 * k}); left != index.end())
+        carried.push_back(left->second);
+    if (2 * k >= degree)
+      if (const auto right = index.find({family, middle, u1, 2 * k - degree}); right != index.end())
+        carried.push_back(right->second);
+  }
+  std::sort(carried.begin(), carried.end());
+  carried.erase(std::unique(carried.begin(), carried.end()), carried.end());
   return carried;
+}
+
+int JointPositionQp::interval_degree(int family) const {
+  for (const IntervalRows& rows : interval_rows_)
+    if (rows.family == family) return rows.count - 1;
+  return 0;
 }
 
 int JointPositionQp::rows_with(const ConstraintIntervals& intervals) const {

@@ -83,6 +83,9 @@ class JointPositionQp {
   bool refine(const Eigen::VectorXd& primal, double tolerance, ConstraintIntervals& intervals) const;
   // The rows of `active` (indices in `earlier`, a QP of the same vehicle, frame and families)
   // that this QP has too, as its indices: an active-set guess after refinement.
+  // A row of an interval that was split is carried to the control point of a half at the
+  // same Greville abscissa (both halves at the middle): where the bound was active it
+  // most likely stays active.
   std::vector<int> carried_rows(const JointPositionQp& earlier, const std::vector<int>& active) const;
   // The inequality rows this vehicle's QP would have with `intervals`.
   int rows_with(const ConstraintIntervals& intervals) const;
@@ -135,6 +138,7 @@ class JointPositionQp {
   Eigen::VectorXd duration_gradient(const solvers::QpResult& optimum) const;
 
  private:
+  int interval_degree(int family) const;  // control points per interval − 1 (0: none)
   struct SampleRow {
     int segment, derivative;
   };
