@@ -5,10 +5,12 @@
 // segment: 0 means none found), refinement rounds and sub-intervals.
 //
 // And collision.guarantee on the obstacle scenes: Fig. 7.2(b)'s four boxes, the wall and
-// pillar example, and the forest of 300 pillars (tests/support/problems/forest.json, at its
-// own 60 s search limit, once), each with a face per interval: samples (the steps and refinement
-// times) against continuous (the control points). Counters: the cost, the FCL clearance and
-// the certified clearance (m), collision (1: the plan clips an obstacle), nodes.
+// pillar example, and the forest of 300 pillars (tests/support/problems/forest.json, with a
+// 10 s search limit), each with a face per interval: samples (the steps and refinement times)
+// against continuous (the control points). The forest's 150 steps per segment are what the
+// samples need there; continuous holds the whole path with far fewer, and plans it with 30
+// (a 5× smaller search). Counters: the cost, the FCL clearance and the certified clearance
+// (m), collision (1: the plan clips an obstacle), nodes.
 #include "scenarios.h"
 #include "snapplan/bench/scaling.h"
 #include "snapplan/planner/io/problem_file.h"
@@ -60,7 +62,7 @@ void BM_Corridors(benchmark::State& state, Guarantee guarantee) {
 void BM_Samples(benchmark::State& state) { BM_Corridors(state, Guarantee::kSamples); }
 void BM_Continuous(benchmark::State& state) { BM_Corridors(state, Guarantee::kContinuous); }
 
-Problem obstacle_scene(int index) {
+Problem obstacle_scene(int index, Guarantee guarantee) {
   switch (index) {
     case 0:
       return snapplan::scenarios::four_obstacles();
@@ -70,13 +72,15 @@ Problem obstacle_scene(int index) {
       Problem forest = read_problem_file(SNAPPLAN_PROBLEMS_DIR "/forest.json").problem.value();
       forest.collision.per_interval = true;
       forest.collision.refine_points = CollisionOptions{}.refine_points;
+      forest.collision.time_limit_s = 10.0;
+      if (guarantee == Guarantee::kContinuous) forest.collision.steps_per_segment = 30;
       return forest;
     }
   }
 }
 
 void BM_Obstacles(benchmark::State& state, Guarantee guarantee) {
-  Problem problem = obstacle_scene(static_cast<int>(state.range(0)));
+  Problem problem = obstacle_scene(static_cast<int>(state.range(0)), guarantee);
   problem.collision.guarantee = guarantee;
   Plan plan;
   for (auto _ : state) {
