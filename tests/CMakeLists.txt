@@ -49,6 +49,7 @@ snapplan_add_test(test_keyframe_planner planner/test_keyframe_planner.cpp)
 snapplan_add_test(test_segment_times planner/test_segment_times.cpp)
 snapplan_add_test(test_motion_limits planner/test_motion_limits.cpp)
 snapplan_add_test(test_obstacle_avoidance planner/test_obstacle_avoidance.cpp)
+target_compile_definitions(test_obstacle_avoidance PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 snapplan_add_test(test_team planner/test_team.cpp)
 target_compile_definitions(test_team PRIVATE SNAPPLAN_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 # Bonmin (COIN-OR MINLP) is a reference in this test only, never a dependency of the product.

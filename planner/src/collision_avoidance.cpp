@@ -535,6 +535,7 @@ CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_in
   build_convex();
   search.disjunctions = static_cast<int>(items_.size());
   search.guarantee = problem_.collision.guarantee;
+  search.steps_per_segment = problem_.collision.steps_per_segment;
 
   // The optimum without disjunctions: infeasible there means infeasible with them too.
   const solvers::QpResult root = solvers::DualActiveSetQp().solve(convex_);
@@ -592,6 +593,33 @@ CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_in
   outcome.status = plan_status(result, outcome.message);
   if (result.has_solution())
     for (size_t m = 0; m < members_.size(); ++m) outcome.primals.push_back(member_primal(result.primal, m));
+  return outcome;
+}
+
+CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,
+                                         const PlanOptions& options, const CollisionIncumbent& on_incumbent) {
+  const auto start = std::chrono::steady_clock::now();
+  CollisionSearchOutcome outcome = CollisionAvoidance(problem, vehicles, options).solve(on_incumbent);
+  Problem refined = problem;
+  std::string tried = std::to_string(problem.collision.steps_per_segment);
+  for (int round = 0; round < kRefinements && problem.collision.guarantee == Guarantee::kContinuous &&
+                      outcome.status == PlanStatus::kInfeasible &&
+                      2 * refined.collision.steps_per_segment + 1 <= kMaxRefinedSteps;
+       ++round) {
+    const double left = problem.collision.time_limit_s -
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!(left > 0.0) || (options.interrupted && options.interrupted())) break;
+    refined.collision.steps_per_segment = 2 * refined.collision.steps_per_segment + 1;
+    refined.collision.time_limit_s = left;
+    const ObstacleSearch before = outcome.search;
+    outcome = CollisionAvoidance(refined, vehicles, options).solve(on_incumbent);
+    outcome.search.nodes += before.nodes;
+    outcome.search.qp_iterations += before.qp_iterations;
+    outcome.search.time_s += before.time_s;
+    tried += ", " + std::to_string(refined.collision.steps_per_segment);
+    if (outcome.status == PlanStatus::kInfeasible)
+      outcome.message += " (refined from " + tried + " steps per segment)";
+  }
   return outcome;
 }
 

@@ -165,4 +165,15 @@ class CollisionAvoidance {
   std::vector<double> face_offsets_;
 };
 
+// The search, refined where the continuous guarantee is too strict: when the restriction
+// (collision.guarantee continuous) is infeasible, every interval is split at its middle —
+// n_k → 2 n_k + 1 steps, so each new interval is half of an old one and the new restriction
+// contains the old (the halves' hulls lie in the whole's) — and the search runs again in the
+// time left, at most kRefinements times and up to kMaxRefinedSteps. The outcome's
+// search.steps_per_segment says which n_k it used.
+inline constexpr int kRefinements = 2;
+inline constexpr int kMaxRefinedSteps = 200;  // validation's limit of collision.steps_per_segment
+CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,
+                                         const PlanOptions& options, const CollisionIncumbent& on_incumbent);
+
 }  // namespace snapplan::planner

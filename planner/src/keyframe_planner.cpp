@@ -237,7 +237,7 @@ JointSolution solve_position_jointly(const Problem& problem, const Vehicle& vehi
         options.on_incumbent(
             {{index}, ++number, {trajectory_plan(vehicle, basis, std::move(axes))}, objective, bound});
       };
-    CollisionSearchOutcome outcome = CollisionAvoidance(problem, {member}, options).solve(stream);
+    CollisionSearchOutcome outcome = search_collisions(problem, {member}, options, stream);
     statistics.add(outcome.statistics);
     search = std::move(outcome.search);
     out.status = outcome.status;
@@ -465,7 +465,7 @@ PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<
       }
       options_.on_incumbent(incumbent);
     };
-  CollisionSearchOutcome outcome = CollisionAvoidance(problem, members, options_).solve(stream);
+  CollisionSearchOutcome outcome = search_collisions(problem, members, options_, stream);
   plan.statistics.add(outcome.statistics);
   team.search = outcome.search;
   team.n_b_obstacles = outcome.n_b_obstacles;

@@ -111,28 +111,36 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
 
 // The continuous guarantee on 40 seeded cases of the same generator (1 box with 2–3 steps, or
 // 2 boxes with 1 step: up to 6⁴ face assignments of the reference's own control points, a
-// Taylor expansion in the power basis): the planner's cost and bound equal the enumerated
-// optimum to 1e-8 relative; no plan ends in collision; at 10⁵ times per second the position
-// is outside every inflated obstacle (−1e-9 m: rounding), so FCL's clearance of the real box
-// is at least the margin; and the plan's certified clearance, from its own control points,
-// is at least the margin and at most what FCL measures.
+// Taylor expansion in the power basis): where the reference is feasible, the planner's cost
+// and bound equal the enumerated optimum to 1e-8 relative at the same steps; where it is not,
+// the planner refines the steps (search_collisions) or says infeasible; no plan ends in collision; at 10⁵
+// times per second the position is outside every inflated obstacle (−1e-9 m: rounding), so FCL's clearance of
+// the real box is at least the margin; and the plan's certified clearance, from its own control points, is at
+// least the margin and at most what FCL measures.
 TEST(Obstacles, ContinuousMatchesExhaustiveEnumerationAndHoldsEverywhere) {
   std::mt19937 rng(78);
-  int detours = 0, feasible = 0;
+  int detours = 0, feasible = 0, refined = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const int obstacles = trial % 3 == 2 ? 2 : 1;
     const Problem problem =
         random_problem(rng, obstacles, obstacles == 2 ? 1 : 2 + trial % 2, false, Guarantee::kContinuous);
     const auto [plan, reference] = testing::plan_against_reference(problem);
-    if (!std::isfinite(reference)) {
-      EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
+    const int steps = problem.collision.steps_per_segment;
+    if (plan.status == PlanStatus::kInfeasible) {
+      EXPECT_FALSE(std::isfinite(reference)) << trial;
       continue;
     }
     ASSERT_EQ(plan.status, PlanStatus::kOptimal) << trial << ": " << plan.report();
-    ++feasible;
     const VehiclePlan& vehicle = plan.vehicles[0];
-    EXPECT_NEAR(vehicle.cost, reference, 1e-8 * reference) << trial;
-    EXPECT_NEAR(vehicle.obstacle_search->bound, vehicle.cost, 1e-8 * vehicle.cost);
+    if (std::isfinite(reference)) {
+      ++feasible;
+      EXPECT_EQ(vehicle.obstacle_search->steps_per_segment, steps) << trial;
+      EXPECT_NEAR(vehicle.cost, reference, 1e-8 * reference) << trial;
+      EXPECT_NEAR(vehicle.obstacle_search->bound, vehicle.cost, 1e-8 * vehicle.cost);
+    } else {  // infeasible at these steps: refined (search_collisions), then checked as any plan
+      ++refined;
+      EXPECT_GT(vehicle.obstacle_search->steps_per_segment, steps) << trial;
+    }
     detours += vehicle.obstacle_search->disjunctions_used > 0;
     const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
     const int samples = static_cast<int>(1e5 * vehicle.end_time());
@@ -150,7 +158,8 @@ TEST(Obstacles, ContinuousMatchesExhaustiveEnumerationAndHoldsEverywhere) {
     EXPECT_LE(clearance.certified, clearance.clearance + 1e-9) << trial;
   }
   EXPECT_GT(detours, 25);
-  EXPECT_GT(feasible, 25);  // the others are infeasible, and the enumeration agrees
+  EXPECT_GT(feasible, 25);
+  EXPECT_GT(refined, 0);  // infeasible at their steps, planned with the intervals split
 }
 
 // The scenes: a straight 5 m flight in 4 s past 1 to 3 boxes (then 6 and 12 smaller
@@ -223,6 +232,30 @@ TEST(Obstacles, ContinuousPlansKeepOutEverywhereOnRandomScenes) {
   }
   EXPECT_GE(planned, 16);
   EXPECT_GE(sampled_collisions, 4);
+}
+
+// Refinement of a continuous restriction that is too strict: the wall and pillar with one
+// step per segment cannot hold a face per half-flight at its control points (infeasible),
+// so every interval is split (1 → 3 steps) and the search plans. The result is the plan
+// asked with 3 steps directly (the same cost to 1e-9, relative), the plan says the steps it
+// used, and its certificates — from the plan's own control points, halved where needed —
+// show the margin.
+TEST(Obstacles, AnInfeasibleContinuousRestrictionIsRefined) {
+  auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
+  ASSERT_TRUE(read.problem);
+  Problem problem = *read.problem;
+  problem.collision.steps_per_segment = 1;
+  const Plan refined = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(refined.status, PlanStatus::kOptimal) << refined.report();
+  EXPECT_EQ(refined.vehicles[0].obstacle_search->steps_per_segment, 3);
+  EXPECT_GE(refined.vehicles[0].clearance->certified, problem.collision.margin - 1e-9);
+  EXPECT_GE(refined.vehicles[0].clearance->clearance, problem.collision.margin - 1e-9);
+  Problem direct = problem;
+  direct.collision.steps_per_segment = 3;
+  const Plan three = plan_keyframes(direct, {.feasibility = false});
+  ASSERT_EQ(three.status, PlanStatus::kOptimal);
+  EXPECT_NEAR(refined.cost, three.cost, 1e-9 * three.cost);
+  EXPECT_EQ(three.vehicles[0].obstacle_search->steps_per_segment, 3);
 }
 
 // A planted collision: a thin wall across the straight path, checked at only 4 steps and

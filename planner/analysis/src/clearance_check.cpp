@@ -18,10 +18,31 @@ int clearance_intervals(double duration, double relative_speed, double resolutio
   return static_cast<int>(std::isnan(wanted) ? kMaxIntervals : std::clamp(wanted, 1.0, kMaxIntervals));
 }
 
+namespace {
+
 // ClearanceReport::certified. On a piece [t0, t1] the position lies in the hull of its
 // control points b_j, so n_f · r(t) − S_f ≥ min_j n_f · b_j − S_f for S_f the face inflated
 // by the box and margin, farthest over the piece: beyond that plane the box keeps the margin
-// from the obstacle, plus the slack.
+// from the obstacle, plus the slack. A piece that certifies less than the margin is halved,
+// up to kCertificateSplits times: the search may have split its intervals so
+// (search_collisions), and the halves' hulls are tighter.
+constexpr int kCertificateSplits = 2;
+
+double piece_clearance(const Obstacle& obstacle, const std::array<BernsteinPolynomial, 3>& axes,
+                       const Eigen::Vector3d& size, double margin, double start, double span, double u0,
+                       double u1, int splits) {
+  Eigen::Matrix3Xd points(3, axes[0].degree() + 1);
+  for (int a = 0; a < 3; ++a) points.row(a) = axes[a].restricted(u0, u1).coefficients().transpose();
+  const Eigen::VectorXd offsets =
+      obstacle.inflated_offsets(size, margin, start + u0 * span, start + u1 * span);
+  const double clearance =
+      margin + ((obstacle.shape.normals * points).rowwise().minCoeff() - offsets).maxCoeff();
+  if (clearance >= margin || splits == 0) return clearance;
+  const double middle = 0.5 * (u0 + u1);
+  return std::min(piece_clearance(obstacle, axes, size, margin, start, span, u0, middle, splits - 1),
+                  piece_clearance(obstacle, axes, size, margin, start, span, middle, u1, splits - 1));
+}
+
 double certified_clearance(const Problem& problem, const Eigen::Vector3d& size, const VehiclePlan& plan) {
   const CollisionOptions& options = problem.collision;
   const int pieces = options.steps_per_segment + 1;
@@ -31,20 +52,17 @@ double certified_clearance(const Problem& problem, const Eigen::Vector3d& size, 
     std::array<BernsteinPolynomial, 3> axes;
     for (int a = 0; a < 3; ++a)
       axes[a] = BernsteinPolynomial::from_segment(plan.axis(static_cast<Axis>(a)), w, 0);
-    for (int k = 0; k < pieces; ++k) {
-      const double u0 = static_cast<double>(k) / pieces, u1 = static_cast<double>(k + 1) / pieces;
-      Eigen::Matrix3Xd points(3, axes[0].degree() + 1);
-      for (int a = 0; a < 3; ++a) points.row(a) = axes[a].restricted(u0, u1).coefficients().transpose();
-      for (const Obstacle& obstacle : problem.obstacles) {
-        const Eigen::VectorXd offsets =
-            obstacle.inflated_offsets(size, options.margin, start + u0 * span, start + u1 * span);
-        const Eigen::VectorXd slack = (obstacle.shape.normals * points).rowwise().minCoeff() - offsets;
-        certified = std::min(certified, options.margin + slack.maxCoeff());
-      }
-    }
+    for (int k = 0; k < pieces; ++k)
+      for (const Obstacle& obstacle : problem.obstacles)
+        certified =
+            std::min(certified, piece_clearance(obstacle, axes, size, options.margin, start, span,
+                                                static_cast<double>(k) / pieces,
+                                                static_cast<double>(k + 1) / pieces, kCertificateSplits));
   }
   return certified;
 }
+
+}  // namespace
 
 ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, const VehiclePlan& plan) {
   const CollisionOptions& options = problem.collision;

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 namespace snapplan::planner {
@@ -62,15 +63,21 @@ double certified_slack(const Separation& rule, int steps_per_segment, const Vehi
                              .transpose();
     return points;
   };
-  double certified = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i + 1 < times.size(); ++i) {
-    const Eigen::Matrix3Xd d =
-        control_points(a, times[i], times[i + 1]) - control_points(b, times[i], times[i + 1]);
+  // Per interval, halved up to twice where it certifies a negative slack (as the clearance
+  // certificate is: the search may have split its intervals).
+  std::function<double(double, double, int)> interval_slack = [&](double t0, double t1, int splits) {
+    const Eigen::Matrix3Xd d = control_points(a, t0, t1) - control_points(b, t0, t1);
     const double sides[] = {d.row(0).minCoeff() - rule.horizontal, -d.row(0).maxCoeff() - rule.horizontal,
                             d.row(1).minCoeff() - rule.horizontal, -d.row(1).maxCoeff() - rule.horizontal,
                             d.row(2).minCoeff() - rule.b_below_a,  -d.row(2).maxCoeff() - rule.a_below_b};
-    certified = std::min(certified, *std::max_element(std::begin(sides), std::end(sides)));
-  }
+    const double slack = *std::max_element(std::begin(sides), std::end(sides));
+    if (slack >= 0.0 || splits == 0) return slack;
+    const double middle = 0.5 * (t0 + t1);
+    return std::min(interval_slack(t0, middle, splits - 1), interval_slack(middle, t1, splits - 1));
+  };
+  double certified = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < times.size(); ++i)
+    certified = std::min(certified, interval_slack(times[i], times[i + 1], 2));
   return certified;
 }
 

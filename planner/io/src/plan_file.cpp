@@ -25,7 +25,8 @@ void describe(Table& t, S& s) {
   t.required("disjunctions_used", s.disjunctions_used);
   t.required("rounds", s.rounds);
   t.lenient("refined", s.refined);
-  t.lenient("guarantee", s.guarantee);  // plan files from before it: continuous, the default
+  t.lenient("guarantee", s.guarantee);                  // plan files from before it: continuous, the default
+  t.lenient("steps_per_segment", s.steps_per_segment);  // plan files from before it: 0, not said
   t.required("nodes", s.nodes);
   t.required("qp_iterations", s.qp_iterations);
   t.required("incumbents", s.incumbents);

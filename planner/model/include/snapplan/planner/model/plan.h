@@ -134,6 +134,7 @@ struct ObstacleSearch {
   int rounds = 0;             // times pairs were added: at the start, then by node solutions (lazy)
   int refined = 0;  // (obstacle, time) disjunctions added at refinement times (collision.refine_points)
   Guarantee guarantee = Guarantee::kContinuous;  // collision.guarantee of the search
+  int steps_per_segment = 0;  // n_k it used: collision.steps_per_segment, or refined (search_collisions)
   long nodes = 0;
   long qp_iterations = 0;
   int incumbents = 0;
