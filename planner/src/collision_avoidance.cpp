@@ -374,6 +374,16 @@ solvers::Disjunction CollisionAvoidance::disjunction(const Item& item) const {
       }
     if (holds) kept.push_back(alternative);
   }
+  if (kept.empty() && continuous()) {
+    // No face holds at the control points the keyframes fix: this restriction cannot hold
+    // (search_collisions then splits the intervals, which moves those points nearer the
+    // keyframe). One alternative that no x meets, 0 ≤ −1.
+    solvers::Disjunction none;
+    none.rows_per_alternative = 1;
+    none.rows = Eigen::MatrixXd::Zero(1, variables_);
+    none.values = Eigen::VectorXd::Constant(1, -1.0);
+    return none;
+  }
   if (kept.empty())  // both ends fixed and no common alternative: impose the free points only
     for (int alternative = 0; alternative < alternatives(item); ++alternative) kept.push_back(alternative);
   const int count = static_cast<int>(free_points.size());

@@ -239,7 +239,7 @@ TEST(Obstacles, ContinuousPlansKeepOutEverywhereOnRandomScenes) {
 // so every interval is split (1 → 3 steps) and the search plans. The result is the plan
 // asked with 3 steps directly (the same cost to 1e-9, relative), the plan says the steps it
 // used, and its certificates — from the plan's own control points, halved where needed —
-// show the margin.
+// show the margin. A restriction no refinement can meet is infeasible, with the steps tried.
 TEST(Obstacles, AnInfeasibleContinuousRestrictionIsRefined) {
   auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
   ASSERT_TRUE(read.problem);
@@ -256,6 +256,24 @@ TEST(Obstacles, AnInfeasibleContinuousRestrictionIsRefined) {
   ASSERT_EQ(three.status, PlanStatus::kOptimal);
   EXPECT_NEAR(refined.cost, three.cost, 1e-9 * three.cost);
   EXPECT_EQ(three.vehicles[0].obstacle_search->steps_per_segment, 3);
+
+  // A start 1 cm in front of a wall at 3 m/s towards it: the control points the keyframe fixes
+  // (b_1 = r + v h/N) lie inside the inflated wall at every refinement, so no face holds
+  // there. The restriction is infeasible and says so, with the steps tried — not a plan
+  // that the clearance check then finds in the wall.
+  Problem towards = scenarios::with_rest_ends({point(0, 0, 0, 1), point(4, 0, 6, 1)});
+  towards.vehicles[0].keyframes[0].fixed[0][1] = 3.0;
+  towards.collision.steps_per_segment = 4;
+  towards.obstacles = {{"wall", geometry::ConvexPolytope::from_box({{0.335, -5, -5}, {0.6, 5, 5}}), {}, {}}};
+  const Plan none = plan_keyframes(towards, {.feasibility = false});
+  ASSERT_EQ(none.status, PlanStatus::kInfeasible) << none.report();
+  EXPECT_NE(none.message.find("refined from 4, 9, 19 steps per segment"), std::string::npos) << none.message;
+  // The thesis's method (a face per step, at the steps only) plans into the wall.
+  towards.collision.guarantee = Guarantee::kSamples;
+  towards.collision.per_interval = false;
+  towards.collision.refine_points = 0;
+  towards.collision.overlap = false;
+  EXPECT_EQ(plan_keyframes(towards, {.feasibility = false}).status, PlanStatus::kCollision);
 }
 
 // A planted collision: a thin wall across the straight path, checked at only 4 steps and
