@@ -28,19 +28,27 @@ namespace {
 // (search_collisions), and the halves' hulls are tighter.
 constexpr int kCertificateSplits = 2;
 
-double piece_clearance(const Obstacle& obstacle, const std::array<BernsteinPolynomial, 3>& axes,
-                       const Eigen::Vector3d& size, double margin, double start, double span, double u0,
-                       double u1, int splits) {
+Eigen::Matrix3Xd piece_points(const std::array<BernsteinPolynomial, 3>& axes, double u0, double u1) {
   Eigen::Matrix3Xd points(3, axes[0].degree() + 1);
   for (int a = 0; a < 3; ++a) points.row(a) = axes[a].restricted(u0, u1).coefficients().transpose();
+  return points;
+}
+
+// The clearance one obstacle leaves the piece [u0, u1] whose control points are `points`;
+// the halves' control points are made only where they are needed.
+double piece_clearance(const Obstacle& obstacle, const std::array<BernsteinPolynomial, 3>& axes,
+                       const Eigen::Matrix3Xd& points, const Eigen::Vector3d& size, double margin,
+                       double start, double span, double u0, double u1, int splits) {
   const Eigen::VectorXd offsets =
       obstacle.inflated_offsets(size, margin, start + u0 * span, start + u1 * span);
   const double clearance =
       margin + ((obstacle.shape.normals * points).rowwise().minCoeff() - offsets).maxCoeff();
   if (clearance >= margin || splits == 0) return clearance;
   const double middle = 0.5 * (u0 + u1);
-  return std::min(piece_clearance(obstacle, axes, size, margin, start, span, u0, middle, splits - 1),
-                  piece_clearance(obstacle, axes, size, margin, start, span, middle, u1, splits - 1));
+  return std::min(piece_clearance(obstacle, axes, piece_points(axes, u0, middle), size, margin, start, span,
+                                  u0, middle, splits - 1),
+                  piece_clearance(obstacle, axes, piece_points(axes, middle, u1), size, margin, start, span,
+                                  middle, u1, splits - 1));
 }
 
 double certified_clearance(const Problem& problem, const Eigen::Vector3d& size, const VehiclePlan& plan) {
@@ -52,12 +60,13 @@ double certified_clearance(const Problem& problem, const Eigen::Vector3d& size, 
     std::array<BernsteinPolynomial, 3> axes;
     for (int a = 0; a < 3; ++a)
       axes[a] = BernsteinPolynomial::from_segment(plan.axis(static_cast<Axis>(a)), w, 0);
-    for (int k = 0; k < pieces; ++k)
+    for (int k = 0; k < pieces; ++k) {
+      const double u0 = static_cast<double>(k) / pieces, u1 = static_cast<double>(k + 1) / pieces;
+      const Eigen::Matrix3Xd points = piece_points(axes, u0, u1);  // once per piece, for every obstacle
       for (const Obstacle& obstacle : problem.obstacles)
-        certified =
-            std::min(certified, piece_clearance(obstacle, axes, size, options.margin, start, span,
-                                                static_cast<double>(k) / pieces,
-                                                static_cast<double>(k + 1) / pieces, kCertificateSplits));
+        certified = std::min(certified, piece_clearance(obstacle, axes, points, size, options.margin, start,
+                                                        span, u0, u1, kCertificateSplits));
+    }
   }
   return certified;
 }
