@@ -1,11 +1,14 @@
 #include "collision_avoidance.h"
 
 #include "snapplan/planner/model/vehicle_model.h"
+#include "snapplan/planner/polynomial/bernstein.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 
 namespace snapplan::planner {
@@ -83,54 +86,59 @@ ControlPoints control_points(const Vehicle& vehicle, const JointPositionQp& join
 }  // namespace
 
 CollisionAvoidance::CollisionAvoidance(const Problem& problem, std::vector<SearchVehicle> vehicles,
-                                       const PlanOptions& options)
+                                       const PlanOptions& options, CollisionSteps steps)
     : problem_(problem), options_(options) {
-  for (const SearchVehicle& vehicle : vehicles) add_member(vehicle);
+  const int n_k = problem.collision.steps_per_segment;
+  for (size_t q = 0; q < vehicles.size(); ++q)
+    add_member(vehicles[q], steps.vehicles.empty() ? collision_steps(*vehicles[q].vehicle, n_k)
+                                                   : std::move(steps.vehicles[q]));
   double largest = 0.0;
   for (const Member& m : members_) largest = std::max(largest, m.given.vehicle->weight * m.given.cost_factor);
   objective_unit_ = largest > 0.0 ? largest : 1.0;
   for (Member& m : members_) m.weight = m.given.vehicle->weight * m.given.cost_factor / objective_unit_;
   for (size_t a = 0; a < members_.size(); ++a)
-    for (size_t b = a + 1; b < members_.size(); ++b) add_pair(a, b);
+    for (size_t b = a + 1; b < members_.size(); ++b, ++pair_slots_)
+      add_pair(a, b, pair_slots_,
+               steps.pairs.empty() ? common_steps(collision_steps(*vehicles[a].vehicle, n_k),
+                                                  collision_steps(*vehicles[b].vehicle, n_k))
+                                   : std::move(steps.pairs[pair_slots_]));
   add_items();
 }
 
-void CollisionAvoidance::add_member(const SearchVehicle& vehicle) {
+void CollisionAvoidance::add_member(const SearchVehicle& vehicle, std::vector<double> given_steps) {
   Member m;
   m.given = vehicle;
+  m.steps = std::move(given_steps);
   m.offset = variables_;
   m.variables = 3 * vehicle.joint->block();
   variables_ += m.variables;
   m.size = Eigen::Vector3d(vehicle_model(*vehicle.vehicle).collision_box.data());
   const auto& keyframes = vehicle.vehicle->keyframes;
-  const int n_k = problem_.collision.steps_per_segment;
+  const std::vector<double>& steps = m.steps;
   if (continuous()) {
-    const std::vector<double> steps = collision_steps(*vehicle.vehicle, n_k);
     for (size_t k = 0; k + 1 < steps.size(); ++k) {
       const ControlPoints points = control_points(*vehicle.vehicle, *vehicle.joint, steps[k], steps[k + 1]);
       add_interval(m.grid, steps[k], steps[k + 1], points.rows, {}, points.fixed);
     }
   } else {
-    for (const EnforcedTime& e :
-         with_refinement(collision_steps(*vehicle.vehicle, n_k), problem_.collision.refine_points))
+    for (const EnforcedTime& e : with_refinement(steps, problem_.collision.refine_points))
       add_point(m.grid, e, vehicle.joint->position_row(segment_at(keyframes, e.time), e.time), std::nullopt,
                 fixed_position(keyframes, e.time));
   }
   members_.push_back(std::move(m));
 }
 
-void CollisionAvoidance::add_pair(size_t a, size_t b) {
+void CollisionAvoidance::add_pair(size_t a, size_t b, size_t index, std::vector<double> given_steps) {
   const Member &ma = members_[a], &mb = members_[b];
-  Pair pair{a, b, separation(problem_, ma.given.index, mb.given.index), {}};
+  Pair pair{a, b, std::move(given_steps), index, separation(problem_, ma.given.index, mb.given.index), {}};
   const Vehicle &va = *ma.given.vehicle, &vb = *mb.given.vehicle;
-  const int n_k = problem_.collision.steps_per_segment;
+  const std::vector<double>& steps = pair.steps;
   auto difference = [](const std::optional<Eigen::Vector3d>& pa, const std::optional<Eigen::Vector3d>& pb) {
     return pa && pb ? std::optional<Eigen::Vector3d>(*pa - *pb) : std::nullopt;
   };
   if (continuous()) {
-    const std::vector<EnforcedTime> steps = separation_times(va, vb, n_k, 0);
     for (size_t k = 0; k + 1 < steps.size(); ++k) {
-      const double t0 = steps[k].time, t1 = steps[k + 1].time;
+      const double t0 = steps[k], t1 = steps[k + 1];
       const ControlPoints pa = control_points(va, *ma.given.joint, t0, t1);
       const ControlPoints pb = control_points(vb, *mb.given.joint, t0, t1);
       std::vector<std::optional<Eigen::Vector3d>> fixed;
@@ -138,7 +146,7 @@ void CollisionAvoidance::add_pair(size_t a, size_t b) {
       add_interval(pair.grid, t0, t1, pa.rows, pb.rows, fixed);
     }
   } else {
-    for (const EnforcedTime& e : separation_times(va, vb, n_k, problem_.collision.refine_points))
+    for (const EnforcedTime& e : with_refinement(steps, problem_.collision.refine_points))
       add_point(pair.grid, e, ma.given.joint->position_row(segment_at(va.keyframes, e.time), e.time),
                 mb.given.joint->position_row(segment_at(vb.keyframes, e.time), e.time),
                 difference(fixed_position(va.keyframes, e.time), fixed_position(vb.keyframes, e.time)));
@@ -342,16 +350,16 @@ CollisionAvoidance::Positions CollisionAvoidance::positions(const Eigen::VectorX
   return at;
 }
 
-double CollisionAvoidance::violation(const Positions& at, const Item& item) const {
+std::pair<int, double> CollisionAvoidance::nearest(const Positions& at, const Item& item) const {
   const std::vector<Eigen::Vector3d>& relative = at[item.pair ? members_.size() + item.owner : item.owner];
-  double best = std::numeric_limits<double>::infinity();
+  std::pair<int, double> best{0, std::numeric_limits<double>::infinity()};
   for (int alternative = 0; alternative < alternatives(item); ++alternative) {
     double worst = -std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < item.count && worst < best; ++i) {
+    for (size_t i = 0; i < item.count && worst < best.second; ++i) {
       const auto [direction, value] = side(item, alternative, i);
       worst = std::max(worst, value - direction.dot(relative[item.first + i]));
     }
-    best = std::min(best, worst);
+    if (worst < best.second) best = {alternative, worst};
   }
   return best;
 }
@@ -450,6 +458,59 @@ void CollisionAvoidance::refine(const Positions& at, std::vector<solvers::Disjun
   }
 }
 
+// The rule of JointPositionQp::refine for corridors and bounds, on an interval's chosen
+// alternative: an interior control point k at its bound whose path, at its Greville point k/N,
+// keeps more than `tolerance` beyond it (the end points are the path's own positions: binding
+// there is the obstacle, not the hull).
+// The alternative that holds at `at` with the most slack is at its bound (to 1e-9 relative)
+// at one of the interval's control points: the restriction binds there. At an interior
+// control point that is the hull bulging beyond the curve (as for corridors,
+// JointPositionQp::refine); at an end, a step (where the curve is its control point), the
+// path may be in true contact, or held by the one face per interval, whose change must wait
+// for a step in the region outside both faces (the path rounds a corner at a step time).
+// Halving the interval relaxes the latter two; a true contact stays active, and the rounds'
+// cost rule (search_collisions) ends the refinement where halving no longer helps.
+// Never-violated items are not asked: their rows are not in the QP.
+bool CollisionAvoidance::binds(const Positions& at, const Item& item) const {
+  const std::vector<Eigen::Vector3d>& points = at[item.pair ? members_.size() + item.owner : item.owner];
+  const int chosen = nearest(at, item).first;
+  for (size_t i = 0; i < item.count; ++i) {
+    const auto [direction, value] = side(item, chosen, i);
+    if (direction.dot(points[item.first + i]) - value <= 1e-9 * (1.0 + std::abs(value))) return true;
+  }
+  return false;
+}
+
+std::optional<CollisionSteps> CollisionAvoidance::binding_steps(int& split) const {
+  split = 0;
+  if (!continuous() || solution_.size() == 0) return std::nullopt;
+  const Positions at = positions(solution_);
+  std::vector<std::vector<double>> middles(members_.size() + pairs_.size());  // members, then pairs
+  for (size_t k = 0; k < items_.size(); ++k)
+    if (used_[k] && binds(at, items_[k])) {
+      const Item& item = items_[k];
+      const auto& span = (item.pair ? pairs_[item.owner].grid : members_[item.owner].grid).spans[item.first];
+      middles[item.pair ? members_.size() + item.owner : item.owner].push_back(0.5 *
+                                                                               (span.first + span.second));
+    }
+  auto with_middles = [&](std::vector<double> steps, std::vector<double>& more) {
+    std::sort(more.begin(), more.end());
+    more.erase(std::unique(more.begin(), more.end()), more.end());
+    split += static_cast<int>(more.size());
+    steps.insert(steps.end(), more.begin(), more.end());
+    std::sort(steps.begin(), steps.end());
+    return steps;
+  };
+  CollisionSteps steps;
+  for (size_t m = 0; m < members_.size(); ++m)
+    steps.vehicles.push_back(with_middles(members_[m].steps, middles[m]));
+  steps.pairs.resize(pair_slots_);
+  for (size_t p = 0; p < pairs_.size(); ++p)
+    steps.pairs[pairs_[p].index] = with_middles(pairs_[p].steps, middles[members_.size() + p]);
+  if (split == 0) return std::nullopt;
+  return steps;
+}
+
 std::string CollisionAvoidance::who() const {
   if (members_.size() == 1) return "vehicle \"" + members_.front().given.vehicle->id + "\"";
   std::string ids;
@@ -459,7 +520,8 @@ std::string CollisionAvoidance::who() const {
 
 solvers::BranchAndBoundResult CollisionAvoidance::run_branch_and_bound(const solvers::DisjunctiveQp& relaxed,
                                                                        const CollisionIncumbent& on_incumbent,
-                                                                       double time_limit_s) {
+                                                                       double time_limit_s,
+                                                                       const Eigen::VectorXd& start) {
   std::ostream* log = options_.search_log;
   if (log)
     *log << who() << ": " << relaxed.disjunctions.size() << " of " << items_.size()
@@ -490,6 +552,7 @@ solvers::BranchAndBoundResult CollisionAvoidance::run_branch_and_bound(const sol
                                   .on_incumbent = offer,
                                   .interrupted = options_.interrupted,
                                   .separate = separates ? Separation(separate) : nullptr,
+                                  .start = start,
                                   .log = log,
                                   .log_interval_s = options_.search_log_interval_s})
       .solve(relaxed);
@@ -527,10 +590,11 @@ PlanStatus CollisionAvoidance::plan_status(const solvers::BranchAndBoundResult& 
   }
 }
 
-CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_incumbent) {
-  const auto start = std::chrono::steady_clock::now();
+CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_incumbent,
+                                                 const Eigen::VectorXd& start) {
+  const auto began = std::chrono::steady_clock::now();
   auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   };
   CollisionSearchOutcome outcome;
   ObstacleSearch& search = outcome.search;
@@ -575,7 +639,7 @@ CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_in
     result.gap = 0.0;
   } else {
     result = run_branch_and_bound(relaxed, on_incumbent,
-                                  std::max(problem_.collision.time_limit_s - elapsed(), 0.0));
+                                  std::max(problem_.collision.time_limit_s - elapsed(), 0.0), start);
     search.rounds = 1 + result.separations;
     search.nodes = result.nodes;
     search.qp_iterations = result.qp_iterations;
@@ -603,32 +667,97 @@ CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_in
   outcome.status = plan_status(result, outcome.message);
   if (result.has_solution())
     for (size_t m = 0; m < members_.size(); ++m) outcome.primals.push_back(member_primal(result.primal, m));
+  solution_ = result.has_solution() ? result.primal : Eigen::VectorXd();
   return outcome;
 }
+
+namespace {
+
+// The work of two searches, one after the other, in `later`.
+void add_work(const ObstacleSearch& earlier, ObstacleSearch& later) {
+  later.nodes += earlier.nodes;
+  later.qp_iterations += earlier.qp_iterations;
+  later.time_s += earlier.time_s;
+}
+
+// `later`, searched after `earlier`, replaces it: its times count from the first search's start.
+void replaces(const ObstacleSearch& earlier, ObstacleSearch& later) {
+  const bool found_before = earlier.incumbents > 0 || earlier.status == solvers::SearchStatus::kOptimal;
+  later.time_to_first_s = found_before ? earlier.time_to_first_s : earlier.time_s + later.time_to_first_s;
+  later.time_to_optimal_s = later.incumbents > 0 || !found_before ? earlier.time_s + later.time_to_optimal_s
+                                                                  : earlier.time_to_optimal_s;
+  later.incumbents += earlier.incumbents;
+  add_work(earlier, later);
+}
+
+Eigen::VectorXd joint_primal(const std::vector<Eigen::VectorXd>& primals) {
+  Eigen::Index size = 0;
+  for (const Eigen::VectorXd& p : primals) size += p.size();
+  Eigen::VectorXd joint(size);
+  Eigen::Index offset = 0;
+  for (const Eigen::VectorXd& p : primals) {
+    joint.segment(offset, p.size()) = p;
+    offset += p.size();
+  }
+  return joint;
+}
+
+}  // namespace
 
 CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,
                                          const PlanOptions& options, const CollisionIncumbent& on_incumbent) {
   const auto start = std::chrono::steady_clock::now();
-  CollisionSearchOutcome outcome = CollisionAvoidance(problem, vehicles, options).solve(on_incumbent);
+  auto left = [&] {
+    return problem.collision.time_limit_s -
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  auto stopped = [&] { return !(left() > 0.0) || (options.interrupted && options.interrupted()); };
   Problem refined = problem;
+  auto search = std::make_unique<CollisionAvoidance>(refined, vehicles, options);
+  CollisionSearchOutcome outcome = search->solve(on_incumbent);
+  const bool continuous = problem.collision.guarantee == Guarantee::kContinuous;
   std::string tried = std::to_string(problem.collision.steps_per_segment);
-  for (int round = 0; round < kRefinements && problem.collision.guarantee == Guarantee::kContinuous &&
-                      outcome.status == PlanStatus::kInfeasible &&
-                      2 * refined.collision.steps_per_segment + 1 <= kMaxRefinedSteps;
+  for (int round = 0; round < kRefinements && continuous && outcome.status == PlanStatus::kInfeasible &&
+                      2 * refined.collision.steps_per_segment + 1 <= kMaxRefinedSteps && !stopped();
        ++round) {
-    const double left = problem.collision.time_limit_s -
-                        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (!(left > 0.0) || (options.interrupted && options.interrupted())) break;
     refined.collision.steps_per_segment = 2 * refined.collision.steps_per_segment + 1;
-    refined.collision.time_limit_s = left;
+    refined.collision.time_limit_s = left();
     const ObstacleSearch before = outcome.search;
-    outcome = CollisionAvoidance(refined, vehicles, options).solve(on_incumbent);
-    outcome.search.nodes += before.nodes;
-    outcome.search.qp_iterations += before.qp_iterations;
-    outcome.search.time_s += before.time_s;
+    search = std::make_unique<CollisionAvoidance>(refined, vehicles, options);
+    outcome = search->solve(on_incumbent);
+    replaces(before, outcome.search);
     tried += ", " + std::to_string(refined.collision.steps_per_segment);
     if (outcome.status == PlanStatus::kInfeasible)
       outcome.message += " (refined from " + tried + " steps per segment)";
+  }
+  // Where the restriction binds the optimum, those intervals are split and the search runs
+  // again from it (a solution of the finer restriction): the header says when it stops. Only
+  // a closed round's optimum is passed on as an incumbent (a dropped round's are not plans).
+  long budget = std::max(outcome.search.nodes, 25L);
+  for (int round = 0; round < options.obstacle_refinement_rounds && outcome.status == PlanStatus::kOptimal &&
+                      budget > 0 && !stopped();
+       ++round) {
+    int split = 0;
+    std::optional<CollisionSteps> steps = search->binding_steps(split);
+    if (!steps) break;
+    refined.collision.time_limit_s = left();
+    refined.collision.node_limit = std::min(problem.collision.node_limit, budget);
+    auto finer = std::make_unique<CollisionAvoidance>(refined, vehicles, options, std::move(*steps));
+    CollisionSearchOutcome next = finer->solve(nullptr, joint_primal(outcome.primals));
+    budget -= next.search.nodes;
+    if (next.status != PlanStatus::kOptimal || !(next.search.cost <= outcome.search.cost)) {
+      add_work(next.search, outcome.search);
+      break;
+    }
+    replaces(outcome.search, next.search);
+    next.search.split_rounds = outcome.search.split_rounds + 1;
+    next.search.split_intervals = outcome.search.split_intervals + split;
+    const double cost = outcome.search.cost;
+    if (on_incumbent && next.search.cost < cost)
+      on_incumbent(next.primals, next.search.cost, next.search.bound);
+    outcome = std::move(next);
+    search = std::move(finer);
+    if (!(outcome.search.cost < (1.0 - options.obstacle_refinement_tolerance) * cost)) break;
   }
   return outcome;
 }

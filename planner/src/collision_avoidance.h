@@ -74,13 +74,29 @@ struct CollisionSearchOutcome {
   int pair_steps = 0, refined_steps = 0;           // pair disjunctions at steps, added refinement times
 };
 
+// The collision steps of a search: per vehicle (its obstacles' intervals), and per pair of
+// vehicles a < b in order (0-1, 0-2, …, 1-2, …), increasing. Empty: the defaults — a
+// vehicle's n_k per segment (collision_steps), a pair's those of both while both fly
+// (common_steps).
+struct CollisionSteps {
+  std::vector<std::vector<double>> vehicles, pairs;
+};
+
 class CollisionAvoidance {
  public:
   // `vehicles` in problem order; pairs are separated when there are two or more.
-  CollisionAvoidance(const Problem& problem, std::vector<SearchVehicle> vehicles, const PlanOptions& options);
+  CollisionAvoidance(const Problem& problem, std::vector<SearchVehicle> vehicles, const PlanOptions& options,
+                     CollisionSteps steps = {});
   // The branch and bound; `on_incumbent` (may be empty) gets each better solution found
-  // before the search ends.
-  CollisionSearchOutcome solve(const CollisionIncumbent& on_incumbent);
+  // before the search ends. `start` (the vehicles' QP variables, or empty): a solution of a
+  // tighter restriction of this problem, the search's first incumbent
+  // (BranchAndBoundOptions::start).
+  CollisionSearchOutcome solve(const CollisionIncumbent& on_incumbent, const Eigen::VectorXd& start = {});
+  // Continuous, after a solve with a solution: the steps with the middle of each interval
+  // added where the restriction binds that solution (binds). Midpoints only, so every split
+  // interval is nested in the given ones, as the certificates' halving (clearance_check.h)
+  // follows. `split` gets how many intervals; nullopt when none.
+  std::optional<CollisionSteps> binding_steps(int& split) const;
 
  private:
   using PositionRow = JointPositionQp::PositionRow;
@@ -98,6 +114,7 @@ class CollisionAvoidance {
   };
   struct Member {
     SearchVehicle given;
+    std::vector<double> steps;  // collision steps
     int offset = 0, variables = 0;
     double weight = 1.0;  // μ_q · cost factor, relative to the largest
     Eigen::Vector3d size;
@@ -105,6 +122,8 @@ class CollisionAvoidance {
   };
   struct Pair {
     size_t a, b;  // members
+    std::vector<double> steps;
+    size_t index = 0;  // in CollisionSteps::pairs
     Separation rule;
     Grid grid;
   };
@@ -120,8 +139,8 @@ class CollisionAvoidance {
   };
 
   bool continuous() const;  // collision.guarantee
-  void add_member(const SearchVehicle& vehicle);
-  void add_pair(size_t a, size_t b);
+  void add_member(const SearchVehicle& vehicle, std::vector<double> steps);
+  void add_pair(size_t a, size_t b, size_t index, std::vector<double> steps);
   static void add_point(Grid& grid, const EnforcedTime& time, const PositionRow& a,
                         const std::optional<PositionRow>& b, const std::optional<Eigen::Vector3d>& fixed);
   static void add_interval(Grid& grid, double t0, double t1, const std::vector<PositionRow>& a,
@@ -139,9 +158,11 @@ class CollisionAvoidance {
   // The positions at x on every grid point: per member, then per pair r_a − r_b.
   using Positions = std::vector<std::vector<Eigen::Vector3d>>;
   Positions positions(const Eigen::VectorXd& x) const;
-  // min over alternatives of max over the item's points of how far the alternative fails
-  // there (> 0: the item is violated).
-  double violation(const Positions& at, const Item& item) const;
+  // The alternative whose largest failure over the item's points is least, and that failure
+  // (how far it fails; > 0: the item is violated).
+  std::pair<int, double> nearest(const Positions& at, const Item& item) const;
+  double violation(const Positions& at, const Item& item) const { return nearest(at, item).second; }
+  bool binds(const Positions& at, const Item& item) const;
   solvers::Disjunction disjunction(const Item& item) const;
   // The disjunctions x violates that the search has not been given yet (every one when not
   // lazy); per step, the refinement times once x keeps every step.
@@ -149,7 +170,7 @@ class CollisionAvoidance {
   void refine(const Positions& at, std::vector<solvers::Disjunction>& more);
   solvers::BranchAndBoundResult run_branch_and_bound(const solvers::DisjunctiveQp& relaxed,
                                                      const CollisionIncumbent& on_incumbent,
-                                                     double time_limit_s);
+                                                     double time_limit_s, const Eigen::VectorXd& start);
   PlanStatus plan_status(const solvers::BranchAndBoundResult& result, std::string& message) const;
   std::string who() const;  // "vehicle "a"" or "the team (a, b)"
 
@@ -157,20 +178,30 @@ class CollisionAvoidance {
   const PlanOptions& options_;
   std::vector<Member> members_;
   std::vector<Pair> pairs_;
+  size_t pair_slots_ = 0;  // CollisionSteps::pairs of this team
   int variables_ = 0;
   double objective_unit_ = 1.0;  // real Σ μ_q J_q per unit of the QP's objective
   solvers::DenseQp convex_;      // keyframes, inequalities, overlap rows
   std::vector<Item> items_;
   std::vector<char> used_;  // per item: given to the search
   std::vector<double> face_offsets_;
+  Eigen::VectorXd solution_;  // the last solve's, if it found one
 };
 
-// The search, refined where the continuous guarantee is too strict: when the restriction
-// (collision.guarantee continuous) is infeasible, every interval is split at its middle —
-// n_k → 2 n_k + 1 steps, so each new interval is half of an old one and the new restriction
-// contains the old (the halves' hulls lie in the whole's) — and the search runs again in the
-// time left, at most kRefinements times and up to kMaxRefinedSteps. The outcome's
-// search.steps_per_segment says which n_k it used.
+// The search, refined where the continuous guarantee is too strict:
+// - when the restriction (collision.guarantee continuous) is infeasible, every interval is
+//   split at its middle — n_k → 2 n_k + 1 steps, so each new interval is half of an old one
+//   and the new restriction contains the old (the halves' hulls lie in the whole's) — and the
+//   search runs again in the time left, at most kRefinements times and up to
+//   kMaxRefinedSteps; search.steps_per_segment says which n_k it used;
+// - then, where the restriction binds the optimum (binding_steps), those intervals are split
+//   at their middle and the search runs again from that optimum, which the finer restriction
+//   contains, so the cost never rises. It stops after a round that lowers the cost by less
+//   than PlanOptions::obstacle_refinement_tolerance (relative), after
+//   PlanOptions::obstacle_refinement_rounds rounds, when the rounds have searched as many nodes as
+//   the searches before them, or at the time limit. A finer search that does not close is
+//   dropped (its work counted): the plan stays the last one proven optimal.
+//   search.split_intervals and split_rounds say what it took.
 inline constexpr int kRefinements = 2;
 inline constexpr int kMaxRefinedSteps = 200;  // validation's limit of collision.steps_per_segment
 CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,

@@ -105,6 +105,7 @@ class Search {
 
   BranchAndBoundResult run() {
     if (!solve_root()) return result_;
+    if (options_.start.size() == n_) adopt_start();
     if (options_.root_heuristic && !disjunctions_.empty()) try_root_heuristic();
     open_.push_back({{}, root_.objective, root_.active_set, 0});
     if (options_.log)
@@ -195,6 +196,22 @@ class Search {
     if (options_.on_incumbent)
       options_.on_incumbent({result_.primal, result_.objective, result_.choices, result_.nodes,
                              result_.time_to_optimal_s, std::min(current_bound(), result_.objective)});
+  }
+
+  // BranchAndBoundOptions::start, when it meets every disjunction, as the first incumbent.
+  void adopt_start() {
+    const Eigen::VectorXd& x = options_.start;
+    std::vector<int> choices;
+    for (const Disjunction& d : disjunctions_) {
+      const auto [alternative, v] = nearest_alternative(d, x);
+      if (v > options_.feasibility_tolerance) return;
+      choices.push_back(alternative);
+    }
+    if (separated(x)) return;
+    result_.primal = x;
+    result_.objective = 0.5 * x.dot(qp_.hessian * x) + qp_.linear_cost.dot(x);
+    result_.choices = std::move(choices);
+    result_.time_to_first_s = result_.time_to_optimal_s = elapsed();
   }
 
   // Every disjunction's least-violated alternative at the root optimum, as one QP.

@@ -112,25 +112,29 @@ TEST(Obstacles, BranchAndBoundMatchesExhaustiveEnumeration) {
 // The continuous guarantee on 40 seeded cases of the same generator (1 box with 2–3 steps, or
 // 2 boxes with 1 step: up to 6⁴ face assignments of the reference's own control points, a
 // Taylor expansion in the power basis): where the reference is feasible, the planner's cost
-// and bound equal the enumerated optimum to 1e-8 relative at the same steps; where it is not,
-// the planner refines the steps (search_collisions) or says infeasible; no plan ends in collision; at 10⁵
-// times per second the position is outside every inflated obstacle (−1e-9 m: rounding), so FCL's clearance of
-// the real box is at least the margin; and the plan's certified clearance, from its own control points, is at
-// least the margin and at most what FCL measures.
+// and bound at the given steps equal the enumerated optimum to 1e-8 relative; where it is not,
+// the planner refines the steps (search_collisions) or says infeasible. With the default
+// refinement where the restriction binds, the cost is never above that (1e-9) and is below it
+// on some cases. No plan ends in collision; at 10⁵ times per second the position is outside
+// every inflated obstacle (−1e-9 m: rounding), so FCL's clearance of the real box is at least
+// the margin; and the plan's certified clearance, from its own control points, is at least
+// the margin and at most what FCL measures.
 TEST(Obstacles, ContinuousMatchesExhaustiveEnumerationAndHoldsEverywhere) {
   std::mt19937 rng(78);
-  int detours = 0, feasible = 0, refined = 0;
+  int detours = 0, feasible = 0, refined = 0, lowered = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const int obstacles = trial % 3 == 2 ? 2 : 1;
     const Problem problem =
         random_problem(rng, obstacles, obstacles == 2 ? 1 : 2 + trial % 2, false, Guarantee::kContinuous);
-    const auto [plan, reference] = testing::plan_against_reference(problem);
+    const auto [plan, reference, finer] = testing::plan_against_reference(problem);
     const int steps = problem.collision.steps_per_segment;
     if (plan.status == PlanStatus::kInfeasible) {
       EXPECT_FALSE(std::isfinite(reference)) << trial;
+      EXPECT_EQ(finer.status, PlanStatus::kInfeasible) << trial;
       continue;
     }
     ASSERT_EQ(plan.status, PlanStatus::kOptimal) << trial << ": " << plan.report();
+    ASSERT_EQ(finer.status, PlanStatus::kOptimal) << trial << ": " << finer.report();
     const VehiclePlan& vehicle = plan.vehicles[0];
     if (std::isfinite(reference)) {
       ++feasible;
@@ -141,25 +145,30 @@ TEST(Obstacles, ContinuousMatchesExhaustiveEnumerationAndHoldsEverywhere) {
       ++refined;
       EXPECT_GT(vehicle.obstacle_search->steps_per_segment, steps) << trial;
     }
+    EXPECT_LE(finer.cost, vehicle.cost * (1 + 1e-9)) << trial;
+    lowered += finer.vehicles[0].obstacle_search->split_rounds > 0 && finer.cost < vehicle.cost * (1 - 1e-6);
     detours += vehicle.obstacle_search->disjunctions_used > 0;
-    const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
-    const int samples = static_cast<int>(1e5 * vehicle.end_time());
-    double worst = std::numeric_limits<double>::infinity();
-    for (const Obstacle& obstacle : problem.obstacles) {
-      const geometry::ConvexPolytope inflated = obstacle.shape.inflated(size, problem.collision.margin);
-      for (int i = 0; i <= samples; ++i)
-        worst = std::min(worst, inflated.signed_face_distance(vehicle.position(
-                                    std::min(vehicle.end_time() * i / samples, vehicle.end_time()))));
+    for (const VehiclePlan* checked : {&vehicle, &finer.vehicles[0]}) {
+      const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+      const int samples = static_cast<int>(1e5 * checked->end_time());
+      double worst = std::numeric_limits<double>::infinity();
+      for (const Obstacle& obstacle : problem.obstacles) {
+        const geometry::ConvexPolytope inflated = obstacle.shape.inflated(size, problem.collision.margin);
+        for (int i = 0; i <= samples; ++i)
+          worst = std::min(worst, inflated.signed_face_distance(checked->position(
+                                      std::min(checked->end_time() * i / samples, checked->end_time()))));
+      }
+      EXPECT_GE(worst, -1e-9) << trial;
+      const ClearanceReport& clearance = *checked->clearance;
+      EXPECT_GE(clearance.clearance, problem.collision.margin - 1e-9) << trial;
+      EXPECT_GE(clearance.certified, problem.collision.margin - 1e-9) << trial;
+      EXPECT_LE(clearance.certified, clearance.clearance + 1e-9) << trial;
     }
-    EXPECT_GE(worst, -1e-9) << trial;
-    const ClearanceReport& clearance = *vehicle.clearance;
-    EXPECT_GE(clearance.clearance, problem.collision.margin - 1e-9) << trial;
-    EXPECT_GE(clearance.certified, problem.collision.margin - 1e-9) << trial;
-    EXPECT_LE(clearance.certified, clearance.clearance + 1e-9) << trial;
   }
   EXPECT_GT(detours, 25);
   EXPECT_GT(feasible, 25);
   EXPECT_GT(refined, 0);  // infeasible at their steps, planned with the intervals split
+  EXPECT_GT(lowered, 0);  // the refinement where the restriction binds lowered the cost
 }
 
 // The scenes: a straight 5 m flight in 4 s past 1 to 3 boxes (then 6 and 12 smaller
@@ -461,13 +470,18 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
     for (int w = 0; w < final_plan.axes[a].segment_count(); ++w)
       EXPECT_EQ(incumbents.back().plans.front().axes[a].coefficients(w), final_plan.axes[a].coefficients(w));
 
-  // A node limit (half the nodes the proof took) keeps the best plan so far: the last
-  // incumbent of that search.
+  // A node limit (half the nodes the proof took, at the given steps) keeps the best plan so
+  // far: the last incumbent of that search.
+  const Plan given_steps = plan_keyframes(problem, {.obstacle_refinement_rounds = 0, .feasibility = false});
+  ASSERT_EQ(given_steps.status, PlanStatus::kOptimal);
+  EXPECT_GE(given_steps.cost, final_plan.cost * (1 - 1e-12));  // refinement never raises the cost
   Problem limited = problem;
-  limited.collision.node_limit = final_plan.obstacle_search->nodes / 2;
+  limited.collision.node_limit = given_steps.vehicles[0].obstacle_search->nodes / 2;
   std::vector<IncumbentPlan> early;
-  const Plan kept = plan_keyframes(
-      limited, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& i) { early.push_back(i); }});
+  const Plan kept =
+      plan_keyframes(limited, {.obstacle_refinement_rounds = 0,
+                               .feasibility = false,
+                               .on_incumbent = [&](const IncumbentPlan& i) { early.push_back(i); }});
   ASSERT_EQ(kept.status, PlanStatus::kFeasible) << kept.report();
   ASSERT_FALSE(early.empty());
   EXPECT_EQ(kept.vehicles[0].cost, early.back().plans.front().cost);

@@ -81,39 +81,47 @@ TEST(Team, JointOptimumMatchesExhaustiveEnumeration) {
 // the enumerated optimum of the reference's own control points (a Taylor expansion in the
 // power basis, reference_obstacles.h) to 1e-8 relative; no plan ends in collision, and every
 // pair keeps its rule at 10⁵ times per second — the sampled check's margin is the rule itself
-// (a side held at the control points holds everywhere).
+// (a side held at the control points holds everywhere). With the default refinement where the
+// restriction binds (search_collisions), the cost is never above the enumerated optimum
+// (1e-9) and below it on some swaps, with the same checks.
 TEST(Team, ContinuousJointOptimumMatchesExhaustiveEnumeration) {
   std::mt19937 rng(2027);
-  int joint = 0;
+  int joint = 0, lowered = 0;
   for (int trial = 0; trial < 24; ++trial) {
     const bool box = trial % 3 == 0;
     const Problem problem = random_swap(rng, box ? 2 : 2 + trial % 2, true, box, Guarantee::kContinuous);
-    const auto [plan, reference] = testing::plan_against_reference(problem);
+    const auto [plan, reference, finer] = testing::plan_against_reference(problem);
     if (!std::isfinite(reference)) {
       EXPECT_EQ(plan.status, PlanStatus::kInfeasible) << trial << ": " << plan.report();
       continue;
     }
     ASSERT_EQ(plan.status, PlanStatus::kOptimal) << trial << ": " << plan.report();
+    ASSERT_EQ(finer.status, PlanStatus::kOptimal) << trial << ": " << finer.report();
     ASSERT_TRUE(plan.team);
     EXPECT_NEAR(plan.team->weighted_cost, reference, 1e-8 * reference) << trial << ": " << plan.report();
     if (plan.team->search) {
       ++joint;
       EXPECT_NEAR(plan.team->search->bound, reference, 1e-8 * reference) << trial;
     }
+    EXPECT_LE(finer.team->weighted_cost, reference * (1 + 1e-9)) << trial;
+    lowered += finer.team->weighted_cost < reference * (1 - 1e-6);
     const Separation rule = separation(problem, 0, 1);
-    const VehiclePlan &a = plan.vehicles[0], &b = plan.vehicles[1];
-    const int samples = static_cast<int>(1e5 * a.end_time());
-    double worst = std::numeric_limits<double>::infinity();
-    for (int i = 0; i <= samples; ++i) {
-      const double t = std::min(a.end_time() * i / samples, a.end_time());
-      worst = std::min(worst, separation_slack(rule, a.position(t) - b.position(t)));
+    for (const Plan* checked : {&plan, &finer}) {
+      const VehiclePlan &a = checked->vehicles[0], &b = checked->vehicles[1];
+      const int samples = static_cast<int>(1e5 * a.end_time());
+      double worst = std::numeric_limits<double>::infinity();
+      for (int i = 0; i <= samples; ++i) {
+        const double t = std::min(a.end_time() * i / samples, a.end_time());
+        worst = std::min(worst, separation_slack(rule, a.position(t) - b.position(t)));
+      }
+      EXPECT_GE(worst, -1e-9) << trial;
+      ASSERT_EQ(checked->team->pairs.size(), 1u);
+      EXPECT_GE(checked->team->pairs[0].certified_slack, -1e-9) << trial;
+      EXPECT_LE(checked->team->pairs[0].certified_slack, worst + 1e-9) << trial;
     }
-    EXPECT_GE(worst, -1e-9) << trial;
-    ASSERT_EQ(plan.team->pairs.size(), 1u);
-    EXPECT_GE(plan.team->pairs[0].certified_slack, -1e-9) << trial;
-    EXPECT_LE(plan.team->pairs[0].certified_slack, worst + 1e-9) << trial;
   }
   EXPECT_GT(joint, 12);
+  EXPECT_GT(lowered, 0);
 }
 
 // The default rule in closed form (team.h, docs/file-formats.md): boxes 0.55 × 0.55 × 0.10 m

@@ -86,16 +86,24 @@ bool matches_reference(const BranchAndBoundResult& result, double reference, int
   return result.status == SearchStatus::kOptimal;
 }
 
+// The 200 seeded problems of the tests below (4–8 variables, 1–5 disjunctions), each with its
+// enumerated optimum.
+template <class Check>
+void for_each_seeded_problem(const Check& check) {
+  std::mt19937 rng(2026);
+  for (int trial = 0; trial < 200; ++trial) {
+    const DisjunctiveQp problem = random_problem(4 + trial % 5, 1 + trial % 5, rng);
+    check(trial, problem, enumerate(problem));
+  }
+}
+
 // 200 seeded problems, 4–8 variables, 1–5 disjunctions: the optimum equals enumeration's
 // to 1e-8 relative (both are exact QP optima; 1e-8 covers the QP tolerances), with both
 // branching rules and with and without warm starts; infeasible exactly when enumeration
 // finds nothing.
 TEST(BranchAndBound, MatchesExhaustiveEnumeration) {
-  std::mt19937 rng(2026);
   int feasible = 0, binding = 0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const DisjunctiveQp problem = random_problem(4 + trial % 5, 1 + trial % 5, rng);
-    const double reference = enumerate(problem);
+  for_each_seeded_problem([&](int trial, const DisjunctiveQp& problem, double reference) {
     const double unconstrained = DualActiveSetQp().solve(problem.qp).objective;
     binding += reference > unconstrained + 1e-6 * (1 + std::abs(unconstrained));
     for (const BranchAndBoundOptions& options :
@@ -107,7 +115,7 @@ TEST(BranchAndBound, MatchesExhaustiveEnumeration) {
                   1e-8 * (1.0 + std::abs(reference)));
     }
     feasible += std::isfinite(reference);
-  }
+  });
   // The generator mostly makes feasible problems whose disjunctions move the optimum: the test bites.
   EXPECT_GT(feasible, 150);
   EXPECT_GT(binding, 150);
@@ -118,11 +126,8 @@ TEST(BranchAndBound, MatchesExhaustiveEnumeration) {
 // optimum equals enumeration's (1e-8 relative, as above), the solution satisfies every
 // disjunction, and most problems needed separations.
 TEST(BranchAndBound, LazyDisjunctionsReachTheSameOptimum) {
-  std::mt19937 rng(2026);
   int separated = 0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const DisjunctiveQp problem = random_problem(4 + trial % 5, 1 + trial % 5, rng);
-    const double reference = enumerate(problem);
+  for_each_seeded_problem([&](int trial, const DisjunctiveQp& problem, double reference) {
     DisjunctiveQp lazy{problem.qp, {}};
     std::vector<char> given(problem.disjunctions.size(), 0);
     auto separate = [&](const Eigen::VectorXd& x) {
@@ -134,13 +139,50 @@ TEST(BranchAndBound, LazyDisjunctionsReachTheSameOptimum) {
       return more;
     };
     const BranchAndBoundResult result = BranchAndBound({.separate = separate}).solve(lazy);
-    if (!matches_reference(result, reference, trial)) continue;
+    if (!matches_reference(result, reference, trial)) return;
     for (const Disjunction& d : problem.disjunctions)
       EXPECT_LE((d.rows * result.primal - d.values).minCoeff(), 1e-7) << trial;
     EXPECT_EQ(result.disjunctions, std::count(given.begin(), given.end(), 1));
     separated += result.separations > 0;
-  }
+  });
   EXPECT_GT(separated, 150);
+}
+
+// A start point (BranchAndBoundOptions::start): the same 200 problems started from their own
+// optimum (a point that meets every constraint and disjunction) and from the unconstrained
+// optimum (which every disjunction cuts off). The optimum equals enumeration's either way
+// (1e-8 relative). The accepted start is the first incumbent before any node: no callback (no
+// better point exists), never more nodes than without it, and fewer on many trees when the
+// search would otherwise dive for its first incumbent. The other start is ignored: the same
+// search as without one.
+TEST(BranchAndBound, AStartPointIsTheFirstIncumbentOnlyWhenItMeetsEveryDisjunction) {
+  int started = 0, fewer = 0;
+  for_each_seeded_problem([&](int trial, const DisjunctiveQp& problem, double reference) {
+    const BranchAndBoundResult plain = BranchAndBound().solve(problem);
+    if (!matches_reference(plain, reference, trial)) return;
+    int calls = 0;
+    const BranchAndBoundResult from_optimum =
+        BranchAndBound({.on_incumbent = [&](const Incumbent&) { ++calls; }, .start = plain.primal})
+            .solve(problem);
+    ASSERT_TRUE(matches_reference(from_optimum, reference, trial));
+    EXPECT_EQ(calls, 0) << trial;  // nothing better than the start exists
+    EXPECT_EQ(from_optimum.time_to_first_s, from_optimum.time_to_optimal_s) << trial;
+    EXPECT_LE(from_optimum.nodes, plain.nodes) << trial;
+    // Without the root heuristic's incumbent, the search dives until it finds one: the start
+    // prunes that dive.
+    const BranchAndBoundResult diving = BranchAndBound({.root_heuristic = false}).solve(problem);
+    const BranchAndBoundResult pruned =
+        BranchAndBound({.root_heuristic = false, .start = plain.primal}).solve(problem);
+    EXPECT_LE(pruned.nodes, diving.nodes) << trial;
+    fewer += pruned.nodes < diving.nodes;
+    ++started;
+    const Eigen::VectorXd root = DualActiveSetQp().solve(problem.qp).primal;
+    const BranchAndBoundResult from_root = BranchAndBound({.start = root}).solve(problem);
+    ASSERT_TRUE(matches_reference(from_root, reference, trial));
+    EXPECT_EQ(from_root.nodes, plain.nodes) << trial;  // the same search as without a start
+  });
+  EXPECT_GT(started, 150);
+  EXPECT_GT(fewer, 30);  // the start prunes (44 of the 170 feasible trees)
 }
 
 // A node limit stops the search with an honest gap: bound ≤ objective, and the objective is

@@ -245,8 +245,9 @@ ReferenceMiqp reference_obstacle_miqp(const Problem& problem) {
 }
 
 PlanAndReference plan_against_reference(const Problem& problem) {
-  return {plan_keyframes(problem, {.feasibility = false}),
-          enumerate_assignments(reference_obstacle_miqp(problem))};
+  return {plan_keyframes(problem, {.obstacle_refinement_rounds = 0, .feasibility = false}),
+          enumerate_assignments(reference_obstacle_miqp(problem)),
+          plan_keyframes(problem, {.feasibility = false})};
 }
 
 double enumerate_assignments(const ReferenceMiqp& miqp) {

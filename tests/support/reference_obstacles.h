@@ -26,11 +26,13 @@ ReferenceMiqp reference_obstacle_miqp(const planner::Problem& problem);
 // convex QP on its own; +∞ when none is feasible.
 double enumerate_assignments(const ReferenceMiqp& miqp);
 
-// The planner's plan of a problem (no feasibility report) beside the enumerated optimum of
-// its reference MIQP.
+// The planner's plan of a problem (no feasibility report) at the given steps
+// (obstacle_refinement_rounds 0) beside the enumerated optimum of its reference MIQP, and the
+// plan with the default refinement where the restriction binds (refined: never costlier).
 struct PlanAndReference {
   planner::Plan plan;
   double reference = 0.0;
+  planner::Plan refined;
 };
 PlanAndReference plan_against_reference(const planner::Problem& problem);
 

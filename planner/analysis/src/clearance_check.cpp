@@ -26,7 +26,6 @@ namespace {
 // from the obstacle, plus the slack. A piece that certifies less than the margin is halved,
 // up to kCertificateSplits times: the search may have split its intervals so
 // (search_collisions), and the halves' hulls are tighter.
-constexpr int kCertificateSplits = 2;
 
 Eigen::Matrix3Xd piece_points(const std::array<BernsteinPolynomial, 3>& axes, double u0, double u1) {
   Eigen::Matrix3Xd points(3, axes[0].degree() + 1);

@@ -63,8 +63,8 @@ double certified_slack(const Separation& rule, int steps_per_segment, const Vehi
                              .transpose();
     return points;
   };
-  // Per interval, halved up to twice where it certifies a negative slack (as the clearance
-  // certificate is: the search may have split its intervals).
+  // Per interval, halved up to kCertificateSplits times where it certifies a negative slack
+  // (as the clearance certificate is: the search may have split its intervals).
   std::function<double(double, double, int)> interval_slack = [&](double t0, double t1, int splits) {
     const Eigen::Matrix3Xd d = control_points(a, t0, t1) - control_points(b, t0, t1);
     const double sides[] = {d.row(0).minCoeff() - rule.horizontal, -d.row(0).maxCoeff() - rule.horizontal,
@@ -77,7 +77,7 @@ double certified_slack(const Separation& rule, int steps_per_segment, const Vehi
   };
   double certified = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i + 1 < times.size(); ++i)
-    certified = std::min(certified, interval_slack(times[i], times[i + 1], 2));
+    certified = std::min(certified, interval_slack(times[i], times[i + 1], kCertificateSplits));
   return certified;
 }
 

@@ -27,6 +27,8 @@ void describe(Table& t, S& s) {
   t.lenient("refined", s.refined);
   t.lenient("guarantee", s.guarantee);                  // plan files from before it: continuous, the default
   t.lenient("steps_per_segment", s.steps_per_segment);  // plan files from before it: 0, not said
+  t.lenient("split_intervals", s.split_intervals);      // plan files from before them: 0
+  t.lenient("split_rounds", s.split_rounds);
   t.required("nodes", s.nodes);
   t.required("qp_iterations", s.qp_iterations);
   t.required("incumbents", s.incumbents);

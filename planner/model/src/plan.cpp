@@ -143,7 +143,11 @@ void write_search(std::ostream& out, const char* label, const ObstacleSearch& s)
       << s.disjunctions
       << (s.guarantee == Guarantee::kContinuous ? " interval disjunctions (continuous)"
                                                 : " step disjunctions (samples)")
-      << " used\n"
+      << " used";
+  if (s.split_rounds > 0)
+    out << "; " << s.split_intervals << " interval(s) split where the hull held the plan back, over "
+        << s.split_rounds << " round(s)";
+  out << "\n"
       << "      T1 " << s.time_to_first_s * 1e3 << " ms, T_opt " << s.time_to_optimal_s * 1e3 << " ms, total "
       << s.time_s * 1e3 << " ms; n_c = " << s.n_c << " (7.9), n_b = " << s.n_b << " (7.10), "
       << s.face_binaries << " big-M binaries (7.5)\n";

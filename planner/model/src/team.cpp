@@ -36,10 +36,15 @@ std::vector<double> collision_steps(const Vehicle& vehicle, int steps_per_segmen
 
 std::vector<EnforcedTime> separation_times(const Vehicle& a, const Vehicle& b, int steps_per_segment,
                                            int refine_points) {
-  const std::vector<double> steps_a = collision_steps(a, steps_per_segment);
-  const std::vector<double> steps_b = collision_steps(b, steps_per_segment);
+  return with_refinement(
+      common_steps(collision_steps(a, steps_per_segment), collision_steps(b, steps_per_segment)),
+      refine_points);
+}
+
+std::vector<double> common_steps(const std::vector<double>& steps_a, const std::vector<double>& steps_b) {
   const double start = std::max(steps_a.front(), steps_b.front());
   const double end = std::min(steps_a.back(), steps_b.back());
+  if (!(end > start)) return {};
   std::vector<double> steps;
   for (const auto* own : {&steps_a, &steps_b})
     for (double t : *own)
@@ -49,8 +54,7 @@ std::vector<EnforcedTime> separation_times(const Vehicle& a, const Vehicle& b, i
       std::unique(steps.begin(), steps.end(),
                   [](double s, double t) { return std::abs(s - t) <= 1e-12 * std::max(1.0, std::abs(t)); }),
       steps.end());
-  if (!(end > start)) return {};
-  return with_refinement(steps, refine_points);
+  return steps;
 }
 
 std::vector<EnforcedTime> with_refinement(const std::vector<double>& steps, int refine_points) {

@@ -34,6 +34,13 @@ struct PlanOptions {
   double continuous_tolerance = 1e-4;
   int continuous_rounds = 8;
   int continuous_max_rows = 20000;  // no refinement past this many inequality rows (RefinementOptions)
+  // Obstacles and pairs with collision.guarantee continuous: intervals where the restriction
+  // binds the optimum are split and searched again until a round lowers the cost by less
+  // than `obstacle_refinement_tolerance` of it, for at most `obstacle_refinement_rounds`
+  // rounds (search_collisions, which also bounds the rounds' nodes); 0 rounds: the steps as
+  // given (collision.steps_per_segment).
+  double obstacle_refinement_tolerance = 1e-3;
+  int obstacle_refinement_rounds = 8;
   // A vehicle whose QP would start with more inequality rows than this (its corridors,
   // polytopes and bounds: samples, or control points of one interval per family) is refused as
   // invalid before anything is built (inequality_constraints.h, initial_inequality_rows).

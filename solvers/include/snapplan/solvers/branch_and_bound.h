@@ -104,6 +104,11 @@ struct BranchAndBoundOptions {
   std::function<bool()> interrupted = nullptr;
   // Lazy disjunctions (see the top): those the solution violates and the search lacks.
   std::function<std::vector<Disjunction>(const Eigen::VectorXd& solution)> separate = nullptr;
+  // A point the caller knows meets the convex constraints (e.g. the optimum of a tighter
+  // restriction of the same problem): when it also meets every disjunction — those given and
+  // those `separate` finds — it is the first incumbent, so nodes that cannot improve on it are
+  // pruned from the start. It is not passed to on_incumbent (the caller has it). Empty: none.
+  Eigen::VectorXd start = Eigen::VectorXd();
   std::ostream* log = nullptr;  // progress lines, MIP-solver style
   double log_interval_s = 1.0;
 };

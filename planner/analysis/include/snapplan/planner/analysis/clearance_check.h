@@ -9,6 +9,14 @@ namespace snapplan::planner {
 
 ClearanceReport check_clearance(const Problem& problem, const Vehicle& vehicle, const VehiclePlan& plan);
 
+// The certificates (ClearanceReport::certified, PairSeparation::certified_slack) bound the
+// plan on the pieces between its collision steps from their control points, and halve a piece
+// that certifies less than it should, up to this many times: the collision search splits its
+// intervals at their middles (twice where the restriction is infeasible, then once per round
+// where the hull holds the optimum back: PlanOptions::obstacle_refinement_rounds, 8), so the halves
+// are the search's own intervals.
+inline constexpr int kCertificateSplits = 10;
+
 // Sample intervals over `duration` s such that shapes moving apart at `relative_speed` move
 // by at most `resolution` (m) between samples, ceil(duration · speed / (2 resolution)),
 // saturated to 1 … 200000 in floating point (a tiny resolution or a huge speed never

@@ -135,6 +135,9 @@ struct ObstacleSearch {
   int refined = 0;  // (obstacle, time) disjunctions added at refinement times (collision.refine_points)
   Guarantee guarantee = Guarantee::kContinuous;  // collision.guarantee of the search
   int steps_per_segment = 0;  // n_k it used: collision.steps_per_segment, or refined (search_collisions)
+  // Continuous: intervals split where the control points' hull held the optimum back, over
+  // that many rounds of the search (search_collisions).
+  int split_intervals = 0, split_rounds = 0;
   long nodes = 0;
   long qp_iterations = 0;
   int incumbents = 0;

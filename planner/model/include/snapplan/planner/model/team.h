@@ -40,6 +40,9 @@ struct EnforcedTime {
 };
 std::vector<EnforcedTime> separation_times(const Vehicle& a, const Vehicle& b, int steps_per_segment,
                                            int refine_points);
+// The steps of a pair from both vehicles' steps (increasing): those of either while both fly,
+// once each; empty when their flights do not overlap.
+std::vector<double> common_steps(const std::vector<double>& steps_a, const std::vector<double>& steps_b);
 // Steps (increasing) with `refine_points` equally spaced times between consecutive ones.
 std::vector<EnforcedTime> with_refinement(const std::vector<double>& steps, int refine_points);
 
