@@ -83,15 +83,29 @@ ControlPoints control_points(const Vehicle& vehicle, const JointPositionQp& join
   return points;
 }
 
+// The alternative of d that x breaks least (the largest failure of its rows, each over its
+// norm), as a disjunction of that one alternative: rows the search cannot branch on.
+solvers::Disjunction kept_alternative(const solvers::Disjunction& d, const Eigen::VectorXd& x) {
+  const int k = d.rows_per_alternative;
+  const Eigen::VectorXd failure =
+      (d.rows * x - d.values).cwiseQuotient(d.rows.rowwise().norm().cwiseMax(1e-300));
+  int best = 0;
+  for (int i = 1; i < d.alternatives(); ++i)
+    if (failure.segment(i * k, k).maxCoeff() < failure.segment(best * k, k).maxCoeff()) best = i;
+  return {d.rows.middleRows(best * k, k), d.values.segment(best * k, k), k};
+}
+
 }  // namespace
 
 CollisionAvoidance::CollisionAvoidance(const Problem& problem, std::vector<SearchVehicle> vehicles,
                                        const PlanOptions& options, CollisionSteps steps)
     : problem_(problem), options_(options) {
   const int n_k = problem.collision.steps_per_segment;
-  for (size_t q = 0; q < vehicles.size(); ++q)
+  for (size_t q = 0; q < vehicles.size(); ++q) {
     add_member(vehicles[q], steps.vehicles.empty() ? collision_steps(*vehicles[q].vehicle, n_k)
                                                    : std::move(steps.vehicles[q]));
+    if (!steps.added_vehicles.empty()) members_.back().added = std::move(steps.added_vehicles[q]);
+  }
   double largest = 0.0;
   for (const Member& m : members_) largest = std::max(largest, m.given.vehicle->weight * m.given.cost_factor);
   objective_unit_ = largest > 0.0 ? largest : 1.0;
@@ -102,6 +116,8 @@ CollisionAvoidance::CollisionAvoidance(const Problem& problem, std::vector<Searc
                steps.pairs.empty() ? common_steps(collision_steps(*vehicles[a].vehicle, n_k),
                                                   collision_steps(*vehicles[b].vehicle, n_k))
                                    : std::move(steps.pairs[pair_slots_]));
+  for (Pair& pair : pairs_)
+    if (!steps.added_pairs.empty()) pair.added = std::move(steps.added_pairs[pair.index]);
   add_items();
 }
 
@@ -130,7 +146,8 @@ void CollisionAvoidance::add_member(const SearchVehicle& vehicle, std::vector<do
 
 void CollisionAvoidance::add_pair(size_t a, size_t b, size_t index, std::vector<double> given_steps) {
   const Member &ma = members_[a], &mb = members_[b];
-  Pair pair{a, b, std::move(given_steps), index, separation(problem_, ma.given.index, mb.given.index), {}};
+  Pair pair{a, b, std::move(given_steps), {}, index, separation(problem_, ma.given.index, mb.given.index),
+            {}};
   const Vehicle &va = *ma.given.vehicle, &vb = *mb.given.vehicle;
   const std::vector<double>& steps = pair.steps;
   auto difference = [](const std::optional<Eigen::Vector3d>& pa, const std::optional<Eigen::Vector3d>& pb) {
@@ -427,7 +444,9 @@ std::vector<solvers::Disjunction> CollisionAvoidance::take_violated(const Eigen:
   for (size_t k = 0; k < items_.size(); ++k)
     if (!used_[k] && (!options_.lazy_obstacle_pairs || violation(at, items_[k]) > kTolerance)) {
       used_[k] = 1;
-      more.push_back(disjunction(items_[k]));
+      more.push_back(near_.size() > 0 && !split_now(items_[k])
+                         ? kept_alternative(disjunction(items_[k]), near_)
+                         : disjunction(items_[k]));
     }
   if (more.empty() && !problem_.collision.per_interval && problem_.collision.refine_points > 0)
     refine(at, more);
@@ -502,11 +521,16 @@ std::optional<CollisionSteps> CollisionAvoidance::binding_steps(int& split) cons
     return steps;
   };
   CollisionSteps steps;
-  for (size_t m = 0; m < members_.size(); ++m)
+  for (size_t m = 0; m < members_.size(); ++m) {
     steps.vehicles.push_back(with_middles(members_[m].steps, middles[m]));
+    steps.added_vehicles.push_back(std::move(middles[m]));
+  }
   steps.pairs.resize(pair_slots_);
-  for (size_t p = 0; p < pairs_.size(); ++p)
+  steps.added_pairs.resize(pair_slots_);
+  for (size_t p = 0; p < pairs_.size(); ++p) {
     steps.pairs[pairs_[p].index] = with_middles(pairs_[p].steps, middles[members_.size() + p]);
+    steps.added_pairs[pairs_[p].index] = std::move(middles[members_.size() + p]);
+  }
   if (split == 0) return std::nullopt;
   return steps;
 }
@@ -588,6 +612,21 @@ PlanStatus CollisionAvoidance::plan_status(const solvers::BranchAndBoundResult& 
       message = who() + ": the collision search found no plan within its limits (" + result.message + ")";
       return PlanStatus::kSolverFailed;
   }
+}
+
+bool CollisionAvoidance::split_now(const Item& item) const {
+  const std::vector<double>& added = item.pair ? pairs_[item.owner].added : members_[item.owner].added;
+  const Grid& grid = item.pair ? pairs_[item.owner].grid : members_[item.owner].grid;
+  const auto [t0, t1] = grid.spans[item.first];
+  return std::binary_search(added.begin(), added.end(), t0) ||
+         std::binary_search(added.begin(), added.end(), t1);
+}
+
+CollisionSearchOutcome CollisionAvoidance::solve_near(const Eigen::VectorXd& start) {
+  near_ = start;
+  CollisionSearchOutcome outcome = solve(nullptr, start);
+  near_.resize(0);
+  return outcome;
 }
 
 CollisionSearchOutcome CollisionAvoidance::solve(const CollisionIncumbent& on_incumbent,
@@ -690,6 +729,16 @@ void replaces(const ObstacleSearch& earlier, ObstacleSearch& later) {
   add_work(earlier, later);
 }
 
+// The counts of (7.9)–(7.10) stay those of collision.steps_per_segment (as refined where it
+// was infeasible), not of the intervals split where the restriction binds.
+void keep_thesis_counts(const CollisionSearchOutcome& from, CollisionSearchOutcome& to) {
+  to.n_b_obstacles = from.n_b_obstacles;
+  to.n_b_vehicles = from.n_b_vehicles;
+  to.pair_steps = from.pair_steps;
+  to.search.n_b = from.search.n_b;
+  to.search.face_binaries = from.search.face_binaries;
+}
+
 Eigen::VectorXd joint_primal(const std::vector<Eigen::VectorXd>& primals) {
   Eigen::Index size = 0;
   for (const Eigen::VectorXd& p : primals) size += p.size();
@@ -730,10 +779,12 @@ CollisionSearchOutcome search_collisions(const Problem& problem, const std::vect
     if (outcome.status == PlanStatus::kInfeasible)
       outcome.message += " (refined from " + tried + " steps per segment)";
   }
-  // Where the restriction binds the optimum, those intervals are split and the search runs
-  // again from it (a solution of the finer restriction): the header says when it stops. Only
-  // a closed round's optimum is passed on as an incumbent (a dropped round's are not plans).
-  long budget = std::max(outcome.search.nodes, 25L);
+  // Where the restriction binds the optimum, those intervals are split; the search near the
+  // optimum (only the new intervals branch) says whether that gains, and the full search
+  // runs from what it found (a solution of the finer restriction): the header says when it
+  // stops. Only a closed round's optimum is passed on as an incumbent (a dropped round's are
+  // not plans).
+  long budget = 2 * std::max(outcome.search.nodes, 25L);
   for (int round = 0; round < options.obstacle_refinement_rounds && outcome.status == PlanStatus::kOptimal &&
                       budget > 0 && !stopped();
        ++round) {
@@ -742,22 +793,31 @@ CollisionSearchOutcome search_collisions(const Problem& problem, const std::vect
     if (!steps) break;
     refined.collision.time_limit_s = left();
     refined.collision.node_limit = std::min(problem.collision.node_limit, budget);
+    const double cost = outcome.search.cost;
+    CollisionSearchOutcome near =
+        CollisionAvoidance(refined, vehicles, options, *steps).solve_near(joint_primal(outcome.primals));
+    budget -= near.search.nodes;
+    add_work(near.search, outcome.search);
+    if (near.primals.empty() || !(near.search.cost < (1.0 - options.obstacle_refinement_tolerance) * cost))
+      break;
+    refined.collision.time_limit_s = left();
+    refined.collision.node_limit = std::min(problem.collision.node_limit, budget);
+    steps->added_vehicles.clear();
+    steps->added_pairs.clear();
     auto finer = std::make_unique<CollisionAvoidance>(refined, vehicles, options, std::move(*steps));
-    CollisionSearchOutcome next = finer->solve(nullptr, joint_primal(outcome.primals));
+    CollisionSearchOutcome next = finer->solve(nullptr, joint_primal(near.primals));
     budget -= next.search.nodes;
-    if (next.status != PlanStatus::kOptimal || !(next.search.cost <= outcome.search.cost)) {
+    if (next.status != PlanStatus::kOptimal || !(next.search.cost <= cost)) {
       add_work(next.search, outcome.search);
       break;
     }
     replaces(outcome.search, next.search);
+    keep_thesis_counts(outcome, next);
     next.search.split_rounds = outcome.search.split_rounds + 1;
     next.search.split_intervals = outcome.search.split_intervals + split;
-    const double cost = outcome.search.cost;
-    if (on_incumbent && next.search.cost < cost)
-      on_incumbent(next.primals, next.search.cost, next.search.bound);
+    if (on_incumbent) on_incumbent(next.primals, next.search.cost, next.search.bound);
     outcome = std::move(next);
     search = std::move(finer);
-    if (!(outcome.search.cost < (1.0 - options.obstacle_refinement_tolerance) * cost)) break;
   }
   return outcome;
 }

@@ -80,6 +80,7 @@ struct CollisionSearchOutcome {
 // (common_steps).
 struct CollisionSteps {
   std::vector<std::vector<double>> vehicles, pairs;
+  std::vector<std::vector<double>> added_vehicles, added_pairs;  // the steps binding_steps added
 };
 
 class CollisionAvoidance {
@@ -92,6 +93,11 @@ class CollisionAvoidance {
   // tighter restriction of this problem, the search's first incumbent
   // (BranchAndBoundOptions::start).
   CollisionSearchOutcome solve(const CollisionIncumbent& on_incumbent, const Eigen::VectorXd& start = {});
+  // The search near `start`, a solution of the coarser restriction binding_steps split: every
+  // interval that was not split keeps the alternative that holds best at `start`, so only the
+  // new intervals branch — a small tree, whose optimum is a solution of this restriction at
+  // most as costly as `start` (a heuristic for the full search: it proves nothing about it).
+  CollisionSearchOutcome solve_near(const Eigen::VectorXd& start);
   // Continuous, after a solve with a solution: the steps with the middle of each interval
   // added where the restriction binds that solution (binds). Midpoints only, so every split
   // interval is nested in the given ones, as the certificates' halving (clearance_check.h)
@@ -114,7 +120,7 @@ class CollisionAvoidance {
   };
   struct Member {
     SearchVehicle given;
-    std::vector<double> steps;  // collision steps
+    std::vector<double> steps, added;  // collision steps; those binding_steps added (sorted)
     int offset = 0, variables = 0;
     double weight = 1.0;  // μ_q · cost factor, relative to the largest
     Eigen::Vector3d size;
@@ -122,7 +128,7 @@ class CollisionAvoidance {
   };
   struct Pair {
     size_t a, b;  // members
-    std::vector<double> steps;
+    std::vector<double> steps, added;
     size_t index = 0;  // in CollisionSteps::pairs
     Separation rule;
     Grid grid;
@@ -164,6 +170,7 @@ class CollisionAvoidance {
   double violation(const Positions& at, const Item& item) const { return nearest(at, item).second; }
   bool binds(const Positions& at, const Item& item) const;
   solvers::Disjunction disjunction(const Item& item) const;
+  bool split_now(const Item& item) const;  // its interval is one binding_steps made
   // The disjunctions x violates that the search has not been given yet (every one when not
   // lazy); per step, the refinement times once x keeps every step.
   std::vector<solvers::Disjunction> take_violated(const Eigen::VectorXd& x);
@@ -186,6 +193,7 @@ class CollisionAvoidance {
   std::vector<char> used_;  // per item: given to the search
   std::vector<double> face_offsets_;
   Eigen::VectorXd solution_;  // the last solve's, if it found one
+  Eigen::VectorXd near_;      // solve_near's start: intervals not split keep its alternatives
 };
 
 // The search, refined where the continuous guarantee is too strict:
@@ -195,13 +203,14 @@ class CollisionAvoidance {
 //   search runs again in the time left, at most kRefinements times and up to
 //   kMaxRefinedSteps; search.steps_per_segment says which n_k it used;
 // - then, where the restriction binds the optimum (binding_steps), those intervals are split
-//   at their middle and the search runs again from that optimum, which the finer restriction
-//   contains, so the cost never rises. It stops after a round that lowers the cost by less
-//   than PlanOptions::obstacle_refinement_tolerance (relative), after
-//   PlanOptions::obstacle_refinement_rounds rounds, when the rounds have searched as many nodes as
-//   the searches before them, or at the time limit. A finer search that does not close is
-//   dropped (its work counted): the plan stays the last one proven optimal.
-//   search.split_intervals and split_rounds say what it took.
+//   at their middle. The search near the optimum (solve_near: only the new intervals branch,
+//   a small tree) says whether that gains: when it lowers the cost by less than
+//   PlanOptions::obstacle_refinement_tolerance (relative), the refinement stops. Else the
+//   full search of the finer restriction runs from what it found, so the cost never rises;
+//   a full search that does not close is dropped (its work counted), and the plan stays the
+//   last one proven optimal. At most PlanOptions::obstacle_refinement_rounds rounds, twice the
+//   nodes of the searches before them in all, and the time limit. search.split_intervals and
+//   split_rounds say what it took.
 inline constexpr int kRefinements = 2;
 inline constexpr int kMaxRefinedSteps = 200;  // validation's limit of collision.steps_per_segment
 CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,

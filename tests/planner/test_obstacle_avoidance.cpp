@@ -285,6 +285,50 @@ TEST(Obstacles, AnInfeasibleContinuousRestrictionIsRefined) {
   EXPECT_EQ(plan_keyframes(towards, {.feasibility = false}).status, PlanStatus::kCollision);
 }
 
+// Refinement where the restriction binds (search_collisions) on the wall and pillar at 4 and
+// 8 steps per segment, where one face per interval between few steps makes the path round
+// the obstacles at step times only: the refined plan costs less than the plan at the given
+// steps (by more than 10 %: 1811 -> 742 and 895 -> 733 when measured), and at least the
+// uniform restriction whose intervals are the halves of every given one (2 n_k + 1 steps,
+// a relaxation of the refined one, whose intervals are unions of those halves; 1e-9). It keeps
+// out of every inflated obstacle at 10⁵ times per second (−1e-9 m), and its certified and FCL
+// clearances are at least the margin: the certificate follows the split intervals.
+TEST(Obstacles, RefinementWhereTheRestrictionBindsLowersTheCostAndStaysSafe) {
+  auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
+  ASSERT_TRUE(read.problem);
+  for (const int steps : {4, 8}) {
+    Problem problem = *read.problem;
+    problem.collision.steps_per_segment = steps;
+    const Plan given = plan_keyframes(problem, {.obstacle_refinement_rounds = 0, .feasibility = false});
+    const Plan refined = plan_keyframes(problem, {.obstacle_refinement_rounds = 1, .feasibility = false});
+    Problem halves = problem;
+    halves.collision.steps_per_segment = 2 * steps + 1;
+    const Plan uniform = plan_keyframes(halves, {.obstacle_refinement_rounds = 0, .feasibility = false});
+    ASSERT_EQ(given.status, PlanStatus::kOptimal) << steps;
+    ASSERT_EQ(refined.status, PlanStatus::kOptimal) << steps << ": " << refined.report();
+    ASSERT_EQ(uniform.status, PlanStatus::kOptimal) << steps;
+    const ObstacleSearch& search = *refined.vehicles[0].obstacle_search;
+    EXPECT_EQ(search.split_rounds, 1) << steps;
+    EXPECT_GT(search.split_intervals, 0) << steps;
+    EXPECT_EQ(search.steps_per_segment, steps);
+    EXPECT_LT(refined.cost, 0.9 * given.cost) << steps;
+    EXPECT_GE(refined.cost, uniform.cost * (1 - 1e-9)) << steps;
+    const VehiclePlan& vehicle = refined.vehicles[0];
+    const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+    const int samples = static_cast<int>(1e5 * vehicle.end_time());
+    double worst = std::numeric_limits<double>::infinity();
+    for (const Obstacle& obstacle : problem.obstacles) {
+      const geometry::ConvexPolytope inflated = obstacle.shape.inflated(size, problem.collision.margin);
+      for (int i = 0; i <= samples; ++i)
+        worst = std::min(worst, inflated.signed_face_distance(vehicle.position(
+                                    std::min(vehicle.end_time() * i / samples, vehicle.end_time()))));
+    }
+    EXPECT_GE(worst, -1e-9) << steps;
+    EXPECT_GE(vehicle.clearance->certified, problem.collision.margin - 1e-9) << steps;
+    EXPECT_GE(vehicle.clearance->clearance, problem.collision.margin - 1e-9) << steps;
+  }
+}
+
 // A planted collision: a thin wall across the straight path, checked at only 4 steps and
 // no refinement times (the thesis's method), is passed between steps; the FCL check catches
 // it (status collision, the wall, a time at which the analytic box overlap confirms it).
@@ -445,9 +489,10 @@ TEST(Obstacles, MovingObstaclesAndDeterminism) {
 
 // The search's incumbents, streamed through PlanOptions::on_incumbent (the service's
 // intermediate replies), on the four-box scene (n_k = 24): numbered 1, 2, …, each cheaper
-// than the one before, each bound below the final optimum (1e-9 relative: both are QP
-// objectives mapped by one factor), and the last one is the plan, bit for bit. A
-// node limit keeps the best so far (status feasible, a positive gap); an interruption
+// than the one before, each bound below its cost and below the optimum at the given steps
+// (1e-9 relative: both are QP objectives mapped by one factor; the refinement where the
+// restriction binds goes lower), and the last one is the plan, bit for bit. A node limit
+// (refinement off) keeps the best so far (status feasible, a positive gap); an interruption
 // abandons planning.
 TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   const Problem problem = scenarios::four_obstacles(24);
@@ -461,7 +506,7 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   for (size_t i = 0; i < incumbents.size(); ++i) {
     EXPECT_EQ(incumbents[i].vehicles, std::vector<size_t>{0});
     EXPECT_EQ(incumbents[i].number, static_cast<int>(i) + 1);
-    EXPECT_LE(incumbents[i].bound, final_plan.cost * (1 + 1e-9)) << i;
+    EXPECT_LE(incumbents[i].bound, incumbents[i].cost * (1 + 1e-9)) << i;
     if (i > 0) {
       EXPECT_LT(incumbents[i].cost, incumbents[i - 1].cost) << i;
     }
@@ -475,6 +520,9 @@ TEST(Obstacles, IncumbentsImproveALimitKeepsTheBestAnInterruptionAbandons) {
   const Plan given_steps = plan_keyframes(problem, {.obstacle_refinement_rounds = 0, .feasibility = false});
   ASSERT_EQ(given_steps.status, PlanStatus::kOptimal);
   EXPECT_GE(given_steps.cost, final_plan.cost * (1 - 1e-12));  // refinement never raises the cost
+  // Every bound streamed is one of the restriction then searched: the given steps' (whose
+  // optimum is above it) or a finer one's (whose optimum is lower still).
+  for (const IncumbentPlan& incumbent : incumbents) EXPECT_LE(incumbent.bound, given_steps.cost * (1 + 1e-9));
   Problem limited = problem;
   limited.collision.node_limit = given_steps.vehicles[0].obstacle_search->nodes / 2;
   std::vector<IncumbentPlan> early;

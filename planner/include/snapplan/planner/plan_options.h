@@ -21,7 +21,9 @@ struct IncumbentPlan {
   int number = 0;                  // 1, 2, … per search
   std::vector<VehiclePlan> plans;  // trajectories and costs, no reports
   double cost = 0.0;               // Σ μ_q J_q over those vehicles (7.7)
-  double bound = 0.0;              // a lower bound on its optimum at that moment
+  // A lower bound on the optimum of the restriction being searched at that moment (its
+  // collision steps): a later refinement of the steps (search_collisions) may go below it.
+  double bound = 0.0;
 };
 
 struct PlanOptions {
