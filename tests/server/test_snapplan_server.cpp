@@ -554,7 +554,8 @@ TEST_F(Service, BadRequestsAreInvalidAndTheServerKeepsServing) {
 
 // The obstacle search's incumbents stream as intermediate replies, numbered, each the
 // trajectory the offline search finds at that point (its cost to the last bit: the search
-// is deterministic), all before the one final reply, whose plan is the last of them.
+// is deterministic) with a bound no higher than its cost, all before the one final reply,
+// whose plan is the last of them.
 TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
   const planner::Problem problem = scenarios::four_obstacles(24);
   std::vector<double> offline;
@@ -577,7 +578,7 @@ TEST_F(Service, IncumbentsStreamBeforeTheOneFinalReply) {
     EXPECT_EQ(replies[i].status, idl::ReplyStatus::kFeasible);
     ASSERT_TRUE(replies[i].plan && replies[i].plan->vehicles.size() == 1u);
     EXPECT_EQ(replies[i].plan->vehicles[0].cost, offline[i]) << i;
-    EXPECT_LE(replies[i].bound, plan.vehicles[0].cost * (1 + 1e-9));
+    EXPECT_LE(replies[i].bound, offline[i] * (1 + 1e-9));  // of the restriction then searched
   }
   const client::CallResult& final_reply = replies.back();
   ASSERT_TRUE(final_reply.is_final && final_reply.plan);
