@@ -798,7 +798,8 @@ CollisionSearchOutcome search_collisions(const Problem& problem, const std::vect
         CollisionAvoidance(refined, vehicles, options, *steps).solve_near(joint_primal(outcome.primals));
     budget -= near.search.nodes;
     add_work(near.search, outcome.search);
-    if (near.primals.empty() || !(near.search.cost < (1.0 - options.obstacle_refinement_tolerance) * cost))
+    if (near.primals.empty() || !(near.search.cost < (1.0 - options.obstacle_refinement_tolerance) * cost) ||
+        budget <= 0)
       break;
     refined.collision.time_limit_s = left();
     refined.collision.node_limit = std::min(problem.collision.node_limit, budget);

@@ -1,5 +1,7 @@
 #include "snapplan/solvers/block_tridiagonal.h"
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -118,26 +120,29 @@ struct Kernels {
     }
   }
 
-  void multiply(const BlockTridiagonal& k, const double* x, double* y) const {
+  // Y = K X for `columns` columns of leading dimension N·b.
+  void multiply(const BlockTridiagonal& k, const double* x, double* y, int columns) const {
     const int n = k.blocks();
-    for (int i = 0; i < n; ++i) {
-      const double* xi = x + static_cast<size_t>(i) * b;
-      double* yi = y + static_cast<size_t>(i) * b;
-      const double* d = k.diagonal(i);
-      for (int r = 0; r < b; ++r) yi[r] = 0.0;
-      for (int c = 0; c < b; ++c)
-        for (int r = 0; r < b; ++r) yi[r] += d[r + c * b] * xi[c];
-      if (i > 0) {
-        const double* before = k.coupling(i - 1);  // Bᵢ₋₁ᵀ xᵢ₋₁
-        for (int r = 0; r < b; ++r)
-          for (int c = 0; c < b; ++c) yi[r] += before[c + r * b] * xi[c - b];
-      }
-      if (i + 1 < n) {
-        const double* after = k.coupling(i);  // Bᵢ xᵢ₊₁
+    const size_t ld = static_cast<size_t>(n) * b;
+    for (int column = 0; column < columns; ++column, x += ld, y += ld)
+      for (int i = 0; i < n; ++i) {
+        const double* xi = x + static_cast<size_t>(i) * b;
+        double* yi = y + static_cast<size_t>(i) * b;
+        const double* d = k.diagonal(i);
+        for (int r = 0; r < b; ++r) yi[r] = 0.0;
         for (int c = 0; c < b; ++c)
-          for (int r = 0; r < b; ++r) yi[r] += after[r + c * b] * xi[c + b];
+          for (int r = 0; r < b; ++r) yi[r] += d[r + c * b] * xi[c];
+        if (i > 0) {
+          const double* before = k.coupling(i - 1);  // Bᵢ₋₁ᵀ xᵢ₋₁
+          for (int r = 0; r < b; ++r)
+            for (int c = 0; c < b; ++c) yi[r] += before[c + r * b] * xi[c - b];
+        }
+        if (i + 1 < n) {
+          const double* after = k.coupling(i);  // Bᵢ xᵢ₊₁
+          for (int c = 0; c < b; ++c)
+            for (int r = 0; r < b; ++r) yi[r] += after[r + c * b] * xi[c + b];
+        }
       }
-    }
   }
 };
 
@@ -159,15 +164,18 @@ void BlockTridiagonal::reset(int blocks, int block_size) {
   coupling_.assign(area * std::max(blocks - 1, 0), 0.0);
 }
 
-void BlockTridiagonal::multiply(const double* x, double* y) const {
-  with_kernels(size_, [&](const auto& kernels) { kernels.multiply(*this, x, y); });
+void BlockTridiagonal::multiply(const double* x, double* y, int columns) const {
+  with_kernels(size_, [&](const auto& kernels) { kernels.multiply(*this, x, y, columns); });
 }
 
 double BlockTridiagonal::max_abs() const {
-  double largest = 0.0;
-  for (double v : diagonal_) largest = std::max(largest, std::abs(v));
-  for (double v : coupling_) largest = std::max(largest, std::abs(v));
-  return largest;
+  auto largest = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0
+                     : Eigen::Map<const Eigen::ArrayXd>(v.data(), static_cast<Eigen::Index>(v.size()))
+                           .abs()
+                           .maxCoeff();
+  };
+  return std::max(largest(diagonal_), largest(coupling_));
 }
 
 bool BlockTridiagonalCholesky::factorize(const BlockTridiagonal& matrix) {

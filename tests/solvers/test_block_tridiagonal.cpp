@@ -45,9 +45,9 @@ TEST(BlockTridiagonalCholesky, SolvesLikeADenseCholeskyForEveryBlockSize) {
       const int n = blocks * b;
       Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(n, 3);
       const Eigen::MatrixXd expected = dense.llt().solve(rhs);
-      Eigen::VectorXd product(n);
-      matrix.multiply(expected.col(1).data(), product.data());
-      EXPECT_LT((product - dense * expected.col(1)).norm(), 1e-12 * (dense * expected.col(1)).norm());
+      Eigen::MatrixXd product(n, 3);
+      matrix.multiply(expected.data(), product.data(), 3);
+      EXPECT_LT((product - dense * expected).norm(), 1e-12 * (dense * expected).norm());
       BlockTridiagonalCholesky factor;
       ASSERT_TRUE(factor.factorize(matrix)) << "b " << b << " blocks " << blocks;
       factor.solve(rhs.data(), 3);

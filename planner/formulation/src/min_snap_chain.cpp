@@ -84,7 +84,7 @@ void MinSnapChain::prepare_tables(const LegendreBasis& basis) {
   const Eigen::MatrixXd multiplier = gram_factor.solve(r);  // G₁⁻¹ R₁
   tables_.cost = r.transpose() * multiplier;
   tables_.cost = 0.5 * (tables_.cost + tables_.cost.transpose()).eval();
-  tables_.legendre = inverse_weights.asDiagonal() * m.transpose() * multiplier;
+  tables_.legendre_rows = (inverse_weights.asDiagonal() * m.transpose() * multiplier).transpose();
   tables_.coefficients = n;
   tables_.minimized_derivative = k;
 }
@@ -157,13 +157,12 @@ void MinSnapChain::fix_known(const FixedPattern& pattern,
 }
 
 double MinSnapChain::scaled_residual() {
-  const Eigen::Index size = right_hand_sides_.rows();
-  product_.resize(size);
+  product_.resize(right_hand_sides_.rows(), right_hand_sides_.cols());
   const double matrix_norm = 3.0 * system_.block_size() * system_.max_abs();  // ‖K‖∞ ≤ 3b max|K_ij|
+  system_.multiply(solution_.data(), product_.data(), static_cast<int>(solution_.cols()));
   double worst = 0.0;
   for (Eigen::Index c = 0; c < right_hand_sides_.cols(); ++c) {
-    system_.multiply(solution_.col(c).data(), product_.data());
-    const double residual = (product_ - right_hand_sides_.col(c)).lpNorm<Eigen::Infinity>();
+    const double residual = (product_.col(c) - right_hand_sides_.col(c)).lpNorm<Eigen::Infinity>();
     const double scale = matrix_norm * solution_.col(c).lpNorm<Eigen::Infinity>() +
                          right_hand_sides_.col(c).lpNorm<Eigen::Infinity>();
     worst = std::max(worst, scale > 0.0 ? residual / scale : residual);
@@ -184,10 +183,13 @@ void MinSnapChain::recover_segment(const UnitTables& tables, int runtime_b, doub
     scaled[d] = z[d] * power;
     scaled[b + d] = z[b + d] * power;
   }
-  for (int p = 0; p < legendre; ++p) out[p] = 0.0;
-  const double* column = tables.legendre.data();
-  for (int e = 0; e < 2 * b; ++e, column += legendre)
-    for (int p = 0; p < legendre; ++p) out[p] += column[p] * scaled[e];
+  // Coefficient p is row p of K₁ (contiguous in K₁ᵀ, 2b long: unrolled when b is known) times ζ̂.
+  const double* row = tables.legendre_rows.data();
+  for (int p = 0; p < legendre; ++p, row += 2 * b) {
+    double sum = 0.0;
+    for (int e = 0; e < 2 * b; ++e) sum += row[e] * scaled[e];
+    out[p] = sum;
+  }
   for (int j = 0; j < k; ++j) out[legendre + j] = z[j] * tables.factorial_inverse[j];
 }
 

@@ -64,8 +64,8 @@ class BlockTridiagonal {
   double* coupling(int i) { return &coupling_[static_cast<size_t>(i) * size_ * size_]; }
   const double* diagonal(int i) const { return &diagonal_[static_cast<size_t>(i) * size_ * size_]; }
   const double* coupling(int i) const { return &coupling_[static_cast<size_t>(i) * size_ * size_]; }
-  // y = K x for one column of length N·b.
-  void multiply(const double* x, double* y) const;
+  // Y = K X for `columns` columns, column-major with leading dimension N·b.
+  void multiply(const double* x, double* y, int columns = 1) const;
   // max |K_ij| over the stored blocks.
   double max_abs() const;
 

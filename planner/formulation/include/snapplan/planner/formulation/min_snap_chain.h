@@ -67,7 +67,7 @@ class MinSnapChain {
   struct UnitTables {
     int coefficients = 0, minimized_derivative = 0;
     Eigen::MatrixXd cost;                   // Q₁, 2b × 2b
-    Eigen::MatrixXd legendre;               // K₁, (n − k) × 2b
+    Eigen::MatrixXd legendre_rows;          // K₁ᵀ, 2b × (n − k): a row of K₁ per column
     std::vector<double> factorial_inverse;  // 1/j!, j < k
   };
   // One segment's coefficients (out: n) from its end derivatives z (2b: z_w then z_w+1) and
@@ -88,7 +88,7 @@ class MinSnapChain {
   solvers::BlockTridiagonalCholesky factor_;
   Eigen::MatrixXd right_hand_sides_;  // F: (m + 1)·b × columns
   Eigen::MatrixXd solution_;          // z, the same shape
-  Eigen::VectorXd product_;           // a column workspace
+  Eigen::MatrixXd product_;           // K z, the same shape
   std::vector<double> durations_;     // of the last solve
   std::string message_;
   double residual_ = 0.0;
