@@ -489,6 +489,16 @@ TEST(Yaw, AYawBeyondATurnIsWarnedAboutAsDegrees) {
   ASSERT_TRUE(read.plan) << to_string(read.errors.front());
   ASSERT_EQ(read.plan->warnings.size(), 2u);
   EXPECT_EQ(read.plan->warnings[1].reason, plan.warnings[1].reason);
+  // A heading winding over turns (0, 3, 6, 9, 12 rad: each within half a turn of the one before)
+  // is no mistake: no note. A jump to 90 after it is.
+  ProblemBuilder winding;
+  VehicleBuilder& quad = winding.vehicle("quad");
+  for (int k = 0; k <= 4; ++k) quad.keyframe(k, {1.0 * k, 0, 1}).yaw(3.0 * k);
+  EXPECT_TRUE(yaw_warnings(winding.build()).empty());
+  quad.keyframe(5, {5, 0, 1}).yaw(90.0);
+  const std::vector<ValidationError> jump = yaw_warnings(winding.build());
+  ASSERT_EQ(jump.size(), 1u);
+  EXPECT_EQ(jump[0].path, "vehicles[0].keyframes[5].yaw");
 }
 
 TEST(Yaw, HoldKeepsTheHeadingOfTheKeyframeBefore) {

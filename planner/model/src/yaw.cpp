@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace snapplan::planner {
@@ -53,14 +54,20 @@ void apply(const std::vector<YawMove>& moves, Problem& problem) {
 
 std::vector<ValidationError> yaw_warnings(const Problem& problem) {
   std::vector<ValidationError> notes;
-  for (size_t v = 0; v < problem.vehicles.size(); ++v)
-    for (size_t k = 0; k < problem.vehicles[v].keyframes.size(); ++k)
-      if (const auto& yaw = problem.vehicles[v].keyframes[k].fixed[kYaw][0]; yaw && std::abs(*yaw) > kTurn) {
-        std::ostringstream reason;
-        reason << *yaw << " rad is " << std::abs(*yaw) / kTurn << " turns: yaw is in radians (" << *yaw
-               << "° would be " << *yaw * std::numbers::pi / 180.0 << " rad)";
-        notes.push_back({yaw_path(v, k), reason.str()});
-      }
+  for (size_t v = 0; v < problem.vehicles.size(); ++v) {
+    std::optional<double> previous;  // the given yaw before, if any
+    for (size_t k = 0; k < problem.vehicles[v].keyframes.size(); ++k) {
+      const auto& yaw = problem.vehicles[v].keyframes[k].fixed[kYaw][0];
+      if (!yaw) continue;
+      const bool continues = previous && std::abs(*yaw - *previous) <= 0.5 * kTurn;  // a heading over turns
+      previous = yaw;
+      if (std::abs(*yaw) <= kTurn || continues) continue;
+      std::ostringstream reason;
+      reason << *yaw << " rad is " << std::abs(*yaw) / kTurn << " turns: yaw is in radians (" << *yaw
+             << "° would be " << *yaw * std::numbers::pi / 180.0 << " rad)";
+      notes.push_back({yaw_path(v, k), reason.str()});
+    }
+  }
   return notes;
 }
 

@@ -25,7 +25,9 @@ struct YawMove {
 std::vector<YawMove> planned_yaws(const Problem& problem);
 void apply(const std::vector<YawMove>& moves, Problem& problem);
 
-// A note per given yaw with |ψ| > 2π: radians are expected (90 rad is 14 turns).
+// A note per given yaw with |ψ| > 2π that does not continue the given yaw before it (within
+// half a turn of it, as a heading turning over several turns does): radians are expected
+// (90 rad is 14 turns). Headings that wind up over many turns are planned without a note.
 std::vector<ValidationError> yaw_warnings(const Problem& problem);
 
 }  // namespace snapplan::planner
