@@ -112,59 +112,90 @@ void MinSnapChain::assemble(const std::vector<double>& durations) {
   });
 }
 
-// Moves the known entries of z to the right-hand side: F = −K(:, known) z_known, then each
-// known row and column of K becomes its diagonal entry alone, with F = that entry × value.
-void MinSnapChain::fix_known(const FixedPattern& pattern,
-                             const std::vector<const std::vector<FixedValues>*>& fixed) {
+// Moves the known entries of z to the right-hand side, F = −K(:, known) z_known, and keeps
+// the system of the free entries only: knot i's free orders in its first slots of a block of
+// f = the most free entries of any knot, the slots left over (at knots with fewer) identity
+// rows with zero right-hand side. The known values go into z at once.
+void MinSnapChain::reduce(const FixedPattern& pattern,
+                          const std::vector<const std::vector<FixedValues>*>& fixed) {
   const int b = system_.block_size();
   const int knots = system_.blocks();
   const int columns = static_cast<int>(fixed.size());
-  right_hand_sides_.setZero(static_cast<Eigen::Index>(knots) * b, columns);
+  int f = 1;
   conditions_ = 0;
   for (int i = 0; i < knots; ++i) {
     const bool interior = i > 0 && i + 1 < knots;
+    int free = 0;
     for (int order = 0; order < b; ++order) {
       const bool known = pattern[i] >> order & 1u;
       conditions_ += known ? (interior ? 2 : 1) : (interior ? 1 : 0);
-      if (!known) continue;
-      double* diagonal = system_.diagonal(i);
-      double* before = i > 0 ? system_.coupling(i - 1) : nullptr;     // rows of knot i − 1: column `order`
-      double* after = i + 1 < knots ? system_.coupling(i) : nullptr;  // rows of knot i + 1: row `order`
-      const double pivot = diagonal[order + order * b] > 0.0 ? diagonal[order + order * b] : 1.0;
+      free += !known;
+    }
+    f = std::max(f, free);
+  }
+  free_orders_.assign(static_cast<size_t>(knots) * f, -1);
+  solution_.setZero(static_cast<Eigen::Index>(knots) * b, columns);
+  product_.setZero(static_cast<Eigen::Index>(knots) * b, columns);  // F over every entry
+  for (int i = 0; i < knots; ++i) {
+    int slot = 0;
+    for (int order = 0; order < b; ++order) {
+      if (!(pattern[i] >> order & 1u)) {
+        free_orders_[static_cast<size_t>(i) * f + slot++] = order;
+        continue;
+      }
+      const double* diagonal = system_.diagonal(i);
+      const double* before = i > 0 ? system_.coupling(i - 1) : nullptr;  // rows of knot i − 1: column `order`
+      const double* after = i + 1 < knots ? system_.coupling(i) : nullptr;  // rows of knot i + 1: row `order`
       for (int c = 0; c < columns; ++c) {
         const double value = *(*fixed[c])[i][order];
+        solution_(i * b + order, c) = value;
         for (int r = 0; r < b; ++r) {
-          right_hand_sides_(i * b + r, c) -= diagonal[r + order * b] * value;
-          if (before) right_hand_sides_((i - 1) * b + r, c) -= before[r + order * b] * value;
-          if (after) right_hand_sides_((i + 1) * b + r, c) -= after[order + r * b] * value;
+          product_(i * b + r, c) -= diagonal[r + order * b] * value;
+          if (before) product_((i - 1) * b + r, c) -= before[r + order * b] * value;
+          if (after) product_((i + 1) * b + r, c) -= after[order + r * b] * value;
         }
       }
-      for (int r = 0; r < b; ++r) {
-        diagonal[r + order * b] = diagonal[order + r * b] = 0.0;
-        if (before) before[r + order * b] = 0.0;
-        if (after) after[order + r * b] = 0.0;
-      }
-      diagonal[order + order * b] = pivot;
     }
   }
-  // Known rows last: the loop above subtracted from some of them.
-  for (int i = 0; i < knots; ++i)
-    for (int order = 0; order < b; ++order)
-      if (pattern[i] >> order & 1u)
-        for (int c = 0; c < columns; ++c)
-          right_hand_sides_(i * b + order, c) =
-              system_.diagonal(i)[order + order * b] * *(*fixed[c])[i][order];
+  reduced_.reset(knots, f);
+  reduced_rhs_.setZero(static_cast<Eigen::Index>(knots) * f, columns);
+  for (int i = 0; i < knots; ++i) {
+    const int* own = &free_orders_[static_cast<size_t>(i) * f];
+    const int* next = i + 1 < knots ? own + f : nullptr;
+    double* diagonal = reduced_.diagonal(i);
+    for (int s = 0; s < f; ++s) {
+      if (own[s] < 0) {
+        diagonal[s + s * f] = 1.0;
+        continue;
+      }
+      for (int c = 0; c < columns; ++c) reduced_rhs_(i * f + s, c) = product_(i * b + own[s], c);
+      for (int t = 0; t < f; ++t)
+        if (own[t] >= 0) diagonal[s + t * f] = system_.diagonal(i)[own[s] + own[t] * b];
+      if (next)
+        for (int t = 0; t < f; ++t)
+          if (next[t] >= 0) reduced_.coupling(i)[s + t * f] = system_.coupling(i)[own[s] + next[t] * b];
+    }
+  }
+}
+
+void MinSnapChain::expand() {
+  const int b = system_.block_size();
+  const int f = reduced_.block_size();
+  for (int i = 0; i < reduced_.blocks(); ++i)
+    for (int s = 0; s < f; ++s)
+      if (const int order = free_orders_[static_cast<size_t>(i) * f + s]; order >= 0)
+        solution_.row(i * b + order) = reduced_solution_.row(i * f + s);
 }
 
 double MinSnapChain::scaled_residual() {
-  product_.resize(right_hand_sides_.rows(), right_hand_sides_.cols());
-  const double matrix_norm = 3.0 * system_.block_size() * system_.max_abs();  // ‖K‖∞ ≤ 3b max|K_ij|
-  system_.multiply(solution_.data(), product_.data(), static_cast<int>(solution_.cols()));
+  product_.resize(reduced_rhs_.rows(), reduced_rhs_.cols());
+  const double matrix_norm = 3.0 * reduced_.block_size() * reduced_.max_abs();  // ‖K‖∞ ≤ 3f max|K_ij|
+  reduced_.multiply(reduced_solution_.data(), product_.data(), static_cast<int>(reduced_solution_.cols()));
   double worst = 0.0;
-  for (Eigen::Index c = 0; c < right_hand_sides_.cols(); ++c) {
-    const double residual = (product_.col(c) - right_hand_sides_.col(c)).lpNorm<Eigen::Infinity>();
-    const double scale = matrix_norm * solution_.col(c).lpNorm<Eigen::Infinity>() +
-                         right_hand_sides_.col(c).lpNorm<Eigen::Infinity>();
+  for (Eigen::Index c = 0; c < reduced_rhs_.cols(); ++c) {
+    const double residual = (product_.col(c) - reduced_rhs_.col(c)).lpNorm<Eigen::Infinity>();
+    const double scale = matrix_norm * reduced_solution_.col(c).lpNorm<Eigen::Infinity>() +
+                         reduced_rhs_.col(c).lpNorm<Eigen::Infinity>();
     worst = std::max(worst, scale > 0.0 ? residual / scale : residual);
   }
   return worst;
@@ -219,20 +250,21 @@ bool MinSnapChain::solve(const LegendreBasis& basis, const std::vector<double>& 
   }
   prepare_tables(basis);
   assemble(durations);
-  fix_known(pattern, fixed);
-  if (!factor_.factorize(system_)) {
+  reduce(pattern, fixed);
+  if (!factor_.factorize(reduced_)) {
     message_ = "the boundary-derivative system is not numerically positive definite at keyframe " +
                std::to_string(factor_.failed_block());
     return false;
   }
-  solution_ = right_hand_sides_;
-  factor_.solve(solution_.data(), static_cast<int>(solution_.cols()));
+  reduced_solution_ = reduced_rhs_;
+  factor_.solve(reduced_solution_.data(), static_cast<int>(reduced_solution_.cols()));
   residual_ = scaled_residual();
   if (!(residual_ <= kAcceptableResidual)) {
     message_ = "the boundary-derivative system's scaled residual " + std::to_string(residual_) +
                " is over tolerance";
     return false;
   }
+  expand();
   durations_ = durations;
   recover(durations, coefficients);
   message_.clear();

@@ -17,11 +17,13 @@
 //    where Q₁ and K₁ are computed once per basis at T = 1. This needs M to have full row
 //    rank, k + 2 ≤ n − k: n ≥ 2k + 2 (applies()).
 // 2. The cost Σ_w ζ_wᵀ Q_w ζ_w is block tridiagonal in z with b × b blocks; fixed entries
-//    move to the right-hand side (their rows and columns replaced by the diagonal entry), and
-//    what remains is positive definite whenever the problem has a unique optimum. It is
-//    factored once by solvers::BlockTridiagonalCholesky (a Riccati sweep over keyframes) and
-//    solved for every axis sharing the pattern.
-// Cost per segment: one b × b Cholesky and a few b × b products, about 1 kflop for snap —
+//    move to the right-hand side, and the system of the free entries alone — still block
+//    tridiagonal, f × f blocks for f the most free entries at any keyframe (k at a keyframe
+//    fixing only the position), padded with identity rows where a keyframe has fewer — is
+//    positive definite whenever the problem has a unique optimum. It is factored once by
+//    solvers::BlockTridiagonalCholesky (a Riccati sweep over keyframes) and solved for every
+//    axis sharing the pattern.
+// Cost per segment: one f × f Cholesky and a few f × f products, under 1 kflop for snap —
 // against MinSnapProblem's sparse KKT with regularisation and refinement. The optimum is the
 // same (the reduction is exact), and so is the coefficient vector returned.
 //
@@ -79,16 +81,20 @@ class MinSnapChain {
   // Q_w of one segment into `q` (2b × 2b), for the duration gradient.
   void segment_cost(double duration, Eigen::MatrixXd& q) const;
   void assemble(const std::vector<double>& durations);
-  void fix_known(const FixedPattern& pattern, const std::vector<const std::vector<FixedValues>*>& fixed);
+  void reduce(const FixedPattern& pattern, const std::vector<const std::vector<FixedValues>*>& fixed);
+  void expand();  // z's free entries from the reduced solution
   void recover(const std::vector<double>& durations, Eigen::MatrixXd& coefficients) const;
   double scaled_residual();
 
   UnitTables tables_;
-  solvers::BlockTridiagonal system_;
+  solvers::BlockTridiagonal system_;   // over every entry of z: b × b blocks
+  solvers::BlockTridiagonal reduced_;  // over its free entries: f × f blocks (reduce)
   solvers::BlockTridiagonalCholesky factor_;
-  Eigen::MatrixXd right_hand_sides_;  // F: (m + 1)·b × columns
-  Eigen::MatrixXd solution_;          // z, the same shape
-  Eigen::MatrixXd product_;           // K z, the same shape
+  std::vector<int> free_orders_;      // per knot, f slots: the free order there, or −1
+  Eigen::MatrixXd reduced_rhs_;       // F over the free entries: (m + 1)·f × columns
+  Eigen::MatrixXd reduced_solution_;  // the same shape
+  Eigen::MatrixXd solution_;          // z: (m + 1)·b × columns
+  Eigen::MatrixXd product_;           // a workspace of either shape
   std::vector<double> durations_;     // of the last solve
   std::string message_;
   double residual_ = 0.0;
