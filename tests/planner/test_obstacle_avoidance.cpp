@@ -16,6 +16,7 @@
 #include <thread>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -61,6 +62,26 @@ Problem random_problem(std::mt19937& rng, int obstacles, int steps, bool overlap
                                  {}});
   }
   return problem;
+}
+
+// The smallest signed distance of the plan's position to every obstacle inflated by the
+// vehicle's box and the margin, at 10⁵ times per second (a moving obstacle where it is then).
+double worst_inflated_distance(const Problem& problem, const VehiclePlan& plan) {
+  const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
+  const double margin = problem.collision.margin;
+  const int samples = static_cast<int>(1e5 * plan.end_time());
+  double worst = std::numeric_limits<double>::infinity();
+  for (const Obstacle& obstacle : problem.obstacles) {
+    const bool moves = obstacle.velocity != std::array<double, 3>{} || !obstacle.path.empty();
+    const geometry::ConvexPolytope still = obstacle.shape.inflated(size, margin);
+    for (int i = 0; i <= samples; ++i) {
+      const double t = std::min(plan.end_time() * i / samples, plan.end_time());
+      worst = std::min(
+          worst,
+          (moves ? obstacle.at(t).inflated(size, margin) : still).signed_face_distance(plan.position(t)));
+    }
+  }
+  return worst;
 }
 
 // 100 seeded cases (1 obstacle with 2–4 steps, 2 obstacles with 2 steps, or with the overlap
@@ -149,16 +170,7 @@ TEST(Obstacles, ContinuousMatchesExhaustiveEnumerationAndHoldsEverywhere) {
     lowered += finer.vehicles[0].obstacle_search->split_rounds > 0 && finer.cost < vehicle.cost * (1 - 1e-6);
     detours += vehicle.obstacle_search->disjunctions_used > 0;
     for (const VehiclePlan* checked : {&vehicle, &finer.vehicles[0]}) {
-      const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
-      const int samples = static_cast<int>(1e5 * checked->end_time());
-      double worst = std::numeric_limits<double>::infinity();
-      for (const Obstacle& obstacle : problem.obstacles) {
-        const geometry::ConvexPolytope inflated = obstacle.shape.inflated(size, problem.collision.margin);
-        for (int i = 0; i <= samples; ++i)
-          worst = std::min(worst, inflated.signed_face_distance(checked->position(
-                                      std::min(checked->end_time() * i / samples, checked->end_time()))));
-      }
-      EXPECT_GE(worst, -1e-9) << trial;
+      EXPECT_GE(worst_inflated_distance(problem, *checked), -1e-9) << trial;
       const ClearanceReport& clearance = *checked->clearance;
       EXPECT_GE(clearance.clearance, problem.collision.margin - 1e-9) << trial;
       EXPECT_GE(clearance.certified, problem.collision.margin - 1e-9) << trial;
@@ -222,17 +234,7 @@ TEST(Obstacles, ContinuousPlansKeepOutEverywhereOnRandomScenes) {
     if (plan.status != PlanStatus::kOptimal) continue;
     ++planned;
     const VehiclePlan& vehicle = plan.vehicles[0];
-    const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
-    const int samples = static_cast<int>(1e5 * vehicle.end_time());
-    double worst = std::numeric_limits<double>::infinity();
-    for (int i = 0; i <= samples; ++i) {
-      const double t = std::min(vehicle.end_time() * i / samples, vehicle.end_time());
-      const Eigen::Vector3d p = vehicle.position(t);
-      for (const Obstacle& obstacle : problem.obstacles)
-        worst =
-            std::min(worst, obstacle.at(t).inflated(size, problem.collision.margin).signed_face_distance(p));
-    }
-    EXPECT_GE(worst, -1e-9) << scene;
+    EXPECT_GE(worst_inflated_distance(problem, vehicle), -1e-9) << scene;
     EXPECT_GE(vehicle.clearance->clearance, problem.collision.margin - 1e-9) << scene;
     EXPECT_GE(vehicle.clearance->certified, problem.collision.margin - 1e-9) << scene;
     if (thesis.status == PlanStatus::kOptimal || thesis.status == PlanStatus::kCollision) {
@@ -314,16 +316,7 @@ TEST(Obstacles, RefinementWhereTheRestrictionBindsLowersTheCostAndStaysSafe) {
     EXPECT_LT(refined.cost, 0.9 * given.cost) << steps;
     EXPECT_GE(refined.cost, uniform.cost * (1 - 1e-9)) << steps;
     const VehiclePlan& vehicle = refined.vehicles[0];
-    const Eigen::Vector3d size(vehicle_model(problem.vehicles[0]).collision_box.data());
-    const int samples = static_cast<int>(1e5 * vehicle.end_time());
-    double worst = std::numeric_limits<double>::infinity();
-    for (const Obstacle& obstacle : problem.obstacles) {
-      const geometry::ConvexPolytope inflated = obstacle.shape.inflated(size, problem.collision.margin);
-      for (int i = 0; i <= samples; ++i)
-        worst = std::min(worst, inflated.signed_face_distance(vehicle.position(
-                                    std::min(vehicle.end_time() * i / samples, vehicle.end_time()))));
-    }
-    EXPECT_GE(worst, -1e-9) << steps;
+    EXPECT_GE(worst_inflated_distance(problem, vehicle), -1e-9) << steps;
     EXPECT_GE(vehicle.clearance->certified, problem.collision.margin - 1e-9) << steps;
     EXPECT_GE(vehicle.clearance->clearance, problem.collision.margin - 1e-9) << steps;
   }

@@ -8,6 +8,7 @@
 #include "snapplan/planner/polynomial/bernstein.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -51,13 +52,26 @@ double certified_slack(const Separation& rule, int steps_per_segment, const Vehi
   times.erase(std::unique(times.begin(), times.end(),
                           [](double s, double t) { return t - s <= 1e-12 * std::max(1.0, std::abs(t)); }),
               times.end());
-  auto control_points = [](const VehiclePlan& plan, double t0, double t1) {
+  // Each segment's position in Bernstein form, once per plan (intervals and their halves
+  // only restrict it).
+  auto bernstein_forms = [](const VehiclePlan& plan) {
+    std::vector<std::array<BernsteinPolynomial, 3>> forms(plan.axis(Axis::kX).segment_count());
+    for (size_t w = 0; w < forms.size(); ++w)
+      for (int axis = 0; axis < 3; ++axis)
+        forms[w][axis] =
+            BernsteinPolynomial::from_segment(plan.axis(static_cast<Axis>(axis)), static_cast<int>(w), 0);
+    return forms;
+  };
+  const auto forms_a = bernstein_forms(a), forms_b = bernstein_forms(b);
+  auto control_points = [](const VehiclePlan& plan,
+                           const std::vector<std::array<BernsteinPolynomial, 3>>& forms, double t0,
+                           double t1) {
     const PiecewisePolynomial& x = plan.axis(Axis::kX);
     const int w = x.segment_at(0.5 * (t0 + t1));
     const double u0 = (t0 - x.knots()[w]) / x.duration(w), u1 = (t1 - x.knots()[w]) / x.duration(w);
     Eigen::Matrix3Xd points(3, x.basis().coefficients());
     for (int axis = 0; axis < 3; ++axis)
-      points.row(axis) = BernsteinPolynomial::from_segment(plan.axis(static_cast<Axis>(axis)), w, 0)
+      points.row(axis) = forms[w][axis]
                              .restricted(std::clamp(u0, 0.0, 1.0), std::clamp(u1, 0.0, 1.0))
                              .coefficients()
                              .transpose();
@@ -66,7 +80,7 @@ double certified_slack(const Separation& rule, int steps_per_segment, const Vehi
   // Per interval, halved up to kCertificateSplits times where it certifies a negative slack
   // (as the clearance certificate is: the search may have split its intervals).
   std::function<double(double, double, int)> interval_slack = [&](double t0, double t1, int splits) {
-    const Eigen::Matrix3Xd d = control_points(a, t0, t1) - control_points(b, t0, t1);
+    const Eigen::Matrix3Xd d = control_points(a, forms_a, t0, t1) - control_points(b, forms_b, t0, t1);
     const double sides[] = {d.row(0).minCoeff() - rule.horizontal, -d.row(0).maxCoeff() - rule.horizontal,
                             d.row(1).minCoeff() - rule.horizontal, -d.row(1).maxCoeff() - rule.horizontal,
                             d.row(2).minCoeff() - rule.b_below_a,  -d.row(2).maxCoeff() - rule.a_below_b};
