@@ -4,136 +4,240 @@
 #include "snapplan/planner/polynomial/bernstein.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <queue>
 #include <sstream>
+#include <unordered_map>
 
 namespace snapplan::planner {
 
 namespace {
 
-// Sampled peaks are refined until bound − value ≤ this × |value| (or the budget runs out).
-constexpr double kSampledRelativeTolerance = 1e-7;
+// A sampled peak whose bound is past its limit while its value is not (an undetermined
+// verdict) is refined until bound − value ≤ this × |value|: a limit is decided to that
+// precision, where the peak's value is reported to FeasibilityOptions::sampled_tolerance.
+constexpr double kDecidingTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
+// A sampled peak this close to its limit (relative to the limit), or past it by its bound
+// only, is decided to kDecidingTolerance.
+constexpr double kNearLimit = 1e-3;
 
 // σ and its derivatives on one segment at local time s (no knot ambiguity), from the
-// Legendre series of every derivative: one recurrence per time serves all 18 values.
+// Legendre series of every derivative: one recurrence per time serves all 22 values.
 class SegmentOutputs {
  public:
   SegmentOutputs(const VehiclePlan& plan, int segment)
       : duration_(plan.axis(Axis::kX).duration(segment)), n_(plan.axis(Axis::kX).basis().coefficients()) {
-    series_.resize(18, n_);
+    series_.resize(kValues, n_);
     for (int a = 0; a < 3; ++a)
-      for (int d = 0; d <= 4; ++d)
-        series_.row(5 * a + d) = plan.axes[a].legendre_series(segment, d).transpose();
-    for (int d = 0; d <= 2; ++d)
-      series_.row(15 + d) = plan.axis(Axis::kYaw).legendre_series(segment, d).transpose();
+      series_.middleRows<6>(6 * a) = plan.axes[a].legendre_series_through(segment, 5).transpose();
+    series_.middleRows<4>(18) = plan.axis(Axis::kYaw).legendre_series_through(segment, 3).transpose();
   }
 
   FlatOutputs operator()(double s) const {
     double legendre[32];
     legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
-    // The 18 values as a sum of the series' columns (18 contiguous numbers each): a loop the
+    return at(legendre);
+  }
+  // The same from the Legendre values at the time, L_0..L_{n−1}.
+  FlatOutputs at(const double* legendre) const {
+    // The values as a sum of the series' columns (contiguous numbers each): a loop the
     // compiler vectorises, where a general matrix-vector product pays its set-up per time.
-    Eigen::Matrix<double, 18, 1> v = Eigen::Matrix<double, 18, 1>::Zero();
+    Eigen::Matrix<double, kValues, 1> v = Eigen::Matrix<double, kValues, 1>::Zero();
     for (int p = 0; p < n_; ++p) v += legendre[p] * series_.col(p);
     FlatOutputs sigma;
-    Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk,
-                                      &sigma.snap};
+    Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration,
+                                      &sigma.jerk,     &sigma.snap,     &sigma.crackle};
     for (int a = 0; a < 3; ++a)
-      for (int d = 0; d <= 4; ++d) (*derivatives[d])[a] = v[5 * a + d];
-    sigma.yaw = v[15];
-    sigma.yaw_rate = v[16];
-    sigma.yaw_acceleration = v[17];
+      for (int d = 0; d <= 5; ++d) (*derivatives[d])[a] = v[6 * a + d];
+    sigma.yaw = v[18];
+    sigma.yaw_rate = v[19];
+    sigma.yaw_acceleration = v[20];
+    sigma.yaw_jerk = v[21];
     return sigma;
   }
 
  private:
+  static constexpr int kValues = 22;  // r to r⁽⁵⁾ per axis, ψ to ψ⃛
   double duration_;
   int n_;
-  Eigen::Matrix<double, 18, Eigen::Dynamic> series_;  // column p: the 18 series' p-th coefficients
+  Eigen::Matrix<double, kValues, Eigen::Dynamic> series_;  // column p: the series' p-th coefficients
 };
 
-// max (or min) over the plan of ‖(dᵈr/dtᵈ) + offset‖, certified (bernstein.h).
-Peak certified_norm(const VehiclePlan& plan, int derivative, double offset_z, bool minimum, double tolerance,
-                    std::string quantity, std::string unit, double scale) {
-  Peak peak;
-  peak.quantity = std::move(quantity);
-  peak.unit = std::move(unit);
-  peak.minimum = minimum;
-  peak.certified = true;
-  peak.value = peak.bound = minimum ? std::numeric_limits<double>::infinity() : -1.0;
-  const PiecewisePolynomial& x = plan.axis(Axis::kX);
-  for (int w = 0; w < x.segment_count(); ++w) {
-    BernsteinPolynomial squared;
+// One segment's position per axis in Bernstein form and its derivatives in t, by differencing
+// the coefficients (each derivative times 1/T): one conversion per axis serves every
+// certified quantity.
+class SegmentBernstein {
+ public:
+  SegmentBernstein(const VehiclePlan& plan, int segment) {
+    const double rate = 1.0 / plan.axis(Axis::kX).duration(segment);
     for (int a = 0; a < 3; ++a) {
-      BernsteinPolynomial component = BernsteinPolynomial::from_segment(plan.axes[a], w, derivative);
-      if (a == 2 && offset_z != 0.0) component = component + BernsteinPolynomial::constant(offset_z);
-      squared = a == 0 ? component * component : squared + component * component;
+      const BernsteinPolynomial position = BernsteinPolynomial::from_segment(plan.axes[a], segment, 0);
+      degree_ = position.degree();
+      std::copy_n(position.coefficients().data(), degree_ + 1, forms_[a][0]);
+      for (int d = 1; d <= 4; ++d)
+        for (int k = 0; k + d <= degree_; ++k)
+          forms_[a][d][k] = (degree_ - d + 1) * (forms_[a][d - 1][k + 1] - forms_[a][d - 1][k]) * rate;
     }
-    const double floor = tolerance * squared.coefficients().cwiseAbs().maxCoeff() + 1e-24;
-    const CertifiedExtremum e =
-        minimum ? certified_minimum(squared, floor) : certified_maximum(squared, floor);
-    const double value = scale * std::sqrt(std::max(0.0, e.value)),
-                 bound = scale * std::sqrt(std::max(0.0, e.bound));
-    if (minimum ? value < peak.value : value > peak.value) {
-      peak.value = value;
-      peak.time = x.knots()[w] + e.u * x.duration(w);
-      peak.segment = w;
-    }
-    peak.bound = minimum ? std::min(peak.bound, bound) : std::max(peak.bound, bound);
   }
-  return peak;
+  // ‖dᵈr/dtᵈ + offset_z z_W‖² as a function of u = (t − t_w)/T_w (a constant adds to every
+  // coefficient), degree 2 (N − d).
+  BernsteinPolynomial squared_norm(int derivative, double offset_z) const {
+    const int degree = std::max(degree_ - derivative, 0);
+    double z[kLargest + 1];
+    for (int k = 0; k <= degree; ++k) z[k] = forms_[2][derivative][k] + offset_z;
+    Eigen::VectorXd squared(2 * degree + 1);
+    if (degree_ < derivative) {
+      squared[0] = offset_z * offset_z;  // the derivative vanishes
+    } else {
+      sum_of_squares(forms_[0][derivative], forms_[1][derivative], z, degree, squared.data());
+    }
+    return BernsteinPolynomial(std::move(squared));
+  }
+
+ private:
+  static constexpr int kLargest = 31;  // degree n − 1, n ≤ 32
+  int degree_ = 0;
+  double forms_[3][5][kLargest + 1];
+};
+
+// A certified norm: scale · ‖dᵈr/dtᵈ + offset_z z_W‖, its maximum or its minimum.
+struct CertifiedNorm {
+  const char* name;
+  const char* unit;
+  int derivative;
+  double offset_z, scale;
+  bool minimum;
+  std::optional<double> limit;
+};
+
+// The certified peaks: speed, acceleration, jerk, snap, and the total thrust m‖r̈ + g z_W‖
+// against four rotors' range (2.3).
+std::vector<CertifiedNorm> certified_norms(const VehicleModel& model) {
+  return {{"speed", "m/s", 1, 0.0, 1.0, false, std::nullopt},
+          {"acceleration", "m/s^2", 2, 0.0, 1.0, false, std::nullopt},
+          {"jerk", "m/s^3", 3, 0.0, 1.0, false, std::nullopt},
+          {"snap", "m/s^4", 4, 0.0, 1.0, false, std::nullopt},
+          {"thrust_max", "N", 2, kGravity, model.mass, false, 4.0 * model.max_rotor_thrust()},
+          {"thrust_min", "N", 2, kGravity, model.mass, true, 4.0 * model.min_rotor_thrust()}};
 }
 
+// The certified peaks over the plan, in two passes. 1: each segment's squared norms and the
+// bounds their hulls give (max or min coefficient), with the values at the segment's ends,
+// which are attained. 2: per quantity, the segments in order of their hull bounds, each
+// searched (certified_maximum) only while its hull can beat the best value so far by more
+// than the tolerance — usually one or two segments, so the cost is one Bernstein form per
+// segment and quantity plus the search of the few that hold the peak.
+std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& model, double tolerance) {
+  const std::vector<CertifiedNorm> norms = certified_norms(model);
+  const PiecewisePolynomial& x = plan.axis(Axis::kX);
+  const int segments = x.segment_count();
+  const size_t count = norms.size();
+  // As maxima (minima negated): [quantity][segment] the hull bound and the tolerance.
+  std::vector<std::vector<double>> hull(count, std::vector<double>(segments)),
+      floor(count, std::vector<double>(segments));
+  std::vector<Peak> peaks(count);
+  for (size_t q = 0; q < count; ++q) {
+    peaks[q].quantity = norms[q].name;
+    peaks[q].unit = norms[q].unit;
+    peaks[q].minimum = norms[q].minimum;
+    peaks[q].certified = true;
+    peaks[q].limit = norms[q].limit;
+  }
+  std::vector<double> best(count, -std::numeric_limits<double>::infinity());
+  auto attain = [&](size_t q, double value, int w, double u) {
+    if (value <= best[q]) return;
+    best[q] = value;
+    peaks[q].segment = w;
+    peaks[q].time = x.knots()[w] + u * x.duration(w);
+  };
+  for (int w = 0; w < segments; ++w) {
+    const SegmentBernstein forms(plan, w);
+    for (size_t q = 0; q < count; ++q) {
+      const double sign = norms[q].minimum ? -1.0 : 1.0;
+      const Eigen::VectorXd b =
+          sign * forms.squared_norm(norms[q].derivative, norms[q].offset_z).coefficients();
+      hull[q][w] = b.maxCoeff();
+      floor[q][w] = tolerance * b.cwiseAbs().maxCoeff() + 1e-24;
+      attain(q, b[0], w, 0.0);
+      attain(q, b[b.size() - 1], w, 1.0);
+    }
+  }
+  std::vector<int> order(segments);
+  for (size_t q = 0; q < count; ++q) {
+    const double sign = norms[q].minimum ? -1.0 : 1.0;
+    for (int w = 0; w < segments; ++w) order[w] = w;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return hull[q][a] > hull[q][b]; });
+    double bound = best[q];
+    for (int w : order) {
+      if (hull[q][w] <= best[q] + floor[q][w]) {
+        bound = std::max(bound, hull[q][w]);
+        continue;
+      }
+      const BernsteinPolynomial f =
+          SegmentBernstein(plan, w).squared_norm(norms[q].derivative, norms[q].offset_z) * sign;
+      const CertifiedExtremum e = certified_maximum(f, floor[q][w], best[q]);
+      attain(q, e.value, w, e.u);
+      bound = std::max(bound, e.bound);
+    }
+    auto root = [&](double squared) { return norms[q].scale * std::sqrt(std::max(0.0, sign * squared)); };
+    peaks[q].value = root(best[q]);
+    peaks[q].bound = root(bound);
+  }
+  return peaks;
+}
+
+// The quantities of the flatness map, in the order sampled_values() writes them.
 struct SampledQuantity {
   const char* name;
   const char* unit;
   bool minimum;
   std::optional<double> limit;
-  // Of the state and the rotor commands the motors need there, Ω + Ω̇/k_m (SampledPeaks).
-  std::function<double(const FlatState&, const Eigen::Vector4d&)> value;
-  bool uses_command = false;  // the commands cost two more evaluations of the map per time
 };
+constexpr int kSampledCount = 22;
+using SampledValues = std::array<double, kSampledCount>;
 
 std::vector<SampledQuantity> sampled_quantities(const VehicleModel& model) {
   std::vector<SampledQuantity> q = {
-      {"tilt", "rad", false, model.max_tilt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return s.tilt(); }, false},
-      {"body_rate_xy", "rad/s", false, model.max_body_rate_xy,
-       [](const FlatState& s, const Eigen::Vector4d&) { return s.body_rate.head<2>().norm(); }, false},
-      {"yaw_rate", "rad/s", false, model.max_yaw_rate,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.body_rate.z()); }, false},
-      {"moment_x", "N m", false, std::nullopt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.x()); }, false},
-      {"moment_y", "N m", false, std::nullopt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.y()); }, false},
-      {"moment_z", "N m", false, std::nullopt,
-       [](const FlatState& s, const Eigen::Vector4d&) { return std::abs(s.moments.z()); }, false},
+      {"tilt", "rad", false, model.max_tilt},
+      {"body_rate_xy", "rad/s", false, model.max_body_rate_xy},
+      {"yaw_rate", "rad/s", false, model.max_yaw_rate},
+      {"moment_x", "N m", false, std::nullopt},
+      {"moment_y", "N m", false, std::nullopt},
+      {"moment_z", "N m", false, std::nullopt},
   };
-  static const char* const max_names[] = {"rotor_1_speed_max", "rotor_2_speed_max", "rotor_3_speed_max",
-                                          "rotor_4_speed_max"};
-  static const char* const min_names[] = {"rotor_1_speed_min", "rotor_2_speed_min", "rotor_3_speed_min",
-                                          "rotor_4_speed_min"};
-  static const char* const command_max_names[] = {"rotor_1_command_max", "rotor_2_command_max",
-                                                  "rotor_3_command_max", "rotor_4_command_max"};
-  static const char* const command_min_names[] = {"rotor_1_command_min", "rotor_2_command_min",
-                                                  "rotor_3_command_min", "rotor_4_command_min"};
-  for (int i = 0; i < 4; ++i) {
-    q.push_back({max_names[i], "rpm", false, model.max_rotor_speed,
-                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }, false});
-    q.push_back({min_names[i], "rpm", true, model.min_rotor_speed,
-                 [i](const FlatState& s, const Eigen::Vector4d&) { return s.signed_rotor_speed(i); }, false});
-  }
-  for (int i = 0; i < 4; ++i) {
-    q.push_back({command_max_names[i], "rpm", false, model.max_rotor_speed,
-                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }, true});
-    q.push_back({command_min_names[i], "rpm", true, model.min_rotor_speed,
-                 [i](const FlatState&, const Eigen::Vector4d& command) { return command[i]; }, true});
-  }
+  static const char* const names[4][4] = {
+      {"rotor_1_speed_max", "rotor_1_speed_min", "rotor_1_command_max", "rotor_1_command_min"},
+      {"rotor_2_speed_max", "rotor_2_speed_min", "rotor_2_command_max", "rotor_2_command_min"},
+      {"rotor_3_speed_max", "rotor_3_speed_min", "rotor_3_command_max", "rotor_3_command_min"},
+      {"rotor_4_speed_max", "rotor_4_speed_min", "rotor_4_command_max", "rotor_4_command_min"}};
+  for (int kind = 0; kind < 2; ++kind)  // speeds, then commands
+    for (int i = 0; i < 4; ++i) {
+      q.push_back({names[i][2 * kind], "rpm", false, model.max_rotor_speed});
+      q.push_back({names[i][2 * kind + 1], "rpm", true, model.min_rotor_speed});
+    }
   return q;
+}
+
+// Every sampled quantity at one state, as maxima (minima negated). The rotor command is what
+// a motor with first-order lag needs to give the planned speed Ω: Ω + Ω̇/k_m
+// (flight_simulator.h), with Ω̇ exact from the map's rates.
+SampledValues sampled_values(const FlatState& s, double motor_gain) {
+  SampledValues g;
+  g[0] = s.tilt();
+  g[1] = s.body_rate.head<2>().norm();
+  g[2] = std::abs(s.body_rate.z());
+  for (int a = 0; a < 3; ++a) g[3 + a] = std::abs(s.moments[a]);
+  for (int i = 0; i < 4; ++i) {
+    const double speed = s.signed_rotor_speed(i), command = speed + s.signed_rotor_speed_rate(i) / motor_gain;
+    g[6 + 2 * i] = speed;
+    g[7 + 2 * i] = -speed;
+    g[14 + 2 * i] = command;
+    g[15 + 2 * i] = -command;
+  }
+  return g;
 }
 
 void set_verdict(Peak& peak) {
@@ -147,55 +251,38 @@ void set_verdict(Peak& peak) {
     peak.verdict = Verdict::kUndetermined;
 }
 
-// The certified peaks: speed, acceleration, jerk, snap, and the total thrust m‖r̈ + g z_W‖
-// against four rotors' range (2.3).
-std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& model, double tol) {
-  const double m = model.mass;
-  std::vector<Peak> peaks;
-  peaks.push_back(certified_norm(plan, 1, 0.0, false, tol, "speed", "m/s", 1.0));
-  peaks.push_back(certified_norm(plan, 2, 0.0, false, tol, "acceleration", "m/s^2", 1.0));
-  peaks.push_back(certified_norm(plan, 3, 0.0, false, tol, "jerk", "m/s^3", 1.0));
-  peaks.push_back(certified_norm(plan, 4, 0.0, false, tol, "snap", "m/s^4", 1.0));
-  peaks.push_back(certified_norm(plan, 2, kGravity, false, tol, "thrust_max", "N", m));
-  peaks.back().limit = 4.0 * model.max_rotor_thrust();
-  peaks.push_back(certified_norm(plan, 2, kGravity, true, tol, "thrust_min", "N", m));
-  peaks.back().limit = 4.0 * model.min_rotor_thrust();
-  return peaks;
-}
-
-// Intervals of one segment's grid: the rate's, within [min, max] per segment. Clamped before
-// the conversion, so no duration overflows it (NaN takes the most).
-int grid_intervals(double duration, const FeasibilityOptions& options) {
-  const double wanted = std::ceil(duration * options.sample_rate_hz);
-  const double lowest = std::max(options.min_samples_per_segment, 1);
-  const double highest = std::max<double>(options.max_samples_per_segment, lowest);
-  return static_cast<int>(std::isnan(wanted) ? highest : std::clamp(wanted, lowest, highest));
-}
-
 // The flatness-map quantities, in two passes with memory per segment, not per sample.
-// 1. Every segment's grid in time order (the map's continuous choices run through the whole
-//    plan), each quantity's values on it reduced at once to the segment's best value and
-//    its bound max(g(a), g(b)) + M̂₂ (b − a)²/8 over the grid intervals (M̂₂: twice the
-//    largest second difference over h², the segment's estimated curvature). The state that
-//    seeds each segment is kept, so its grid can be computed again exactly.
-// 2. Per segment whose bound beats some quantity's best (plus the tolerance): its grid again
-//    (kept from pass 1 while the kept grids are small), and a best-first refinement of its
-//    intervals against the quantity's best so far. Segments are taken in time order; the
-//    best only grows, so the result is the same as a global best-first search to the
-//    tolerance, and the bound is the largest bound left unrefined.
+// 1. Every segment's grid of FeasibilityOptions::grid_intervals in time order (the map's
+//    continuous choices run through the whole plan), each quantity's values on it reduced at
+//    once to the best value so far and the segment's bound max(g(a), g(b)) + M̂₂ (b − a)²/8
+//    over its intervals (M̂₂: twice the largest second difference over h², the segment's
+//    estimated curvature). The state that seeds each segment is kept, so its grid can be
+//    computed again exactly. The grid is the same in normalised time on every segment, so
+//    its Legendre values are computed once per plan.
+// 2. Per segment whose bound beats some quantity's best by more than the tolerance (Search):
+//    its grid again (kept from pass 1 while the kept grids are small), and a best-first
+//    refinement of its intervals against the quantity's best so far. Segments are taken in
+//    time order; the best only grows, so the result is that of a global best-first search to
+//    the tolerance, and the bound is the largest bound left unrefined.
 class SampledPeaks {
  public:
   SampledPeaks(const VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options)
       : plan_(plan),
         map_(model),
         x_(plan.axis(Axis::kX)),
-        options_(options),
-        quantities_(sampled_quantities(model)) {}
+        intervals_(std::max(options.grid_intervals, 2)),
+        tolerance_(options.sampled_tolerance),
+        quantities_(sampled_quantities(model)) {
+    const int n = x_.basis().coefficients();
+    legendre_.resize(n, intervals_ + 1);
+    for (int i = 0; i <= intervals_; ++i) legendre_values(2.0 * i / intervals_ - 1.0, n, &legendre_(0, i));
+  }
 
   // Pass 1, with the grid states counted in the report.
   void sample(FeasibilityReport& report) {
     const int segments = x_.segment_count();
-    summaries_.assign(quantities_.size(), std::vector<Summary>(segments));
+    upper_.assign(quantities_.size(), std::vector<double>(segments));
+    best_.assign(quantities_.size(), Best{});
     seeds_.resize(segments);
     kept_.assign(segments, Grid{});
     long kept_states = 0;
@@ -211,7 +298,12 @@ class SampledPeaks {
       report.samples += static_cast<int>(grid.states.size());
       previous = grid.states.back();
       if (&grid == &kept_[w]) kept_states += static_cast<long>(grid.states.size());
-      for (size_t q = 0; q < quantities_.size(); ++q) summaries_[q][w] = summarise(q, w, grid);
+      for (size_t q = 0; q < quantities_.size(); ++q) {
+        values_of(q, grid);
+        for (size_t i = 0; i < values_.size(); ++i)
+          if (values_[i] > best_[q].value) best_[q] = {values_[i], i * grid.h, w};
+        upper_[q][w] = upper_of(curvature() / 8.0);
+      }
     }
   }
 
@@ -221,26 +313,31 @@ class SampledPeaks {
     std::vector<Search> searches(count);
     for (size_t q = 0; q < count; ++q) {
       Search& search = searches[q];
-      for (int w = 0; w < x_.segment_count(); ++w)
-        if (summaries_[q][w].best > search.best.value)
-          search.best = {summaries_[q][w].best, summaries_[q][w].best_time, w};
-      search.tolerance = kSampledRelativeTolerance * std::max(std::abs(search.best.value), 1e-12);
+      search.best = best_[q];
+      const double scale = std::max(std::abs(search.best.value), 1e-12);
+      search.loose = std::max(tolerance_, kDecidingTolerance) * scale;
+      search.tight = kDecidingTolerance * scale;
+      if (quantities_[q].limit) {
+        search.limit = (quantities_[q].minimum ? -1.0 : 1.0) * *quantities_[q].limit;
+        search.near = kNearLimit * std::abs(*search.limit);
+      }
     }
     for (int w = 0; w < x_.segment_count(); ++w) {
       const Grid* grid = nullptr;
       std::optional<SegmentOutputs> outputs;
       for (size_t q = 0; q < count; ++q) {
         Search& search = searches[q];
-        if (summaries_[q][w].upper <= search.best.value + search.tolerance) continue;
-        if (search.evaluations >= kMaxRefinements) {
-          search.unrefined = std::max(search.unrefined, summaries_[q][w].upper);
+        if (!search.open(upper_[q][w]) || search.evaluations >= kMaxRefinements) {
+          search.unrefined = std::max(search.unrefined, upper_[q][w]);
           continue;
         }
         if (!grid) {
           grid = &grid_of(w);
           outputs.emplace(plan_, w);
+          midpoints_.clear();
         }
-        refine(q, w, *grid, *outputs, search, samples);
+        values_of(q, *grid);
+        refine(q, w, *grid, *outputs, curvature() / 8.0, search, samples);
       }
     }
     std::vector<Peak> out;
@@ -256,12 +353,7 @@ class SampledPeaks {
   struct Grid {
     double h = 0.0;
     std::vector<FlatState> states;
-    std::vector<Eigen::Vector4d> commands;  // Ω + Ω̇/k_m at each state
-  };
-  struct Summary {
-    double best = -std::numeric_limits<double>::infinity(), best_time = 0.0;
-    double upper = -std::numeric_limits<double>::infinity();
-    double curvature = 0.0;
+    std::vector<SampledValues> values;  // at each state
   };
   struct Best {
     double value = -std::numeric_limits<double>::infinity(), local_time = 0.0;
@@ -269,35 +361,48 @@ class SampledPeaks {
   };
   struct Search {
     Best best;
-    double tolerance = 0.0;
+    double loose = 0.0, tight = 0.0;  // sampled_tolerance and kDecidingTolerance, absolute
+    double near = 0.0;                // kNearLimit, absolute
+    std::optional<double> limit;      // as a maximum
     double unrefined = -std::numeric_limits<double>::infinity();  // the largest bound left
     int evaluations = 0;
+    // Whether an interval with this bound is refined: it could hold a value beyond the
+    // reporting tolerance, or the best is within the limit but closer to it than twice that
+    // tolerance — where the verdict may be undetermined, and where the peak's value says how
+    // far the plan is from its limit (minimum_time_scale) — to kDecidingTolerance. Twice: a
+    // search refined only to `loose` ends with bound ≤ best + loose, so outside that zone it
+    // is feasible with room to spare; every undetermined or near verdict is decided tightly.
+    bool open(double upper) const {
+      if (upper <= best.value + tight) return false;
+      return upper > best.value + loose || (limit && best.value <= *limit && *limit < best.value + near);
+    }
+  };
+  // A refinement's evaluation at a local time, shared by every quantity of its segment (they
+  // bisect the same grid intervals, so their midpoints coincide bit for bit).
+  struct Midpoint {
+    FlatState state;
+    SampledValues values{};
+    bool evaluated = false;
   };
   struct Interval {
     double upper;
     int left;  // the grid state that seeds the continuous choices
     double a, b, ga, gb;
+    double slack;  // M̂₂ (b − a)²/8, in steps of the grid
     bool operator<(const Interval& other) const { return upper < other.upper; }
   };
 
-  // The quantity as a maximum (minima negated).
-  double g(size_t q, const FlatState& state, const Eigen::Vector4d& command) const {
-    return (quantities_[q].minimum ? -1.0 : 1.0) * quantities_[q].value(state, command);
-  }
-
   void build_grid(int w, Grid& grid) const {
     const SegmentOutputs outputs(plan_, w);
-    const double T = x_.duration(w);
-    const int intervals = grid_intervals(T, options_);
-    grid.h = T / intervals;
+    grid.h = x_.duration(w) / intervals_;
     grid.states.clear();
+    grid.values.clear();
     FlatState previous = seeds_[w];
-    for (int i = 0; i <= intervals; ++i) {
-      const double s = i == intervals ? T : i * grid.h;
-      previous = map_(outputs(s), w > 0 || i > 0 ? &previous : nullptr);
+    for (int i = 0; i <= intervals_; ++i) {
+      previous = map_(outputs.at(&legendre_(0, i)), w > 0 || i > 0 ? &previous : nullptr);
       grid.states.push_back(previous);
+      grid.values.push_back(sampled_values(previous, map_.model().motor_gain));
     }
-    commands_from_grid(grid);
   }
   const Grid& grid_of(int w) {
     if (!kept_[w].states.empty()) return kept_[w];
@@ -305,66 +410,61 @@ class SampledPeaks {
     return scratch_;
   }
 
-  double interval_end(int w, const Grid& grid, int i) const {
-    return i + 1 == static_cast<int>(grid.states.size()) - 1 ? x_.duration(w) : (i + 1) * grid.h;
-  }
-
-  Summary summarise(size_t q, int w, const Grid& grid) {
+  // values_: quantity q on the grid.
+  void values_of(size_t q, const Grid& grid) {
     values_.resize(grid.states.size());
-    Summary summary;
-    for (size_t i = 0; i < grid.states.size(); ++i) {
-      values_[i] = g(q, grid.states[i], grid.commands[i]);
-      if (values_[i] > summary.best) {
-        summary.best = values_[i];
-        summary.best_time = std::min(i * grid.h, x_.duration(w));
-      }
-    }
-    const int n = static_cast<int>(values_.size()) - 1;
-    double second = 0.0;  // largest |second difference|
-    for (int i = 1; i < n; ++i)
-      second = std::max(second, std::abs(values_[i + 1] - 2.0 * values_[i] + values_[i - 1]));
-    summary.curvature = 2.0 * second / (grid.h * grid.h);  // M̂₂, with a factor 2 of margin
-    for (int i = 0; i < n; ++i) {
-      const double width = interval_end(w, grid, i) - i * grid.h;
-      summary.upper = std::max(
-          summary.upper, std::max(values_[i], values_[i + 1]) + summary.curvature * width * width / 8.0);
-    }
-    return summary;
+    for (size_t i = 0; i < grid.states.size(); ++i) values_[i] = grid.values[i][q];
+  }
+  // M̂₂ of values_ per unit grid step² (an interval of δ steps adds M̂₂ δ²/8): twice the
+  // largest |second difference| on the segment. (Estimates from the neighbouring differences
+  // only, or the parabola under |g''| ≤ M̂₂ instead of max(g(a), g(b)) + M̂₂ w²/8, missed the
+  // true peaks of dense scans: rotor speeds turn sharply near their minima.)
+  double curvature() const {
+    double second = 0.0;
+    for (size_t j = 1; j + 1 < values_.size(); ++j)
+      second = std::max(second, std::abs(values_[j + 1] - 2.0 * values_[j] + values_[j - 1]));
+    return 4.0 * second;
+  }
+  // The segment's bound from values_: the largest of its intervals'.
+  double upper_of(double slack) const {
+    double upper = -std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i + 1 < values_.size(); ++i)
+      upper = std::max(upper, std::max(values_[i], values_[i + 1]));
+    return upper + slack;
   }
 
-  // Best-first bisection of segment w's intervals whose bound beats the search's best.
-  void refine(size_t q, int w, const Grid& grid, const SegmentOutputs& outputs, Search& search,
+  // Best-first bisection of segment w's intervals (values_ on its grid) whose bound the
+  // search opens, with the grid's slack M̂₂/8 (a quarter of it per halving).
+  void refine(size_t q, int w, const Grid& grid, const SegmentOutputs& outputs, double slack, Search& search,
               int& samples) {
-    const double curvature = summaries_[q][w].curvature;
     std::priority_queue<Interval> open;
     const int n = static_cast<int>(grid.states.size()) - 1;
     for (int i = 0; i < n; ++i) {
-      const double a = i * grid.h, b = interval_end(w, grid, i);
-      const double ga = g(q, grid.states[i], grid.commands[i]),
-                   gb = g(q, grid.states[i + 1], grid.commands[i + 1]);
-      const double upper = std::max(ga, gb) + curvature * (b - a) * (b - a) / 8.0;
-      if (upper > search.best.value + search.tolerance) open.push({upper, i, a, b, ga, gb});
+      const double upper = std::max(values_[i], values_[i + 1]) + slack;
+      if (search.open(upper))
+        open.push({upper, i, i * grid.h, (i + 1) * grid.h, values_[i], values_[i + 1], slack});
+      else
+        search.unrefined = std::max(search.unrefined, upper);
     }
-    const bool uses_command = quantities_[q].uses_command;
-    while (!open.empty() && open.top().upper > search.best.value + search.tolerance &&
-           search.evaluations < kMaxRefinements) {
+    while (!open.empty() && search.open(open.top().upper) && search.evaluations < kMaxRefinements) {
       const Interval interval = open.top();
       open.pop();
       ++search.evaluations;
       const double middle = 0.5 * (interval.a + interval.b);
-      const FlatState at_middle = map_(outputs(middle), &grid.states[interval.left]);
-      const Eigen::Vector4d command =
-          uses_command ? command_at(outputs, w, middle, 1e-3 * (interval.b - interval.a), at_middle)
-                       : Eigen::Vector4d::Zero();
-      const double gm = g(q, at_middle, command);
-      samples += uses_command ? 3 : 1;
+      Midpoint& at_middle = midpoints_[middle];
+      if (!at_middle.evaluated) {
+        at_middle.state = map_(outputs(middle), &grid.states[interval.left]);
+        at_middle.values = sampled_values(at_middle.state, map_.model().motor_gain);
+        at_middle.evaluated = true;
+        ++samples;
+      }
+      const double gm = at_middle.values[q];
       if (gm > search.best.value) search.best = {gm, middle, w};
-      const double half = 0.5 * (interval.b - interval.a), slack = curvature * half * half / 8.0;
-      open.push({std::max(interval.ga, gm) + slack, interval.left, interval.a, middle, interval.ga, gm});
-      open.push({std::max(gm, interval.gb) + slack, interval.left, middle, interval.b, gm, interval.gb});
+      const double half = interval.slack / 4.0;
+      open.push({std::max(interval.ga, gm) + half, interval.left, interval.a, middle, interval.ga, gm, half});
+      open.push({std::max(gm, interval.gb) + half, interval.left, middle, interval.b, gm, interval.gb, half});
     }
-    if (!open.empty() && open.top().upper > search.best.value)
-      search.unrefined = std::max(search.unrefined, open.top().upper);
+    if (!open.empty()) search.unrefined = std::max(search.unrefined, open.top().upper);
   }
 
   Peak peak_of(size_t q, const Search& search) const {
@@ -383,43 +483,20 @@ class SampledPeaks {
     return peak;
   }
 
-  // The rotor commands the first-order motor model needs to give the planned speeds Ω,
-  // Ω + Ω̇/k_m (flight_simulator.h): Ω̇ by central differences over the grid (one-sided at
-  // the segment's ends), an estimate like the grid's other quantities.
-  void commands_from_grid(Grid& grid) const {
-    const int n = static_cast<int>(grid.states.size()) - 1;
-    const double k_m = map_.model().motor_gain;
-    grid.commands.resize(grid.states.size());
-    for (int i = 0; i <= n; ++i) {
-      const int a = std::max(i - 1, 0), b = std::min(i + 1, n);
-      const Eigen::Vector4d rate =
-          (signed_speeds(grid.states[b]) - signed_speeds(grid.states[a])) / ((b - a) * grid.h);
-      grid.commands[i] = signed_speeds(grid.states[i]) + rate / k_m;
-    }
-  }
-  // The same at a local time s between grid points, by central differences over ±delta.
-  Eigen::Vector4d command_at(const SegmentOutputs& outputs, int segment, double s, double delta,
-                             const FlatState& state) const {
-    const double T = x_.duration(segment), a = std::max(s - delta, 0.0), b = std::min(s + delta, T);
-    const Eigen::Vector4d rate =
-        (signed_speeds(map_(outputs(b), &state)) - signed_speeds(map_(outputs(a), &state))) / (b - a);
-    return signed_speeds(state) + rate / map_.model().motor_gain;
-  }
-  static Eigen::Vector4d signed_speeds(const FlatState& state) {
-    return {state.signed_rotor_speed(0), state.signed_rotor_speed(1), state.signed_rotor_speed(2),
-            state.signed_rotor_speed(3)};
-  }
-
   const VehiclePlan& plan_;
   const FlatnessMap map_;
   const PiecewisePolynomial& x_;
-  const FeasibilityOptions& options_;
+  const int intervals_;     // of every segment's grid
+  const double tolerance_;  // FeasibilityOptions::sampled_tolerance
   const std::vector<SampledQuantity> quantities_;
-  std::vector<std::vector<Summary>> summaries_;  // [quantity][segment]
-  std::vector<FlatState> seeds_;                 // the state before each segment's grid
-  std::vector<Grid> kept_;                       // pass 1's grids, while they are few
-  Grid scratch_;                                 // a grid computed again
-  std::vector<double> values_;                   // one quantity on one grid
+  Eigen::MatrixXd legendre_;                        // column i: the Legendre values at the grid's τ_i
+  std::vector<std::vector<double>> upper_;          // [quantity][segment] the segment's bound
+  std::vector<Best> best_;                          // per quantity, pass 1's best grid value
+  std::vector<FlatState> seeds_;                    // the state before each segment's grid
+  std::vector<Grid> kept_;                          // pass 1's grids, while they are few
+  Grid scratch_;                                    // a grid computed again
+  std::vector<double> values_;                      // one quantity on one grid
+  std::unordered_map<double, Midpoint> midpoints_;  // the refinement's, on one segment
 };
 
 }  // namespace
@@ -443,33 +520,26 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
 
 std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleModel& model,
                                          const FeasibilityOptions& options) {
-  // The scan samples each scaled plan at the same relative times as the plan itself (its
-  // grid rate scales with 1/α), so slow scalings cost no more than fast ones; the bracket's
-  // ends and the bisection use the caller's options, so α* is exactly as feasible as
+  // Every scaled plan is sampled at the same relative times (the grid is per segment), so
+  // slow scalings cost no more than fast ones, and α* is exactly as feasible as
   // analyze_feasibility(time_scaled(plan, α*), model, options) says.
-  auto feasible = [&](double alpha, bool coarse) {
-    FeasibilityOptions scaled = options;
-    if (coarse) scaled.sample_rate_hz = options.sample_rate_hz / alpha;
-    return analyze_feasibility(time_scaled(plan, alpha), model, scaled).verdict == Verdict::kFeasible;
+  auto feasible = [&](double alpha) {
+    return analyze_feasibility(time_scaled(plan, alpha), model, options).verdict == Verdict::kFeasible;
   };
   constexpr double kLargest = 64.0, kSmallest = 1.0 / 64.0;
   const double ratio = std::pow(2.0, 0.25);
   double upper = kLargest;
-  if (!feasible(upper, true)) return std::nullopt;
+  if (!feasible(upper)) return std::nullopt;
   double lower = upper / ratio;
-  while (feasible(lower, true)) {
+  while (feasible(lower)) {
     upper = lower;
     if (upper <= kSmallest * (1.0 + 1e-12)) break;
     lower = upper / ratio;
   }
-  while (!feasible(upper, false)) {  // the coarse grid was too kind near a limit
-    lower = upper;
-    upper *= ratio;
-  }
   if (upper <= kSmallest * (1.0 + 1e-12)) return upper;
   while (upper - lower > 1e-8 * upper) {
     const double middle = 0.5 * (lower + upper);
-    (feasible(middle, false) ? upper : lower) = middle;
+    (feasible(middle) ? upper : lower) = middle;
   }
   return upper;
 }

@@ -7,14 +7,15 @@ namespace snapplan::planner {
 
 FlatOutputs flat_outputs(const VehiclePlan& plan, double t) {
   FlatOutputs sigma;
-  Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration, &sigma.jerk,
-                                    &sigma.snap};
-  for (int order = 0; order <= 4; ++order)
+  Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration,
+                                    &sigma.jerk,     &sigma.snap,     &sigma.crackle};
+  for (int order = 0; order <= 5; ++order)
     for (int a = 0; a < 3; ++a) (*derivatives[order])[a] = plan.axes[a].evaluate(t, order);
   const PiecewisePolynomial& yaw = plan.axis(Axis::kYaw);
   sigma.yaw = yaw.evaluate(t, 0);
   sigma.yaw_rate = yaw.evaluate(t, 1);
   sigma.yaw_acceleration = yaw.evaluate(t, 2);
+  sigma.yaw_jerk = yaw.evaluate(t, 3);
   return sigma;
 }
 
@@ -31,19 +32,20 @@ double FlatState::tilt() const { return std::acos(std::clamp(rotation(2, 2), -1.
 FlatnessMap::FlatnessMap(VehicleModel model)
     : model_(std::move(model)), inverse_mixer_(model_.mixer().inverse()) {}
 
-FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* previous) const {
-  const double m = model_.mass;
-  FlatState state;
+namespace {
+
+// R = [x_B y_B z_B] (2.22) into state.rotation, with the singular and continuous choices of
+// flatness.h; returns ‖t‖, or 0 in free fall (state.free_fall, the previous attitude kept).
+double attitude(const FlatOutputs& sigma, const FlatState* previous, FlatState& state) {
   const Eigen::Vector3d t = sigma.acceleration + Eigen::Vector3d(0, 0, kGravity);
   const double norm = t.norm();
   if (norm < 1e-9 * kGravity) {
     state.free_fall = true;
     if (previous) state.rotation = previous->rotation;
-    return state;  // zero thrust, moments and rotor speeds
+    return 0.0;
   }
   const Eigen::Vector3d z = t / norm;
   const Eigen::Vector3d xc(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0);
-  const Eigen::Vector3d yc(-std::sin(sigma.yaw), std::cos(sigma.yaw), 0.0);
   Eigen::Vector3d y = z.cross(xc);
   if (y.norm() < 1e-9) {
     state.yaw_singular = true;
@@ -54,10 +56,22 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
   y.normalize();
   if (previous && !previous->free_fall && y.dot(previous->rotation.col(1)) < 0.0)
     y = -y;  // continuous choice
-  const Eigen::Vector3d x = y.cross(z);
-  state.rotation.col(0) = x;
+  state.rotation.col(0) = y.cross(z);
   state.rotation.col(1) = y;
   state.rotation.col(2) = z;
+  return norm;
+}
+
+}  // namespace
+
+FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* previous) const {
+  const double m = model_.mass;
+  FlatState state;
+  const double norm = attitude(sigma, previous, state);
+  if (norm == 0.0) return state;  // free fall: zero thrust, moments and rotor speeds
+  const Eigen::Vector3d x = state.rotation.col(0), y = state.rotation.col(1), z = state.rotation.col(2);
+  const Eigen::Vector3d xc(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0);
+  const Eigen::Vector3d yc(-std::sin(sigma.yaw), std::cos(sigma.yaw), 0.0);
   state.thrust = m * norm;
 
   // Rates.
@@ -84,12 +98,41 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
           : 0.0;
   state.body_acceleration = Eigen::Vector3d(p_dot, q_dot, r_dot);
 
-  // Euler equations (2.2) and the mixer (2.7).
+  // Once more: z⃛_B from differentiating ‖t‖ z̈_B (c the crackle), ẍ_B and ÿ_B from ω, then
+  // p̈, q̈ and r̈ = (B̈ − 2 ṙ Ȧ − r Ä)/A for the constraint r A = B above (A = x_B·x_C).
+  const Eigen::Vector3d& c = sigma.crackle;
+  const Eigen::Vector3d zdddot = (c - (z.dot(c) + 2.0 * zdot.dot(s) + zddot.dot(j)) * z -
+                                  3.0 * (z.dot(s) + zdot.dot(j)) * zdot - 3.0 * z.dot(j) * zddot) /
+                                 norm;
+  const Eigen::Vector3d xddot = r_dot * y + r * ydot - q_dot * z - q * zdot;
+  const Eigen::Vector3d yddot = -r_dot * x - r * xdot + p_dot * z + p * zdot;
+  const double p_ddot = -zdddot.dot(y) - 2.0 * zddot.dot(ydot) - zdot.dot(yddot);
+  const double q_ddot = zdddot.dot(x) + 2.0 * zddot.dot(xdot) + zdot.dot(xddot);
+  const double psi_ddot = sigma.yaw_acceleration, psi_dot2 = psi_dot * psi_dot;
+  const Eigen::Vector3d xc_ddot = psi_ddot * yc - psi_dot2 * xc, yc_ddot = -psi_ddot * xc - psi_dot2 * yc;
+  double r_ddot = 0.0;
+  if (std::abs(alignment) > 1e-12) {
+    const double b_ddot = p_ddot * z.dot(xc) + 2.0 * p_dot * (zdot.dot(xc) + z.dot(xc_dot)) +
+                          p * (zddot.dot(xc) + 2.0 * zdot.dot(xc_dot) + z.dot(xc_ddot)) +
+                          sigma.yaw_jerk * y.dot(yc) + 2.0 * psi_ddot * (ydot.dot(yc) + y.dot(yc_dot)) +
+                          psi_dot * (yddot.dot(yc) + 2.0 * ydot.dot(yc_dot) + y.dot(yc_ddot));
+    const double a_dot = xdot.dot(xc) + x.dot(xc_dot);
+    const double a_ddot = xddot.dot(xc) + 2.0 * xdot.dot(xc_dot) + x.dot(xc_ddot);
+    r_ddot = (b_ddot - 2.0 * r_dot * a_dot - r * a_ddot) / alignment;
+  }
+  state.body_jerk = Eigen::Vector3d(p_ddot, q_ddot, r_ddot);
+
+  // Euler equations (2.2) and the mixer (2.7), and their rates.
   const Eigen::Matrix3d& inertia = model_.inertia;
-  state.moments = inertia * state.body_acceleration + state.body_rate.cross(inertia * state.body_rate);
-  Eigen::Vector4d u;
+  const Eigen::Vector3d& omega = state.body_rate;
+  const Eigen::Vector3d& omega_dot = state.body_acceleration;
+  state.moments = inertia * omega_dot + omega.cross(inertia * omega);
+  Eigen::Vector4d u, u_dot;
   u << state.thrust, state.moments;
+  u_dot << m * z.dot(j),
+      inertia * state.body_jerk + omega_dot.cross(inertia * omega) + omega.cross(inertia * omega_dot);
   state.rotor_speed_squared = inverse_mixer_ * u;
+  state.rotor_speed_squared_rate = inverse_mixer_ * u_dot;
   return state;
 }
 

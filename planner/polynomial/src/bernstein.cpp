@@ -43,6 +43,7 @@ void split(const Eigen::VectorXd& b, Eigen::VectorXd& left, Eigen::VectorXd& rig
 }
 
 constexpr int kLargestInterpolationDegree = 31;
+constexpr int kLargestProductFactor = 64;  // binomial_row reaches 128 = 2 × 64
 
 // Column p: the degree-(n−1) Bernstein coefficients of L_p(2u − 1), which in degree p are
 // (−1)^{p+j} C(p, j), raised by degree elevation. One table per n, built once.
@@ -101,6 +102,12 @@ BernsteinPolynomial BernsteinPolynomial::elevated(int target) const {
   return BernsteinPolynomial(std::move(b));
 }
 
+BernsteinPolynomial BernsteinPolynomial::derivative() const {
+  const int n = degree();
+  if (n == 0) return constant(0.0);
+  return BernsteinPolynomial(n * (coefficients_.tail(n) - coefficients_.head(n)));
+}
+
 BernsteinPolynomial BernsteinPolynomial::restricted(double u0, double u1) const {
   if (!(0.0 <= u0 && u0 < u1 && u1 <= 1.0)) throw std::invalid_argument("restricted needs 0 <= u0 < u1 <= 1");
   Eigen::VectorXd left, right, unused;
@@ -157,11 +164,24 @@ BernsteinPolynomial BernsteinPolynomial::operator*(const BernsteinPolynomial& ot
   return BernsteinPolynomial(std::move(b));
 }
 
+void sum_of_squares(const double* f0, const double* f1, const double* f2, int degree, double* out) {
+  const double *c = binomial_row(degree), *c2 = binomial_row(2 * degree);
+  double g[3][kLargestProductFactor + 1];
+  const double* f[] = {f0, f1, f2};
+  for (int a = 0; a < 3; ++a)
+    for (int i = 0; i <= degree; ++i) g[a][i] = c[i] * f[a][i];
+  for (int k = 0; k <= 2 * degree; ++k) out[k] = 0.0;
+  for (int i = 0; i <= degree; ++i)
+    for (int j = 0; j <= degree; ++j) out[i + j] += g[0][i] * g[0][j] + g[1][i] * g[1][j] + g[2][i] * g[2][j];
+  for (int k = 0; k <= 2 * degree; ++k) out[k] /= c2[k];
+}
+
 BernsteinPolynomial BernsteinPolynomial::operator*(double scale) const {
   return BernsteinPolynomial(coefficients_ * scale);
 }
 
-CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance, int max_nodes) {
+CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance, double known,
+                                    int max_nodes) {
   struct Node {
     double upper, u0, u1;
     Eigen::VectorXd b;
@@ -178,7 +198,7 @@ CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double toleran
   std::priority_queue<Node> open;
   open.push({b.maxCoeff(), 0.0, 1.0, b});
   for (int nodes = 0; !open.empty() && nodes < max_nodes; ++nodes) {
-    if (open.top().upper - best.value <= tolerance) break;
+    if (open.top().upper - std::max(best.value, known) <= tolerance) break;
     Node node = open.top();
     open.pop();
     Eigen::VectorXd left, right;
@@ -195,8 +215,9 @@ CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double toleran
   return best;
 }
 
-CertifiedExtremum certified_minimum(const BernsteinPolynomial& f, double tolerance, int max_nodes) {
-  CertifiedExtremum negated = certified_maximum(f * -1.0, tolerance, max_nodes);
+CertifiedExtremum certified_minimum(const BernsteinPolynomial& f, double tolerance, double known,
+                                    int max_nodes) {
+  CertifiedExtremum negated = certified_maximum(f * -1.0, tolerance, -known, max_nodes);
   negated.value = -negated.value;
   negated.bound = -negated.bound;
   return negated;

@@ -74,15 +74,19 @@ Eigen::VectorXd integrate_series(const Eigen::VectorXd& f) {
   return result;
 }
 
-// d/dτ of a Legendre series: L'_m = Σ_{p < m, m−p odd} (2p+1) L_p.
-Eigen::VectorXd differentiate_series(const Eigen::VectorXd& f) {
-  Eigen::VectorXd result = Eigen::VectorXd::Zero(f.size());
-  for (int m = 1; m < f.size(); ++m)
-    for (int p = m - 1; p >= 0; p -= 2) result[p] += (2.0 * p + 1.0) * f[m];
-  return result;
-}
-
 }  // namespace
+
+void differentiate_legendre_series(double* series, int count) {
+  double next = 0.0, after = 0.0, after_next = 0.0;  // a_{p+1}, b_{p+1}, b_{p+2}
+  for (int p = count - 1; p >= 0; --p) {
+    const double a = series[p];
+    const double b = (2.0 * p + 1.0) * (next + after_next / (2.0 * p + 5.0));
+    series[p] = b;
+    next = a;
+    after_next = after;
+    after = b;
+  }
+}
 
 LegendreBasis::LegendreBasis(int coefficients, int minimized_derivative)
     : coefficients_(coefficients), minimized_derivative_(minimized_derivative) {
@@ -92,7 +96,23 @@ LegendreBasis::LegendreBasis(int coefficients, int minimized_derivative)
     f[p] = 1.0;
     for (int i = 0; i < minimized_derivative_; ++i) f = integrate_series(f);
     series_[p].push_back(f);
-    for (int d = 1; d < coefficients_; ++d) series_[p].push_back(differentiate_series(series_[p].back()));
+    for (int d = 1; d < coefficients_; ++d) {
+      Eigen::VectorXd derivative = series_[p].back();
+      differentiate_legendre_series(derivative.data(), static_cast<int>(derivative.size()));
+      series_[p].push_back(std::move(derivative));
+    }
+  }
+  // (1 + τ)ʲ⁺¹ = (1 + τ)(1 + τ)ʲ, with τ L_q = ((q+1) L_{q+1} + q L_{q−1}) / (2q+1).
+  monomial_series_.push_back(Eigen::VectorXd::Ones(1));
+  for (int j = 1; j < minimized_derivative_; ++j) {
+    const Eigen::VectorXd& f = monomial_series_.back();
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(j + 1);
+    g.head(j) = f;
+    for (int q = 0; q < f.size(); ++q) {
+      g[q + 1] += f[q] * (q + 1.0) / (2.0 * q + 1.0);
+      if (q > 0) g[q - 1] += f[q] * q / (2.0 * q + 1.0);
+    }
+    monomial_series_.push_back(std::move(g));
   }
   for (int side = 0; side < 2; ++side) {
     boundary_[side].assign(coefficients_, std::vector<double>(legendre_count(), 0.0));
@@ -173,6 +193,23 @@ void LegendreBasis::boundary_duration_derivative(bool at_end, double duration, i
       for (int i = j - derivative + 1; i <= j; ++i) value *= i;
     }
     values[n - k + j] = value;
+  }
+}
+
+void LegendreBasis::legendre_series(const double* coefficients, double duration, double* series) const {
+  const int n = coefficients_, k = minimized_derivative_;
+  for (int q = 0; q < n; ++q) series[q] = 0.0;
+  const double factor = integer_power(0.5 * duration, k);
+  for (int p = 0; p < n - k; ++p) {
+    const Eigen::VectorXd& f = series_[p][0];
+    const double c = factor * coefficients[p];
+    for (int q = 0; q < f.size(); ++q) series[q] += c * f[q];
+  }
+  double power = 1.0;  // (T/2)ʲ
+  for (int j = 0; j < k; ++j, power *= 0.5 * duration) {
+    const Eigen::VectorXd& f = monomial_series_[j];
+    const double c = power * coefficients[n - k + j];
+    for (int q = 0; q < f.size(); ++q) series[q] += c * f[q];
   }
 }
 

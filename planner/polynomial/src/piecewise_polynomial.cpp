@@ -51,16 +51,18 @@ double PiecewisePolynomial::evaluate(double time, int derivative) const {
 }
 
 Eigen::VectorXd PiecewisePolynomial::legendre_series(int segment, int derivative) const {
+  return legendre_series_through(segment, derivative).col(derivative);
+}
+
+Eigen::MatrixXd PiecewisePolynomial::legendre_series_through(int segment, int max_derivative) const {
   const int n = basis_->coefficients();
-  std::vector<double> nodes, weights, values(n);
-  gauss_legendre(n, nodes, weights);
-  Eigen::VectorXd series = Eigen::VectorXd::Zero(n);
-  for (int i = 0; i < n; ++i) {
-    const double f = evaluate_segment(segment, 0.5 * (nodes[i] + 1.0) * duration(segment), derivative);
-    legendre_values(nodes[i], n, values.data());
-    for (int q = 0; q < n; ++q) series[q] += weights[i] * f * values[q];
+  Eigen::MatrixXd series(n, max_derivative + 1);
+  basis_->legendre_series(coefficients_[segment].data(), duration(segment), series.col(0).data());
+  const double rate = 2.0 / duration(segment);  // dτ/ds
+  for (int d = 1; d <= max_derivative; ++d) {
+    series.col(d) = series.col(d - 1) * rate;
+    differentiate_legendre_series(series.col(d).data(), n);
   }
-  for (int q = 0; q < n; ++q) series[q] *= (2 * q + 1) / 2.0;  // ∫ L_q² dτ = 2 / (2q + 1)
   return series;
 }
 

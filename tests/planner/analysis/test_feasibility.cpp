@@ -145,22 +145,24 @@ DenseFlatPeaks dense_flat_peaks(const VehiclePlan& vehicle, const FlatnessMap& m
   return peaks;
 }
 
-// The report's sampled peaks against a dense scan: each value is attained within 1e-7 of
-// the scan's (the refinement tolerance), and each bound is beyond it.
+// The report's sampled peaks against a dense scan: each value is attained within the
+// reporting tolerance of the scan's (FeasibilityOptions::sampled_tolerance, 1e-4), and each
+// bound is beyond it.
 void expect_sampled_peaks_bracket(const FeasibilityReport& report, const DenseFlatPeaks& dense,
                                   const std::string& label) {
   const std::pair<const char*, double> maxima[] = {{"tilt", dense.tilt},
                                                    {"body_rate_xy", dense.rate},
                                                    {"yaw_rate", dense.yaw_rate},
                                                    {"rotor_3_speed_max", dense.rotor_max}};
+  const double tolerance = FeasibilityOptions{}.sampled_tolerance;
   for (const auto& [name, value] : maxima) {
     const Peak& peak = *report.find(name);
-    EXPECT_GE(peak.value, value * (1 - 1e-7)) << name << " " << label;
+    EXPECT_GE(peak.value, value * (1 - tolerance)) << name << " " << label;
     EXPECT_GE(peak.bound, value) << name << " " << label;
     EXPECT_FALSE(peak.certified);
   }
   const Peak& low = *report.find("rotor_3_speed_min");
-  EXPECT_LE(low.value, dense.rotor_min * (1 + 1e-7)) << label;
+  EXPECT_LE(low.value, dense.rotor_min * (1 + tolerance)) << label;
   EXPECT_LE(low.bound, dense.rotor_min) << label;
 }
 
@@ -176,16 +178,16 @@ TEST(Feasibility, SampledPeaksMatchADenseScan) {
   }
 }
 
-// A plan of 200 one-second segments has 51 400 grid states, more than the report keeps
+// A plan of 2100 segments has 35 700 grid states (17 per segment), more than the report keeps
 // between its passes (32 768): the grids its refinement needs are computed again from each
 // segment's seed state. The peaks still bracket a 2·10⁵-point scan.
 TEST(Feasibility, ManySegmentsAreStreamedAndStillMatchADenseScan) {
   const VehicleModel model = vehicle_model("hummingbird");
   const FlatnessMap map(model);
-  const Plan plan = plan_of(random_problem(9, 200));
+  const Plan plan = plan_of(random_problem(9, 2100));
   ASSERT_GT(plan.vehicles[0].feasibility->samples, 32768);
   expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility, dense_flat_peaks(plan.vehicles[0], map, 200000),
-                               "200 segments");
+                               "2100 segments");
 }
 
 // The report's work does not grow with the flight's duration (a denial-of-service lever and,
@@ -208,8 +210,9 @@ TEST(Feasibility, ALongFlightCostsNoMoreThanAShortOne) {
 
 // The rotor command Ω + Ω̇/k_m the motors need (flight_simulator.h) on random plans fitted to
 // the limits (so every rotor speed is real: where ω² crosses zero, ±√|ω²| has no derivative).
-// Ω̇ here by central differences over ±1 µs at 20 001 times; the report's over its 2 ms grid
-// and refinement, an estimate: within 0.5 % of the dense peaks.
+// Ω̇ here by central differences over ±1 µs at 20 001 times; the report's by five-point
+// differences on its grid and central ones at its refinement, an estimate: within 0.5 % of
+// the dense peaks.
 TEST(Feasibility, RotorCommandsMatchADenseScan) {
   const VehicleModel model = vehicle_model("hummingbird");
   const FlatnessMap map(model);
@@ -220,7 +223,8 @@ TEST(Feasibility, RotorCommandsMatchADenseScan) {
     double command_max = -INFINITY, command_min = INFINITY;
     auto speed = [&](double t) { return map(flat_outputs(vehicle, t)).signed_rotor_speed(2); };
     for (int i = 0; i <= 20000; ++i) {
-      const double t = vehicle.start_time() + (vehicle.end_time() - vehicle.start_time()) * i / 20000;
+      const double t = std::min(
+          vehicle.start_time() + (vehicle.end_time() - vehicle.start_time()) * i / 20000, vehicle.end_time());
       const double a = std::max(t - 1e-6, vehicle.start_time()), b = std::min(t + 1e-6, vehicle.end_time());
       const double command = speed(t) + (speed(b) - speed(a)) / (b - a) / model.motor_gain;
       command_max = std::max(command_max, command), command_min = std::min(command_min, command);

@@ -55,7 +55,9 @@ Plan random_plan(unsigned seed) {
 
 // R is orthonormal with det 1; Rᵀ Ṙ = ω̂ with Ṙ by central differences (h = 1e-5 s:
 // truncation ~h² |R⃛| ≈ 1e-9, rounding ~1e-16/h = 1e-11), to 1e-6 relative to |ω| + 1;
-// ω̇ against the central difference of ω alike. The mixer reproduces u from the speeds².
+// ω̇ against the central difference of ω alike, ω̈ against that of ω̇, and the rate of the
+// rotor speeds² against theirs (rounding ~1e-16 |ω²|/h ≈ 1e-4 rpm²/s, against a tolerance
+// of 1e-6 of rates ~1e7 rpm²/s). The mixer reproduces u from the speeds².
 TEST(Flatness, RotationAndRatesAgreeWithFiniteDifferences) {
   const FlatnessMap map(vehicle_model("hummingbird"));
   for (unsigned seed = 1; seed <= 5; ++seed) {
@@ -75,6 +77,13 @@ TEST(Flatness, RotationAndRatesAgreeWithFiniteDifferences) {
           << "seed " << seed << " t " << t;
       const Eigen::Vector3d omega_dot = (after.body_rate - before.body_rate) / (2 * h);
       EXPECT_LT((omega_dot - at.body_acceleration).norm(), 1e-6 * (at.body_acceleration.norm() + 1))
+          << "seed " << seed << " t " << t;
+      const Eigen::Vector3d omega_ddot = (after.body_acceleration - before.body_acceleration) / (2 * h);
+      EXPECT_LT((omega_ddot - at.body_jerk).norm(), 1e-6 * (at.body_jerk.norm() + 1))
+          << "seed " << seed << " t " << t;
+      const Eigen::Vector4d squared_rate = (after.rotor_speed_squared - before.rotor_speed_squared) / (2 * h);
+      EXPECT_LT((squared_rate - at.rotor_speed_squared_rate).norm(),
+                1e-6 * (at.rotor_speed_squared_rate.norm() + 1))
           << "seed " << seed << " t " << t;
       Eigen::Vector4d u;
       u << at.thrust, at.moments;

@@ -19,6 +19,15 @@ struct BasisCase {
 
 class LegendreBasisTest : public ::testing::TestWithParam<BasisCase> {};
 
+// One segment [start, start + T] with standard normal coefficients drawn from `seed`.
+PiecewisePolynomial random_segment(int n, int k, unsigned seed, double start, double T) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  Eigen::VectorXd c(n);
+  for (int i = 0; i < n; ++i) c[i] = normal(rng);
+  return PiecewisePolynomial(LegendreBasis::get(n, k), {start, start + T}, {c});
+}
+
 // dᵏP_p/dsᵏ is L_p(τ): compared with the standard library's Legendre polynomials.
 // Tolerance 1e-12: both are O(1) values computed by short recurrences.
 TEST_P(LegendreBasisTest, KthDerivativeIsLegendrePolynomial) {
@@ -85,12 +94,9 @@ TEST_P(LegendreBasisTest, DiagonalCostEqualsQuadrature) {
 // returns the coefficients (relative 1e-11: conversion sums terms up to ~1e3 times larger).
 TEST_P(LegendreBasisTest, MonomialRoundTrip) {
   const auto [n, k] = GetParam();
-  std::mt19937 rng(11);
-  std::normal_distribution<double> normal;
-  Eigen::VectorXd c(n);
-  for (int i = 0; i < n; ++i) c[i] = normal(rng);
   const double T = 0.8;
-  const PiecewisePolynomial poly(LegendreBasis::get(n, k), {1.0, 1.0 + T}, {c});
+  const PiecewisePolynomial poly = random_segment(n, k, 11, 1.0, T);
+  const Eigen::VectorXd& c = poly.coefficients(0);
   const Eigen::VectorXd a = poly.monomial_coefficients(0);
   for (double s : {0.0, 0.1, 0.5, 0.8}) {
     double horner = 0.0;
@@ -99,6 +105,28 @@ TEST_P(LegendreBasisTest, MonomialRoundTrip) {
   }
   const Eigen::VectorXd back = PiecewisePolynomial::from_monomial(poly.basis(), T, a);
   for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i], c[i], 1e-10 * (1.0 + std::abs(c[i]))) << i;
+}
+
+// The Legendre series of every derivative (exact conversion, then the O(n) differentiation
+// recurrence), summed with the standard library's Legendre polynomials, equals the basis's
+// own evaluation at five times; relative 1e-11 of the derivative's scale (its largest
+// |value| over the times, +1): both sum O(n) terms whose size grows with the derivative.
+TEST_P(LegendreBasisTest, SeriesOfEveryDerivativeMatchesEvaluation) {
+  const auto [n, k] = GetParam();
+  const double T = 1.4;
+  const PiecewisePolynomial poly = random_segment(n, k, 5, 0.5, T);
+  const Eigen::MatrixXd series = poly.legendre_series_through(0, n - 1);
+  for (int d = 0; d < n; ++d) {
+    double scale = 1.0;
+    for (double s : {0.0, 0.3, 0.7, 1.1, 1.4})
+      scale = std::max(scale, std::abs(poly.evaluate_segment(0, s, d)));
+    for (double s : {0.0, 0.3, 0.7, 1.1, 1.4}) {
+      double sum = 0.0;
+      for (int q = 0; q < n; ++q) sum += series(q, d) * std::legendre(q, 2.0 * s / T - 1.0);
+      EXPECT_NEAR(sum, poly.evaluate_segment(0, s, d), 1e-11 * scale) << "d=" << d << " s=" << s;
+    }
+    EXPECT_EQ(poly.legendre_series(0, d), series.col(d));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, LegendreBasisTest,

@@ -4,28 +4,31 @@
 // (vehicle_model.h) and given a three-valued verdict: feasible, infeasible (by how much,
 // where), or undetermined.
 //
-// How the peaks are found, and the error bound each one carries (`bound`, with `certified`):
+// How the peaks are found, and the error bound each one carries (`bound`, with `certified`).
+// Both kinds cost work per segment, never per second of flight: a segment is one polynomial
+// of degree < n_p in its normalised time τ whatever its duration (time scaling changes
+// magnitudes, not shapes), so a plan that lasts an hour costs what it costs in a second.
 //  * Polynomial quantities — speed ‖ṙ‖, acceleration ‖r̈‖, jerk, snap, and thrust
 //    u₁ = m‖r̈ + g z_W‖ (maximum and minimum) — are squared norms of polynomials: per segment
-//    they are put in Bernstein form and maximised by subdivision (bernstein.h). The peak is
-//    attained and the true peak lies within [value, bound] with bound − value ≤ 1e-9 of the
-//    peak (relative) or 1e-12 absolute: CERTIFIED.
+//    they are put in Bernstein form (bernstein.h), whose largest coefficient bounds the
+//    segment. Segments are then searched by subdivision in order of those bounds, each only
+//    while it can beat the best value found so far, so the few that can hold the peak are
+//    refined. The peak is attained and the true peak lies within [value, bound] with
+//    bound − value ≤ 1e-9 of the peak (relative) or 1e-12 absolute: CERTIFIED.
 //  * Quantities of the flatness map (flatness.h) — tilt, |ω_xy| = |(p, q)|, |r|, the moments
-//    u₂..u₄ and each rotor's speed (maximum and minimum) — are sampled on a grid of spacing
-//    h ≤ 1 / sample_rate_hz per segment, with min_samples_per_segment to
-//    max_samples_per_segment intervals. The cap makes the report's cost proportional to the
-//    segments, not to the flight's duration: a segment is one polynomial of degree < n_p in
-//    its normalised time τ whatever its duration (time scaling changes magnitudes, not
-//    shapes), so a grid of a fixed number of points resolves it as well when it lasts an
-//    hour as when it lasts a second — and a long request costs no more than a short one. On an
-//    interval [a, b], g ≤ max(g(a), g(b)) + M₂ (b − a)² / 8 for any g with |g''| ≤ M₂; M₂ is
-//    ESTIMATED per segment as twice the largest second difference on its grid. Intervals
-//    whose bound exceeds the best value are bisected, best first within each segment, until
-//    bound − value ≤ 1e-7 of the value (4000 evaluations at most per quantity). The grids
-//    are reduced per segment as they are made (its best value and bound per quantity), and
-//    the few segments that need refining get theirs again: memory follows the segments
-//    (about 1 kB each), not the samples. The bounds are estimates (a
-//    quantity oscillating faster than the grid resolves can escape them): certified = false.
+//    u₂..u₄, each rotor's speed and command (maximum and minimum) — are evaluated on a grid
+//    of `grid_intervals` per segment (16). On an interval [a, b], g ≤ max(g(a), g(b)) +
+//    M₂ (b − a)²/8 for any g with |g''| ≤ M₂; M₂ is ESTIMATED per segment as 4× the largest
+//    second difference on its grid over h². Intervals whose bound exceeds the best value are
+//    bisected, best first, every quantity of a segment sharing the evaluations, until
+//    bound − value ≤ sampled_tolerance (1e-3) of the value — and to 1e-7 wherever the
+//    verdict is at stake: the bound past the limit and the value within it, or the value
+//    within 0.1 % of the limit (4000 evaluations at most per quantity). So a limit is decided
+//    to 1e-7, and a peak far from its limit is reported to 0.1 %. The grids are reduced per
+//    segment as they are made (its bound per quantity), and the few segments that need
+//    refining get theirs again: memory follows the segments (about 0.4 kB each), not the
+//    samples. The bounds are estimates (a quantity oscillating faster than the grid resolves
+//    can escape them): certified = false.
 //
 // Verdict of one limit: infeasible when the attained value passes it (a real point of the
 // plan violates it, whatever the bound); feasible when the bound is within it; undetermined
@@ -40,10 +43,11 @@
 namespace snapplan::planner {
 
 struct FeasibilityOptions {
-  double sample_rate_hz = 500.0;      // grid density for the flatness-map quantities
-  int min_samples_per_segment = 32;   // intervals per segment, however short
-  int max_samples_per_segment = 256;  // and however long (at 500 Hz: segments over 0.512 s)
-  double relative_tolerance = 1e-9;   // certified peaks: bound − value ≤ this × |value|
+  int grid_intervals = 16;           // per segment, whatever its duration (at least 2)
+  double relative_tolerance = 1e-9;  // certified peaks: bound − value ≤ this × |value|
+  // Sampled peaks: bound − value ≤ this × |value|, and to 1e-7 where that leaves a limit
+  // undetermined (the bound past it, the value within).
+  double sampled_tolerance = 1e-3;
 };
 
 FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,

@@ -12,7 +12,9 @@
 // + p z_B and ẋ_C = ψ̇ y_C):  r = (p z_B·x_C + ψ̇ y_B·y_C) / (x_B·x_C).  ω̇ comes from
 // differentiating these once more (with z̈_B = (P s − 2 (z_B·j) ż_B − (ż_B·j) z_B)/‖t‖,
 // P = I − z_B z_Bᵀ, s the snap); the moments from the Euler equations (2.2),
-// u₂..₄ = I ω̇ + ω × I ω.
+// u₂..₄ = I ω̇ + ω × I ω. Once more for ω̈ (from the crackle r⁽⁵⁾ and ψ⃛), which gives the
+// rate of the inputs u̇ = (m z_B·j, I ω̈ + ω̇ × I ω + ω × I ω̇) and of the rotor speeds²,
+// what a motor with lag must follow (the rotor commands of feasibility.h).
 //
 // Singularities (§2.3.3). z_B ∥ x_C (pitch ±90°): y_B is undefined; where ‖z_B × x_C‖ is
 // below 1e-9 the previous sample's y_B, made orthogonal to z_B, is used, and at every
@@ -37,20 +39,22 @@ Eigen::Vector3d vee(const Eigen::Matrix3d& m);
 struct FlatOutputs {
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero(),
                   acceleration = Eigen::Vector3d::Zero(), jerk = Eigen::Vector3d::Zero(),
-                  snap = Eigen::Vector3d::Zero();
-  double yaw = 0.0, yaw_rate = 0.0, yaw_acceleration = 0.0;
+                  snap = Eigen::Vector3d::Zero(), crackle = Eigen::Vector3d::Zero();
+  double yaw = 0.0, yaw_rate = 0.0, yaw_acceleration = 0.0, yaw_jerk = 0.0;
 };
 
 // σ and its derivatives from a plan at time t (clamped to its span).
 FlatOutputs flat_outputs(const VehiclePlan& plan, double t);
 
 struct FlatState {
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();         // body to world, [x_B y_B z_B]
-  Eigen::Vector3d body_rate = Eigen::Vector3d::Zero();            // ω = (p, q, r), body frame
-  Eigen::Vector3d body_acceleration = Eigen::Vector3d::Zero();    // ω̇, body frame
-  double thrust = 0.0;                                            // u₁, N
-  Eigen::Vector3d moments = Eigen::Vector3d::Zero();              // u₂, u₃, u₄, N m
-  Eigen::Vector4d rotor_speed_squared = Eigen::Vector4d::Zero();  // rpm²; negative: no real speed
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();              // body to world, [x_B y_B z_B]
+  Eigen::Vector3d body_rate = Eigen::Vector3d::Zero();                 // ω = (p, q, r), body frame
+  Eigen::Vector3d body_acceleration = Eigen::Vector3d::Zero();         // ω̇, body frame
+  Eigen::Vector3d body_jerk = Eigen::Vector3d::Zero();                 // ω̈, body frame
+  double thrust = 0.0;                                                 // u₁, N
+  Eigen::Vector3d moments = Eigen::Vector3d::Zero();                   // u₂, u₃, u₄, N m
+  Eigen::Vector4d rotor_speed_squared = Eigen::Vector4d::Zero();       // rpm²; negative: no real speed
+  Eigen::Vector4d rotor_speed_squared_rate = Eigen::Vector4d::Zero();  // d/dt of the above, rpm²/s
   bool free_fall = false;     // ‖t‖ ≈ 0: attitude undetermined (see above)
   bool yaw_singular = false;  // z_B ∥ x_C: y_B taken from the previous sample
 
@@ -60,6 +64,12 @@ struct FlatState {
   double signed_rotor_speed(int rotor) const {
     const double squared = rotor_speed_squared[rotor];
     return std::copysign(std::sqrt(std::abs(squared)), squared);
+  }
+  // d/dt of signed_rotor_speed: (dω²/dt) / (2√|ω²|) on either side of zero (0 at ω² = 0,
+  // where it has none).
+  double signed_rotor_speed_rate(int rotor) const {
+    const double root = std::sqrt(std::abs(rotor_speed_squared[rotor]));
+    return root > 0.0 ? rotor_speed_squared_rate[rotor] / (2.0 * root) : 0.0;
   }
   double tilt() const;  // angle between z_B and z_W, rad
 };

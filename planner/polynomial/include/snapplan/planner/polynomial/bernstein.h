@@ -20,6 +20,7 @@
 
 #include <Eigen/Dense>
 
+#include <limits>
 #include <vector>
 
 namespace snapplan::planner {
@@ -40,6 +41,9 @@ class BernsteinPolynomial {
   double operator()(double u) const;  // de Casteljau
 
   BernsteinPolynomial elevated(int degree) const;  // the same polynomial, higher degree
+  // df/du, degree N − 1: N (b_{k+1} − b_k), differences of neighbours (no cancellation
+  // beyond theirs). A constant's derivative is the zero constant.
+  BernsteinPolynomial derivative() const;
   // The same polynomial on [u0, u1] ⊂ [0, 1], reparametrised to [0, 1] (de Casteljau at u1,
   // then at u0/u1): the coefficients whose hull holds f on that sub-interval.
   BernsteinPolynomial restricted(double u0, double u1) const;
@@ -50,6 +54,11 @@ class BernsteinPolynomial {
  private:
   Eigen::VectorXd coefficients_;
 };
+
+// Σ_a f_a² of three polynomials of one degree N, each given by its N + 1 coefficients, as
+// the 2N + 1 coefficients of its Bernstein form: b_k = Σ_{i+j=k} C(N,i) C(N,j) Σ_a f_a,i f_a,j
+// / C(2N,k). The squared norm of a plan's derivative without a temporary per product.
+void sum_of_squares(const double* f0, const double* f1, const double* f2, int degree, double* out);
 
 // Interpolation in Bernstein form, for constraint rows on sub-intervals (joint_position_qp.h):
 // a polynomial of degree N is fixed by its values f_j at the N + 1 nodes s_j of
@@ -69,7 +78,15 @@ struct CertifiedExtremum {
 
 // The maximum (minimum) of f on [0, 1] to within `tolerance`: bound − value ≤ tolerance
 // (unless max_nodes subdivisions run out first; the bound stays valid either way).
-CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance, int max_nodes = 20000);
-CertifiedExtremum certified_minimum(const BernsteinPolynomial& f, double tolerance, int max_nodes = 20000);
+// `known`: a value attained elsewhere (another segment of the plan). The search stops once
+// nothing left can beat it by more than `tolerance`, so bound ≤ max(value, known) + tolerance
+// and the value may then be below `known`: a search over many segments refines only those
+// that can hold the peak.
+CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance,
+                                    double known = -std::numeric_limits<double>::infinity(),
+                                    int max_nodes = 20000);
+CertifiedExtremum certified_minimum(const BernsteinPolynomial& f, double tolerance,
+                                    double known = std::numeric_limits<double>::infinity(),
+                                    int max_nodes = 20000);
 
 }  // namespace snapplan::planner

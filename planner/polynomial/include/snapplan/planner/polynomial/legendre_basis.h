@@ -46,6 +46,10 @@ class LegendreBasis {
   // values (size n), in the order of (B). Any derivative ≥ 0; orders ≥ n give zeros.
   void evaluate(double local_time, double duration, int derivative, double* values) const;
   Eigen::RowVectorXd row(double local_time, double duration, int derivative) const;
+  // The segment x(s) = Σ_i c_i (basis function i) of duration T as a Legendre series in τ,
+  // written to series[0..n−1]: exact up to rounding, from the basis functions' own series
+  // (the Legendre functions' (T/2)ᵏ Jᵏ L_p and the monomials' (T/2)ʲ (1 + τ)ʲ).
+  void legendre_series(const double* coefficients, double duration, double* series) const;
   // The same at the segment start (s = 0) or end (s = T), from tables of the series at
   // τ = ∓1 (no recurrence): what the constraint rows of a problem need.
   void evaluate_at_boundary(bool at_end, double duration, int derivative, double* values) const;
@@ -71,12 +75,18 @@ class LegendreBasis {
   int minimized_derivative_;
   // series_[p][d]: Legendre coefficients (in τ) of dᵈ/dτᵈ (Jᵏ L_p), d = 0..n−1.
   std::vector<std::vector<Eigen::VectorXd>> series_;
+  // monomial_series_[j]: Legendre coefficients of (1 + τ)ʲ, j = 0..k−1.
+  std::vector<Eigen::VectorXd> monomial_series_;
   // boundary_[side][d][p]: the series of series_[p][d] summed at τ = −1 (side 0), +1 (side 1).
   std::vector<std::vector<double>> boundary_[2];
 };
 
 // Legendre polynomials L_0..L_{count−1} at τ, by the three-term recurrence.
 void legendre_values(double tau, int count, double* values);
+
+// f ← df/dτ for a Legendre series f_0..f_{count−1}, in place (the last becomes 0), by the
+// backward recurrence b_p = (2p+1)(a_{p+1} + b_{p+2}/(2p+5)) of L'_m = Σ_{p<m, m−p odd} (2p+1) L_p.
+void differentiate_legendre_series(double* series, int count);
 
 // x^e for an integer e (negative allowed), by repeated multiplication.
 double integer_power(double x, int e);

@@ -37,9 +37,13 @@ class PiecewisePolynomial {
   double evaluate_segment(int segment, double local_time, int derivative) const;
 
   // dᵈx/dtᵈ on one segment as a Legendre series in τ = 2 s / T − 1: Σ_q a_q L_q(τ), q < n.
-  // Exact up to rounding (a projection by n-point Gauss–Legendre quadrature, exact for the
-  // degree), and evaluating it needs one Legendre recurrence for every derivative at once.
+  // Exact up to rounding (LegendreBasis::legendre_series, then d differentiations of the
+  // series, each times 2/T), and evaluating it needs one Legendre recurrence for every
+  // derivative at once.
   Eigen::VectorXd legendre_series(int segment, int derivative) const;
+  // Columns d = 0..max_derivative: the series of every derivative up to max_derivative, for
+  // the cost of one.
+  Eigen::MatrixXd legendre_series_through(int segment, int max_derivative) const;
 
   // Power-basis coefficients of one segment in local time: x = Σ_j a_j (t − t_w)^j, j = 0..n−1.
   Eigen::VectorXd monomial_coefficients(int segment) const;
