@@ -7,9 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <queue>
 #include <sstream>
-#include <unordered_map>
 
 namespace snapplan::planner {
 
@@ -20,9 +18,6 @@ namespace {
 // precision, where the peak's value is reported to FeasibilityOptions::sampled_tolerance.
 constexpr double kDecidingTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
-// A sampled peak this close to its limit (relative to the limit), or past it by its bound
-// only, is decided to kDecidingTolerance.
-constexpr double kNearLimit = 1e-3;
 
 // σ and its derivatives on one segment at local time s (no knot ambiguity), from the
 // Legendre series of every derivative: one recurrence per time serves all 22 values.
@@ -319,7 +314,7 @@ class SampledPeaks {
       search.tight = kDecidingTolerance * scale;
       if (quantities_[q].limit) {
         search.limit = (quantities_[q].minimum ? -1.0 : 1.0) * *quantities_[q].limit;
-        search.near = kNearLimit * std::abs(*search.limit);
+        search.near = 2.0 * std::max(tolerance_, kDecidingTolerance) * std::abs(*search.limit);
       }
     }
     for (int w = 0; w < x_.segment_count(); ++w) {
@@ -334,7 +329,8 @@ class SampledPeaks {
         if (!grid) {
           grid = &grid_of(w);
           outputs.emplace(plan_, w);
-          midpoints_.clear();
+          midpoints_.resize(intervals_);
+          for (auto& known : midpoints_) known.clear();
         }
         values_of(q, *grid);
         refine(q, w, *grid, *outputs, curvature() / 8.0, search, samples);
@@ -362,7 +358,7 @@ class SampledPeaks {
   struct Search {
     Best best;
     double loose = 0.0, tight = 0.0;  // sampled_tolerance and kDecidingTolerance, absolute
-    double near = 0.0;                // kNearLimit, absolute
+    double near = 0.0;                // twice sampled_tolerance of the limit, absolute
     std::optional<double> limit;      // as a maximum
     double unrefined = -std::numeric_limits<double>::infinity();  // the largest bound left
     int evaluations = 0;
@@ -376,13 +372,6 @@ class SampledPeaks {
       if (upper <= best.value + tight) return false;
       return upper > best.value + loose || (limit && best.value <= *limit && *limit < best.value + near);
     }
-  };
-  // A refinement's evaluation at a local time, shared by every quantity of its segment (they
-  // bisect the same grid intervals, so their midpoints coincide bit for bit).
-  struct Midpoint {
-    FlatState state;
-    SampledValues values{};
-    bool evaluated = false;
   };
   struct Interval {
     double upper;
@@ -437,34 +426,46 @@ class SampledPeaks {
   // search opens, with the grid's slack M̂₂/8 (a quarter of it per halving).
   void refine(size_t q, int w, const Grid& grid, const SegmentOutputs& outputs, double slack, Search& search,
               int& samples) {
-    std::priority_queue<Interval> open;
+    std::vector<Interval>& open = open_;  // a max-heap on the bounds
+    open.clear();
+    auto push = [&open](const Interval& interval) {
+      open.push_back(interval);
+      std::push_heap(open.begin(), open.end());
+    };
     const int n = static_cast<int>(grid.states.size()) - 1;
     for (int i = 0; i < n; ++i) {
       const double upper = std::max(values_[i], values_[i + 1]) + slack;
       if (search.open(upper))
-        open.push({upper, i, i * grid.h, (i + 1) * grid.h, values_[i], values_[i + 1], slack});
+        push({upper, i, i * grid.h, (i + 1) * grid.h, values_[i], values_[i + 1], slack});
       else
         search.unrefined = std::max(search.unrefined, upper);
     }
-    while (!open.empty() && search.open(open.top().upper) && search.evaluations < kMaxRefinements) {
-      const Interval interval = open.top();
-      open.pop();
+    while (!open.empty() && search.open(open.front().upper) && search.evaluations < kMaxRefinements) {
+      std::pop_heap(open.begin(), open.end());
+      const Interval interval = open.back();
+      open.pop_back();
       ++search.evaluations;
       const double middle = 0.5 * (interval.a + interval.b);
-      Midpoint& at_middle = midpoints_[middle];
-      if (!at_middle.evaluated) {
-        at_middle.state = map_(outputs(middle), &grid.states[interval.left]);
-        at_middle.values = sampled_values(at_middle.state, map_.model().motor_gain);
-        at_middle.evaluated = true;
-        ++samples;
-      }
-      const double gm = at_middle.values[q];
+      const double gm = midpoint(grid, outputs, interval.left, middle, samples)[q];
       if (gm > search.best.value) search.best = {gm, middle, w};
       const double half = interval.slack / 4.0;
-      open.push({std::max(interval.ga, gm) + half, interval.left, interval.a, middle, interval.ga, gm, half});
-      open.push({std::max(gm, interval.gb) + half, interval.left, middle, interval.b, gm, interval.gb, half});
+      push({std::max(interval.ga, gm) + half, interval.left, interval.a, middle, interval.ga, gm, half});
+      push({std::max(gm, interval.gb) + half, interval.left, middle, interval.b, gm, interval.gb, half});
     }
-    if (!open.empty()) search.unrefined = std::max(search.unrefined, open.top().upper);
+    if (!open.empty()) search.unrefined = std::max(search.unrefined, open.front().upper);
+  }
+
+  // Every quantity at local time `time` inside grid interval `left` of the segment being
+  // refined: evaluated once, whichever quantity asks first (the copy is the caller's).
+  SampledValues midpoint(const Grid& grid, const SegmentOutputs& outputs, int left, double time,
+                         int& samples) {
+    std::vector<std::pair<double, SampledValues>>& known = midpoints_[left];
+    for (const auto& [at, values] : known)
+      if (at == time) return values;
+    known.emplace_back(time,
+                       sampled_values(map_(outputs(time), &grid.states[left]), map_.model().motor_gain));
+    ++samples;
+    return known.back().second;
   }
 
   Peak peak_of(size_t q, const Search& search) const {
@@ -489,14 +490,17 @@ class SampledPeaks {
   const int intervals_;     // of every segment's grid
   const double tolerance_;  // FeasibilityOptions::sampled_tolerance
   const std::vector<SampledQuantity> quantities_;
-  Eigen::MatrixXd legendre_;                        // column i: the Legendre values at the grid's τ_i
-  std::vector<std::vector<double>> upper_;          // [quantity][segment] the segment's bound
-  std::vector<Best> best_;                          // per quantity, pass 1's best grid value
-  std::vector<FlatState> seeds_;                    // the state before each segment's grid
-  std::vector<Grid> kept_;                          // pass 1's grids, while they are few
-  Grid scratch_;                                    // a grid computed again
-  std::vector<double> values_;                      // one quantity on one grid
-  std::unordered_map<double, Midpoint> midpoints_;  // the refinement's, on one segment
+  Eigen::MatrixXd legendre_;                // column i: the Legendre values at the grid's τ_i
+  std::vector<std::vector<double>> upper_;  // [quantity][segment] the segment's bound
+  std::vector<Best> best_;                  // per quantity, pass 1's best grid value
+  std::vector<FlatState> seeds_;            // the state before each segment's grid
+  std::vector<Grid> kept_;                  // pass 1's grids, while they are few
+  Grid scratch_;                            // a grid computed again
+  std::vector<double> values_;              // one quantity on one grid
+  // The refinement's evaluations on one segment, by grid interval: they bisect the same
+  // intervals for every quantity, so their midpoints coincide bit for bit.
+  std::vector<std::vector<std::pair<double, SampledValues>>> midpoints_;
+  std::vector<Interval> open_;  // refine()'s heap
 };
 
 }  // namespace

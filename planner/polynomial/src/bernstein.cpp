@@ -182,36 +182,56 @@ BernsteinPolynomial BernsteinPolynomial::operator*(double scale) const {
 
 CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance, double known,
                                     int max_nodes) {
+  // Nodes' coefficients live in one pool of slots of N + 1 numbers: a split writes its right
+  // half over its node's slot and its left half into a new one, so no node allocates.
   struct Node {
     double upper, u0, u1;
-    Eigen::VectorXd b;
+    int slot;
     bool operator<(const Node& other) const { return upper < other.upper; }
   };
-  CertifiedExtremum best;
   const Eigen::VectorXd& b = f.coefficients();
+  const int size = static_cast<int>(b.size());
+  std::vector<double> pool(b.data(), b.data() + size);
+  auto take_slot = [&]() {
+    pool.resize(pool.size() + size);
+    return static_cast<int>(pool.size() / size) - 1;
+  };
+  CertifiedExtremum best;
   best.value = b[0];
   best.u = 0.0;
-  if (b[b.size() - 1] > best.value) {
-    best.value = b[b.size() - 1];
+  if (b[size - 1] > best.value) {
+    best.value = b[size - 1];
     best.u = 1.0;
   }
-  std::priority_queue<Node> open;
-  open.push({b.maxCoeff(), 0.0, 1.0, b});
+  std::vector<Node> open{{b.maxCoeff(), 0.0, 1.0, 0}};  // a max-heap on the bounds
+  std::vector<double> work(size);
   for (int nodes = 0; !open.empty() && nodes < max_nodes; ++nodes) {
-    if (open.top().upper - std::max(best.value, known) <= tolerance) break;
-    Node node = open.top();
-    open.pop();
-    Eigen::VectorXd left, right;
-    split(node.b, left, right);
+    if (open.front().upper - std::max(best.value, known) <= tolerance) break;
+    std::pop_heap(open.begin(), open.end());
+    const Node node = open.back();
+    open.pop_back();
+    // de Casteljau at ½: the left half into a new slot, the right half over the node's own.
+    const int left = take_slot();
+    double* l = pool.data() + static_cast<size_t>(left) * size;
+    double* r = pool.data() + static_cast<size_t>(node.slot) * size;
+    std::copy_n(r, size, work.data());
+    l[0] = work[0];
+    for (int level = 1; level < size; ++level) {
+      for (int k = 0; k < size - level; ++k) work[k] = 0.5 * (work[k] + work[k + 1]);
+      l[level] = work[0];
+      r[size - 1 - level] = work[size - 1 - level];
+    }
     const double middle = 0.5 * (node.u0 + node.u1);
-    if (right[0] > best.value) {  // the value at the middle
-      best.value = right[0];
+    if (r[0] > best.value) {  // the value at the middle
+      best.value = r[0];
       best.u = middle;
     }
-    open.push({left.maxCoeff(), node.u0, middle, std::move(left)});
-    open.push({right.maxCoeff(), middle, node.u1, std::move(right)});
+    open.push_back({*std::max_element(l, l + size), node.u0, middle, left});
+    std::push_heap(open.begin(), open.end());
+    open.push_back({*std::max_element(r, r + size), middle, node.u1, node.slot});
+    std::push_heap(open.begin(), open.end());
   }
-  best.bound = open.empty() ? best.value : std::max(best.value, open.top().upper);
+  best.bound = open.empty() ? best.value : std::max(best.value, open.front().upper);
   return best;
 }
 
