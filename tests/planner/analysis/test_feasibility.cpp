@@ -64,7 +64,8 @@ TEST(Bernstein, SegmentFormsAndArithmeticMatchEvaluation) {
 }
 
 // Certified maxima of random polynomials (degree 4..26, coefficients ±1): the value is
-// attained, no point of a 10⁵-point scan exceeds the bound, and bound − value ≤ tolerance.
+// attained, no point of a 10⁵-point scan exceeds the bound, and bound − value ≤ tolerance;
+// and with a value known from another segment.
 TEST(Bernstein, CertifiedMaximumBracketsTheDenseMaximum) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> coefficient(-1.0, 1.0);
@@ -87,6 +88,16 @@ TEST(Bernstein, CertifiedMaximumBracketsTheDenseMaximum) {
     EXPECT_GE(high.value, dense_max - tolerance);
     EXPECT_LE(low.bound, dense_min + 1e-15);
     EXPECT_LE(low.value, dense_min + tolerance);
+    // With a value known from elsewhere: above the maximum, the search stops once nothing can
+    // beat it (bound ≤ known + tolerance, still above the scan); below it, the result is the
+    // search without one.
+    const double above = dense_max + 0.1;
+    const CertifiedExtremum pruned = certified_maximum(f, tolerance, above);
+    EXPECT_LE(pruned.bound, above + tolerance);
+    EXPECT_GE(pruned.bound, dense_max - 1e-15);
+    const CertifiedExtremum below = certified_maximum(f, tolerance, dense_min - 1.0);
+    EXPECT_EQ(below.value, high.value);
+    EXPECT_EQ(below.bound, high.bound);
   }
 }
 
