@@ -167,13 +167,8 @@ FlightResult simulate_flight(const VehiclePlan& plan, const VehicleModel& model,
     }
 
     Eigen::Vector4d command = controller.rotor_speeds(state, sigma, reference);
-    if (options.motor_dynamics && options.motor_lag_feedforward) {
-      const double before = std::max(t - dt, t0), after = std::min(t + dt, plan.end_time());
-      const Eigen::Vector4d rate = (map(flat_outputs(plan, after), &reference).rotor_speeds() -
-                                    map(flat_outputs(plan, before), &reference).rotor_speeds()) /
-                                   (after - before);
-      command += rate / model.motor_gain;
-    }
+    if (options.motor_dynamics && options.motor_lag_feedforward)
+      command += reference.rotor_speed_rates() / model.motor_gain;
     result.peak_command = result.peak_command.cwiseMax(command);
     result.lowest_command = result.lowest_command.cwiseMin(command);
     if (options.rotor_limits) {

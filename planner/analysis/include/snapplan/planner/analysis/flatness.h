@@ -58,8 +58,13 @@ struct FlatState {
   bool free_fall = false;     // ‖t‖ ≈ 0: attitude undetermined (see above)
   bool yaw_singular = false;  // z_B ∥ x_C: y_B taken from the previous sample
 
-  // √ of the squared speeds (0 where negative).
+  // √ of the squared speeds (0 where negative), and their rates (0 where not positive).
   Eigen::Vector4d rotor_speeds() const { return rotor_speed_squared.cwiseMax(0.0).cwiseSqrt(); }
+  Eigen::Vector4d rotor_speed_rates() const {
+    Eigen::Vector4d rates;
+    for (int i = 0; i < 4; ++i) rates[i] = rotor_speed_squared[i] > 0.0 ? signed_rotor_speed_rate(i) : 0.0;
+    return rates;
+  }
   // ±√|ω²| of rotor i (0..3): negative where no real speed gives the input (infeasible).
   double signed_rotor_speed(int rotor) const {
     const double squared = rotor_speed_squared[rotor];

@@ -16,8 +16,8 @@
 //   e_ω = ω − ω_T,  (u₂, u₃, u₄) = −K_R e_R − K_ω e_ω + I ω̇_T + ω × I ω,
 // where ω_T and ω̇_T are the flatness map's (the feed-forward; (2.26) is the feedback part),
 // and the rotor commands invert the mixer. With `motor_lag_feedforward` each command also gets
-// Ω̇_T / k_m, Ω_T the planned rotor speeds (central differences of the flatness map over one
-// step): the first-order motor model inverted, so that the rotors reach the planned speeds on
+// Ω̇_T / k_m, Ω_T the planned rotor speeds (Ω̇_T exact, from the flatness map's rates): the
+// first-order motor model inverted, so that the rotors reach the planned speeds on
 // time instead of 1/k_m late. The thesis's controller lacks this term; without it a plan at
 // its rotor limits is tracked late and the feedback then asks for more than the rotors give. Gains are set
 // per vehicle from natural frequencies and a damping ratio: K_p = m ω_p², K_v = 2ζ m ω_p, K_R = I ω_R², K_ω =
