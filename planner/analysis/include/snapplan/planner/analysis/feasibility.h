@@ -23,12 +23,12 @@
 //    bisected, best first, every quantity of a segment sharing the evaluations, until
 //    bound − value ≤ sampled_tolerance (1e-3) of the value — and to 1e-7 wherever the
 //    verdict is at stake: the bound past the limit and the value within it, or the value
-//    within 0.1 % of the limit (4000 evaluations at most per quantity). So a limit is decided
-//    to 1e-7, and a peak far from its limit is reported to 0.1 %. The grids are reduced per
-//    segment as they are made (its bound per quantity), and the few segments that need
-//    refining get theirs again: memory follows the segments (about 0.4 kB each), not the
-//    samples. The bounds are estimates (a quantity oscillating faster than the grid resolves
-//    can escape them): certified = false.
+//    within twice that tolerance of the limit (4000 evaluations at most per quantity). So a
+//    limit is decided to 1e-7, and a peak far from its limit is reported to 0.1 %. The grids
+//    are reduced per segment as they are made (its bound per quantity), and the few segments
+//    that need refining get theirs again: memory follows the segments (about 0.8 kB each),
+//    not the samples. The bounds are estimates (a quantity oscillating faster than the grid
+//    resolves can escape them): certified = false.
 //
 // Verdict of one limit: infeasible when the attained value passes it (a real point of the
 // plan violates it, whatever the bound); feasible when the bound is within it; undetermined
@@ -46,7 +46,8 @@ struct FeasibilityOptions {
   int grid_intervals = 16;           // per segment, whatever its duration (at least 2)
   double relative_tolerance = 1e-9;  // certified peaks: bound − value ≤ this × |value|
   // Sampled peaks: bound − value ≤ this × |value|, and to 1e-7 where that leaves a limit
-  // undetermined (the bound past it, the value within).
+  // undetermined (the bound past it, the value within) or the value is within twice this of
+  // the limit.
   double sampled_tolerance = 1e-3;
 };
 
