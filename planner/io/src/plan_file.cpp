@@ -336,10 +336,12 @@ std::string write_plan_text(const Plan& plan, const PlanFileOptions& options) {
     entry["segments"] = segments_json(vehicle, options);
     if (json parameters = json_fields::vehicle_parameters_json(vehicle.parameters); !parameters.empty())
       entry["parameters"] = parameters;
-    vehicles.push_back(entry);
+    vehicles.push_back(std::move(entry));  // moves: a plan of 10⁵ segments is ~10⁶ values
   }
-  root["vehicles"] = vehicles;
-  return root.dump(2) + "\n";
+  root["vehicles"] = std::move(vehicles);
+  std::string text = root.dump(2);
+  text += '\n';
+  return text;
 }
 
 PlanReadResult read_plan_text(std::string_view text) {
