@@ -13,9 +13,10 @@ namespace snapplan::planner {
 
 namespace {
 
-// A sampled peak whose bound is past its limit while its value is not (an undetermined
-// verdict) is refined until bound − value ≤ this × |value|: a limit is decided to that
-// precision, where the peak's value is reported to FeasibilityOptions::sampled_tolerance.
+// A sampled peak whose verdict is at stake — its bound past its limit while its value is not,
+// or its value near the limit (SampledPeaks::Search::open) — is refined until bound − value ≤
+// this × |value|: a limit is decided to that precision, where a peak far from it is reported
+// to FeasibilityOptions::sampled_tolerance.
 constexpr double kDecidingTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
 
@@ -80,15 +81,13 @@ class SegmentBernstein {
   // ‖dᵈr/dtᵈ + offset_z z_W‖² as a function of u = (t − t_w)/T_w (a constant adds to every
   // coefficient), degree 2 (N − d).
   BernsteinPolynomial squared_norm(int derivative, double offset_z) const {
-    const int degree = std::max(degree_ - derivative, 0);
+    if (degree_ < derivative)  // the derivative vanishes (n_p ≤ its order)
+      return BernsteinPolynomial::constant(offset_z * offset_z);
+    const int degree = degree_ - derivative;
     double z[kLargest + 1];
     for (int k = 0; k <= degree; ++k) z[k] = forms_[2][derivative][k] + offset_z;
     Eigen::VectorXd squared(2 * degree + 1);
-    if (degree_ < derivative) {
-      squared[0] = offset_z * offset_z;  // the derivative vanishes
-    } else {
-      sum_of_squares(forms_[0][derivative], forms_[1][derivative], z, degree, squared.data());
-    }
+    sum_of_squares(forms_[0][derivative], forms_[1][derivative], z, degree, squared.data());
     return BernsteinPolynomial(std::move(squared));
   }
 
@@ -146,7 +145,7 @@ std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& m
     if (value <= best[q]) return;
     best[q] = value;
     peaks[q].segment = w;
-    peaks[q].time = x.knots()[w] + u * x.duration(w);
+    peaks[q].time = std::min(x.knots()[w] + u * x.duration(w), x.knots()[w + 1]);  // inside the plan
   };
   for (int w = 0; w < segments; ++w) {
     const SegmentBernstein forms(plan, w);
@@ -250,7 +249,7 @@ void set_verdict(Peak& peak) {
 // 1. Every segment's grid of FeasibilityOptions::grid_intervals in time order (the map's
 //    continuous choices run through the whole plan), each quantity's values on it reduced at
 //    once to the best value so far and the segment's bound max(g(a), g(b)) + M̂₂ (b − a)²/8
-//    over its intervals (M̂₂: twice the largest second difference over h², the segment's
+//    over its intervals (M̂₂: 4× the largest second difference over h², the segment's
 //    estimated curvature). The state that seeds each segment is kept, so its grid can be
 //    computed again exactly. The grid is the same in normalised time on every segment, so
 //    its Legendre values are computed once per plan.
@@ -404,8 +403,8 @@ class SampledPeaks {
     values_.resize(grid.states.size());
     for (size_t i = 0; i < grid.states.size(); ++i) values_[i] = grid.values[i][q];
   }
-  // M̂₂ of values_ per unit grid step² (an interval of δ steps adds M̂₂ δ²/8): twice the
-  // largest |second difference| on the segment. (Estimates from the neighbouring differences
+  // M̂₂ of values_ per unit grid step² (an interval of δ steps adds M̂₂ δ²/8): 4× the largest
+  // |second difference| on the segment. (2×, estimates from the neighbouring differences
   // only, or the parabola under |g''| ≤ M̂₂ instead of max(g(a), g(b)) + M̂₂ w²/8, missed the
   // true peaks of dense scans: rotor speeds turn sharply near their minima.)
   double curvature() const {
@@ -477,7 +476,8 @@ class SampledPeaks {
     peak.minimum = quantity.minimum;
     peak.value = sign * search.best.value;
     peak.bound = sign * std::max(search.best.value, search.unrefined);
-    peak.time = x_.knots()[search.best.segment] + search.best.local_time;
+    const int w = search.best.segment;
+    peak.time = std::min(x_.knots()[w] + search.best.local_time, x_.knots()[w + 1]);  // inside the plan
     peak.segment = search.best.segment;
     peak.certified = false;
     peak.limit = quantity.limit;

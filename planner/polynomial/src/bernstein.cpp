@@ -102,12 +102,6 @@ BernsteinPolynomial BernsteinPolynomial::elevated(int target) const {
   return BernsteinPolynomial(std::move(b));
 }
 
-BernsteinPolynomial BernsteinPolynomial::derivative() const {
-  const int n = degree();
-  if (n == 0) return constant(0.0);
-  return BernsteinPolynomial(n * (coefficients_.tail(n) - coefficients_.head(n)));
-}
-
 BernsteinPolynomial BernsteinPolynomial::restricted(double u0, double u1) const {
   if (!(0.0 <= u0 && u0 < u1 && u1 <= 1.0)) throw std::invalid_argument("restricted needs 0 <= u0 < u1 <= 1");
   Eigen::VectorXd left, right, unused;

@@ -28,6 +28,28 @@ TEST(ValuesToBernstein, InvertsTheBernsteinVandermondeMatrix) {
   }
 }
 
+// sum_of_squares against the polynomials themselves: f0(u)² + f1(u)² + f2(u)², each by de
+// Casteljau, at 101 points, degrees 0..31, coefficients ±1; relative 1e-13 of the sum's scale
+// (3 (N + 1)² products of numbers ≤ 1 in both).
+TEST(SumOfSquares, EqualsTheSquaresOfTheFactorsEverywhere) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> coefficient(-1.0, 1.0);
+  for (int degree = 0; degree <= 31; ++degree) {
+    Eigen::VectorXd f[3];
+    for (Eigen::VectorXd& g : f) {
+      g.resize(degree + 1);
+      for (int k = 0; k <= degree; ++k) g[k] = coefficient(rng);
+    }
+    Eigen::VectorXd sum(2 * degree + 1);
+    sum_of_squares(f[0].data(), f[1].data(), f[2].data(), degree, sum.data());
+    const BernsteinPolynomial squared(sum), f0(f[0]), f1(f[1]), f2(f[2]);
+    for (int i = 0; i <= 100; ++i) {
+      const double u = i / 100.0, a = f0(u), b = f1(u), c = f2(u);
+      EXPECT_NEAR(squared(u), a * a + b * b + c * c, 1e-13 * 3.0) << degree << " " << u;
+    }
+  }
+}
+
 TEST(Restricted, EvaluatesAsTheOriginalOnTheSubInterval) {
   const BernsteinPolynomial f(Eigen::VectorXd::LinSpaced(9, -2.0, 3.0).array().sin());
   const BernsteinPolynomial g = f.restricted(0.2, 0.65);

@@ -41,9 +41,6 @@ class BernsteinPolynomial {
   double operator()(double u) const;  // de Casteljau
 
   BernsteinPolynomial elevated(int degree) const;  // the same polynomial, higher degree
-  // df/du, degree N − 1: N (b_{k+1} − b_k), differences of neighbours (no cancellation
-  // beyond theirs). A constant's derivative is the zero constant.
-  BernsteinPolynomial derivative() const;
   // The same polynomial on [u0, u1] ⊂ [0, 1], reparametrised to [0, 1] (de Casteljau at u1,
   // then at u0/u1): the coefficients whose hull holds f on that sub-interval.
   BernsteinPolynomial restricted(double u0, double u1) const;
