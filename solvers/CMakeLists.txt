@@ -1,7 +1,7 @@
 # Problem-agnostic numerics. Ipopt (a second QP backend) and NLopt (SLSQP, a segment-time
 # method) are alternatives: without them their entry points report that this build lacks
 # them (build_config.h says which a build has).
-set(sources src/equality_qp.cpp src/block_tridiagonal.cpp src/dual_active_set_qp.cpp src/branch_and_bound.cpp src/sparse_qp.cpp)
+set(sources src/equality_qp.cpp src/block_tridiagonal.cpp src/dual_active_set_qp.cpp src/sparse_dual_active_set_qp.cpp src/branch_and_bound.cpp src/sparse_qp.cpp)
 set(private_depends SuiteSparse::ldl)
 if(SNAPPLAN_WITH_IPOPT)
   find_package(PkgConfig REQUIRED)

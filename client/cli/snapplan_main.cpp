@@ -262,10 +262,9 @@ CLI::App* add_plan_command(CLI::App& app, Arguments& a) {
       ->capture_default_str();
   plan->add_flag("--monomial", a.monomial, "also write power-basis coefficients per segment");
   plan->add_flag("-q,--quiet", a.quiet, "print nothing on success");
-  plan->add_option(
-          "--solver", a.solver,
-          "QP solver for problems with inequalities: auto (active-set up to 1200 variables, then ipopt), "
-          "active-set, ipopt")
+  plan->add_option("--solver", a.solver,
+                   "QP solver for problems with inequalities: auto (our sparse active set, at every size), "
+                   "active-set (the same), ipopt")
       ->check(CLI::IsMember({"auto", "active-set", "ipopt"}))
       ->capture_default_str();
   plan->add_option(

@@ -162,7 +162,7 @@ bool accept_refined(const Vehicle& vehicle, const PlanOptions& options, const Re
                     const JointPositionQp& joint, JointSolution& out, Eigen::VectorXd& primal) {
   SolveStatistics& statistics = out.statistics;
   const solvers::QpResult& result = refined.result;
-  const bool use_ipopt = joint.uses_ipopt(options.backend);
+  const bool use_ipopt = options.backend == QpBackend::kIpopt;
   out.build_s += refined.build_s;
   statistics.qp_iterations += static_cast<int>(refined.iterations);
   statistics.qp_solver = use_ipopt ? QpSolverKind::kIpopt : QpSolverKind::kActiveSet;

@@ -356,22 +356,12 @@ std::optional<QpResult> DualActiveSetQp::add_violated(int p) {
     const Eigen::VectorXd d = j_.transpose() * normals_.row(p).transpose();
     const Eigen::VectorXd z = j_.rightCols(ny - q) * d.tail(ny - q);  // primal direction
     const Eigen::VectorXd r = r_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solve(d.head(q));
-    double partial = kInfinity;  // t₁: the largest step keeping u ≥ 0
-    int blocking = -1;
-    for (int j = 0; j < q; ++j)
-      if (r[j] > 1e3 * kEpsilon * (1.0 + r.lpNorm<Eigen::Infinity>()) && u[j] / r[j] < partial) {
-        partial = u[j] / r[j];
-        blocking = j;
-      }
-    const double curvature = d.tail(ny - q).squaredNorm();  // zᵀ n_p
+    const auto [partial, blocking] = detail::partial_step(u.head(q), r);  // t₁
+    const double curvature = d.tail(ny - q).squaredNorm();                // zᵀ n_p
     const double full = curvature > 1e3 * kEpsilon * d.squaredNorm() ? -slack / curvature : kInfinity;  // t₂
     const double step = std::min(partial, full);
-    if (step == kInfinity) {
-      QpResult result = finish(QpStatus::kInfeasible, "inequality " + std::to_string(p) +
-                                                          " cannot hold together with the active set");
-      result.infeasible_constraint = p;
-      return result;
-    }
+    if (step == kInfinity)
+      return detail::named_infeasible(finish(QpStatus::kInfeasible, detail::cannot_hold(p)), p);
     u.head(q) -= step * r;
     u[q] += step;
     ++iterations_;
@@ -406,7 +396,6 @@ QpResult DualActiveSetQp::finish(QpStatus status, std::string message) {
   result.message = std::move(message);
   result.iterations = iterations_;
   const DenseQp& qp = problem_;
-  const int n = qp.variables();
   const int inequalities = static_cast<int>(qp.inequality_matrix.rows());
   const int equalities = static_cast<int>(qp.equality_matrix.rows());
   result.primal = particular_ + null_basis_ * y_;
@@ -414,8 +403,7 @@ QpResult DualActiveSetQp::finish(QpStatus status, std::string message) {
   for (size_t i = 0; i < active_.size() && i < static_cast<size_t>(multipliers_.size()); ++i)
     result.inequality_multipliers[active_[i]] = multipliers_[i] / row_scales_[active_[i]];
   result.active_set = active_;
-  const Eigen::VectorXd& x = result.primal;
-  Eigen::VectorXd gradient = qp.hessian * x + qp.linear_cost;
+  Eigen::VectorXd gradient = qp.hessian * result.primal + qp.linear_cost;
   if (inequalities > 0) gradient += qp.inequality_matrix.transpose() * result.inequality_multipliers;
   // λ from A_eqᵀ λ = −gradient on the basic equalities (redundant ones get 0).
   result.equality_multipliers = Eigen::VectorXd::Zero(equalities);
@@ -424,19 +412,8 @@ QpResult DualActiveSetQp::finish(QpStatus status, std::string message) {
     const Eigen::VectorXd basic =
         equality_r_.triangularView<Eigen::Upper>().solve(-(range_basis_.transpose() * gradient));
     for (int i = 0; i < rank; ++i) result.equality_multipliers[equality_order_[i]] = basic[i];
-    gradient += qp.equality_matrix.transpose() * result.equality_multipliers;
   }
-  result.objective = 0.5 * x.dot(qp.hessian * x) + qp.linear_cost.dot(x);
-  result.stationarity_residual = n > 0 ? gradient.lpNorm<Eigen::Infinity>() : 0.0;
-  if (equalities > 0)
-    result.primal_residual = (qp.equality_matrix * x - qp.equality_values).lpNorm<Eigen::Infinity>();
-  if (inequalities > 0) {
-    const Eigen::VectorXd violation = qp.inequality_matrix * x - qp.inequality_values;
-    result.primal_residual = std::max(result.primal_residual, violation.maxCoeff());
-    result.complementarity_residual =
-        (result.inequality_multipliers.array() * violation.array()).abs().maxCoeff();
-  }
-  result.primal_residual = std::max(result.primal_residual, 0.0);
+  detail::fill_residuals(qp, result);
   return result;
 }
 

@@ -169,8 +169,10 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian, const Spar
   Eigen::VectorXd& s = workspace_.variable_scale;
   Eigen::VectorXd& r = workspace_.constraint_scale;
   equilibrate(hessian, constraint_matrix, s, r);
-  const SparseMatrix scaled_hessian = s.asDiagonal() * hessian * s.asDiagonal();
-  const SparseMatrix scaled_constraints = r.asDiagonal() * constraint_matrix * s.asDiagonal();
+  factored_.hessian = s.asDiagonal() * hessian * s.asDiagonal();
+  factored_.constraints = r.asDiagonal() * constraint_matrix * s.asDiagonal();
+  const SparseMatrix& scaled_hessian = factored_.hessian;
+  const SparseMatrix& scaled_constraints = factored_.constraints;
   // Refinement converges when δ‖K⁻¹‖ < 1. On ill-conditioned problems (segments whose
   // durations differ by 100× and more) it may not at the default δ, ε: then factor again
   // with them 100 and 10⁴ times smaller (same analysis, numeric work only).
@@ -186,6 +188,7 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian, const Spar
     if (result.status != EqualityQpStatus::kSingular) break;
   }
   result.factorizations = attempts;
+  factored_.usable = result.optimal();
   result.primal = s.asDiagonal() * result.primal;
   result.multipliers = r.asDiagonal() * result.multipliers;
   return result;
@@ -204,6 +207,7 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
   result.multipliers.setZero(m, rhs_count);
 
   const int kept = split_variables(hessian);
+  factored_.kept = kept;
   result.eliminated_variables = n - kept;
   assemble_reduced(hessian, constraint_matrix, kept, delta, epsilon);
   result.reused_analysis = reuse_or_analyse(constraint_matrix, kept);
@@ -216,11 +220,12 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
 
   // 4. Per right-hand side: iterative refinement on the original system (K).
   const Norms norms{infinity_norm(hessian), infinity_norm(constraint_matrix)};
+  factored_.norms = norms;
   bool all_converged = true;
   double worst_scaled_residual = 0.0;
   for (int column = 0; column < rhs_count; ++column) {
     const Refinement refinement = refine(hessian, constraint_matrix, linear_costs.col(column),
-                                         constraint_values.col(column), kept, norms);
+                                         constraint_values.col(column), kept, norms, options_.tolerance);
     // The first step is the solve itself; the rest are refinement.
     result.refinement_steps = std::max(result.refinement_steps, std::max(refinement.steps - 1, 0));
     Workspace& w = workspace_;
@@ -253,6 +258,23 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
   }
   result.message = message.str();
   return result;
+}
+
+double EqualityQpSolver::solve_again(const Eigen::Ref<const Eigen::VectorXd>& linear_cost,
+                                     const Eigen::Ref<const Eigen::VectorXd>& constraint_values,
+                                     Eigen::VectorXd& primal, Eigen::VectorXd& multipliers,
+                                     double tolerance) {
+  const Factored& f = factored_;
+  Workspace& w = workspace_;
+  if (!f.usable || linear_cost.size() != f.hessian.rows() || constraint_values.size() != f.constraints.rows())
+    throw std::invalid_argument("EqualityQpSolver::solve_again: no optimal solve() of this size before");
+  w.scaled_cost = w.variable_scale.cwiseProduct(linear_cost);
+  w.scaled_values = w.constraint_scale.cwiseProduct(constraint_values);
+  const Refinement refinement =
+      refine(f.hessian, f.constraints, w.scaled_cost, w.scaled_values, f.kept, f.norms, tolerance);
+  primal = w.variable_scale.cwiseProduct(w.x);
+  multipliers = w.constraint_scale.cwiseProduct(w.lambda);
+  return refinement.scaled_residual;
 }
 
 // 1. Split the variables: E (diagonal-only positive Hessian column) and R (the rest).
@@ -487,7 +509,7 @@ EqualityQpSolver::Refinement EqualityQpSolver::refine(const SparseMatrix& hessia
                                                       const SparseMatrix& constraint_matrix,
                                                       const Eigen::Ref<const Eigen::VectorXd>& g,
                                                       const Eigen::Ref<const Eigen::VectorXd>& b, int kept,
-                                                      const Norms& norms) {
+                                                      const Norms& norms, double tolerance) {
   Workspace& w = workspace_;
   const int n = static_cast<int>(hessian.rows());
   const int m = static_cast<int>(constraint_matrix.rows());
@@ -510,8 +532,7 @@ EqualityQpSolver::Refinement EqualityQpSolver::refine(const SparseMatrix& hessia
     const double feasibility_scale = 1.0 + max_abs(b);
     scaled =
         std::max(max_abs(w.residual_x) / stationarity_scale, max_abs(w.residual_lambda) / feasibility_scale);
-    if (!std::isfinite(scaled) || scaled <= options_.tolerance || steps > options_.max_refinement_steps)
-      break;
+    if (!std::isfinite(scaled) || scaled <= tolerance || steps > options_.max_refinement_steps) break;
     if (scaled > 0.5 * previous) {  // stagnation: the rounding floor of double residuals, or
       // (K) is singular. Near the floor (1e-12) that is the answer; above it, residuals in
       // long double can take refinement further on an ill-conditioned (K).

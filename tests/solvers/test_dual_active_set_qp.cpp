@@ -13,140 +13,22 @@
 namespace snapplan::solvers {
 namespace {
 
+using testing::expect_kkt;
 using testing::random_matrix;
 
-// Random strictly convex QP; when `zero_block`, the last variables have no cost and the
-// equalities pin them (the structure of the Legendre basis).
-DenseQp random_qp(int n, int equalities, int inequalities, int zero_block, std::mt19937& rng,
-                  double margin = 0.1) {
-  DenseQp qp;
-  const Eigen::MatrixXd root = random_matrix(n - zero_block, n - zero_block, rng);
-  qp.hessian = Eigen::MatrixXd::Zero(n, n);
-  qp.hessian.topLeftCorner(n - zero_block, n - zero_block) =
-      root * root.transpose() + 0.1 * Eigen::MatrixXd::Identity(n - zero_block, n - zero_block);
-  qp.linear_cost = random_matrix(n, 1, rng);
-  qp.equality_matrix = random_matrix(equalities, n, rng);
-  qp.equality_values = random_matrix(equalities, 1, rng);
-  qp.inequality_matrix = random_matrix(inequalities, n, rng);
-  // margin > 0 keeps x = 0 strictly inside the inequalities; margin < 0 may make them empty.
-  qp.inequality_values = random_matrix(inequalities, 1, rng).array().abs() + margin;
-  return qp;
-}
-
-// Independent reference: the optimum is the best feasible point among the minimisers over
-// "equalities + every subset of the inequalities held as equalities" (the optimum is one
-// of them; every other feasible one costs at least as much). Dense LU on each KKT system.
-struct Enumerated {
-  bool feasible = false;
-  double objective = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd x;
-};
-Enumerated enumerate_active_sets(const DenseQp& qp) {
-  const int n = qp.variables();
-  const int me = static_cast<int>(qp.equality_matrix.rows());
-  const int mi = static_cast<int>(qp.inequality_matrix.rows());
-  Enumerated best;
-  for (unsigned mask = 0; mask < (1u << mi); ++mask) {
-    std::vector<int> rows;
-    for (int i = 0; i < mi; ++i)
-      if (mask >> i & 1u) rows.push_back(i);
-    const int m = me + static_cast<int>(rows.size());
-    if (m > n) continue;
-    Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(n + m, n + m);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m);
-    kkt.topLeftCorner(n, n) = qp.hessian;
-    rhs.head(n) = -qp.linear_cost;
-    for (int r = 0; r < m; ++r) {
-      const Eigen::RowVectorXd row =
-          r < me ? qp.equality_matrix.row(r) : qp.inequality_matrix.row(rows[r - me]);
-      kkt.block(n + r, 0, 1, n) = row;
-      kkt.block(0, n + r, n, 1) = row.transpose();
-      rhs[n + r] = r < me ? qp.equality_values[r] : qp.inequality_values[rows[r - me]];
-    }
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(kkt);
-    if (!lu.isInvertible()) continue;
-    const Eigen::VectorXd x = lu.solve(rhs).head(n);
-    if (mi > 0 && (qp.inequality_matrix * x - qp.inequality_values).maxCoeff() > 1e-9) continue;
-    const double objective = 0.5 * x.dot(qp.hessian * x) + qp.linear_cost.dot(x);
-    if (objective < best.objective) best = {true, objective, x};
-  }
-  return best;
-}
-
-// Optimality to 1e-9: the KKT residuals the solver reports, recomputed here.
-void expect_kkt(const DenseQp& qp, const QpResult& result) {
-  Eigen::VectorXd gradient = qp.hessian * result.primal + qp.linear_cost;
-  if (qp.equality_matrix.rows() > 0) gradient += qp.equality_matrix.transpose() * result.equality_multipliers;
-  if (qp.inequality_matrix.rows() > 0)
-    gradient += qp.inequality_matrix.transpose() * result.inequality_multipliers;
-  EXPECT_LT(gradient.lpNorm<Eigen::Infinity>(), 1e-9);
-  if (qp.inequality_matrix.rows() > 0) {
-    EXPECT_GE(result.inequality_multipliers.minCoeff(), 0.0);
-    EXPECT_LT((qp.inequality_matrix * result.primal - qp.inequality_values).maxCoeff(), 1e-9);
-  }
-  EXPECT_LT(result.complementarity_residual, 1e-9);
-}
-
 TEST(DualActiveSetQp, MatchesEnumerationOfActiveSets) {
-  std::mt19937 rng(1983);
-  int solved = 0, infeasible = 0, active = 0;
-  for (int trial = 0; trial < 80; ++trial) {
-    const int zero_block = trial % 3 == 0 ? 2 : 0;
-    const DenseQp qp = random_qp(7, 2, 9, zero_block, rng, trial % 4 == 3 ? -2.0 : 0.1);
-    const Enumerated reference = enumerate_active_sets(qp);
-    DualActiveSetQp solver;
-    const QpResult result = solver.solve(qp);
-    if (!reference.feasible) {
-      EXPECT_EQ(result.status, QpStatus::kInfeasible) << "trial " << trial << ": " << result.brief();
-      ++infeasible;
-      continue;
-    }
-    ASSERT_TRUE(result.optimal()) << "trial " << trial << ": " << result.brief();
-    EXPECT_NEAR(result.objective, reference.objective, 1e-9 * (1.0 + std::abs(reference.objective))) << trial;
-    EXPECT_LT((result.primal - reference.x).lpNorm<Eigen::Infinity>(), 1e-8) << trial;
-    expect_kkt(qp, result);
-    ++solved;
-    active += static_cast<int>(result.active_set.size());
-  }
-  // The family must exercise optima with active constraints and infeasible problems.
-  std::printf("enumeration: %d optimal (%d active constraints in all), %d infeasible\n", solved, active,
-              infeasible);
-  EXPECT_GT(solved, 40);
-  EXPECT_GT(active, solved);
-  EXPECT_GT(infeasible, 0);
+  testing::expect_enumeration_matches([](const DenseQp& qp) { return DualActiveSetQp().solve(qp); });
 }
 
 // A planted optimum: Legendre-like diagonal Hessian with zero-cost variables, x*, and an
 // active set with chosen positive multipliers.
 TEST(DualActiveSetQp, RecoversPlantedOptimumAndActiveSet) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> uniform(0.5, 2.0);
-  const int n = 12, me = 3, mi = 10;
-  DenseQp qp;
-  qp.hessian = Eigen::MatrixXd::Zero(n, n);
-  for (int i = 0; i < n - 3; ++i) qp.hessian(i, i) = uniform(rng) / (2 * i + 1);
-  qp.equality_matrix = random_matrix(me, n, rng);
-  qp.inequality_matrix = random_matrix(mi, n, rng);
-  const Eigen::VectorXd x = random_matrix(n, 1, rng), lambda = random_matrix(me, 1, rng);
-  Eigen::VectorXd mu = Eigen::VectorXd::Zero(mi);
-  const std::vector<int> planted_active = {1, 4, 6};
-  for (int i : planted_active) mu[i] = uniform(rng);
-  qp.equality_values = qp.equality_matrix * x;
-  qp.inequality_values = qp.inequality_matrix * x;
-  for (int i = 0; i < mi; ++i)
-    if (mu[i] == 0.0) qp.inequality_values[i] += uniform(rng);  // strictly inactive
-  qp.linear_cost =
-      -qp.hessian * x - qp.equality_matrix.transpose() * lambda - qp.inequality_matrix.transpose() * mu;
+  const testing::PlantedOptimum planted = testing::planted_optimum();
+  const DenseQp& qp = planted.qp;
+  const Eigen::VectorXd& x = planted.x;
   DualActiveSetQp solver;
   const QpResult result = solver.solve(qp);
-  ASSERT_TRUE(result.optimal()) << result.brief();
-  EXPECT_LT((result.primal - x).lpNorm<Eigen::Infinity>(), 1e-9);
-  EXPECT_LT((result.inequality_multipliers - mu).lpNorm<Eigen::Infinity>(), 1e-9);
-  EXPECT_LT((result.equality_multipliers - lambda).lpNorm<Eigen::Infinity>(), 1e-9);
-  std::vector<int> active = result.active_set;
-  std::sort(active.begin(), active.end());
-  EXPECT_EQ(active, planted_active);
-  expect_kkt(qp, result);
+  testing::expect_planted(planted, result);
 
   // Warm start from the optimal active set: zero iterations, the same answer.
   DualActiveSetQp warm;
@@ -227,15 +109,7 @@ TEST(DualActiveSetQp, InfeasibleProblemsNameTheConstraint) {
   const QpResult result = solver.solve(qp);
   EXPECT_EQ(result.status, QpStatus::kInfeasible) << result.brief();
   EXPECT_GE(result.infeasible_constraint, 0);
-  // Contradictory equalities: x₀ = 1 and x₀ = 2.
-  DenseQp equalities = qp;
-  equalities.inequality_matrix.resize(0, 2);
-  equalities.inequality_values.resize(0);
-  equalities.equality_matrix.resize(2, 2);
-  equalities.equality_matrix << 1, 0, 1, 0;
-  equalities.equality_values.resize(2);
-  equalities.equality_values << 1, 2;
-  const QpResult conflict = solver.solve(equalities);
+  const QpResult conflict = solver.solve(testing::contradictory_equalities_qp());
   EXPECT_EQ(conflict.status, QpStatus::kInfeasible);
   EXPECT_EQ(conflict.infeasible_constraint, -1);
 }

@@ -53,6 +53,28 @@ TEST(EqualityQp, RecoversPlantedOptimum) {
   }
 }
 
+// solve_again: another planted optimum of the same H and A through the factorisation of the
+// first solve, to 1e-10 as a fresh solve; a loose tolerance stops refinement earlier (the
+// residual it returns meets it) and still lands within 1e-6; without an optimal solve first
+// it refuses.
+TEST(EqualityQp, SolveAgainReusesTheFactorisation) {
+  const PlantedQp first = planted(12, 5, 3, 41);
+  EqualityQpSolver solver;
+  Eigen::VectorXd x, lambda;
+  EXPECT_THROW(solver.solve_again(first.g, first.b, x, lambda, 1e-14), std::invalid_argument);
+  ASSERT_TRUE(solver.solve(sparse(first.hessian), sparse(first.constraints), first.g, first.b).optimal());
+  for (unsigned seed = 42; seed < 47; ++seed) {
+    PlantedQp other = planted(12, 5, 3, seed);  // only its x and λ: H and A stay the first's
+    other.g = -first.hessian * other.x - first.constraints.transpose() * other.lambda;
+    other.b = first.constraints * other.x;
+    EXPECT_LE(solver.solve_again(other.g, other.b, x, lambda, 1e-14), 1e-14);
+    EXPECT_LT((x - other.x).lpNorm<Eigen::Infinity>(), 1e-10) << seed;
+    EXPECT_LT((lambda - other.lambda).lpNorm<Eigen::Infinity>(), 1e-10) << seed;
+    EXPECT_LE(solver.solve_again(other.g, other.b, x, lambda, 1e-8), 1e-8);
+    EXPECT_LT((x - other.x).lpNorm<Eigen::Infinity>(), 1e-6) << seed;
+  }
+}
+
 // Several right-hand sides share one factorisation; each matches a dense LU of K.
 TEST(EqualityQp, MultipleRightHandSidesMatchDenseSolve) {
   const PlantedQp qp = planted(10, 4, 2, 99);

@@ -2,6 +2,7 @@
 
 #include "snapplan/planner/formulation/inequality_constraints.h"
 #include "snapplan/planner/polynomial/bernstein.h"
+#include "snapplan/solvers/sparse_dual_active_set_qp.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,52 +18,6 @@ namespace {
 std::vector<double> breakpoints_of(const ConstraintIntervals& intervals, size_t family) {
   if (family < intervals.size() && intervals[family].size() >= 2) return intervals[family];
   return {0.0, 1.0};
-}
-
-// Our dense solver (its equalities set up) on the rows `rows` x ≤ `values` taken in as they are
-// needed: solved on the guess's rows, then again with every row the result breaks (by more
-// than 1e-9 relatively) appended, until it breaks none. A relaxation whose optimum keeps every
-// row is the optimum with all of them, and an infeasible subset proves the whole infeasible.
-// Indices (active set, the infeasible row) and multipliers are returned for all the rows.
-solvers::QpResult solve_rows_lazily(solvers::DualActiveSetQp& solver, const solvers::SparseMatrix& rows,
-                                    const Eigen::VectorXd& values, const std::vector<int>& guess) {
-  const Eigen::SparseMatrix<double, Eigen::RowMajor, int> by_row = rows;
-  std::vector<int> taken;  // full indices, in the subset's order
-  std::vector<char> in(static_cast<size_t>(rows.rows()), 0);
-  for (int r : guess)
-    if (!in[r]) in[r] = 1, taken.push_back(r);
-  std::vector<int> local_guess(taken.size());
-  for (size_t i = 0; i < taken.size(); ++i) local_guess[i] = static_cast<int>(i);
-  int iterations = 0;
-  while (true) {
-    Eigen::MatrixXd subset = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(taken.size()), rows.cols());
-    Eigen::VectorXd bounds(static_cast<Eigen::Index>(taken.size()));
-    for (size_t i = 0; i < taken.size(); ++i) {
-      for (decltype(by_row)::InnerIterator it(by_row, taken[i]); it; ++it) subset(i, it.col()) = it.value();
-      bounds[i] = values[taken[i]];
-    }
-    solvers::QpResult result = solver.solve_with(subset, bounds, local_guess);
-    iterations += result.iterations;
-    std::vector<int> broken;
-    if (result.optimal()) {
-      const Eigen::VectorXd excess = rows * result.primal - values;
-      for (Eigen::Index r = 0; r < excess.size(); ++r)
-        if (!in[r] && excess[r] > 1e-9 * (1.0 + std::abs(values[r]))) broken.push_back(static_cast<int>(r));
-    }
-    if (broken.empty()) {
-      Eigen::VectorXd multipliers = Eigen::VectorXd::Zero(rows.rows());
-      for (size_t i = 0; i < taken.size() && result.inequality_multipliers.size() > 0; ++i)
-        multipliers[taken[i]] = result.inequality_multipliers[static_cast<Eigen::Index>(i)];
-      result.inequality_multipliers = std::move(multipliers);
-      for (int& r : result.active_set) r = taken[r];
-      if (result.infeasible_constraint >= 0)
-        result.infeasible_constraint = taken[result.infeasible_constraint];
-      result.iterations = iterations;
-      return result;
-    }
-    local_guess = result.active_set;
-    for (int r : broken) in[r] = 1, taken.push_back(r);
-  }
 }
 
 }  // namespace
@@ -393,15 +348,9 @@ Eigen::RowVectorXd JointPositionQp::Row::dense(int variables) const {
   return row;
 }
 
-bool JointPositionQp::uses_ipopt(QpBackend backend) const {
-  // A build without Ipopt keeps `auto` on the active set at every size (slower above the limit).
-  return backend == QpBackend::kIpopt ||
-         (backend == QpBackend::kAuto && solvers::kHaveIpopt && 3 * block_ > kDenseVariableLimit);
-}
-
 solvers::QpResult JointPositionQp::solve(QpBackend backend, const std::vector<int>& active_set_guess) const {
-  if (uses_ipopt(backend)) return solvers::solve_with_ipopt(qp_);
-  return solvers::DualActiveSetQp().solve(qp_.dense(), active_set_guess);
+  if (backend == QpBackend::kIpopt) return solvers::solve_with_ipopt(qp_);
+  return solvers::SparseDualActiveSetQp().solve(qp_, active_set_guess);
 }
 
 double JointPositionQp::nondimensional_cost(const Eigen::VectorXd& primal) const {
@@ -447,20 +396,20 @@ RefinedSolve solve_refined(const Vehicle& vehicle, size_t index, const Basis& ba
   RefinedSolve solved{
       JointPositionQp(vehicle, index, basis, frame, {}, enabled), {}, 0, 0, 0.0, false, 0, {}};
   solved.build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // Every round has the same Hessian and equalities: our dense solver keeps their set-up and
+  // Every round has the same Hessian and equalities: our solver keeps their factorisation and
   // takes each round's rows anew (solve_with), warm-started from the rows carried over.
-  const bool dense = !solved.qp.uses_ipopt(backend);
-  solvers::DualActiveSetQp solver;
-  if (dense) {
-    solvers::DenseQp base = solved.qp.qp().dense();
+  const bool ours = backend != QpBackend::kIpopt;
+  solvers::SparseDualActiveSetQp solver;
+  if (ours) {
+    solvers::SparseQp base = solved.qp.qp();
     base.inequality_matrix.resize(0, base.variables());
     base.inequality_values.resize(0);
     solver.solve(base);
   }
   auto solve = [&](const std::vector<int>& guess) {
     const solvers::SparseQp& qp = solved.qp.qp();
-    return dense ? solve_rows_lazily(solver, qp.inequality_matrix, qp.inequality_values, guess)
-                 : solved.qp.solve(backend, guess);
+    return ours ? solver.solve_with(qp.inequality_matrix, qp.inequality_values, guess)
+                : solved.qp.solve(backend, guess);
   };
   auto rebuild = [&](const ConstraintIntervals& intervals) {
     const auto built = std::chrono::steady_clock::now();

@@ -205,22 +205,23 @@ TEST(Corridors, OptimalCostIsInvariantUnderRotation) {
   }
 }
 
-// Past kDenseVariableLimit variables the automatic choice is Ipopt's sparse interior point;
-// it agrees with our dense solver forced onto the same 45-segment problem (1350 variables).
-TEST(Corridors, LongProblemsGoToTheSparseInteriorPoint) {
+// A long problem (45 segments, 1350 variables, past the dense method's reach): the automatic
+// choice is our sparse active set, and it agrees with Ipopt forced onto the same problem
+// (1e-6: Ipopt's own tolerance, through the refinement rounds).
+TEST(Corridors, LongProblemsAgreeWithIpopt) {
   std::vector<Keyframe> keyframes;
   for (int i = 0; i <= 45; ++i)
     keyframes.push_back(point(1.0 * i, 1.0 * i, std::sin(0.7 * i), 1 + 0.2 * std::cos(1.3 * i)));
   Problem problem = vehicle_problem(keyframes);
   for (int w = 0; w < 45; w += 3) problem.vehicles[0].corridors.push_back({w, 0.05, 6});
   const Plan automatic = plan_keyframes(problem);
-  const Plan dense = plan_keyframes(problem, {.backend = QpBackend::kActiveSet});
+  const Plan ipopt = plan_keyframes(problem, {.backend = QpBackend::kIpopt});
   ASSERT_TRUE(automatic.ok()) << automatic.report();
-  ASSERT_TRUE(dense.ok()) << dense.report();
-  EXPECT_EQ(automatic.statistics.qp_solver, QpSolverKind::kIpopt);
-  EXPECT_EQ(dense.statistics.qp_solver, QpSolverKind::kActiveSet);
-  EXPECT_GT(dense.statistics.active_constraints, 0);
-  EXPECT_NEAR(automatic.cost, dense.cost, 1e-6 * dense.cost);
+  ASSERT_TRUE(ipopt.ok()) << ipopt.report();
+  EXPECT_EQ(automatic.statistics.qp_solver, QpSolverKind::kActiveSet);
+  EXPECT_EQ(ipopt.statistics.qp_solver, QpSolverKind::kIpopt);
+  EXPECT_GT(automatic.statistics.active_constraints, 0);
+  EXPECT_NEAR(automatic.cost, ipopt.cost, 1e-6 * ipopt.cost);
 }
 
 // Constraints that never bind change nothing: same plan as the direct solve (1e-9).

@@ -29,6 +29,7 @@
 // Multipliers: H x + g + A_eqᵀ λ + A_inᵀ μ = 0, μ ≥ 0, μᵢ (A_in x − b_in)ᵢ = 0.
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <limits>
 #include <optional>
 #include <string>
@@ -166,5 +167,61 @@ class DualActiveSetQp {
   QpStatus setup_status_ = QpStatus::kOptimal;  // kInfeasible / kNumericalFailure from set-up
   std::string setup_message_;
 };
+
+namespace detail {
+
+// The objective and KKT residuals of a result at its primal and multipliers, for either form
+// of the problem (DenseQp, SparseQp): what both active-set methods report.
+template <typename Qp>
+void fill_residuals(const Qp& qp, QpResult& result) {
+  const Eigen::VectorXd& x = result.primal;
+  Eigen::VectorXd gradient = qp.hessian * x + qp.linear_cost;
+  if (qp.equality_matrix.rows() > 0) gradient += qp.equality_matrix.transpose() * result.equality_multipliers;
+  if (qp.inequality_matrix.rows() > 0)
+    gradient += qp.inequality_matrix.transpose() * result.inequality_multipliers;
+  result.objective = 0.5 * x.dot(qp.hessian * x) + qp.linear_cost.dot(x);
+  result.stationarity_residual = gradient.size() > 0 ? gradient.template lpNorm<Eigen::Infinity>() : 0.0;
+  result.primal_residual = 0.0;
+  if (qp.equality_matrix.rows() > 0)
+    result.primal_residual = (qp.equality_matrix * x - qp.equality_values).template lpNorm<Eigen::Infinity>();
+  result.complementarity_residual = 0.0;
+  if (qp.inequality_matrix.rows() > 0) {
+    const Eigen::VectorXd violation = qp.inequality_matrix * x - qp.inequality_values;
+    result.primal_residual = std::max(result.primal_residual, violation.maxCoeff());
+    result.complementarity_residual =
+        (result.inequality_multipliers.array() * violation.array()).abs().maxCoeff();
+  }
+  result.primal_residual = std::max(result.primal_residual, 0.0);
+}
+
+// The dual method's partial step t₁ = min over r_j > 0 of u_j / r_j (the longest step along
+// −r keeping the active multipliers u ≥ 0) and the row that blocks it (−1, t₁ = ∞: none).
+// r_j counts as positive above rounding relative to |r|.
+struct PartialStep {
+  double length = std::numeric_limits<double>::infinity();
+  int blocking = -1;
+};
+inline PartialStep partial_step(const Eigen::Ref<const Eigen::VectorXd>& multipliers,
+                                const Eigen::Ref<const Eigen::VectorXd>& r) {
+  PartialStep step;
+  const double threshold = 1e3 * std::numeric_limits<double>::epsilon() * (1.0 + r.lpNorm<Eigen::Infinity>());
+  for (Eigen::Index j = 0; j < r.size(); ++j)
+    if (r[j] > threshold && multipliers[j] / r[j] < step.length) {
+      step.length = multipliers[j] / r[j];
+      step.blocking = static_cast<int>(j);
+    }
+  return step;
+}
+
+// `result` (an infeasible finish) naming row p as the one that cannot hold with the active set.
+inline QpResult named_infeasible(QpResult result, int p) {
+  result.infeasible_constraint = p;
+  return result;
+}
+inline std::string cannot_hold(int p) {
+  return "inequality " + std::to_string(p) + " cannot hold together with the active set";
+}
+
+}  // namespace detail
 
 }  // namespace snapplan::solvers

@@ -116,6 +116,17 @@ class EqualityQpSolver {
   EqualityQpResult solve(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
                          const Eigen::MatrixXd& linear_costs, const Eigen::MatrixXd& constraint_values);
 
+  // After a solve() that ended kOptimal: the solution (x, λ) for another right-hand side
+  // (g, b) of the same H and A, through the factorisation that solve() made, refinement
+  // included — what a range-space active-set method needs at every step (two or three
+  // triangular solves and residuals, no factorisation). Returns the scaled KKT residual
+  // reached (≤ acceptable_tolerance: converged; non-finite: a breakdown). Refinement stops
+  // at `tolerance` (the options' by default): a caller whose answer is corrected later may
+  // take a looser one and save the refinement steps.
+  double solve_again(const Eigen::Ref<const Eigen::VectorXd>& linear_cost,
+                     const Eigen::Ref<const Eigen::VectorXd>& constraint_values, Eigen::VectorXd& primal,
+                     Eigen::VectorXd& multipliers, double tolerance);
+
  private:
   struct Analysis {
     std::vector<int> column_starts;  // pattern of the regularised reduced matrix
@@ -151,7 +162,7 @@ class EqualityQpSolver {
   };
   Refinement refine(const SparseMatrix& hessian, const SparseMatrix& constraint_matrix,
                     const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& b,
-                    int kept, const Norms& norms);
+                    int kept, const Norms& norms, double tolerance);
 
   // Buffers of one solve, kept so that repeated solves of similar size do not allocate.
   struct Workspace {
@@ -168,10 +179,21 @@ class EqualityQpSolver {
     std::vector<double> factor_values, diagonal, work, permuted;
     Eigen::VectorXd x, lambda, residual_x, residual_lambda, correction;
     Eigen::VectorXd variable_scale, constraint_scale;
+    Eigen::VectorXd scaled_cost, scaled_values;  // solve_again's right-hand side
     std::vector<long double> extended_residual;
   };
 
+  // The equilibrated problem of the last solve() and what its factor was made from, for
+  // solve_again().
+  struct Factored {
+    SparseMatrix hessian, constraints;
+    int kept = 0;
+    Norms norms{};
+    bool usable = false;
+  };
+
   EqualityQpOptions options_;
+  Factored factored_;
   Analysis analysis_;
   Workspace workspace_;
   bool analysed_ = false;

@@ -44,11 +44,9 @@ class JointPositionQp {
   JointPositionQp(const Vehicle& vehicle, size_t index, const Basis& basis, const NondimensionalFrame& frame,
                   const ConstraintIntervals& intervals = {}, const EnabledFamilies& enabled = {});
 
-  // Our dense dual active-set method up to kDenseVariableLimit variables (its O(n³) set-up
-  // costs ~0.7 s at 1200), warm-started from `active_set_guess`; beyond, unless forced, the
-  // sparse interior point of Ipopt.
+  // Our sparse dual active-set method (solvers/sparse_dual_active_set_qp.h) at every size,
+  // warm-started from `active_set_guess`; Ipopt's interior point only when forced.
   solvers::QpResult solve(QpBackend backend, const std::vector<int>& active_set_guess = {}) const;
-  bool uses_ipopt(QpBackend backend) const;
 
   const solvers::SparseQp& qp() const { return qp_; }
   // The row of Σ_a w_a r_a⁽ᵈ⁾(t) ≤ bound at real time t on segment w, in the QP's variables:

@@ -5,9 +5,13 @@
 
 namespace snapplan::planner {
 
-// kAuto: our dense dual active-set QP up to kDenseVariableLimit variables (x, y, z
-// together: 40 segments of 10 coefficients), Ipopt's sparse interior point beyond.
+// kAuto and kActiveSet: our sparse dual active-set QP (solvers/sparse_dual_active_set_qp.h)
+// at every size: measured 30–40× faster than Ipopt's interior point from 5 to 500 segments
+// of corridors (docs/benchmarks.md, bench_qp), and exact where Ipopt stops at its tolerance.
+// kIpopt: Ipopt, forced (a second solver, for comparison).
 enum class QpBackend { kAuto, kActiveSet, kIpopt };
+// The branch and bound's node QPs are dense (solvers/dual_active_set_qp.h, O(n³) set-up):
+// obstacle and pair searches take at most this many variables (x, y, z of every vehicle).
 inline constexpr int kDenseVariableLimit = 1200;
 
 }  // namespace snapplan::planner
