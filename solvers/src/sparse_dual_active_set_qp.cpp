@@ -21,8 +21,10 @@ constexpr double kDirectionTolerance = 1e-12;
 // (heavily constrained sample rows of the corridor tests). It depends on the active rows
 // when its new Schur pivot z_pᵀHz_p is below kDependence times u_pᵀHu_p.
 constexpr double kPinned = 1e-16;
-// z is taken as orthogonal to the active rows once |G_W z| is below this fraction of |G_W u_p|.
-constexpr double kOrthogonality = 1e-12;
+// z is taken as orthogonal to the active rows once |G_W z| is below this fraction of |G_W u_p|:
+// enough to tell vanished pivots from small ones (the motion-limit tests), while 1e-12, the
+// directions' own accuracy, costs another solve at most steps (three hoops 0.9 → 2.0 ms).
+constexpr double kOrthogonality = 1e-9;
 constexpr double kAgreement = 0.5;
 constexpr double kDependence = 1e-9;
 

@@ -19,16 +19,26 @@
 //    z = u_p − U_W r = K⁻¹[g_p − G_Wᵀ r; 0] (a second solve: U_W is never stored). The
 //    full step t = (g_pᵀx − h_p)/(g_pᵀz) makes p active; a shorter one is taken when an
 //    active multiplier would turn negative, and that row leaves W. Every iterate is dual
-//    feasible and the objective only grows. g_pᵀz = g_pᵀu_p − ‖L⁻¹G_W u_p‖² is the new
-//    diagonal of S's Cholesky factor L: when it vanishes, g_p depends on the active rows,
-//    and if no multiplier can shrink either, p cannot be satisfied: (QP) is infeasible.
+//    feasible and the objective only grows. g_pᵀz = g_pᵀu_p − ‖L⁻¹G_W u_p‖² is the square
+//    of the new diagonal of S's Cholesky factor L: when it vanishes, g_p depends on the
+//    active rows, and if no multiplier can shrink either, p cannot be satisfied: (QP) is
+//    infeasible, and p is the row named.
 // 3. S = L Lᵀ is updated by appending a row when a constraint enters (O(q²)) and by Givens
 //    rotations when one leaves (O(q²)), q = |W|. A step costs two sparse solves with K, a
 //    product with G and O(q²): memory stays O(nnz(K's factor) + nnz(G) + q²).
 // 4. λ follows the steps (each solve gives its multipliers too), so H x + g + Aᵀλ + Gᵀμ = 0
 //    holds along the path up to the directions' accuracy. At the end, Newton passes on the
 //    KKT system of W (μ_W += S⁻¹(G_W x − h_W), then one solve with the residuals as
-//    right-hand side) bring the point to full accuracy; the residuals reported are its own.
+//    right-hand side) bring the point to full accuracy; a multiplier they turn negative
+//    releases its row, a row they push past its bound enters, and the method goes on. The
+//    point returned as optimal has every row checked at it; its residuals are its own.
+// 5. Numerical safeguards, because L accumulates the rounding of every direction it was
+//    built from (hundreds of nearly parallel rows under motion limits): r is refined
+//    against S itself (G_W z is the residual of S r = G_W u_p); the pivot is taken as the
+//    quadratic form zᵀHz, which rounding in z enters squared, and a row counts as
+//    independent only when that agrees with g_pᵀu_p − ‖y‖² and is clear of zero relative to
+//    u_pᵀHu_p; a row that nothing free moves (u_pᵀHu_p at rounding level) is dependent; and
+//    W never holds more rows than null(A) has dimensions.
 //
 // Compared with the dense method (dual_active_set_qp.h), which pays O(n³) to set up, this
 // pays O(nnz) per step: it is the one for problems of hundreds of segments or with few
