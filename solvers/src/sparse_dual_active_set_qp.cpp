@@ -62,8 +62,6 @@ QpResult SparseDualActiveSetQp::solve(const SparseQp& problem, const std::vector
     throw std::invalid_argument("SparseDualActiveSetQp::solve: " + why);
   problem_ = problem;
   zero_values_.setZero(problem.equality_matrix.rows());
-  // At most n − m_e rows can be independent on null(A) (fewer when A is rank deficient).
-  free_dimensions_ = problem.variables() - static_cast<int>(problem.equality_matrix.rows());
   hessian_norm_ = 0.0;
   for (int col = 0; col < problem.hessian.outerSize(); ++col) {
     double sum = 0.0;
@@ -272,8 +270,7 @@ bool SparseDualActiveSetQp::schur_step(int p, Step& step) {
   // the digits that tell a small pivot from a vanished one (many nearly parallel rows).
   const double difference = rows_.row(p).dot(step.u) - step.y.squaredNorm();
   step.independent = step.curvature > kDependence * reach &&
-                     std::abs(difference - step.curvature) <= kAgreement * step.curvature &&
-                     q < free_dimensions_;
+                     std::abs(difference - step.curvature) <= kAgreement * step.curvature;
   return true;
 }
 

@@ -69,6 +69,28 @@ TEST(SparseDualActiveSetQp, AgreesWithTheDenseMethod) {
   EXPECT_GT(compared, 15);
 }
 
+// Redundant equalities (every row of A given twice: rank deficient but consistent) never give
+// a false answer: either the dense method's optimum on the QP without the copies, or a
+// numerical failure — which is what EqualityQpSolver's LDLᵀ gives today on exact copies (a
+// zero pivot), so W's rank is never guessed from the count of equalities.
+TEST(SparseDualActiveSetQp, RedundantEqualitiesGiveNoFalseAnswer) {
+  std::mt19937 rng(2012);
+  for (int trial = 0; trial < 10; ++trial) {
+    const DenseQp qp = testing::random_feasible_qp(12, 3, 20, trial % 2 == 0 ? 2 : 0, rng);
+    DenseQp doubled = qp;
+    doubled.equality_matrix.resize(6, 12);
+    doubled.equality_matrix << qp.equality_matrix, qp.equality_matrix;
+    doubled.equality_values.resize(6);
+    doubled.equality_values << qp.equality_values, qp.equality_values;
+    const QpResult dense = DualActiveSetQp().solve(qp);
+    const QpResult sparse = SparseDualActiveSetQp().solve(sparse_form(doubled));
+    ASSERT_TRUE(dense.optimal()) << trial;
+    if (sparse.status == QpStatus::kNumericalFailure) continue;
+    ASSERT_TRUE(sparse.optimal()) << trial << ": " << sparse.brief();
+    EXPECT_NEAR(sparse.objective, dense.objective, 1e-9 * (1.0 + std::abs(dense.objective))) << trial;
+  }
+}
+
 TEST(SparseDualActiveSetQp, InfeasibleProblemsNameTheConstraint) {
   const DenseQp qp = testing::contradictory_bounds_qp();
   SparseDualActiveSetQp solver;

@@ -37,8 +37,7 @@
 //    against S itself (G_W z is the residual of S r = G_W u_p); the pivot is taken as the
 //    quadratic form zᵀHz, which rounding in z enters squared, and a row counts as
 //    independent only when that agrees with g_pᵀu_p − ‖y‖² and is clear of zero relative to
-//    u_pᵀHu_p; a row that nothing free moves (u_pᵀHu_p at rounding level) is dependent; and
-//    W never holds more rows than null(A) has dimensions.
+//    u_pᵀHu_p; a row that nothing free moves (u_pᵀHu_p at rounding level) is dependent.
 //
 // Compared with the dense method (dual_active_set_qp.h), which pays O(n³) to set up, this
 // pays O(nnz) per step: it is the one for problems of hundreds of segments or with few
@@ -111,7 +110,6 @@ class SparseDualActiveSetQp {
   Eigen::VectorXd bounds_;                                  // h, scaled alike
   Eigen::VectorXd row_scales_;
   double hessian_norm_ = 0.0;    // ‖H‖∞
-  int free_dimensions_ = 0;      // n − m_e
   Eigen::VectorXd zero_values_;  // b = 0 for the directions
   Eigen::VectorXd x0_, lambda0_, x_, values_, lambda_, scratch_, direction_multipliers_;
   // The active set: rows, multipliers, Cholesky factor of S (first q rows and columns used).
