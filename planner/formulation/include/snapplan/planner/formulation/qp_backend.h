@@ -6,8 +6,9 @@
 namespace snapplan::planner {
 
 // kAuto and kActiveSet: our sparse dual active-set QP (solvers/sparse_dual_active_set_qp.h)
-// at every size: measured 30–40× faster than Ipopt's interior point from 5 to 500 segments
-// of corridors (docs/benchmarks.md, bench_qp), and exact where Ipopt stops at its tolerance.
+// at every size: on random corridors (docs/benchmarks.md, bench_qp) one QP is 29–76× faster
+// than Ipopt's interior point from 5 to 100 segments and whole plans 15× at 500, and it is
+// exact where Ipopt stops at its tolerance.
 // kIpopt: Ipopt, forced (a second solver, for comparison).
 enum class QpBackend { kAuto, kActiveSet, kIpopt };
 // The branch and bound's node QPs are dense (solvers/dual_active_set_qp.h, O(n³) set-up):
