@@ -28,6 +28,20 @@ constexpr double kOrthogonality = 1e-9;
 constexpr double kAgreement = 0.5;
 constexpr double kDependence = 1e-9;
 
+// Why the equality-constrained problem failed. Refinement stagnates (kSingular) both when
+// A x = b has no solution and when H is singular on null(A) with g outside its range (no
+// minimiser, or none unique): only the first makes (QP) infeasible. A x = b alone is
+// consistent exactly when the minimum-norm problem (H = I, g = 0) on the same A, b is solved.
+QpStatus equality_failure(const SparseQp& problem, const EqualityQpResult& base) {
+  if (base.status != EqualityQpStatus::kSingular) return QpStatus::kNumericalFailure;
+  const int n = problem.variables();
+  SparseMatrix identity(n, n);
+  identity.setIdentity();
+  const EqualityQpResult least_norm = EqualityQpSolver().solve(
+      identity, problem.equality_matrix, Eigen::VectorXd::Zero(n), problem.equality_values);
+  return least_norm.optimal() ? QpStatus::kNumericalFailure : QpStatus::kInfeasible;
+}
+
 }  // namespace
 
 SparseDualActiveSetQp::SparseDualActiveSetQp(DualActiveSetOptions options)
@@ -72,6 +86,12 @@ QpResult SparseDualActiveSetQp::solve(const SparseQp& problem, const std::vector
       kkt_.solve(problem.hessian, problem.equality_matrix, problem.linear_cost, problem.equality_values);
   kkt_status_ = base.status;
   kkt_message_ = base.message;
+  kkt_failure_ = base.optimal() ? QpStatus::kOptimal : equality_failure(problem, base);
+  if (base.status == EqualityQpStatus::kSingular)
+    kkt_message_ += kkt_failure_ == QpStatus::kInfeasible
+                        ? "; the equalities alone have no solution"
+                        : "; the equalities alone are consistent, so H is singular on their null space "
+                          "(no unique minimiser)";
   if (base.optimal()) {
     x0_ = base.primal.col(0);
     lambda0_ = base.multipliers.col(0);
@@ -94,9 +114,7 @@ QpResult SparseDualActiveSetQp::run(const std::vector<int>& active_set_guess) {
   if (kkt_status_ != EqualityQpStatus::kOptimal) {
     x_.setZero(problem_.variables());
     lambda_.setZero(problem_.equality_matrix.rows());
-    return finish(
-        kkt_status_ == EqualityQpStatus::kSingular ? QpStatus::kInfeasible : QpStatus::kNumericalFailure,
-        "the equality-constrained problem: " + kkt_message_);
+    return finish(kkt_failure_, "the equality-constrained problem: " + kkt_message_);
   }
   x_ = x0_;
   lambda_ = lambda0_;  // λ of x₀; the final solve gives the optimum's

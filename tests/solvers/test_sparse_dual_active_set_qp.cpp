@@ -105,5 +105,29 @@ TEST(SparseDualActiveSetQp, InfeasibleProblemsNameTheConstraint) {
   EXPECT_EQ(solver.solve(sparse_form(empty_row)).infeasible_constraint, 0);
 }
 
+// With no quadratic cost at all and a linear cost on x₁, which no constraint holds, the
+// objective has no minimum: the equality solve stagnates as it does for contradictory
+// equalities, but (QP) is not infeasible. (Where H is nonzero elsewhere, the regularised
+// solve meets its backward-error tolerance with x₁ ~ 1/δ instead: the precondition in the
+// header, H positive definite on null(A), is the caller's to check.)
+TEST(SparseDualActiveSetQp, UnboundedDirectionIsANumericalFailureNotInfeasible) {
+  DenseQp qp;
+  qp.hessian = Eigen::MatrixXd::Zero(2, 2);
+  qp.linear_cost = Eigen::Vector2d(0.0, 1.0);
+  qp.equality_matrix = Eigen::RowVector2d(1.0, 0.0);
+  qp.equality_values = Eigen::VectorXd::Constant(1, 2.0);
+  qp.inequality_matrix.resize(0, 2);
+  qp.inequality_values.resize(0);
+  SparseDualActiveSetQp solver;
+  const QpResult result = solver.solve(sparse_form(qp));
+  EXPECT_EQ(result.status, QpStatus::kNumericalFailure) << result.brief();
+  EXPECT_EQ(result.infeasible_constraint, -1);
+  qp.equality_matrix = Eigen::Matrix2d::Identity();  // the same shape, now with a unique minimiser
+  qp.equality_values = Eigen::Vector2d(2.0, -1.0);
+  const QpResult unique = solver.solve(sparse_form(qp));
+  ASSERT_TRUE(unique.optimal()) << unique.brief();
+  EXPECT_NEAR(unique.primal[1], -1.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace snapplan::solvers

@@ -39,6 +39,15 @@
 //    independent only when that agrees with g_pᵀu_p − ‖y‖² and is clear of zero relative to
 //    u_pᵀHu_p; a row that nothing free moves (u_pᵀHu_p at rounding level) is dependent.
 //
+// 6. Precondition, as for EqualityQpSolver: H positive definite on null(A); the dense
+//    method checks it, this one cannot cheaply. When the equality-constrained solve
+//    stagnates, (QP) is called infeasible only if A x = b alone has no solution (a
+//    minimum-norm solve on the same A, b); otherwise H is singular on null(A) and the
+//    status is a numerical failure. When the regularised solve meets its backward-error
+//    tolerance on such a problem anyway, its answer is one for a problem within that
+//    tolerance: callers that need a unique minimiser check it structurally (the planner
+//    does, in planner::validate).
+//
 // Compared with the dense method (dual_active_set_qp.h), which pays O(n³) to set up, this
 // pays O(nnz) per step: it is the one for problems of hundreds of segments or with few
 // active rows. It takes the same options and returns the same QpResult.
@@ -105,6 +114,7 @@ class SparseDualActiveSetQp {
   EqualityQpSolver kkt_;
   EqualityQpStatus kkt_status_ = EqualityQpStatus::kNotRun;
   std::string kkt_message_;
+  QpStatus kkt_failure_ = QpStatus::kNumericalFailure;      // what (QP) is when the base solve failed
   Eigen::SparseMatrix<double, Eigen::RowMajor, int> rows_;  // G, rows scaled to unit norm
   SparseMatrix columns_;                                    // the same, by column
   Eigen::VectorXd bounds_;                                  // h, scaled alike
