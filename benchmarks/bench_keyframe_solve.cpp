@@ -81,6 +81,8 @@ void time_plans(benchmark::State& state, PlanOnce plan_once) {
   state.counters["segments"] = static_cast<double>(state.range(0));
   state.counters["variables"] = reference.statistics.variables;
   state.counters["refinement_steps"] = reference.statistics.refinement_steps;
+  if (const auto& report = reference.vehicles[0].feasibility)
+    state.counters["report_samples"] = report->samples;  // flatness-map evaluations, grid and refinement
   state.counters["us_per_segment"] =
       benchmark::Counter(static_cast<double>(state.range(0)) * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

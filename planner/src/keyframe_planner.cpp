@@ -65,6 +65,9 @@ std::string overflow_message(const Vehicle& vehicle, int axis) {
 }
 
 constexpr size_t kCachedSolutions = 64;
+// The cache holds at most this many bytes, and no entry above an eighth of it (about 20 000
+// segments: a single plan longer than that is not worth keeping whole for a repeat).
+constexpr size_t kCachedBytes = size_t{32} << 20;
 
 // Solves the axes in `axes` (which share a pattern and k) of one vehicle directly — or, when
 // every one of them maps to a nondimensional problem solved before, maps the stored
@@ -119,8 +122,15 @@ bool solve_axis_group(const Vehicle& vehicle, const std::vector<int>& axes, cons
       return false;
     }
     if (cache) {
-      if (cache->size() >= kCachedSolutions) cache->erase(cache->begin());
+      const size_t bytes = keys[a].bytes() + static_cast<size_t>(coefficients.rows()) * sizeof(double);
+      if (bytes > kCachedBytes / 8) continue;
       keys[a].solution = coefficients.col(a);
+      size_t held = bytes;
+      for (const auto& entry : *cache) held += entry.bytes();
+      while (!cache->empty() && (cache->size() >= kCachedSolutions || held > kCachedBytes)) {
+        held -= cache->front().bytes();
+        cache->erase(cache->begin());
+      }
       cache->push_back(std::move(keys[a]));
     }
   }

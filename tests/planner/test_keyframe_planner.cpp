@@ -354,6 +354,33 @@ TEST(MinSnap, FixedTerminalTimeSpatialScalingFastPath) {
   }
 }
 
+// The kept solutions are bounded in bytes (32 MB, an entry at most 4 MB): a 2000-segment
+// chain planned again is mapped from the cache (all four axes), a 25 000-segment one (about
+// 4.3 MB an axis) is solved again, and keeping it did not evict the short one.
+TEST(MinSnap, LongPlansAreNotKeptForReuse) {
+  auto chain = [](int segments) {
+    Problem problem;
+    Vehicle vehicle;
+    vehicle.id = "quad";
+    for (int i = 0; i <= segments; ++i)
+      vehicle.keyframes.push_back(
+          keyframe(1.0 * i, std::sin(0.7 * i), std::cos(1.3 * i), 1.0 + 0.1 * (i % 5), 0.0));
+    rest(vehicle.keyframes.front(), problem.basis);
+    rest(vehicle.keyframes.back(), problem.basis);
+    problem.vehicles.push_back(vehicle);
+    return problem;
+  };
+  KeyframePlanner planner({.feasibility = false});
+  const Problem short_chain = chain(2000), long_chain = chain(25000);
+  for (const Problem* problem : {&short_chain, &long_chain}) {
+    const Plan first = planner.plan(*problem);
+    ASSERT_TRUE(first.ok()) << first.report();
+    EXPECT_EQ(first.statistics.reused_solutions, 0);
+  }
+  EXPECT_EQ(planner.plan(long_chain).statistics.reused_solutions, 0);
+  EXPECT_EQ(planner.plan(short_chain).statistics.reused_solutions, 4);
+}
+
 // Axes with different fixed patterns are solved as separate groups and still agree with
 // the reference; axes with the same pattern share one factorisation.
 TEST(MinSnap, SharesFactorisationAcrossAxesWithTheSamePattern) {

@@ -278,11 +278,13 @@ class SampledPeaks {
     upper_.assign(quantities_.size(), std::vector<double>(segments));
     best_.assign(quantities_.size(), Best{});
     seeds_.resize(segments);
+    seed_free_fall_.resize(segments);
     kept_.assign(segments, Grid{});
     long kept_states = 0;
     FlatState previous;
     for (int w = 0; w < segments; ++w) {
-      seeds_[w] = previous;
+      seeds_[w] = previous.rotation;
+      seed_free_fall_[w] = previous.free_fall;
       Grid& grid = kept_states < kKeptStates ? kept_[w] : scratch_;
       build_grid(w, grid);
       for (const FlatState& state : grid.states) {
@@ -341,9 +343,10 @@ class SampledPeaks {
   }
 
  private:
-  // Grids of this many states in all are kept from pass 1 (about 7 MB); beyond, pass 2
-  // computes the grids it needs again.
-  static constexpr long kKeptStates = 32768;
+  // Grids of this many states in all are kept from pass 1 (about 2 MB: 240 segments of the
+  // default grid); beyond, pass 2 computes again the grids of the few segments it refines
+  // (17 evaluations each), which costs less than keeping every grid of a long plan.
+  static constexpr long kKeptStates = 4096;
 
   struct Grid {
     double h = 0.0;
@@ -385,7 +388,9 @@ class SampledPeaks {
     grid.h = x_.duration(w) / intervals_;
     grid.states.clear();
     grid.values.clear();
-    FlatState previous = seeds_[w];
+    FlatState previous;  // what the map takes from the state before: its attitude, free fall
+    previous.rotation = seeds_[w];
+    previous.free_fall = seed_free_fall_[w];
     for (int i = 0; i <= intervals_; ++i) {
       previous = map_(outputs.at(&legendre_(0, i)), w > 0 || i > 0 ? &previous : nullptr);
       grid.states.push_back(previous);
@@ -493,10 +498,13 @@ class SampledPeaks {
   Eigen::MatrixXd legendre_;                // column i: the Legendre values at the grid's τ_i
   std::vector<std::vector<double>> upper_;  // [quantity][segment] the segment's bound
   std::vector<Best> best_;                  // per quantity, pass 1's best grid value
-  std::vector<FlatState> seeds_;            // the state before each segment's grid
-  std::vector<Grid> kept_;                  // pass 1's grids, while they are few
-  Grid scratch_;                            // a grid computed again
-  std::vector<double> values_;              // one quantity on one grid
+  // The state before each segment's grid, as far as the map's continuous choices use it (its
+  // attitude and whether it was in free fall; flatness.h): a tenth of a FlatState's size.
+  std::vector<Eigen::Matrix3d> seeds_;
+  std::vector<char> seed_free_fall_;
+  std::vector<Grid> kept_;      // pass 1's grids, while they are few
+  Grid scratch_;                // a grid computed again
+  std::vector<double> values_;  // one quantity on one grid
   // The refinement's evaluations on one segment, by grid interval: they bisect the same
   // intervals for every quantity, so their midpoints coincide bit for bit.
   std::vector<std::vector<std::pair<double, SampledValues>>> midpoints_;

@@ -7,6 +7,25 @@ namespace snapplan::planner {
 
 // Variables are segment-major and constraints join neighbouring segments: a chain, so the
 // banded order gives the sparse solve a banded factor.
+namespace {
+
+// c when every value a column fixes is c at order 0 and 0 at the orders above; nullopt
+// otherwise (or when it fixes no position).
+std::optional<double> constant_value(const FixedPattern& pattern, const std::vector<FixedValues>& values) {
+  std::optional<double> constant;
+  for (size_t i = 0; i < pattern.size(); ++i)
+    for (int order = 0; order <= kMaxFixedOrder; ++order) {
+      if (!(pattern[i] >> order & 1u)) continue;
+      if (!values[i][order]) return std::nullopt;
+      const double value = *values[i][order];
+      if (order > 0 ? value != 0.0 : constant && value != *constant) return std::nullopt;
+      if (order == 0) constant = value;
+    }
+  return constant;
+}
+
+}  // namespace
+
 DirectMinSnapSolver::DirectMinSnapSolver() : sparse_({.ordering = solvers::KktOrdering::kBanded}) {}
 
 bool DirectMinSnapSolver::solve(const std::shared_ptr<const LegendreBasis>& basis,
@@ -14,6 +33,8 @@ bool DirectMinSnapSolver::solve(const std::shared_ptr<const LegendreBasis>& basi
                                 const std::vector<const std::vector<FixedValues>*>& fixed, double* build_s) {
   basis_ = basis;
   durations_ = durations;
+  used_chain_ = constant_ = false;
+  if (MinSnapChain::applies(*basis, pattern) && solve_constant(*basis, pattern, fixed)) return true;
   used_chain_ = MinSnapChain::applies(*basis, pattern) &&
                 chain_.solve(*basis, durations, pattern, fixed, coefficients_);
   if (used_chain_) {
@@ -45,6 +66,28 @@ bool DirectMinSnapSolver::solve(const std::shared_ptr<const LegendreBasis>& basi
   return true;
 }
 
+bool DirectMinSnapSolver::solve_constant(const LegendreBasis& basis, const FixedPattern& pattern,
+                                         const std::vector<const std::vector<FixedValues>*>& fixed) {
+  const int n = basis.coefficients(), k = basis.minimized_derivative();
+  const int segments = static_cast<int>(durations_.size());
+  std::vector<double> constants;
+  for (const auto* column : fixed) {
+    const std::optional<double> constant = constant_value(pattern, *column);
+    if (!constant) return false;
+    constants.push_back(*constant);
+  }
+  coefficients_.setZero(static_cast<Eigen::Index>(segments) * n, static_cast<Eigen::Index>(fixed.size()));
+  for (size_t c = 0; c < constants.size(); ++c)
+    for (int w = 0; w < segments; ++w)
+      coefficients_(w * n + n - k, static_cast<Eigen::Index>(c)) = constants[c];
+  constant_ = true;
+  conditions_ = MinSnapChain::condition_count(pattern, k);
+  refinement_steps_ = 0;
+  residual_ = 0.0;
+  message_.clear();
+  return true;
+}
+
 double DirectMinSnapSolver::cost(int column) const {
   const int n = basis_->coefficients();
   double total = 0.0;
@@ -57,6 +100,7 @@ double DirectMinSnapSolver::cost(int column) const {
 }
 
 Eigen::VectorXd DirectMinSnapSolver::duration_gradient(int column) const {
+  if (constant_) return Eigen::VectorXd::Zero(static_cast<Eigen::Index>(durations_.size()));
   if (used_chain_) return chain_.duration_gradient(column);
   return problem_->duration_gradient(coefficients_.col(column), multipliers_.col(column));
 }

@@ -44,6 +44,17 @@ void add_segment(const double* unit, int runtime_b, double duration, double* lef
 
 }  // namespace
 
+int MinSnapChain::condition_count(const FixedPattern& pattern, int minimized_derivative) {
+  const int knots = static_cast<int>(pattern.size());
+  int conditions = 0;
+  for (int i = 0; i < knots; ++i) {
+    const bool interior = i > 0 && i + 1 < knots;
+    for (int order = 0; order <= minimized_derivative; ++order)
+      conditions += pattern[i] >> order & 1u ? (interior ? 2 : 1) : (interior ? 1 : 0);
+  }
+  return conditions;
+}
+
 bool MinSnapChain::applies(const LegendreBasis& basis, const FixedPattern& pattern) {
   const int k = basis.minimized_derivative();
   return basis.coefficients() >= 2 * k + 2 && highest_fixed_order(pattern) <= k && pattern.size() >= 2;
@@ -122,15 +133,10 @@ void MinSnapChain::reduce(const FixedPattern& pattern,
   const int knots = system_.blocks();
   const int columns = static_cast<int>(fixed.size());
   int f = 1;
-  conditions_ = 0;
+  conditions_ = condition_count(pattern, b - 1);
   for (int i = 0; i < knots; ++i) {
-    const bool interior = i > 0 && i + 1 < knots;
     int free = 0;
-    for (int order = 0; order < b; ++order) {
-      const bool known = pattern[i] >> order & 1u;
-      conditions_ += known ? (interior ? 2 : 1) : (interior ? 1 : 0);
-      free += !known;
-    }
+    for (int order = 0; order < b; ++order) free += !(pattern[i] >> order & 1u);
     f = std::max(f, free);
   }
   free_orders_.assign(static_cast<size_t>(knots) * f, -1);

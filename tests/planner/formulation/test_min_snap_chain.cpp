@@ -195,6 +195,42 @@ TEST(DirectMinSnapSolver, ChoosesTheChainWhereItAppliesAndTheSparseSolveElsewher
   }
 }
 
+// A column that fixes one constant position and zero derivatives (a heading nobody gave: yaw
+// fixed at the start, at rest at both ends; k = 2) is that constant, with no system solved:
+// equal to the sparse solve's coefficients to 1e-9 of the largest (the sparse solve's own rounding
+// on a 40-segment chain pinned at its ends is 4e-12), zero cost and gradient, and the same
+// count of conditions as MinSnapProblem's rows. One column that moves sends every column to
+// the chain.
+TEST(DirectMinSnapSolver, AConstantColumnIsItsOwnSolution) {
+  const auto basis = LegendreBasis::get(10, 2);
+  Family family = random_family(40, 2, 8u);
+  family.pattern.assign(family.durations.size() + 1, 0u);
+  family.pattern.front() = family.pattern.back() = 0b010;
+  family.pattern.front() |= 0b001;
+  family.pattern[17] |= 0b001;  // a keyframe that repeats the start's heading
+  const double headings[] = {0.0, 1.25, -3.0};
+  for (int c = 0; c < 3; ++c) {
+    family.values[c].assign(family.pattern.size(), FixedValues{});
+    family.values[c].front()[0] = family.values[c][17][0] = headings[c];
+    family.values[c].front()[1] = family.values[c].back()[1] = 0.0;
+  }
+  DirectMinSnapSolver solver;
+  ASSERT_TRUE(solver.solve(basis, family.durations, family.pattern, family.columns())) << solver.message();
+  EXPECT_TRUE(solver.used_constant());
+  const Sparse sparse = sparse_solve(basis, family);
+  ASSERT_TRUE(sparse.result.optimal()) << sparse.result.brief();
+  EXPECT_LT((solver.coefficients() - sparse.result.primal).lpNorm<Eigen::Infinity>(), 1e-9 * 3.0);
+  EXPECT_EQ(solver.conditions(), MinSnapProblem(basis, family.durations, family.pattern).constraint_count());
+  EXPECT_EQ(solver.cost(2), 0.0);
+  EXPECT_EQ(solver.duration_gradient(1).lpNorm<Eigen::Infinity>(), 0.0);
+
+  family.values[1][17][0] = 1.5;  // now column 1 turns
+  ASSERT_TRUE(solver.solve(basis, family.durations, family.pattern, family.columns())) << solver.message();
+  EXPECT_FALSE(solver.used_constant());
+  EXPECT_TRUE(solver.used_chain());
+  EXPECT_GT(solver.cost(1), 0.0);
+}
+
 // Where the reduction is not exact it does not apply: n < 2k + 2 (n = 8 for snap: a segment
 // cannot meet arbitrary derivatives 0..4 at both ends) or an order above k fixed. A problem
 // without a unique optimum (no position fixed anywhere: the cost ignores a constant shift) is

@@ -38,6 +38,10 @@ class KeyframePlanner {
     std::vector<FixedValues> values;
     Eigen::VectorXd solution;
 
+    size_t bytes() const {
+      return durations.size() * sizeof(double) + pattern.size() * sizeof(unsigned) +
+             values.size() * sizeof(FixedValues) + static_cast<size_t>(solution.size()) * sizeof(double);
+    }
     bool matches(const CachedSolution& other) const {
       return coefficients == other.coefficients && minimized_derivative == other.minimized_derivative &&
              durations == other.durations && pattern == other.pattern && values == other.values;

@@ -50,7 +50,7 @@ struct PlanOptions {
   // Keep nondimensional solutions (equality-only axes) and map them to later problems that
   // reduce to the same nondimensional problem instead of solving again — the thesis's
   // spatial scaling (§6.2.2): e.g. every rest-to-rest move of one duration pattern, any
-  // start, goal and time scale. A KeyframePlanner keeps the last 64.
+  // start, goal and time scale. A KeyframePlanner keeps the last 64, in 32 MB at most.
   bool reuse_solutions = true;
   // Attach a feasibility report (feasibility.h) to every vehicle's plan.
   bool feasibility = true;

@@ -61,6 +61,10 @@ class MinSnapChain {
   double residual() const { return residual_; }
   // The number of equality conditions the problem has (MinSnapProblem's rows).
   int conditions() const { return conditions_; }
+  // The same for any pattern whose fixed orders are at most k: per knot and order 0..k, a
+  // fixed value is one condition at an end and two inside (both segments meet it), a free one
+  // inside is one (continuity).
+  static int condition_count(const FixedPattern& pattern, int minimized_derivative);
 
   // ∂J/∂T̃_w of column c's optimal cost, at the last successful solve.
   Eigen::VectorXd duration_gradient(int column) const;
