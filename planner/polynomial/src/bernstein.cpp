@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <queue>
 #include <stdexcept>
 #include <vector>
@@ -174,6 +176,53 @@ BernsteinPolynomial BernsteinPolynomial::operator*(double scale) const {
   return BernsteinPolynomial(coefficients_ * scale);
 }
 
+namespace {
+
+// Σ c_k B_k^{size−1}(s) by de Casteljau, in `work` (size numbers).
+double de_casteljau(const double* c, int size, double s, double* work) {
+  std::copy_n(c, size, work);
+  for (int level = 1; level < size; ++level)
+    for (int k = 0; k < size - level; ++k) work[k] = (1.0 - s) * work[k] + s * work[k + 1];
+  return work[0];
+}
+
+struct ConcavePeak {
+  double s, value, slope;  // local position, f there, |f'| there
+};
+
+// The maximum of a node's f (coefficients c on its sub-interval, local s ∈ [0, 1]) when f is
+// concave there — every second difference of c negative, so f'' < 0 by the hull property of
+// f'' = N(N−1) Σ Δ²c_k B_k^{N−2}. Then f' decreases: the maximum is at an end where f' keeps
+// its sign, else at the one root of f', found by Newton's method kept inside the bracket
+// where f' changes sign (bisection when a step leaves it). Concavity gives
+// f(s') ≤ f(s) + f'(s)(s' − s) ≤ f(s) + |f'(s)| on the node: the node is settled with that
+// bound, no subdivision. A smooth interior maximum becomes concave after a few halvings,
+// where subdivision alone would halve some fifteen times more to reach 1e-9.
+std::optional<ConcavePeak> concave_peak(const double* c, int size, double tolerance, double* work) {
+  const int n = size - 1;
+  if (n < 2) return std::nullopt;
+  for (int k = 0; k + 2 <= n; ++k)
+    if (c[k + 2] - 2.0 * c[k + 1] + c[k] >= 0.0) return std::nullopt;
+  if (c[1] <= c[0]) return ConcavePeak{0.0, c[0], 0.0};
+  if (c[n] >= c[n - 1]) return ConcavePeak{1.0, c[n], 0.0};
+  double slope[32], curvature[32];  // f' and f'' in Bernstein form, degrees n − 1 and n − 2
+  for (int k = 0; k < n; ++k) slope[k] = n * (c[k + 1] - c[k]);
+  for (int k = 0; k + 1 < n; ++k) curvature[k] = (n - 1) * (slope[k + 1] - slope[k]);
+  // Newton until |f'(s)| — the node's bound above f(s) — is a quarter of the tolerance.
+  double low = 0.0, high = 1.0, s = 0.5, d = de_casteljau(slope, n, s, work);
+  for (int iteration = 0; iteration < 60 && std::abs(d) > 0.25 * tolerance; ++iteration) {
+    (d > 0.0 ? low : high) = s;
+    double next = s - d / de_casteljau(curvature, n - 1, s, work);  // f'' < 0
+    if (!(next > low && next < high)) next = 0.5 * (low + high);
+    if (next == s) break;
+    s = next;
+    d = de_casteljau(slope, n, s, work);
+  }
+  return ConcavePeak{s, de_casteljau(c, size, s, work), std::abs(d)};
+}
+
+}  // namespace
+
 CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double tolerance, double known,
                                     int max_nodes) {
   // Nodes' coefficients live in one pool of slots of N + 1 numbers: a split writes its right
@@ -181,6 +230,7 @@ CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double toleran
   struct Node {
     double upper, u0, u1;
     int slot;
+    bool settled = false;  // its bound came from concave_peak: a second visit subdivides it
     bool operator<(const Node& other) const { return upper < other.upper; }
   };
   const Eigen::VectorXd& b = f.coefficients();
@@ -204,6 +254,18 @@ CertifiedExtremum certified_maximum(const BernsteinPolynomial& f, double toleran
     std::pop_heap(open.begin(), open.end());
     const Node node = open.back();
     open.pop_back();
+    if (size <= 32 && !node.settled) {
+      if (const std::optional<ConcavePeak> peak = concave_peak(
+              pool.data() + static_cast<size_t>(node.slot) * size, size, tolerance, work.data())) {
+        if (peak->value > best.value) {
+          best.value = peak->value;
+          best.u = node.u0 + peak->s * (node.u1 - node.u0);
+        }
+        open.push_back({peak->value + peak->slope, node.u0, node.u1, node.slot, true});
+        std::push_heap(open.begin(), open.end());
+        continue;
+      }
+    }
     // de Casteljau at ½: the left half into a new slot, the right half over the node's own.
     const int left = take_slot();
     double* l = pool.data() + static_cast<size_t>(left) * size;

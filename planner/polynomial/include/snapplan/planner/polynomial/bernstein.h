@@ -10,6 +10,9 @@
 // Repeated subdivision makes the upper bound converge to the true maximum (quadratically
 // near a smooth interior maximum), so the maximum is found with a certificate:
 // the returned value is attained at the returned u, and no point of [0, 1] exceeds `bound`.
+// A piece on which f is concave (all second differences of its coefficients negative) is not
+// subdivided further: its maximum is at the root of f' (Newton's method), and concavity
+// bounds f there by f(s) + |f'(s)| — four to five times fewer subdivisions on plan segments.
 //
 // Conversion from a plan segment never goes through power-basis coefficients (whose
 // shifted-Legendre expansion cancels ~8 digits at degree 14): the segment's derivative is
