@@ -278,14 +278,17 @@ Plan plan_keyframes(const Problem& problem, const PlanOptions& options) {
   return KeyframePlanner(options).plan(problem);
 }
 
-PlanStatus KeyframePlanner::choose_times(const Problem& problem, size_t index, Vehicle& planned,
+PlanStatus KeyframePlanner::choose_times(const Problem& problem, size_t index, const Vehicle& given,
+                                         std::optional<Vehicle>& retimed,
                                          std::optional<SegmentTimeResult>& segment_times, Plan& plan) const {
   // "As fast as the vehicle allows" (fastest_durations): the times scaled to the limits. With
   // segment-time optimisation (§6.2.1, (6.6)) too: optimised at that total, scaled to the limits
   // again (the new ratios may allow a shorter total), and optimised once more at the final
   // total, so that the plan is the optimiser's at its own total. Alternating twice is a local
   // method: the total is the fastest for the ratios found, not proven the least of all ratios.
-  const bool fastest = problem.time.fastest || planned.allocate_times;
+  const bool fastest = problem.time.fastest || given.allocate_times;
+  if (!fastest && !problem.time.optimize) return PlanStatus::kOptimal;
+  Vehicle& planned = retimed.emplace(given);
   const RefinementOptions refinement = refinement_of(options_);
   auto make_fastest = [&] {
     FastestOutcome outcome = fastest_durations(planned, index, problem.basis, options_.backend, refinement);
@@ -318,14 +321,15 @@ PlanStatus KeyframePlanner::choose_times(const Problem& problem, size_t index, V
 }
 
 PlanStatus KeyframePlanner::plan_vehicle(const Problem& problem, size_t index, const Vehicle& given,
-                                         VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan) {
+                                         VehiclePlan& vehicle_plan, std::optional<Vehicle>& retimed,
+                                         Plan& plan) {
   // With segment-time optimisation (§6.2.1, (6.6)) the vehicle is planned at its optimised times.
   std::optional<SegmentTimeResult> segment_times;
-  planned = given;
-  if (const PlanStatus status = choose_times(problem, index, planned, segment_times, plan);
+  retimed.reset();
+  if (const PlanStatus status = choose_times(problem, index, given, retimed, segment_times, plan);
       status != PlanStatus::kOptimal)
     return status;
-  const Vehicle& vehicle = planned;
+  const Vehicle& vehicle = retimed ? *retimed : given;
   const auto& keyframes = vehicle.keyframes;
   NondimensionalFrame frame(keyframes);
   const bool joint = vehicle.has_inequalities() || !problem.obstacles.empty();
@@ -405,13 +409,14 @@ PlanStatus worse(PlanStatus a, PlanStatus b) {
 
 // Whether the vehicles' own plans break some pair's rule at an enforced time (team.h): then
 // they are not the team's optimum and the team is planned together.
-bool pairs_conflict(const Problem& problem, const std::vector<Vehicle>& planned,
+bool pairs_conflict(const Problem& problem, const std::vector<const Vehicle*>& planned,
                     const std::vector<VehiclePlan>& plans) {
   for (size_t a = 0; a < plans.size(); ++a)
     for (size_t b = a + 1; b < plans.size(); ++b) {
       const Separation rule = separation(problem, a, b);
-      for (const EnforcedTime& e : separation_times(
-               planned[a], planned[b], problem.collision.steps_per_segment, problem.collision.refine_points))
+      for (const EnforcedTime& e :
+           separation_times(*planned[a], *planned[b], problem.collision.steps_per_segment,
+                            problem.collision.refine_points))
         if (separation_slack(rule, plans[a].position(e.time) - plans[b].position(e.time)) < -1e-9)
           return true;
     }
@@ -435,8 +440,7 @@ bool replace_position(const Basis& basis, const NondimensionalFrame& frame, int 
 
 }  // namespace
 
-PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<Vehicle>& planned,
-                                      Plan& plan) {
+PlanStatus KeyframePlanner::plan_team(const Problem& problem, const PlannedVehicles& planned, Plan& plan) {
   TeamReport& team = plan.team.emplace();
   if (!pairs_conflict(problem, planned, plan.vehicles)) return PlanStatus::kOptimal;
   team.joint = true;
@@ -449,11 +453,11 @@ PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<
   {
     PhaseTimer build_timer(plan.phases.build_s);
     for (size_t q = 0; q < count; ++q) {
-      frames.emplace_back(planned[q].keyframes);
+      frames.emplace_back(planned[q]->keyframes);
       frames.back().share_position_scale();
-      joints.emplace_back(planned[q], q, problem.basis, frames.back());
+      joints.emplace_back(*planned[q], q, problem.basis, frames.back());
       members.push_back(
-          {&planned[q], q, &joints.back(), frames.back().cost_factor(0, problem.basis.minimize_derivative)});
+          {planned[q], q, &joints.back(), frames.back().cost_factor(0, problem.basis.minimize_derivative)});
     }
   }
   std::vector<size_t> indices(count);
@@ -489,13 +493,13 @@ PlanStatus KeyframePlanner::plan_team(const Problem& problem, const std::vector<
   for (size_t q = 0; q < count; ++q) {
     VehiclePlan& vehicle_plan = plan.vehicles[q];
     if (!replace_position(problem.basis, frames[q], joints[q].block(), outcome.primals[q], vehicle_plan)) {
-      plan.message = overflow_message(planned[q], 0);
+      plan.message = overflow_message(*planned[q], 0);
       return PlanStatus::kSolverFailed;
     }
     vehicle_plan.obstacle_search.reset();  // the team's search replaced this vehicle's own
-    check_vehicle(problem, q, planned[q], vehicle_plan, plan.phases);
-    if (planned[q].safety.any())
-      vehicle_plan.safety = SafetyReport{check_safety(vehicle_plan, planned[q].safety), std::nullopt, false};
+    check_vehicle(problem, q, *planned[q], vehicle_plan, plan.phases);
+    if (planned[q]->safety.any())
+      vehicle_plan.safety = SafetyReport{check_safety(vehicle_plan, planned[q]->safety), std::nullopt, false};
   }
   return outcome.status;
 }
@@ -599,19 +603,20 @@ void require_flyable(bool fitted, Plan& plan) {
 }  // namespace
 
 bool KeyframePlanner::apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
-                                         VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan) {
+                                         VehiclePlan& vehicle_plan, std::optional<Vehicle>& retimed,
+                                         Plan& plan) {
   // §6.3.3: an unsafe plan is tried again with the final velocity free (a lower cost,
   // possibly safe); if that is unsafe too the vehicle keeps its current plan.
   SafetyReport safety{check_safety(vehicle_plan, vehicle.safety), std::nullopt, false};
   const Vehicle relaxed = with_final_velocity_free(vehicle);
   if (!safety.planned.safe() && relaxed.keyframes.back().fixed != vehicle.keyframes.back().fixed) {
     VehiclePlan fallback;
-    Vehicle fallback_planned;
-    if (has_trajectory(plan_vehicle(problem, index, relaxed, fallback, fallback_planned, plan))) {
+    std::optional<Vehicle> fallback_retimed;
+    if (has_trajectory(plan_vehicle(problem, index, relaxed, fallback, fallback_retimed, plan))) {
       safety.fallback = check_safety(fallback, vehicle.safety);
       if (safety.fallback->safe()) {
         vehicle_plan = std::move(fallback);
-        planned = std::move(fallback_planned);
+        retimed = fallback_retimed ? std::move(fallback_retimed) : relaxed;
         safety.fallback_used = true;
       }
     }
@@ -621,13 +626,12 @@ bool KeyframePlanner::apply_safety_check(const Problem& problem, size_t index, c
   return unsafe;
 }
 
-std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vector<Vehicle>& planned,
-                                        Plan& plan) {
+std::string KeyframePlanner::fit_limits(const Problem& problem, const PlannedVehicles& planned, Plan& plan) {
   std::vector<char> checked;
   std::vector<VehicleModel> models;
   for (size_t q = 0; q < planned.size(); ++q) {
     checked.push_back(plan.vehicles[q].clearance.has_value());
-    models.push_back(vehicle_model(planned[q]));
+    models.push_back(vehicle_model(*planned[q]));
   }
   {
     PhaseTimer timer(plan.phases.feasibility_s);
@@ -654,9 +658,9 @@ std::string KeyframePlanner::fit_limits(const Problem& problem, const std::vecto
     VehiclePlan& vehicle_plan = plan.vehicles[q];
     if (!checked[q] || vehicle_plan.clearance) continue;
     // Slowed: check again where the obstacles are then.
-    vehicle_plan.clearance = check_clearance(problem, planned[q], vehicle_plan);
+    vehicle_plan.clearance = check_clearance(problem, *planned[q], vehicle_plan);
     if (vehicle_plan.clearance->collision && collision.empty())
-      collision = "vehicle \"" + planned[q].id + "\" slowed to fit its limits collides with obstacle \"" +
+      collision = "vehicle \"" + planned[q]->id + "\" slowed to fit its limits collides with obstacle \"" +
                   vehicle_plan.clearance->collision_obstacle + "\" (moving obstacles are elsewhere then)";
   }
   return collision;
@@ -765,19 +769,21 @@ Plan KeyframePlanner::plan_as_given(const Problem& problem) {
     return plan;
   };
   PlanStatus searched = PlanStatus::kOptimal;  // kFeasible or kTimeout when a search limit stopped a proof
-  std::vector<Vehicle> planned(problem.vehicles.size());  // as planned: optimised times, safety fallback
+  std::vector<std::optional<Vehicle>> retimed(problem.vehicles.size());  // optimised times, safety fallback
+  PlannedVehicles planned(problem.vehicles.size());
   std::vector<char> unsafe(problem.vehicles.size(), 0);
   for (size_t index = 0; index < problem.vehicles.size(); ++index) {
     const Vehicle& vehicle = problem.vehicles[index];
     VehiclePlan vehicle_plan;
     const PlanStatus status = interrupted()
                                   ? PlanStatus::kSolverFailed
-                                  : plan_vehicle(problem, index, vehicle, vehicle_plan, planned[index], plan);
+                                  : plan_vehicle(problem, index, vehicle, vehicle_plan, retimed[index], plan);
     if (interrupted()) return abandon(PlanStatus::kSolverFailed);
     if (!has_trajectory(status)) return abandon(status);
     searched = worse(searched, status);
     if (vehicle.safety.any())
-      unsafe[index] = apply_safety_check(problem, index, vehicle, vehicle_plan, planned[index], plan);
+      unsafe[index] = apply_safety_check(problem, index, vehicle, vehicle_plan, retimed[index], plan);
+    planned[index] = retimed[index] ? &*retimed[index] : &vehicle;
     plan.vehicles.push_back(std::move(vehicle_plan));
   }
   if (plans_as_team(problem)) {
@@ -793,7 +799,7 @@ Plan KeyframePlanner::plan_as_given(const Problem& problem) {
   for (size_t index = 0; index < plan.vehicles.size(); ++index) {
     VehiclePlan& vehicle_plan = plan.vehicles[index];
     if (vehicle_plan.clearance && vehicle_plan.clearance->collision && collision.empty())
-      collision = collision_reason(problem, planned[index], *vehicle_plan.clearance);
+      collision = collision_reason(problem, *planned[index], *vehicle_plan.clearance);
   }
   if (options_.fit_limits)
     if (std::string slowed = fit_limits(problem, planned, plan); !slowed.empty() && collision.empty())

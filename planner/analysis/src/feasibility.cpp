@@ -78,21 +78,26 @@ class SegmentBernstein {
           forms_[a][d][k] = (degree_ - d + 1) * (forms_[a][d - 1][k + 1] - forms_[a][d - 1][k]) * rate;
     }
   }
+  static constexpr int kLargest = 31;                    // degree n − 1, n ≤ 32
+  static constexpr int kSquaredSize = 2 * kLargest + 1;  // coefficients of a squared norm
+
   // ‖dᵈr/dtᵈ + offset_z z_W‖² as a function of u = (t − t_w)/T_w (a constant adds to every
-  // coefficient), degree 2 (N − d).
-  BernsteinPolynomial squared_norm(int derivative, double offset_z) const {
-    if (degree_ < derivative)  // the derivative vanishes (n_p ≤ its order)
-      return BernsteinPolynomial::constant(offset_z * offset_z);
+  // coefficient), degree 2 (N − d), times `sign`, into `out` (kSquaredSize numbers at most):
+  // returns the number of coefficients.
+  int squared_norm(int derivative, double offset_z, double sign, double* out) const {
+    if (degree_ < derivative) {  // the derivative vanishes (n_p ≤ its order)
+      out[0] = sign * offset_z * offset_z;
+      return 1;
+    }
     const int degree = degree_ - derivative;
     double z[kLargest + 1];
     for (int k = 0; k <= degree; ++k) z[k] = forms_[2][derivative][k] + offset_z;
-    Eigen::VectorXd squared(2 * degree + 1);
-    sum_of_squares(forms_[0][derivative], forms_[1][derivative], z, degree, squared.data());
-    return BernsteinPolynomial(std::move(squared));
+    sum_of_squares(forms_[0][derivative], forms_[1][derivative], z, degree, out);
+    for (int k = 0; k <= 2 * degree; ++k) out[k] *= sign;
+    return 2 * degree + 1;
   }
 
  private:
-  static constexpr int kLargest = 31;  // degree n − 1, n ≤ 32
   int degree_ = 0;
   double forms_[3][5][kLargest + 1];
 };
@@ -147,16 +152,19 @@ std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& m
     peaks[q].segment = w;
     peaks[q].time = std::min(x.knots()[w] + u * x.duration(w), x.knots()[w + 1]);  // inside the plan
   };
+  double b[SegmentBernstein::kSquaredSize];
   for (int w = 0; w < segments; ++w) {
     const SegmentBernstein forms(plan, w);
     for (size_t q = 0; q < count; ++q) {
-      const double sign = norms[q].minimum ? -1.0 : 1.0;
-      const Eigen::VectorXd b =
-          sign * forms.squared_norm(norms[q].derivative, norms[q].offset_z).coefficients();
-      hull[q][w] = b.maxCoeff();
-      floor[q][w] = tolerance * b.cwiseAbs().maxCoeff() + 1e-24;
+      const int size =
+          forms.squared_norm(norms[q].derivative, norms[q].offset_z, norms[q].minimum ? -1.0 : 1.0, b);
+      double largest = b[0], magnitude = 0.0;
+      for (int k = 0; k < size; ++k)
+        largest = std::max(largest, b[k]), magnitude = std::max(magnitude, std::abs(b[k]));
+      hull[q][w] = largest;
+      floor[q][w] = tolerance * magnitude + 1e-24;
       attain(q, b[0], w, 0.0);
-      attain(q, b[b.size() - 1], w, 1.0);
+      attain(q, b[size - 1], w, 1.0);
     }
   }
   std::vector<int> order(segments);
@@ -170,9 +178,10 @@ std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& m
         bound = std::max(bound, hull[q][w]);
         continue;
       }
-      const BernsteinPolynomial f =
-          SegmentBernstein(plan, w).squared_norm(norms[q].derivative, norms[q].offset_z) * sign;
-      const CertifiedExtremum e = certified_maximum(f, floor[q][w], best[q]);
+      const int size =
+          SegmentBernstein(plan, w).squared_norm(norms[q].derivative, norms[q].offset_z, sign, b);
+      const CertifiedExtremum e = certified_maximum(
+          BernsteinPolynomial(Eigen::Map<const Eigen::VectorXd>(b, size)), floor[q][w], best[q]);
       attain(q, e.value, w, e.u);
       bound = std::max(bound, e.bound);
     }

@@ -34,9 +34,10 @@ FlatnessMap::FlatnessMap(VehicleModel model)
 
 namespace {
 
-// R = [x_B y_B z_B] (2.22) into state.rotation, with the singular and continuous choices of
-// flatness.h; returns ‖t‖, or 0 in free fall (state.free_fall, the previous attitude kept).
-double attitude(const FlatOutputs& sigma, const FlatState* previous, FlatState& state) {
+// R = [x_B y_B z_B] (2.22) into state.rotation (x_C = (cos ψ, sin ψ, 0)), with the singular and continuous
+// choices of flatness.h; returns ‖t‖, or 0 in free fall (state.free_fall, the previous attitude kept).
+double attitude(const FlatOutputs& sigma, const Eigen::Vector3d& xc, const FlatState* previous,
+                FlatState& state) {
   const Eigen::Vector3d t = sigma.acceleration + Eigen::Vector3d(0, 0, kGravity);
   const double norm = t.norm();
   if (norm < 1e-9 * kGravity) {
@@ -45,7 +46,6 @@ double attitude(const FlatOutputs& sigma, const FlatState* previous, FlatState& 
     return 0.0;
   }
   const Eigen::Vector3d z = t / norm;
-  const Eigen::Vector3d xc(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0);
   Eigen::Vector3d y = z.cross(xc);
   if (y.norm() < 1e-9) {
     state.yaw_singular = true;
@@ -67,11 +67,11 @@ double attitude(const FlatOutputs& sigma, const FlatState* previous, FlatState& 
 FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* previous) const {
   const double m = model_.mass;
   FlatState state;
-  const double norm = attitude(sigma, previous, state);
+  const double cos_yaw = std::cos(sigma.yaw), sin_yaw = std::sin(sigma.yaw);
+  const Eigen::Vector3d xc(cos_yaw, sin_yaw, 0.0), yc(-sin_yaw, cos_yaw, 0.0);
+  const double norm = attitude(sigma, xc, previous, state);
   if (norm == 0.0) return state;  // free fall: zero thrust, moments and rotor speeds
   const Eigen::Vector3d x = state.rotation.col(0), y = state.rotation.col(1), z = state.rotation.col(2);
-  const Eigen::Vector3d xc(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0);
-  const Eigen::Vector3d yc(-std::sin(sigma.yaw), std::cos(sigma.yaw), 0.0);
   state.thrust = m * norm;
 
   // Rates.

@@ -50,15 +50,21 @@ class KeyframePlanner {
 
  private:
   Plan plan_headings(const Problem& problem);  // plan() once its intercepts are chosen
-  // The times a vehicle is planned at: scaled to its limits (fastest), optimised (time), both.
-  PlanStatus choose_times(const Problem& problem, size_t index, Vehicle& planned,
-                          std::optional<SegmentTimeResult>& segment_times, Plan& plan) const;
+  // The vehicles as planned, one per problem vehicle: the problem's own, or its retimed copy
+  // (optimised times, the safety fallback). Copies are made only where something changed: a
+  // vehicle of 10⁵ keyframes is 37 MB.
+  using PlannedVehicles = std::vector<const Vehicle*>;
+  // The times a vehicle is planned at: scaled to its limits (fastest), optimised (time), both;
+  // `retimed` is set to the vehicle at those times, and left empty when its own are kept.
+  PlanStatus choose_times(const Problem& problem, size_t index, const Vehicle& given,
+                          std::optional<Vehicle>& retimed, std::optional<SegmentTimeResult>& segment_times,
+                          Plan& plan) const;
   Plan plan_as_given(const Problem& problem);  // plan_headings() after moving yaws and fixing attitudes
-  // One vehicle at its keyframes (after segment-time optimisation when asked: `planned` is
-  // the vehicle at the times it was planned at), with its checks; its statistics and any
-  // failure message go to `plan`.
+  // One vehicle at its keyframes (after segment-time optimisation when asked: `retimed` is
+  // then the vehicle at the times it was planned at), with its checks; its statistics and
+  // any failure message go to `plan`.
   PlanStatus plan_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle,
-                          VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan);
+                          VehiclePlan& vehicle_plan, std::optional<Vehicle>& retimed, Plan& plan);
   // The checks of a trajectory: inequalities densely, FCL clearance, feasibility (their
   // times added to `phases`).
   void check_vehicle(const Problem& problem, size_t index, const Vehicle& vehicle, VehiclePlan& vehicle_plan,
@@ -66,17 +72,17 @@ class KeyframePlanner {
   // §7.3 on vehicles planned on their own (plan.vehicles): when some pair breaks its rule,
   // the team as one mixed-integer problem (collision_avoidance.h), its trajectories and
   // checks replacing theirs. Sets plan.team; the search's status.
-  PlanStatus plan_team(const Problem& problem, const std::vector<Vehicle>& planned, Plan& plan);
+  PlanStatus plan_team(const Problem& problem, const PlannedVehicles& planned, Plan& plan);
 
   // §6.3.3 on a planned vehicle: its safety report, the fallback with the final velocity
-  // free when it is unsafe (then `planned` is the fallback's vehicle); true when neither is
+  // free when it is unsafe (then `retimed` is the fallback's vehicle); true when neither is
   // safe.
   bool apply_safety_check(const Problem& problem, size_t index, const Vehicle& vehicle,
-                          VehiclePlan& vehicle_plan, Vehicle& planned, Plan& plan);
+                          VehiclePlan& vehicle_plan, std::optional<Vehicle>& retimed, Plan& plan);
   // PlanOptions::fit_limits on the planned vehicles — each on its own, or a team together
   // (fit_team_to_limits) — with the clearance checked again where they were slowed; the first
   // collision they then have, if any.
-  std::string fit_limits(const Problem& problem, const std::vector<Vehicle>& planned, Plan& plan);
+  std::string fit_limits(const Problem& problem, const PlannedVehicles& planned, Plan& plan);
 
   PlanOptions options_;
   std::vector<CachedSolution> cache_;
