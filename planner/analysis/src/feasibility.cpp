@@ -14,9 +14,10 @@ namespace snapplan::planner {
 namespace {
 
 // A sampled peak whose verdict is at stake — its bound past its limit while its value is not,
-// or its value near the limit (SampledPeaks::Search::open) — is refined until bound − value ≤
-// this × |value|: a limit is decided to that precision, where a peak far from it is reported
-// to FeasibilityOptions::sampled_tolerance.
+// or, with a reporting tolerance, its value near the limit (SampledPeaks::Search::open) — is
+// refined until bound − value ≤ this × |value|: a limit is decided to that precision, where a
+// peak far from it is reported as its grid gives it (or to FeasibilityOptions::
+// sampled_tolerance, when set).
 constexpr double kDecidingTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
 
@@ -167,12 +168,19 @@ std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& m
       attain(q, b[size - 1], w, 1.0);
     }
   }
-  std::vector<int> order(segments);
+  std::vector<int> order;
   for (size_t q = 0; q < count; ++q) {
     const double sign = norms[q].minimum ? -1.0 : 1.0;
-    for (int w = 0; w < segments; ++w) order[w] = w;
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return hull[q][a] > hull[q][b]; });
+    // Only segments whose hull beats pass 1's best can be searched (the best only grows):
+    // the others give their hulls to the bound, and the few left are sorted.
     double bound = best[q];
+    order.clear();
+    for (int w = 0; w < segments; ++w)
+      if (hull[q][w] > best[q] + floor[q][w])
+        order.push_back(w);
+      else
+        bound = std::max(bound, hull[q][w]);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return hull[q][a] > hull[q][b]; });
     for (int w : order) {
       if (hull[q][w] <= best[q] + floor[q][w]) {
         bound = std::max(bound, hull[q][w]);
@@ -303,11 +311,10 @@ class SampledPeaks {
       report.samples += static_cast<int>(grid.states.size());
       previous = grid.states.back();
       if (&grid == &kept_[w]) kept_states += static_cast<long>(grid.states.size());
+      const Reductions r = reduce(grid);
       for (size_t q = 0; q < quantities_.size(); ++q) {
-        values_of(q, grid);
-        for (size_t i = 0; i < values_.size(); ++i)
-          if (values_[i] > best_[q].value) best_[q] = {values_[i], i * grid.h, w};
-        upper_[q][w] = upper_of(curvature() / 8.0);
+        if (r.largest[q] > best_[q].value) best_[q] = {r.largest[q], r.at[q] * grid.h, w};
+        upper_[q][w] = r.largest[q] + r.slack[q];
       }
     }
   }
@@ -320,16 +327,18 @@ class SampledPeaks {
       Search& search = searches[q];
       search.best = best_[q];
       const double scale = std::max(std::abs(search.best.value), 1e-12);
-      search.loose = std::max(tolerance_, kDecidingTolerance) * scale;
       search.tight = kDecidingTolerance * scale;
+      if (tolerance_) search.loose = std::max(*tolerance_, kDecidingTolerance) * scale;
       if (quantities_[q].limit) {
         search.limit = (quantities_[q].minimum ? -1.0 : 1.0) * *quantities_[q].limit;
-        search.near = 2.0 * std::max(tolerance_, kDecidingTolerance) * std::abs(*search.limit);
+        if (tolerance_)
+          search.near = 2.0 * std::max(*tolerance_, kDecidingTolerance) * std::abs(*search.limit);
       }
     }
     for (int w = 0; w < x_.segment_count(); ++w) {
       const Grid* grid = nullptr;
       std::optional<SegmentOutputs> outputs;
+      Reductions reductions;
       for (size_t q = 0; q < count; ++q) {
         Search& search = searches[q];
         if (!search.open(upper_[q][w]) || search.evaluations >= kMaxRefinements) {
@@ -338,12 +347,13 @@ class SampledPeaks {
         }
         if (!grid) {
           grid = &grid_of(w);
+          reductions = reduce(*grid);
           outputs.emplace(plan_, w);
           midpoints_.resize(intervals_);
           for (auto& known : midpoints_) known.clear();
         }
         values_of(q, *grid);
-        refine(q, w, *grid, *outputs, curvature() / 8.0, search, samples);
+        refine(q, w, *grid, *outputs, reductions.slack[q], search, samples);
       }
     }
     std::vector<Peak> out;
@@ -368,19 +378,21 @@ class SampledPeaks {
   };
   struct Search {
     Best best;
-    double loose = 0.0, tight = 0.0;  // sampled_tolerance and kDecidingTolerance, absolute
-    double near = 0.0;                // twice sampled_tolerance of the limit, absolute
-    std::optional<double> limit;      // as a maximum
+    double tight = 0.0;  // kDecidingTolerance, absolute
+    // sampled_tolerance, absolute, and twice it of the limit: none without it.
+    double loose = std::numeric_limits<double>::infinity(), near = 0.0;
+    std::optional<double> limit;                                  // as a maximum
     double unrefined = -std::numeric_limits<double>::infinity();  // the largest bound left
     int evaluations = 0;
-    // Whether an interval with this bound is refined: it could hold a value beyond the
-    // reporting tolerance, or the best is within the limit but closer to it than twice that
-    // tolerance — where the verdict may be undetermined, and where the peak's value says how
-    // far the plan is from its limit (minimum_time_scale) — to kDecidingTolerance. Twice: a
-    // search refined only to `loose` ends with bound ≤ best + loose, so outside that zone it
-    // is feasible with room to spare; every undetermined or near verdict is decided tightly.
+    // Whether an interval with this bound is refined (to kDecidingTolerance): it could pass
+    // the limit that the best is within — the verdict is at stake. With a reporting tolerance
+    // also when it could hold a value beyond that tolerance, or the best is within the limit
+    // but closer to it than twice the tolerance (where the peak's value says how far the plan
+    // is from its limit). Twice: a search refined only to `loose` ends with bound ≤ best +
+    // loose, so outside that zone it is feasible with room to spare.
     bool open(double upper) const {
       if (upper <= best.value + tight) return false;
+      if (limit && best.value <= *limit && *limit < upper) return true;  // the verdict at stake
       return upper > best.value + loose || (limit && best.value <= *limit && *limit < best.value + near);
     }
   };
@@ -417,22 +429,30 @@ class SampledPeaks {
     values_.resize(grid.states.size());
     for (size_t i = 0; i < grid.states.size(); ++i) values_[i] = grid.values[i][q];
   }
-  // M̂₂ of values_ per unit grid step² (an interval of δ steps adds M̂₂ δ²/8): 4× the largest
-  // |second difference| on the segment. (2×, estimates from the neighbouring differences
-  // only, or the parabola under |g''| ≤ M̂₂ instead of max(g(a), g(b)) + M̂₂ w²/8, missed the
-  // true peaks of dense scans: rotor speeds turn sharply near their minima.)
-  double curvature() const {
-    double second = 0.0;
-    for (size_t j = 1; j + 1 < values_.size(); ++j)
-      second = std::max(second, std::abs(values_[j + 1] - 2.0 * values_[j] + values_[j - 1]));
-    return 4.0 * second;
-  }
-  // The segment's bound from values_: the largest of its intervals'.
-  double upper_of(double slack) const {
-    double upper = -std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i + 1 < values_.size(); ++i)
-      upper = std::max(upper, std::max(values_[i], values_[i + 1]));
-    return upper + slack;
+  // Every quantity on a grid: its largest value (every interval's max(g(a), g(b)) is one of
+  // them) with its index, and the slack M̂₂/8 of one grid interval, M̂₂ being 4× the largest
+  // |second difference| on the segment per unit step² (an interval of δ steps adds
+  // M̂₂ δ²/8). (2×, estimates from the neighbouring differences only, or the parabola under
+  // |g''| ≤ M̂₂ instead of max(g(a), g(b)) + M̂₂ w²/8, missed the true peaks of dense scans:
+  // rotor speeds turn sharply near their minima.) A segment's bound is largest + slack. The
+  // quantities are reduced side by side: independent loops the compiler vectorises.
+  struct Reductions {
+    SampledValues largest, slack;
+    std::array<size_t, kSampledCount> at;
+  };
+  static Reductions reduce(const Grid& grid) {
+    const std::vector<SampledValues>& v = grid.values;
+    Reductions r{v[0], {}, {}};
+    SampledValues second{};
+    for (size_t i = 1; i < v.size(); ++i) {
+      for (int q = 0; q < kSampledCount; ++q)
+        if (v[i][q] > r.largest[q]) r.largest[q] = v[i][q], r.at[q] = i;
+      if (i + 1 < v.size())
+        for (int q = 0; q < kSampledCount; ++q)
+          second[q] = std::max(second[q], std::abs(v[i + 1][q] - 2.0 * v[i][q] + v[i - 1][q]));
+    }
+    for (int q = 0; q < kSampledCount; ++q) r.slack[q] = 4.0 * second[q] / 8.0;
+    return r;
   }
 
   // Best-first bisection of segment w's intervals (values_ on its grid) whose bound the
@@ -501,8 +521,8 @@ class SampledPeaks {
   const VehiclePlan& plan_;
   const FlatnessMap map_;
   const PiecewisePolynomial& x_;
-  const int intervals_;     // of every segment's grid
-  const double tolerance_;  // FeasibilityOptions::sampled_tolerance
+  const int intervals_;                    // of every segment's grid
+  const std::optional<double> tolerance_;  // FeasibilityOptions::sampled_tolerance
   const std::vector<SampledQuantity> quantities_;
   Eigen::MatrixXd legendre_;                // column i: the Legendre values at the grid's τ_i
   std::vector<std::vector<double>> upper_;  // [quantity][segment] the segment's bound

@@ -13,14 +13,16 @@ namespace {
 
 // The recurrence's factors (2p+1)/(p+1) and p/(p+1) for p < 64 (every basis, and quadrature
 // rules up to 64 points): a multiplication per term where a division would sit on the
-// recurrence's critical path (it is the inner loop of every evaluation of a plan).
+// recurrence's critical path (it is the inner loop of every evaluation of a plan). The same
+// for the derivative's recurrence, 1/(2p+5).
 constexpr int kTabulated = 64;
 struct RecurrenceFactors {
-  double rise[kTabulated], fall[kTabulated];
-  constexpr RecurrenceFactors() : rise(), fall() {
+  double rise[kTabulated], fall[kTabulated], derivative[kTabulated];
+  constexpr RecurrenceFactors() : rise(), fall(), derivative() {
     for (int p = 0; p < kTabulated; ++p) {
       rise[p] = (2.0 * p + 1.0) / (p + 1.0);
       fall[p] = p / (p + 1.0);
+      derivative[p] = 1.0 / (2.0 * p + 5.0);
     }
   }
 };
@@ -80,7 +82,8 @@ void differentiate_legendre_series(double* series, int count) {
   double next = 0.0, after = 0.0, after_next = 0.0;  // a_{p+1}, b_{p+1}, b_{p+2}
   for (int p = count - 1; p >= 0; --p) {
     const double a = series[p];
-    const double b = (2.0 * p + 1.0) * (next + after_next / (2.0 * p + 5.0));
+    const double b = (2.0 * p + 1.0) * (next + after_next * (p < kTabulated ? kRecurrence.derivative[p]
+                                                                            : 1.0 / (2.0 * p + 5.0)));
     series[p] = b;
     next = a;
     after_next = after;

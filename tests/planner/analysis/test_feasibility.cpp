@@ -149,31 +149,43 @@ DenseFlatPeaks dense_flat_peaks(const VehiclePlan& vehicle, const FlatnessMap& m
     peaks.tilt = std::max(peaks.tilt, s.tilt());
     peaks.rate = std::max(peaks.rate, s.body_rate.head<2>().norm());
     peaks.yaw_rate = std::max(peaks.yaw_rate, std::abs(s.body_rate.z()));
-    peaks.rotor_max = std::max(peaks.rotor_max, std::sqrt(s.rotor_speed_squared[2]));
-    peaks.rotor_min = std::min(peaks.rotor_min, std::sqrt(s.rotor_speed_squared[2]));
+    peaks.rotor_max = std::max(peaks.rotor_max, s.signed_rotor_speed(2));
+    peaks.rotor_min = std::min(peaks.rotor_min, s.signed_rotor_speed(2));
     previous = s;
   }
   return peaks;
 }
 
-// The report's sampled peaks against a dense scan: each value is attained within the
-// reporting tolerance of the scan's (FeasibilityOptions::sampled_tolerance, 1e-4), and each
-// bound is beyond it.
+// The report's sampled peaks against a dense scan: each bound is beyond the scan; on a fine
+// scan (`attained`: some 10⁵ points per segment) each value is attained, no more than 1e-6
+// beyond the scan's (which may miss the report's point by a little where a rotor speed turns
+// sharply); and — when the report was refined to a reporting tolerance
+// (FeasibilityOptions::sampled_tolerance) — each value is within it of the scan's.
 void expect_sampled_peaks_bracket(const FeasibilityReport& report, const DenseFlatPeaks& dense,
-                                  const std::string& label) {
+                                  const std::string& label, bool attained,
+                                  std::optional<double> tolerance = std::nullopt) {
   const std::pair<const char*, double> maxima[] = {{"tilt", dense.tilt},
                                                    {"body_rate_xy", dense.rate},
                                                    {"yaw_rate", dense.yaw_rate},
                                                    {"rotor_3_speed_max", dense.rotor_max}};
-  const double tolerance = FeasibilityOptions{}.sampled_tolerance;
   for (const auto& [name, value] : maxima) {
     const Peak& peak = *report.find(name);
-    EXPECT_GE(peak.value, value * (1 - tolerance)) << name << " " << label;
+    if (attained) {
+      EXPECT_LE(peak.value, value + 1e-6 * std::abs(value) + 1e-12) << name << " " << label;
+    }
+    if (tolerance) {
+      EXPECT_GE(peak.value, value * (1 - *tolerance)) << name << " " << label;
+    }
     EXPECT_GE(peak.bound, value) << name << " " << label;
     EXPECT_FALSE(peak.certified);
   }
   const Peak& low = *report.find("rotor_3_speed_min");
-  EXPECT_LE(low.value, dense.rotor_min * (1 + tolerance)) << label;
+  if (attained) {
+    EXPECT_GE(low.value, dense.rotor_min - 1e-6 * std::abs(dense.rotor_min) - 1e-12) << label;
+  }
+  if (tolerance) {
+    EXPECT_LE(low.value, dense.rotor_min + *tolerance * std::abs(dense.rotor_min)) << label;
+  }
   EXPECT_LE(low.bound, dense.rotor_min) << label;
 }
 
@@ -183,22 +195,25 @@ TEST(Feasibility, SampledPeaksMatchADenseScan) {
   const FlatnessMap map(model);
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const Plan plan = plan_of(random_problem(seed, 3));
-    expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility,
-                                 dense_flat_peaks(plan.vehicles[0], map, 200000),
-                                 "seed " + std::to_string(seed));
+    const DenseFlatPeaks dense = dense_flat_peaks(plan.vehicles[0], map, 200000);
+    const std::string label = "seed " + std::to_string(seed);
+    expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility, dense, label, true);
+    expect_sampled_peaks_bracket(analyze_feasibility(plan.vehicles[0], model, {.sampled_tolerance = 1e-4}),
+                                 dense, label + ", refined", true, 1e-4);
   }
 }
 
 // A plan of 2100 segments has 35 700 grid states (17 per segment), more than the report keeps
-// between its passes (32 768): the grids its refinement needs are computed again from each
-// segment's seed state. The peaks still bracket a 2·10⁵-point scan.
+// between its passes (4096): the grids its refinement needs are computed again from each
+// segment's seed state. The peaks still bracket a 2·10⁵-point scan (95 points a segment: too
+// coarse to hold the report's values to it).
 TEST(Feasibility, ManySegmentsAreStreamedAndStillMatchADenseScan) {
   const VehicleModel model = vehicle_model("hummingbird");
   const FlatnessMap map(model);
   const Plan plan = plan_of(random_problem(9, 2100));
-  ASSERT_GT(plan.vehicles[0].feasibility->samples, 32768);
+  ASSERT_GT(plan.vehicles[0].feasibility->samples, 4096);
   expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility, dense_flat_peaks(plan.vehicles[0], map, 200000),
-                               "2100 segments");
+                               "2100 segments", false);
 }
 
 // The report's work does not grow with the flight's duration (a denial-of-service lever and,
@@ -215,7 +230,8 @@ TEST(Feasibility, ALongFlightCostsNoMoreThanAShortOne) {
     const VehiclePlan slow = time_scaled(plan.vehicles[0], alpha);
     const FeasibilityReport report = analyze_feasibility(slow, model);
     EXPECT_LE(report.samples, 2 * samples) << alpha;
-    if (alpha == 1e3) expect_sampled_peaks_bracket(report, dense_flat_peaks(slow, map, 200000), "slowed 1e3");
+    if (alpha == 1e3)
+      expect_sampled_peaks_bracket(report, dense_flat_peaks(slow, map, 200000), "slowed 1e3", true);
   }
 }
 
@@ -230,7 +246,8 @@ TEST(Feasibility, RotorCommandsMatchADenseScan) {
   for (unsigned seed = 1; seed <= 4; ++seed) {
     VehiclePlan vehicle = plan_of(random_problem(seed, 3)).vehicles[0];
     fit_to_limits(vehicle, model);
-    const FeasibilityReport& report = *vehicle.feasibility;
+    const FeasibilityReport report = analyze_feasibility(vehicle, model, {.sampled_tolerance = 1e-3});
+    EXPECT_EQ(report.verdict, vehicle.feasibility->verdict) << seed;  // refinement decides nothing new
     double command_max = -INFINITY, command_min = INFINITY;
     auto speed = [&](double t) { return map(flat_outputs(vehicle, t)).signed_rotor_speed(2); };
     for (int i = 0; i <= 20000; ++i) {

@@ -19,12 +19,16 @@
 //    u₂..u₄, each rotor's speed and command (maximum and minimum) — are evaluated on a grid
 //    of `grid_intervals` per segment (16). On an interval [a, b], g ≤ max(g(a), g(b)) +
 //    M₂ (b − a)²/8 for any g with |g''| ≤ M₂; M₂ is ESTIMATED per segment as 4× the largest
-//    second difference on its grid over h². Intervals whose bound exceeds the best value are
-//    bisected, best first, every quantity of a segment sharing the evaluations, until
-//    bound − value ≤ sampled_tolerance (1e-3) of the value — and to 1e-7 wherever the
-//    verdict is at stake: the bound past the limit and the value within it, or the value
-//    within twice that tolerance of the limit (4000 evaluations at most per quantity). So a
-//    limit is decided to 1e-7, and a peak far from its limit is reported to 0.1 %. The grids
+//    second difference on its grid over h². Subdivision happens only where the verdict is at
+//    stake — the bound past the limit and the value within it: there the intervals whose
+//    bound exceeds the best value are bisected, best first, every quantity of a segment
+//    sharing the evaluations, until bound − value ≤ 1e-7 of the value or the verdict is
+//    decided (4000 evaluations at most per quantity). Elsewhere a peak is reported as the
+//    grid gives it: the largest value on the grid (attained) and the grid's bound, a bracket
+//    of a few per cent — the report's cost is the grid's, 17 evaluations per segment, unless
+//    a limit is close. With `sampled_tolerance` set, every peak is also refined until
+//    bound − value ≤ that fraction of its value, and to 1e-7 wherever the value is within
+//    twice that fraction of its limit. The grids
 //    are reduced per segment as they are made (its bound per quantity), and the few segments
 //    that need refining get theirs again: memory follows the segments (about 0.8 kB each),
 //    not the samples. The bounds are estimates (a quantity oscillating faster than the grid
@@ -45,10 +49,10 @@ namespace snapplan::planner {
 struct FeasibilityOptions {
   int grid_intervals = 16;           // per segment, whatever its duration (at least 2)
   double relative_tolerance = 1e-9;  // certified peaks: bound − value ≤ this × |value|
-  // Sampled peaks: bound − value ≤ this × |value|, and to 1e-7 where that leaves a limit
-  // undetermined (the bound past it, the value within) or the value is within twice this of
-  // the limit.
-  double sampled_tolerance = 1e-3;
+  // Sampled peaks are refined to 1e-7 where their verdict is at stake (the bound past the
+  // limit, the value within); with this set, every one also until bound − value ≤ this ×
+  // |value|, and to 1e-7 where the value is within twice this of its limit.
+  std::optional<double> sampled_tolerance;
 };
 
 FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
