@@ -1,11 +1,13 @@
 // The DDS service end to end (issue 7's targets): round-trip latency of a small plan through
-// a real snapplan-server process against a bare DDS echo of the same request and reply
-// (an in-process responder that answers with the prebuilt reply: no validation, no
-// planning), and throughput with 1, 4 and 8 clients; then, optionally, the server's
-// resident memory after 10³ requests and after `memory_requests` (8 clients). All on
-// loopback.
+// a real snapplan-server process against a bare DDS echo of the same request and reply (a
+// responder that answers with the prebuilt reply: no validation, no planning) — once inside
+// this process, where Cyclone delivers without the loopback socket, and once in a process of
+// its own, over the socket as the server is — and throughput with 1, 4 and 8 clients; then,
+// optionally, the server's resident memory after 10³ requests and after `memory_requests`
+// (8 clients). All on loopback.
 //
 // usage: bench_service [calls per client, default 300] [memory_requests, default 0: skip]
+//        bench_service --echo DOMAIN   (the echo process it starts itself; SIGTERM stops it)
 #include "server_process.h"
 #include "snapplan/client/client.h"
 #include "snapplan/idl/dds.h"
@@ -16,6 +18,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -28,8 +31,8 @@ namespace {
 using namespace snapplan;
 using Clock = std::chrono::steady_clock;
 
-// Answers every request addressed to "echo" with the given reply, ids filled in.
-void echo(uint32_t domain, const planner::Plan& plan, std::atomic<bool>& stop) {
+// Answers every request addressed to `id` with the given reply, ids filled in.
+void echo(uint32_t domain, const std::string& id, const planner::Plan& plan, const std::atomic<bool>& stop) {
   idl::Participant participant(domain);
   const idl::ServiceTopics topics(participant);
   idl::Entity requests(
@@ -37,19 +40,19 @@ void echo(uint32_t domain, const planner::Plan& plan, std::atomic<bool>& stop) {
   idl::ReplyWriters replies(participant, topics.reply.get());
   idl::Entity status(idl::create_writer(participant, topics.status.get(), {.depth = 1, .durable = true}));
   idl::Sample<snapplan_msg_ServerStatus> alive(&snapplan_msg_ServerStatus_desc);
-  alive->server_id = dds_string_dup("echo");
+  alive->server_id = dds_string_dup(id.c_str());
   alive->version = dds_string_dup("echo");
   auto next_status = Clock::now();
   while (!stop) {
     if (Clock::now() >= next_status)
       dds_write(status.get(), alive.get()), next_status = Clock::now() + std::chrono::seconds(1);
     idl::take_each<snapplan_msg_PlanRequest>(requests.get(), [&](const snapplan_msg_PlanRequest& request) {
-      if (!request.server_id || std::string(request.server_id) != "echo") return;
+      if (!request.server_id || request.server_id != id) return;
       idl::Sample<snapplan_msg_PlanReply> reply(&snapplan_msg_PlanReply_desc);
       idl::fill_reply(plan, *reply);
       reply->request_id = dds_string_dup(request.request_id);
       reply->client_id = dds_string_dup(request.client_id);
-      reply->server_id = dds_string_dup("echo");
+      reply->server_id = dds_string_dup(id.c_str());
       reply->is_final = true;
       dds_write(replies.of(request.client_id)->get(), reply.get());
     });
@@ -109,33 +112,54 @@ void load(std::vector<std::unique_ptr<client::Client>>& clients, const planner::
   for (std::thread& t : threads) t.join();
 }
 
+std::atomic<bool> echo_stopped{false};
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  const planner::Problem problem =
+      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
+  const planner::Plan plan = planner::plan_keyframes(problem);
+  if (argc == 3 && std::string(argv[1]) == "--echo") {
+    std::signal(SIGTERM, [](int) { echo_stopped = true; });
+    echo(static_cast<uint32_t>(std::atoi(argv[2])), "echo-process", plan, echo_stopped);
+    return 0;
+  }
   const int calls = argc > 1 ? std::max(1, std::atoi(argv[1])) : 300;
   const long memory_requests = argc > 2 ? std::atol(argv[2]) : 0;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   const uint32_t domain = 220 + static_cast<uint32_t>(getpid() % 12);
-  const planner::Problem problem =
-      planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
-  const planner::Plan plan = planner::plan_keyframes(problem);
 
   bench::ServerProcess server(domain, "server", {"--workers", "2"});
-  std::atomic<bool> stop{false};
-  std::thread responder([&] { echo(domain, plan, stop); });
-
   std::printf("%-16s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s",
               "failures");
-  // The server with its feasibility report (the default) and without (skip_feasibility).
-  for (const std::string target : {"echo", "server", "server-no-report"})
+  // Each target after an untimed round (its first requests pay for its heap and for
+  // discovering the clients, which would otherwise fall on whichever target came first). An
+  // echo runs only while it is measured: it polls, and would take CPU from the others.
+  auto measure_all = [&](const std::string& target, bool skip_feasibility) {
+    const std::string server_id = target.rfind("server", 0) == 0 ? "server" : target;
+    measure(domain, problem, server_id, 4, calls / 4, skip_feasibility);
     for (int clients : {1, 4, 8}) {
-      const bool skip = target == "server-no-report";
-      const Run run = measure(domain, problem, skip ? "server" : target, clients, calls, skip);
+      const Run run = measure(domain, problem, server_id, clients, calls, skip_feasibility);
       std::printf("%-16s %8d %12.1f %12.1f %14.0f %9d\n", target.c_str(), clients, run.median_us, run.p99_us,
                   run.per_second, run.failures);
     }
-  stop = true;
-  responder.join();
+  };
+  {
+    std::atomic<bool> stop{false};
+    std::thread responder([&] { echo(domain, "echo", plan, stop); });
+    measure_all("echo", false);
+    stop = true;
+    responder.join();
+  }
+  {
+    bench::ServerProcess echo_process({"/proc/self/exe", "--echo", std::to_string(domain)});
+    measure_all("echo-process", false);
+    echo_process.stop();
+  }
+  // The server with its feasibility report (the default) and without (skip_feasibility).
+  measure_all("server", false);
+  measure_all("server-no-report", true);
   if (memory_requests > 1000) {
     std::vector<std::unique_ptr<client::Client>> clients;
     for (int c = 0; c < 8; ++c)

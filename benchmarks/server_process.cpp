@@ -14,19 +14,26 @@ extern char** environ;
 namespace snapplan::bench {
 
 ServerProcess::ServerProcess(uint32_t domain, const std::string& id, const std::vector<std::string>& options,
-                             const std::string& log) {
-  std::vector<std::string> arguments = {SNAPPLAN_SERVER_PATH, "--domain", std::to_string(domain),
-                                        "--server-id", id};
-  arguments.insert(arguments.end(), options.begin(), options.end());
+                             const std::string& log)
+    : ServerProcess(
+          [&] {
+            std::vector<std::string> command = {SNAPPLAN_SERVER_PATH, "--domain", std::to_string(domain),
+                                                "--server-id", id};
+            command.insert(command.end(), options.begin(), options.end());
+            return command;
+          }(),
+          log) {}
+
+ServerProcess::ServerProcess(std::vector<std::string> command, const std::string& log) {
   std::vector<char*> argv;
-  for (std::string& argument : arguments) argv.push_back(argument.data());
+  for (std::string& argument : command) argv.push_back(argument.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_addopen(&files, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  const int spawned = posix_spawn(&pid_, SNAPPLAN_SERVER_PATH, &files, nullptr, argv.data(), environ);
+  const int spawned = posix_spawn(&pid_, argv[0], &files, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&files);
-  if (spawned != 0) throw std::runtime_error("cannot start " SNAPPLAN_SERVER_PATH);
+  if (spawned != 0) throw std::runtime_error("cannot start " + command.front());
 }
 
 ServerProcess::~ServerProcess() {

@@ -1,7 +1,8 @@
 #pragma once
 // A snapplan-server child process for the service benchmarks (bench_service,
-// stress_service): spawned with options, its request log into a file, its resident memory
-// read from /proc, stopped with SIGTERM or killed.
+// stress_service) — or any other program they need in a process of its own (bench_service's
+// echo): spawned with options, its stderr into a file, its resident memory read from /proc,
+// stopped with SIGTERM or killed.
 #include <sys/types.h>
 
 #include <string>
@@ -14,6 +15,8 @@ class ServerProcess {
   // snapplan-server --domain DOMAIN --server-id ID `options`, stderr into `log` (/dev/null).
   ServerProcess(uint32_t domain, const std::string& id, const std::vector<std::string>& options = {},
                 const std::string& log = "/dev/null");
+  // `command`: the program's path, then its arguments.
+  explicit ServerProcess(std::vector<std::string> command, const std::string& log = "/dev/null");
   ~ServerProcess();  // killed if still running
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
