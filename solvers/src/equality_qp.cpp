@@ -175,17 +175,27 @@ EqualityQpResult EqualityQpSolver::solve(const SparseMatrix& hessian, const Spar
   const SparseMatrix& scaled_constraints = factored_.constraints;
   // Refinement converges when δ‖K⁻¹‖ < 1. On ill-conditioned problems (segments whose
   // durations differ by 100× and more) it may not at the default δ, ε: then factor again
-  // with them 100 and 10⁴ times smaller (same analysis, numeric work only).
+  // with them 100 and 10⁴ times smaller (same analysis, numeric work only). A zero pivot
+  // needs the opposite: the reduced matrix is singular in exact arithmetic (an equality
+  // given twice, with a variable that only the equalities pin), so factor again with δ, ε
+  // 100 and 10⁴ times larger — refinement against the unregularised (K) then still solves a
+  // consistent system (the error left lies in K's null space, where λ is not unique).
   const Eigen::MatrixXd scaled_costs = s.asDiagonal() * linear_costs;
   const Eigen::MatrixXd scaled_values = r.asDiagonal() * constraint_values;
   EqualityQpResult result;
   int attempts = 0;
-  for (double shrink : {1.0, 1e-2, 1e-4}) {
+  constexpr double kSmaller[] = {1e-2, 1e-4}, kLarger[] = {1e2, 1e4};
+  int smaller = 0, larger = 0;
+  for (double scale = 1.0;;) {
     ++attempts;
-    result =
-        solve_equilibrated(scaled_hessian, scaled_constraints, scaled_costs, scaled_values,
-                           shrink * options_.primal_regularization, shrink * options_.dual_regularization);
-    if (result.status != EqualityQpStatus::kSingular) break;
+    result = solve_equilibrated(scaled_hessian, scaled_constraints, scaled_costs, scaled_values,
+                                scale * options_.primal_regularization, scale * options_.dual_regularization);
+    if (result.status == EqualityQpStatus::kSingular && smaller < 2)
+      scale = kSmaller[smaller++];
+    else if (zero_pivot_ && larger < 2)
+      scale = kLarger[larger++];
+    else
+      break;
   }
   result.factorizations = attempts;
   factored_.usable = result.optimal();
@@ -212,7 +222,9 @@ EqualityQpResult EqualityQpSolver::solve_equilibrated(const SparseMatrix& hessia
   assemble_reduced(hessian, constraint_matrix, kept, delta, epsilon);
   result.reused_analysis = reuse_or_analyse(constraint_matrix, kept);
   result.factor_nonzeros = analysis_.factor_column_starts[kept + m];
-  if (const int pivots = factorize(kept + m); pivots != kept + m) {
+  const int pivots = factorize(kept + m);
+  zero_pivot_ = pivots != kept + m;
+  if (zero_pivot_) {
     result.status = EqualityQpStatus::kNumericalFailure;
     result.message = "zero pivot in LDL factorisation at column " + std::to_string(pivots);
     return result;

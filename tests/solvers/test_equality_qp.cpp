@@ -142,6 +142,31 @@ TEST(EqualityQp, ContradictoryConstraintsAreSingular) {
   EXPECT_NEAR(redundant.primal(1, 0), 0.0, 1e-10);
 }
 
+// Every equality given twice on planted QPs whose last variables have no cost: the reduced
+// matrix is singular in exact arithmetic, and the first factorisation meets a zero pivot on
+// some of them; the solve factors again with larger δ, ε and recovers x to 1e-9 (λ is no
+// longer unique: its two copies share the planted one, so their sum is compared).
+TEST(EqualityQp, EqualitiesGivenTwiceStillGiveThePlantedOptimum) {
+  int refactored = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const int n = 12, m = 5, zero_block = 3;
+    const PlantedQp qp = planted(n, m, zero_block, seed);
+    Eigen::MatrixXd doubled(2 * m, n);
+    doubled << qp.constraints, qp.constraints;
+    Eigen::VectorXd b(2 * m);
+    b << qp.b, qp.b;
+    EqualityQpSolver solver;
+    const EqualityQpResult result = solver.solve(sparse(qp.hessian), sparse(doubled), qp.g, b);
+    ASSERT_TRUE(result.optimal()) << seed << ": " << result.brief() << ", factorisations "
+                                  << result.factorizations;
+    refactored += result.factorizations > 1;
+    EXPECT_LT((result.primal.col(0) - qp.x).lpNorm<Eigen::Infinity>(), 1e-9) << seed;
+    const Eigen::VectorXd shared = result.multipliers.col(0).head(m) + result.multipliers.col(0).tail(m);
+    EXPECT_LT((shared - qp.lambda).lpNorm<Eigen::Infinity>(), 1e-8) << seed;
+  }
+  EXPECT_GT(refactored, 0);  // the case this is about happened
+}
+
 TEST(EqualityQp, StatusStartsAsNotRunAndOptionsValidate) {
   EqualityQpResult result;
   EXPECT_EQ(result.status, EqualityQpStatus::kNotRun);

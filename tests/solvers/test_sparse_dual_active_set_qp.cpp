@@ -69,10 +69,10 @@ TEST(SparseDualActiveSetQp, AgreesWithTheDenseMethod) {
   EXPECT_GT(compared, 15);
 }
 
-// Redundant equalities (every row of A given twice: rank deficient but consistent) never give
-// a false answer: either the dense method's optimum on the QP without the copies, or a
-// numerical failure — which is what EqualityQpSolver's LDLᵀ gives today on exact copies (a
-// zero pivot), so W's rank is never guessed from the count of equalities.
+// Redundant equalities (every row of A given twice: rank deficient but consistent) give the
+// dense method's optimum on the QP without the copies, to 1e-9 — half of these QPs have
+// variables only the equalities pin, where EqualityQpSolver meets a zero pivot first — so
+// W's rank is never guessed from the count of equalities.
 TEST(SparseDualActiveSetQp, RedundantEqualitiesGiveNoFalseAnswer) {
   std::mt19937 rng(2012);
   for (int trial = 0; trial < 10; ++trial) {
@@ -85,7 +85,6 @@ TEST(SparseDualActiveSetQp, RedundantEqualitiesGiveNoFalseAnswer) {
     const QpResult dense = DualActiveSetQp().solve(qp);
     const QpResult sparse = SparseDualActiveSetQp().solve(sparse_form(doubled));
     ASSERT_TRUE(dense.optimal()) << trial;
-    if (sparse.status == QpStatus::kNumericalFailure) continue;
     ASSERT_TRUE(sparse.optimal()) << trial << ": " << sparse.brief();
     EXPECT_NEAR(sparse.objective, dense.objective, 1e-9 * (1.0 + std::abs(dense.objective))) << trial;
   }

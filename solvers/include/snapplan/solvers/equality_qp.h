@@ -33,7 +33,9 @@
 //    and of rounding in S (the approach of OSQP and QDLDL, applied to the unreduced system,
 //    with Wilkinson's extended residuals for forward accuracy on ill-conditioned systems).
 //    It converges when δ‖K⁻¹‖ < 1; if it stagnates, the factorisation is repeated with δ, ε
-//    100 and 10⁴ times smaller before kSingular is reported.
+//    100 and 10⁴ times smaller before kSingular is reported. A zero pivot (an equality
+//    given twice that alone pins a variable without cost makes (R) singular in exact
+//    arithmetic) repeats it with them 100 and 10⁴ times larger instead.
 // Orderings: AMD (general), or `kBanded` for chain-structured problems (each constraint is
 // placed just before the last variable it involves), which costs nothing to compute and
 // gives a banded factor: the cost is then linear in the length of the chain.
@@ -97,7 +99,7 @@ struct EqualityQpResult {
   int refinement_steps = 0;            // the most any column needed
   int eliminated_variables = 0;        // by the diagonal elimination
   long factor_nonzeros = 0;            // nonzeros of L
-  int factorizations = 0;              // 1, or up to 3 when refinement needed smaller δ, ε
+  int factorizations = 0;              // 1, or up to 5 when refinement needed other δ, ε
   bool reused_analysis = false;        // symbolic analysis came from a previous solve
 
   bool optimal() const { return status == EqualityQpStatus::kOptimal; }
@@ -195,6 +197,7 @@ class EqualityQpSolver {
   EqualityQpOptions options_;
   Factored factored_;
   Analysis analysis_;
+  bool zero_pivot_ = false;  // the last factorisation met one
   Workspace workspace_;
   bool analysed_ = false;
 };
