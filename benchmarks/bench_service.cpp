@@ -65,17 +65,11 @@ struct Run {
   int failures = 0;
 };
 
-Run measure(uint32_t domain, const planner::Problem& problem, const std::string& server, int clients,
-            int calls, bool skip_feasibility) {
+// `clients` of the callers planning `calls` times each, side by side.
+Run measure(std::vector<std::unique_ptr<client::Client>>& callers, const planner::Problem& problem,
+            const std::string& server, int clients, int calls, bool skip_feasibility) {
   std::vector<std::vector<double>> latencies(clients);
   std::atomic<int> failures{0};
-  std::vector<std::unique_ptr<client::Client>> callers;
-  for (int c = 0; c < clients; ++c) {
-    callers.push_back(std::make_unique<client::Client>(
-        domain, server + "-" + std::to_string(clients) + "-" + std::to_string(c)));
-    callers.back()->plan(problem,
-                         {.timeout = std::chrono::milliseconds(5000), .server_id = server});  // warm-up
-  }
   const auto start = Clock::now();
   std::vector<std::thread> threads;
   for (int c = 0; c < clients; ++c)
@@ -131,16 +125,22 @@ int main(int argc, char** argv) {
   const uint32_t domain = 220 + static_cast<uint32_t>(getpid() % 12);
 
   bench::ServerProcess server(domain, "server", {"--workers", "2"});
+  // The callers of every measurement, made once: a new client is new endpoints for every
+  // server to discover, which would fall on the measurement that made it.
+  std::vector<std::unique_ptr<client::Client>> callers;
+  for (int c = 0; c < 8; ++c)
+    callers.push_back(std::make_unique<client::Client>(domain, "bench-" + std::to_string(c)));
   std::printf("%-16s %8s %12s %12s %14s %9s\n", "target", "clients", "median_us", "p99_us", "requests/s",
               "failures");
-  // Each target after an untimed round (its first requests pay for its heap and for
-  // discovering the clients, which would otherwise fall on whichever target came first). An
-  // echo runs only while it is measured: it polls, and would take CPU from the others.
+  // Each target after an untimed round with every caller (its first requests pay for its
+  // heap and for discovering the callers, which would otherwise fall on whichever
+  // measurement came first). An echo runs only while it is measured: it polls, and would
+  // take CPU from the others.
   auto measure_all = [&](const std::string& target, bool skip_feasibility) {
     const std::string server_id = target.rfind("server", 0) == 0 ? "server" : target;
-    measure(domain, problem, server_id, 4, calls / 4, skip_feasibility);
+    measure(callers, problem, server_id, 8, std::max(calls / 4, 1), skip_feasibility);
     for (int clients : {1, 4, 8}) {
-      const Run run = measure(domain, problem, server_id, clients, calls, skip_feasibility);
+      const Run run = measure(callers, problem, server_id, clients, calls, skip_feasibility);
       std::printf("%-16s %8d %12.1f %12.1f %14.0f %9d\n", target.c_str(), clients, run.median_us, run.p99_us,
                   run.per_second, run.failures);
     }
