@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 namespace snapplan::planner {
 
@@ -544,6 +545,7 @@ class SampledPeaks {
 
 FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
                                       const FeasibilityOptions& options) {
+  if (std::string why; !options.valid(&why)) throw std::invalid_argument("FeasibilityOptions: " + why);
   FeasibilityReport report;
   report.peaks = certified_peaks(plan, model, options.relative_tolerance);
   SampledPeaks sampled(plan, model, options);
@@ -557,6 +559,18 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
       report.verdict = Verdict::kUndetermined;
   }
   return report;
+}
+
+bool FeasibilityOptions::valid(std::string* why) const {
+  auto fail = [why](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (!(relative_tolerance > 0.0 && relative_tolerance < 1.0))
+    return fail("relative_tolerance must be in (0, 1)");
+  if (sampled_tolerance && !(*sampled_tolerance > 0.0 && *sampled_tolerance < 1.0))
+    return fail("sampled_tolerance must be in (0, 1) when set");
+  return true;
 }
 
 std::optional<double> minimum_time_scale(const VehiclePlan& plan, const VehicleModel& model,

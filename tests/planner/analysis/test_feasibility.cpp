@@ -15,6 +15,8 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 namespace snapplan::planner {
 namespace {
@@ -221,6 +223,25 @@ TEST(Feasibility, ManySegmentsAreStreamedAndStillMatchADenseScan) {
 // points (within the refinement's variation, 2×) as at its own times, and its peaks still
 // match a 2·10⁵-point scan — a segment's shape in normalised time does not change with its
 // duration. (Slowed 10⁶×, the rates are ~1e-12: only the ratio tests are meaningful there.)
+// Tolerances outside (0, 1) are refused, naming the field, instead of refining to the
+// evaluation limit (non-positive) or not at all (NaN).
+TEST(Feasibility, BadTolerancesAreRefusedByName) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const VehiclePlan vehicle = plan_of(random_problem(1, 3)).vehicles[0];
+  for (double bad : {0.0, -1e-3, 1.0, std::nan("")}) {
+    try {
+      analyze_feasibility(vehicle, model, {.sampled_tolerance = bad});
+      ADD_FAILURE() << "sampled_tolerance " << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("sampled_tolerance"), std::string::npos) << e.what();
+    }
+    FeasibilityOptions loose;
+    loose.relative_tolerance = bad;
+    EXPECT_THROW(analyze_feasibility(vehicle, model, loose), std::invalid_argument) << bad;
+  }
+  EXPECT_NO_THROW(analyze_feasibility(vehicle, model, {.sampled_tolerance = 1e-3}));
+}
+
 TEST(Feasibility, ALongFlightCostsNoMoreThanAShortOne) {
   const VehicleModel model = vehicle_model("hummingbird");
   const FlatnessMap map(model);

@@ -43,6 +43,7 @@
 #include "snapplan/planner/model/vehicle_model.h"
 
 #include <optional>
+#include <string>
 
 namespace snapplan::planner {
 
@@ -53,6 +54,11 @@ struct FeasibilityOptions {
   // limit, the value within); with this set, every one also until bound − value ≤ this ×
   // |value|, and to 1e-7 where the value is within twice this of its limit.
   std::optional<double> sampled_tolerance;
+
+  // Both tolerances in (0, 1) (a non-positive one would refine until the evaluation limit,
+  // NaN would silently refine nothing); analyze_feasibility throws std::invalid_argument
+  // naming the field otherwise.
+  bool valid(std::string* why) const;
 };
 
 FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
