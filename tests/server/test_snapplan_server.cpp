@@ -847,14 +847,15 @@ TEST(TwoServers, EachRequestIsSolvedOnceWhenServersJoinAndLeave) {
     }
 }
 
-// --client-rate 1 --client-burst 3: of 8 requests a client starts at once, 3 are planned and 5
-// answered `overloaded` naming the limit, before any work; another client is not limited by
+// --client-rate 0.01 --client-burst 3: of 8 requests a client starts at once, 3 are planned and
+// 5 answered `overloaded` naming the limit, before any work; another client is not limited by
 // the first; a repeat of a planned request id is answered from the stored reply (it does not
-// count).
+// count). The rate is one token per 100 s so that no token comes back while the 8 arrive (at
+// 1 per second a slow CI machine spread them over more than a second and planned 4).
 TEST(SmallServer, ARateLimitedClientIsAnsweredOverloaded) {
   const std::string log = ::testing::TempDir() + "/snapplan-rate-" + std::to_string(getpid()) + ".log";
   const pid_t server = spawn_server(small_domain(), "rated", log, 2, 64, 100000,
-                                    {"--client-rate", "1", "--client-burst", "3"});
+                                    {"--client-rate", "0.01", "--client-burst", "3"});
   const KillAtExit guard{server};
   const planner::Problem problem =
       planner::read_problem_file(SNAPPLAN_EXAMPLES_DIR "/three_keyframes.json").problem.value();
