@@ -23,19 +23,36 @@ constexpr double kDecidingTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
 
 // σ and its derivatives on one segment at local time s (no knot ambiguity), from the
-// Legendre series of every derivative: one recurrence per time serves all 22 values.
+// Legendre series of every derivative: one recurrence per time serves all 22 values. The
+// series live inline (n ≤ 32): a segment costs no allocation, and its position series also
+// give the certified pass its Bernstein forms (SegmentBernstein), so each segment's series
+// are built once for both kinds of peaks.
 class SegmentOutputs {
  public:
+  static constexpr int kLargest = 32;  // LegendreBasis allows n ≤ 32
+
   SegmentOutputs(const VehiclePlan& plan, int segment)
       : duration_(plan.axis(Axis::kX).duration(segment)), n_(plan.axis(Axis::kX).basis().coefficients()) {
     series_.resize(kValues, n_);
-    for (int a = 0; a < 3; ++a)
-      series_.middleRows<6>(6 * a) = plan.axes[a].legendre_series_through(segment, 5).transpose();
-    series_.middleRows<4>(18) = plan.axis(Axis::kYaw).legendre_series_through(segment, 3).transpose();
+    double series[6 * kLargest];  // derivative d at series + d·n
+    auto take = [&](Axis axis, int highest, int first_row) {
+      plan.axis(axis).legendre_series_through(segment, highest, series);
+      for (int d = 0; d <= highest; ++d)
+        for (int p = 0; p < n_; ++p) series_(first_row + d, p) = series[d * n_ + p];
+    };
+    for (int a = 0; a < 3; ++a) take(static_cast<Axis>(a), 5, 6 * a);
+    take(Axis::kYaw, 3, 18);
+  }
+
+  double duration() const { return duration_; }
+  int coefficients() const { return n_; }
+  // The Legendre series of axis a's position (a < 3) into `out` (n numbers).
+  void position_series(int axis, double* out) const {
+    for (int p = 0; p < n_; ++p) out[p] = series_(6 * axis, p);
   }
 
   FlatOutputs operator()(double s) const {
-    double legendre[32];
+    double legendre[kLargest];
     legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
     return at(legendre);
   }
@@ -61,7 +78,8 @@ class SegmentOutputs {
   static constexpr int kValues = 22;  // r to r⁽⁵⁾ per axis, ψ to ψ⃛
   double duration_;
   int n_;
-  Eigen::Matrix<double, kValues, Eigen::Dynamic> series_;  // column p: the series' p-th coefficients
+  // Column p: the series' p-th coefficients; at most 32 columns, stored inline.
+  Eigen::Matrix<double, kValues, Eigen::Dynamic, Eigen::ColMajor, kValues, kLargest> series_;
 };
 
 // One segment's position per axis in Bernstein form and its derivatives in t, by differencing
@@ -69,19 +87,20 @@ class SegmentOutputs {
 // certified quantity.
 class SegmentBernstein {
  public:
-  SegmentBernstein(const VehiclePlan& plan, int segment) {
-    const double rate = 1.0 / plan.axis(Axis::kX).duration(segment);
+  explicit SegmentBernstein(const SegmentOutputs& outputs) {
+    const double rate = 1.0 / outputs.duration();
+    degree_ = outputs.coefficients() - 1;
+    double series[SegmentOutputs::kLargest];
     for (int a = 0; a < 3; ++a) {
-      const BernsteinPolynomial position = BernsteinPolynomial::from_segment(plan.axes[a], segment, 0);
-      degree_ = position.degree();
-      std::copy_n(position.coefficients().data(), degree_ + 1, forms_[a][0]);
+      outputs.position_series(a, series);
+      bernstein_from_legendre(series, degree_ + 1, forms_[a][0]);
       for (int d = 1; d <= 4; ++d)
         for (int k = 0; k + d <= degree_; ++k)
           forms_[a][d][k] = (degree_ - d + 1) * (forms_[a][d - 1][k + 1] - forms_[a][d - 1][k]) * rate;
     }
   }
-  static constexpr int kLargest = 31;                    // degree n − 1, n ≤ 32
-  static constexpr int kSquaredSize = 2 * kLargest + 1;  // coefficients of a squared norm
+  static constexpr int kLargest = SegmentOutputs::kLargest - 1;  // degree n − 1
+  static constexpr int kSquaredSize = 2 * kLargest + 1;          // coefficients of a squared norm
 
   // ‖dᵈr/dtᵈ + offset_z z_W‖² as a function of u = (t − t_w)/T_w (a constant adds to every
   // coefficient), degree 2 (N − d), times `sign`, into `out` (kSquaredSize numbers at most):
@@ -125,81 +144,114 @@ std::vector<CertifiedNorm> certified_norms(const VehicleModel& model) {
           {"thrust_min", "N", 2, kGravity, model.mass, true, 4.0 * model.min_rotor_thrust()}};
 }
 
-// The certified peaks over the plan, in two passes. 1: each segment's squared norms and the
-// bounds their hulls give (max or min coefficient), with the values at the segment's ends,
-// which are attained. 2: per quantity, the segments in order of their hull bounds, each
-// searched (certified_maximum) only while its hull can beat the best value so far by more
-// than the tolerance — usually one or two segments, so the cost is one Bernstein form per
-// segment and quantity plus the search of the few that hold the peak.
-std::vector<Peak> certified_peaks(const VehiclePlan& plan, const VehicleModel& model, double tolerance) {
-  const std::vector<CertifiedNorm> norms = certified_norms(model);
-  const PiecewisePolynomial& x = plan.axis(Axis::kX);
-  const int segments = x.segment_count();
-  const size_t count = norms.size();
-  // As maxima (minima negated): [quantity][segment] the hull bound and the tolerance.
-  std::vector<std::vector<double>> hull(count, std::vector<double>(segments)),
-      floor(count, std::vector<double>(segments));
-  std::vector<Peak> peaks(count);
-  for (size_t q = 0; q < count; ++q) {
-    peaks[q].quantity = norms[q].name;
-    peaks[q].unit = norms[q].unit;
-    peaks[q].minimum = norms[q].minimum;
-    peaks[q].certified = true;
-    peaks[q].limit = norms[q].limit;
+// The certified peaks over the plan, in two passes. 1 (add_segment, per segment): its squared
+// norms and the bounds their hulls give (max or min coefficient), with the values at the
+// segment's ends and at the sampled pass's grid times (sample()), which are attained. 2
+// (peaks): per quantity, the segments in order of their hull bounds, each searched
+// (certified_maximum) only while its hull can beat the best value so far by more than the
+// tolerance — usually one or two segments, so the cost is one Bernstein form per segment and
+// quantity plus the search of the few that hold the peak. The grid's values make the best
+// so far close to the peak before any search, so the searches prune early.
+class CertifiedPeaks {
+ public:
+  CertifiedPeaks(const VehiclePlan& plan, const VehicleModel& model, double tolerance)
+      : plan_(plan),
+        x_(plan.axis(Axis::kX)),
+        norms_(certified_norms(model)),
+        segments_(x_.segment_count()),
+        tolerance_(tolerance),
+        hull_(norms_.size() * segments_),
+        floor_(norms_.size() * segments_),
+        best_(norms_.size(), -std::numeric_limits<double>::infinity()),
+        peaks_(norms_.size()) {
+    for (size_t q = 0; q < norms_.size(); ++q) {
+      peaks_[q].quantity = norms_[q].name;
+      peaks_[q].unit = norms_[q].unit;
+      peaks_[q].minimum = norms_[q].minimum;
+      peaks_[q].certified = true;
+      peaks_[q].limit = norms_[q].limit;
+    }
   }
-  std::vector<double> best(count, -std::numeric_limits<double>::infinity());
-  auto attain = [&](size_t q, double value, int w, double u) {
-    if (value <= best[q]) return;
-    best[q] = value;
-    peaks[q].segment = w;
-    peaks[q].time = std::min(x.knots()[w] + u * x.duration(w), x.knots()[w + 1]);  // inside the plan
-  };
-  double b[SegmentBernstein::kSquaredSize];
-  for (int w = 0; w < segments; ++w) {
-    const SegmentBernstein forms(plan, w);
-    for (size_t q = 0; q < count; ++q) {
-      const int size =
-          forms.squared_norm(norms[q].derivative, norms[q].offset_z, norms[q].minimum ? -1.0 : 1.0, b);
+
+  void add_segment(int w, const SegmentBernstein& forms) {
+    double b[SegmentBernstein::kSquaredSize];
+    for (size_t q = 0; q < norms_.size(); ++q) {
+      const int size = forms.squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
       double largest = b[0], magnitude = 0.0;
       for (int k = 0; k < size; ++k)
         largest = std::max(largest, b[k]), magnitude = std::max(magnitude, std::abs(b[k]));
-      hull[q][w] = largest;
-      floor[q][w] = tolerance * magnitude + 1e-24;
+      hull_[q * segments_ + w] = largest;
+      floor_[q * segments_ + w] = tolerance_ * magnitude + 1e-24;
       attain(q, b[0], w, 0.0);
       attain(q, b[size - 1], w, 1.0);
     }
   }
-  std::vector<int> order;
-  for (size_t q = 0; q < count; ++q) {
-    const double sign = norms[q].minimum ? -1.0 : 1.0;
-    // Only segments whose hull beats pass 1's best can be searched (the best only grows):
-    // the others give their hulls to the bound, and the few left are sorted.
-    double bound = best[q];
-    order.clear();
-    for (int w = 0; w < segments; ++w)
-      if (hull[q][w] > best[q] + floor[q][w])
-        order.push_back(w);
-      else
-        bound = std::max(bound, hull[q][w]);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return hull[q][a] > hull[q][b]; });
-    for (int w : order) {
-      if (hull[q][w] <= best[q] + floor[q][w]) {
-        bound = std::max(bound, hull[q][w]);
-        continue;
-      }
-      const int size =
-          SegmentBernstein(plan, w).squared_norm(norms[q].derivative, norms[q].offset_z, sign, b);
-      const CertifiedExtremum e = certified_maximum(
-          BernsteinPolynomial(Eigen::Map<const Eigen::VectorXd>(b, size)), floor[q][w], best[q]);
-      attain(q, e.value, w, e.u);
-      bound = std::max(bound, e.bound);
+  // Every norm at one of segment w's grid states, at u = (t − t_w)/T_w.
+  void sample(int w, double u, const FlatOutputs& sigma) {
+    const Eigen::Vector3d* derivatives[] = {nullptr, &sigma.velocity, &sigma.acceleration, &sigma.jerk,
+                                            &sigma.snap};
+    for (size_t q = 0; q < norms_.size(); ++q) {
+      const Eigen::Vector3d& v = *derivatives[norms_[q].derivative];
+      attain(q, sign(q) * (v + Eigen::Vector3d(0.0, 0.0, norms_[q].offset_z)).squaredNorm(), w, u);
     }
-    auto root = [&](double squared) { return norms[q].scale * std::sqrt(std::max(0.0, sign * squared)); };
-    peaks[q].value = root(best[q]);
-    peaks[q].bound = root(bound);
   }
-  return peaks;
-}
+
+  std::vector<Peak> peaks() {
+    std::vector<int> order;
+    double b[SegmentBernstein::kSquaredSize];
+    for (size_t q = 0; q < norms_.size(); ++q) {
+      const double* hull = &hull_[q * segments_];
+      const double* floor = &floor_[q * segments_];
+      // Only segments whose hull beats pass 1's best can be searched (the best only grows):
+      // the others give their hulls to the bound, and the few left are sorted.
+      double bound = best_[q];
+      order.clear();
+      for (int w = 0; w < segments_; ++w)
+        if (hull[w] > best_[q] + floor[w])
+          order.push_back(w);
+        else
+          bound = std::max(bound, hull[w]);
+      std::sort(order.begin(), order.end(), [&](int a, int b) { return hull[a] > hull[b]; });
+      for (int w : order) {
+        if (hull[w] <= best_[q] + floor[w]) {
+          bound = std::max(bound, hull[w]);
+          continue;
+        }
+        const int size = SegmentBernstein(SegmentOutputs(plan_, w))
+                             .squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
+        const CertifiedExtremum e = certified_maximum(
+            BernsteinPolynomial(Eigen::Map<const Eigen::VectorXd>(b, size)), floor[w], best_[q]);
+        attain(q, e.value, w, e.u);
+        bound = std::max(bound, e.bound);
+      }
+      auto root = [&](double squared) {
+        return norms_[q].scale * std::sqrt(std::max(0.0, sign(q) * squared));
+      };
+      peaks_[q].value = root(best_[q]);
+      peaks_[q].bound = root(bound);
+    }
+    return std::move(peaks_);
+  }
+
+ private:
+  double sign(size_t q) const { return norms_[q].minimum ? -1.0 : 1.0; }  // minima as maxima
+  void attain(size_t q, double value, int w, double u) {
+    if (value <= best_[q]) return;
+    best_[q] = value;
+    peaks_[q].segment = w;
+    peaks_[q].time = std::min(x_.knots()[w] + u * x_.duration(w), x_.knots()[w + 1]);  // inside the plan
+  }
+
+  const VehiclePlan& plan_;
+  const PiecewisePolynomial& x_;
+  const std::vector<CertifiedNorm> norms_;
+  const int segments_;
+  const double tolerance_;
+  // As maxima (minima negated), [quantity · segments + segment]: the hull bound, the tolerance.
+  std::vector<double> hull_, floor_;
+  std::vector<double> best_;  // per quantity, the best attained value so far
+  std::vector<Peak> peaks_;
+};
 
 // The quantities of the flatness map, in the order sampled_values() writes them.
 struct SampledQuantity {
@@ -282,41 +334,42 @@ class SampledPeaks {
       : plan_(plan),
         map_(model),
         x_(plan.axis(Axis::kX)),
+        segments_(x_.segment_count()),
         intervals_(std::max(options.grid_intervals, 2)),
+        kept_segments_(
+            static_cast<int>(std::min<long>(segments_, std::max<long>(kKeptStates / (intervals_ + 1), 1)))),
         tolerance_(options.sampled_tolerance),
-        quantities_(sampled_quantities(model)) {
+        quantities_(sampled_quantities(model)),
+        upper_(quantities_.size() * segments_),
+        best_(quantities_.size()),
+        seeds_(segments_),
+        seed_free_fall_(segments_),
+        kept_states_(static_cast<size_t>(kept_segments_) * (intervals_ + 1)),
+        kept_values_(kept_states_.size()),
+        scratch_states_(intervals_ + 1),
+        scratch_values_(intervals_ + 1) {
     const int n = x_.basis().coefficients();
     legendre_.resize(n, intervals_ + 1);
     for (int i = 0; i <= intervals_; ++i) legendre_values(2.0 * i / intervals_ - 1.0, n, &legendre_(0, i));
   }
 
-  // Pass 1, with the grid states counted in the report.
-  void sample(FeasibilityReport& report) {
-    const int segments = x_.segment_count();
-    upper_.assign(quantities_.size(), std::vector<double>(segments));
-    best_.assign(quantities_.size(), Best{});
-    seeds_.resize(segments);
-    seed_free_fall_.resize(segments);
-    kept_.assign(segments, Grid{});
-    long kept_states = 0;
-    FlatState previous;
-    for (int w = 0; w < segments; ++w) {
-      seeds_[w] = previous.rotation;
-      seed_free_fall_[w] = previous.free_fall;
-      Grid& grid = kept_states < kKeptStates ? kept_[w] : scratch_;
-      build_grid(w, grid);
-      for (const FlatState& state : grid.states) {
-        report.free_fall_samples += state.free_fall;
-        report.yaw_singular_samples += state.yaw_singular;
-      }
-      report.samples += static_cast<int>(grid.states.size());
-      previous = grid.states.back();
-      if (&grid == &kept_[w]) kept_states += static_cast<long>(grid.states.size());
-      const Reductions r = reduce(grid);
-      for (size_t q = 0; q < quantities_.size(); ++q) {
-        if (r.largest[q] > best_[q].value) best_[q] = {r.largest[q], r.at[q] * grid.h, w};
-        upper_[q][w] = r.largest[q] + r.slack[q];
-      }
+  // Pass 1 on segment w (segments in time order), with the grid states counted in the report
+  // and each state's outputs given to the certified peaks as attained values.
+  void add_segment(int w, const SegmentOutputs& outputs, FeasibilityReport& report,
+                   CertifiedPeaks& certified) {
+    seeds_[w] = previous_.rotation;
+    seed_free_fall_[w] = previous_.free_fall;
+    const Grid grid = build_grid(w, outputs, &certified);
+    for (int i = 0; i < grid.size; ++i) {
+      report.free_fall_samples += grid.states[i].free_fall;
+      report.yaw_singular_samples += grid.states[i].yaw_singular;
+    }
+    report.samples += grid.size;
+    previous_ = grid.states[grid.size - 1];
+    const Reductions r = reduce(grid);
+    for (size_t q = 0; q < quantities_.size(); ++q) {
+      if (r.largest[q] > best_[q].value) best_[q] = {r.largest[q], r.at[q] * grid.h, w};
+      upper_[w * quantities_.size() + q] = r.largest[q] + r.slack[q];
     }
   }
 
@@ -336,25 +389,28 @@ class SampledPeaks {
           search.near = 2.0 * std::max(*tolerance_, kDecidingTolerance) * std::abs(*search.limit);
       }
     }
-    for (int w = 0; w < x_.segment_count(); ++w) {
-      const Grid* grid = nullptr;
-      std::optional<SegmentOutputs> outputs;
-      Reductions reductions;
+    std::optional<SegmentOutputs> outputs;  // of the segment being refined
+    Grid grid;
+    Reductions reductions;
+    for (int w = 0; w < segments_; ++w) {
+      bool prepared = false;
       for (size_t q = 0; q < count; ++q) {
         Search& search = searches[q];
-        if (!search.open(upper_[q][w]) || search.evaluations >= kMaxRefinements) {
-          search.unrefined = std::max(search.unrefined, upper_[q][w]);
+        const double upper = upper_[w * count + q];
+        if (!search.open(upper) || search.evaluations >= kMaxRefinements) {
+          search.unrefined = std::max(search.unrefined, upper);
           continue;
         }
-        if (!grid) {
-          grid = &grid_of(w);
-          reductions = reduce(*grid);
+        if (!prepared) {
+          prepared = true;
           outputs.emplace(plan_, w);
+          grid = w < kept_segments_ ? kept_grid(w) : build_grid(w, *outputs, nullptr);
+          reductions = reduce(grid);
           midpoints_.resize(intervals_);
           for (auto& known : midpoints_) known.clear();
         }
-        values_of(q, *grid);
-        refine(q, w, *grid, *outputs, reductions.slack[q], search, samples);
+        values_of(q, grid);
+        refine(q, w, grid, *outputs, reductions.slack[q], search, samples);
       }
     }
     std::vector<Peak> out;
@@ -363,15 +419,17 @@ class SampledPeaks {
   }
 
  private:
-  // Grids of this many states in all are kept from pass 1 (about 2 MB: 240 segments of the
+  // Grids of this many states in all are kept from pass 1 (about 1.7 MB: 240 segments of the
   // default grid); beyond, pass 2 computes again the grids of the few segments it refines
   // (17 evaluations each), which costs less than keeping every grid of a long plan.
   static constexpr long kKeptStates = 4096;
 
+  // One segment's grid: `size` states at local times i·h, and every quantity at each.
   struct Grid {
     double h = 0.0;
-    std::vector<FlatState> states;
-    std::vector<SampledValues> values;  // at each state
+    const FlatState* states = nullptr;
+    const SampledValues* values = nullptr;
+    int size = 0;
   };
   struct Best {
     double value = -std::numeric_limits<double>::infinity(), local_time = 0.0;
@@ -405,30 +463,35 @@ class SampledPeaks {
     bool operator<(const Interval& other) const { return upper < other.upper; }
   };
 
-  void build_grid(int w, Grid& grid) const {
-    const SegmentOutputs outputs(plan_, w);
-    grid.h = x_.duration(w) / intervals_;
-    grid.states.clear();
-    grid.values.clear();
+  // Segment w's grid, into its kept storage (pass 1, while grids are kept) or the scratch
+  // storage; `certified` (pass 1) takes every state's outputs as attained values.
+  Grid build_grid(int w, const SegmentOutputs& outputs, CertifiedPeaks* certified) {
+    const int size = intervals_ + 1;
+    const bool kept = certified && w < kept_segments_;
+    FlatState* states = kept ? &kept_states_[static_cast<size_t>(w) * size] : scratch_states_.data();
+    SampledValues* values = kept ? &kept_values_[static_cast<size_t>(w) * size] : scratch_values_.data();
     FlatState previous;  // what the map takes from the state before: its attitude, free fall
     previous.rotation = seeds_[w];
     previous.free_fall = seed_free_fall_[w];
-    for (int i = 0; i <= intervals_; ++i) {
-      previous = map_(outputs.at(&legendre_(0, i)), w > 0 || i > 0 ? &previous : nullptr);
-      grid.states.push_back(previous);
-      grid.values.push_back(sampled_values(previous, map_.model().motor_gain));
+    for (int i = 0; i < size; ++i) {
+      const FlatOutputs sigma = outputs.at(&legendre_(0, i));
+      if (certified) certified->sample(w, static_cast<double>(i) / intervals_, sigma);
+      states[i] = map_(sigma, w > 0 || i > 0 ? &previous : nullptr);
+      values[i] = sampled_values(states[i], map_.model().motor_gain);
+      previous = states[i];
     }
+    return {outputs.duration() / intervals_, states, values, size};
   }
-  const Grid& grid_of(int w) {
-    if (!kept_[w].states.empty()) return kept_[w];
-    build_grid(w, scratch_);
-    return scratch_;
+  Grid kept_grid(int w) const {
+    const int size = intervals_ + 1;
+    return {x_.duration(w) / intervals_, &kept_states_[static_cast<size_t>(w) * size],
+            &kept_values_[static_cast<size_t>(w) * size], size};
   }
 
   // values_: quantity q on the grid.
   void values_of(size_t q, const Grid& grid) {
-    values_.resize(grid.states.size());
-    for (size_t i = 0; i < grid.states.size(); ++i) values_[i] = grid.values[i][q];
+    values_.resize(grid.size);
+    for (int i = 0; i < grid.size; ++i) values_[i] = grid.values[i][q];
   }
   // Every quantity on a grid: its largest value (every interval's max(g(a), g(b)) is one of
   // them) with its index, and the slack M̂₂/8 of one grid interval, M̂₂ being 4× the largest
@@ -442,13 +505,13 @@ class SampledPeaks {
     std::array<size_t, kSampledCount> at;
   };
   static Reductions reduce(const Grid& grid) {
-    const std::vector<SampledValues>& v = grid.values;
+    const SampledValues* v = grid.values;
     Reductions r{v[0], {}, {}};
     SampledValues second{};
-    for (size_t i = 1; i < v.size(); ++i) {
+    for (int i = 1; i < grid.size; ++i) {
       for (int q = 0; q < kSampledCount; ++q)
         if (v[i][q] > r.largest[q]) r.largest[q] = v[i][q], r.at[q] = i;
-      if (i + 1 < v.size())
+      if (i + 1 < grid.size)
         for (int q = 0; q < kSampledCount; ++q)
           second[q] = std::max(second[q], std::abs(v[i + 1][q] - 2.0 * v[i][q] + v[i - 1][q]));
     }
@@ -466,7 +529,7 @@ class SampledPeaks {
       open.push_back(interval);
       std::push_heap(open.begin(), open.end());
     };
-    const int n = static_cast<int>(grid.states.size()) - 1;
+    const int n = grid.size - 1;
     for (int i = 0; i < n; ++i) {
       const double upper = std::max(values_[i], values_[i + 1]) + slack;
       if (search.open(upper))
@@ -522,18 +585,25 @@ class SampledPeaks {
   const VehiclePlan& plan_;
   const FlatnessMap map_;
   const PiecewisePolynomial& x_;
+  const int segments_;
   const int intervals_;                    // of every segment's grid
+  const int kept_segments_;                // the first segments, whose pass-1 grids are kept
   const std::optional<double> tolerance_;  // FeasibilityOptions::sampled_tolerance
   const std::vector<SampledQuantity> quantities_;
-  Eigen::MatrixXd legendre_;                // column i: the Legendre values at the grid's τ_i
-  std::vector<std::vector<double>> upper_;  // [quantity][segment] the segment's bound
-  std::vector<Best> best_;                  // per quantity, pass 1's best grid value
+  Eigen::MatrixXd legendre_;   // column i: the Legendre values at the grid's τ_i
+  std::vector<double> upper_;  // [segment · quantities + quantity] the segment's bound
+  std::vector<Best> best_;     // per quantity, pass 1's best grid value
   // The state before each segment's grid, as far as the map's continuous choices use it (its
   // attitude and whether it was in free fall; flatness.h): a tenth of a FlatState's size.
   std::vector<Eigen::Matrix3d> seeds_;
   std::vector<char> seed_free_fall_;
-  std::vector<Grid> kept_;      // pass 1's grids, while they are few
-  Grid scratch_;                // a grid computed again
+  FlatState previous_;  // pass 1: the last state of the segment before
+  // Pass 1's grids of the first kept_segments_ segments, one after another; and a grid
+  // computed again.
+  std::vector<FlatState> kept_states_;
+  std::vector<SampledValues> kept_values_;
+  std::vector<FlatState> scratch_states_;
+  std::vector<SampledValues> scratch_values_;
   std::vector<double> values_;  // one quantity on one grid
   // The refinement's evaluations on one segment, by grid interval: they bisect the same
   // intervals for every quantity, so their midpoints coincide bit for bit.
@@ -547,9 +617,15 @@ FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleMode
                                       const FeasibilityOptions& options) {
   if (std::string why; !options.valid(&why)) throw std::invalid_argument("FeasibilityOptions: " + why);
   FeasibilityReport report;
-  report.peaks = certified_peaks(plan, model, options.relative_tolerance);
+  // One pass over the segments builds each one's series once for both kinds of peaks.
+  CertifiedPeaks certified(plan, model, options.relative_tolerance);
   SampledPeaks sampled(plan, model, options);
-  sampled.sample(report);
+  for (int w = 0; w < plan.axis(Axis::kX).segment_count(); ++w) {
+    const SegmentOutputs outputs(plan, w);
+    certified.add_segment(w, SegmentBernstein(outputs));
+    sampled.add_segment(w, outputs, report, certified);
+  }
+  report.peaks = certified.peaks();
   for (Peak& peak : sampled.peaks(report.samples)) report.peaks.push_back(std::move(peak));
   for (Peak& peak : report.peaks) {
     set_verdict(peak);

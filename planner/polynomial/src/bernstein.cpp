@@ -6,6 +6,7 @@
 #include <optional>
 #include <queue>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace snapplan::planner {
@@ -81,7 +82,14 @@ BernsteinPolynomial::BernsteinPolynomial(Eigen::VectorXd coefficients)
 BernsteinPolynomial BernsteinPolynomial::from_segment(const PiecewisePolynomial& polynomial, int segment,
                                                       int derivative) {
   const Eigen::VectorXd legendre = polynomial.legendre_series(segment, derivative);
-  return BernsteinPolynomial(legendre_to_bernstein(static_cast<int>(legendre.size())) * legendre);
+  Eigen::VectorXd coefficients(legendre.size());
+  bernstein_from_legendre(legendre.data(), static_cast<int>(legendre.size()), coefficients.data());
+  return BernsteinPolynomial(std::move(coefficients));
+}
+
+void bernstein_from_legendre(const double* legendre, int n, double* out) {
+  Eigen::Map<Eigen::VectorXd>(out, n).noalias() =
+      legendre_to_bernstein(n) * Eigen::Map<const Eigen::VectorXd>(legendre, n);
 }
 
 double BernsteinPolynomial::operator()(double u) const {

@@ -51,19 +51,21 @@ double PiecewisePolynomial::evaluate(double time, int derivative) const {
 }
 
 Eigen::VectorXd PiecewisePolynomial::legendre_series(int segment, int derivative) const {
-  return legendre_series_through(segment, derivative).col(derivative);
+  const int n = basis_->coefficients();
+  Eigen::MatrixXd series(n, derivative + 1);
+  legendre_series_through(segment, derivative, series.data());
+  return series.col(derivative);
 }
 
-Eigen::MatrixXd PiecewisePolynomial::legendre_series_through(int segment, int max_derivative) const {
+void PiecewisePolynomial::legendre_series_through(int segment, int max_derivative, double* out) const {
   const int n = basis_->coefficients();
-  Eigen::MatrixXd series(n, max_derivative + 1);
-  basis_->legendre_series(coefficients_[segment].data(), duration(segment), series.col(0).data());
+  basis_->legendre_series(coefficients_[segment].data(), duration(segment), out);
   const double rate = 2.0 / duration(segment);  // dτ/ds
   for (int d = 1; d <= max_derivative; ++d) {
-    series.col(d) = series.col(d - 1) * rate;
-    differentiate_legendre_series(series.col(d).data(), n);
+    double* series = out + static_cast<size_t>(d) * n;
+    for (int q = 0; q < n; ++q) series[q] = out[static_cast<size_t>(d - 1) * n + q] * rate;
+    differentiate_legendre_series(series, n);
   }
-  return series;
 }
 
 Eigen::VectorXd PiecewisePolynomial::monomial_coefficients(int segment) const {

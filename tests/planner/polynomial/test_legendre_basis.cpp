@@ -115,7 +115,8 @@ TEST_P(LegendreBasisTest, SeriesOfEveryDerivativeMatchesEvaluation) {
   const auto [n, k] = GetParam();
   const double T = 1.4;
   const PiecewisePolynomial poly = random_segment(n, k, 5, 0.5, T);
-  const Eigen::MatrixXd series = poly.legendre_series_through(0, n - 1);
+  Eigen::MatrixXd series(n, n);
+  poly.legendre_series_through(0, n - 1, series.data());
   for (int d = 0; d < n; ++d) {
     double scale = 1.0;
     for (double s : {0.0, 0.3, 0.7, 1.1, 1.4})

@@ -12,8 +12,9 @@
 //    u₁ = m‖r̈ + g z_W‖ (maximum and minimum) — are squared norms of polynomials: per segment
 //    they are put in Bernstein form (bernstein.h), whose largest coefficient bounds the
 //    segment. Segments are then searched by subdivision in order of those bounds, each only
-//    while it can beat the best value found so far, so the few that can hold the peak are
-//    refined. The peak is attained and the true peak lies within [value, bound] with
+//    while it can beat the best value found so far (the segments' ends and the flatness
+//    grid's times below, where the same norms are attained), so the few that can hold the
+//    peak are refined. The peak is attained and the true peak lies within [value, bound] with
 //    bound − value ≤ 1e-9 of the peak (relative) or 1e-12 absolute: CERTIFIED.
 //  * Quantities of the flatness map (flatness.h) — tilt, |ω_xy| = |(p, q)|, |r|, the moments
 //    u₂..u₄, each rotor's speed and command (maximum and minimum) — are evaluated on a grid

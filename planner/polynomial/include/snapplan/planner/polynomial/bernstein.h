@@ -55,6 +55,11 @@ class BernsteinPolynomial {
   Eigen::VectorXd coefficients_;
 };
 
+// The n Bernstein coefficients (degree n − 1 in u = (τ + 1)/2) of a Legendre series
+// Σ_p a_p L_p(τ), p < n ≤ 32 (what from_segment converts; a caller with the series at hand,
+// as PiecewisePolynomial::legendre_series_through gives it, skips the allocations).
+void bernstein_from_legendre(const double* legendre, int n, double* out);
+
 // Σ_a f_a² of three polynomials of one degree N, each given by its N + 1 coefficients, as
 // the 2N + 1 coefficients of its Bernstein form: b_k = Σ_{i+j=k} C(N,i) C(N,j) Σ_a f_a,i f_a,j
 // / C(2N,k). The squared norm of a plan's derivative without a temporary per product.

@@ -41,9 +41,10 @@ class PiecewisePolynomial {
   // series, each times 2/T), and evaluating it needs one Legendre recurrence for every
   // derivative at once.
   Eigen::VectorXd legendre_series(int segment, int derivative) const;
-  // Columns d = 0..max_derivative: the series of every derivative up to max_derivative, for
-  // the cost of one.
-  Eigen::MatrixXd legendre_series_through(int segment, int max_derivative) const;
+  // The series of every derivative d = 0..max_derivative, for the cost of one, into `out`:
+  // series d at out + d·n (n = basis().coefficients()), so a caller chooses the storage (the
+  // feasibility report keeps it on the stack, one segment at a time).
+  void legendre_series_through(int segment, int max_derivative, double* out) const;
 
   // Power-basis coefficients of one segment in local time: x = Σ_j a_j (t − t_w)^j, j = 0..n−1.
   Eigen::VectorXd monomial_coefficients(int segment) const;
