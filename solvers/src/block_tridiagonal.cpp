@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <utility>
 
 namespace snapplan::solvers {
 
@@ -179,8 +178,8 @@ double BlockTridiagonal::max_abs() const {
   return std::max(largest(diagonal_), largest(coupling_));
 }
 
-bool BlockTridiagonalCholesky::factorize(BlockTridiagonal matrix) {
-  factor_ = std::move(matrix);
+bool BlockTridiagonalCholesky::factorize(const BlockTridiagonal& matrix) {
+  factor_ = matrix;
   failed_block_ = -1;
   return with_kernels(factor_.block_size(),
                       [&](const auto& kernels) { return kernels.factorize(factor_, failed_block_); });
