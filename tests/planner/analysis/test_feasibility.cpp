@@ -218,11 +218,6 @@ TEST(Feasibility, ManySegmentsAreStreamedAndStillMatchADenseScan) {
                                "2100 segments", false);
 }
 
-// The report's work does not grow with the flight's duration (a denial-of-service lever and,
-// past ~4·10⁶ s, an overflow before): the same plan slowed 10³× and 10⁶× is sampled on as many
-// points (within the refinement's variation, 2×) as at its own times, and its peaks still
-// match a 2·10⁵-point scan — a segment's shape in normalised time does not change with its
-// duration. (Slowed 10⁶×, the rates are ~1e-12: only the ratio tests are meaningful there.)
 // Tolerances outside (0, 1) are refused, naming the field, instead of refining to the
 // evaluation limit (non-positive) or not at all (NaN).
 TEST(Feasibility, BadTolerancesAreRefusedByName) {
@@ -237,11 +232,21 @@ TEST(Feasibility, BadTolerancesAreRefusedByName) {
     }
     FeasibilityOptions loose;
     loose.relative_tolerance = bad;
-    EXPECT_THROW(analyze_feasibility(vehicle, model, loose), std::invalid_argument) << bad;
+    try {
+      analyze_feasibility(vehicle, model, loose);
+      ADD_FAILURE() << "relative_tolerance " << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("relative_tolerance"), std::string::npos) << e.what();
+    }
   }
   EXPECT_NO_THROW(analyze_feasibility(vehicle, model, {.sampled_tolerance = 1e-3}));
 }
 
+// The report's work does not grow with the flight's duration (a denial-of-service lever and,
+// past ~4·10⁶ s, an overflow before): the same plan slowed 10³× and 10⁶× is sampled on as many
+// points (within the refinement's variation, 2×) as at its own times, and its peaks still
+// match a 2·10⁵-point scan — a segment's shape in normalised time does not change with its
+// duration. (Slowed 10⁶×, the rates are ~1e-12: only the ratio tests are meaningful there.)
 TEST(Feasibility, ALongFlightCostsNoMoreThanAShortOne) {
   const VehicleModel model = vehicle_model("hummingbird");
   const FlatnessMap map(model);
