@@ -751,76 +751,137 @@ Eigen::VectorXd joint_primal(const std::vector<Eigen::VectorXd>& primals) {
   return joint;
 }
 
-}  // namespace
+// The refinements of search_collisions, on one clock: collision.time_limit_s from the start.
+class RefinedSearch {
+ public:
+  RefinedSearch(const Problem& problem, const std::vector<SearchVehicle>& vehicles,
+                const PlanOptions& options, const CollisionIncumbent& on_incumbent)
+      : problem_(problem),
+        vehicles_(vehicles),
+        options_(options),
+        on_incumbent_(on_incumbent),
+        refined_(problem) {}
 
-CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,
-                                         const PlanOptions& options, const CollisionIncumbent& on_incumbent) {
-  const auto start = std::chrono::steady_clock::now();
-  auto left = [&] {
-    return problem.collision.time_limit_s -
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  auto stopped = [&] { return !(left() > 0.0) || (options.interrupted && options.interrupted()); };
-  Problem refined = problem;
-  auto search = std::make_unique<CollisionAvoidance>(refined, vehicles, options);
-  CollisionSearchOutcome outcome = search->solve(on_incumbent);
-  const bool continuous = problem.collision.guarantee == Guarantee::kContinuous;
-  std::string tried = std::to_string(problem.collision.steps_per_segment);
-  for (int round = 0; round < kRefinements && continuous && outcome.status == PlanStatus::kInfeasible &&
-                      2 * refined.collision.steps_per_segment + 1 <= kMaxRefinedSteps && !stopped();
-       ++round) {
-    refined.collision.steps_per_segment = 2 * refined.collision.steps_per_segment + 1;
-    refined.collision.time_limit_s = left();
-    const ObstacleSearch before = outcome.search;
-    search = std::make_unique<CollisionAvoidance>(refined, vehicles, options);
-    outcome = search->solve(on_incumbent);
-    replaces(before, outcome.search);
-    tried += ", " + std::to_string(refined.collision.steps_per_segment);
-    if (outcome.status == PlanStatus::kInfeasible)
-      outcome.message += " (refined from " + tried + " steps per segment)";
+  CollisionSearchOutcome run() {
+    search_ = std::make_unique<CollisionAvoidance>(refined_, vehicles_, options_);
+    outcome_ = search_->solve(on_incumbent_);
+    refine_infeasible();
+    split_where_binding();
+    return std::move(outcome_);
   }
+
+ private:
+  double left() const {
+    return problem_.collision.time_limit_s -
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  bool stopped() const { return !(left() > 0.0) || (options_.interrupted && options_.interrupted()); }
+
+  // An infeasible continuous restriction: every interval halved, up to kRefinements times. When
+  // the clock leaves no time for a refinement that would run, the restriction, not the
+  // problem, was infeasible: kSolverFailed.
+  void refine_infeasible() {
+    const bool continuous = problem_.collision.guarantee == Guarantee::kContinuous;
+    std::string tried = std::to_string(problem_.collision.steps_per_segment);
+    auto refinable = [&](int round) {
+      return round < kRefinements && continuous && outcome_.status == PlanStatus::kInfeasible &&
+             2 * refined_.collision.steps_per_segment + 1 <= kMaxRefinedSteps;
+    };
+    int round = 0;
+    for (; refinable(round) && !stopped(); ++round) {
+      refined_.collision.steps_per_segment = 2 * refined_.collision.steps_per_segment + 1;
+      refined_.collision.time_limit_s = left();
+      const ObstacleSearch before = outcome_.search;
+      search_ = std::make_unique<CollisionAvoidance>(refined_, vehicles_, options_);
+      outcome_ = search_->solve(on_incumbent_);
+      replaces(before, outcome_.search);
+      tried += ", " + std::to_string(refined_.collision.steps_per_segment);
+      if (outcome_.status == PlanStatus::kInfeasible)
+        outcome_.message += " (refined from " + tried + " steps per segment)";
+    }
+    if (refinable(round)) {
+      outcome_.status = PlanStatus::kSolverFailed;
+      outcome_.message += "; the time limit stopped the refinement to " +
+                          std::to_string(2 * refined_.collision.steps_per_segment + 1) + " steps per segment";
+    }
+  }
+
   // Where the restriction binds the optimum, those intervals are split; the search near the
   // optimum (only the new intervals branch) says whether that gains, and the full search
   // runs from what it found (a solution of the finer restriction): the header says when it
   // stops. Only a closed round's optimum is passed on as an incumbent (a dropped round's are
-  // not plans).
-  long budget = 2 * std::max(outcome.search.nodes, 25L);
-  for (int round = 0; round < options.obstacle_refinement_rounds && outcome.status == PlanStatus::kOptimal &&
-                      budget > 0 && !stopped();
-       ++round) {
-    int split = 0;
-    std::optional<CollisionSteps> steps = search->binding_steps(split);
-    if (!steps) break;
-    refined.collision.time_limit_s = left();
-    refined.collision.node_limit = std::min(problem.collision.node_limit, budget);
-    const double cost = outcome.search.cost;
+  // not plans). A round the clock cuts short (before it starts, or while it searches) would
+  // have gone on with more time: the plan is then the last proven optimum, but not the one
+  // these limits give, and its status says so (kTimeout): an `optimal` never depends on the
+  // clock.
+  void split_where_binding() {
+    bool cut_by_time = false;
+    long budget = 2 * std::max(outcome_.search.nodes, 25L);
+    for (int round = 0; round < options_.obstacle_refinement_rounds &&
+                        outcome_.status == PlanStatus::kOptimal && budget > 0 && !cut_by_time;
+         ++round) {
+      int split = 0;
+      std::optional<CollisionSteps> steps = search_->binding_steps(split);
+      if (!steps) break;
+      cut_by_time = stopped();
+      if (!cut_by_time) cut_by_time = !split_round(std::move(*steps), split, budget);
+    }
+    if (cut_by_time) outcome_.status = PlanStatus::kTimeout;
+  }
+
+  // One round of split_where_binding: false when the clock stopped one of its searches.
+  bool split_round(CollisionSteps steps, int split, long& budget) {
+    refined_.collision.time_limit_s = left();
+    refined_.collision.node_limit = std::min(problem_.collision.node_limit, budget);
+    const double cost = outcome_.search.cost;
     CollisionSearchOutcome near =
-        CollisionAvoidance(refined, vehicles, options, *steps).solve_near(joint_primal(outcome.primals));
+        CollisionAvoidance(refined_, vehicles_, options_, steps).solve_near(joint_primal(outcome_.primals));
     budget -= near.search.nodes;
-    add_work(near.search, outcome.search);
-    if (near.primals.empty() || !(near.search.cost < (1.0 - options.obstacle_refinement_tolerance) * cost) ||
-        budget <= 0)
-      break;
-    refined.collision.time_limit_s = left();
-    refined.collision.node_limit = std::min(problem.collision.node_limit, budget);
-    steps->added_vehicles.clear();
-    steps->added_pairs.clear();
-    auto finer = std::make_unique<CollisionAvoidance>(refined, vehicles, options, std::move(*steps));
+    add_work(near.search, outcome_.search);
+    if (near.status != PlanStatus::kOptimal && stopped()) return false;
+    if (near.primals.empty() || !(near.search.cost < (1.0 - options_.obstacle_refinement_tolerance) * cost) ||
+        budget <= 0) {
+      budget = 0;
+      return true;
+    }
+    refined_.collision.time_limit_s = left();
+    refined_.collision.node_limit = std::min(problem_.collision.node_limit, budget);
+    steps.added_vehicles.clear();
+    steps.added_pairs.clear();
+    auto finer = std::make_unique<CollisionAvoidance>(refined_, vehicles_, options_, std::move(steps));
     CollisionSearchOutcome next = finer->solve(nullptr, joint_primal(near.primals));
     budget -= next.search.nodes;
     if (next.status != PlanStatus::kOptimal || !(next.search.cost <= cost)) {
-      add_work(next.search, outcome.search);
-      break;
+      add_work(next.search, outcome_.search);
+      const bool cut = next.status != PlanStatus::kOptimal && stopped();
+      budget = 0;
+      return !cut;
     }
-    replaces(outcome.search, next.search);
-    keep_thesis_counts(outcome, next);
-    next.search.split_rounds = outcome.search.split_rounds + 1;
-    next.search.split_intervals = outcome.search.split_intervals + split;
-    if (on_incumbent) on_incumbent(next.primals, next.search.cost, next.search.bound);
-    outcome = std::move(next);
-    search = std::move(finer);
+    replaces(outcome_.search, next.search);
+    keep_thesis_counts(outcome_, next);
+    next.search.split_rounds = outcome_.search.split_rounds + 1;
+    next.search.split_intervals = outcome_.search.split_intervals + split;
+    if (on_incumbent_) on_incumbent_(next.primals, next.search.cost, next.search.bound);
+    outcome_ = std::move(next);
+    search_ = std::move(finer);
+    return true;
   }
-  return outcome;
+
+  const Problem& problem_;
+  const std::vector<SearchVehicle>& vehicles_;
+  const PlanOptions& options_;
+  const CollisionIncumbent& on_incumbent_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  Problem refined_;  // the collision options and steps of the search that runs
+  std::unique_ptr<CollisionAvoidance> search_;
+  CollisionSearchOutcome outcome_;
+};
+
+}  // namespace
+
+CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,
+                                         const PlanOptions& options, const CollisionIncumbent& on_incumbent) {
+  return RefinedSearch(problem, vehicles, options, on_incumbent).run();
 }
 
 }  // namespace snapplan::planner

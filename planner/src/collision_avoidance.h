@@ -201,7 +201,9 @@ class CollisionAvoidance {
 //   split at its middle — n_k → 2 n_k + 1 steps, so each new interval is half of an old one
 //   and the new restriction contains the old (the halves' hulls lie in the whole's) — and the
 //   search runs again in the time left, at most kRefinements times and up to
-//   kMaxRefinedSteps; search.steps_per_segment says which n_k it used;
+//   kMaxRefinedSteps; search.steps_per_segment says which n_k it used. When the time limit
+//   leaves no time for a refinement that would run, the status is kSolverFailed, not
+//   kInfeasible (the restriction, not the problem, was infeasible);
 // - then, where the restriction binds the optimum (binding_steps), those intervals are split
 //   at their middle. The search near the optimum (solve_near: only the new intervals branch,
 //   a small tree) says whether that gains: when it lowers the cost by less than
@@ -210,7 +212,10 @@ class CollisionAvoidance {
 //   a full search that does not close is dropped (its work counted), and the plan stays the
 //   last one proven optimal. At most PlanOptions::obstacle_refinement_rounds rounds, twice the
 //   nodes of the searches before them in all, and the time limit. search.split_intervals and
-//   split_rounds say what it took.
+//   split_rounds say what it took. The node budget ends the rounds the same way on every
+//   machine; when the time limit ends them instead (before a round, or a round's search
+//   stopped by it), the plan is the last proven optimum with status kTimeout: an `optimal`
+//   never depends on how fast the machine is.
 inline constexpr int kRefinements = 2;
 inline constexpr int kMaxRefinedSteps = 200;  // validation's limit of collision.steps_per_segment
 CollisionSearchOutcome search_collisions(const Problem& problem, const std::vector<SearchVehicle>& vehicles,

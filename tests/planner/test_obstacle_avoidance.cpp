@@ -567,6 +567,42 @@ TEST(Obstacles, ATimeLimitGivesTimeoutWithTheBestPlan) {
   EXPECT_TRUE(plan.ok());
 }
 
+// The time limit, not the node budget, ending the refinement where the restriction binds
+// makes the plan `timeout`, never `optimal`: on the wall and pillar at 4 steps per segment,
+// the callback of the first split round's optimum (the only incumbent below the unrefined
+// optimum: the first search's never are) outlasts the 2 s limit, so the second round never
+// starts. Untimed, that round would only have found that splitting again gains nothing; cut,
+// nobody knows, and the plan (the first round's optimum, the same cost as a plan limited to
+// that round by `obstacle_refinement_rounds`) says `timeout`. (The sleep forces the limit;
+// no time is asserted.)
+TEST(Obstacles, ATimeLimitEndingTheSplitRoundsGivesTimeoutNotOptimal) {
+  auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
+  ASSERT_TRUE(read.problem);
+  Problem problem = *read.problem;
+  problem.collision.steps_per_segment = 4;
+  problem.collision.time_limit_s = 2.0;
+  const Plan given = plan_keyframes(problem, {.obstacle_refinement_rounds = 0, .feasibility = false});
+  const Plan one_round = plan_keyframes(problem, {.obstacle_refinement_rounds = 1, .feasibility = false});
+  const Plan all_rounds = plan_keyframes(problem, {.feasibility = false});
+  ASSERT_EQ(one_round.status, PlanStatus::kOptimal) << one_round.report();
+  ASSERT_EQ(all_rounds.status, PlanStatus::kOptimal) << all_rounds.report();
+  // Untimed, a second round runs (its search near the optimum: more nodes) and gains nothing.
+  ASSERT_GT(all_rounds.vehicles[0].obstacle_search->nodes, one_round.vehicles[0].obstacle_search->nodes);
+  int slept = 0;
+  const Plan cut = plan_keyframes(
+      problem, {.feasibility = false, .on_incumbent = [&](const IncumbentPlan& incumbent) {
+                  if (incumbent.plans.front().cost < given.vehicles[0].cost * (1 - 1e-9) && slept++ == 0)
+                    std::this_thread::sleep_for(std::chrono::milliseconds(2100));
+                }});
+  EXPECT_EQ(slept, 1);
+  ASSERT_EQ(cut.status, PlanStatus::kTimeout) << cut.report();
+  EXPECT_NE(cut.message.find("ran out of time"), std::string::npos) << cut.message;
+  ASSERT_EQ(cut.vehicles.size(), 1u);
+  EXPECT_EQ(cut.vehicles[0].obstacle_search->split_rounds, 1);
+  EXPECT_EQ(cut.vehicles[0].cost, one_round.vehicles[0].cost);
+  EXPECT_TRUE(cut.ok());
+}
+
 // Bad obstacle input is named: overlapping shapes in one entry, an empty box, a keyframe
 // inside an inflated obstacle, a flat vertex set, nonsense collision options.
 TEST(Obstacles, BadObstaclesAreNamed) {

@@ -206,13 +206,20 @@ void expect_same_trajectories(const planner::Plan& a, const planner::Plan& b, co
         EXPECT_EQ(a.vehicles[v].axes[axis].coefficients(w), b.vehicles[v].axes[axis].coefficients(w)) << what;
 }
 
+// The server's longest deadline (60 s), the examples' longest collision.time_limit_s: a
+// served search gets the time an offline one does, so neither is cut by the clock where the
+// other is not (a search the clock cuts returns `timeout`, however fast the machine).
+constexpr double kExampleDeadline = 60.0;
+const client::CallOptions kAsLongAsOffline{.timeout = std::chrono::milliseconds(kSanitized ? 600000 : 120000),
+                                           .deadline_s = kExampleDeadline};
+
 TEST_F(Service, PlansThroughTheServerEqualOfflinePlansBitForBit) {
   client::Client client(test_domain(), "round-trip");
   for (const auto& entry : std::filesystem::directory_iterator(SNAPPLAN_EXAMPLES_DIR)) {
     if (entry.path().extension() != ".json") continue;
     const planner::ProblemReadResult read = planner::read_problem_file(entry.path());
     ASSERT_TRUE(read.problem) << entry.path();
-    const client::CallResult result = client.plan(*read.problem);
+    const client::CallResult result = client.plan(*read.problem, kAsLongAsOffline);
     ASSERT_TRUE(result.replied && result.plan) << entry.path() << ": " << result.error;
     EXPECT_EQ(result.server_id, "test-server");
     expect_same_trajectories(planner::plan_keyframes(*read.problem), *result.plan, entry.path().string());
@@ -295,8 +302,10 @@ TEST_F(Service, CallWritesThePlanFileThatPlanWrites) {
     const std::string offline = dir + "/" + stem + ".plan.json", served = dir + "/" + stem + ".call.json";
     const int plan_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " plan '" + problem + "' -o '" +
                                       offline + "' >/dev/null 2>&1");
-    const int call_code = run_command(std::string(SNAPPLAN_CLI_PATH) + " call '" + problem + "' -d " +
-                                      std::to_string(test_domain()) + " -o '" + served + "' >/dev/null 2>&1");
+    const int call_code = run_command(
+        std::string(SNAPPLAN_CLI_PATH) + " call '" + problem + "' -d " + std::to_string(test_domain()) +
+        " --deadline " + std::to_string(kExampleDeadline) + " --timeout " +
+        std::to_string(kAsLongAsOffline.timeout.count() / 1000) + " -o '" + served + "' >/dev/null 2>&1");
     EXPECT_EQ(call_code, plan_code) << stem;
     const nlohmann::json a = nlohmann::json::parse(read_text(offline), nullptr, false);
     const nlohmann::json b = nlohmann::json::parse(read_text(served), nullptr, false);
