@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace snapplan::solvers {
 
@@ -178,8 +179,8 @@ double BlockTridiagonal::max_abs() const {
   return std::max(largest(diagonal_), largest(coupling_));
 }
 
-bool BlockTridiagonalCholesky::factorize(const BlockTridiagonal& matrix) {
-  factor_ = matrix;
+bool BlockTridiagonalCholesky::factorize(BlockTridiagonal matrix) {
+  factor_ = std::move(matrix);
   failed_block_ = -1;
   return with_kernels(factor_.block_size(),
                       [&](const auto& kernels) { return kernels.factorize(factor_, failed_block_); });

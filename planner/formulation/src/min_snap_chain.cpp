@@ -16,30 +16,22 @@ int highest_fixed_order(const FixedPattern& pattern) {
   return highest;
 }
 
-// T^{1−2k+j}, j = 0..2k: the powers every entry of Q_w carries (see add_segment).
+// T^{1−2k+j}, j = 0..2k: the powers every entry of Q_w carries (see segment_matrix).
 void cost_powers(double duration, int k, double* power) {
   power[0] = integer_power(duration, 1 - 2 * k);
   for (int j = 1; j <= 2 * k; ++j) power[j] = power[j - 1] * duration;
 }
 
-// Segment w's part of the boundary system from the unit table Q₁ (2b × 2b, column-major):
-// Q_w(α, β) = Q₁(α, β) T^{1−2k+d_α+d_β}, and within each b × b quadrant d_α + d_β = r + c,
-// so the three quadrants share one table of powers. B: b when unrolled, else 0.
+// Segment w's Q_w (2b × 2b, column-major with leading dimension ld ≥ 2b) from the unit table
+// Q₁: Q_w(α, β) = Q₁(α, β) T^{1−2k+d_α+d_β}, d the derivative order of each entry (its index
+// mod b). B: b when unrolled, else 0.
 template <int B>
-void add_segment(const double* unit, int runtime_b, double duration, double* left, double* right,
-                 double* coupling) {
+void segment_matrix(const double* unit, int runtime_b, double duration, double* q, int ld) {
   const int b = B > 0 ? B : runtime_b;
-  const int k = b - 1;
   double power[2 * solvers::BlockTridiagonal::kMaxBlockSize];
-  cost_powers(duration, k, power);
-  const int ld = 2 * b;
-  for (int c = 0; c < b; ++c)
-    for (int r = 0; r < b; ++r) {
-      const double p = power[r + c];
-      left[r + c * b] += unit[r + c * ld] * p;
-      right[r + c * b] += unit[(b + r) + (b + c) * ld] * p;
-      coupling[r + c * b] = unit[r + (b + c) * ld] * p;
-    }
+  cost_powers(duration, b - 1, power);
+  for (int c = 0; c < 2 * b; ++c)
+    for (int r = 0; r < 2 * b; ++r) q[r + c * ld] = unit[r + c * 2 * b] * power[r % b + c % b];
 }
 
 }  // namespace
@@ -100,109 +92,141 @@ void MinSnapChain::prepare_tables(const LegendreBasis& basis) {
   tables_.minimized_derivative = k;
 }
 
-void MinSnapChain::segment_cost(double duration, Eigen::MatrixXd& q) const {
-  const int k = tables_.minimized_derivative;
-  const int b = k + 1;
-  // Q_w(α, β) = Q₁(α, β) T^{1−2k+d_α+d_β}: the powers T^{1−2k+j}, j = 0..2k.
-  double power[32];  // 2k + 1 ≤ 31 (k ≤ 15: n ≤ 32)
-  cost_powers(duration, k, power);
-  for (int c = 0; c < 2 * b; ++c) {
-    const int dc = c < b ? c : c - b;
-    for (int r = 0; r < 2 * b; ++r) q(r, c) = tables_.cost(r, c) * power[(r < b ? r : r - b) + dc];
-  }
-}
-
-void MinSnapChain::assemble(const std::vector<double>& durations) {
-  const int b = tables_.minimized_derivative + 1;
-  const int segments = static_cast<int>(durations.size());
-  system_.reset(segments + 1, b);
-  solvers::with_block_size(b, [&](auto size) {
-    for (int w = 0; w < segments; ++w)
-      add_segment<decltype(size)::value>(tables_.cost.data(), b, durations[w], system_.diagonal(w),
-                                         system_.diagonal(w + 1), system_.coupling(w));
-  });
-}
-
-// Moves the known entries of z to the right-hand side, F = −K(:, known) z_known, and keeps
-// the system of the free entries only: knot i's free orders in its first slots of a block of
-// f = the most free entries of any knot, the slots left over (at knots with fewer) identity
-// rows with zero right-hand side. The known values go into z at once.
-void MinSnapChain::reduce(const FixedPattern& pattern,
+void MinSnapChain::layout(const FixedPattern& pattern,
                           const std::vector<const std::vector<FixedValues>*>& fixed) {
-  const int b = system_.block_size();
-  const int knots = system_.blocks();
+  const int b = tables_.minimized_derivative + 1;
+  const int knots = static_cast<int>(pattern.size());
   const int columns = static_cast<int>(fixed.size());
-  int f = 1;
   conditions_ = condition_count(pattern, b - 1);
+  int f = 1;
   for (int i = 0; i < knots; ++i) {
     int free = 0;
     for (int order = 0; order < b; ++order) free += !(pattern[i] >> order & 1u);
     f = std::max(f, free);
   }
   free_orders_.assign(static_cast<size_t>(knots) * f, -1);
-  solution_.setZero(static_cast<Eigen::Index>(knots) * b, columns);
-  product_.setZero(static_cast<Eigen::Index>(knots) * b, columns);  // F over every entry
+  solution_.resize(static_cast<Eigen::Index>(knots) * b, columns);  // every entry written: here or expand()
   for (int i = 0; i < knots; ++i) {
     int slot = 0;
-    for (int order = 0; order < b; ++order) {
-      if (!(pattern[i] >> order & 1u)) {
+    for (int order = 0; order < b; ++order)
+      if (!(pattern[i] >> order & 1u))
         free_orders_[static_cast<size_t>(i) * f + slot++] = order;
-        continue;
-      }
-      const double* diagonal = system_.diagonal(i);
-      const double* before = i > 0 ? system_.coupling(i - 1) : nullptr;  // rows of knot i − 1: column `order`
-      const double* after = i + 1 < knots ? system_.coupling(i) : nullptr;  // rows of knot i + 1: row `order`
-      for (int c = 0; c < columns; ++c) {
-        const double value = *(*fixed[c])[i][order];
-        solution_(i * b + order, c) = value;
-        for (int r = 0; r < b; ++r) {
-          product_(i * b + r, c) -= diagonal[r + order * b] * value;
-          if (before) product_((i - 1) * b + r, c) -= before[r + order * b] * value;
-          if (after) product_((i + 1) * b + r, c) -= after[order + r * b] * value;
-        }
-      }
-    }
+      else
+        for (int c = 0; c < columns; ++c) solution_(i * b + order, c) = *(*fixed[c])[i][order];
   }
-  reduced_.reset(knots, f);
   reduced_rhs_.setZero(static_cast<Eigen::Index>(knots) * f, columns);
-  for (int i = 0; i < knots; ++i) {
-    const int* own = &free_orders_[static_cast<size_t>(i) * f];
-    const int* next = i + 1 < knots ? own + f : nullptr;
-    double* diagonal = reduced_.diagonal(i);
+}
+
+// Segment w's share of the reduced system, from its Q_w alone: the blocks on the free entries
+// of knots w and w + 1, and −Q_w(free, known) z_known on the right-hand side (F = −K(:, known)
+// z_known summed over segments).
+template <int B>
+void MinSnapChain::add_segment(int w, double duration, const FixedPattern& pattern,
+                               solvers::BlockTridiagonal& reduced) {
+  const int b = B > 0 ? B : tables_.minimized_derivative + 1;
+  const int f = reduced.block_size();
+  // Q_w with a zero row and column 2b, where the padded slots (−1) point: no branch per entry.
+  const int ld = 2 * b + 1;
+  double q[(2 * kLargestBlock + 1) * (2 * kLargestBlock + 1)];
+  segment_matrix<B>(tables_.cost.data(), b, duration, q, ld);
+  for (int e = 0; e <= 2 * b; ++e) q[2 * b + e * ld] = q[e + 2 * b * ld] = 0.0;
+  int own[kLargestBlock], next[kLargestBlock];  // each slot's entry of ζ_w = (z_w, z_w+1)
+  for (int s = 0; s < f; ++s) {
+    const int a = free_orders_[static_cast<size_t>(w) * f + s],
+              c = free_orders_[static_cast<size_t>(w + 1) * f + s];
+    own[s] = a >= 0 ? a : 2 * b;
+    next[s] = c >= 0 ? b + c : 2 * b;
+  }
+  double* left = reduced.diagonal(w);
+  double* right = reduced.diagonal(w + 1);
+  double* coupling = reduced.coupling(w);
+  for (int t = 0; t < f; ++t)
     for (int s = 0; s < f; ++s) {
-      if (own[s] < 0) {
-        diagonal[s + s * f] = 1.0;
-        continue;
+      left[s + t * f] += q[own[s] + own[t] * ld];
+      right[s + t * f] += q[next[s] + next[t] * ld];
+      coupling[s + t * f] = q[own[s] + next[t] * ld];
+    }
+  for (int e = 0; e < 2 * b; ++e) {  // the known entries of ζ_w
+    const int knot = w + e / b;
+    if (!(pattern[knot] >> (e % b) & 1u)) continue;
+    for (Eigen::Index c = 0; c < solution_.cols(); ++c) {
+      const double value = solution_(knot * b + e % b, c);
+      double* rhs = reduced_rhs_.col(c).data() + static_cast<size_t>(w) * f;
+      for (int s = 0; s < f; ++s) {
+        rhs[s] -= q[own[s] + e * ld] * value;
+        rhs[f + s] -= q[next[s] + e * ld] * value;
       }
-      for (int c = 0; c < columns; ++c) reduced_rhs_(i * f + s, c) = product_(i * b + own[s], c);
-      for (int t = 0; t < f; ++t)
-        if (own[t] >= 0) diagonal[s + t * f] = system_.diagonal(i)[own[s] + own[t] * b];
-      if (next)
-        for (int t = 0; t < f; ++t)
-          if (next[t] >= 0) reduced_.coupling(i)[s + t * f] = system_.coupling(i)[own[s] + next[t] * b];
     }
   }
+}
+
+void MinSnapChain::assemble(const std::vector<double>& durations, const FixedPattern& pattern,
+                            solvers::BlockTridiagonal& reduced) {
+  const int b = tables_.minimized_derivative + 1;
+  const int knots = static_cast<int>(pattern.size());
+  const int f = static_cast<int>(free_orders_.size()) / knots;
+  reduced.reset(knots, f);
+  solvers::with_block_size(b, [&](auto size) {
+    for (int w = 0; w + 1 < knots; ++w) add_segment<decltype(size)::value>(w, durations[w], pattern, reduced);
+  });
+  for (int i = 0; i < knots; ++i)
+    for (int s = 0; s < f; ++s)
+      if (free_orders_[static_cast<size_t>(i) * f + s] < 0) reduced.diagonal(i)[s + s * f] = 1.0;
 }
 
 void MinSnapChain::expand() {
-  const int b = system_.block_size();
-  const int f = reduced_.block_size();
-  for (int i = 0; i < reduced_.blocks(); ++i)
+  const int b = tables_.minimized_derivative + 1;
+  const int knots = static_cast<int>(solution_.rows()) / b;
+  const int f = static_cast<int>(free_orders_.size()) / knots;
+  for (int i = 0; i < knots; ++i)
     for (int s = 0; s < f; ++s)
       if (const int order = free_orders_[static_cast<size_t>(i) * f + s]; order >= 0)
-        solution_.row(i * b + order) = reduced_solution_.row(i * f + s);
+        solution_.row(i * b + order) = reduced_rhs_.row(i * f + s);
 }
 
-double MinSnapChain::scaled_residual() {
-  product_.resize(reduced_rhs_.rows(), reduced_rhs_.cols());
-  const double matrix_norm = 3.0 * reduced_.block_size() * reduced_.max_abs();  // ‖K‖∞ ≤ 3f max|K_ij|
-  reduced_.multiply(reduced_solution_.data(), product_.data(), static_cast<int>(reduced_solution_.cols()));
+// The free entries of the cost's gradient at z, (Σ_w Q_w ζ_w)(free) = K(free, :) z = K_ff z_f
+// − F: the reduced system's residual, from each segment's Q_w again (the reduced matrix was
+// factored in place), knot by knot as both of its segments have added to it.
+template <int B>
+double MinSnapChain::scaled_residual(const std::vector<double>& durations, double matrix_norm,
+                                     const std::vector<double>& rhs_norms) const {
+  const int b = B > 0 ? B : tables_.minimized_derivative + 1;
+  const int ld = 2 * b;
+  const int knots = static_cast<int>(durations.size()) + 1;
+  const int f = static_cast<int>(free_orders_.size()) / knots;
+  const Eigen::Index columns = solution_.cols();
+  const double* unit = tables_.cost.data();
+  // Per column: knot w's gradient, then knot w + 1's (2b), and the largest free entry so far.
+  std::vector<double> gradient(static_cast<size_t>(columns) * ld, 0.0), residual(columns, 0.0);
+  for (int w = 0; w < knots; ++w) {
+    // Q_w ζ = T^{1−2k} diag(Tᵈ) Q₁ diag(Tᵈ) ζ: the unit table times scaled ζ, no Q_w built.
+    double power[kLargestBlock];
+    if (w + 1 < knots) {
+      power[0] = 1.0;
+      for (int d = 1; d < b; ++d) power[d] = power[d - 1] * durations[w];
+    }
+    const double front = w + 1 < knots ? integer_power(durations[w], 3 - 2 * b) : 0.0;  // T^{1−2k}, k = b − 1
+    for (Eigen::Index c = 0; c < columns; ++c) {
+      double* g = &gradient[static_cast<size_t>(c) * ld];
+      if (w + 1 < knots) {
+        const double* z = solution_.col(c).data() + static_cast<size_t>(w) * b;
+        double y[2 * kLargestBlock] = {};
+        for (int e = 0; e < 2 * b; ++e) {
+          const double scaled = z[e] * power[e % b];
+          for (int r = 0; r < 2 * b; ++r) y[r] += unit[r + e * ld] * scaled;
+        }
+        for (int r = 0; r < 2 * b; ++r) g[r] += front * power[r % b] * y[r];
+      }
+      for (int s = 0; s < f; ++s)
+        if (const int order = free_orders_[static_cast<size_t>(w) * f + s]; order >= 0)
+          residual[c] = std::max(residual[c], std::abs(g[order]));
+      for (int r = 0; r < b; ++r) g[r] = g[b + r], g[b + r] = 0.0;
+    }
+  }
   double worst = 0.0;
-  for (Eigen::Index c = 0; c < reduced_rhs_.cols(); ++c) {
-    const double residual = (product_.col(c) - reduced_rhs_.col(c)).lpNorm<Eigen::Infinity>();
-    const double scale = matrix_norm * reduced_solution_.col(c).lpNorm<Eigen::Infinity>() +
-                         reduced_rhs_.col(c).lpNorm<Eigen::Infinity>();
-    worst = std::max(worst, scale > 0.0 ? residual / scale : residual);
+  for (Eigen::Index c = 0; c < columns; ++c) {
+    const double scale = matrix_norm * reduced_rhs_.col(c).lpNorm<Eigen::Infinity>() + rhs_norms[c];
+    worst = std::max(worst, scale > 0.0 ? residual[c] / scale : residual[c]);
   }
   return worst;
 }
@@ -255,22 +279,30 @@ bool MinSnapChain::solve(const LegendreBasis& basis, const std::vector<double>& 
     return false;
   }
   prepare_tables(basis);
-  assemble(durations);
-  reduce(pattern, fixed);
-  if (!factor_.factorize(reduced_)) {
+  layout(pattern, fixed);
+  // The factor's storage from the last solve holds the new system: no allocation on re-plans.
+  solvers::BlockTridiagonal reduced = factor_.release();
+  assemble(durations, pattern, reduced);
+  const double matrix_norm = 3.0 * reduced.block_size() * reduced.max_abs();  // ‖K‖∞ ≤ 3f max|K_ij|
+  rhs_norms_.resize(reduced_rhs_.cols());
+  for (Eigen::Index c = 0; c < reduced_rhs_.cols(); ++c)
+    rhs_norms_[c] = reduced_rhs_.col(c).lpNorm<Eigen::Infinity>();
+  if (!factor_.factorize(std::move(reduced))) {
     message_ = "the boundary-derivative system is not numerically positive definite at keyframe " +
                std::to_string(factor_.failed_block());
     return false;
   }
-  reduced_solution_ = reduced_rhs_;
-  factor_.solve(reduced_solution_.data(), static_cast<int>(reduced_solution_.cols()));
-  residual_ = scaled_residual();
+  factor_.solve(reduced_rhs_.data(), static_cast<int>(reduced_rhs_.cols()));  // now z's free entries
+  expand();
+  const int b = tables_.minimized_derivative + 1;
+  residual_ = solvers::with_block_size(b, [&](auto size) {
+    return scaled_residual<decltype(size)::value>(durations, matrix_norm, rhs_norms_);
+  });
   if (!(residual_ <= kAcceptableResidual)) {
     message_ = "the boundary-derivative system's scaled residual " + std::to_string(residual_) +
                " is over tolerance";
     return false;
   }
-  expand();
   durations_ = durations;
   recover(durations, coefficients);
   message_.clear();
@@ -284,7 +316,7 @@ Eigen::VectorXd MinSnapChain::duration_gradient(int column) const {
   Eigen::VectorXd gradient(segments);
   Eigen::MatrixXd q(2 * b, 2 * b);
   for (int w = 0; w < segments; ++w) {
-    segment_cost(durations_[w], q);
+    segment_matrix<0>(tables_.cost.data(), b, durations_[w], q.data(), 2 * b);
     const double* z = solution_.col(column).data() + static_cast<size_t>(w) * b;
     // Q_w(α, β) ∝ T^{1−2k+d_α+d_β}: its derivative is that exponent over T times itself.
     double sum = 0.0;

@@ -23,6 +23,7 @@
 // ill-conditioned system instead of receiving a wrong answer.
 #include <cstddef>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace snapplan::solvers {
@@ -82,9 +83,13 @@ class BlockTridiagonalCholesky {
   // then have lost more than ~8 of its 16 digits.
   static constexpr double kPivotTolerance = 1e-8;
 
-  // Factors K (copied: K stays as given, for residuals). False when a pivot fails;
-  // failed_block() then says which.
-  bool factorize(const BlockTridiagonal& matrix);
+  // Factors K in the storage it is given: a copy of an lvalue (K stays as given, for
+  // residuals), or, moved in, K itself (no copy). False when a pivot fails; failed_block()
+  // then says which.
+  bool factorize(BlockTridiagonal matrix);
+  // The factor's storage, given up for the caller to fill with the next K (BlockTridiagonal::
+  // reset keeps its capacity): a solver that factors in place allocates once.
+  BlockTridiagonal release() { return std::move(factor_); }
   int failed_block() const { return failed_block_; }
   // Solves K X = F in place for `columns` right-hand sides, column-major with leading
   // dimension N·b. Only after a successful factorize().

@@ -20,9 +20,12 @@
 //    move to the right-hand side, and the system of the free entries alone — still block
 //    tridiagonal, f × f blocks for f the most free entries at any keyframe (k at a keyframe
 //    fixing only the position), padded with identity rows where a keyframe has fewer — is
-//    positive definite whenever the problem has a unique optimum. It is factored once by
-//    solvers::BlockTridiagonalCholesky (a Riccati sweep over keyframes) and solved for every
-//    axis sharing the pattern.
+//    positive definite whenever the problem has a unique optimum. Each segment adds its Q_w
+//    straight onto the free entries (the system over every entry of z is never stored), the
+//    system is factored in place by solvers::BlockTridiagonalCholesky (a Riccati sweep over
+//    keyframes) and solved for every axis sharing the pattern. The residual is then the free
+//    part of the cost's gradient Σ_w Q_w ζ_w at the solution, from each Q_w again: memory is
+//    the factor, z and the coefficients (about 0.7 kB per keyframe for x, y, z at n = 10).
 // Cost per segment: one f × f Cholesky and a few f × f products, under 1 kflop for snap —
 // against MinSnapProblem's sparse KKT with regularisation and refinement. The optimum is the
 // same (the reduction is exact), and so is the coefficient vector returned.
@@ -82,24 +85,27 @@ class MinSnapChain {
   static void recover_segment(const UnitTables& tables, int runtime_b, double duration, double scale,
                               const double* z, double* out);
   void prepare_tables(const LegendreBasis& basis);
-  // Q_w of one segment into `q` (2b × 2b), for the duration gradient.
-  void segment_cost(double duration, Eigen::MatrixXd& q) const;
-  void assemble(const std::vector<double>& durations);
-  void reduce(const FixedPattern& pattern, const std::vector<const std::vector<FixedValues>*>& fixed);
+  void layout(const FixedPattern& pattern, const std::vector<const std::vector<FixedValues>*>& fixed);
+  template <int B>
+  void add_segment(int w, double duration, const FixedPattern& pattern, solvers::BlockTridiagonal& reduced);
+  void assemble(const std::vector<double>& durations, const FixedPattern& pattern,
+                solvers::BlockTridiagonal& reduced);
   void expand();  // z's free entries from the reduced solution
   void recover(const std::vector<double>& durations, Eigen::MatrixXd& coefficients) const;
-  double scaled_residual();
+  template <int B>
+  double scaled_residual(const std::vector<double>& durations, double matrix_norm,
+                         const std::vector<double>& rhs_norms) const;
 
+  static constexpr int kLargestBlock = 16;  // b = k + 1 ≤ 16: LegendreBasis has n ≤ 32, n ≥ 2k + 2
   UnitTables tables_;
-  solvers::BlockTridiagonal system_;   // over every entry of z: b × b blocks
-  solvers::BlockTridiagonal reduced_;  // over its free entries: f × f blocks (reduce)
+  // The reduced system over z's free entries (f × f blocks, one per knot), factored in place;
+  // its storage is taken back for the next solve.
   solvers::BlockTridiagonalCholesky factor_;
-  std::vector<int> free_orders_;      // per knot, f slots: the free order there, or −1
-  Eigen::MatrixXd reduced_rhs_;       // F over the free entries: (m + 1)·f × columns
-  Eigen::MatrixXd reduced_solution_;  // the same shape
-  Eigen::MatrixXd solution_;          // z: (m + 1)·b × columns
-  Eigen::MatrixXd product_;           // a workspace of either shape
-  std::vector<double> durations_;     // of the last solve
+  std::vector<int> free_orders_;   // per knot, f slots: the free order there, or −1
+  Eigen::MatrixXd reduced_rhs_;    // F over the free entries, (m + 1)·f × columns; then their solution
+  std::vector<double> rhs_norms_;  // ‖F‖∞ per column, for the residual
+  Eigen::MatrixXd solution_;       // z: (m + 1)·b × columns
+  std::vector<double> durations_;  // of the last solve
   std::string message_;
   double residual_ = 0.0;
   int conditions_ = 0;
