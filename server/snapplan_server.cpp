@@ -361,8 +361,15 @@ class Server {
     sample->bound = incumbent.bound;
     sample->gap = (incumbent.cost - incumbent.bound) / std::max(std::abs(incumbent.cost), 1e-10);
     address(*sample, job.client_id, job.request_id, idl::reply_status(plan.status), number, false);
-    dds_write(replies_.of(job.client_id)->get(), sample.get());
+    const std::shared_ptr<idl::Entity> writer = replies_.of(job.client_id);
+    // A client's first request makes its reply writer, which its reader matches a moment
+    // later; a late match gets only the last ReplyWriters::kHistory replies, and a fast search
+    // streams more than that before it. So the first incumbent waits for the match (bounded:
+    // a client that went away costs this once).
+    if (number == 1) idl::wait_for_readers(writer->get(), 1, kStreamMatchWait);
+    dds_write(writer->get(), sample.get());
   }
+  static constexpr std::chrono::milliseconds kStreamMatchWait{2000};
 
   // One line per request on stderr, written at once (workers log concurrently).
   static void log(const std::string& line) { std::cerr << line + "\n" << std::flush; }
