@@ -23,7 +23,7 @@ constexpr double kDecidingTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
 
 // σ and its derivatives on one segment at local time s (no knot ambiguity), from the
-// Legendre series of every derivative: one recurrence per time serves all 22 values. The
+// Legendre series of every derivative: one recurrence per time serves all 19 values. The
 // series live inline (n ≤ 32): a segment costs no allocation, and its position series also
 // give the certified pass its Bernstein forms (SegmentBernstein), so each segment's series
 // are built once for both kinds of peaks.
@@ -33,24 +33,28 @@ class SegmentOutputs {
 
   SegmentOutputs(const VehiclePlan& plan, int segment)
       : duration_(plan.axis(Axis::kX).duration(segment)), n_(plan.axis(Axis::kX).basis().coefficients()) {
-    series_.resize(kValues, n_);
+    series_.resize(kRows, n_);
     double series[6 * kLargest];  // derivative d at series + d·n
-    auto take = [&](Axis axis, int highest, int first_row) {
-      plan.axis(axis).legendre_series_through(segment, highest, series);
-      for (int d = 0; d <= highest; ++d)
-        for (int p = 0; p < n_; ++p) series_(first_row + d, p) = series[d * n_ + p];
+    auto copy = [&](int row, int derivative) {
+      for (int p = 0; p < n_; ++p) series_(row, p) = series[derivative * n_ + p];
     };
-    for (int a = 0; a < 3; ++a) take(static_cast<Axis>(a), 5, 6 * a);
-    take(Axis::kYaw, 3, 18);
+    for (int a = 0; a < 3; ++a) {
+      plan.axis(static_cast<Axis>(a)).legendre_series_through(segment, 5, series);
+      copy(kValues + a, 0);
+      for (int d = 1; d <= 5; ++d) copy(5 * a + d - 1, d);
+    }
+    plan.axis(Axis::kYaw).legendre_series_through(segment, 3, series);
+    for (int d = 0; d <= 3; ++d) copy(15 + d, d);
   }
 
   double duration() const { return duration_; }
   int coefficients() const { return n_; }
   // The Legendre series of axis a's position (a < 3) into `out` (n numbers).
   void position_series(int axis, double* out) const {
-    for (int p = 0; p < n_; ++p) out[p] = series_(6 * axis, p);
+    for (int p = 0; p < n_; ++p) out[p] = series_(kValues + axis, p);
   }
 
+  // σ at local time s, its position left out (neither the map nor the norms use it).
   FlatOutputs operator()(double s) const {
     double legendre[kLargest];
     legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
@@ -61,25 +65,28 @@ class SegmentOutputs {
     // The values as a sum of the series' columns (contiguous numbers each): a loop the
     // compiler vectorises, where a general matrix-vector product pays its set-up per time.
     Eigen::Matrix<double, kValues, 1> v = Eigen::Matrix<double, kValues, 1>::Zero();
-    for (int p = 0; p < n_; ++p) v += legendre[p] * series_.col(p);
+    for (int p = 0; p < n_; ++p) v += legendre[p] * series_.col(p).head<kValues>();
     FlatOutputs sigma;
-    Eigen::Vector3d* derivatives[] = {&sigma.position, &sigma.velocity, &sigma.acceleration,
-                                      &sigma.jerk,     &sigma.snap,     &sigma.crackle};
+    Eigen::Vector3d* derivatives[] = {&sigma.velocity, &sigma.acceleration, &sigma.jerk, &sigma.snap,
+                                      &sigma.crackle};
     for (int a = 0; a < 3; ++a)
-      for (int d = 0; d <= 5; ++d) (*derivatives[d])[a] = v[6 * a + d];
-    sigma.yaw = v[18];
-    sigma.yaw_rate = v[19];
-    sigma.yaw_acceleration = v[20];
-    sigma.yaw_jerk = v[21];
+      for (int d = 0; d < 5; ++d) (*derivatives[d])[a] = v[5 * a + d];
+    sigma.yaw = v[15];
+    sigma.yaw_rate = v[16];
+    sigma.yaw_acceleration = v[17];
+    sigma.yaw_jerk = v[18];
     return sigma;
   }
 
  private:
-  static constexpr int kValues = 22;  // r to r⁽⁵⁾ per axis, ψ to ψ⃛
+  // Rows: ṙ to r⁽⁵⁾ per axis (5 a + d − 1), ψ to ψ⃛ (15..18): what the grid evaluates; then
+  // the positions (19..21), which only the Bernstein forms need.
+  static constexpr int kValues = 19;
+  static constexpr int kRows = kValues + 3;
   double duration_;
   int n_;
   // Column p: the series' p-th coefficients; at most 32 columns, stored inline.
-  Eigen::Matrix<double, kValues, Eigen::Dynamic, Eigen::ColMajor, kValues, kLargest> series_;
+  Eigen::Matrix<double, kRows, Eigen::Dynamic, Eigen::ColMajor, kRows, kLargest> series_;
 };
 
 // One segment's position per axis in Bernstein form and its derivatives in t, by differencing
@@ -87,18 +94,16 @@ class SegmentOutputs {
 // certified quantity.
 class SegmentBernstein {
  public:
-  explicit SegmentBernstein(const SegmentOutputs& outputs) {
-    const double rate = 1.0 / outputs.duration();
-    degree_ = outputs.coefficients() - 1;
-    double series[SegmentOutputs::kLargest];
-    for (int a = 0; a < 3; ++a) {
-      outputs.position_series(a, series);
-      bernstein_from_legendre(series, degree_ + 1, forms_[a][0]);
-      for (int d = 1; d <= 4; ++d)
-        for (int k = 0; k + d <= degree_; ++k)
-          forms_[a][d][k] = (degree_ - d + 1) * (forms_[a][d - 1][k + 1] - forms_[a][d - 1][k]) * rate;
-    }
-  }
+  // From the series pass 1 built for the grid anyway.
+  explicit SegmentBernstein(const SegmentOutputs& outputs)
+      : SegmentBernstein(outputs.duration(), outputs.coefficients(),
+                         [&](int axis, double* series) { outputs.position_series(axis, series); }) {}
+  // From the positions' series alone (pass 2's search of one segment needs nothing else).
+  SegmentBernstein(const VehiclePlan& plan, int segment)
+      : SegmentBernstein(plan.axis(Axis::kX).duration(segment), plan.axis(Axis::kX).basis().coefficients(),
+                         [&](int axis, double* series) {
+                           plan.axis(static_cast<Axis>(axis)).legendre_series_through(segment, 0, series);
+                         }) {}
   static constexpr int kLargest = SegmentOutputs::kLargest - 1;  // degree n − 1
   static constexpr int kSquaredSize = 2 * kLargest + 1;          // coefficients of a squared norm
 
@@ -119,6 +124,20 @@ class SegmentBernstein {
   }
 
  private:
+  template <typename PositionSeries>
+  SegmentBernstein(double duration, int coefficients, PositionSeries position_series) {
+    const double rate = 1.0 / duration;
+    degree_ = coefficients - 1;
+    double series[SegmentOutputs::kLargest];
+    for (int a = 0; a < 3; ++a) {
+      position_series(a, series);
+      bernstein_from_legendre(series, degree_ + 1, forms_[a][0]);
+      for (int d = 1; d <= 4; ++d)
+        for (int k = 0; k + d <= degree_; ++k)
+          forms_[a][d][k] = (degree_ - d + 1) * (forms_[a][d - 1][k + 1] - forms_[a][d - 1][k]) * rate;
+    }
+  }
+
   int degree_ = 0;
   double forms_[3][5][kLargest + 1];
 };
@@ -175,8 +194,12 @@ class CertifiedPeaks {
 
   void add_segment(int w, const SegmentBernstein& forms) {
     double b[SegmentBernstein::kSquaredSize];
+    int size = 0;
     for (size_t q = 0; q < norms_.size(); ++q) {
-      const int size = forms.squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
+      if (q > 0 && same_norm(q - 1, q))  // the thrust's maximum and minimum: negated
+        for (int k = 0; k < size; ++k) b[k] = -b[k];
+      else
+        size = forms.squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
       double largest = b[0], magnitude = 0.0;
       for (int k = 0; k < size; ++k)
         largest = std::max(largest, b[k]), magnitude = std::max(magnitude, std::abs(b[k]));
@@ -217,8 +240,8 @@ class CertifiedPeaks {
           bound = std::max(bound, hull[w]);
           continue;
         }
-        const int size = SegmentBernstein(SegmentOutputs(plan_, w))
-                             .squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
+        const int size =
+            SegmentBernstein(plan_, w).squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
         const CertifiedExtremum e = certified_maximum(
             BernsteinPolynomial(Eigen::Map<const Eigen::VectorXd>(b, size)), floor[w], best_[q]);
         attain(q, e.value, w, e.u);
@@ -235,6 +258,10 @@ class CertifiedPeaks {
 
  private:
   double sign(size_t q) const { return norms_[q].minimum ? -1.0 : 1.0; }  // minima as maxima
+  bool same_norm(size_t a, size_t b) const {
+    return norms_[a].derivative == norms_[b].derivative && norms_[a].offset_z == norms_[b].offset_z &&
+           norms_[a].minimum != norms_[b].minimum;
+  }
   void attain(size_t q, double value, int w, double u) {
     if (value <= best_[q]) return;
     best_[q] = value;

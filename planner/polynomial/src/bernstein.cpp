@@ -1,8 +1,10 @@
 #include "snapplan/planner/polynomial/bernstein.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <queue>
 #include <stdexcept>
@@ -49,26 +51,26 @@ constexpr int kLargestInterpolationDegree = 31;
 constexpr int kLargestProductFactor = 64;  // binomial_row reaches 128 = 2 × 64
 
 // Column p: the degree-(n−1) Bernstein coefficients of L_p(2u − 1), which in degree p are
-// (−1)^{p+j} C(p, j), raised by degree elevation. One table per n, built once.
+// (−1)^{p+j} C(p, j), raised by degree elevation. One table per n, built when first asked
+// for (all 32 at once cost a short-lived process about 2 ms).
+Eigen::MatrixXd build_legendre_to_bernstein(int size) {
+  const int degree = size - 1;
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(size, size);
+  for (int p = 0; p < size; ++p)
+    for (int k = 0; k <= degree; ++k) {
+      for (int j = std::max(0, k - (degree - p)); j <= std::min(p, k); ++j)
+        m(k, p) += ((p + j) % 2 ? -1.0 : 1.0) * binomial(p, j) * binomial(p, j) * binomial(degree - p, k - j);
+      m(k, p) /= binomial(degree, k);
+    }
+  return m;
+}
+
 const Eigen::MatrixXd& legendre_to_bernstein(int n) {
   constexpr int kLargest = 32;  // LegendreBasis allows n ≤ 32
-  static const std::vector<Eigen::MatrixXd> tables = [] {
-    std::vector<Eigen::MatrixXd> all(kLargest + 1);
-    for (int size = 1; size <= kLargest; ++size) {
-      const int degree = size - 1;
-      Eigen::MatrixXd& m = all[size];
-      m.setZero(size, size);
-      for (int p = 0; p < size; ++p)
-        for (int k = 0; k <= degree; ++k) {
-          for (int j = std::max(0, k - (degree - p)); j <= std::min(p, k); ++j)
-            m(k, p) +=
-                ((p + j) % 2 ? -1.0 : 1.0) * binomial(p, j) * binomial(p, j) * binomial(degree - p, k - j);
-          m(k, p) /= binomial(degree, k);
-        }
-    }
-    return all;
-  }();
   if (n < 1 || n > kLargest) throw std::invalid_argument("Legendre series longer than 32 coefficients");
+  static std::array<std::once_flag, kLargest + 1> built;
+  static std::array<Eigen::MatrixXd, kLargest + 1> tables;
+  std::call_once(built[n], [n] { tables[n] = build_legendre_to_bernstein(n); });
   return tables[n];
 }
 
