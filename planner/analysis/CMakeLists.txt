@@ -8,4 +8,5 @@ snapplan_add_library(snapplan_analysis
     src/clearance_check.cpp
     src/plan_scaling.cpp
     src/separation_check.cpp
-  PUBLIC_DEPENDS snapplan_model)
+  PUBLIC_DEPENDS snapplan_model
+  PRIVATE_DEPENDS Threads::Threads)

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <future>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -219,6 +221,22 @@ class CertifiedPeaks {
     }
   }
 
+  // Pass 1 of segments [begin, end) as `later` (made for them alone) did it: their hull
+  // bounds, and its attained values where they beat ours — strictly, so that a tie keeps the
+  // earlier segment, as one pass in time order does.
+  void take(const CertifiedPeaks& later, int begin, int end) {
+    for (size_t q = 0; q < norms_.size(); ++q) {
+      const size_t from = q * segments_ + begin, to = q * segments_ + end;
+      std::copy(later.hull_.begin() + from, later.hull_.begin() + to, hull_.begin() + from);
+      std::copy(later.floor_.begin() + from, later.floor_.begin() + to, floor_.begin() + from);
+      if (later.best_[q] > best_[q]) {
+        best_[q] = later.best_[q];
+        peaks_[q].segment = later.peaks_[q].segment;
+        peaks_[q].time = later.peaks_[q].time;
+      }
+    }
+  }
+
   std::vector<Peak> peaks() {
     std::vector<int> order;
     double b[SegmentBernstein::kSquaredSize];
@@ -392,12 +410,79 @@ class SampledPeaks {
       report.yaw_singular_samples += grid.states[i].yaw_singular;
     }
     report.samples += grid.size;
+    if (!first_) first_ = grid.states[0];
     previous_ = grid.states[grid.size - 1];
     const Reductions r = reduce(grid);
     for (size_t q = 0; q < quantities_.size(); ++q) {
       if (r.largest[q] > best_[q].value) best_[q] = {r.largest[q], r.at[q] * grid.h, w};
       upper_[w * quantities_.size() + q] = r.largest[q] + r.slack[q];
     }
+  }
+
+  // A second thread's pass 1 from segment w on (w > 0), seeded with the state that pass 1
+  // over segments [0, w) passes on to w: only its attitude and free fall matter (flatness.h),
+  // so the attitudes alone are chained over those segments (FlatnessMap::attitude, from the
+  // accelerations and yaws on the same grid, summed in the same order as SegmentOutputs:
+  // the same bits, at about a seventh of pass 1's cost). The first state it computes is kept
+  // for continues_into().
+  void start_at(int w) {
+    const int n = x_.basis().coefficients();
+    double series[3 * SegmentOutputs::kLargest];
+    Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::ColMajor, 4, SegmentOutputs::kLargest> rows(4, n);
+    FlatState previous;
+    for (int s = 0; s < w; ++s) {
+      for (int a = 0; a < 3; ++a) {
+        plan_.axis(static_cast<Axis>(a)).legendre_series_through(s, 2, series);
+        for (int p = 0; p < n; ++p) rows(a, p) = series[2 * n + p];
+      }
+      plan_.axis(Axis::kYaw).legendre_series_through(s, 0, series);
+      for (int p = 0; p < n; ++p) rows(3, p) = series[p];
+      for (int i = 0; i <= intervals_; ++i) {
+        Eigen::Vector4d v = Eigen::Vector4d::Zero();
+        for (int p = 0; p < n; ++p) v += legendre_(p, i) * rows.col(p);
+        FlatOutputs sigma;
+        sigma.acceleration = v.head<3>();
+        sigma.yaw = v[3];
+        previous = FlatnessMap::attitude(sigma, s > 0 || i > 0 ? &previous : nullptr);
+      }
+    }
+    previous_ = previous;
+    first_.reset();
+  }
+  // Whether `later`, started at segment w by start_at(), computed what this pass, which ended
+  // just before w, would have: its first state is the one this pass's last state seeds, to
+  // the bit. Each state depends on the one before only through its attitude and free fall
+  // (flatness.h), so then every later state and value is the same too. start_at() makes it
+  // so; the check keeps the report exact wherever the two sums could round apart (a compiler
+  // that fuses multiply-adds in one and not the other): the caller then walks those
+  // segments again on one thread.
+  bool continues_into(const SampledPeaks& later, int w) const {
+    const SegmentOutputs outputs(plan_, w);
+    const FlatState first = map_(outputs.at(&legendre_(0, 0)), &previous_);
+    const FlatState& guessed = *later.first_;
+    return std::memcmp(first.rotation.data(), guessed.rotation.data(), 9 * sizeof(double)) == 0 &&
+           first.free_fall == guessed.free_fall && first.yaw_singular == guessed.yaw_singular;
+  }
+  // Pass 1 of segments [begin, end) as `later` did it (continues_into() held): their bounds
+  // and seeds, and its best values where they beat ours (strictly: a tie keeps the earlier).
+  void take(const SampledPeaks& later, int begin, int end) {
+    const size_t count = quantities_.size();
+    std::copy(later.upper_.begin() + begin * count, later.upper_.begin() + end * count,
+              upper_.begin() + begin * count);
+    seeds_[begin] = previous_.rotation;  // what later guessed, to the bit
+    seed_free_fall_[begin] = previous_.free_fall;
+    std::copy(later.seeds_.begin() + begin + 1, later.seeds_.begin() + end, seeds_.begin() + begin + 1);
+    std::copy(later.seed_free_fall_.begin() + begin + 1, later.seed_free_fall_.begin() + end,
+              seed_free_fall_.begin() + begin + 1);
+    const size_t size = intervals_ + 1;  // and the grids kept among them (few grid intervals)
+    const size_t kept_from = begin * size, kept_to = std::min(end, kept_segments_) * size;
+    for (size_t i = kept_from; i < kept_to; ++i) {
+      kept_states_[i] = later.kept_states_[i];
+      kept_values_[i] = later.kept_values_[i];
+    }
+    for (size_t q = 0; q < count; ++q)
+      if (later.best_[q].value > best_[q].value) best_[q] = later.best_[q];
+    previous_ = later.previous_;
   }
 
   // Pass 2: the peaks, in quantity order; refinement evaluations are added to `samples`.
@@ -624,7 +709,8 @@ class SampledPeaks {
   // attitude and whether it was in free fall; flatness.h): a tenth of a FlatState's size.
   std::vector<Eigen::Matrix3d> seeds_;
   std::vector<char> seed_free_fall_;
-  FlatState previous_;  // pass 1: the last state of the segment before
+  FlatState previous_;              // pass 1: the last state of the segment before
+  std::optional<FlatState> first_;  // pass 1: the first state it computed (continues_into)
   // Pass 1's grids of the first kept_segments_ segments, one after another; and a grid
   // computed again.
   std::vector<FlatState> kept_states_;
@@ -638,20 +724,55 @@ class SampledPeaks {
   std::vector<Interval> open_;  // refine()'s heap
 };
 
+// Pass 1 of segments [begin, end), in time order: each segment's series built once for both
+// kinds of peaks.
+void first_pass(const VehiclePlan& plan, int begin, int end, CertifiedPeaks& certified, SampledPeaks& sampled,
+                FeasibilityReport& report) {
+  for (int w = begin; w < end; ++w) {
+    const SegmentOutputs outputs(plan, w);
+    certified.add_segment(w, SegmentBernstein(outputs));
+    sampled.add_segment(w, outputs, report, certified);
+  }
+}
+
+// Pass 1 of every segment; from kParallelSegments on, the second half on a second thread,
+// which first chains the attitudes over the first half to seed its own (SampledPeaks::
+// start_at, about a seventh of the first half's work), so that the two halves take about
+// the same time. The result is the one thread's, to the bit (continues_into checks it, and
+// the second half is walked again on this thread if not).
+void first_pass(const VehiclePlan& plan, const VehicleModel& model, const FeasibilityOptions& options,
+                CertifiedPeaks& certified, SampledPeaks& sampled, FeasibilityReport& report) {
+  const int segments = plan.axis(Axis::kX).segment_count();
+  if (!options.parallel || segments < kParallelSegments)
+    return first_pass(plan, 0, segments, certified, sampled, report);
+  const int half = segments / 2;
+  CertifiedPeaks later_certified(plan, model, options.relative_tolerance);
+  SampledPeaks later_sampled(plan, model, options);
+  FeasibilityReport later_report;
+  std::future<void> later = std::async(std::launch::async, [&] {
+    later_sampled.start_at(half);
+    first_pass(plan, half, segments, later_certified, later_sampled, later_report);
+  });
+  first_pass(plan, 0, half, certified, sampled, report);
+  later.get();
+  if (!sampled.continues_into(later_sampled, half))
+    return first_pass(plan, half, segments, certified, sampled, report);
+  certified.take(later_certified, half, segments);
+  sampled.take(later_sampled, half, segments);
+  report.samples += later_report.samples;
+  report.free_fall_samples += later_report.free_fall_samples;
+  report.yaw_singular_samples += later_report.yaw_singular_samples;
+}
+
 }  // namespace
 
 FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
                                       const FeasibilityOptions& options) {
   if (std::string why; !options.valid(&why)) throw std::invalid_argument("FeasibilityOptions: " + why);
   FeasibilityReport report;
-  // One pass over the segments builds each one's series once for both kinds of peaks.
   CertifiedPeaks certified(plan, model, options.relative_tolerance);
   SampledPeaks sampled(plan, model, options);
-  for (int w = 0; w < plan.axis(Axis::kX).segment_count(); ++w) {
-    const SegmentOutputs outputs(plan, w);
-    certified.add_segment(w, SegmentBernstein(outputs));
-    sampled.add_segment(w, outputs, report, certified);
-  }
+  first_pass(plan, model, options, certified, sampled, report);
   report.peaks = certified.peaks();
   for (Peak& peak : sampled.peaks(report.samples)) report.peaks.push_back(std::move(peak));
   for (Peak& peak : report.peaks) {

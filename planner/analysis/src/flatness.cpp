@@ -36,8 +36,8 @@ namespace {
 
 // R = [x_B y_B z_B] (2.22) into state.rotation (x_C = (cos ψ, sin ψ, 0)), with the singular and continuous
 // choices of flatness.h; returns ‖t‖, or 0 in free fall (state.free_fall, the previous attitude kept).
-double attitude(const FlatOutputs& sigma, const Eigen::Vector3d& xc, const FlatState* previous,
-                FlatState& state) {
+double set_attitude(const FlatOutputs& sigma, const Eigen::Vector3d& xc, const FlatState* previous,
+                    FlatState& state) {
   const Eigen::Vector3d t = sigma.acceleration + Eigen::Vector3d(0, 0, kGravity);
   const double norm = t.norm();
   if (norm < 1e-9 * kGravity) {
@@ -64,12 +64,18 @@ double attitude(const FlatOutputs& sigma, const Eigen::Vector3d& xc, const FlatS
 
 }  // namespace
 
+FlatState FlatnessMap::attitude(const FlatOutputs& sigma, const FlatState* previous) {
+  FlatState state;
+  set_attitude(sigma, Eigen::Vector3d(std::cos(sigma.yaw), std::sin(sigma.yaw), 0.0), previous, state);
+  return state;
+}
+
 FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* previous) const {
   const double m = model_.mass;
   FlatState state;
   const double cos_yaw = std::cos(sigma.yaw), sin_yaw = std::sin(sigma.yaw);
   const Eigen::Vector3d xc(cos_yaw, sin_yaw, 0.0), yc(-sin_yaw, cos_yaw, 0.0);
-  const double norm = attitude(sigma, xc, previous, state);
+  const double norm = set_attitude(sigma, xc, previous, state);
   if (norm == 0.0) return state;  // free fall: zero thrust, moments and rotor speeds
   const Eigen::Vector3d x = state.rotation.col(0), y = state.rotation.col(1), z = state.rotation.col(2);
   state.thrust = m * norm;

@@ -13,7 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -216,6 +218,61 @@ TEST(Feasibility, ManySegmentsAreStreamedAndStillMatchADenseScan) {
   ASSERT_GT(plan.vehicles[0].feasibility->samples, 4096);
   expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility, dense_flat_peaks(plan.vehicles[0], map, 200000),
                                "2100 segments", false);
+}
+
+// From kParallelSegments on, the first pass runs on two threads, the second half seeded by
+// the attitudes chained over the first (SampledPeaks::start_at): the report is the one
+// thread's to the bit — every peak's value, bound, time, segment and verdict, and the
+// counts. On the 2100 calm segments above, and on 2100 segments between random points ±10 m
+// apart, 1 s apart, which tilt past 90° (checked): there the attitude's continuous choice
+// has flipped before the middle, so a seed taken from the second half's own outputs, without
+// the chain, is wrong (measured with such a seed: the check that guards it failed, the second
+// half was walked again, and this test still passed — so that path gives the same report).
+TEST(Feasibility, TheTwoThreadFirstPassGivesTheOneThreadReportToTheBit) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> far(-10.0, 10.0);
+  std::vector<Keyframe> keyframes;
+  for (int i = 0; i <= 2100; ++i) {
+    const double x = far(rng), y = far(rng), z = far(rng);
+    keyframes.push_back(point(1.0 * i, x, y, z));
+  }
+  const VehicleModel model = vehicle_model("hummingbird");
+  const Problem problems[] = {random_problem(9, 2100), scenarios::with_rest_ends(keyframes)};
+  for (const Problem& problem : problems) {
+    const Plan plan = plan_keyframes(problem, {.feasibility = false});
+    ASSERT_TRUE(plan.ok()) << plan.report();
+    const VehiclePlan& vehicle = plan.vehicles[0];
+    ASSERT_GE(vehicle.axes[0].segment_count(), kParallelSegments);
+    // With 2 grid intervals the report keeps the grids of the first 1365 segments, some of
+    // them in the second half.
+    for (const int intervals : {16, 2}) {
+      const FeasibilityReport two = analyze_feasibility(
+          vehicle, model, {.grid_intervals = intervals, .sampled_tolerance = std::nullopt});
+      const FeasibilityReport one = analyze_feasibility(
+          vehicle, model,
+          {.grid_intervals = intervals, .sampled_tolerance = std::nullopt, .parallel = false});
+      EXPECT_EQ(two.samples, one.samples);
+      EXPECT_EQ(two.free_fall_samples, one.free_fall_samples);
+      EXPECT_EQ(two.yaw_singular_samples, one.yaw_singular_samples);
+      EXPECT_EQ(two.verdict, one.verdict);
+      ASSERT_EQ(two.peaks.size(), one.peaks.size());
+      for (size_t i = 0; i < one.peaks.size(); ++i) {
+        const Peak &a = two.peaks[i], &b = one.peaks[i];
+        EXPECT_EQ(a.quantity, b.quantity);
+        EXPECT_EQ(a.value, b.value) << b.quantity;
+        EXPECT_EQ(a.bound, b.bound) << b.quantity;
+        EXPECT_EQ(a.time, b.time) << b.quantity;
+        EXPECT_EQ(a.segment, b.segment) << b.quantity;
+        EXPECT_EQ(a.verdict, b.verdict) << b.quantity;
+      }
+      if (&problem == &problems[1]) {
+        const auto tilt = std::find_if(one.peaks.begin(), one.peaks.end(),
+                                       [](const Peak& peak) { return peak.quantity == "tilt"; });
+        ASSERT_NE(tilt, one.peaks.end());
+        EXPECT_GT(tilt->value, 0.5 * std::numbers::pi);
+      }
+    }
+  }
 }
 
 // Tolerances outside (0, 1) are refused, naming the field, instead of refining to the

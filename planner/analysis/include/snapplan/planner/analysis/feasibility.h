@@ -55,6 +55,10 @@ struct FeasibilityOptions {
   // limit, the value within); with this set, every one also until bound − value ≤ this ×
   // |value|, and to 1e-7 where the value is within twice this of its limit.
   std::optional<double> sampled_tolerance;
+  // Plans of kParallelSegments segments or more walk their first pass (every segment's grid
+  // and hulls) on two threads, one per half: the same report to the bit (analyze_feasibility
+  // says how). false: one thread, e.g. inside a caller that already uses every core.
+  bool parallel = true;
 
   // Both tolerances in (0, 1) (a non-positive one would refine until the evaluation limit,
   // NaN would silently refine nothing); analyze_feasibility throws std::invalid_argument
@@ -62,6 +66,7 @@ struct FeasibilityOptions {
   bool valid(std::string* why) const;
 };
 
+inline constexpr int kParallelSegments = 2048;
 FeasibilityReport analyze_feasibility(const VehiclePlan& plan, const VehicleModel& model,
                                       const FeasibilityOptions& options = {});
 

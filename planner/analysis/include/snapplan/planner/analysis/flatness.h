@@ -84,6 +84,10 @@ class FlatnessMap {
   explicit FlatnessMap(VehicleModel model);
   // `previous`: the state of the preceding sample, for the continuous choices above.
   FlatState operator()(const FlatOutputs& sigma, const FlatState* previous = nullptr) const;
+  // The attitude alone — R, free_fall, yaw_singular, the same bits as operator() gives, from
+  // σ's acceleration and yaw only — which is all a sample passes on to the next one's
+  // continuous choices: a chain of samples' attitudes at a fraction of the whole map's cost.
+  static FlatState attitude(const FlatOutputs& sigma, const FlatState* previous = nullptr);
   const VehicleModel& model() const { return model_; }
 
  private:
