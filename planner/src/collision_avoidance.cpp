@@ -801,8 +801,10 @@ class RefinedSearch {
     }
     if (refinable(round)) {
       outcome_.status = PlanStatus::kSolverFailed;
-      outcome_.message += "; the time limit stopped the refinement to " +
-                          std::to_string(2 * refined_.collision.steps_per_segment + 1) + " steps per segment";
+      outcome_.message =
+          search_->who() + ": the time limit (collision.time_limit_s) stopped the refinement to " +
+          std::to_string(2 * refined_.collision.steps_per_segment + 1) +
+          " steps per segment, so the problem is not shown infeasible; so far: " + outcome_.message;
     }
   }
 

@@ -103,6 +103,7 @@ class CollisionAvoidance {
   // interval is nested in the given ones, as the certificates' halving (clearance_check.h)
   // follows. `split` gets how many intervals; nullopt when none.
   std::optional<CollisionSteps> binding_steps(int& split) const;
+  std::string who() const;  // "vehicle "a"" or "the team (a, b)": what messages name
 
  private:
   using PositionRow = JointPositionQp::PositionRow;
@@ -179,7 +180,6 @@ class CollisionAvoidance {
                                                      const CollisionIncumbent& on_incumbent,
                                                      double time_limit_s, const Eigen::VectorXd& start);
   PlanStatus plan_status(const solvers::BranchAndBoundResult& result, std::string& message) const;
-  std::string who() const;  // "vehicle "a"" or "the team (a, b)"
 
   const Problem& problem_;
   const PlanOptions& options_;

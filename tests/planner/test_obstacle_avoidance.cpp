@@ -13,6 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <ostream>
+#include <streambuf>
+#include <string>
 #include <thread>
 
 #include <algorithm>
@@ -567,6 +570,65 @@ TEST(Obstacles, ATimeLimitGivesTimeoutWithTheBestPlan) {
   EXPECT_TRUE(plan.ok());
 }
 
+// The wall and pillar example at these steps per segment and time limit.
+Problem wall_and_pillar(int steps_per_segment, double time_limit_s) {
+  auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
+  EXPECT_TRUE(read.problem) << read.errors.size() << " error(s)";
+  Problem problem = read.problem.value_or(Problem{});
+  problem.collision.steps_per_segment = steps_per_segment;
+  problem.collision.time_limit_s = time_limit_s;
+  return problem;
+}
+
+// A search log that outlasts the time limit when the first search reports it is done (it
+// sleeps then), so that the clock runs out between that search and what follows it.
+class SleepsAtTheFirstDone : public std::streambuf {
+ public:
+  explicit SleepsAtTheFirstDone(std::chrono::milliseconds sleep) : sleep_(sleep) {}
+  bool slept() const { return slept_; }
+
+ protected:
+  std::streamsize xsputn(const char* text, std::streamsize count) override {
+    log_.append(text, static_cast<size_t>(count));
+    if (!slept_ && log_.find("done") != std::string::npos) {
+      slept_ = true;
+      std::this_thread::sleep_for(sleep_);
+    }
+    return count;
+  }
+  int overflow(int c) override {
+    if (c == traits_type::eof()) return c;
+    const char character = static_cast<char>(c);
+    xsputn(&character, 1);
+    return c;
+  }
+
+ private:
+  std::chrono::milliseconds sleep_;
+  std::string log_;
+  bool slept_ = false;
+};
+
+// The clock ending the refinement of an infeasible continuous restriction: the wall and
+// pillar at 1 step per segment is infeasible as restricted and plans at 3 (the test above);
+// when the first search's end outlasts the 1 s limit, the refinement to 3 never runs, and the
+// plan fails naming the time limit — it is never called infeasible. (The sleep forces the
+// limit; no time is asserted.)
+TEST(Obstacles, ATimeLimitEndingTheRefinementOfAnInfeasibleRestrictionIsNotInfeasible) {
+  const Problem problem = wall_and_pillar(1, 1.0);
+  SleepsAtTheFirstDone sleeper(std::chrono::milliseconds(1100));
+  std::ostream log(&sleeper);
+  const Plan cut = plan_keyframes(problem, {.feasibility = false, .search_log = &log});
+  EXPECT_TRUE(sleeper.slept());
+  EXPECT_EQ(cut.status, PlanStatus::kSolverFailed) << cut.report();
+  EXPECT_TRUE(cut.vehicles.empty());
+  EXPECT_NE(
+      cut.message.find("time limit (collision.time_limit_s) stopped the refinement to 3 steps per segment"),
+      std::string::npos)
+      << cut.message;
+  EXPECT_NE(cut.message.find("not shown infeasible"), std::string::npos) << cut.message;
+}
+
 // The time limit, not the node budget, ending the refinement where the restriction binds
 // makes the plan `timeout`, never `optimal`: on the wall and pillar at 4 steps per segment,
 // the callback of the first split round's optimum (the only incumbent below the unrefined
@@ -576,11 +638,7 @@ TEST(Obstacles, ATimeLimitGivesTimeoutWithTheBestPlan) {
 // that round by `obstacle_refinement_rounds`) says `timeout`. (The sleep forces the limit;
 // no time is asserted.)
 TEST(Obstacles, ATimeLimitEndingTheSplitRoundsGivesTimeoutNotOptimal) {
-  auto read = read_problem_file(SNAPPLAN_EXAMPLES_DIR "/obstacles_wall_and_pillar.json");
-  ASSERT_TRUE(read.problem);
-  Problem problem = *read.problem;
-  problem.collision.steps_per_segment = 4;
-  problem.collision.time_limit_s = 2.0;
+  const Problem problem = wall_and_pillar(4, 2.0);
   const Plan given = plan_keyframes(problem, {.obstacle_refinement_rounds = 0, .feasibility = false});
   const Plan one_round = plan_keyframes(problem, {.obstacle_refinement_rounds = 1, .feasibility = false});
   const Plan all_rounds = plan_keyframes(problem, {.feasibility = false});
