@@ -339,8 +339,10 @@ SampledValues sampled_values(const FlatState& s, double motor_gain) {
   g[1] = s.body_rate.head<2>().norm();
   g[2] = std::abs(s.body_rate.z());
   for (int a = 0; a < 3; ++a) g[3 + a] = std::abs(s.moments[a]);
+  const double inverse_gain = 1.0 / motor_gain;
   for (int i = 0; i < 4; ++i) {
-    const double speed = s.signed_rotor_speed(i), command = speed + s.signed_rotor_speed_rate(i) / motor_gain;
+    const double speed = s.signed_rotor_speed(i),
+                 command = speed + s.signed_rotor_speed_rate(i) * inverse_gain;
     g[6 + 2 * i] = speed;
     g[7 + 2 * i] = -speed;
     g[14 + 2 * i] = command;
@@ -414,7 +416,8 @@ class SampledPeaks {
     previous_ = grid.states[grid.size - 1];
     const Reductions r = reduce(grid);
     for (size_t q = 0; q < quantities_.size(); ++q) {
-      if (r.largest[q] > best_[q].value) best_[q] = {r.largest[q], r.at[q] * grid.h, w};
+      if (r.largest[q] > best_[q].value)
+        best_[q] = {r.largest[q], first_at(grid, q, r.largest[q]) * grid.h, w};
       upper_[w * quantities_.size() + q] = r.largest[q] + r.slack[q];
     }
   }
@@ -606,29 +609,33 @@ class SampledPeaks {
     for (int i = 0; i < grid.size; ++i) values_[i] = grid.values[i][q];
   }
   // Every quantity on a grid: its largest value (every interval's max(g(a), g(b)) is one of
-  // them) with its index, and the slack M̂₂/8 of one grid interval, M̂₂ being 4× the largest
-  // |second difference| on the segment per unit step² (an interval of δ steps adds
-  // M̂₂ δ²/8). (2×, estimates from the neighbouring differences only, or the parabola under
-  // |g''| ≤ M̂₂ instead of max(g(a), g(b)) + M̂₂ w²/8, missed the true peaks of dense scans:
-  // rotor speeds turn sharply near their minima.) A segment's bound is largest + slack. The
-  // quantities are reduced side by side: independent loops the compiler vectorises.
+  // them), and the slack M̂₂/8 of one grid interval, M̂₂ being 4× the largest |second
+  // difference| on the segment per unit step² (an interval of δ steps adds M̂₂ δ²/8). (2×,
+  // estimates from the neighbouring differences only, or the parabola under |g''| ≤ M̂₂
+  // instead of max(g(a), g(b)) + M̂₂ w²/8, missed the true peaks of dense scans: rotor speeds
+  // turn sharply near their minima.) A segment's bound is largest + slack. The quantities are
+  // reduced side by side, in loops without branches that the compiler vectorises; where the
+  // largest value is, only a new best asks (first_at).
   struct Reductions {
     SampledValues largest, slack;
-    std::array<size_t, kSampledCount> at;
   };
   static Reductions reduce(const Grid& grid) {
     const SampledValues* v = grid.values;
-    Reductions r{v[0], {}, {}};
+    Reductions r{v[0], {}};
     SampledValues second{};
-    for (int i = 1; i < grid.size; ++i) {
+    for (int i = 1; i < grid.size; ++i)
+      for (int q = 0; q < kSampledCount; ++q) r.largest[q] = std::max(r.largest[q], v[i][q]);
+    for (int i = 1; i + 1 < grid.size; ++i)
       for (int q = 0; q < kSampledCount; ++q)
-        if (v[i][q] > r.largest[q]) r.largest[q] = v[i][q], r.at[q] = i;
-      if (i + 1 < grid.size)
-        for (int q = 0; q < kSampledCount; ++q)
-          second[q] = std::max(second[q], std::abs(v[i + 1][q] - 2.0 * v[i][q] + v[i - 1][q]));
-    }
+        second[q] = std::max(second[q], std::abs(v[i + 1][q] - 2.0 * v[i][q] + v[i - 1][q]));
     for (int q = 0; q < kSampledCount; ++q) r.slack[q] = 4.0 * second[q] / 8.0;
     return r;
+  }
+  // The first grid state where quantity q takes `value`.
+  static int first_at(const Grid& grid, size_t q, double value) {
+    int i = 0;
+    while (grid.values[i][q] != value) ++i;
+    return i;
   }
 
   // Best-first bisection of segment w's intervals (values_ on its grid) whose bound the

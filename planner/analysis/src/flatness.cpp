@@ -45,15 +45,17 @@ double set_attitude(const FlatOutputs& sigma, const Eigen::Vector3d& xc, const F
     if (previous) state.rotation = previous->rotation;
     return 0.0;
   }
-  const Eigen::Vector3d z = t / norm;
+  const Eigen::Vector3d z = t / norm;  // a division: exactly z_W at hover, where acos (tilt) is steep
   Eigen::Vector3d y = z.cross(xc);
-  if (y.norm() < 1e-9) {
+  double y_norm = y.norm();
+  if (y_norm < 1e-9) {
     state.yaw_singular = true;
     y = previous ? Eigen::Vector3d(previous->rotation.col(1) - previous->rotation.col(1).dot(z) * z)
                  : Eigen::Vector3d(z.cross(Eigen::Vector3d::UnitX()));
     if (y.norm() < 1e-9) y = z.cross(Eigen::Vector3d::UnitY());
+    y_norm = y.norm();
   }
-  y.normalize();
+  y *= 1.0 / y_norm;
   if (previous && !previous->free_fall && y.dot(previous->rotation.col(1)) < 0.0)
     y = -y;  // continuous choice
   state.rotation.col(0) = y.cross(z);
@@ -79,37 +81,39 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
   if (norm == 0.0) return state;  // free fall: zero thrust, moments and rotor speeds
   const Eigen::Vector3d x = state.rotation.col(0), y = state.rotation.col(1), z = state.rotation.col(2);
   state.thrust = m * norm;
+  // Divisions by ‖t‖ and by x_B·x_C as products with their reciprocals: a division's latency
+  // is several products' and the map's chain runs through each.
+  const double inverse_norm = 1.0 / norm;
 
   // Rates.
   const Eigen::Vector3d& j = sigma.jerk;
-  const Eigen::Vector3d zdot = (j - z.dot(j) * z) / norm;  // h_ω
+  const Eigen::Vector3d zdot = (j - z.dot(j) * z) * inverse_norm;  // h_ω
   const double p = -zdot.dot(y), q = zdot.dot(x);
   const double psi_dot = sigma.yaw_rate;
   const double alignment = x.dot(xc);  // x_B·x_C: 0 only at pitch ±90° about x_C
-  const double r = std::abs(alignment) > 1e-12 ? (p * z.dot(xc) + psi_dot * y.dot(yc)) / alignment : 0.0;
+  const double inverse_alignment = std::abs(alignment) > 1e-12 ? 1.0 / alignment : 0.0;
+  const double r = (p * z.dot(xc) + psi_dot * y.dot(yc)) * inverse_alignment;
   state.body_rate = Eigen::Vector3d(p, q, r);
 
   // Rate derivatives: z̈_B, then ṗ, q̇ from p = −ż·y, q = ż·x, and ṙ from the constraint.
   const Eigen::Vector3d& s = sigma.snap;
-  const Eigen::Vector3d zddot = (s - z.dot(s) * z - 2.0 * z.dot(j) * zdot - zdot.dot(j) * z) / norm;
+  const Eigen::Vector3d zddot = (s - z.dot(s) * z - 2.0 * z.dot(j) * zdot - zdot.dot(j) * z) * inverse_norm;
   const Eigen::Vector3d xdot = r * y - q * z, ydot = -r * x + p * z;
   const double p_dot = -zddot.dot(y) - zdot.dot(ydot);
   const double q_dot = zddot.dot(x) + zdot.dot(xdot);
   const Eigen::Vector3d xc_dot = psi_dot * yc, yc_dot = -psi_dot * xc;
   const double r_dot =
-      std::abs(alignment) > 1e-12
-          ? (p_dot * z.dot(xc) + p * (zdot.dot(xc) + z.dot(xc_dot)) + sigma.yaw_acceleration * y.dot(yc) +
-             psi_dot * (ydot.dot(yc) + y.dot(yc_dot)) - r * (xdot.dot(xc) + x.dot(xc_dot))) /
-                alignment
-          : 0.0;
+      (p_dot * z.dot(xc) + p * (zdot.dot(xc) + z.dot(xc_dot)) + sigma.yaw_acceleration * y.dot(yc) +
+       psi_dot * (ydot.dot(yc) + y.dot(yc_dot)) - r * (xdot.dot(xc) + x.dot(xc_dot))) *
+      inverse_alignment;
   state.body_acceleration = Eigen::Vector3d(p_dot, q_dot, r_dot);
 
   // Once more: z⃛_B from differentiating ‖t‖ z̈_B (c the crackle), ẍ_B and ÿ_B from ω, then
   // p̈, q̈ and r̈ = (B̈ − 2 ṙ Ȧ − r Ä)/A for the constraint r A = B above (A = x_B·x_C).
   const Eigen::Vector3d& c = sigma.crackle;
   const Eigen::Vector3d zdddot = (c - (z.dot(c) + 2.0 * zdot.dot(s) + zddot.dot(j)) * z -
-                                  3.0 * (z.dot(s) + zdot.dot(j)) * zdot - 3.0 * z.dot(j) * zddot) /
-                                 norm;
+                                  3.0 * (z.dot(s) + zdot.dot(j)) * zdot - 3.0 * z.dot(j) * zddot) *
+                                 inverse_norm;
   const Eigen::Vector3d xddot = r_dot * y + r * ydot - q_dot * z - q * zdot;
   const Eigen::Vector3d yddot = -r_dot * x - r * xdot + p_dot * z + p * zdot;
   const double p_ddot = -zdddot.dot(y) - 2.0 * zddot.dot(ydot) - zdot.dot(yddot);
@@ -124,7 +128,7 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
                           psi_dot * (yddot.dot(yc) + 2.0 * ydot.dot(yc_dot) + y.dot(yc_ddot));
     const double a_dot = xdot.dot(xc) + x.dot(xc_dot);
     const double a_ddot = xddot.dot(xc) + 2.0 * xdot.dot(xc_dot) + x.dot(xc_ddot);
-    r_ddot = (b_ddot - 2.0 * r_dot * a_dot - r * a_ddot) / alignment;
+    r_ddot = (b_ddot - 2.0 * r_dot * a_dot - r * a_ddot) * inverse_alignment;
   }
   state.body_jerk = Eigen::Vector3d(p_ddot, q_ddot, r_ddot);
 
