@@ -9,6 +9,8 @@
 #include <cstring>
 #include <future>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -24,71 +26,160 @@ namespace {
 constexpr double kDecidingTolerance = 1e-7;
 constexpr int kMaxRefinements = 4000;
 
-// σ and its derivatives on one segment at local time s (no knot ambiguity), from the
-// Legendre series of every derivative: one recurrence per time serves all 19 values. The
-// series live inline (n ≤ 32): a segment costs no allocation, and its position series also
-// give the certified pass its Bernstein forms (SegmentBernstein), so each segment's series
-// are built once for both kinds of peaks.
+// The derivatives of orders 0..kOrders−1 of every basis function at one time of a segment of
+// duration 2 (where s = τ + 1), by function: table[p·kOrders + d] = dᵈφ_p/dτᵈ. A segment of
+// duration T scales them exactly: the d-th derivative in s of c_p φ_p is (2/T)ᵈ (T/2)^{e_p}
+// c_p dᵈφ_p/dτᵈ (e_p: LegendreBasis::duration_power). So one table per grid time serves
+// every segment, with no series built per segment.
+constexpr int kOrders = 6;  // σ through its crackle
+void basis_derivatives(const LegendreBasis& basis, double tau, double* table) {
+  double values[32];  // n ≤ 32
+  for (int d = 0; d < kOrders; ++d) {
+    basis.evaluate(tau + 1.0, 2.0, d, values);
+    for (int p = 0; p < basis.coefficients(); ++p) table[p * kOrders + d] = values[p];
+  }
+}
+
+// A table of one basis (and size) built once in a process, for the last few bases asked for:
+// each call site keeps its own (Build's type is its lambda's).
+template <typename Table, typename Build>
+std::shared_ptr<const Table> cached_table(const LegendreBasis& basis, int size, Build build) {
+  struct Entry {
+    int coefficients, minimized_derivative, size;
+    std::shared_ptr<const Table> table;
+  };
+  constexpr size_t kKept = 8;
+  static std::mutex mutex;
+  static std::vector<Entry> cache;
+  const std::lock_guard lock(mutex);
+  for (const Entry& entry : cache)
+    if (entry.coefficients == basis.coefficients() &&
+        entry.minimized_derivative == basis.minimized_derivative() && entry.size == size)
+      return entry.table;
+  auto table = std::make_shared<const Table>(build());
+  if (cache.size() == kKept) cache.erase(cache.begin());
+  cache.push_back({basis.coefficients(), basis.minimized_derivative(), size, table});
+  return table;
+}
+
+// The tables at the grid's times τ_i = 2i/intervals − 1, one after another (a few kB; their
+// 102 evaluations would cost a small report several per cent each time).
+std::shared_ptr<const std::vector<double>> grid_tables(const LegendreBasis& basis, int intervals) {
+  return cached_table<std::vector<double>>(basis, intervals, [&] {
+    const size_t stride = static_cast<size_t>(basis.coefficients()) * kOrders;
+    std::vector<double> tables((intervals + 1) * stride);
+    for (int i = 0; i <= intervals; ++i)
+      basis_derivatives(basis, 2.0 * i / intervals - 1.0, &tables[i * stride]);
+    return tables;
+  });
+}
+
+// Column p: the Bernstein coefficients (degree n − 1, in u = (τ + 1)/2) of basis function p on
+// a segment of duration 2, so that a segment's are those of its scaled coefficients
+// (SegmentOutputs) times this.
+std::shared_ptr<const Eigen::MatrixXd> bernstein_table(const LegendreBasis& basis) {
+  return cached_table<Eigen::MatrixXd>(basis, 0, [&] {
+    const int n = basis.coefficients();
+    Eigen::MatrixXd table(n, n);
+    for (int p = 0; p < n; ++p) {
+      Eigen::VectorXd unit = Eigen::VectorXd::Unit(n, p), series(n);
+      basis.legendre_series(unit.data(), 2.0, series.data());
+      bernstein_from_legendre(series.data(), n, table.col(p).data());
+    }
+    return table;
+  });
+}
+
+// σ and its derivatives on one segment (no knot ambiguity), from its coefficients scaled by
+// (T/2)^{e_p} and tables of basis derivatives at the time (basis_derivatives) — x, y and z
+// share a basis, ψ has its own (a lower minimised derivative): one pass over the
+// coefficients serves all 19 values.
 class SegmentOutputs {
  public:
   static constexpr int kLargest = 32;  // LegendreBasis allows n ≤ 32
 
   SegmentOutputs(const VehiclePlan& plan, int segment)
-      : duration_(plan.axis(Axis::kX).duration(segment)), n_(plan.axis(Axis::kX).basis().coefficients()) {
-    series_.resize(kRows, n_);
-    double series[6 * kLargest];  // derivative d at series + d·n
-    auto copy = [&](int row, int derivative) {
-      for (int p = 0; p < n_; ++p) series_(row, p) = series[derivative * n_ + p];
+      : position_basis_(plan.axis(Axis::kX).basis()),
+        yaw_basis_(plan.axis(Axis::kYaw).basis()),
+        duration_(plan.axis(Axis::kX).duration(segment)),
+        position_(3, position_basis_.coefficients()),
+        yaw_(yaw_basis_.coefficients()) {
+    const double half = 0.5 * duration_;
+    double powers[kLargest];  // (T/2)^e, e < n
+    powers[0] = 1.0;
+    for (int e = 1; e < kLargest; ++e) powers[e] = powers[e - 1] * half;
+    auto scale = [&powers, segment](const PiecewisePolynomial& axis, double* out) {
+      const Eigen::VectorXd& c = axis.coefficients(segment);
+      for (int p = 0; p < c.size(); ++p) out[p] = c[p] * powers[axis.basis().duration_power(p)];
     };
     for (int a = 0; a < 3; ++a) {
-      plan.axis(static_cast<Axis>(a)).legendre_series_through(segment, 5, series);
-      copy(kValues + a, 0);
-      for (int d = 1; d <= 5; ++d) copy(5 * a + d - 1, d);
+      double scaled[kLargest];
+      scale(plan.axis(static_cast<Axis>(a)), scaled);
+      for (int p = 0; p < position_.cols(); ++p) position_(a, p) = scaled[p];
     }
-    plan.axis(Axis::kYaw).legendre_series_through(segment, 3, series);
-    for (int d = 0; d <= 3; ++d) copy(15 + d, d);
+    scale(plan.axis(Axis::kYaw), yaw_.data());
+    rate_[0] = 1.0;
+    for (int d = 1; d < kOrders; ++d) rate_[d] = rate_[d - 1] / half;  // (2/T)ᵈ
   }
 
   double duration() const { return duration_; }
-  int coefficients() const { return n_; }
-  // The Legendre series of axis a's position (a < 3) into `out` (n numbers).
-  void position_series(int axis, double* out) const {
-    for (int p = 0; p < n_; ++p) out[p] = series_(kValues + axis, p);
-  }
-
+  // c_p (T/2)^{e_p} of x, y, z: column p.
+  const auto& scaled_positions() const { return position_; }
   // σ at local time s, its position left out (neither the map nor the norms use it).
   FlatOutputs operator()(double s) const {
-    double legendre[kLargest];
-    legendre_values(2.0 * s / duration_ - 1.0, n_, legendre);
-    return at(legendre);
+    double position[kLargest * kOrders], yaw[kLargest * kOrders];
+    const double tau = 2.0 * s / duration_ - 1.0;
+    basis_derivatives(position_basis_, tau, position);
+    basis_derivatives(yaw_basis_, tau, yaw);
+    return at(position, yaw);
   }
-  // The same from the Legendre values at the time, L_0..L_{n−1}.
-  FlatOutputs at(const double* legendre) const {
-    // The values as a sum of the series' columns (contiguous numbers each): a loop the
-    // compiler vectorises, where a general matrix-vector product pays its set-up per time.
-    Eigen::Matrix<double, kValues, 1> v = Eigen::Matrix<double, kValues, 1>::Zero();
-    for (int p = 0; p < n_; ++p) v += legendre[p] * series_.col(p).head<kValues>();
+  // The same from the tables of the position and yaw bases at the time.
+  FlatOutputs at(const double* position_table, const double* yaw_table) const {
+    // Column a, row d − 1: axis a's derivative d = 1..5 in τ (a column per axis: the orders
+    // side by side in the vector registers).
+    using Orders = Eigen::Matrix<double, kOrders - 1, 1>;
+    Eigen::Matrix<double, kOrders - 1, 3> sum = Eigen::Matrix<double, kOrders - 1, 3>::Zero();
+    for (int p = 0; p < position_.cols(); ++p) {
+      const Eigen::Map<const Orders> e(position_table + p * kOrders + 1);
+      for (int a = 0; a < 3; ++a) sum.col(a) += position_(a, p) * e;
+    }
+    Eigen::Vector4d yaw = Eigen::Vector4d::Zero();  // ψ's orders 0..3 in τ
+    for (int p = 0; p < yaw_.size(); ++p)
+      yaw += yaw_[p] * Eigen::Map<const Eigen::Vector4d>(yaw_table + p * kOrders);
     FlatOutputs sigma;
-    Eigen::Vector3d* derivatives[] = {&sigma.velocity, &sigma.acceleration, &sigma.jerk, &sigma.snap,
-                                      &sigma.crackle};
-    for (int a = 0; a < 3; ++a)
-      for (int d = 0; d < 5; ++d) (*derivatives[d])[a] = v[5 * a + d];
-    sigma.yaw = v[15];
-    sigma.yaw_rate = v[16];
-    sigma.yaw_acceleration = v[17];
-    sigma.yaw_jerk = v[18];
+    sigma.velocity = rate_[1] * sum.row(0).transpose();
+    sigma.acceleration = rate_[2] * sum.row(1).transpose();
+    sigma.jerk = rate_[3] * sum.row(2).transpose();
+    sigma.snap = rate_[4] * sum.row(3).transpose();
+    sigma.crackle = rate_[5] * sum.row(4).transpose();
+    sigma.yaw = yaw[0];
+    sigma.yaw_rate = rate_[1] * yaw[1];
+    sigma.yaw_acceleration = rate_[2] * yaw[2];
+    sigma.yaw_jerk = rate_[3] * yaw[3];
+    return sigma;
+  }
+  // The acceleration and yaw alone, the same bits as at() (the same sums in the same order):
+  // what a chain of attitudes needs (FlatnessMap::attitude).
+  FlatOutputs acceleration_and_yaw(const double* position_table, const double* yaw_table) const {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int p = 0; p < position_.cols(); ++p)
+      for (int a = 0; a < 3; ++a) sum[a] += position_(a, p) * position_table[p * kOrders + 2];
+    double yaw = 0.0;
+    for (int p = 0; p < yaw_.size(); ++p) yaw += yaw_[p] * yaw_table[p * kOrders];
+    FlatOutputs sigma;
+    sigma.acceleration = rate_[2] * sum;
+    sigma.yaw = yaw;
     return sigma;
   }
 
  private:
-  // Rows: ṙ to r⁽⁵⁾ per axis (5 a + d − 1), ψ to ψ⃛ (15..18): what the grid evaluates; then
-  // the positions (19..21), which only the Bernstein forms need.
-  static constexpr int kValues = 19;
-  static constexpr int kRows = kValues + 3;
+  const LegendreBasis& position_basis_;
+  const LegendreBasis& yaw_basis_;
   double duration_;
-  int n_;
-  // Column p: the series' p-th coefficients; at most 32 columns, stored inline.
-  Eigen::Matrix<double, kRows, Eigen::Dynamic, Eigen::ColMajor, kRows, kLargest> series_;
+  // c_p (T/2)^{e_p}: column p for x, y, z; and ψ's. At most 32 each, stored inline.
+  Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kLargest> position_;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kLargest, 1> yaw_;
+  double rate_[kOrders];
 };
 
 // One segment's position per axis in Bernstein form and its derivatives in t, by differencing
@@ -96,16 +187,23 @@ class SegmentOutputs {
 // certified quantity.
 class SegmentBernstein {
  public:
-  // From the series pass 1 built for the grid anyway.
-  explicit SegmentBernstein(const SegmentOutputs& outputs)
-      : SegmentBernstein(outputs.duration(), outputs.coefficients(),
-                         [&](int axis, double* series) { outputs.position_series(axis, series); }) {}
-  // From the positions' series alone (pass 2's search of one segment needs nothing else).
-  SegmentBernstein(const VehiclePlan& plan, int segment)
-      : SegmentBernstein(plan.axis(Axis::kX).duration(segment), plan.axis(Axis::kX).basis().coefficients(),
-                         [&](int axis, double* series) {
-                           plan.axis(static_cast<Axis>(axis)).legendre_series_through(segment, 0, series);
-                         }) {}
+  // From the segment's scaled coefficients and its basis's bernstein_table.
+  SegmentBernstein(const SegmentOutputs& outputs, const Eigen::MatrixXd& table) {
+    const double rate = 1.0 / outputs.duration();
+    const auto& scaled = outputs.scaled_positions();
+    degree_ = static_cast<int>(scaled.cols()) - 1;
+    for (int k = 0; k <= degree_; ++k) {  // the three axes side by side: a general product's set-up
+      double sum[3] = {0.0, 0.0, 0.0};    // would cost more than its arithmetic here
+      for (int p = 0; p <= degree_; ++p)
+        for (int a = 0; a < 3; ++a) sum[a] += table(k, p) * scaled(a, p);
+      for (int a = 0; a < 3; ++a) forms_[a][0][k] = sum[a];
+    }
+    for (int a = 0; a < 3; ++a) {
+      for (int d = 1; d <= 4; ++d)
+        for (int k = 0; k + d <= degree_; ++k)
+          forms_[a][d][k] = (degree_ - d + 1) * (forms_[a][d - 1][k + 1] - forms_[a][d - 1][k]) * rate;
+    }
+  }
   static constexpr int kLargest = SegmentOutputs::kLargest - 1;  // degree n − 1
   static constexpr int kSquaredSize = 2 * kLargest + 1;          // coefficients of a squared norm
 
@@ -126,20 +224,6 @@ class SegmentBernstein {
   }
 
  private:
-  template <typename PositionSeries>
-  SegmentBernstein(double duration, int coefficients, PositionSeries position_series) {
-    const double rate = 1.0 / duration;
-    degree_ = coefficients - 1;
-    double series[SegmentOutputs::kLargest];
-    for (int a = 0; a < 3; ++a) {
-      position_series(a, series);
-      bernstein_from_legendre(series, degree_ + 1, forms_[a][0]);
-      for (int d = 1; d <= 4; ++d)
-        for (int k = 0; k + d <= degree_; ++k)
-          forms_[a][d][k] = (degree_ - d + 1) * (forms_[a][d - 1][k + 1] - forms_[a][d - 1][k]) * rate;
-    }
-  }
-
   int degree_ = 0;
   double forms_[3][5][kLargest + 1];
 };
@@ -184,7 +268,8 @@ class CertifiedPeaks {
         hull_(norms_.size() * segments_),
         floor_(norms_.size() * segments_),
         best_(norms_.size(), -std::numeric_limits<double>::infinity()),
-        peaks_(norms_.size()) {
+        peaks_(norms_.size()),
+        bernstein_(bernstein_table(x_.basis())) {
     for (size_t q = 0; q < norms_.size(); ++q) {
       peaks_[q].quantity = norms_[q].name;
       peaks_[q].unit = norms_[q].unit;
@@ -194,7 +279,8 @@ class CertifiedPeaks {
     }
   }
 
-  void add_segment(int w, const SegmentBernstein& forms) {
+  void add_segment(int w, const SegmentOutputs& outputs) {
+    const SegmentBernstein forms(outputs, *bernstein_);
     double b[SegmentBernstein::kSquaredSize];
     int size = 0;
     for (size_t q = 0; q < norms_.size(); ++q) {
@@ -258,8 +344,8 @@ class CertifiedPeaks {
           bound = std::max(bound, hull[w]);
           continue;
         }
-        const int size =
-            SegmentBernstein(plan_, w).squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
+        const int size = SegmentBernstein(SegmentOutputs(plan_, w), *bernstein_)
+                             .squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
         const CertifiedExtremum e = certified_maximum(
             BernsteinPolynomial(Eigen::Map<const Eigen::VectorXd>(b, size)), floor[w], best_[q]);
         attain(q, e.value, w, e.u);
@@ -296,6 +382,7 @@ class CertifiedPeaks {
   std::vector<double> hull_, floor_;
   std::vector<double> best_;  // per quantity, the best attained value so far
   std::vector<Peak> peaks_;
+  const std::shared_ptr<const Eigen::MatrixXd> bernstein_;  // of the positions' basis
 };
 
 // The quantities of the flatness map, in the order sampled_values() writes them.
@@ -394,11 +481,9 @@ class SampledPeaks {
         kept_states_(static_cast<size_t>(kept_segments_) * (intervals_ + 1)),
         kept_values_(kept_states_.size()),
         scratch_states_(intervals_ + 1),
-        scratch_values_(intervals_ + 1) {
-    const int n = x_.basis().coefficients();
-    legendre_.resize(n, intervals_ + 1);
-    for (int i = 0; i <= intervals_; ++i) legendre_values(2.0 * i / intervals_ - 1.0, n, &legendre_(0, i));
-  }
+        scratch_values_(intervals_ + 1),
+        position_tables_(grid_tables(x_.basis(), intervals_)),
+        yaw_tables_(grid_tables(plan.axis(Axis::kYaw).basis(), intervals_)) {}
 
   // Pass 1 on segment w (segments in time order), with the grid states counted in the report
   // and each state's outputs given to the certified peaks as attained values.
@@ -425,29 +510,16 @@ class SampledPeaks {
   // A second thread's pass 1 from segment w on (w > 0), seeded with the state that pass 1
   // over segments [0, w) passes on to w: only its attitude and free fall matter (flatness.h),
   // so the attitudes alone are chained over those segments (FlatnessMap::attitude, from the
-  // accelerations and yaws on the same grid, summed in the same order as SegmentOutputs:
-  // the same bits, at about a seventh of pass 1's cost). The first state it computes is kept
-  // for continues_into().
+  // accelerations and yaws on the same grid, SegmentOutputs::acceleration_and_yaw: the same
+  // bits, at a fraction of pass 1's cost). The first state it computes is kept for
+  // continues_into().
   void start_at(int w) {
-    const int n = x_.basis().coefficients();
-    double series[3 * SegmentOutputs::kLargest];
-    Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::ColMajor, 4, SegmentOutputs::kLargest> rows(4, n);
     FlatState previous;
     for (int s = 0; s < w; ++s) {
-      for (int a = 0; a < 3; ++a) {
-        plan_.axis(static_cast<Axis>(a)).legendre_series_through(s, 2, series);
-        for (int p = 0; p < n; ++p) rows(a, p) = series[2 * n + p];
-      }
-      plan_.axis(Axis::kYaw).legendre_series_through(s, 0, series);
-      for (int p = 0; p < n; ++p) rows(3, p) = series[p];
-      for (int i = 0; i <= intervals_; ++i) {
-        Eigen::Vector4d v = Eigen::Vector4d::Zero();
-        for (int p = 0; p < n; ++p) v += legendre_(p, i) * rows.col(p);
-        FlatOutputs sigma;
-        sigma.acceleration = v.head<3>();
-        sigma.yaw = v[3];
-        previous = FlatnessMap::attitude(sigma, s > 0 || i > 0 ? &previous : nullptr);
-      }
+      const SegmentOutputs outputs(plan_, s);
+      for (int i = 0; i <= intervals_; ++i)
+        previous = FlatnessMap::attitude(outputs.acceleration_and_yaw(position_table(i), yaw_table(i)),
+                                         s > 0 || i > 0 ? &previous : nullptr);
     }
     previous_ = previous;
     first_.reset();
@@ -461,7 +533,7 @@ class SampledPeaks {
   // segments again on one thread.
   bool continues_into(const SampledPeaks& later, int w) const {
     const SegmentOutputs outputs(plan_, w);
-    const FlatState first = map_(outputs.at(&legendre_(0, 0)), &previous_);
+    const FlatState first = map_(outputs.at(position_table(0), yaw_table(0)), &previous_);
     const FlatState& guessed = *later.first_;
     return std::memcmp(first.rotation.data(), guessed.rotation.data(), 9 * sizeof(double)) == 0 &&
            first.free_fall == guessed.free_fall && first.yaw_singular == guessed.yaw_singular;
@@ -589,7 +661,7 @@ class SampledPeaks {
     previous.rotation = seeds_[w];
     previous.free_fall = seed_free_fall_[w];
     for (int i = 0; i < size; ++i) {
-      const FlatOutputs sigma = outputs.at(&legendre_(0, i));
+      const FlatOutputs sigma = outputs.at(position_table(i), yaw_table(i));
       if (certified) certified->sample(w, static_cast<double>(i) / intervals_, sigma);
       states[i] = map_(sigma, w > 0 || i > 0 ? &previous : nullptr);
       values[i] = sampled_values(states[i], map_.model().motor_gain);
@@ -709,7 +781,6 @@ class SampledPeaks {
   const int kept_segments_;                // the first segments, whose pass-1 grids are kept
   const std::optional<double> tolerance_;  // FeasibilityOptions::sampled_tolerance
   const std::vector<SampledQuantity> quantities_;
-  Eigen::MatrixXd legendre_;   // column i: the Legendre values at the grid's τ_i
   std::vector<double> upper_;  // [segment · quantities + quantity] the segment's bound
   std::vector<Best> best_;     // per quantity, pass 1's best grid value
   // The state before each segment's grid, as far as the map's continuous choices use it (its
@@ -729,15 +800,24 @@ class SampledPeaks {
   // intervals for every quantity, so their midpoints coincide bit for bit.
   std::vector<std::vector<std::pair<double, SampledValues>>> midpoints_;
   std::vector<Interval> open_;  // refine()'s heap
+  // The basis derivatives at the grid's times (grid_tables) of the positions' basis and ψ's.
+  const std::shared_ptr<const std::vector<double>> position_tables_, yaw_tables_;
+  const double* position_table(int i) const {
+    return position_tables_->data() + static_cast<size_t>(i) * x_.basis().coefficients() * kOrders;
+  }
+  const double* yaw_table(int i) const {
+    return yaw_tables_->data() +
+           static_cast<size_t>(i) * plan_.axis(Axis::kYaw).basis().coefficients() * kOrders;
+  }
 };
 
-// Pass 1 of segments [begin, end), in time order: each segment's series built once for both
-// kinds of peaks.
+// Pass 1 of segments [begin, end), in time order: each segment's scaled coefficients made
+// once for both kinds of peaks.
 void first_pass(const VehiclePlan& plan, int begin, int end, CertifiedPeaks& certified, SampledPeaks& sampled,
                 FeasibilityReport& report) {
   for (int w = begin; w < end; ++w) {
     const SegmentOutputs outputs(plan, w);
-    certified.add_segment(w, SegmentBernstein(outputs));
+    certified.add_segment(w, outputs);
     sampled.add_segment(w, outputs, report, certified);
   }
 }
