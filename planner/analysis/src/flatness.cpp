@@ -64,6 +64,15 @@ double set_attitude(const FlatOutputs& sigma, const Eigen::Vector3d& xc, const F
   return norm;
 }
 
+// (v·x_C, v·y_C). The yaw constraint needs these of body axes and their derivatives v, and
+// the same against the derivatives of x_C and y_C — ψ̇ y_C, −ψ̇ x_C, ψ̈ y_C − ψ̇² x_C and
+// −ψ̈ x_C − ψ̇² y_C — which are combinations of the two: a projection onto the heading plane
+// (x_C and y_C have no z) serves every one.
+Eigen::Vector2d heading_components(const Eigen::Vector3d& v, const Eigen::Vector3d& xc,
+                                   const Eigen::Vector3d& yc) {
+  return {v.x() * xc.x() + v.y() * xc.y(), v.x() * yc.x() + v.y() * yc.y()};
+}
+
 }  // namespace
 
 FlatState FlatnessMap::attitude(const FlatOutputs& sigma, const FlatState* previous) {
@@ -90,9 +99,11 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
   const Eigen::Vector3d zdot = (j - z.dot(j) * z) * inverse_norm;  // h_ω
   const double p = -zdot.dot(y), q = zdot.dot(x);
   const double psi_dot = sigma.yaw_rate;
-  const double alignment = x.dot(xc);  // x_B·x_C: 0 only at pitch ±90° about x_C
+  const auto heading = [&xc, &yc](const Eigen::Vector3d& v) { return heading_components(v, xc, yc); };
+  const Eigen::Vector2d hx = heading(x), hy = heading(y), hz = heading(z);
+  const double alignment = hx[0];  // x_B·x_C: 0 only at pitch ±90° about x_C
   const double inverse_alignment = std::abs(alignment) > 1e-12 ? 1.0 / alignment : 0.0;
-  const double r = (p * z.dot(xc) + psi_dot * y.dot(yc)) * inverse_alignment;
+  const double r = (p * hz[0] + psi_dot * hy[1]) * inverse_alignment;
   state.body_rate = Eigen::Vector3d(p, q, r);
 
   // Rate derivatives: z̈_B, then ṗ, q̇ from p = −ż·y, q = ż·x, and ṙ from the constraint.
@@ -101,11 +112,12 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
   const Eigen::Vector3d xdot = r * y - q * z, ydot = -r * x + p * z;
   const double p_dot = -zddot.dot(y) - zdot.dot(ydot);
   const double q_dot = zddot.dot(x) + zdot.dot(xdot);
-  const Eigen::Vector3d xc_dot = psi_dot * yc, yc_dot = -psi_dot * xc;
-  const double r_dot =
-      (p_dot * z.dot(xc) + p * (zdot.dot(xc) + z.dot(xc_dot)) + sigma.yaw_acceleration * y.dot(yc) +
-       psi_dot * (ydot.dot(yc) + y.dot(yc_dot)) - r * (xdot.dot(xc) + x.dot(xc_dot))) *
-      inverse_alignment;
+  const double psi_ddot = sigma.yaw_acceleration, psi_dot2 = psi_dot * psi_dot;
+  const Eigen::Vector2d hxdot = heading(xdot), hydot = heading(ydot), hzdot = heading(zdot);
+  const double a_dot = hxdot[0] + psi_dot * hx[1];  // d/dt (x_B·x_C)
+  const double r_dot = (p_dot * hz[0] + p * (hzdot[0] + psi_dot * hz[1]) + psi_ddot * hy[1] +
+                        psi_dot * (hydot[1] - psi_dot * hy[0]) - r * a_dot) *
+                       inverse_alignment;
   state.body_acceleration = Eigen::Vector3d(p_dot, q_dot, r_dot);
 
   // Once more: z⃛_B from differentiating ‖t‖ z̈_B (c the crackle), ẍ_B and ÿ_B from ω, then
@@ -118,16 +130,15 @@ FlatState FlatnessMap::operator()(const FlatOutputs& sigma, const FlatState* pre
   const Eigen::Vector3d yddot = -r_dot * x - r * xdot + p_dot * z + p * zdot;
   const double p_ddot = -zdddot.dot(y) - 2.0 * zddot.dot(ydot) - zdot.dot(yddot);
   const double q_ddot = zdddot.dot(x) + 2.0 * zddot.dot(xdot) + zdot.dot(xddot);
-  const double psi_ddot = sigma.yaw_acceleration, psi_dot2 = psi_dot * psi_dot;
-  const Eigen::Vector3d xc_ddot = psi_ddot * yc - psi_dot2 * xc, yc_ddot = -psi_ddot * xc - psi_dot2 * yc;
   double r_ddot = 0.0;
   if (std::abs(alignment) > 1e-12) {
-    const double b_ddot = p_ddot * z.dot(xc) + 2.0 * p_dot * (zdot.dot(xc) + z.dot(xc_dot)) +
-                          p * (zddot.dot(xc) + 2.0 * zdot.dot(xc_dot) + z.dot(xc_ddot)) +
-                          sigma.yaw_jerk * y.dot(yc) + 2.0 * psi_ddot * (ydot.dot(yc) + y.dot(yc_dot)) +
-                          psi_dot * (yddot.dot(yc) + 2.0 * ydot.dot(yc_dot) + y.dot(yc_ddot));
-    const double a_dot = xdot.dot(xc) + x.dot(xc_dot);
-    const double a_ddot = xddot.dot(xc) + 2.0 * xdot.dot(xc_dot) + x.dot(xc_ddot);
+    const double zddot_xc = heading(zddot)[0], yddot_yc = heading(yddot)[1], xddot_xc = heading(xddot)[0];
+    const double b_ddot =
+        p_ddot * hz[0] + 2.0 * p_dot * (hzdot[0] + psi_dot * hz[1]) +
+        p * (zddot_xc + 2.0 * psi_dot * hzdot[1] + psi_ddot * hz[1] - psi_dot2 * hz[0]) +
+        sigma.yaw_jerk * hy[1] + 2.0 * psi_ddot * (hydot[1] - psi_dot * hy[0]) +
+        psi_dot * (yddot_yc - 2.0 * psi_dot * hydot[0] - psi_ddot * hy[0] - psi_dot2 * hy[1]);
+    const double a_ddot = xddot_xc + 2.0 * psi_dot * hxdot[1] + psi_ddot * hx[1] - psi_dot2 * hx[0];
     r_ddot = (b_ddot - 2.0 * r_dot * a_dot - r * a_ddot) * inverse_alignment;
   }
   state.body_jerk = Eigen::Vector3d(p_ddot, q_ddot, r_ddot);
