@@ -62,14 +62,24 @@ std::shared_ptr<const Table> cached_table(const LegendreBasis& basis, int size, 
   return table;
 }
 
-// The tables at the grid's times τ_i = 2i/intervals − 1, one after another (a few kB; their
-// 102 evaluations would cost a small report several per cent each time).
+// The tables at the grid's times τ_i = 2i/intervals − 1, two times interleaved: block k holds
+// those of states 2k and 2k + 1 side by side, [(p·kOrders + d)·2 + lane], so that a segment's
+// grid is evaluated two states at a time in vector registers (SegmentOutputs::at_pair); an odd
+// last state is paired with itself. A few kB; their evaluations would cost a small report
+// several per cent each time.
 std::shared_ptr<const std::vector<double>> grid_tables(const LegendreBasis& basis, int intervals) {
   return cached_table<std::vector<double>>(basis, intervals, [&] {
-    const size_t stride = static_cast<size_t>(basis.coefficients()) * kOrders;
-    std::vector<double> tables((intervals + 1) * stride);
-    for (int i = 0; i <= intervals; ++i)
-      basis_derivatives(basis, 2.0 * i / intervals - 1.0, &tables[i * stride]);
+    const int n = basis.coefficients(), pairs = intervals / 2 + 1;
+    std::vector<double> tables(static_cast<size_t>(pairs) * n * kOrders * 2);
+    double table[32 * kOrders];
+    for (int i = 0; i <= intervals; ++i) {
+      basis_derivatives(basis, 2.0 * i / intervals - 1.0, table);
+      double* block = &tables[static_cast<size_t>(i / 2) * n * kOrders * 2];
+      for (int k = 0; k < n * kOrders; ++k) {
+        block[2 * k + i % 2] = table[k];
+        if (i == intervals && i % 2 == 0) block[2 * k + 1] = table[k];
+      }
+    }
     return tables;
   });
 }
@@ -133,7 +143,7 @@ class SegmentOutputs {
     basis_derivatives(yaw_basis_, tau, yaw);
     return at(position, yaw);
   }
-  // The same from the tables of the position and yaw bases at the time.
+  // The same from tables of the position and yaw bases at the time (basis_derivatives layout).
   FlatOutputs at(const double* position_table, const double* yaw_table) const {
     // Column a, row d − 1: axis a's derivative d = 1..5 in τ (a column per axis: the orders
     // side by side in the vector registers).
@@ -158,16 +168,53 @@ class SegmentOutputs {
     sigma.yaw_jerk = rate_[3] * yaw[3];
     return sigma;
   }
-  // The acceleration and yaw alone, the same bits as at() (the same sums in the same order):
-  // what a chain of attitudes needs (FlatnessMap::attitude).
-  FlatOutputs acceleration_and_yaw(const double* position_table, const double* yaw_table) const {
+  // σ at two grid states from their interleaved block of the position and yaw tables
+  // (grid_tables): the same sums in the same order as at(), so the same bits, with the two
+  // states side by side in vector registers.
+  void at_pair(const double* position_block, const double* yaw_block, FlatOutputs* sigma) const {
+    using Pair = Eigen::Vector2d;
+    Pair sum[kOrders][3], yaw[4];  // sum[d][a]: axis a's derivative d in τ (d = 0 unused)
+    for (auto& orders : sum)
+      for (Pair& pair : orders) pair.setZero();
+    for (Pair& pair : yaw) pair.setZero();
+    for (int p = 0; p < position_.cols(); ++p) {
+      const double* e = position_block + p * kOrders * 2;
+      for (int a = 0; a < 3; ++a) {
+        const double c = position_(a, p);
+        for (int d = 1; d < kOrders; ++d) sum[d][a] += c * Eigen::Map<const Pair>(e + 2 * d);
+      }
+    }
+    for (int p = 0; p < yaw_.size(); ++p) {
+      const double* e = yaw_block + p * kOrders * 2;
+      for (int d = 0; d < 4; ++d) yaw[d] += yaw_[p] * Eigen::Map<const Pair>(e + 2 * d);
+    }
+    for (int lane = 0; lane < 2; ++lane) {
+      auto derivative = [&](int d) {
+        return Eigen::Vector3d(rate_[d] * sum[d][0][lane], rate_[d] * sum[d][1][lane],
+                               rate_[d] * sum[d][2][lane]);
+      };
+      FlatOutputs& out = sigma[lane];
+      out.velocity = derivative(1);
+      out.acceleration = derivative(2);
+      out.jerk = derivative(3);
+      out.snap = derivative(4);
+      out.crackle = derivative(5);
+      out.yaw = yaw[0][lane];
+      out.yaw_rate = rate_[1] * yaw[1][lane];
+      out.yaw_acceleration = rate_[2] * yaw[2][lane];
+      out.yaw_jerk = rate_[3] * yaw[3][lane];
+    }
+  }
+  // The acceleration and yaw alone at one lane of a block, the same bits as at_pair (the same
+  // sums in the same order): what a chain of attitudes needs (FlatnessMap::attitude).
+  FlatOutputs acceleration_and_yaw(const double* position_block, const double* yaw_block, int lane) const {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int p = 0; p < position_.cols(); ++p)
-      for (int a = 0; a < 3; ++a) sum[a] += position_(a, p) * position_table[p * kOrders + 2];
+      for (int a = 0; a < 3; ++a) sum[a] += position_(a, p) * position_block[(p * kOrders + 2) * 2 + lane];
     double yaw = 0.0;
-    for (int p = 0; p < yaw_.size(); ++p) yaw += yaw_[p] * yaw_table[p * kOrders];
+    for (int p = 0; p < yaw_.size(); ++p) yaw += yaw_[p] * yaw_block[p * kOrders * 2 + lane];
     FlatOutputs sigma;
-    sigma.acceleration = rate_[2] * sum;
+    sigma.acceleration = Eigen::Vector3d(rate_[2] * sum[0], rate_[2] * sum[1], rate_[2] * sum[2]);
     sigma.yaw = yaw;
     return sigma;
   }
@@ -269,7 +316,11 @@ class CertifiedPeaks {
         floor_(norms_.size() * segments_),
         best_(norms_.size(), -std::numeric_limits<double>::infinity()),
         peaks_(norms_.size()),
-        bernstein_(bernstein_table(x_.basis())) {
+        bernstein_(bernstein_table(x_.basis())),
+        kept_segments_(std::min(segments_, kKeptSegments)),
+        stride_(2 * x_.basis().coefficients() - 1),
+        kept_(static_cast<size_t>(kept_segments_) * norms_.size() * stride_),
+        sizes_(norms_.size()) {
     for (size_t q = 0; q < norms_.size(); ++q) {
       peaks_[q].quantity = norms_[q].name;
       peaks_[q].unit = norms_[q].unit;
@@ -295,6 +346,8 @@ class CertifiedPeaks {
       floor_[q * segments_ + w] = tolerance_ * magnitude + 1e-24;
       attain(q, b[0], w, 0.0);
       attain(q, b[size - 1], w, 1.0);
+      sizes_[q] = size;
+      if (w < kept_segments_) std::copy_n(b, size, kept(w, q));
     }
   }
   // Every norm at one of segment w's grid states, at u = (t − t_w)/T_w.
@@ -315,6 +368,8 @@ class CertifiedPeaks {
       const size_t from = q * segments_ + begin, to = q * segments_ + end;
       std::copy(later.hull_.begin() + from, later.hull_.begin() + to, hull_.begin() + from);
       std::copy(later.floor_.begin() + from, later.floor_.begin() + to, floor_.begin() + from);
+      for (int w = begin; w < std::min(end, kept_segments_); ++w)
+        std::copy_n(later.kept(w, q), sizes_[q], kept(w, q));
       if (later.best_[q] > best_[q]) {
         best_[q] = later.best_[q];
         peaks_[q].segment = later.peaks_[q].segment;
@@ -344,10 +399,15 @@ class CertifiedPeaks {
           bound = std::max(bound, hull[w]);
           continue;
         }
-        const int size = SegmentBernstein(SegmentOutputs(plan_, w), *bernstein_)
-                             .squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
+        const double* norm = b;
+        int size = sizes_[q];
+        if (w < kept_segments_)
+          norm = kept(w, q);
+        else
+          size = SegmentBernstein(SegmentOutputs(plan_, w), *bernstein_)
+                     .squared_norm(norms_[q].derivative, norms_[q].offset_z, sign(q), b);
         const CertifiedExtremum e = certified_maximum(
-            BernsteinPolynomial(Eigen::Map<const Eigen::VectorXd>(b, size)), floor[w], best_[q]);
+            BernsteinPolynomial(Eigen::Map<const Eigen::VectorXd>(norm, size)), floor[w], best_[q]);
         attain(q, e.value, w, e.u);
         bound = std::max(bound, e.bound);
       }
@@ -383,6 +443,15 @@ class CertifiedPeaks {
   std::vector<double> best_;  // per quantity, the best attained value so far
   std::vector<Peak> peaks_;
   const std::shared_ptr<const Eigen::MatrixXd> bernstein_;  // of the positions' basis
+  // Pass 1's squared norms of the first kept_segments_ segments, for pass 2's searches there
+  // (a segment's are about 1 kB at n = 10); beyond, pass 2 makes again the few it searches.
+  static constexpr int kKeptSegments = 256;
+  const int kept_segments_;
+  const int stride_;          // the most coefficients a squared norm has, 2n − 1
+  std::vector<double> kept_;  // [(segment · quantities + quantity) · stride_ + k]
+  std::vector<int> sizes_;    // per quantity, its squared norm's coefficient count
+  double* kept(int w, size_t q) { return &kept_[(w * norms_.size() + q) * stride_]; }
+  const double* kept(int w, size_t q) const { return &kept_[(w * norms_.size() + q) * stride_]; }
 };
 
 // The quantities of the flatness map, in the order sampled_values() writes them.
@@ -518,7 +587,7 @@ class SampledPeaks {
     for (int s = 0; s < w; ++s) {
       const SegmentOutputs outputs(plan_, s);
       for (int i = 0; i <= intervals_; ++i)
-        previous = FlatnessMap::attitude(outputs.acceleration_and_yaw(position_table(i), yaw_table(i)),
+        previous = FlatnessMap::attitude(outputs.acceleration_and_yaw(position_block(i), yaw_block(i), i % 2),
                                          s > 0 || i > 0 ? &previous : nullptr);
     }
     previous_ = previous;
@@ -533,7 +602,9 @@ class SampledPeaks {
   // segments again on one thread.
   bool continues_into(const SampledPeaks& later, int w) const {
     const SegmentOutputs outputs(plan_, w);
-    const FlatState first = map_(outputs.at(position_table(0), yaw_table(0)), &previous_);
+    FlatOutputs sigma[2];
+    outputs.at_pair(position_block(0), yaw_block(0), sigma);
+    const FlatState first = map_(sigma[0], &previous_);
     const FlatState& guessed = *later.first_;
     return std::memcmp(first.rotation.data(), guessed.rotation.data(), 9 * sizeof(double)) == 0 &&
            first.free_fall == guessed.free_fall && first.yaw_singular == guessed.yaw_singular;
@@ -660,8 +731,10 @@ class SampledPeaks {
     FlatState previous;  // what the map takes from the state before: its attitude, free fall
     previous.rotation = seeds_[w];
     previous.free_fall = seed_free_fall_[w];
+    FlatOutputs pair[2];
     for (int i = 0; i < size; ++i) {
-      const FlatOutputs sigma = outputs.at(position_table(i), yaw_table(i));
+      if (i % 2 == 0) outputs.at_pair(position_block(i), yaw_block(i), pair);
+      const FlatOutputs& sigma = pair[i % 2];
       if (certified) certified->sample(w, static_cast<double>(i) / intervals_, sigma);
       states[i] = map_(sigma, w > 0 || i > 0 ? &previous : nullptr);
       values[i] = sampled_values(states[i], map_.model().motor_gain);
@@ -802,12 +875,13 @@ class SampledPeaks {
   std::vector<Interval> open_;  // refine()'s heap
   // The basis derivatives at the grid's times (grid_tables) of the positions' basis and ψ's.
   const std::shared_ptr<const std::vector<double>> position_tables_, yaw_tables_;
-  const double* position_table(int i) const {
-    return position_tables_->data() + static_cast<size_t>(i) * x_.basis().coefficients() * kOrders;
+  // The blocks of grid state i (and its pair).
+  const double* position_block(int i) const {
+    return position_tables_->data() + static_cast<size_t>(i / 2) * x_.basis().coefficients() * kOrders * 2;
   }
-  const double* yaw_table(int i) const {
+  const double* yaw_block(int i) const {
     return yaw_tables_->data() +
-           static_cast<size_t>(i) * plan_.axis(Axis::kYaw).basis().coefficients() * kOrders;
+           static_cast<size_t>(i / 2) * plan_.axis(Axis::kYaw).basis().coefficients() * kOrders * 2;
   }
 };
 

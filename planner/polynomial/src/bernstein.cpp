@@ -177,8 +177,11 @@ void sum_of_squares(const double* f0, const double* f1, const double* f2, int de
   for (int a = 0; a < 3; ++a)
     for (int i = 0; i <= degree; ++i) g[a][i] = c[i] * f[a][i];
   for (int k = 0; k <= 2 * degree; ++k) out[k] = 0.0;
-  for (int i = 0; i <= degree; ++i)
-    for (int j = 0; j <= degree; ++j) out[i + j] += g[0][i] * g[0][j] + g[1][i] * g[1][j] + g[2][i] * g[2][j];
+  for (int i = 0; i <= degree; ++i) {  // each product g_i g_j with i ≠ j twice, once
+    out[2 * i] += g[0][i] * g[0][i] + g[1][i] * g[1][i] + g[2][i] * g[2][i];
+    for (int j = i + 1; j <= degree; ++j)
+      out[i + j] += 2.0 * (g[0][i] * g[0][j] + g[1][i] * g[1][j] + g[2][i] * g[2][j]);
+  }
   for (int k = 0; k <= 2 * degree; ++k) out[k] /= c2[k];
 }
 
