@@ -354,9 +354,13 @@ class CertifiedPeaks {
   void sample(int w, double u, const FlatOutputs& sigma) {
     const Eigen::Vector3d* derivatives[] = {nullptr, &sigma.velocity, &sigma.acceleration, &sigma.jerk,
                                             &sigma.snap};
+    double value = 0.0;
     for (size_t q = 0; q < norms_.size(); ++q) {
       const Eigen::Vector3d& v = *derivatives[norms_[q].derivative];
-      attain(q, sign(q) * (v + Eigen::Vector3d(0.0, 0.0, norms_[q].offset_z)).squaredNorm(), w, u);
+      value = q > 0 && same_norm(q - 1, q)  // the thrust's minimum: its maximum's, negated
+                  ? -value
+                  : sign(q) * (v + Eigen::Vector3d(0.0, 0.0, norms_[q].offset_z)).squaredNorm();
+      attain(q, value, w, u);
     }
   }
 
@@ -728,17 +732,16 @@ class SampledPeaks {
     const bool kept = certified && w < kept_segments_;
     FlatState* states = kept ? &kept_states_[static_cast<size_t>(w) * size] : scratch_states_.data();
     SampledValues* values = kept ? &kept_values_[static_cast<size_t>(w) * size] : scratch_values_.data();
-    FlatState previous;  // what the map takes from the state before: its attitude, free fall
-    previous.rotation = seeds_[w];
-    previous.free_fall = seed_free_fall_[w];
+    FlatState seed;  // what the map takes from the state before the grid: its attitude, free fall
+    seed.rotation = seeds_[w];
+    seed.free_fall = seed_free_fall_[w];
     FlatOutputs pair[2];
     for (int i = 0; i < size; ++i) {
       if (i % 2 == 0) outputs.at_pair(position_block(i), yaw_block(i), pair);
       const FlatOutputs& sigma = pair[i % 2];
       if (certified) certified->sample(w, static_cast<double>(i) / intervals_, sigma);
-      states[i] = map_(sigma, w > 0 || i > 0 ? &previous : nullptr);
+      states[i] = map_(sigma, i > 0 ? &states[i - 1] : w > 0 ? &seed : nullptr);
       values[i] = sampled_values(states[i], map_.model().motor_gain);
-      previous = states[i];
     }
     return {outputs.duration() / intervals_, states, values, size};
   }
