@@ -207,6 +207,40 @@ TEST(Feasibility, SampledPeaksMatchADenseScan) {
   }
 }
 
+// The report evaluates a segment's grid from tables of its basis's derivatives at the grid's
+// times, kept per basis for the last few asked for. Plans of other bases — x, y, z and ψ each
+// with their own minimised derivative, snap and jerk, 8 to 15 coefficients: 14 tables, more
+// than are kept — match a dense scan (made through the plan's own evaluation, not the
+// tables); and the first plan's report, its tables made again after the others pushed them
+// out, is the same to the bit.
+TEST(Feasibility, EveryBasisMatchesADenseScanAndTablesMadeAgainGiveTheSameReport) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const FlatnessMap map(model);
+  const Basis bases[] = {{8, 4, 2}, {9, 4, 3}, {10, 3, 2}, {11, 4, 2}, {12, 4, 1}, {14, 4, 2}, {15, 4, 3}};
+  std::vector<FeasibilityReport> reports;
+  for (const Basis& basis : bases) {
+    Problem problem = random_problem(5, 3);
+    problem.basis = basis;
+    const Plan plan = plan_of(problem);
+    ASSERT_TRUE(plan.ok());
+    const std::string label = "n = " + std::to_string(basis.coefficients) +
+                              ", k = " + std::to_string(basis.minimize_derivative) +
+                              ", yaw k = " + std::to_string(basis.yaw_minimize_derivative);
+    expect_sampled_peaks_bracket(*plan.vehicles[0].feasibility,
+                                 dense_flat_peaks(plan.vehicles[0], map, 60000), label, true);
+    reports.push_back(*plan.vehicles[0].feasibility);
+  }
+  Problem first = random_problem(5, 3);
+  first.basis = bases[0];
+  const FeasibilityReport again = *plan_of(first).vehicles[0].feasibility;
+  ASSERT_EQ(again.peaks.size(), reports[0].peaks.size());
+  EXPECT_EQ(again.samples, reports[0].samples);
+  for (size_t i = 0; i < again.peaks.size(); ++i) {
+    EXPECT_EQ(again.peaks[i].value, reports[0].peaks[i].value) << again.peaks[i].quantity;
+    EXPECT_EQ(again.peaks[i].bound, reports[0].peaks[i].bound) << again.peaks[i].quantity;
+  }
+}
+
 // A plan of 2100 segments has 35 700 grid states (17 per segment), more than the report keeps
 // between its passes (4096): the grids its refinement needs are computed again from each
 // segment's seed state. The peaks still bracket a 2·10⁵-point scan (95 points a segment: too
