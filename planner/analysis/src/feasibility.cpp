@@ -65,10 +65,13 @@ std::shared_ptr<const Table> cached_table(const LegendreBasis& basis, int size, 
 // The tables at the grid's times τ_i = 2i/intervals − 1, two times interleaved: block k holds
 // those of states 2k and 2k + 1 side by side, [(p·kOrders + d)·2 + lane], so that a segment's
 // grid is evaluated two states at a time in vector registers (SegmentOutputs::at_pair); an odd
-// last state is paired with itself. A few kB; their evaluations would cost a small report
-// several per cent each time.
+// last state is paired with itself. A few kB at the default grid, whose evaluations would cost
+// a small report several per cent each time: a process keeps them for grids of up to
+// kKeptIntervals (100 kB at n = 10), and builds a finer one's for each report, so that a
+// caller's fine grid leaves no large table behind.
+constexpr int kKeptIntervals = 256;
 std::shared_ptr<const std::vector<double>> grid_tables(const LegendreBasis& basis, int intervals) {
-  return cached_table<std::vector<double>>(basis, intervals, [&] {
+  auto build = [&] {
     const int n = basis.coefficients(), pairs = intervals / 2 + 1;
     std::vector<double> tables(static_cast<size_t>(pairs) * n * kOrders * 2);
     double table[32 * kOrders];
@@ -81,7 +84,9 @@ std::shared_ptr<const std::vector<double>> grid_tables(const LegendreBasis& basi
       }
     }
     return tables;
-  });
+  };
+  if (intervals > kKeptIntervals) return std::make_shared<const std::vector<double>>(build());
+  return cached_table<std::vector<double>>(basis, intervals, build);
 }
 
 // Column p: the Bernstein coefficients (degree n − 1, in u = (τ + 1)/2) of basis function p on

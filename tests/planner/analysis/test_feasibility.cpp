@@ -241,6 +241,18 @@ TEST(Feasibility, EveryBasisMatchesADenseScanAndTablesMadeAgainGiveTheSameReport
   }
 }
 
+// A grid finer than the report keeps tables for (257 intervals and more) is built for the
+// report alone: its peaks still match a dense scan.
+TEST(Feasibility, AFineGridMatchesADenseScan) {
+  const VehicleModel model = vehicle_model("hummingbird");
+  const Plan plan = plan_of(random_problem(2, 3));
+  const FeasibilityReport fine = analyze_feasibility(
+      plan.vehicles[0], model, {.grid_intervals = 301, .sampled_tolerance = std::nullopt});
+  EXPECT_GE(fine.samples, 3 * 302);
+  expect_sampled_peaks_bracket(fine, dense_flat_peaks(plan.vehicles[0], FlatnessMap(model), 200000),
+                               "301 intervals", true);
+}
+
 // A plan of 2100 segments has 35 700 grid states (17 per segment), more than the report keeps
 // between its passes (4096): the grids its refinement needs are computed again from each
 // segment's seed state. The peaks still bracket a 2·10⁵-point scan (95 points a segment: too
