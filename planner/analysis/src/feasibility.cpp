@@ -31,13 +31,19 @@ constexpr int kMaxRefinements = 4000;
 // duration T scales them exactly: the d-th derivative in s of c_p φ_p is (2/T)ᵈ (T/2)^{e_p}
 // c_p dᵈφ_p/dτᵈ (e_p: LegendreBasis::duration_power). So one table per grid time serves
 // every segment, with no series built per segment.
+//
+// Two times are tabled side by side, [(p·kOrders + d)·2 + lane], so that σ is evaluated at
+// two times at once in vector registers (SegmentOutputs::at_pair): a block of n·kOrders·2
+// numbers.
 constexpr int kOrders = 6;  // σ through its crackle
-void basis_derivatives(const LegendreBasis& basis, double tau, double* table) {
+void basis_derivatives(const LegendreBasis& basis, double tau0, double tau1, double* block) {
   double values[32];  // n ≤ 32
-  for (int d = 0; d < kOrders; ++d) {
-    basis.evaluate(tau + 1.0, 2.0, d, values);
-    for (int p = 0; p < basis.coefficients(); ++p) table[p * kOrders + d] = values[p];
-  }
+  const double tau[2] = {tau0, tau1};
+  for (int lane = 0; lane < 2; ++lane)
+    for (int d = 0; d < kOrders; ++d) {
+      basis.evaluate(tau[lane] + 1.0, 2.0, d, values);
+      for (int p = 0; p < basis.coefficients(); ++p) block[(p * kOrders + d) * 2 + lane] = values[p];
+    }
 }
 
 // A table of one basis (and size) built once in a process, for the last few bases asked for:
@@ -62,27 +68,19 @@ std::shared_ptr<const Table> cached_table(const LegendreBasis& basis, int size, 
   return table;
 }
 
-// The tables at the grid's times τ_i = 2i/intervals − 1, two times interleaved: block k holds
-// those of states 2k and 2k + 1 side by side, [(p·kOrders + d)·2 + lane], so that a segment's
-// grid is evaluated two states at a time in vector registers (SegmentOutputs::at_pair); an odd
-// last state is paired with itself. A few kB at the default grid, whose evaluations would cost
+// The blocks at the grid's times τ_i = 2i/intervals − 1: block k holds states 2k and 2k + 1,
+// an odd last state paired with itself. A few kB at the default grid, whose evaluations would cost
 // a small report several per cent each time: a process keeps them for grids of up to
 // kKeptIntervals (100 kB at n = 10), and builds a finer one's for each report, so that a
 // caller's fine grid leaves no large table behind.
 constexpr int kKeptIntervals = 256;
 std::shared_ptr<const std::vector<double>> grid_tables(const LegendreBasis& basis, int intervals) {
   auto build = [&] {
-    const int n = basis.coefficients(), pairs = intervals / 2 + 1;
-    std::vector<double> tables(static_cast<size_t>(pairs) * n * kOrders * 2);
-    double table[32 * kOrders];
-    for (int i = 0; i <= intervals; ++i) {
-      basis_derivatives(basis, 2.0 * i / intervals - 1.0, table);
-      double* block = &tables[static_cast<size_t>(i / 2) * n * kOrders * 2];
-      for (int k = 0; k < n * kOrders; ++k) {
-        block[2 * k + i % 2] = table[k];
-        if (i == intervals && i % 2 == 0) block[2 * k + 1] = table[k];
-      }
-    }
+    const size_t block = static_cast<size_t>(basis.coefficients()) * kOrders * 2;
+    std::vector<double> tables((intervals / 2 + 1) * block);
+    auto tau = [intervals](int i) { return 2.0 * std::min(i, intervals) / intervals - 1.0; };
+    for (int k = 0; 2 * k <= intervals; ++k)
+      basis_derivatives(basis, tau(2 * k), tau(2 * k + 1), &tables[k * block]);
     return tables;
   };
   if (intervals > kKeptIntervals) return std::make_shared<const std::vector<double>>(build());
@@ -140,42 +138,19 @@ class SegmentOutputs {
   double duration() const { return duration_; }
   // c_p (T/2)^{e_p} of x, y, z: column p.
   const auto& scaled_positions() const { return position_; }
-  // σ at local time s, its position left out (neither the map nor the norms use it).
+  // σ at local time s, its position left out (neither the map nor the norms use it): both
+  // lanes of a block at that time.
   FlatOutputs operator()(double s) const {
-    double position[kLargest * kOrders], yaw[kLargest * kOrders];
+    double position[kLargest * kOrders * 2], yaw[kLargest * kOrders * 2];
     const double tau = 2.0 * s / duration_ - 1.0;
-    basis_derivatives(position_basis_, tau, position);
-    basis_derivatives(yaw_basis_, tau, yaw);
-    return at(position, yaw);
+    basis_derivatives(position_basis_, tau, tau, position);
+    basis_derivatives(yaw_basis_, tau, tau, yaw);
+    FlatOutputs sigma[2];
+    at_pair(position, yaw, sigma);
+    return sigma[0];
   }
-  // The same from tables of the position and yaw bases at the time (basis_derivatives layout).
-  FlatOutputs at(const double* position_table, const double* yaw_table) const {
-    // Column a, row d − 1: axis a's derivative d = 1..5 in τ (a column per axis: the orders
-    // side by side in the vector registers).
-    using Orders = Eigen::Matrix<double, kOrders - 1, 1>;
-    Eigen::Matrix<double, kOrders - 1, 3> sum = Eigen::Matrix<double, kOrders - 1, 3>::Zero();
-    for (int p = 0; p < position_.cols(); ++p) {
-      const Eigen::Map<const Orders> e(position_table + p * kOrders + 1);
-      for (int a = 0; a < 3; ++a) sum.col(a) += position_(a, p) * e;
-    }
-    Eigen::Vector4d yaw = Eigen::Vector4d::Zero();  // ψ's orders 0..3 in τ
-    for (int p = 0; p < yaw_.size(); ++p)
-      yaw += yaw_[p] * Eigen::Map<const Eigen::Vector4d>(yaw_table + p * kOrders);
-    FlatOutputs sigma;
-    sigma.velocity = rate_[1] * sum.row(0).transpose();
-    sigma.acceleration = rate_[2] * sum.row(1).transpose();
-    sigma.jerk = rate_[3] * sum.row(2).transpose();
-    sigma.snap = rate_[4] * sum.row(3).transpose();
-    sigma.crackle = rate_[5] * sum.row(4).transpose();
-    sigma.yaw = yaw[0];
-    sigma.yaw_rate = rate_[1] * yaw[1];
-    sigma.yaw_acceleration = rate_[2] * yaw[2];
-    sigma.yaw_jerk = rate_[3] * yaw[3];
-    return sigma;
-  }
-  // σ at two grid states from their interleaved block of the position and yaw tables
-  // (grid_tables): the same sums in the same order as at(), so the same bits, with the two
-  // states side by side in vector registers.
+  // σ at the two times of a block of the position basis and one of ψ's (basis_derivatives),
+  // side by side in vector registers.
   void at_pair(const double* position_block, const double* yaw_block, FlatOutputs* sigma) const {
     using Pair = Eigen::Vector2d;
     Pair sum[kOrders][3], yaw[4];  // sum[d][a]: axis a's derivative d in τ (d = 0 unused)
